@@ -1,7 +1,34 @@
-//! lamina: a low-level Vulkan rendering backend for texture-driven surface detail.
+//! # lamina
+//!
+//! A low-level Vulkan rendering backend, written with raw `ash`, for texture-driven surface
+//! detail: the lecture's tangent-space bump shader and the maps around it, rendered fast and
+//! checked against closed-form answers and an f64 CPU reference. It runs anywhere Vulkan 1.3
+//! runs, including lavapipe (Mesa's CPU driver), so it needs no GPU to test.
+//!
+//! Data flows one way: [`scene`] (what to draw) → [`render`] (what is needed) → [`vk`]
+//! (records and submits) → readback → [`metrics`]. [`reference`] reads `scene` only.
+//!
+//! ```
+//! use lamina::{RenderOptions, Renderer, RendererConfig};
+//!
+//! # fn main() -> lamina::Result<()> {
+//! let mut renderer = Renderer::new(&RendererConfig::default())?;
+//! let scene = lamina::scene::builtin::build("showcase")?;
+//! let frame = renderer.render_offscreen(&scene, &RenderOptions::new(64, 48))?;
+//! assert_eq!(frame.rgba8.len(), 64 * 48 * 4);
+//! assert_eq!(frame.stats.nonfinite_pixels, 0);
+//! assert_eq!(frame.stats.validation_errors, 0);
+//! # Ok(())
+//! # }
+//! ```
 #![warn(unsafe_op_in_unsafe_fn, missing_docs)]
 
 pub mod error;
+pub mod metrics;
+pub mod reference;
+pub mod render;
 pub mod scene;
+pub mod vk;
 
 pub use error::{Error, Result};
+pub use render::{Frame, RenderOptions, RenderStats, Renderer, RendererConfig};

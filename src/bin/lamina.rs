@@ -1,1 +1,222 @@
-fn main(){}
+//! The `lamina` command-line tool: a thin client of the library API (see DESIGN.md for the
+//! contract tests and benchmarks rely on).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use lamina::scene::builtin;
+use lamina::{Error, RenderOptions, Renderer, RendererConfig};
+
+#[derive(Parser)]
+#[command(name = "lamina", version, about = "Vulkan renderer for texture-driven surface detail")]
+struct Cli {
+    /// Pick the Vulkan device whose name contains this (else LAMINA_DEVICE, else the best).
+    #[arg(long, global = true)]
+    device: Option<String>,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene offscreen to PNG (default: the `showcase` scene at 1024x768).
+    Render(RenderArgs),
+    /// List the built-in scenes, one per line: name and description.
+    Scenes,
+    /// Print instance, device, driver, layer and limit information.
+    Info {
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Compare two PNGs: FLIP mean and 99th percentile, PSNR, max abs error.
+    Compare {
+        /// Reference image.
+        a: PathBuf,
+        /// Test image.
+        b: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write the FLIP error map here.
+        #[arg(long)]
+        diff: Option<PathBuf>,
+    },
+    /// Render the CPU f64 reference of the same view.
+    Reference {
+        /// Built-in scene name.
+        #[arg(long, default_value = builtin::DEFAULT)]
+        builtin: String,
+        /// Width in pixels.
+        #[arg(long, default_value_t = 1024)]
+        width: u32,
+        /// Height in pixels.
+        #[arg(long, default_value_t = 768)]
+        height: u32,
+        /// Output PNG.
+        #[arg(long)]
+        out: PathBuf,
+        /// Samples per pixel (a square grid).
+        #[arg(long, default_value_t = 1)]
+        spp: u32,
+    },
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// Built-in scene name (`lamina scenes` lists them).
+    #[arg(long, default_value = builtin::DEFAULT)]
+    builtin: String,
+    /// Output PNG.
+    #[arg(long, default_value = "lamina.png")]
+    out: PathBuf,
+    /// Width in pixels.
+    #[arg(long, default_value_t = 1024)]
+    width: u32,
+    /// Height in pixels.
+    #[arg(long, default_value_t = 768)]
+    height: u32,
+    /// Frames to render; timings are medians over them.
+    #[arg(long, default_value_t = 1)]
+    frames: u32,
+    /// Write the stats JSON here.
+    #[arg(long)]
+    stats: Option<PathBuf>,
+    /// Write the linear float image as OpenEXR here.
+    #[arg(long)]
+    float_out: Option<PathBuf>,
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) if !e.use_stderr() => {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::FAILURE;
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> lamina::Result<()> {
+    let config = RendererConfig { device: cli.device, ..Default::default() };
+    match cli.command {
+        None => render(&config, default_render_args()?),
+        Some(Command::Render(args)) => render(&config, args),
+        Some(Command::Scenes) => {
+            for s in builtin::list() {
+                println!("{:<16} {}", s.name, s.description);
+            }
+            Ok(())
+        }
+        Some(Command::Info { json }) => info(&config, json),
+        Some(Command::Compare { a, b, json, diff }) => compare(&a, &b, json, diff.as_deref()),
+        Some(Command::Reference { builtin: name, width, height, out, spp }) => {
+            let scene = builtin::build(&name)?;
+            let img = lamina::reference::render(&scene, width, height, spp)?;
+            lamina::metrics::save_png(&out, width, height, &img.rgba8)?;
+            println!("{}", out.display());
+            Ok(())
+        }
+    }
+}
+
+/// `lamina` with no subcommand means `lamina render` with every default.
+fn default_render_args() -> lamina::Result<RenderArgs> {
+    use clap::{Args, FromArgMatches};
+    let matches = RenderArgs::augment_args(clap::Command::new("render")).get_matches_from(["render"]);
+    RenderArgs::from_arg_matches(&matches).map_err(|e| Error::invalid("arguments", e.to_string()))
+}
+
+fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
+    let scene = builtin::build(&args.builtin)?;
+    let mut renderer = Renderer::new(config)?;
+    let opts = RenderOptions::new(args.width, args.height).frames(args.frames);
+    let frame = renderer.render_offscreen(&scene, &opts)?;
+    lamina::metrics::save_png(&args.out, frame.width, frame.height, &frame.rgba8)?;
+    if let Some(path) = &args.float_out {
+        save_exr(path, frame.width, frame.height, &frame.linear)?;
+    }
+    if let Some(path) = &args.stats {
+        let json = serde_json::to_string_pretty(&frame.stats)
+            .map_err(|e| Error::input(path, format!("cannot encode stats: {e}")))?;
+        std::fs::write(path, json + "\n").map_err(|e| Error::io(path, e))?;
+    }
+    let s = &frame.stats;
+    if s.validation_errors > 0 || s.validation_warnings > 0 {
+        return Err(Error::invalid(
+            "render",
+            format!(
+                "{} validation errors and {} warnings (run with RUST_LOG=warn to see them)",
+                s.validation_errors, s.validation_warnings
+            ),
+        ));
+    }
+    println!("{}", args.out.display());
+    Ok(())
+}
+
+fn save_exr(path: &Path, w: u32, h: u32, linear: &[f32]) -> lamina::Result<()> {
+    let img = image::Rgba32FImage::from_raw(w, h, linear.to_vec())
+        .ok_or_else(|| Error::invalid("float image", format!("{} floats for {w}x{h}", linear.len())))?;
+    img.save_with_format(path, image::ImageFormat::OpenExr)
+        .map_err(|e| Error::input(path, format!("cannot write EXR: {e}")))
+}
+
+fn info(config: &RendererConfig, json: bool) -> lamina::Result<()> {
+    let renderer = Renderer::new(config)?;
+    let ctx = renderer.context();
+    let report = serde_json::json!({
+        "device": ctx.info(),
+        "validation_enabled": ctx.validation_enabled(),
+        "shader_cache": lamina::vk::shader::default_cache_dir(),
+    });
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+    } else {
+        let d = ctx.info();
+        println!("device:      {} ({})", d.name, d.kind);
+        println!("driver:      {}", d.driver);
+        println!("api version: {}", d.api_version);
+        println!("validation:  {}", if ctx.validation_enabled() { "on" } else { "off" });
+        println!(
+            "limits:      max image 2D {}, max anisotropy {}, timestamp period {} ns",
+            d.max_image_dimension_2d, d.max_sampler_anisotropy, d.timestamp_period_ns
+        );
+    }
+    Ok(())
+}
+
+fn compare(a: &Path, b: &Path, json: bool, diff: Option<&Path>) -> lamina::Result<()> {
+    let (wa, ha, pa) = lamina::metrics::load_png(a)?;
+    let (wb, hb, pb) = lamina::metrics::load_png(b)?;
+    if (wa, ha) != (wb, hb) {
+        return Err(Error::input(b, format!("is {wb}x{hb} but {} is {wa}x{ha}", a.display())));
+    }
+    let c = lamina::metrics::compare(&pa, &pb, wa, ha)?;
+    if let Some(d) = diff {
+        let map = lamina::metrics::flip_map(&pa, &pb, wa, ha)?;
+        lamina::metrics::save_png(d, wa, ha, &lamina::metrics::flip_visual(&map, wa, ha))?;
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&c).unwrap_or_default());
+    } else {
+        println!(
+            "flip_mean {:.6}  flip_p99 {:.6}  psnr_db {:.2}  max_abs_error {}",
+            c.flip_mean, c.flip_p99, c.psnr_db, c.max_abs_error
+        );
+    }
+    Ok(())
+}

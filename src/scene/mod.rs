@@ -111,11 +111,7 @@ impl Mesh {
             return fail("has no triangles".into());
         }
         if self.normals.len() != n || self.uvs.len() != n {
-            return fail(format!(
-                "{n} positions but {} normals and {} uvs",
-                self.normals.len(),
-                self.uvs.len()
-            ));
+            return fail(format!("{n} positions but {} normals and {} uvs", self.normals.len(), self.uvs.len()));
         }
         if !self.tangents.is_empty() && self.tangents.len() != n {
             return fail(format!("{n} positions but {} tangents", self.tangents.len()));
@@ -137,9 +133,9 @@ impl Mesh {
 
     /// Object-space axis-aligned bounds `(min, max)`.
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        self.positions.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| {
-            (lo.min(*p), hi.max(*p))
-        })
+        self.positions
+            .iter()
+            .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
     }
 }
 
@@ -152,7 +148,7 @@ pub struct Material {
     pub diffuse_color: Vec3,
     /// `k_s` (linear RGB).
     pub specular_color: Vec3,
-    /// `k_a` (linear RGB), multiplied with the scene's ambient light `L_a`.
+    /// `k_a` factor (linear RGB); times the diffuse map's texel, times the scene's `L_a`.
     pub ambient_color: Vec3,
     /// Phong exponent `α`.
     pub shininess: f32,

@@ -1,0 +1,21 @@
+//! The GLSL in `glsl/`, embedded at build time so the library is self-contained.
+//! Set `LAMINA_GLSL_DIR=glsl` to compile from the folder instead (edit without rebuilding).
+
+use crate::vk::shader::ShaderSource;
+
+/// `(file name, text)` of every file in `glsl/`.
+pub static EMBEDDED: &[(&str, &str)] = &[
+    ("bindings.glsl", include_str!("../../glsl/bindings.glsl")),
+    ("lighting.glsl", include_str!("../../glsl/lighting.glsl")),
+    ("normal_mapping.glsl", include_str!("../../glsl/normal_mapping.glsl")),
+    ("main.vert", include_str!("../../glsl/main.vert")),
+    ("main.frag", include_str!("../../glsl/main.frag")),
+];
+
+/// The embedded files, or `LAMINA_GLSL_DIR` when set.
+pub fn source() -> ShaderSource {
+    match std::env::var_os("LAMINA_GLSL_DIR") {
+        Some(dir) => ShaderSource::Dir(dir.into()),
+        None => ShaderSource::Embedded(EMBEDDED),
+    }
+}

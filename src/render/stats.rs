@@ -1,0 +1,147 @@
+//! The stats JSON of a render (the contract in DESIGN.md: tests and benchmarks read it).
+
+use serde::Serialize;
+
+use super::RenderOptions;
+use super::gpu_scene::GpuScene;
+use super::variant::VariantKey;
+use crate::scene::Scene;
+use crate::vk::Context;
+use crate::vk::shader::ShaderCompiler;
+
+/// What one render did and cost.
+#[derive(Clone, Debug, Serialize)]
+pub struct RenderStats {
+    /// Scene name.
+    pub scene: String,
+    /// Device name.
+    pub device: String,
+    /// Driver name and version.
+    pub driver: String,
+    /// Target width.
+    pub width: u32,
+    /// Target height.
+    pub height: u32,
+    /// Frames rendered.
+    pub frames: u32,
+    /// Median GPU time per frame (timestamp queries), ms.
+    pub gpu_ms: f64,
+    /// Median CPU time per frame (record + submit + wait), ms.
+    pub cpu_ms: f64,
+    /// Every frame's GPU time, ms.
+    pub gpu_ms_all: Vec<f64>,
+    /// Validation errors since the renderer was created.
+    pub validation_errors: u32,
+    /// Validation warnings since the renderer was created.
+    pub validation_warnings: u32,
+    /// Whether the validation layer was on (counts are 0 by construction when off).
+    pub validation_enabled: bool,
+    /// Passes that ran, in order.
+    pub passes: Vec<String>,
+    /// Variant keys used by this scene.
+    pub variants: Vec<String>,
+    /// Pixels of the float target with a NaN or infinite channel.
+    pub nonfinite_pixels: u64,
+    /// Draw calls per frame.
+    pub draws: u32,
+    /// Pipelines this renderer has created so far.
+    pub pipelines_created: u32,
+    /// shaderc invocations so far (misses of both the memory and the disk cache).
+    pub shader_compiles: u32,
+    /// SPIR-V disk-cache hits so far.
+    pub shader_disk_hits: u32,
+    /// From `Renderer::new` to the end of the renderer's first frame, ms.
+    pub time_to_first_frame_ms: Option<f64>,
+    /// Vertex streams uploaded, by name, summed over meshes (proves stream skipping).
+    pub vertex_streams: Vec<String>,
+    /// GPU memory allocated through gpu-allocator during the frames, MiB.
+    pub gpu_memory_mib: f64,
+    /// Peak resident memory of the process so far (VmHWM), MiB; 0 where unavailable.
+    pub peak_rss_mib: f64,
+}
+
+/// What [`collect`] reads.
+pub(crate) struct Inputs<'a> {
+    pub ctx: &'a Context,
+    pub scene: &'a Scene,
+    pub gpu: &'a GpuScene,
+    pub keys: &'a [VariantKey],
+    pub opts: &'a RenderOptions,
+    pub times: &'a [(f64, f64)],
+    pub linear: &'a [f32],
+    pub shaders: &'a ShaderCompiler,
+    pub pipelines_created: u32,
+    pub first_frame_ms: Option<f64>,
+    pub gpu_bytes: u64,
+}
+
+/// Median of `v` (mean of the middle two for even lengths); 0 for an empty slice.
+pub fn median(v: &[f64]) -> f64 {
+    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if s.is_empty() {
+        return 0.0;
+    }
+    s.sort_by(f64::total_cmp);
+    let m = s.len() / 2;
+    if s.len() % 2 == 1 { s[m] } else { (s[m - 1] + s[m]) / 2.0 }
+}
+
+/// Peak resident set size from `/proc/self/status`, MiB.
+pub fn peak_rss_mib() -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        .map_or(0.0, |kb| kb / 1024.0)
+}
+
+pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
+    use std::sync::atomic::Ordering::Relaxed;
+    let gpu_all: Vec<f64> = i.times.iter().map(|t| t.0).collect();
+    let cpu_all: Vec<f64> = i.times.iter().map(|t| t.1).collect();
+    let nonfinite = i.linear.chunks_exact(4).filter(|p| p.iter().any(|c| !c.is_finite())).count() as u64;
+    let mut streams: Vec<String> = Vec::new();
+    for (name, loc) in [("position", 0), ("normal", 1), ("uv", 2), ("tangent", 3)] {
+        let n = i.gpu.meshes.iter().filter(|m| m.streams[loc].is_some()).count();
+        if n > 0 {
+            streams.push(format!("{name}x{n}"));
+        }
+    }
+    let v = i.ctx.validation();
+    RenderStats {
+        scene: i.scene.name.clone(),
+        device: i.ctx.info().name.clone(),
+        driver: i.ctx.info().driver.clone(),
+        width: i.opts.width,
+        height: i.opts.height,
+        frames: i.opts.frames,
+        gpu_ms: median(&gpu_all),
+        cpu_ms: median(&cpu_all),
+        gpu_ms_all: gpu_all,
+        validation_errors: v.errors(),
+        validation_warnings: v.warnings(),
+        validation_enabled: i.ctx.validation_enabled(),
+        passes: vec!["main".into()],
+        variants: i.keys.iter().map(VariantKey::name).collect(),
+        nonfinite_pixels: nonfinite,
+        draws: i.gpu.draws.len() as u32,
+        pipelines_created: i.pipelines_created,
+        shader_compiles: i.shaders.stats.compiles.load(Relaxed),
+        shader_disk_hits: i.shaders.stats.disk_hits.load(Relaxed),
+        time_to_first_frame_ms: i.first_frame_ms,
+        vertex_streams: streams,
+        gpu_memory_mib: i.gpu_bytes as f64 / (1024.0 * 1024.0),
+        peak_rss_mib: peak_rss_mib(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn median_of_odd_even_and_empty() {
+        assert_eq!(super::median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(super::median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert_eq!(super::median(&[]), 0.0);
+    }
+}

@@ -1,0 +1,283 @@
+//! Per-vertex tangent frames, generated with MikkTSpace.
+//!
+//! # What a tangent frame is
+//!
+//! A tangent-space normal map stores, per texel, a direction relative to the *surface*, not
+//! to the world: `x` points along the texture's right (increasing u), `y` along the texture's
+//! up, `z` straight out of the surface. A flat texel is therefore always `(0, 0, 1)`, which is
+//! why the same map works on a wall, a sphere or an animated character. To turn such a texel
+//! into a world-space normal the shader needs, at every point, the three axes it was written
+//! in: the tangent `T` (where +x of the map points on the surface), the bitangent `B` (where
+//! +y points) and the normal `N`. That basis is the *tangent frame*; the shaded normal is
+//! `normalize(n.x·T + n.y·B + n.z·N)`.
+//!
+//! We store only `T` and a sign per vertex, `tangent = (T, w)`, and rebuild
+//! `B = w · cross(N, T)`. The sign is needed because a UV layout may be *mirrored*: where the
+//! texture is flipped left-to-right on the surface, `cross(N, T)` points the wrong way and
+//! `w = −1` turns it back.
+//!
+//! # Why MikkTSpace
+//!
+//! The frame is not unique: at a vertex shared by several triangles, each triangle suggests
+//! its own `T`, and there are many reasonable ways to average, weight, orthogonalise and
+//! split them. A normal map is only correct when it is *decoded with the same frame it was
+//! baked with* — any mismatch shows up as faint seams and lighting that bends the wrong way.
+//! MikkTSpace (Morten Mikkelsen, 2008) pins down one exact, order-independent algorithm.
+//! Blender, xNormal, Substance and the glTF specification all use it, so maps baked by those
+//! tools decode correctly here. `bevy_mikktspace` is a faithful Rust port.
+//!
+//! # Lamina's convention
+//!
+//! Lamina's uvs have v = 0 at the *top* of the image (how Vulkan addresses texture memory).
+//! MikkTSpace, like the bakers, assumes an OpenGL-style v that grows *upwards*. We therefore
+//! hand it `(u, 1 − v)`: its bitangent then points toward image-up (decreasing v), which is
+//! the "green up" convention of Blender and xNormal normal maps. The frame delivered is:
+//!
+//! * `tangent.xyz` — unit, orthogonal to the vertex normal, along increasing u;
+//! * `tangent.w` — ±1, so that `w · cross(N, T)` points toward decreasing v (image-up).
+//!
+//! # Why vertices get split
+//!
+//! MikkTSpace produces a tangent for every triangle *corner*. Corners that share a vertex
+//! usually agree, but at a UV mirror seam the two sides disagree (opposite `T`, opposite
+//! `w`) while the vertex's position, normal and uv are identical. A single vertex cannot
+//! carry both, so [`Mesh::with_tangents`] duplicates such vertices: one copy per distinct
+//! tangent, each corner pointing at the copy that holds *its* tangent.
+
+use std::collections::HashMap;
+
+use bevy_mikktspace::{Geometry, TangentSpace};
+use glam::{Vec3, Vec4};
+
+use super::Mesh;
+use crate::Error;
+
+impl Mesh {
+    /// Returns the mesh with MikkTSpace tangents in [`Mesh::tangents`], splitting vertices
+    /// whose corners received different tangents (see the module docs).
+    ///
+    /// Every original vertex keeps its index (so per-vertex data kept alongside the mesh
+    /// stays aligned); split copies are appended at the end and only the corners that need
+    /// a copy are re-pointed at it. Corners on
+    /// degenerate triangles with no usable neighbour get an arbitrary unit tangent
+    /// perpendicular to the normal (with `w = +1`), so the frame is always well-formed.
+    pub fn with_tangents(self) -> crate::Result<Mesh> {
+        self.validate()?;
+        let mut corners = Corners { mesh: &self, tangents: vec![Vec4::ZERO; self.indices.len()] };
+        bevy_mikktspace::generate_tangents(&mut corners)
+            .map_err(|e| Error::invalid("mesh", format!("`{}`: MikkTSpace failed: {e:?}", self.name)))?;
+        let tangents = corners.tangents;
+        Ok(split_by_tangent(self, &tangents))
+    }
+}
+
+/// The view of a mesh MikkTSpace reads from and writes to: one face per triangle, and one
+/// output tangent per corner (`3 · face + vert`).
+struct Corners<'a> {
+    mesh: &'a Mesh,
+    tangents: Vec<Vec4>,
+}
+
+impl Corners<'_> {
+    fn vertex(&self, face: usize, vert: usize) -> usize {
+        self.mesh.indices[face * 3 + vert] as usize
+    }
+}
+
+impl Geometry for Corners<'_> {
+    fn num_faces(&self) -> usize {
+        self.mesh.indices.len() / 3
+    }
+
+    fn num_vertices_of_face(&self, _face: usize) -> usize {
+        3
+    }
+
+    fn position(&self, face: usize, vert: usize) -> [f32; 3] {
+        self.mesh.positions[self.vertex(face, vert)].to_array()
+    }
+
+    fn normal(&self, face: usize, vert: usize) -> [f32; 3] {
+        self.mesh.normals[self.vertex(face, vert)].to_array()
+    }
+
+    /// Flipped to v-up, so MikkTSpace's bitangent points toward image-up (module docs).
+    fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
+        let uv = self.mesh.uvs[self.vertex(face, vert)];
+        [uv.x, 1.0 - uv.y]
+    }
+
+    fn set_tangent(&mut self, tangent_space: Option<TangentSpace>, face: usize, vert: usize) {
+        let normal = self.mesh.normals[self.vertex(face, vert)];
+        self.tangents[face * 3 + vert] = frame(tangent_space, normal);
+    }
+}
+
+/// Turns MikkTSpace's answer into the stored `(T, w)`.
+///
+/// The tangent is re-orthogonalised against the (normalised) vertex normal: MikkTSpace
+/// already projects it, but it trusts the normal to be unit, and the shader's
+/// `B = w · cross(N, T)` is only a unit vector when `T ⟂ N` exactly.
+fn frame(tangent_space: Option<TangentSpace>, normal: Vec3) -> Vec4 {
+    let n = normal.normalize_or(Vec3::Z);
+    if let Some(ts) = tangent_space {
+        let [x, y, z, w] = ts.tangent_encoded();
+        let t = Vec3::new(x, y, z);
+        let t = (t - n * n.dot(t)).normalize_or_zero();
+        if t != Vec3::ZERO {
+            return t.extend(if w < 0.0 { -1.0 } else { 1.0 });
+        }
+    }
+    fallback(normal)
+}
+
+/// Any valid frame for a vertex MikkTSpace could not give one: the normal map then still
+/// decodes to *some* plausible normal instead of NaN.
+fn fallback(normal: Vec3) -> Vec4 {
+    normal.normalize_or(Vec3::Z).any_orthonormal_vector().extend(1.0)
+}
+
+/// Exact identity of a tangent, for deciding whether two corners may share a vertex.
+fn bits(t: Vec4) -> [u32; 4] {
+    t.to_array().map(f32::to_bits)
+}
+
+/// Stores one tangent per vertex, duplicating a vertex for every further distinct tangent
+/// its corners received and re-pointing those corners at the copy.
+fn split_by_tangent(mut mesh: Mesh, corner_tangents: &[Vec4]) -> Mesh {
+    let mut tangents: Vec<Option<Vec4>> = vec![None; mesh.positions.len()];
+    let mut copies: HashMap<(u32, [u32; 4]), u32> = HashMap::new();
+    for (corner, &t) in corner_tangents.iter().enumerate() {
+        let v = mesh.indices[corner];
+        match tangents[v as usize] {
+            None => tangents[v as usize] = Some(t),
+            Some(first) if bits(first) == bits(t) => {}
+            Some(_) => {
+                let copy = *copies.entry((v, bits(t))).or_insert_with(|| {
+                    tangents.push(Some(t));
+                    duplicate_vertex(&mut mesh, v as usize)
+                });
+                mesh.indices[corner] = copy;
+            }
+        }
+    }
+    let normals = &mesh.normals;
+    let tangents = tangents.iter().zip(normals).map(|(t, &n)| t.unwrap_or_else(|| fallback(n)));
+    mesh.tangents = tangents.collect();
+    mesh
+}
+
+/// Appends a copy of vertex `v`'s position, normal and uv; returns the copy's index.
+fn duplicate_vertex(mesh: &mut Mesh, v: usize) -> u32 {
+    let copy = mesh.positions.len() as u32;
+    mesh.positions.push(mesh.positions[v]);
+    mesh.normals.push(mesh.normals[v]);
+    mesh.uvs.push(mesh.uvs[v]);
+    copy
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{Vec2, Vec3, Vec4Swizzles};
+
+    use super::*;
+
+    /// A 2-row grid in the XY plane facing +Z: column `i` at `x = xs[i]` with `u = us[i]`,
+    /// the top row at y = +1 with v = 0 and the bottom row at y = −1 with v = 1, so uv
+    /// (0, 0) is the top-left as seen from +Z. Triangles are CCW seen from +Z.
+    fn strip(xs: &[f32], us: &[f32]) -> Mesh {
+        let mut mesh = Mesh { name: "strip".into(), ..Default::default() };
+        for (y, v) in [(1.0, 0.0), (-1.0, 1.0)] {
+            for (&x, &u) in xs.iter().zip(us) {
+                mesh.positions.push(Vec3::new(x, y, 0.0));
+                mesh.normals.push(Vec3::Z);
+                mesh.uvs.push(Vec2::new(u, v));
+            }
+        }
+        let n = xs.len() as u32;
+        for i in 0..n - 1 {
+            let (tl, tr, bl, br) = (i, i + 1, n + i, n + i + 1);
+            mesh.indices.extend([tl, bl, br, tl, br, tr]);
+        }
+        mesh
+    }
+
+    fn bitangent(t: Vec4, n: Vec3) -> Vec3 {
+        t.w * n.cross(t.xyz())
+    }
+
+    fn assert_frames_well_formed(mesh: &Mesh) {
+        assert_eq!(mesh.tangents.len(), mesh.positions.len());
+        for (t, n) in mesh.tangents.iter().zip(&mesh.normals) {
+            assert!((t.xyz().length() - 1.0).abs() < 1e-5, "tangent {t} is not unit");
+            assert!(t.xyz().dot(n.normalize()).abs() < 1e-5, "tangent {t} not ⟂ normal {n}");
+            assert!(t.w == 1.0 || t.w == -1.0, "handedness {} is not ±1", t.w);
+        }
+    }
+
+    #[test]
+    fn flat_quad_tangent_is_plus_u_and_bitangent_is_image_up() {
+        let mesh = strip(&[-1.0, 1.0], &[0.0, 1.0]).with_tangents().unwrap();
+        assert_eq!(mesh.positions.len(), 4, "no split expected");
+        assert_frames_well_formed(&mesh);
+        for (t, n) in mesh.tangents.iter().zip(&mesh.normals) {
+            assert!(t.xyz().abs_diff_eq(Vec3::X, 1e-5), "T = {t}");
+            assert!(bitangent(*t, *n).abs_diff_eq(Vec3::Y, 1e-5), "B points to image-up");
+        }
+    }
+
+    #[test]
+    fn mirrored_half_flips_tangent_and_splits_the_seam() {
+        let mesh = strip(&[-1.0, 0.0, 1.0], &[0.0, 1.0, 0.0]).with_tangents().unwrap();
+        assert_eq!(mesh.positions.len(), 8, "both seam vertices are split once");
+        assert_frames_well_formed(&mesh);
+        for tri in mesh.indices.chunks(3) {
+            let centre: f32 = tri.iter().map(|&i| mesh.positions[i as usize].x).sum();
+            let expected_t = if centre > 0.0 { -Vec3::X } else { Vec3::X };
+            for &i in tri {
+                let (t, n) = (mesh.tangents[i as usize], mesh.normals[i as usize]);
+                assert!(t.xyz().abs_diff_eq(expected_t, 1e-5), "corner {i}: T = {t}");
+                assert!(bitangent(t, n).abs_diff_eq(Vec3::Y, 1e-5), "corner {i}: B not up");
+            }
+        }
+    }
+
+    #[test]
+    fn sphere_frames_are_unit_and_orthogonal() {
+        let mesh = crate::scene::shapes::uv_sphere("s", 1.5, 16, 8).with_tangents().unwrap();
+        mesh.validate().unwrap();
+        assert_frames_well_formed(&mesh);
+        // Away from the poles: T points east (increasing u), B north (image-up), unmirrored.
+        for ((p, n), t) in mesh.positions.iter().zip(&mesh.normals).zip(&mesh.tangents) {
+            if n.y.abs() < 0.9 {
+                let east = Vec3::Y.cross(*n).normalize();
+                assert!(t.xyz().dot(east) > 0.99, "T = {t} at {p}");
+                assert_eq!(t.w, 1.0, "mirrored frame at {p}");
+                assert!(bitangent(*t, *n).y > 0.0, "B not north at {p}");
+            }
+        }
+    }
+
+    #[test]
+    fn cube_faces_have_unmirrored_frames_along_u() {
+        let mesh = crate::scene::shapes::cube("c", 1.0).with_tangents().unwrap();
+        assert_eq!(mesh.positions.len(), 24, "no split expected");
+        assert_frames_well_formed(&mesh);
+        assert!(mesh.tangents.iter().all(|t| t.w == 1.0));
+    }
+
+    #[test]
+    fn degenerate_uvs_still_get_a_valid_frame() {
+        let mut mesh = strip(&[-1.0, 1.0], &[0.0, 1.0]);
+        mesh.uvs.iter_mut().for_each(|uv| *uv = Vec2::splat(0.5));
+        let mesh = mesh.with_tangents().unwrap();
+        assert_frames_well_formed(&mesh);
+    }
+
+    #[test]
+    fn invalid_mesh_is_rejected() {
+        let mut mesh = strip(&[-1.0, 1.0], &[0.0, 1.0]);
+        mesh.indices.extend([0, 1, 99]);
+        assert!(mesh.with_tangents().is_err());
+    }
+}

@@ -1,0 +1,155 @@
+//! Physical-device selection and the logical device.
+//!
+//! lamina needs Vulkan 1.3 with dynamic rendering and synchronization2 (so there are no
+//! render-pass or framebuffer objects to keep in sync with attachments) and a graphics queue
+//! with timestamps. Among the devices that qualify it prefers discrete, then integrated, then
+//! virtual, then CPU (lavapipe); a name substring from `--device` / `LAMINA_DEVICE` overrides.
+
+use std::ffi::CStr;
+
+use ash::vk;
+
+use super::instance::{Instance, no_driver_message};
+use crate::error::{Error, Result, vk_err};
+
+/// What was chosen, for `lamina info` and the stats JSON.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct DeviceInfo {
+    /// `deviceName`.
+    pub name: String,
+    /// discrete / integrated / virtual / cpu / other.
+    pub kind: String,
+    /// `driverName` and `driverInfo`, e.g. "llvmpipe Mesa 22.3.6 (LLVM 15.0.6)".
+    pub driver: String,
+    /// Vulkan API version the device reports, e.g. "1.3.230".
+    pub api_version: String,
+    /// Nanoseconds per timestamp tick.
+    pub timestamp_period_ns: f32,
+    /// Maximum 2D image size.
+    pub max_image_dimension_2d: u32,
+    /// Maximum sampler anisotropy (1 when unsupported).
+    pub max_sampler_anisotropy: f32,
+    /// Required alignment of `bufferRowLength`-derived row pitch for copies.
+    pub optimal_row_pitch_alignment: u64,
+}
+
+/// A chosen physical device with its graphics queue family.
+pub(crate) struct Chosen {
+    pub physical: vk::PhysicalDevice,
+    pub queue_family: u32,
+    pub info: DeviceInfo,
+    pub anisotropy: bool,
+}
+
+fn kind_rank(t: vk::PhysicalDeviceType) -> (u32, &'static str) {
+    match t {
+        vk::PhysicalDeviceType::DISCRETE_GPU => (0, "discrete"),
+        vk::PhysicalDeviceType::INTEGRATED_GPU => (1, "integrated"),
+        vk::PhysicalDeviceType::VIRTUAL_GPU => (2, "virtual"),
+        vk::PhysicalDeviceType::CPU => (3, "cpu"),
+        _ => (4, "other"),
+    }
+}
+
+fn version_string(v: u32) -> String {
+    format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
+}
+
+/// Describes one physical device, or says why it does not qualify.
+fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<Chosen, String> {
+    let raw = &instance.raw;
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+    let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+    // SAFETY: `pd` came from this instance; the out structs are valid for writing.
+    let families = unsafe {
+        raw.get_physical_device_properties2(pd, &mut props2);
+        raw.get_physical_device_features2(pd, &mut f2);
+        raw.get_physical_device_queue_family_properties(pd)
+    };
+    let p = props2.properties;
+    let anisotropy = f2.features.sampler_anisotropy == vk::TRUE;
+    let name = p.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    if p.api_version < vk::API_VERSION_1_3 {
+        return Err(format!("{name}: Vulkan {} < 1.3", version_string(p.api_version)));
+    }
+    if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
+        return Err(format!("{name}: lacks dynamicRendering or synchronization2"));
+    }
+    let queue_family = families
+        .iter()
+        .position(|q| q.queue_flags.contains(vk::QueueFlags::GRAPHICS) && q.timestamp_valid_bits > 0)
+        .ok_or_else(|| format!("{name}: no graphics queue with timestamps"))? as u32;
+    let cstr = |s: &[std::ffi::c_char]| {
+        // SAFETY: the driver fills these fixed arrays with NUL-terminated strings.
+        unsafe { CStr::from_ptr(s.as_ptr()) }.to_string_lossy().into_owned()
+    };
+    let info = DeviceInfo {
+        name,
+        kind: kind_rank(p.device_type).1.into(),
+        driver: format!("{} {}", cstr(&driver.driver_name), cstr(&driver.driver_info)),
+        api_version: version_string(p.api_version),
+        timestamp_period_ns: p.limits.timestamp_period,
+        max_image_dimension_2d: p.limits.max_image_dimension2_d,
+        max_sampler_anisotropy: if anisotropy { p.limits.max_sampler_anisotropy } else { 1.0 },
+        optimal_row_pitch_alignment: p.limits.optimal_buffer_copy_row_pitch_alignment.max(1),
+    };
+    Ok(Chosen { physical: pd, queue_family, info, anisotropy })
+}
+
+/// Picks the best qualifying device, or the first whose name contains `wanted`
+/// (case-insensitive).
+pub(crate) fn choose(instance: &Instance, wanted: Option<&str>) -> Result<Chosen> {
+    // SAFETY: enumeration on a live instance.
+    let devices = unsafe { instance.raw.enumerate_physical_devices() }.map_err(vk_err("vkEnumeratePhysicalDevices"))?;
+    if devices.is_empty() {
+        return Err(Error::NoDevice(no_driver_message()));
+    }
+    let mut ok = Vec::new();
+    let mut rejected = Vec::new();
+    for pd in devices {
+        match describe(instance, pd) {
+            Ok(c) => ok.push(c),
+            Err(why) => rejected.push(why),
+        }
+    }
+    if let Some(w) = wanted {
+        let w = w.to_lowercase();
+        let names: Vec<String> = ok.iter().map(|c| c.info.name.clone()).collect();
+        return ok.into_iter().find(|c| c.info.name.to_lowercase().contains(&w)).ok_or_else(|| {
+            Error::NoDevice(format!("no Vulkan device matches `{w}`; available: {}", names.join(", ")))
+        });
+    }
+    ok.sort_by_key(|c| kind_rank(kind_from(&c.info.kind)).0);
+    ok.into_iter()
+        .next()
+        .ok_or_else(|| Error::NoDevice(format!("no Vulkan 1.3 device qualifies: {}", rejected.join("; "))))
+}
+
+fn kind_from(s: &str) -> vk::PhysicalDeviceType {
+    match s {
+        "discrete" => vk::PhysicalDeviceType::DISCRETE_GPU,
+        "integrated" => vk::PhysicalDeviceType::INTEGRATED_GPU,
+        "virtual" => vk::PhysicalDeviceType::VIRTUAL_GPU,
+        "cpu" => vk::PhysicalDeviceType::CPU,
+        _ => vk::PhysicalDeviceType::OTHER,
+    }
+}
+
+/// Creates the logical device with one graphics queue and the features lamina uses.
+pub(crate) fn create_device(instance: &Instance, chosen: &Chosen) -> Result<(ash::Device, vk::Queue)> {
+    let priorities = [1.0];
+    let queues =
+        [vk::DeviceQueueCreateInfo::default().queue_family_index(chosen.queue_family).queue_priorities(&priorities)];
+    let features = vk::PhysicalDeviceFeatures::default().sampler_anisotropy(chosen.anisotropy);
+    let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
+    let info =
+        vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_features(&features).push_next(&mut f13);
+    // SAFETY: the physical device belongs to this instance; features were checked in `describe`.
+    let device =
+        unsafe { instance.raw.create_device(chosen.physical, &info, None) }.map_err(vk_err("vkCreateDevice"))?;
+    // SAFETY: family and index exist as requested above.
+    let queue = unsafe { device.get_device_queue(chosen.queue_family, 0) };
+    Ok((device, queue))
+}
