@@ -1,0 +1,39 @@
+//! The lecture's tangent-space bump mapping, switched on and off side by side.
+//!
+//! Renders the `showcase` scene twice — as built (normal maps on) and with every normal map
+//! removed (the geometric normal only) — and writes both images plus the FLIP difference, so
+//! the bricks' bevels and the sphere's dimples can be seen to come from the normal maps alone.
+//!
+//! ```text
+//! cargo run --example bump_mapping -- [OUT_DIR]
+//! ```
+
+use std::path::PathBuf;
+
+use lamina::{RenderOptions, Renderer, RendererConfig, metrics, scene::builtin};
+
+fn main() -> lamina::Result<()> {
+    let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "target/examples".into()));
+    let mut renderer = Renderer::new(&RendererConfig::default())?;
+    let opts = RenderOptions::new(640, 480);
+
+    let bumped = builtin::build("showcase")?;
+    let mut flat = bumped.clone();
+    for m in &mut flat.materials {
+        m.normal_map = None; // the variant without HAS_NORMAL_MAP: no tangent stream either
+    }
+
+    let a = renderer.render_offscreen(&bumped, &opts)?;
+    let b = renderer.render_offscreen(&flat, &opts)?;
+    metrics::save_png(&out.join("bump-on.png"), a.width, a.height, &a.rgba8)?;
+    metrics::save_png(&out.join("bump-off.png"), b.width, b.height, &b.rgba8)?;
+    let map = metrics::flip_map(&b.rgba8, &a.rgba8, a.width, a.height)?;
+    metrics::save_png(&out.join("bump-flip.png"), a.width, a.height, &metrics::flip_visual(&map, a.width, a.height))?;
+
+    let c = metrics::compare(&b.rgba8, &a.rgba8, a.width, a.height)?;
+    println!("variants: {:?} vs {:?}", a.stats.variants, b.stats.variants);
+    println!("vertex streams: {:?} vs {:?}", a.stats.vertex_streams, b.stats.vertex_streams);
+    println!("gpu_ms: {:.2} (normal maps) vs {:.2} (none)", a.stats.gpu_ms, b.stats.gpu_ms);
+    println!("FLIP mean between them: {:.4}; images in {}", c.flip_mean, out.display());
+    Ok(())
+}

@@ -1,0 +1,132 @@
+//! The `lamina` command line as a user (or a test suite) runs it.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn lamina() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_lamina"));
+    c.env("LAMINA_VALIDATION", "1");
+    c
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn gpu_required() -> bool {
+    std::env::var("LAMINA_REQUIRE_GPU").as_deref() == Ok("1")
+}
+
+#[test]
+fn scenes_lists_showcase_with_a_description() {
+    let out = lamina().arg("scenes").output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = text.lines().find(|l| l.starts_with("showcase")).expect("showcase listed");
+    assert!(line.split_whitespace().count() > 3, "no description: {line}");
+}
+
+#[test]
+fn render_writes_png_and_stats_with_the_contract_keys() {
+    let (png, json) = (tmp("render.png"), tmp("render.json"));
+    let cache = tmp("render-cache");
+    let out = lamina()
+        .env("LAMINA_CACHE_DIR", &cache)
+        .args(["render", "--width", "160", "--height", "120", "--frames", "3", "--out"])
+        .arg(&png)
+        .arg("--stats")
+        .arg(&json)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && !gpu_required() && stderr.contains("no Vulkan") {
+        eprintln!("SKIPPED: {stderr}");
+        return;
+    }
+    assert!(out.status.success(), "lamina render failed: {stderr}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("render.png"), "output path not printed");
+    let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for key in [
+        "device",
+        "driver",
+        "width",
+        "height",
+        "frames",
+        "gpu_ms",
+        "cpu_ms",
+        "validation_errors",
+        "validation_warnings",
+        "passes",
+        "variants",
+        "nonfinite_pixels",
+    ] {
+        assert!(stats.get(key).is_some(), "stats lack `{key}`: {stats}");
+    }
+    assert_eq!(stats["validation_errors"], 0);
+    assert_eq!(stats["validation_warnings"], 0);
+    assert_eq!(stats["nonfinite_pixels"], 0);
+    assert_eq!(stats["frames"], 3);
+    assert!(stats["gpu_ms"].as_f64().unwrap() > 0.0);
+    let (w, h, rgba) = lamina::metrics::load_png(&png).unwrap();
+    assert_eq!((w, h), (160, 120));
+    let distinct: std::collections::HashSet<&[u8]> = rgba.chunks_exact(4).collect();
+    assert!(distinct.len() > 100, "image is nearly uniform ({} colours)", distinct.len());
+}
+
+#[test]
+fn a_second_process_compiles_no_shader_with_a_warm_cache() {
+    let cache = tmp("warm-cache");
+    let _ = std::fs::remove_dir_all(&cache);
+    let run = |n: &str| {
+        let json = tmp(n);
+        let out = lamina()
+            .env("LAMINA_CACHE_DIR", &cache)
+            .args(["render", "--width", "64", "--height", "48", "--out"])
+            .arg(tmp("warm.png"))
+            .arg("--stats")
+            .arg(&json)
+            .output()
+            .unwrap();
+        (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned(), json)
+    };
+    let (ok, err, cold) = run("cold.json");
+    if !ok && !gpu_required() && err.contains("no Vulkan") {
+        return;
+    }
+    assert!(ok, "{err}");
+    let (ok, err, warm) = run("warm.json");
+    assert!(ok, "{err}");
+    let read = |p: &PathBuf| serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(p).unwrap()).unwrap();
+    assert!(read(&cold)["shader_compiles"].as_u64().unwrap() > 0);
+    assert_eq!(read(&warm)["shader_compiles"], 0, "warm start recompiled shaders");
+    assert!(read(&warm)["shader_disk_hits"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn bad_input_exits_1_with_one_error_line_and_no_panic() {
+    for args in [
+        vec!["render", "--builtin", "no-such-scene"],
+        vec!["render", "--width", "0"],
+        vec!["render", "--frames", "0"],
+        vec!["compare", "/nonexistent/a.png", "/nonexistent/b.png"],
+        vec!["render", "--bogus-flag"],
+    ] {
+        let out = lamina().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if stderr.contains("no Vulkan") && !gpu_required() {
+            continue;
+        }
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains("error"), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    }
+}
+
+#[test]
+fn unknown_scene_error_names_the_value() {
+    let out = lamina().args(["render", "--builtin", "no-such-scene"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.starts_with("error: ") && stderr.contains("no-such-scene"), "{stderr}");
+}

@@ -1,0 +1,87 @@
+//! Shared helpers for GPU tests: a validated renderer, the no-device policy, golden images.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use lamina::{Frame, RenderOptions, Renderer, RendererConfig, scene::Scene};
+
+/// A renderer with validation forced on and a per-test shader cache folder, or `None` when
+/// no Vulkan device exists and `LAMINA_REQUIRE_GPU` is not `1` (then the test says so).
+pub fn renderer(test: &str) -> Option<Renderer> {
+    let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cache").join(test);
+    let config = RendererConfig { validation: Some(true), cache_dir: Some(cache), ..Default::default() };
+    match Renderer::new(&config) {
+        Ok(r) => Some(r),
+        Err(e @ (lamina::Error::NoDevice(_) | lamina::Error::Loader(_)))
+            if std::env::var("LAMINA_REQUIRE_GPU").as_deref() != Ok("1") =>
+        {
+            eprintln!("SKIPPED {test}: {e} (set LAMINA_REQUIRE_GPU=1 to make this a failure)");
+            None
+        }
+        Err(e) => panic!("{test}: cannot create a renderer: {e}"),
+    }
+}
+
+/// Renders and asserts the contracts every GPU test checks: zero validation messages, no
+/// non-finite pixels, and no GPU allocation left behind once the render returns.
+pub fn render_checked(r: &mut Renderer, scene: &Scene, w: u32, h: u32) -> Frame {
+    let frame = r.render_offscreen(scene, &RenderOptions::new(w, h)).unwrap_or_else(|e| panic!("render failed: {e}"));
+    assert_clean(r);
+    assert_eq!(frame.stats.nonfinite_pixels, 0, "non-finite pixels in {}", scene.name);
+    assert_eq!(r.context().allocation_report(), (0, 0), "GPU allocations leaked by the render of {}", scene.name);
+    frame
+}
+
+/// Asserts the validation canary is silent.
+pub fn assert_clean(r: &Renderer) {
+    let v = r.context().validation();
+    assert!(r.context().validation_enabled(), "tests must run with the validation layer on");
+    assert_eq!((v.errors(), v.warnings()), (0, 0), "validation messages: {:#?}", v.messages());
+}
+
+/// The RGB bytes of pixel (x, y).
+pub fn pixel(frame: &Frame, x: u32, y: u32) -> [u8; 3] {
+    let i = ((y * frame.width + x) * 4) as usize;
+    [frame.rgba8[i], frame.rgba8[i + 1], frame.rgba8[i + 2]]
+}
+
+/// Compares `frame` with `tests/golden/NAME.png` by FLIP mean. A missing golden fails
+/// (unless `LAMINA_BLESS=1`, which writes it); on failure `NAME-actual.png` and
+/// `NAME-diff.png` are written under `target/golden-out/`.
+pub fn check_golden(name: &str, frame: &Frame, max_flip_mean: f32) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let golden = root.join("tests/golden").join(format!("{name}.png"));
+    let (w, h) = (frame.width, frame.height);
+    if std::env::var("LAMINA_BLESS").as_deref() == Ok("1") {
+        lamina::metrics::save_png(&golden, w, h, &frame.rgba8).unwrap();
+        eprintln!("blessed {}", golden.display());
+        return;
+    }
+    let out = root.join("target/golden-out");
+    let save_actual = || {
+        let p = out.join(format!("{name}-actual.png"));
+        lamina::metrics::save_png(&p, w, h, &frame.rgba8).unwrap();
+        p
+    };
+    if !golden.exists() {
+        let p = save_actual();
+        panic!("missing golden {} (actual written to {}; run with LAMINA_BLESS=1 to accept it)", golden.display(), p.display());
+    }
+    let (gw, gh, g) = lamina::metrics::load_png(&golden).unwrap();
+    assert_eq!((gw, gh), (w, h), "golden {name} is {gw}x{gh}, render is {w}x{h}");
+    let c = lamina::metrics::compare(&g, &frame.rgba8, w, h).unwrap();
+    if c.flip_mean > max_flip_mean {
+        let actual = save_actual();
+        let map = lamina::metrics::flip_map(&g, &frame.rgba8, w, h).unwrap();
+        let diff = out.join(format!("{name}-diff.png"));
+        lamina::metrics::save_png(&diff, w, h, &lamina::metrics::flip_visual(&map, w, h)).unwrap();
+        panic!(
+            "{name}: FLIP mean {:.5} > {max_flip_mean} (p99 {:.4}, PSNR {:.1} dB); see {} and {}",
+            c.flip_mean,
+            c.flip_p99,
+            c.psnr_db,
+            actual.display(),
+            diff.display()
+        );
+    }
+}

@@ -1,0 +1,25 @@
+//! Golden-image tests: each built-in scene against its committed PNG, by FLIP.
+
+mod common;
+
+/// Per-image FLIP-mean thresholds, beside the goldens they guard. lavapipe is deterministic,
+/// so a render on the same driver matches to ~0; the margin absorbs other drivers' rounding
+/// of filtering and sRGB encoding while still catching a wrong map, light or convention.
+const GOLDENS: &[(&str, f32)] = &[("showcase", 0.01)];
+
+#[test]
+fn builtin_scenes_match_their_goldens() {
+    let Some(mut r) = common::renderer("golden") else { return };
+    for &(name, threshold) in GOLDENS {
+        let scene = lamina::scene::builtin::build(name).unwrap();
+        let frame = common::render_checked(&mut r, &scene, 320, 240);
+        common::check_golden(name, &frame, threshold);
+    }
+}
+
+#[test]
+fn every_listed_builtin_has_a_golden_threshold() {
+    for s in lamina::scene::builtin::list() {
+        assert!(GOLDENS.iter().any(|(n, _)| *n == s.name), "built-in `{}` has no golden", s.name);
+    }
+}
