@@ -102,6 +102,7 @@ pub struct Renderer {
     pipelines_created: u32,
     created_at: Instant,
     first_frame_ms: Option<f64>,
+    setup_ms: f64,
     // Declared last so it drops after `Drop::drop` destroyed everything above.
     ctx: Context,
 }
@@ -134,10 +135,12 @@ impl Renderer {
             pipelines_created: 0,
             created_at,
             first_frame_ms: None,
+            setup_ms: 0.0,
             ctx,
         };
         let desc = SamplerDesc { anisotropy: 4, ..Default::default() };
         renderer.sampler = renderer.ctx.create_sampler("default sampler (repeat, trilinear)", &desc)?;
+        renderer.setup_ms = ms_since(created_at);
         Ok(renderer)
     }
 
@@ -162,9 +165,14 @@ impl Renderer {
             return Err(Error::invalid("frames", "must be at least 1"));
         }
         // Step 1: load_scene (and the set-1 layouts its variants need).
+        let t0 = Instant::now();
         let keys = self.prepare_layouts(scene)?;
         let mut gpu = GpuScene::upload(&self.ctx, scene, self.frame_layout, &self.material_layouts, self.sampler)?;
-        let result = self.render_uploaded(scene, &mut gpu, &keys, opts);
+        let upload_ms = ms_since(t0);
+        let result = self.render_uploaded(scene, &mut gpu, &keys, opts).map(|mut f| {
+            f.stats.phases.upload_ms = upload_ms;
+            f
+        });
         let idle = self.ctx.wait_idle();
         gpu.destroy(&self.ctx);
         let frame = result?;
@@ -241,7 +249,15 @@ impl Renderer {
         keys: &[VariantKey],
         opts: &RenderOptions,
     ) -> Result<Frame> {
+        let t0 = Instant::now();
+        let shader_ms_before = self.shaders.stats.time_ms();
         self.prepare_pipelines(gpu)?;
+        let phases = stats::Phases {
+            setup_ms: self.setup_ms,
+            upload_ms: 0.0,
+            pipelines_ms: ms_since(t0),
+            shaders_ms: self.shaders.stats.time_ms() - shader_ms_before,
+        };
         // Step 3: update_uniforms.
         let aspect = opts.width as f32 / opts.height as f32;
         gpu.frame_ubo.write(0, &uniforms::frame_uniforms(scene, aspect))?;
@@ -281,6 +297,7 @@ impl Renderer {
             pipelines_created: self.pipelines_created,
             first_frame_ms: self.first_frame_ms,
             gpu_bytes,
+            phases,
         });
         Ok(Frame { width: opts.width, height: opts.height, rgba8, linear, stats })
     }
@@ -314,7 +331,7 @@ impl Renderer {
             if result.is_err() {
                 break;
             }
-            self.first_frame_ms.get_or_insert_with(|| self.created_at.elapsed().as_secs_f64() * 1e3);
+            self.first_frame_ms.get_or_insert_with(|| ms_since(self.created_at));
             match timestamps.read_ms(&self.ctx, i) {
                 Ok(gpu_ms) => times.push((gpu_ms, cpu_ms)),
                 Err(e) => {
@@ -406,6 +423,10 @@ impl Renderer {
         // SAFETY: matches cmd_begin_rendering above.
         unsafe { d.cmd_end_rendering(cmd) };
     }
+}
+
+fn ms_since(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
 }
 
 impl Drop for Renderer {

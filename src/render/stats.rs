@@ -58,6 +58,21 @@ pub struct RenderStats {
     pub gpu_memory_mib: f64,
     /// Peak resident memory of the process so far (VmHWM), MiB; 0 where unavailable.
     pub peak_rss_mib: f64,
+    /// Time spent before the frames, by phase.
+    pub phases: Phases,
+}
+
+/// Where the time before the first frame went, ms.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Phases {
+    /// `Renderer::new`: instance, validation layer, device, allocator, caches.
+    pub setup_ms: f64,
+    /// Scene validation and upload (one batched submission, mips included).
+    pub upload_ms: f64,
+    /// Pipeline creation for the variants this render needed (0 when all existed).
+    pub pipelines_ms: f64,
+    /// The part of `pipelines_ms` spent obtaining SPIR-V (shaderc or the caches).
+    pub shaders_ms: f64,
 }
 
 /// What [`collect`] reads.
@@ -73,6 +88,7 @@ pub(crate) struct Inputs<'a> {
     pub pipelines_created: u32,
     pub first_frame_ms: Option<f64>,
     pub gpu_bytes: u64,
+    pub phases: Phases,
 }
 
 /// Median of `v` (mean of the middle two for even lengths); 0 for an empty slice.
@@ -133,6 +149,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         vertex_streams: streams,
         gpu_memory_mib: i.gpu_bytes as f64 / (1024.0 * 1024.0),
         peak_rss_mib: peak_rss_mib(),
+        phases: i.phases,
     }
 }
 

@@ -8,7 +8,7 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 
 use crate::error::{Error, Result};
 
@@ -57,6 +57,15 @@ pub struct ShaderCacheStats {
     pub disk_hits: AtomicU32,
     /// In-memory hits.
     pub memory_hits: AtomicU32,
+    /// Nanoseconds spent in `compile` (hashing, cache reads and shaderc).
+    pub nanos: AtomicU64,
+}
+
+impl ShaderCacheStats {
+    /// Total time spent obtaining SPIR-V, ms.
+    pub fn time_ms(&self) -> f64 {
+        self.nanos.load(Ordering::Relaxed) as f64 / 1e6
+    }
 }
 
 /// The compiler and its two cache levels.
@@ -151,6 +160,13 @@ impl ShaderCompiler {
 
     /// SPIR-V for `desc`, from memory, disk, or shaderc (in that order).
     pub fn compile(&mut self, desc: &ShaderDesc<'_>) -> Result<Arc<Vec<u32>>> {
+        let t0 = std::time::Instant::now();
+        let result = self.lookup_or_compile(desc);
+        self.stats.nanos.fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        result
+    }
+
+    fn lookup_or_compile(&mut self, desc: &ShaderDesc<'_>) -> Result<Arc<Vec<u32>>> {
         let key = self.key(desc)?;
         if let Some(spv) = self.memory.get(&key) {
             self.stats.memory_hits.fetch_add(1, Ordering::Relaxed);
