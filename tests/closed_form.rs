@@ -43,7 +43,11 @@ impl Setup {
         Scene {
             name: "closed-form quad".into(),
             camera: Camera { eye: EYE.as_vec3(), target: Vec3::ZERO, up: Vec3::Y, fov_y: FOV as f32, near: 0.1 },
-            lights: vec![Light::Directional { direction: self.light, diffuse: Vec3::new(0.9, 0.8, 0.7), specular: Vec3::ONE }],
+            lights: vec![Light::Directional {
+                direction: self.light,
+                diffuse: Vec3::new(0.9, 0.8, 0.7),
+                specular: Vec3::ONE,
+            }],
             ambient_light: self.ambient,
             background: Vec3::ZERO,
             materials: vec![self.material()],
@@ -82,9 +86,9 @@ fn hit(x: u32, y: u32) -> DVec3 {
 
 /// Pixels whose centre sees the quad's interior (0.05 units away from its edges).
 fn interior(half: f64) -> impl Iterator<Item = (u32, u32, DVec3)> {
-    (0..H).flat_map(move |y| (0..W).map(move |x| (x, y, hit(x, y)))).filter(move |(_, _, p)| {
-        p.x.abs() < half - 0.05 && p.y.abs() < half - 0.05
-    })
+    (0..H)
+        .flat_map(move |y| (0..W).map(move |x| (x, y, hit(x, y))))
+        .filter(move |(_, _, p)| p.x.abs() < half - 0.05 && p.y.abs() < half - 0.05)
 }
 
 fn srgb8(c: DVec3) -> [u8; 3] {
@@ -111,9 +115,8 @@ fn check(test: &str, setup: &Setup, n_world: DVec3, wrong: &[(&str, DVec3)]) {
     }
     assert!(checked > (W * H / 3) as usize, "only {checked} pixels checked");
     for (bug, n) in wrong {
-        let caught = interior(1.0).any(|(_, _, p)| {
-            max_channel_error(srgb8(setup.expected(p, n_world)), srgb8(setup.expected(p, *n))) > 1
-        });
+        let caught = interior(1.0)
+            .any(|(_, _, p)| max_channel_error(srgb8(setup.expected(p, n_world)), srgb8(setup.expected(p, *n))) > 1);
         assert!(caught, "{test}: the test could not tell {bug} from the right answer");
     }
 }

@@ -65,7 +65,11 @@ pub fn check_golden(name: &str, frame: &Frame, max_flip_mean: f32) {
     };
     if !golden.exists() {
         let p = save_actual();
-        panic!("missing golden {} (actual written to {}; run with LAMINA_BLESS=1 to accept it)", golden.display(), p.display());
+        panic!(
+            "missing golden {} (actual written to {}; run with LAMINA_BLESS=1 to accept it)",
+            golden.display(),
+            p.display()
+        );
     }
     let (gw, gh, g) = lamina::metrics::load_png(&golden).unwrap();
     assert_eq!((gw, gh), (w, h), "golden {name} is {gw}x{gh}, render is {w}x{h}");
