@@ -5,6 +5,7 @@
 //! normal map) and the `reference` layer evaluates the same data on the CPU in f64.
 
 pub mod builtin;
+pub mod material;
 pub mod procedural;
 pub mod shapes;
 pub mod tangent;
@@ -12,6 +13,10 @@ pub mod tangent;
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
+
+pub use material::{
+    AlphaMode, BumpMode, EnvironmentMode, Filter, MapKind, Material, SpecularModel, TextureMap, UvTransform, Wrap,
+};
 
 /// How the texel bytes of a [`Texture`] are to be interpreted.
 ///
@@ -24,9 +29,12 @@ pub enum ColorSpace {
     Srgb,
     /// Sampled through a `_UNORM` format: bytes / 255.
     Linear,
+    /// Linear floats (`rgba32f`), sampled through `R32G32B32A32_SFLOAT`: HDR light maps and
+    /// environments.
+    Float,
 }
 
-/// An RGBA8 image with its colour space.
+/// An RGBA image (RGBA8 or RGBA32F) with its colour space; 1 layer, or 6 for a cube map.
 #[derive(Clone, Debug)]
 pub struct Texture {
     /// For debug names and error messages.
@@ -35,9 +43,15 @@ pub struct Texture {
     pub width: u32,
     /// Height in texels.
     pub height: u32,
-    /// Row-major RGBA8, `width * height * 4` bytes, first row at v = 0.
+    /// 1 for a 2D texture, 6 for a cube map (faces +X, −X, +Y, −Y, +Z, −Z, Vulkan's order,
+    /// each face seen from the cube's centre with v = 0 at the face's top).
+    pub layers: u32,
+    /// Row-major RGBA8, `width * height * 4 * layers` bytes, first row at v = 0 (empty for
+    /// [`ColorSpace::Float`]).
     pub rgba8: Vec<u8>,
-    /// How to decode the bytes.
+    /// Row-major linear RGBA f32, for [`ColorSpace::Float`] only.
+    pub rgba32f: Vec<f32>,
+    /// How to decode the texels.
     pub color_space: ColorSpace,
 }
 
@@ -61,15 +75,74 @@ impl Texture {
                 ),
             ));
         }
-        Ok(Self { name, width, height, rgba8, color_space })
+        if color_space == ColorSpace::Float {
+            return Err(crate::Error::invalid("texture", format!("`{name}`: float textures use Texture::new_float")));
+        }
+        Ok(Self { name, width, height, layers: 1, rgba8, rgba32f: Vec::new(), color_space })
+    }
+
+    /// A linear float texture (light maps, HDR environments); `rgba` holds 4 floats a texel.
+    pub fn new_float(name: impl Into<String>, width: u32, height: u32, rgba: Vec<f32>) -> crate::Result<Self> {
+        let name = name.into();
+        if width == 0 || height == 0 || rgba.len() != width as usize * height as usize * 4 {
+            return Err(crate::Error::invalid(
+                "texture",
+                format!("`{name}` is {width}x{height} but holds {} floats", rgba.len()),
+            ));
+        }
+        if rgba.iter().any(|v| !v.is_finite()) {
+            return Err(crate::Error::invalid("texture", format!("`{name}` holds a non-finite value")));
+        }
+        Ok(Self { name, width, height, layers: 1, rgba8: Vec::new(), rgba32f: rgba, color_space: ColorSpace::Float })
+    }
+
+    /// A cube map from six square faces of one size and colour space (order +X, −X, +Y, −Y,
+    /// +Z, −Z).
+    pub fn cube(name: impl Into<String>, faces: [Texture; 6]) -> crate::Result<Self> {
+        let name = name.into();
+        let (w, h, cs) = (faces[0].width, faces[0].height, faces[0].color_space);
+        if w != h || faces.iter().any(|f| f.width != w || f.height != h || f.color_space != cs || f.layers != 1) {
+            return Err(crate::Error::invalid(
+                "cube map",
+                format!("`{name}`: the six faces must be square 2D textures of one size and colour space"),
+            ));
+        }
+        let mut rgba8 = Vec::new();
+        let mut rgba32f = Vec::new();
+        for f in faces {
+            rgba8.extend(f.rgba8);
+            rgba32f.extend(f.rgba32f);
+        }
+        Ok(Self { name, width: w, height: h, layers: 6, rgba8, rgba32f, color_space: cs })
+    }
+
+    /// Whether this is a cube map.
+    pub fn is_cube(&self) -> bool {
+        self.layers == 6
     }
 
     /// A 1×1 texture of one texel; the closed-form tests use these.
     pub fn solid(name: impl Into<String>, texel: [u8; 4], color_space: ColorSpace) -> Self {
-        Self { name: name.into(), width: 1, height: 1, rgba8: texel.to_vec(), color_space }
+        Self { name: name.into(), width: 1, height: 1, layers: 1, rgba8: texel.to_vec(), rgba32f: Vec::new(), color_space }
     }
 
-    /// The texel at integer coordinates, wrapped (repeat).
+    /// The texel of layer 0 at integer coordinates (already wrapped into range by the caller,
+    /// or wrapped here with repeat), decoded to linear RGBA.
+    pub fn texel_linear(&self, x: i64, y: i64) -> [f64; 4] {
+        let x = x.rem_euclid(self.width as i64) as usize;
+        let y = y.rem_euclid(self.height as i64) as usize;
+        let i = (y * self.width as usize + x) * 4;
+        match self.color_space {
+            ColorSpace::Float => std::array::from_fn(|c| self.rgba32f[i + c] as f64),
+            ColorSpace::Linear => std::array::from_fn(|c| self.rgba8[i + c] as f64 / 255.0),
+            ColorSpace::Srgb => std::array::from_fn(|c| {
+                let v = self.rgba8[i + c] as f64 / 255.0;
+                if c == 3 { v } else { crate::metrics::srgb_to_linear(v) }
+            }),
+        }
+    }
+
+    /// The raw RGBA8 texel of layer 0 at integer coordinates, wrapped (repeat).
     pub fn texel(&self, x: i64, y: i64) -> [u8; 4] {
         let x = x.rem_euclid(self.width as i64) as usize;
         let y = y.rem_euclid(self.height as i64) as usize;
@@ -89,6 +162,8 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     /// Texture coordinates, one per position (v = 0 is the first texture row).
     pub uvs: Vec<Vec2>,
+    /// A second texture-coordinate set (light maps), one per position, or empty.
+    pub uvs1: Vec<Vec2>,
     /// MikkTSpace tangents, `xyz` unit tangent and `w` = ±1 handedness, so that the
     /// bitangent is `w · cross(n, t)`. Empty until [`Mesh::with_tangents`] is called.
     pub tangents: Vec<Vec4>,
@@ -116,6 +191,9 @@ impl Mesh {
         if !self.tangents.is_empty() && self.tangents.len() != n {
             return fail(format!("{n} positions but {} tangents", self.tangents.len()));
         }
+        if !self.uvs1.is_empty() && self.uvs1.len() != n {
+            return fail(format!("{n} positions but {} second-set uvs", self.uvs1.len()));
+        }
         if self.indices.len() % 3 != 0 {
             return fail(format!("{} indices is not a multiple of 3", self.indices.len()));
         }
@@ -139,46 +217,6 @@ impl Mesh {
     }
 }
 
-/// A surface's factors and maps, following the shading equation in `DESIGN.md`.
-#[derive(Clone, Debug)]
-pub struct Material {
-    /// For debug names.
-    pub name: String,
-    /// `k_d` factor (linear RGB), multiplied with the diffuse map.
-    pub diffuse_color: Vec3,
-    /// `k_s` (linear RGB).
-    pub specular_color: Vec3,
-    /// `k_a` factor (linear RGB); times the diffuse map's texel, times the scene's `L_a`.
-    pub ambient_color: Vec3,
-    /// Phong exponent `α`.
-    pub shininess: f32,
-    /// Diffuse (albedo) map, sRGB.
-    pub diffuse_map: Option<Arc<Texture>>,
-    /// Tangent-space normal map, linear: `n = 2·texel − 1`.
-    pub normal_map: Option<Arc<Texture>>,
-}
-
-impl Default for Material {
-    fn default() -> Self {
-        Self {
-            name: "default".into(),
-            diffuse_color: Vec3::splat(0.8),
-            specular_color: Vec3::splat(0.0),
-            ambient_color: Vec3::splat(0.8),
-            shininess: 32.0,
-            diffuse_map: None,
-            normal_map: None,
-        }
-    }
-}
-
-impl Material {
-    /// Whether shading this material needs per-vertex tangents.
-    pub fn needs_tangents(&self) -> bool {
-        self.normal_map.is_some()
-    }
-}
-
 /// A light source. Colours are linear RGB radiance already multiplied by intensity.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
@@ -191,6 +229,80 @@ pub enum Light {
         /// `L_s`, the specular radiance.
         specular: Vec3,
     },
+    /// A point light with the classic attenuation `1 / (k_c + k_l·d + k_q·d²)`.
+    Point {
+        /// World-space position.
+        position: Vec3,
+        /// `L_d`.
+        diffuse: Vec3,
+        /// `L_s`.
+        specular: Vec3,
+        /// `(k_c, k_l, k_q)`.
+        attenuation: Vec3,
+    },
+    /// A spot light: a point light limited to a cone, fading smoothly from `inner` to
+    /// `outer` (half-angles, radians).
+    Spot {
+        /// World-space position.
+        position: Vec3,
+        /// Direction of the cone's axis.
+        direction: Vec3,
+        /// `L_d`.
+        diffuse: Vec3,
+        /// `L_s`.
+        specular: Vec3,
+        /// `(k_c, k_l, k_q)`.
+        attenuation: Vec3,
+        /// Half-angle of full intensity.
+        inner: f32,
+        /// Half-angle beyond which the light is zero.
+        outer: f32,
+    },
+}
+
+impl Light {
+    /// 0 directional, 1 point, 2 spot: the order lights are packed in the frame uniforms.
+    pub fn kind_index(&self) -> usize {
+        match self {
+            Light::Directional { .. } => 0,
+            Light::Point { .. } => 1,
+            Light::Spot { .. } => 2,
+        }
+    }
+
+    fn validate(&self, i: usize) -> crate::Result<()> {
+        let bad = |m: &str| Err(crate::Error::invalid("light", format!("light {i}: {m}")));
+        let finite = match *self {
+            Light::Directional { direction, diffuse, specular } => {
+                if direction.length_squared() == 0.0 {
+                    return bad("direction is zero");
+                }
+                direction.is_finite() && diffuse.is_finite() && specular.is_finite()
+            }
+            Light::Point { position, diffuse, specular, attenuation } => {
+                position.is_finite() && diffuse.is_finite() && specular.is_finite() && attenuation.is_finite()
+            }
+            Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer } => {
+                if !(0.0..=outer).contains(&inner) || outer >= std::f32::consts::FRAC_PI_2 {
+                    return bad("spot angles need 0 <= inner <= outer < 90 degrees");
+                }
+                if direction.length_squared() == 0.0 {
+                    return bad("direction is zero");
+                }
+                position.is_finite() && direction.is_finite() && diffuse.is_finite() && specular.is_finite()
+                    && attenuation.is_finite()
+            }
+        };
+        if !finite {
+            return bad("has a non-finite value");
+        }
+        if let Light::Point { attenuation, .. } | Light::Spot { attenuation, .. } = self {
+            if attenuation.min_element() < 0.0 || attenuation.max_element() <= 0.0 {
+                return bad("attenuation (k_c, k_l, k_q) must be >= 0 and not all zero");
+            }
+        }
+        Ok(())
+    }
 }
 
 /// A perspective camera looking from `eye` at `target`.
@@ -249,6 +361,13 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// What to draw.
     pub objects: Vec<Object>,
+    /// The environment cube map (set 0): reflected and refracted by materials that ask for
+    /// it, and drawn as the background by the sky pass when `sky` is set.
+    pub environment: Option<Arc<Texture>>,
+    /// Draw the environment as the background (the sky pass).
+    pub sky: bool,
+    /// Maximum sampler anisotropy for mipmapped maps (1 = off).
+    pub anisotropy: u32,
 }
 
 /// Lights beyond this count are rejected; the frame uniform holds a fixed-size array.
@@ -263,6 +382,26 @@ impl Scene {
                 format!("`{}` has {} lights; at most {MAX_LIGHTS} are supported", self.name, self.lights.len()),
             ));
         }
+        for (i, l) in self.lights.iter().enumerate() {
+            l.validate(i)?;
+        }
+        for m in &self.materials {
+            m.validate()?;
+        }
+        if self.materials.iter().any(|m| m.environment.is_some()) && self.environment.is_none() {
+            return Err(crate::Error::invalid(
+                "scene",
+                format!("`{}`: a material reflects or refracts the environment but the scene has none", self.name),
+            ));
+        }
+        if let Some(env) = &self.environment {
+            if !env.is_cube() {
+                return Err(crate::Error::invalid("scene", format!("environment `{}` is not a cube map", env.name)));
+            }
+        }
+        if self.sky && self.environment.is_none() {
+            return Err(crate::Error::invalid("scene", format!("`{}`: sky = true needs an environment", self.name)));
+        }
         for (i, o) in self.objects.iter().enumerate() {
             if o.material >= self.materials.len() {
                 return Err(crate::Error::invalid(
@@ -274,11 +413,18 @@ impl Scene {
                 return Err(crate::Error::invalid("scene", format!("object {i} has a non-finite transform")));
             }
             o.mesh.validate()?;
-            if self.materials[o.material].needs_tangents() && o.mesh.tangents.is_empty() {
+            let m = &self.materials[o.material];
+            if m.needs_uv1() && o.mesh.uvs1.is_empty() {
+                return Err(crate::Error::invalid(
+                    "scene",
+                    format!("object {i}: material `{}` reads uv set 1 but mesh `{}` has none", m.name, o.mesh.name),
+                ));
+            }
+            if m.needs_tangents() && o.mesh.tangents.is_empty() {
                 return Err(crate::Error::invalid(
                     "scene",
                     format!(
-                        "object {i}: material `{}` has a normal map but mesh `{}` has no tangents (call Mesh::with_tangents)",
+                        "object {i}: material `{}` needs tangents but mesh `{}` has none (call Mesh::with_tangents)",
                         self.materials[o.material].name, o.mesh.name
                     ),
                 ));

@@ -1,0 +1,401 @@
+//! Materials: the factors and maps of the shading equation
+//!
+//! ```text
+//! I = g · ( k_e + Σ_i [ L_d^i k_d (n·l_i) + L_s^i k_s (h_i·n)^α ] + L_a k_a )
+//! ```
+//!
+//! Every map is optional and each has its own sampler (wrap mode, filter) and UV transform,
+//! so a material is a list of [`TextureMap`]s indexed by [`MapKind`]. What a map does:
+//!
+//! | map | colour space | role |
+//! | --- | --- | --- |
+//! | diffuse | sRGB | `k_d = diffuse_color × texel`; its alpha joins the opacity |
+//! | ambient | sRGB | `k_a = ambient_color × texel` (without it, `k_a = ambient_color × k_d`'s texel) |
+//! | specular | sRGB | `k_s = specular_color × texel` |
+//! | gloss | UNORM | `α = 2^(11·g)`, g = red channel: exponents 1 … 2048 |
+//! | emission | sRGB | `k_e = emission_color × texel`, independent of normals and lights |
+//! | normal | UNORM | tangent-space normal `n = 2·texel − 1` (optionally green-down, two-channel) |
+//! | object normal | UNORM | object-space normal `n = 2·texel − 1`; no tangents needed |
+//! | bump | UNORM | height field (red channel) perturbing `n` ([`BumpMode`]) |
+//! | alpha | UNORM | red channel multiplies the opacity ([`AlphaMode`]) |
+//! | light map | sRGB or float | incident light on uv set 1: `(ambient + diffuse) × texel` |
+
+use std::sync::Arc;
+
+use glam::{Vec2, Vec3};
+
+use super::{ColorSpace, Texture};
+
+/// The kinds of 2D map a material can carry; the discriminant is the map's slot in
+/// [`Material::maps`], its bit in the variant key and (plus one) its set-1 binding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum MapKind {
+    /// `k_d` (sRGB).
+    Diffuse = 0,
+    /// `k_a` (sRGB).
+    Ambient,
+    /// `k_s` (sRGB).
+    Specular,
+    /// `α` (UNORM).
+    Gloss,
+    /// `k_e` (sRGB).
+    Emission,
+    /// Tangent-space normal (UNORM).
+    Normal,
+    /// Object-space normal (UNORM).
+    ObjectNormal,
+    /// Height (UNORM).
+    Bump,
+    /// Opacity (UNORM).
+    Alpha,
+    /// Precomputed incident light on uv set 1 (sRGB or float).
+    LightMap,
+}
+
+impl MapKind {
+    /// Number of kinds.
+    pub const COUNT: usize = 10;
+    /// Every kind, in slot order.
+    pub const ALL: [MapKind; MapKind::COUNT] = [
+        MapKind::Diffuse,
+        MapKind::Ambient,
+        MapKind::Specular,
+        MapKind::Gloss,
+        MapKind::Emission,
+        MapKind::Normal,
+        MapKind::ObjectNormal,
+        MapKind::Bump,
+        MapKind::Alpha,
+        MapKind::LightMap,
+    ];
+
+    /// Lower-case name used in scene files, stats and GLSL defines (`HAS_<NAME>_MAP`).
+    pub fn name(self) -> &'static str {
+        match self {
+            MapKind::Diffuse => "diffuse",
+            MapKind::Ambient => "ambient",
+            MapKind::Specular => "specular",
+            MapKind::Gloss => "gloss",
+            MapKind::Emission => "emission",
+            MapKind::Normal => "normal",
+            MapKind::ObjectNormal => "object_normal",
+            MapKind::Bump => "bump",
+            MapKind::Alpha => "alpha",
+            MapKind::LightMap => "light",
+        }
+    }
+
+    /// The colour spaces this kind accepts: colour maps are sRGB, data maps UNORM; light maps
+    /// may also be float.
+    pub fn accepts(self, cs: ColorSpace) -> bool {
+        match self {
+            MapKind::Diffuse | MapKind::Ambient | MapKind::Specular | MapKind::Emission => cs == ColorSpace::Srgb,
+            MapKind::LightMap => cs != ColorSpace::Linear,
+            _ => cs == ColorSpace::Linear,
+        }
+    }
+}
+
+/// What happens outside [0, 1] in u and v.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Wrap {
+    /// Tile.
+    #[default]
+    Repeat,
+    /// Tile, mirroring every other tile.
+    MirroredRepeat,
+    /// Repeat the edge texel.
+    ClampToEdge,
+    /// Use the border colour (opaque black).
+    ClampToBorder,
+}
+
+/// How texels are filtered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Filter {
+    /// Nearest texel, level 0 only.
+    Nearest,
+    /// Bilinear, level 0 only.
+    Linear,
+    /// Trilinear over the mip chain.
+    #[default]
+    Mipmapped,
+    /// Trilinear plus anisotropic filtering up to the scene's anisotropy.
+    Anisotropic,
+}
+
+/// A per-map UV transform applied in the shader:
+/// `uv' = R(rotation) · (uv · scale) + offset` (rotation about the uv origin, radians).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvTransform {
+    /// Tiling (repeat count).
+    pub scale: Vec2,
+    /// Shift, after scale and rotation.
+    pub offset: Vec2,
+    /// Counter-clockwise rotation in radians.
+    pub rotation: f32,
+}
+
+impl Default for UvTransform {
+    fn default() -> Self {
+        Self { scale: Vec2::ONE, offset: Vec2::ZERO, rotation: 0.0 }
+    }
+}
+
+impl UvTransform {
+    /// Applies the transform.
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let s = uv * self.scale;
+        let (sin, cos) = self.rotation.sin_cos();
+        Vec2::new(cos * s.x - sin * s.y, sin * s.x + cos * s.y) + self.offset
+    }
+
+    fn is_finite(&self) -> bool {
+        self.scale.is_finite() && self.offset.is_finite() && self.rotation.is_finite()
+    }
+}
+
+/// One map of a material: a texture with its sampler state, UV transform and UV set.
+#[derive(Clone, Debug)]
+pub struct TextureMap {
+    /// The image (shared: the same texture in two materials is uploaded once).
+    pub texture: Arc<Texture>,
+    /// Wrap mode (u and v).
+    pub wrap: Wrap,
+    /// Filter.
+    pub filter: Filter,
+    /// UV transform.
+    pub transform: UvTransform,
+    /// Which uv set to read: 0, or 1 (light maps default to 1).
+    pub uv_set: u8,
+}
+
+impl TextureMap {
+    /// A map with default sampling (repeat, mipmapped, identity transform, uv set 0).
+    pub fn new(texture: Arc<Texture>) -> Self {
+        Self { texture, wrap: Wrap::Repeat, filter: Filter::Mipmapped, transform: UvTransform::default(), uv_set: 0 }
+    }
+
+    /// Sets the wrap mode.
+    pub fn wrap(mut self, wrap: Wrap) -> Self {
+        self.wrap = wrap;
+        self
+    }
+
+    /// Sets the filter.
+    pub fn filter(mut self, filter: Filter) -> Self {
+        self.filter = filter;
+        self
+    }
+
+    /// Sets the UV transform.
+    pub fn transform(mut self, t: UvTransform) -> Self {
+        self.transform = t;
+        self
+    }
+
+    /// Sets the uv set.
+    pub fn uv_set(mut self, set: u8) -> Self {
+        self.uv_set = set;
+        self
+    }
+}
+
+/// Specular lobe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum SpecularModel {
+    /// `(r·v)^α` with `r = reflect(−l, n)`: the lecture's fragment shader.
+    #[default]
+    Phong,
+    /// `(h·n)^α` with `h = normalize(l + v)`: the equation in DESIGN.md.
+    BlinnPhong,
+}
+
+/// How a bump (height) map perturbs the normal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum BumpMode {
+    /// Central differences of the height in texel space, along the tangent frame (needs
+    /// tangents); equals the normal map derived from the same height.
+    #[default]
+    TexelDifferences,
+    /// Screen-space derivatives of position and height (Mikkelsen's surface gradient): no
+    /// tangents needed.
+    SurfaceGradient,
+}
+
+/// How opacity is used.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum AlphaMode {
+    /// Ignore opacity.
+    #[default]
+    Opaque,
+    /// Alpha test: fragments with opacity below `cutoff` are discarded.
+    Mask {
+        /// Threshold in [0, 1].
+        cutoff: f32,
+    },
+    /// Blend over what is behind, drawn after the opaque objects, sorted back to front.
+    Blend,
+}
+
+/// What a material does with the scene's environment map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EnvironmentMode {
+    /// Adds `strength · F · env(reflect(−v, n))`, `F` Schlick's Fresnel with `F0` from `ior`.
+    Reflect {
+        /// Weight of the reflection.
+        strength: f32,
+    },
+    /// Replaces a `strength` share of the local shading by `F·env(r) + (1 − F)·env(t)`, with
+    /// `t = refract(−v, n, 1/ior)`.
+    Refract {
+        /// Weight of the see-through look.
+        strength: f32,
+    },
+}
+
+/// A surface's factors and maps (see the module docs for each map's role).
+#[derive(Clone, Debug)]
+pub struct Material {
+    /// For debug names and error messages.
+    pub name: String,
+    /// `k_d` factor (linear RGB).
+    pub diffuse_color: Vec3,
+    /// `k_a` factor (linear RGB).
+    pub ambient_color: Vec3,
+    /// `k_s` factor (linear RGB).
+    pub specular_color: Vec3,
+    /// `k_e` factor (linear RGB).
+    pub emission_color: Vec3,
+    /// `α` without a gloss map (≥ 1).
+    pub shininess: f32,
+    /// Opacity factor in [0, 1] (MTL `d`).
+    pub opacity: f32,
+    /// Index of refraction (MTL `Ni`): Fresnel `F0 = ((ior − 1)/(ior + 1))²` and refraction.
+    pub ior: f32,
+    /// Phong or Blinn-Phong.
+    pub specular_model: SpecularModel,
+    /// Opaque, mask or blend.
+    pub alpha_mode: AlphaMode,
+    /// The maps, indexed by [`MapKind`] discriminant.
+    pub maps: [Option<TextureMap>; MapKind::COUNT],
+    /// The normal map is DirectX-style (green points down): its y is negated.
+    pub normal_green_down: bool,
+    /// The normal map stores only x and y; z is reconstructed as `sqrt(1 − x² − y²)`.
+    pub normal_two_channel: bool,
+    /// How the bump map perturbs the normal.
+    pub bump_mode: BumpMode,
+    /// Bump strength: height units per texel (MTL `-bm`); 1 means a full 0→1 step across one
+    /// texel tilts the normal by 45°.
+    pub bump_scale: f32,
+    /// Reflection or refraction of the scene's environment.
+    pub environment: Option<EnvironmentMode>,
+    /// Render both faces (no back-face culling).
+    pub double_sided: bool,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            name: "default".into(),
+            diffuse_color: Vec3::splat(0.8),
+            ambient_color: Vec3::splat(1.0),
+            specular_color: Vec3::ZERO,
+            emission_color: Vec3::ZERO,
+            shininess: 32.0,
+            opacity: 1.0,
+            ior: 1.5,
+            specular_model: SpecularModel::Phong,
+            alpha_mode: AlphaMode::Opaque,
+            maps: Default::default(),
+            normal_green_down: false,
+            normal_two_channel: false,
+            bump_mode: BumpMode::TexelDifferences,
+            bump_scale: 1.0,
+            environment: None,
+            double_sided: false,
+        }
+    }
+}
+
+impl Material {
+    /// A named default material.
+    pub fn named(name: impl Into<String>) -> Self {
+        Self { name: name.into(), ..Default::default() }
+    }
+
+    /// The map of `kind`, if any.
+    pub fn map(&self, kind: MapKind) -> Option<&TextureMap> {
+        self.maps[kind as usize].as_ref()
+    }
+
+    /// Sets (or clears) the map of `kind`; light maps default to uv set 1.
+    pub fn set_map(&mut self, kind: MapKind, map: Option<TextureMap>) {
+        self.maps[kind as usize] = map.map(|m| if kind == MapKind::LightMap && m.uv_set == 0 { m.uv_set(1) } else { m });
+    }
+
+    /// Builder form of [`Material::set_map`] taking just a texture.
+    pub fn with_map(mut self, kind: MapKind, texture: Arc<Texture>) -> Self {
+        self.set_map(kind, Some(TextureMap::new(texture)));
+        self
+    }
+
+    /// Whether shading needs per-vertex tangents: a tangent-space normal map, or a bump map
+    /// in texel-difference mode.
+    pub fn needs_tangents(&self) -> bool {
+        self.map(MapKind::Normal).is_some()
+            || (self.map(MapKind::Bump).is_some() && self.bump_mode == BumpMode::TexelDifferences)
+    }
+
+    /// Whether any map reads uv set 1.
+    pub fn needs_uv1(&self) -> bool {
+        self.maps.iter().flatten().any(|m| m.uv_set == 1)
+    }
+
+    /// Checks factors and maps, with errors naming the material and the fault.
+    pub fn validate(&self) -> crate::Result<()> {
+        let bad = |m: String| Err(crate::Error::invalid("material", format!("`{}`: {m}", self.name)));
+        let colors = [self.diffuse_color, self.ambient_color, self.specular_color, self.emission_color];
+        if colors.iter().any(|c| !c.is_finite() || c.min_element() < 0.0) {
+            return bad("colours must be finite and non-negative".into());
+        }
+        if !(self.shininess.is_finite() && self.shininess >= 1.0) {
+            return bad(format!("shininess {} must be >= 1", self.shininess));
+        }
+        if !(0.0..=1.0).contains(&self.opacity) {
+            return bad(format!("opacity {} must be in [0, 1]", self.opacity));
+        }
+        if !(self.ior.is_finite() && self.ior >= 1.0) {
+            return bad(format!("ior {} must be >= 1", self.ior));
+        }
+        if !self.bump_scale.is_finite() {
+            return bad("bump scale is not finite".into());
+        }
+        if let AlphaMode::Mask { cutoff } = self.alpha_mode {
+            if !(0.0..=1.0).contains(&cutoff) {
+                return bad(format!("alpha cutoff {cutoff} must be in [0, 1]"));
+            }
+        }
+        if self.map(MapKind::Normal).is_some() && self.map(MapKind::ObjectNormal).is_some() {
+            return bad("has both a tangent-space and an object-space normal map; use one".into());
+        }
+        for kind in MapKind::ALL {
+            let Some(m) = self.map(kind) else { continue };
+            if m.texture.is_cube() {
+                return bad(format!("{} map `{}` is a cube map", kind.name(), m.texture.name));
+            }
+            if !kind.accepts(m.texture.color_space) {
+                return bad(format!(
+                    "{} map `{}` is {:?}; colour maps must be sRGB and data maps linear (UNORM)",
+                    kind.name(),
+                    m.texture.name,
+                    m.texture.color_space
+                ));
+            }
+            if m.uv_set > 1 || !m.transform.is_finite() {
+                return bad(format!("{} map: uv set must be 0 or 1 and the transform finite", kind.name()));
+            }
+        }
+        Ok(())
+    }
+}
