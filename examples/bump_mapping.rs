@@ -10,7 +10,8 @@
 
 use std::path::PathBuf;
 
-use lamina::{RenderOptions, Renderer, RendererConfig, metrics, scene::builtin};
+use lamina::scene::{MapKind, builtin};
+use lamina::{RenderOptions, Renderer, RendererConfig, metrics};
 
 fn main() -> lamina::Result<()> {
     let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "target/examples".into()));
@@ -20,7 +21,7 @@ fn main() -> lamina::Result<()> {
     let bumped = builtin::build("showcase")?;
     let mut flat = bumped.clone();
     for m in &mut flat.materials {
-        m.normal_map = None; // the variant without HAS_NORMAL_MAP: no tangent stream either
+        m.set_map(MapKind::Normal, None); // the variant without HAS_NORMAL_MAP: no tangent stream either
     }
 
     let a = renderer.render_offscreen(&bumped, &opts)?;

@@ -1,5 +1,5 @@
-// The lecture's local illumination terms, one function each. Vectors are unit length and
-// in one common space (tangent space when a normal map is bound, world space otherwise).
+// The lecture's local illumination terms, one function each. Vectors are unit length and in
+// one common space.
 
 // Lambert diffuse:  L_d * k_d * max(0, n·l)
 vec3 lambert(vec3 n, vec3 l, vec3 kd, vec3 Ld) {
@@ -8,8 +8,7 @@ vec3 lambert(vec3 n, vec3 l, vec3 kd, vec3 Ld) {
 
 // Phong specular, as in the lecture's fragment shader:
 //     L_s * k_s * max(0, r·v)^alpha,   r = reflect(-l, n)
-// One guard: no highlight when the light is behind the surface (n·l <= 0), so light
-// cannot leak through to the dark side.
+// One guard: no highlight when the light is behind the surface (n·l <= 0).
 vec3 phong_specular(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
     if (dot(n, l) <= 0.0) {
         return vec3(0.0);
@@ -18,7 +17,33 @@ vec3 phong_specular(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
     return Ls * ks * pow(max(dot(r, v), 0.0), alpha);
 }
 
+// Blinn-Phong specular, as in the equation:
+//     L_s * k_s * max(0, h·n)^alpha,   h = normalize(l + v)
+vec3 blinn_phong_specular(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
+    if (dot(n, l) <= 0.0) {
+        return vec3(0.0);
+    }
+    vec3 h = normalize(l + v);
+    return Ls * ks * pow(max(dot(h, n), 0.0), alpha);
+}
+
 // Ambient:  L_a * k_a
 vec3 ambient(vec3 ka, vec3 La) {
     return La * ka;
+}
+
+// Distance attenuation of point and spot lights:  g = 1 / (k_c + k_l d + k_q d^2)
+float attenuation(vec3 k, float d) {
+    return 1.0 / max(k.x + k.y * d + k.z * d * d, 1e-6);
+}
+
+// Spot cone: 1 inside the inner half-angle, 0 outside the outer, smooth in between.
+float spot_cone(vec3 spot_dir, vec3 l, vec2 cos_inner_outer) {
+    float c = dot(-l, spot_dir);
+    return smoothstep(cos_inner_outer.y, cos_inner_outer.x, c);
+}
+
+// Gloss texel g in [0, 1] -> Phong exponent:  alpha = 2^(11 g), i.e. 1 ... 2048.
+float gloss_to_exponent(float g) {
+    return exp2(11.0 * g);
 }

@@ -1,49 +1,176 @@
 #version 450
-// The lecture's bump-mapping fragment shader, ported to Vulkan GLSL 450:
-//     I = sum_i [ L_d k_d max(0, n·l_i) + L_s k_s max(0, r_i·v)^alpha ] + L_a k_a
-// with n decoded from the normal map (n = 2*texel - 1) in tangent space.
+// lamina's general fragment shader: the equation of DESIGN.md,
+//     I = k_e + sum_i g_i [ L_d k_d max(0, n·l_i) + L_s k_s spec(n, l_i, v)^alpha ] + L_a k_a
+// with every map optional (HAS_* defines of the variant, or run-time flags in the uber-shader),
+// then environment reflection / refraction and the alpha mode.
 
 #include "bindings.glsl"
+#include "uv.glsl"
 #include "normal_mapping.glsl"
+#include "bump_mapping.glsl"
 #include "lighting.glsl"
+#include "environment.glsl"
 
-layout(location = 0) in vec2 v_uv;
-#ifndef HAS_NORMAL_MAP
+layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
+layout(location = 2) in vec2 v_uv;
+#if HAS_OBJECT_NORMAL_MAP
+layout(location = 3) flat in uint v_object;
 #endif
-layout(location = 2) in vec3 v_view;
-#if LIGHT_COUNT > 0
-layout(location = 3) in vec3 v_light[LIGHT_COUNT];
+#if HAS_TANGENTS
+layout(location = 4) in vec4 v_tangent;
+#endif
+#if HAS_UV1
+layout(location = 5) in vec2 v_uv1;
 #endif
 
 layout(location = 0) out vec4 out_color;    // sRGB target: the hardware encodes
 layout(location = 1) out vec4 out_linear;   // float target: exact linear value, NaNs kept
 
-void main() {
-#ifdef HAS_NORMAL_MAP
-    vec3 n = decode_normal(texture(normal_map, v_uv).rgb);
+vec2 uv_for(int kind) {
+#if HAS_UV1
+    return map_uv(kind, v_uv, v_uv1);
 #else
-    vec3 n = normalize(v_normal);
+    return map_uv(kind, v_uv, v_uv);
 #endif
-    vec3 v = normalize(v_view);
-    // k_d = diffuse colour x diffuse map; k_a = ambient colour x the same texel, so ambient
-    // light is tinted by the surface's albedo as the diffuse light is.
-    vec3 albedo = vec3(1.0);
-#ifdef HAS_DIFFUSE_MAP
-    albedo = texture(diffuse_map, v_uv).rgb;
-#endif
-    vec3 kd = material.diffuse_color.rgb * albedo;
-    vec3 ka = material.ambient_color.rgb * albedo;
-    vec3 ks = material.specular_color.rgb;
-    float alpha = material.specular_color.w;
-    vec3 color = ambient(ka, frame.ambient_light.rgb);
-#if LIGHT_COUNT > 0
-    for (int i = 0; i < LIGHT_COUNT; ++i) {
-        vec3 l = normalize(v_light[i]);
-        color += lambert(n, l, kd, frame.lights[i].diffuse.rgb);
-        color += phong_specular(n, l, v, ks, alpha, frame.lights[i].specular.rgb);
+}
+
+// The shading normal: geometric, then at most one of tangent-space map, object-space map or
+// bump map (Material::validate allows only one).
+vec3 shading_normal(vec3 n) {
+#if HAS_NORMAL_MAP
+    if (enabled(MAP_NORMAL)) {
+        vec3 t = normalize(v_tangent.xyz);
+        vec3 b = bitangent(n, t, v_tangent.w);
+        vec3 texel = texture(normal_map, uv_for(MAP_NORMAL)).rgb;
+        n = tangent_to_world(decode_normal_map(texel, NORMAL_GREEN_DOWN, NORMAL_TWO_CHANNEL), t, b, n);
     }
 #endif
-    out_color = vec4(color, 1.0);
-    out_linear = vec4(color, 1.0);
+#if HAS_OBJECT_NORMAL_MAP
+    if (enabled(MAP_OBJECT_NORMAL)) {
+        vec3 n_obj = decode_normal(texture(object_normal_map, uv_for(MAP_OBJECT_NORMAL)).rgb);
+        n = normalize(mat3(transforms.objects[v_object].normal_matrix) * n_obj);
+    }
+#endif
+#if HAS_BUMP_MAP
+    if (enabled(MAP_BUMP)) {
+        float k = material.params.x;
+        if (BUMP_MODE == BUMP_SURFACE_GRADIENT) {
+            n = bump_surface_gradient(bump_map, uv_for(MAP_BUMP), k, v_world, n);
+        }
+#if HAS_TANGENTS
+        if (BUMP_MODE == BUMP_TEXEL) {
+            vec3 t = normalize(v_tangent.xyz);
+            vec3 b = bitangent(n, t, v_tangent.w);
+            n = tangent_to_world(bump_texel_differences(bump_map, uv_for(MAP_BUMP), k), t, b, n);
+        }
+#endif
+    }
+#endif
+    return n;
+}
+
+vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
+    if (SPECULAR_MODEL == SPECULAR_BLINN_PHONG) {
+        return blinn_phong_specular(n, l, v, ks, alpha, Ls);
+    }
+    return phong_specular(n, l, v, ks, alpha, Ls);
+}
+
+void main() {
+    vec3 n = normalize(v_normal);
+    if (!gl_FrontFacing) {
+        n = -n;   // double-sided materials light their back faces as front faces
+    }
+
+    // Opacity: factor x diffuse alpha x alpha map; the mask mode discards below the cutoff.
+    float opacity = material.diffuse_color.a;
+    vec3 albedo = vec3(1.0);
+#if HAS_DIFFUSE_MAP
+    if (enabled(MAP_DIFFUSE)) {
+        vec4 t = texture(diffuse_map, uv_for(MAP_DIFFUSE));
+        albedo = t.rgb;
+        opacity *= t.a;
+    }
+#endif
+#if HAS_ALPHA_MAP
+    if (enabled(MAP_ALPHA)) {
+        opacity *= texture(alpha_map, uv_for(MAP_ALPHA)).r;
+    }
+#endif
+    if (ALPHA_MODE == ALPHA_MASK && opacity < material.emission_color.a) {
+        discard;
+    }
+
+    n = shading_normal(n);
+    vec3 v = normalize(frame.camera_pos.xyz - v_world);
+
+    vec3 kd = material.diffuse_color.rgb * albedo;
+    vec3 ka = material.ambient_color.rgb * albedo;
+#if HAS_AMBIENT_MAP
+    if (enabled(MAP_AMBIENT)) {
+        ka = material.ambient_color.rgb * texture(ambient_map, uv_for(MAP_AMBIENT)).rgb;
+    }
+#endif
+    vec3 ks = material.specular_color.rgb;
+#if HAS_SPECULAR_MAP
+    if (enabled(MAP_SPECULAR)) {
+        ks *= texture(specular_map, uv_for(MAP_SPECULAR)).rgb;
+    }
+#endif
+    float alpha = material.specular_color.a;
+#if HAS_GLOSS_MAP
+    if (enabled(MAP_GLOSS)) {
+        alpha = gloss_to_exponent(texture(gloss_map, uv_for(MAP_GLOSS)).r);
+    }
+#endif
+    vec3 ke = material.emission_color.rgb;
+#if HAS_EMISSION_MAP
+    if (enabled(MAP_EMISSION)) {
+        ke *= texture(emission_map, uv_for(MAP_EMISSION)).rgb;
+    }
+#endif
+
+    vec3 diffuse = vec3(0.0);
+    vec3 specular = vec3(0.0);
+    for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
+        Light light = frame.lights[i];
+        vec3 l = -light.direction.xyz;
+        diffuse += lambert(n, l, kd, light.diffuse.rgb);
+        specular += specular_term(n, l, v, ks, alpha, light.specular.rgb);
+    }
+    for (int i = NUM_DIRECTIONAL; i < NUM_DIRECTIONAL + NUM_POINT + NUM_SPOT; ++i) {
+        Light light = frame.lights[i];
+        vec3 to_light = light.position.xyz - v_world;
+        float d = length(to_light);
+        vec3 l = to_light / max(d, 1e-6);
+        float g = attenuation(light.attenuation.xyz, d);
+        if (i >= NUM_DIRECTIONAL + NUM_POINT) {
+            g *= spot_cone(light.direction.xyz, l, light.cone.xy);
+        }
+        diffuse += g * lambert(n, l, kd, light.diffuse.rgb);
+        specular += g * specular_term(n, l, v, ks, alpha, light.specular.rgb);
+    }
+    vec3 ambient_term = ambient(ka, frame.ambient_light.rgb);
+#if HAS_LIGHT_MAP
+    if (enabled(MAP_LIGHT)) {
+        // Precomputed incident light scales the diffuse and ambient terms.
+        vec3 baked = texture(light_map, uv_for(MAP_LIGHT)).rgb;
+        diffuse *= baked;
+        ambient_term *= baked;
+    }
+#endif
+    vec3 color = ke + ambient_term + diffuse + specular;
+
+#if HAS_ENVIRONMENT
+    if (ENV_MODE == ENV_REFLECT) {
+        color = environment_reflect(color, n, v, material.ambient_color.a, material.params.y);
+    } else if (ENV_MODE == ENV_REFRACT) {
+        color = environment_refract(color, n, v, material.ambient_color.a, material.params.y);
+    }
+#endif
+
+    float out_alpha = ALPHA_MODE == ALPHA_BLEND ? opacity : 1.0;
+    out_color = vec4(color, out_alpha);
+    out_linear = vec4(color, out_alpha);
 }

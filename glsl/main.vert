@@ -1,49 +1,48 @@
 #version 450
-// The lecture's bump-mapping vertex shader, ported to Vulkan GLSL 450: it builds the TBN
-// basis per vertex and moves the light and view vectors into tangent space, so the fragment
-// shader can light with the normal map's texel directly.
+// lamina's general vertex shader: world-space position, normal and (when a map needs them)
+// the tangent frame and the second uv set. Lighting happens per fragment in world space, so
+// every normal source (tangent-space map, object-space map, bump) and every light type share
+// one path. The lecture's tangent-space version is lecture_bump.vert.
 
 #include "bindings.glsl"
-#include "normal_mapping.glsl"
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
-#ifdef HAS_NORMAL_MAP
+#if HAS_TANGENTS
 layout(location = 3) in vec4 in_tangent;   // xyz: tangent, w: handedness (+1 / -1)
 #endif
-
-layout(location = 0) out vec2 v_uv;
-#ifndef HAS_NORMAL_MAP
-layout(location = 1) out vec3 v_normal;    // world-space normal (the normal map replaces it)
+#if HAS_UV1
+layout(location = 4) in vec2 in_uv1;
 #endif
-layout(location = 2) out vec3 v_view;      // surface -> eye, in shading space
-#if LIGHT_COUNT > 0
-layout(location = 3) out vec3 v_light[LIGHT_COUNT];   // surface -> light, in shading space
+
+layout(location = 0) out vec3 v_world;
+layout(location = 1) out vec3 v_normal;
+layout(location = 2) out vec2 v_uv;
+#if HAS_OBJECT_NORMAL_MAP
+layout(location = 3) flat out uint v_object;   // for the object's normal matrix
+#endif
+#if HAS_TANGENTS
+layout(location = 4) out vec4 v_tangent;
+#endif
+#if HAS_UV1
+layout(location = 5) out vec2 v_uv1;
 #endif
 
 void main() {
-    vec4 world = draw.model * vec4(in_position, 1.0);
+    ObjectTransform o = transforms.objects[gl_InstanceIndex];
+    vec4 world = o.model * vec4(in_position, 1.0);
     gl_Position = frame.proj * frame.view * world;
-    vec3 n = normalize(mat3(draw.normal_matrix) * in_normal);
-    vec3 view = frame.camera_pos.xyz - world.xyz;
+    v_world = world.xyz;
+    v_normal = mat3(o.normal_matrix) * in_normal;
     v_uv = in_uv;
-#ifdef HAS_NORMAL_MAP
-    vec3 t = normalize(mat3(draw.model) * in_tangent.xyz);
-    vec3 b = bitangent(n, t, in_tangent.w);
-    v_view = to_tangent_space(view, t, b, n);
-#if LIGHT_COUNT > 0
-    for (int i = 0; i < LIGHT_COUNT; ++i) {
-        v_light[i] = to_tangent_space(-frame.lights[i].direction.xyz, t, b, n);
-    }
+#if HAS_OBJECT_NORMAL_MAP
+    v_object = uint(gl_InstanceIndex);
 #endif
-#else
-    v_normal = n;
-    v_view = view;
-#if LIGHT_COUNT > 0
-    for (int i = 0; i < LIGHT_COUNT; ++i) {
-        v_light[i] = -frame.lights[i].direction.xyz;
-    }
+#if HAS_TANGENTS
+    v_tangent = vec4(mat3(o.model) * in_tangent.xyz, in_tangent.w);
 #endif
+#if HAS_UV1
+    v_uv1 = in_uv1;
 #endif
 }

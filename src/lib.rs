@@ -31,4 +31,4 @@ pub mod scene;
 pub mod vk;
 
 pub use error::{Error, Result};
-pub use render::{Frame, RenderOptions, RenderStats, Renderer, RendererConfig};
+pub use render::{DrawOptions, Frame, RenderOptions, RenderStats, Renderer, RendererConfig, Shading};

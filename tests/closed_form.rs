@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use glam::{DVec3, Mat4, Vec2, Vec3};
 use lamina::metrics::encode_srgb8;
-use lamina::scene::{Camera, ColorSpace, Light, Material, Mesh, Object, Scene, Texture, shapes};
+use lamina::scene::{Camera, ColorSpace, Light, MapKind, Material, Mesh, Object, Scene, Texture, shapes};
 
 const W: u32 = 96;
 const H: u32 = 72;
@@ -29,14 +29,13 @@ struct Setup {
 impl Setup {
     fn material(&self) -> Material {
         Material {
-            name: "constant normal".into(),
             diffuse_color: self.kd,
             specular_color: self.ks,
             ambient_color: self.ka,
             shininess: self.shininess,
-            diffuse_map: None,
-            normal_map: Some(Arc::new(Texture::solid("constant texel", self.texel, ColorSpace::Linear))),
+            ..Material::named("constant normal")
         }
+        .with_map(MapKind::Normal, Arc::new(Texture::solid("constant texel", self.texel, ColorSpace::Linear)))
     }
 
     fn scene(&self, mesh: Mesh) -> Scene {
@@ -52,6 +51,9 @@ impl Setup {
             background: Vec3::ZERO,
             materials: vec![self.material()],
             objects: vec![Object { mesh: Arc::new(mesh), material: 0, transform: Mat4::IDENTITY }],
+            environment: None,
+            sky: false,
+            anisotropy: 1,
         }
     }
 

@@ -112,13 +112,13 @@ impl Bvh {
     }
 }
 
-/// Möller–Trumbore, front faces only (the GPU culls back faces).
+/// Möller–Trumbore; back faces only for double-sided materials (the GPU culls the rest).
 fn intersect_tri(tri: &Tri, index: usize, origin: DVec3, dir: DVec3, t_min: f64) -> Option<Hit> {
     let e1 = tri.p[1] - tri.p[0];
     let e2 = tri.p[2] - tri.p[0];
     let p = dir.cross(e2);
     let det = e1.dot(p);
-    if det <= 1e-14 {
+    if det <= 1e-14 && !(tri.double_sided && det < -1e-14) {
         return None; // back-facing or parallel
     }
     let s = origin - tri.p[0];

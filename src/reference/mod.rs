@@ -11,8 +11,8 @@ mod bvh;
 use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
 
 use crate::error::{Error, Result};
-use crate::metrics::{encode_srgb8, srgb_to_linear};
-use crate::scene::{ColorSpace, Light, Material, Scene, Texture};
+use crate::metrics::encode_srgb8;
+use crate::scene::{AlphaMode, Filter, Light, MapKind, Material, Scene, SpecularModel, TextureMap, Wrap};
 
 /// A reference image: linear RGB per pixel and its sRGB8 encoding.
 #[derive(Clone, Debug)]
@@ -33,8 +33,11 @@ pub(crate) struct Tri {
     p: [DVec3; 3],
     n: [DVec3; 3],
     uv: [DVec2; 3],
+    uv1: [DVec2; 3],
     t: [DVec4; 3],
     material: usize,
+    normal_matrix: DMat3,
+    double_sided: bool,
 }
 
 /// Where a ray hit: triangle index, barycentrics (of vertices 1 and 2), distance.
@@ -65,87 +68,229 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
                 p: [0, 1, 2].map(|k| m.transform_point3(mesh.positions[v(k)].as_dvec3())),
                 n: [0, 1, 2].map(|k| (nm * mesh.normals[v(k)].as_dvec3()).normalize_or_zero()),
                 uv: [0, 1, 2].map(|k| mesh.uvs[v(k)].as_dvec2()),
+                uv1: [0, 1, 2].map(|k| mesh.uvs1.get(v(k)).unwrap_or(&mesh.uvs[v(k)]).as_dvec2()),
                 t: [0, 1, 2].map(tangent),
                 material: o.material,
+                normal_matrix: nm,
+                double_sided: scene.materials[o.material].double_sided,
             });
         }
     }
     tris
 }
 
-/// Bilinear sample at `uv` (repeat wrap, texel centres at half-integers), decoded to linear.
-pub fn sample_bilinear(tex: &Texture, uv: DVec2) -> DVec4 {
-    let x = uv.x * tex.width as f64 - 0.5;
-    let y = uv.y * tex.height as f64 - 0.5;
+fn wrap_coord(i: i64, n: i64, wrap: Wrap) -> Option<i64> {
+    match wrap {
+        Wrap::Repeat => Some(i.rem_euclid(n)),
+        Wrap::MirroredRepeat => {
+            let m = i.rem_euclid(2 * n);
+            Some(if m < n { m } else { 2 * n - 1 - m })
+        }
+        Wrap::ClampToEdge => Some(i.clamp(0, n - 1)),
+        Wrap::ClampToBorder => (0..n).contains(&i).then_some(i),
+    }
+}
+
+/// Samples `map` at `uv` (already transformed) with its wrap mode: nearest or bilinear at
+/// level 0 (texel centres at half-integers), decoded to linear; the border is opaque black.
+pub fn sample_map(map: &TextureMap, uv: DVec2) -> DVec4 {
+    let tex = &map.texture;
+    let (w, h) = (tex.width as i64, tex.height as i64);
+    let at = |x: i64, y: i64| match (wrap_coord(x, w, map.wrap), wrap_coord(y, h, map.wrap)) {
+        (Some(x), Some(y)) => DVec4::from_array(tex.texel_linear(x, y)),
+        _ => DVec4::new(0.0, 0.0, 0.0, 1.0),
+    };
+    let x = uv.x * w as f64;
+    let y = uv.y * h as f64;
+    if map.filter == Filter::Nearest {
+        return at(x.floor() as i64, y.floor() as i64);
+    }
+    let (x, y) = (x - 0.5, y - 0.5);
     let (x0, y0) = (x.floor(), y.floor());
     let (fx, fy) = (x - x0, y - y0);
-    let decode = |t: [u8; 4]| {
-        let c = |i: usize| t[i] as f64 / 255.0;
-        match tex.color_space {
-            ColorSpace::Srgb => DVec4::new(srgb_to_linear(c(0)), srgb_to_linear(c(1)), srgb_to_linear(c(2)), c(3)),
-            ColorSpace::Linear => DVec4::new(c(0), c(1), c(2), c(3)),
-        }
-    };
-    let at = |dx: i64, dy: i64| decode(tex.texel(x0 as i64 + dx, y0 as i64 + dy));
-    let top = at(0, 0).lerp(at(1, 0), fx);
-    let bottom = at(0, 1).lerp(at(1, 1), fx);
+    let (x0, y0) = (x0 as i64, y0 as i64);
+    let top = at(x0, y0).lerp(at(x0 + 1, y0), fx);
+    let bottom = at(x0, y0 + 1).lerp(at(x0 + 1, y0 + 1), fx);
     top.lerp(bottom, fy)
 }
 
-/// The lecture's equation at one surface point, in f64:
-/// `Σ_i [L_d k_d max(0, n·l) + L_s k_s max(0, r·v)^α] + L_a k_a`, where both `k_d` and `k_a`
-/// are their colour factor times the diffuse map's texel.
-/// With a normal map the vectors are moved into tangent space, `x_ts = (x·T, x·B, x·N)`,
-/// `B = w·cross(N, T)`, and `n = normalize(2·texel − 1)`.
-pub fn shade(scene: &Scene, m: &Material, normal: DVec3, tangent: DVec4, uv: DVec2, to_eye: DVec3) -> DVec3 {
-    let albedo = m.diffuse_map.as_ref().map_or(DVec3::ONE, |t| sample_bilinear(t, uv).truncate());
-    let kd = m.diffuse_color.as_dvec3() * albedo;
-    let ka = m.ambient_color.as_dvec3() * albedo;
-    let nn = normal.normalize();
-    let (n, basis) = match &m.normal_map {
-        Some(map) => {
-            let t = tangent.truncate().normalize();
-            let b = tangent.w * nn.cross(t);
-            let texel = sample_bilinear(map, uv).truncate();
-            ((2.0 * texel - DVec3::ONE).normalize(), Some((t, b, nn)))
-        }
-        None => (nn, None),
-    };
-    let space = |x: DVec3| match basis {
-        Some((t, b, nrm)) => DVec3::new(x.dot(t), x.dot(b), x.dot(nrm)),
-        None => x,
-    };
-    let v = space(to_eye).normalize();
-    let mut color = scene.ambient_light.as_dvec3() * ka;
-    for light in &scene.lights {
-        let Light::Directional { direction, diffuse, specular } = light;
-        let l = space(-direction.as_dvec3().normalize()).normalize();
-        let ndl = n.dot(l);
-        color += diffuse.as_dvec3() * kd * ndl.max(0.0);
-        if ndl > 0.0 {
-            let r = 2.0 * ndl * n - l;
-            color += specular.as_dvec3() * m.specular_color.as_dvec3() * r.dot(v).max(0.0).powf(m.shininess as f64);
-        }
-    }
-    color
+/// What the reference needs at a surface point.
+pub struct SurfacePoint {
+    /// World position.
+    pub position: DVec3,
+    /// Interpolated world normal (not necessarily unit).
+    pub normal: DVec3,
+    /// World tangent (xyz) and handedness (w).
+    pub tangent: DVec4,
+    /// uv set 0.
+    pub uv0: DVec2,
+    /// uv set 1.
+    pub uv1: DVec2,
+    /// Object → world normal matrix (for object-space normal maps).
+    pub normal_matrix: DMat3,
 }
 
-fn shade_hit(scene: &Scene, tris: &[Tri], hit: &Hit, origin: DVec3, dir: DVec3) -> DVec3 {
+fn lookup(m: &Material, kind: MapKind, p: &SurfacePoint) -> Option<DVec4> {
+    m.map(kind).map(|map| {
+        let uv = if map.uv_set == 1 { p.uv1 } else { p.uv0 };
+        let t = map.transform;
+        let s = uv * t.scale.as_dvec2();
+        let (sin, cos) = (t.rotation as f64).sin_cos();
+        sample_map(map, DVec2::new(cos * s.x - sin * s.y, sin * s.x + cos * s.y) + t.offset.as_dvec2())
+    })
+}
+
+/// The shading normal: tangent-space map (`n' = x·T + y·B + z·N`, `B = w·cross(N, T)`), or
+/// object-space map (`n' = M_n · n_obj`), else the interpolated normal.
+fn shading_normal(m: &Material, p: &SurfacePoint) -> DVec3 {
+    let n = p.normal.normalize();
+    if let Some(texel) = lookup(m, MapKind::Normal, p) {
+        let mut ts = 2.0 * texel.truncate() - DVec3::ONE;
+        if m.normal_two_channel {
+            ts.z = (1.0 - ts.x * ts.x - ts.y * ts.y).max(0.0).sqrt();
+        }
+        if m.normal_green_down {
+            ts.y = -ts.y;
+        }
+        let ts = ts.normalize();
+        let t = p.tangent.truncate().normalize();
+        let b = p.tangent.w * n.cross(t);
+        return (ts.x * t + ts.y * b + ts.z * n).normalize();
+    }
+    if let Some(texel) = lookup(m, MapKind::ObjectNormal, p) {
+        return (p.normal_matrix * (2.0 * texel.truncate() - DVec3::ONE).normalize()).normalize();
+    }
+    n
+}
+
+/// The specular lobe: Phong `max(0, r·v)^α` or Blinn-Phong `max(0, h·n)^α`, zero when the
+/// light is behind the surface.
+fn specular(model: SpecularModel, n: DVec3, l: DVec3, v: DVec3, alpha: f64) -> f64 {
+    let ndl = n.dot(l);
+    if ndl <= 0.0 {
+        return 0.0;
+    }
+    let c = match model {
+        SpecularModel::Phong => (2.0 * ndl * n - l).dot(v),
+        SpecularModel::BlinnPhong => (l + v).normalize().dot(n),
+    };
+    c.max(0.0).powf(alpha)
+}
+
+/// The direction to `light` from `x`, and its attenuation `g` (distance and spot cone).
+fn light_at(light: &Light, x: DVec3) -> (DVec3, f64, DVec3, DVec3) {
+    let att = |k: glam::Vec3, d: f64| 1.0 / (k.x as f64 + k.y as f64 * d + k.z as f64 * d * d).max(1e-6);
+    match *light {
+        Light::Directional { direction, diffuse, specular } => {
+            (-direction.as_dvec3().normalize(), 1.0, diffuse.as_dvec3(), specular.as_dvec3())
+        }
+        Light::Point { position, diffuse, specular, attenuation } => {
+            let d = position.as_dvec3() - x;
+            (d.normalize(), att(attenuation, d.length()), diffuse.as_dvec3(), specular.as_dvec3())
+        }
+        Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer } => {
+            let d = position.as_dvec3() - x;
+            let l = d.normalize();
+            let c = (-l).dot(direction.as_dvec3().normalize());
+            let (ci, co) = ((inner as f64).cos(), (outer as f64).cos());
+            let t = ((c - co) / (ci - co).max(1e-12)).clamp(0.0, 1.0);
+            let cone = t * t * (3.0 - 2.0 * t);
+            (l, att(attenuation, d.length()) * cone, diffuse.as_dvec3(), specular.as_dvec3())
+        }
+    }
+}
+
+/// The equation of DESIGN.md at one surface point, in f64:
+/// `k_e + Σ_i g_i [L_d k_d max(0, n·l) + L_s k_s spec^α] + L_a k_a`, the diffuse and ambient
+/// terms scaled by the light map. Returns linear RGB and the opacity.
+pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint) -> (DVec3, f64) {
+    let diffuse_texel = lookup(m, MapKind::Diffuse, p).unwrap_or(DVec4::ONE);
+    let albedo = diffuse_texel.truncate();
+    let mut opacity = m.opacity as f64 * diffuse_texel.w;
+    if let Some(a) = lookup(m, MapKind::Alpha, p) {
+        opacity *= a.x;
+    }
+    let n = shading_normal(m, p);
+    let v = (scene.camera.eye.as_dvec3() - p.position).normalize();
+    let kd = m.diffuse_color.as_dvec3() * albedo;
+    let ka = m.ambient_color.as_dvec3() * lookup(m, MapKind::Ambient, p).map_or(albedo, |t| t.truncate());
+    let ks = m.specular_color.as_dvec3() * lookup(m, MapKind::Specular, p).map_or(DVec3::ONE, |t| t.truncate());
+    let alpha = lookup(m, MapKind::Gloss, p).map_or(m.shininess as f64, |t| (11.0 * t.x).exp2());
+    let ke = m.emission_color.as_dvec3() * lookup(m, MapKind::Emission, p).map_or(DVec3::ONE, |t| t.truncate());
+    let (mut diffuse, mut spec) = (DVec3::ZERO, DVec3::ZERO);
+    for light in &scene.lights {
+        let (l, g, ld, ls) = light_at(light, p.position);
+        diffuse += g * ld * kd * n.dot(l).max(0.0);
+        spec += g * ls * ks * specular(m.specular_model, n, l, v, alpha);
+    }
+    let mut ambient = scene.ambient_light.as_dvec3() * ka;
+    if let Some(baked) = lookup(m, MapKind::LightMap, p) {
+        diffuse *= baked.truncate();
+        ambient *= baked.truncate();
+    }
+    (ke + ambient + diffuse + spec, opacity)
+}
+
+/// Why the reference cannot evaluate `scene`, if it cannot (it covers the local shading
+/// model; bump mapping, environment maps and blending are the GPU's alone for now).
+pub fn unsupported(scene: &Scene) -> Option<String> {
+    scene.materials.iter().find_map(|m| {
+        let why = if m.map(MapKind::Bump).is_some() {
+            "bump maps"
+        } else if m.environment.is_some() {
+            "environment reflection or refraction"
+        } else if m.alpha_mode == AlphaMode::Blend {
+            "alpha blending"
+        } else {
+            return None;
+        };
+        Some(format!("the reference does not evaluate {why} (material `{}`)", m.name))
+    })
+}
+
+fn shade_hit(scene: &Scene, tris: &[Tri], hit: &Hit, origin: DVec3, dir: DVec3) -> (DVec3, f64) {
     let tri = &tris[hit.tri];
     let w = [1.0 - hit.b1 - hit.b2, hit.b1, hit.b2];
     let mix3 = |a: &[DVec3; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
-    let normal = mix3(&tri.n);
-    let uv = tri.uv[0] * w[0] + tri.uv[1] * w[1] + tri.uv[2] * w[2];
+    let mix2 = |a: &[DVec2; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
     let tangent = (tri.t[0] * w[0] + tri.t[1] * w[1] + tri.t[2] * w[2]).truncate().extend(tri.t[0].w);
-    let point = origin + dir * hit.t;
-    let eye = scene.camera.eye.as_dvec3();
-    shade(scene, &scene.materials[tri.material], normal, tangent, uv, eye - point)
+    let mut normal = mix3(&tri.n);
+    let m = &scene.materials[tri.material];
+    if m.double_sided && normal.dot(dir) > 0.0 {
+        normal = -normal;
+    }
+    let p = SurfacePoint {
+        position: origin + dir * hit.t,
+        normal,
+        tangent,
+        uv0: mix2(&tri.uv),
+        uv1: mix2(&tri.uv1),
+        normal_matrix: tri.normal_matrix,
+    };
+    shade(scene, m, &p)
+}
+
+/// The colour seen along a ray: the nearest hit whose alpha test passes (masked-out
+/// fragments let the ray continue, as `discard` does on the GPU).
+fn trace(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, origin: DVec3, dir: DVec3, mut t_min: f64) -> Option<DVec3> {
+    for _ in 0..64 {
+        let hit = bvh.intersect(tris, origin, dir, t_min)?;
+        let (color, opacity) = shade_hit(scene, tris, &hit, origin, dir);
+        match scene.materials[tris[hit.tri].material].alpha_mode {
+            AlphaMode::Mask { cutoff } if opacity < cutoff as f64 => t_min = hit.t * (1.0 + 1e-9) + 1e-9,
+            _ => return Some(color),
+        }
+    }
+    None
 }
 
 /// Renders `scene` at `width`×`height` with `spp` samples per pixel (rounded down to a
 /// square number, at least 1), matching the GPU camera (same view, fov and aspect).
 pub fn render(scene: &Scene, width: u32, height: u32, spp: u32) -> Result<ReferenceImage> {
     scene.validate()?;
+    if let Some(why) = unsupported(scene) {
+        return Err(Error::invalid("reference", why));
+    }
     if width == 0 || height == 0 || width > 16384 || height > 16384 {
         return Err(Error::invalid("size", format!("{width}x{height}; allowed 1..=16384")));
     }
@@ -168,10 +313,7 @@ pub fn render(scene: &Scene, width: u32, height: u32, spp: u32) -> Result<Refere
                 let ndc = DVec2::new(2.0 * sx / width as f64 - 1.0, 1.0 - 2.0 * sy / height as f64);
                 let view_dir = DVec3::new(ndc.x * tan_half * aspect, ndc.y * tan_half, -1.0);
                 let dir = inv_view.transform_vector3(view_dir).normalize();
-                sum += match bvh.intersect(&tris, origin, dir, cam.near as f64) {
-                    Some(hit) => shade_hit(scene, &tris, &hit, origin, dir),
-                    None => background,
-                };
+                sum += trace(scene, &tris, &bvh, origin, dir, cam.near as f64).unwrap_or(background);
             }
             linear.push(sum / f64::from(grid * grid));
         }

@@ -6,10 +6,18 @@ use crate::vk::shader::ShaderSource;
 /// `(file name, text)` of every file in `glsl/`.
 pub static EMBEDDED: &[(&str, &str)] = &[
     ("bindings.glsl", include_str!("../../glsl/bindings.glsl")),
-    ("lighting.glsl", include_str!("../../glsl/lighting.glsl")),
+    ("uv.glsl", include_str!("../../glsl/uv.glsl")),
     ("normal_mapping.glsl", include_str!("../../glsl/normal_mapping.glsl")),
+    ("bump_mapping.glsl", include_str!("../../glsl/bump_mapping.glsl")),
+    ("lighting.glsl", include_str!("../../glsl/lighting.glsl")),
+    ("environment.glsl", include_str!("../../glsl/environment.glsl")),
     ("main.vert", include_str!("../../glsl/main.vert")),
     ("main.frag", include_str!("../../glsl/main.frag")),
+    ("lecture_bump.vert", include_str!("../../glsl/lecture_bump.vert")),
+    ("lecture_bump.frag", include_str!("../../glsl/lecture_bump.frag")),
+    ("sky.vert", include_str!("../../glsl/sky.vert")),
+    ("sky.frag", include_str!("../../glsl/sky.frag")),
+    ("floor.frag", include_str!("../../glsl/floor.frag")),
 ];
 
 /// The embedded files, or `LAMINA_GLSL_DIR` when set.

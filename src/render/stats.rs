@@ -2,9 +2,9 @@
 
 use serde::Serialize;
 
-use super::RenderOptions;
+use super::draws::DrawList;
 use super::gpu_scene::GpuScene;
-use super::variant::VariantKey;
+use super::{RenderOptions, Renderer};
 use crate::scene::Scene;
 use crate::vk::Context;
 use crate::vk::shader::ShaderCompiler;
@@ -44,6 +44,12 @@ pub struct RenderStats {
     pub nonfinite_pixels: u64,
     /// Draw calls per frame.
     pub draws: u32,
+    /// Objects drawn per frame (instances summed over draws).
+    pub objects_drawn: u32,
+    /// Objects skipped by frustum culling.
+    pub objects_culled: u32,
+    /// Shader family (`specialized`, `uber`, `lecture`, `floor`).
+    pub shading: String,
     /// Pipelines this renderer has created so far.
     pub pipelines_created: u32,
     /// shaderc invocations so far (misses of both the memory and the disk cache).
@@ -80,7 +86,7 @@ pub(crate) struct Inputs<'a> {
     pub ctx: &'a Context,
     pub scene: &'a Scene,
     pub gpu: &'a GpuScene,
-    pub keys: &'a [VariantKey],
+    pub list: &'a DrawList,
     pub opts: &'a RenderOptions,
     pub times: &'a [(f64, f64)],
     pub linear: &'a [f32],
@@ -112,13 +118,22 @@ pub fn peak_rss_mib() -> f64 {
         .map_or(0.0, |kb| kb / 1024.0)
 }
 
+/// The distinct variant keys of the drawn batches, sorted.
+fn variants(gpu: &GpuScene, list: &DrawList) -> Vec<String> {
+    let mut v: Vec<String> =
+        list.opaque.iter().chain(&list.blended).map(|b| gpu.materials[b.material].key.name()).collect();
+    v.sort();
+    v.dedup();
+    v
+}
+
 pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
     use std::sync::atomic::Ordering::Relaxed;
     let gpu_all: Vec<f64> = i.times.iter().map(|t| t.0).collect();
     let cpu_all: Vec<f64> = i.times.iter().map(|t| t.1).collect();
     let nonfinite = i.linear.chunks_exact(4).filter(|p| p.iter().any(|c| !c.is_finite())).count() as u64;
     let mut streams: Vec<String> = Vec::new();
-    for (name, loc) in [("position", 0), ("normal", 1), ("uv", 2), ("tangent", 3)] {
+    for (name, loc) in [("position", 0), ("normal", 1), ("uv", 2), ("tangent", 3), ("uv1", 4)] {
         let n = i.gpu.meshes.iter().filter(|m| m.streams[loc].is_some()).count();
         if n > 0 {
             streams.push(format!("{name}x{n}"));
@@ -138,10 +153,13 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         validation_errors: v.errors(),
         validation_warnings: v.warnings(),
         validation_enabled: i.ctx.validation_enabled(),
-        passes: vec!["main".into()],
-        variants: i.keys.iter().map(VariantKey::name).collect(),
+        passes: Renderer::passes(i.scene).into_iter().map(String::from).collect(),
+        variants: variants(i.gpu, i.list),
         nonfinite_pixels: nonfinite,
-        draws: i.gpu.draws.len() as u32,
+        draws: i.list.calls() as u32,
+        objects_drawn: i.list.order.len() as u32,
+        objects_culled: i.list.culled,
+        shading: format!("{:?}", i.opts.shading).to_lowercase(),
         pipelines_created: i.pipelines_created,
         shader_compiles: i.shaders.stats.compiles.load(Relaxed),
         shader_disk_hits: i.shaders.stats.disk_hits.load(Relaxed),

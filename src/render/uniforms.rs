@@ -1,64 +1,132 @@
 //! CPU-side images of the std140 / std430 blocks in `glsl/bindings.glsl`.
 //!
-//! Written as flat `f32` arrays so the byte layout is explicit and checked by size tests,
+//! Written as flat `f32`/`u32` words so the byte layout is explicit and checked by size tests,
 //! instead of relying on `#[repr(C)]` padding rules matching std140.
 
-use glam::{Mat4, Vec3};
+use glam::{Mat3, Mat4, Vec3};
 
-use crate::scene::{Light, MAX_LIGHTS, Material, Scene};
+use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, Scene, SpecularModel};
 
-/// Size of `FrameUniforms` in bytes: 2 mat4 + 2 vec4 + MAX_LIGHTS × 3 vec4.
-pub const FRAME_UNIFORMS_SIZE: usize = (16 * 2 + 4 * 2 + MAX_LIGHTS * 12) * 4;
-/// Size of `MaterialUniforms` in bytes: 3 vec4.
-pub const MATERIAL_UNIFORMS_SIZE: usize = 12 * 4;
-/// Size of the push-constant block: 2 mat4.
-pub const DRAW_CONSTANTS_SIZE: usize = 32 * 4;
+/// Bytes of one `Light` (6 vec4).
+const LIGHT_SIZE: usize = 6 * 16;
+/// Size of `FrameUniforms`: 3 mat4 + 3 vec4 + MAX_LIGHTS lights.
+pub const FRAME_UNIFORMS_SIZE: usize = 3 * 64 + 3 * 16 + MAX_LIGHTS * LIGHT_SIZE;
+/// Size of `MaterialUniforms`: 6 vec4 + one 2-vec4 uv transform per map kind.
+pub const MATERIAL_UNIFORMS_SIZE: usize = 6 * 16 + MapKind::COUNT * 32;
+/// Size of one `ObjectTransform` (std430): 2 mat4.
+pub const OBJECT_TRANSFORM_SIZE: usize = 2 * 64;
 
-fn bytes(floats: &[f32]) -> Vec<u8> {
-    floats.iter().flat_map(|f| f.to_le_bytes()).collect()
+/// Little-endian words written in block order.
+#[derive(Default)]
+struct Words(Vec<u8>);
+
+impl Words {
+    fn f(&mut self, v: &[f32]) -> &mut Self {
+        self.0.extend(v.iter().flat_map(|f| f.to_le_bytes()));
+        self
+    }
+    fn u(&mut self, v: &[u32]) -> &mut Self {
+        self.0.extend(v.iter().flat_map(|f| f.to_le_bytes()));
+        self
+    }
+    fn v4(&mut self, v: Vec3, w: f32) -> &mut Self {
+        self.f(&[v.x, v.y, v.z, w])
+    }
+    fn mat(&mut self, m: &Mat4) -> &mut Self {
+        self.f(&m.to_cols_array())
+    }
 }
 
-fn vec4(v: Vec3, w: f32) -> [f32; 4] {
-    [v.x, v.y, v.z, w]
+/// The scene's lights in packing order: directional, then point, then spot.
+pub fn packed_lights(scene: &Scene) -> Vec<Light> {
+    let mut lights = scene.lights.clone();
+    lights.sort_by_key(Light::kind_index);
+    lights
+}
+
+fn light_words(w: &mut Words, light: &Light) {
+    let zero = Vec3::ZERO;
+    let (position, direction, diffuse, specular, att, cone) = match *light {
+        Light::Directional { direction, diffuse, specular } => {
+            (zero, direction.normalize_or_zero(), diffuse, specular, Vec3::X, [1.0, 1.0])
+        }
+        Light::Point { position, diffuse, specular, attenuation } => {
+            (position, zero, diffuse, specular, attenuation, [1.0, 1.0])
+        }
+        Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer } => {
+            (position, direction.normalize_or_zero(), diffuse, specular, attenuation, [inner.cos(), outer.cos()])
+        }
+    };
+    w.v4(position, 1.0).v4(direction, 0.0).v4(diffuse, 0.0).v4(specular, 0.0).v4(att, 0.0);
+    w.f(&[cone[0], cone[1], 0.0, 0.0]);
 }
 
 /// `FrameUniforms` for `scene` seen at `aspect`.
 pub fn frame_uniforms(scene: &Scene, aspect: f32) -> Vec<u8> {
-    let mut f = Vec::with_capacity(FRAME_UNIFORMS_SIZE / 4);
-    f.extend_from_slice(&scene.camera.view().to_cols_array());
-    f.extend_from_slice(&scene.camera.projection(aspect).to_cols_array());
-    f.extend_from_slice(&vec4(scene.camera.eye, 1.0));
-    f.extend_from_slice(&vec4(scene.ambient_light, 0.0));
+    let view = scene.camera.view();
+    let proj = scene.camera.projection(aspect);
+    let mut w = Words::default();
+    w.mat(&view).mat(&proj).mat(&(proj * view).inverse());
+    w.v4(scene.camera.eye, 1.0).v4(scene.ambient_light, 0.0);
+    let counts = super::variant::light_counts(scene);
+    w.u(&[counts[0] as u32, counts[1] as u32, counts[2] as u32, scene.lights.len() as u32]);
+    let lights = packed_lights(scene);
     for i in 0..MAX_LIGHTS {
-        match scene.lights.get(i) {
-            Some(Light::Directional { direction, diffuse, specular }) => {
-                f.extend_from_slice(&vec4(direction.normalize_or_zero(), 0.0));
-                f.extend_from_slice(&vec4(*diffuse, 0.0));
-                f.extend_from_slice(&vec4(*specular, 0.0));
+        match lights.get(i) {
+            Some(l) => light_words(&mut w, l),
+            None => {
+                w.f(&[0.0; LIGHT_SIZE / 4]);
             }
-            None => f.extend_from_slice(&[0.0; 12]),
         }
     }
-    bytes(&f)
+    w.0
+}
+
+/// The mode bits of `flags.y` (mirrors the UBER block of `bindings.glsl`).
+pub fn mode_bits(m: &Material) -> u32 {
+    let bump = (m.bump_mode == BumpMode::SurfaceGradient) as u32;
+    let spec = (m.specular_model == SpecularModel::BlinnPhong) as u32;
+    let alpha = match m.alpha_mode {
+        AlphaMode::Opaque => 0,
+        AlphaMode::Mask { .. } => 1,
+        AlphaMode::Blend => 2,
+    };
+    let env = match m.environment {
+        None => 0,
+        Some(EnvironmentMode::Reflect { .. }) => 1,
+        Some(EnvironmentMode::Refract { .. }) => 2,
+    };
+    bump | spec << 2 | alpha << 4 | env << 6 | (m.normal_green_down as u32) << 8 | (m.normal_two_channel as u32) << 9
 }
 
 /// `MaterialUniforms` for `m`.
 pub fn material_uniforms(m: &Material) -> Vec<u8> {
-    let mut f = Vec::with_capacity(12);
-    f.extend_from_slice(&vec4(m.diffuse_color, 1.0));
-    f.extend_from_slice(&vec4(m.specular_color, m.shininess));
-    f.extend_from_slice(&vec4(m.ambient_color, 1.0));
-    bytes(&f)
+    let cutoff = if let AlphaMode::Mask { cutoff } = m.alpha_mode { cutoff } else { 0.0 };
+    let strength = match m.environment {
+        Some(EnvironmentMode::Reflect { strength } | EnvironmentMode::Refract { strength }) => strength,
+        None => 0.0,
+    };
+    let map_bits = MapKind::ALL.iter().filter(|k| m.map(**k).is_some()).fold(0u32, |b, k| b | 1 << *k as u32);
+    let mut w = Words::default();
+    w.v4(m.diffuse_color, m.opacity).v4(m.specular_color, m.shininess).v4(m.ambient_color, m.ior);
+    w.v4(m.emission_color, cutoff).f(&[m.bump_scale, strength, 0.0, 0.0]);
+    w.u(&[map_bits, mode_bits(m), 0, 0]);
+    for k in MapKind::ALL {
+        let (t, set) = m.map(k).map_or((Default::default(), 0), |map| (map.transform, map.uv_set));
+        let t: crate::scene::UvTransform = t;
+        let (sin, cos) = t.rotation.sin_cos();
+        w.f(&[t.scale.x, t.scale.y, t.offset.x, t.offset.y, cos, sin, set as f32, 0.0]);
+    }
+    w.0
 }
 
-/// `DrawConstants` for an object with `model` transform. The normal matrix is the
-/// inverse-transpose of the upper 3×3, so normals stay perpendicular under non-uniform scale.
-pub fn draw_constants(model: &Mat4) -> Vec<u8> {
-    let normal = Mat4::from_mat3(glam::Mat3::from_mat4(*model).inverse().transpose());
-    let mut f = Vec::with_capacity(32);
-    f.extend_from_slice(&model.to_cols_array());
-    f.extend_from_slice(&normal.to_cols_array());
-    bytes(&f)
+/// One `ObjectTransform` for `model`. The normal matrix is the inverse-transpose of the upper
+/// 3×3, so normals stay perpendicular under non-uniform scale.
+pub fn object_transform(model: &Mat4) -> Vec<u8> {
+    let normal = Mat4::from_mat3(Mat3::from_mat4(*model).inverse().transpose());
+    let mut w = Words::default();
+    w.mat(model).mat(&normal);
+    w.0
 }
 
 #[cfg(test)]
@@ -70,6 +138,6 @@ mod tests {
         let scene = crate::scene::builtin::build("showcase").unwrap();
         assert_eq!(frame_uniforms(&scene, 1.0).len(), FRAME_UNIFORMS_SIZE);
         assert_eq!(material_uniforms(&Material::default()).len(), MATERIAL_UNIFORMS_SIZE);
-        assert_eq!(draw_constants(&Mat4::IDENTITY).len(), DRAW_CONSTANTS_SIZE);
+        assert_eq!(object_transform(&Mat4::IDENTITY).len(), OBJECT_TRANSFORM_SIZE);
     }
 }

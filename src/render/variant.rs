@@ -1,24 +1,16 @@
 //! Shader variant keys: which optional features a material's shader is compiled with.
 //!
-//! Each optional feature is a field of [`VariantKey`]; a key becomes `#define`s for shaderc,
-//! the set-1 layout (only the maps present), and the vertex streams the pipeline reads (the
-//! tangent stream only with a normal map). Two materials with the same key share one
-//! pipeline.
+//! Every optional feature is a field of [`VariantKey`]: each map kind, the normal-map
+//! conventions, bump mode, specular model, alpha mode, environment mode and the number of
+//! lights of each type. A key becomes `#define`s for shaderc, the set-1 layout (only the maps
+//! present), the vertex streams the pipeline reads (tangents only when a map needs them, the
+//! second uv set only when a map reads it) and the pipeline's blend state. Materials with
+//! equal keys share one pipeline.
 
 use ash::vk;
 
-use crate::scene::Material;
+use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, MapKind, Material, Scene, SpecularModel};
 use crate::vk::pipeline::VertexStream;
-
-/// The set-1 binding of each map kind (mirrors `glsl/bindings.glsl`).
-pub mod binding {
-    /// Material factors (UBO).
-    pub const MATERIAL: u32 = 0;
-    /// Diffuse map.
-    pub const DIFFUSE_MAP: u32 = 1;
-    /// Tangent-space normal map.
-    pub const NORMAL_MAP: u32 = 2;
-}
 
 /// Vertex stream locations (mirror `glsl/main.vert`).
 pub mod stream {
@@ -26,78 +18,256 @@ pub mod stream {
     pub const POSITION: u32 = 0;
     /// Object-space normal.
     pub const NORMAL: u32 = 1;
-    /// Texture coordinate.
+    /// Texture coordinate set 0.
     pub const UV: u32 = 2;
     /// MikkTSpace tangent (xyz + handedness).
     pub const TANGENT: u32 = 3;
+    /// Texture coordinate set 1.
+    pub const UV1: u32 = 4;
+}
+
+/// Which shader family a draw uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub enum Shading {
+    /// Specialised variants: only the features each material uses (the default).
+    #[default]
+    Specialized,
+    /// One uber-shader with every feature compiled in, switched by uniforms.
+    Uber,
+    /// The lecture's tangent-space bump shader (diffuse + normal maps, directional lights).
+    Lecture,
+    /// The benchmark floor: same geometry and passes, one texture fetch, no lighting.
+    Floor,
+}
+
+impl Shading {
+    /// Parses `specialized`, `uber`, `lecture` or `floor`.
+    pub fn parse(s: &str) -> crate::Result<Self> {
+        match s {
+            "specialized" | "specialised" => Ok(Shading::Specialized),
+            "uber" => Ok(Shading::Uber),
+            "lecture" => Ok(Shading::Lecture),
+            "floor" => Ok(Shading::Floor),
+            _ => Err(crate::Error::invalid("shading", format!("`{s}`; expected specialized, uber, lecture or floor"))),
+        }
+    }
 }
 
 /// The features one shader variant is compiled with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct VariantKey {
-    /// A diffuse map is bound.
-    pub diffuse_map: bool,
-    /// A tangent-space normal map is bound (needs the tangent stream).
-    pub normal_map: bool,
-    /// Number of directional lights the loop runs over.
-    pub lights: u8,
+    /// Shader family.
+    pub shading: Shading,
+    /// Bit `k` set: the map of `MapKind` discriminant `k` is bound.
+    pub maps: u16,
+    /// Some map reads uv set 1 (the second uv stream is bound).
+    pub uv1: bool,
+    /// Tangents are read (normal map, or texel-difference bump).
+    pub tangents: bool,
+    /// DirectX-style normal map.
+    pub green_down: bool,
+    /// Two-channel normal map.
+    pub two_channel: bool,
+    /// 0 texel differences, 1 surface gradient.
+    pub bump_mode: u8,
+    /// 0 Phong, 1 Blinn-Phong.
+    pub specular: u8,
+    /// 0 opaque, 1 mask, 2 blend.
+    pub alpha: u8,
+    /// 0 none, 1 reflect, 2 refract.
+    pub env: u8,
+    /// The scene has an environment map bound in set 0.
+    pub has_environment: bool,
+    /// Directional, point and spot light counts.
+    pub lights: [u8; 3],
+    /// No back-face culling (pipeline state).
+    pub double_sided: bool,
+}
+
+/// Light counts by type, in the frame-uniform packing order.
+pub fn light_counts(scene: &Scene) -> [u8; 3] {
+    let mut c = [0u8; 3];
+    for l in &scene.lights {
+        c[l.kind_index()] += 1;
+    }
+    c
 }
 
 impl VariantKey {
-    /// The key a material needs in a scene with `lights` lights.
-    pub fn for_material(m: &Material, lights: usize) -> Self {
-        Self { diffuse_map: m.diffuse_map.is_some(), normal_map: m.normal_map.is_some(), lights: lights as u8 }
+    /// The key a material needs in `scene` with `shading`.
+    pub fn for_material(m: &Material, scene: &Scene, shading: Shading) -> Self {
+        let has_environment = scene.environment.is_some();
+        if shading == Shading::Uber {
+            // Blending is pipeline state, so blended materials get their own uber pipeline.
+            let alpha = if m.alpha_mode == AlphaMode::Blend { 2 } else { 0 };
+            return Self { alpha, double_sided: m.double_sided, ..Self::uber(has_environment) };
+        }
+        let mut maps = 0u16;
+        for k in MapKind::ALL {
+            if m.map(k).is_some() {
+                maps |= 1 << k as u16;
+            }
+        }
+        if shading == Shading::Floor {
+            maps &= 1 << MapKind::Diffuse as u16;
+        }
+        let full = shading != Shading::Floor;
+        Self {
+            shading,
+            maps,
+            uv1: full && m.needs_uv1(),
+            tangents: full && m.needs_tangents(),
+            green_down: full && m.normal_green_down && m.map(MapKind::Normal).is_some(),
+            two_channel: full && m.normal_two_channel && m.map(MapKind::Normal).is_some(),
+            bump_mode: (full && m.map(MapKind::Bump).is_some() && m.bump_mode == BumpMode::SurfaceGradient) as u8,
+            specular: (full && m.specular_model == SpecularModel::BlinnPhong) as u8,
+            alpha: match m.alpha_mode {
+                AlphaMode::Opaque => 0,
+                AlphaMode::Mask { .. } => 1,
+                AlphaMode::Blend => 2,
+            },
+            env: match (full, m.environment) {
+                (true, Some(EnvironmentMode::Reflect { .. })) => 1,
+                (true, Some(EnvironmentMode::Refract { .. })) => 2,
+                _ => 0,
+            },
+            has_environment: full && has_environment && m.environment.is_some(),
+            lights: if full { light_counts(scene) } else { [0; 3] },
+            double_sided: m.double_sided,
+        }
     }
 
-    /// A short stable name for stats and debug labels, e.g. `main+diffuse+normal/l1`.
+    /// The uber-shader's key: everything on; modes and light counts come from uniforms.
+    pub fn uber(has_environment: bool) -> Self {
+        Self {
+            shading: Shading::Uber,
+            maps: (1 << MapKind::COUNT) - 1,
+            uv1: true,
+            tangents: true,
+            green_down: false,
+            two_channel: false,
+            bump_mode: 0,
+            specular: 0,
+            alpha: 0,
+            env: 0,
+            has_environment,
+            lights: [0; 3],
+            double_sided: false,
+        }
+    }
+
+    /// Whether map `k` is bound.
+    pub fn has(&self, k: MapKind) -> bool {
+        self.maps & (1 << k as u16) != 0
+    }
+
+    /// A short stable name for stats and debug labels, e.g. `main+diffuse+normal/d1p0s0`.
     pub fn name(&self) -> String {
-        let mut s = String::from("main");
-        if self.diffuse_map {
-            s.push_str("+diffuse");
+        let mut s = String::from(match self.shading {
+            Shading::Specialized => "main",
+            Shading::Uber => "uber",
+            Shading::Lecture => "lecture",
+            Shading::Floor => "floor",
+        });
+        if self.shading == Shading::Uber {
+            let blend = if self.alpha == 2 { "+blend" } else { "" };
+            let sides = if self.double_sided { "+double-sided" } else { "" };
+            return format!("{s}{blend}{sides}");
         }
-        if self.normal_map {
-            s.push_str("+normal");
+        for k in MapKind::ALL.into_iter().filter(|k| self.has(*k)) {
+            s.push('+');
+            s.push_str(k.name());
         }
-        s.push_str(&format!("/l{}", self.lights));
+        let flags = [
+            (self.green_down, "green-down"),
+            (self.two_channel, "two-channel"),
+            (self.bump_mode == 1, "surface-gradient"),
+            (self.specular == 1, "blinn-phong"),
+            (self.alpha == 1, "mask"),
+            (self.alpha == 2, "blend"),
+            (self.env == 1, "reflect"),
+            (self.env == 2, "refract"),
+            (self.double_sided, "double-sided"),
+        ];
+        for (on, name) in flags {
+            if on {
+                s.push('+');
+                s.push_str(name);
+            }
+        }
+        let [d, p, sp] = self.lights;
+        s.push_str(&format!("/d{d}p{p}s{sp}"));
         s
     }
 
-    /// The `#define`s shaderc compiles this variant with.
+    /// The stage files of this variant.
+    pub fn stages(&self) -> (&'static str, &'static str) {
+        match self.shading {
+            Shading::Lecture => ("lecture_bump.vert", "lecture_bump.frag"),
+            Shading::Floor => ("main.vert", "floor.frag"),
+            _ => ("main.vert", "main.frag"),
+        }
+    }
+
+    /// The `#define`s shaderc compiles this variant with. Every switch is defined (0 or 1),
+    /// so a misspelt feature is a compile error rather than a silently absent one.
     pub fn defines(&self) -> Vec<(String, String)> {
-        let mut d = vec![("LIGHT_COUNT".to_string(), self.lights.to_string())];
-        if self.diffuse_map {
-            d.push(("HAS_DIFFUSE_MAP".into(), String::new()));
+        let b = |v: bool| (v as u8).to_string();
+        let mut d: Vec<(String, String)> = MapKind::ALL
+            .iter()
+            .map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), b(self.has(*k))))
+            .collect();
+        d.push(("HAS_TANGENTS".into(), b(self.tangents)));
+        d.push(("HAS_UV1".into(), b(self.uv1)));
+        d.push(("HAS_ENVIRONMENT".into(), b(self.has_environment)));
+        if self.shading == Shading::Uber {
+            d.push(("UBER".into(), String::new()));
+            return d;
         }
-        if self.normal_map {
-            d.push(("HAS_NORMAL_MAP".into(), String::new()));
-        }
+        d.push(("NORMAL_GREEN_DOWN".into(), self.green_down.to_string()));
+        d.push(("NORMAL_TWO_CHANNEL".into(), self.two_channel.to_string()));
+        d.push(("BUMP_MODE".into(), self.bump_mode.to_string()));
+        d.push(("SPECULAR_MODEL".into(), self.specular.to_string()));
+        d.push(("ALPHA_MODE".into(), self.alpha.to_string()));
+        d.push(("ENV_MODE".into(), self.env.to_string()));
+        let [dl, pl, sl] = self.lights;
+        d.push(("NUM_DIRECTIONAL".into(), dl.to_string()));
+        d.push(("NUM_POINT".into(), pl.to_string()));
+        d.push(("NUM_SPOT".into(), sl.to_string()));
         d
     }
 
     /// The vertex streams the variant's vertex shader reads.
     pub fn streams(&self) -> Vec<VertexStream> {
+        let f3 = vk::Format::R32G32B32_SFLOAT;
+        let f2 = vk::Format::R32G32_SFLOAT;
         let mut s = vec![
-            VertexStream { location: stream::POSITION, format: vk::Format::R32G32B32_SFLOAT, stride: 12 },
-            VertexStream { location: stream::NORMAL, format: vk::Format::R32G32B32_SFLOAT, stride: 12 },
-            VertexStream { location: stream::UV, format: vk::Format::R32G32_SFLOAT, stride: 8 },
+            VertexStream { location: stream::POSITION, format: f3, stride: 12 },
+            VertexStream { location: stream::NORMAL, format: f3, stride: 12 },
+            VertexStream { location: stream::UV, format: f2, stride: 8 },
         ];
-        if self.normal_map {
+        if self.tangents {
             s.push(VertexStream { location: stream::TANGENT, format: vk::Format::R32G32B32A32_SFLOAT, stride: 16 });
+        }
+        if self.uv1 {
+            s.push(VertexStream { location: stream::UV1, format: f2, stride: 8 });
         }
         s
     }
 
-    /// Set-1 bindings: the material UBO plus one sampler per map present.
+    /// Set-1 bindings: the material UBO plus one sampler per map present (binding = kind + 1).
     pub fn material_bindings(&self) -> Vec<(u32, vk::DescriptorType, vk::ShaderStageFlags)> {
         let frag = vk::ShaderStageFlags::FRAGMENT;
-        let mut b = vec![(binding::MATERIAL, vk::DescriptorType::UNIFORM_BUFFER, frag)];
-        if self.diffuse_map {
-            b.push((binding::DIFFUSE_MAP, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, frag));
-        }
-        if self.normal_map {
-            b.push((binding::NORMAL_MAP, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, frag));
+        let mut b = vec![(0, vk::DescriptorType::UNIFORM_BUFFER, frag)];
+        for k in MapKind::ALL.into_iter().filter(|k| self.has(*k)) {
+            b.push((k as u32 + 1, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, frag));
         }
         b
+    }
+
+    /// Whether the pipeline blends (alpha mode blend).
+    pub fn blends(&self) -> bool {
+        self.alpha == 2
     }
 }
 
@@ -105,11 +275,29 @@ impl VariantKey {
 mod tests {
     use super::*;
 
+    fn empty_scene() -> Scene {
+        crate::scene::builtin::build("showcase").map(|mut s| {
+            s.environment = None;
+            s.sky = false;
+            s.materials.iter_mut().for_each(|m| m.environment = None);
+            s
+        }).unwrap()
+    }
+
     #[test]
     fn plain_material_needs_no_tangent_stream_and_no_map_bindings() {
-        let k = VariantKey::for_material(&Material::default(), 1);
-        assert!(!k.streams().iter().any(|s| s.location == stream::TANGENT));
+        let k = VariantKey::for_material(&Material::default(), &empty_scene(), Shading::Specialized);
+        assert!(!k.streams().iter().any(|s| s.location == stream::TANGENT || s.location == stream::UV1));
         assert_eq!(k.material_bindings().len(), 1);
-        assert!(!k.defines().iter().any(|(d, _)| d.starts_with("HAS_")));
+        assert!(k.defines().iter().filter(|(d, _)| d.starts_with("HAS_")).all(|(_, v)| v == "0"));
+    }
+
+    #[test]
+    fn uber_key_is_the_same_for_every_material() {
+        let s = empty_scene();
+        let a = VariantKey::for_material(&Material::default(), &s, Shading::Uber);
+        let b = VariantKey::for_material(&s.materials[0], &s, Shading::Uber);
+        assert_eq!(a, b);
+        assert_eq!(a.material_bindings().len(), 1 + MapKind::COUNT);
     }
 }

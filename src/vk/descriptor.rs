@@ -52,15 +52,20 @@ impl Context {
         Ok(layout)
     }
 
-    /// A pool for `sets` sets holding at most `uniform` buffers and `samplers` combined images.
+    /// A pool for `sets` sets holding at most `uniform` uniform buffers, `storage` storage
+    /// buffers and `samplers` combined images.
     pub fn create_descriptor_pool(
         &self,
         name: &str,
         sets: u32,
         uniform: u32,
+        storage: u32,
         samplers: u32,
     ) -> Result<vk::DescriptorPool> {
         let mut sizes = Vec::new();
+        if storage > 0 {
+            sizes.push(vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: storage });
+        }
         if uniform > 0 {
             sizes.push(vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: uniform });
         }
@@ -94,14 +99,19 @@ impl Context {
         Ok(set)
     }
 
-    /// Points `binding` of `set` at a whole uniform buffer.
+    /// Points `binding` of `set` at the first `range` bytes of a uniform buffer.
     pub fn write_uniform(&self, set: vk::DescriptorSet, binding: u32, buffer: vk::Buffer, range: u64) {
+        self.write_buffer(set, binding, vk::DescriptorType::UNIFORM_BUFFER, buffer, range);
+    }
+
+    /// Points `binding` of `set` at the first `range` bytes of a storage buffer.
+    pub fn write_storage(&self, set: vk::DescriptorSet, binding: u32, buffer: vk::Buffer, range: u64) {
+        self.write_buffer(set, binding, vk::DescriptorType::STORAGE_BUFFER, buffer, range);
+    }
+
+    fn write_buffer(&self, set: vk::DescriptorSet, binding: u32, ty: vk::DescriptorType, buffer: vk::Buffer, range: u64) {
         let info = [vk::DescriptorBufferInfo::default().buffer(buffer).range(range)];
-        let write = vk::WriteDescriptorSet::default()
-            .dst_set(set)
-            .dst_binding(binding)
-            .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
-            .buffer_info(&info);
+        let write = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(ty).buffer_info(&info);
         // SAFETY: the set is not in use by a pending command buffer.
         unsafe { self.device.update_descriptor_sets(&[write], &[]) };
     }

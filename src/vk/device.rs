@@ -39,6 +39,9 @@ pub(crate) struct Chosen {
     pub queue_family: u32,
     pub info: DeviceInfo,
     pub anisotropy: bool,
+    /// maintenance4 (core in 1.3, optional): lets a vertex shader write outputs a fragment
+    /// shader ignores — the benchmark floor reuses the full vertex shader on purpose.
+    pub maintenance4: bool,
 }
 
 fn kind_rank(t: vk::PhysicalDeviceType) -> (u32, &'static str) {
@@ -95,7 +98,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
         max_sampler_anisotropy: if anisotropy { p.limits.max_sampler_anisotropy } else { 1.0 },
         optimal_row_pitch_alignment: p.limits.optimal_buffer_copy_row_pitch_alignment.max(1),
     };
-    Ok(Chosen { physical: pd, queue_family, info, anisotropy })
+    Ok(Chosen { physical: pd, queue_family, info, anisotropy, maintenance4: f13.maintenance4 == vk::TRUE })
 }
 
 /// Picks the best qualifying device, or the first whose name contains `wanted`
@@ -143,7 +146,10 @@ pub(crate) fn create_device(instance: &Instance, chosen: &Chosen) -> Result<(ash
     let queues =
         [vk::DeviceQueueCreateInfo::default().queue_family_index(chosen.queue_family).queue_priorities(&priorities)];
     let features = vk::PhysicalDeviceFeatures::default().sampler_anisotropy(chosen.anisotropy);
-    let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
+    let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
+        .dynamic_rendering(true)
+        .synchronization2(true)
+        .maintenance4(chosen.maintenance4);
     let info =
         vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_features(&features).push_next(&mut f13);
     // SAFETY: the physical device belongs to this instance; features were checked in `describe`.

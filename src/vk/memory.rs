@@ -79,12 +79,22 @@ pub struct ImageDesc {
     pub mip_levels: u32,
     /// Usage flags.
     pub usage: vk::ImageUsageFlags,
+    /// Array layers: 1, or 6 for a cube map.
+    pub layers: u32,
 }
 
 impl ImageDesc {
     /// A single-level 2D image.
     pub fn new_2d(format: vk::Format, extent: [u32; 2], usage: vk::ImageUsageFlags) -> Self {
-        Self { format, extent, mip_levels: 1, usage }
+        Self { format, extent, mip_levels: 1, usage, layers: 1 }
+    }
+    /// A single-level cube map (six square layers, viewed as a cube).
+    pub fn new_cube(format: vk::Format, size: u32, usage: vk::ImageUsageFlags) -> Self {
+        Self { format, extent: [size, size], mip_levels: 1, usage, layers: 6 }
+    }
+    /// Whether this is a cube map.
+    pub fn is_cube(&self) -> bool {
+        self.layers == 6
     }
     /// Sets the mip count.
     pub fn mip_levels(mut self, n: u32) -> Self {
@@ -111,7 +121,7 @@ impl Image {
     }
     /// The subresource range covering the whole image.
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
-        vk::ImageSubresourceRange::default().aspect_mask(self.aspect()).level_count(self.desc.mip_levels).layer_count(1)
+        vk::ImageSubresourceRange::default().aspect_mask(self.aspect()).level_count(self.desc.mip_levels).layer_count(self.desc.layers)
     }
 }
 
@@ -201,7 +211,8 @@ impl Context {
             .format(desc.format)
             .extent(vk::Extent3D { width: w, height: h, depth: 1 })
             .mip_levels(desc.mip_levels)
-            .array_layers(1)
+            .array_layers(desc.layers)
+            .flags(if desc.is_cube() { vk::ImageCreateFlags::CUBE_COMPATIBLE } else { vk::ImageCreateFlags::empty() })
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
@@ -227,7 +238,7 @@ impl Context {
         }
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
-            .view_type(vk::ImageViewType::TYPE_2D)
+            .view_type(if desc.is_cube() { vk::ImageViewType::CUBE } else { vk::ImageViewType::TYPE_2D })
             .format(desc.format)
             .subresource_range(image.full_range());
         // SAFETY: the image is bound and the range is within it.

@@ -38,6 +38,13 @@ pub struct GraphicsPipelineDesc<'a> {
     pub depth_format: vk::Format,
     /// Back-face culling or none.
     pub cull: vk::CullModeFlags,
+    /// Depth writes (off for blended and sky draws).
+    pub depth_write: bool,
+    /// Depth comparison (GREATER for geometry with reversed Z; GREATER_OR_EQUAL for the sky
+    /// at depth 0).
+    pub depth_compare: vk::CompareOp,
+    /// Premultiplied-free "over" blending: `src·α + dst·(1 − α)` on every colour attachment.
+    pub blend: bool,
     /// Layout (sets + push constants).
     pub layout: vk::PipelineLayout,
 }
@@ -186,13 +193,18 @@ impl Context {
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
-            .depth_write_enable(true)
-            .depth_compare_op(vk::CompareOp::GREATER);
-        let blend_attachments: Vec<_> = desc
-            .color_formats
-            .iter()
-            .map(|_| vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA))
-            .collect();
+            .depth_write_enable(desc.depth_write)
+            .depth_compare_op(desc.depth_compare);
+        let over = vk::PipelineColorBlendAttachmentState::default()
+            .color_write_mask(vk::ColorComponentFlags::RGBA)
+            .blend_enable(desc.blend)
+            .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+            .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+            .color_blend_op(vk::BlendOp::ADD)
+            .src_alpha_blend_factor(vk::BlendFactor::ONE)
+            .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+            .alpha_blend_op(vk::BlendOp::ADD);
+        let blend_attachments: Vec<_> = desc.color_formats.iter().map(|_| over).collect();
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);

@@ -1,12 +1,15 @@
 //! The `lamina` command-line tool: a thin client of the library API (see DESIGN.md for the
 //! contract tests and benchmarks rely on).
 
+mod bench;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use lamina::scene::builtin;
-use lamina::{Error, RenderOptions, Renderer, RendererConfig};
+use lamina::scene::obj::{MissingTextures, ObjOptions};
+use lamina::scene::{Scene, builtin, file};
+use lamina::{Error, RenderOptions, Renderer, RendererConfig, Shading};
 
 #[derive(Parser)]
 #[command(name = "lamina", version, about = "Vulkan renderer for texture-driven surface detail")]
@@ -16,6 +19,38 @@ struct Cli {
     device: Option<String>,
     #[command(subcommand)]
     command: Option<Command>,
+}
+
+/// Which scene to draw: a file, or a built-in.
+#[derive(clap::Args, Clone)]
+pub(crate) struct SceneArgs {
+    /// A TOML scene file or an OBJ model (rendered with its MTL materials, a framing camera
+    /// and a default light).
+    #[arg(long, conflicts_with = "builtin")]
+    scene: Option<PathBuf>,
+    /// Built-in scene name (`lamina scenes` lists them).
+    #[arg(long, default_value = builtin::DEFAULT)]
+    builtin: String,
+    /// What to do about a texture an MTL or scene file names but that does not exist.
+    #[arg(long, value_parser = ["error", "checker"], default_value = "error")]
+    missing_textures: String,
+}
+
+impl SceneArgs {
+    pub(crate) fn load(&self) -> lamina::Result<Scene> {
+        let opts = ObjOptions {
+            missing_textures: if self.missing_textures == "checker" {
+                MissingTextures::Checker
+            } else {
+                MissingTextures::Error
+            },
+        };
+        match &self.scene {
+            Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) => file::scene_from_obj(p, &opts),
+            Some(p) => file::load_scene(p, &opts),
+            None => builtin::build(&self.builtin),
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -45,9 +80,8 @@ enum Command {
     },
     /// Render the CPU f64 reference of the same view.
     Reference {
-        /// Built-in scene name.
-        #[arg(long, default_value = builtin::DEFAULT)]
-        builtin: String,
+        #[command(flatten)]
+        scene: SceneArgs,
         /// Width in pixels.
         #[arg(long, default_value_t = 1024)]
         width: u32,
@@ -61,13 +95,14 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         spp: u32,
     },
+    /// Benchmarks: a knob sweep on one scene, or specialised vs uber-shader vs floor.
+    Bench(bench::BenchArgs),
 }
 
 #[derive(clap::Args)]
 struct RenderArgs {
-    /// Built-in scene name (`lamina scenes` lists them).
-    #[arg(long, default_value = builtin::DEFAULT)]
-    builtin: String,
+    #[command(flatten)]
+    scene: SceneArgs,
     /// Output PNG.
     #[arg(long, default_value = "lamina.png")]
     out: PathBuf,
@@ -80,6 +115,15 @@ struct RenderArgs {
     /// Frames to render; timings are medians over them.
     #[arg(long, default_value_t = 1)]
     frames: u32,
+    /// Untimed warm-up frames before them.
+    #[arg(long, default_value_t = 0)]
+    warmup: u32,
+    /// Shader family: specialized, uber, lecture (the lecture's tangent-space shader) or floor.
+    #[arg(long, default_value = "specialized")]
+    shading: String,
+    /// Shorthand for --shading uber.
+    #[arg(long)]
+    uber: bool,
     /// Write the stats JSON here.
     #[arg(long)]
     stats: Option<PathBuf>,
@@ -123,13 +167,14 @@ fn run(cli: Cli) -> lamina::Result<()> {
         }
         Some(Command::Info { json }) => info(&config, json),
         Some(Command::Compare { a, b, json, diff }) => compare(&a, &b, json, diff.as_deref()),
-        Some(Command::Reference { builtin: name, width, height, out, spp }) => {
-            let scene = builtin::build(&name)?;
+        Some(Command::Reference { scene, width, height, out, spp }) => {
+            let scene = scene.load()?;
             let img = lamina::reference::render(&scene, width, height, spp)?;
             lamina::metrics::save_png(&out, width, height, &img.rgba8)?;
             println!("{}", out.display());
             Ok(())
         }
+        Some(Command::Bench(args)) => bench::run(&config, &args),
     }
 }
 
@@ -141,18 +186,17 @@ fn default_render_args() -> lamina::Result<RenderArgs> {
 }
 
 fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
-    let scene = builtin::build(&args.builtin)?;
+    let scene = args.scene.load()?;
+    let shading = if args.uber { Shading::Uber } else { Shading::parse(&args.shading)? };
     let mut renderer = Renderer::new(config)?;
-    let opts = RenderOptions::new(args.width, args.height).frames(args.frames);
+    let opts = RenderOptions::new(args.width, args.height).frames(args.frames).warmup(args.warmup).shading(shading);
     let frame = renderer.render_offscreen(&scene, &opts)?;
     lamina::metrics::save_png(&args.out, frame.width, frame.height, &frame.rgba8)?;
     if let Some(path) = &args.float_out {
         save_exr(path, frame.width, frame.height, &frame.linear)?;
     }
     if let Some(path) = &args.stats {
-        let json = serde_json::to_string_pretty(&frame.stats)
-            .map_err(|e| Error::input(path, format!("cannot encode stats: {e}")))?;
-        std::fs::write(path, json + "\n").map_err(|e| Error::io(path, e))?;
+        write_json(path, &frame.stats)?;
     }
     let s = &frame.stats;
     if s.validation_errors > 0 || s.validation_warnings > 0 {
@@ -166,6 +210,13 @@ fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
     }
     println!("{}", args.out.display());
     Ok(())
+}
+
+/// Writes `value` as pretty JSON to `path`.
+pub(crate) fn write_json(path: &Path, value: &impl serde::Serialize) -> lamina::Result<()> {
+    let json =
+        serde_json::to_string_pretty(value).map_err(|e| Error::input(path, format!("cannot encode JSON: {e}")))?;
+    std::fs::write(path, json + "\n").map_err(|e| Error::io(path, e))
 }
 
 fn save_exr(path: &Path, w: u32, h: u32, linear: &[f32]) -> lamina::Result<()> {

@@ -1,0 +1,20 @@
+#version 450
+// The floor shader of the benchmarks: the same geometry and passes as a real variant, but one
+// texture fetch and no lighting — the cheapest a frame can be.
+
+#include "bindings.glsl"
+
+layout(location = 2) in vec2 v_uv;
+
+layout(location = 0) out vec4 out_color;
+layout(location = 1) out vec4 out_linear;
+
+void main() {
+#if HAS_DIFFUSE_MAP
+    vec3 c = texture(diffuse_map, v_uv).rgb;
+#else
+    vec3 c = material.diffuse_color.rgb;
+#endif
+    out_color = vec4(c, 1.0);
+    out_linear = vec4(c, 1.0);
+}

@@ -1,0 +1,52 @@
+#version 450
+// The lecture's bump-mapping vertex shader, ported to Vulkan GLSL 450: it builds the TBN
+// basis per vertex and moves the light and view vectors into tangent space, so the fragment
+// shader can light with the normal map's texel directly. This is the teaching path
+// (`--shading lecture`): diffuse and normal maps, directional lights, Phong; main.vert is the
+// general path, and the tests show both give the same image.
+
+#include "bindings.glsl"
+#include "normal_mapping.glsl"
+
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec2 in_uv;
+#if HAS_NORMAL_MAP
+layout(location = 3) in vec4 in_tangent;   // xyz: tangent, w: handedness (+1 / -1)
+#endif
+
+layout(location = 0) out vec2 v_uv;
+#if !HAS_NORMAL_MAP
+layout(location = 1) out vec3 v_normal;    // world-space normal (the normal map replaces it)
+#endif
+layout(location = 2) out vec3 v_view;      // surface -> eye, in shading space
+#if NUM_DIRECTIONAL > 0
+layout(location = 3) out vec3 v_light[NUM_DIRECTIONAL];   // surface -> light, in shading space
+#endif
+
+void main() {
+    ObjectTransform o = transforms.objects[gl_InstanceIndex];
+    vec4 world = o.model * vec4(in_position, 1.0);
+    gl_Position = frame.proj * frame.view * world;
+    vec3 n = normalize(mat3(o.normal_matrix) * in_normal);
+    vec3 view = frame.camera_pos.xyz - world.xyz;
+    v_uv = in_uv;
+#if HAS_NORMAL_MAP
+    vec3 t = normalize(mat3(o.model) * in_tangent.xyz);
+    vec3 b = bitangent(n, t, in_tangent.w);
+    v_view = to_tangent_space(view, t, b, n);
+#if NUM_DIRECTIONAL > 0
+    for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
+        v_light[i] = to_tangent_space(-frame.lights[i].direction.xyz, t, b, n);
+    }
+#endif
+#else
+    v_normal = n;
+    v_view = view;
+#if NUM_DIRECTIONAL > 0
+    for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
+        v_light[i] = -frame.lights[i].direction.xyz;
+    }
+#endif
+#endif
+}

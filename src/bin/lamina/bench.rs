@@ -1,0 +1,262 @@
+//! `lamina bench`: timings reported as ratios measured in one run, medians after warm-up.
+//!
+//! Two modes. `--sweep KNOB=V1,V2,…` renders one scene once per value, round-robin over
+//! `--rounds` rounds (so drift on a noisy machine hits every value alike), and reports each
+//! value's median GPU and CPU time and its ratio to the first value. `--compare-uber` does the
+//! same for every built-in scene with three shader families — specialised, uber-shader and
+//! the floor (same geometry and passes, one texture fetch) — and reports uber/specialised and
+//! specialised/floor plus the FLIP difference between the specialised and uber images.
+
+use std::path::PathBuf;
+
+use lamina::render::stats::median;
+use lamina::scene::{Scene, builtin};
+use lamina::{DrawOptions, Error, Frame, RenderOptions, Renderer, RendererConfig, Shading};
+use serde::Serialize;
+
+use crate::SceneArgs;
+
+#[derive(clap::Args)]
+pub(crate) struct BenchArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// KNOB=V1,V2,…  Knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
+    /// (on|off), size (WxH).
+    #[arg(long)]
+    sweep: Option<String>,
+    /// Specialised vs uber-shader vs floor, for every built-in scene (or --scenes).
+    #[arg(long)]
+    compare_uber: bool,
+    /// Comma-separated built-in scenes for --compare-uber (default: all).
+    #[arg(long)]
+    scenes: Option<String>,
+    /// Timed frames per measurement.
+    #[arg(long, default_value_t = 5)]
+    frames: u32,
+    /// Untimed warm-up frames per measurement.
+    #[arg(long, default_value_t = 2)]
+    warmup: u32,
+    /// Round-robin rounds; the reported figure is the median over rounds of per-round medians.
+    #[arg(long, default_value_t = 3)]
+    rounds: u32,
+    /// Width in pixels.
+    #[arg(long, default_value_t = 512)]
+    width: u32,
+    /// Height in pixels.
+    #[arg(long, default_value_t = 384)]
+    height: u32,
+    /// Write the results as JSON here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Write a bar chart of GPU time per value (or per scene and family) here.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct SweepRow {
+    value: String,
+    gpu_ms: f64,
+    cpu_ms: f64,
+    gpu_ratio: f64,
+    cpu_ratio: f64,
+    draws: u32,
+}
+
+#[derive(Serialize)]
+struct UberRow {
+    scene: String,
+    specialized_ms: f64,
+    uber_ms: f64,
+    floor_ms: f64,
+    uber_over_specialized: f64,
+    specialized_over_floor: f64,
+    flip_mean_specialized_vs_uber: f32,
+    variants: usize,
+}
+
+pub(crate) fn run(config: &RendererConfig, args: &BenchArgs) -> lamina::Result<()> {
+    // Timings are taken without the validation layer unless asked for explicitly.
+    let mut config = config.clone();
+    if std::env::var_os("LAMINA_VALIDATION").is_none() {
+        config.validation = Some(false);
+    }
+    let mut renderer = Renderer::new(&config)?;
+    match (&args.sweep, args.compare_uber) {
+        (Some(sweep), false) => run_sweep(&mut renderer, args, sweep),
+        (None, true) => run_compare_uber(&mut renderer, args),
+        _ => Err(Error::invalid("bench", "give exactly one of --sweep KNOB=V1,V2,… or --compare-uber")),
+    }
+}
+
+fn base_opts(args: &BenchArgs) -> RenderOptions {
+    RenderOptions::new(args.width, args.height).frames(args.frames).warmup(args.warmup)
+}
+
+fn on_off(knob: &str, v: &str) -> lamina::Result<bool> {
+    match v {
+        "on" | "true" | "1" => Ok(true),
+        "off" | "false" | "0" => Ok(false),
+        _ => Err(Error::invalid("sweep", format!("{knob}={v}: expected on or off"))),
+    }
+}
+
+/// The render options for `knob=value`.
+fn apply_knob(mut o: RenderOptions, knob: &str, v: &str) -> lamina::Result<RenderOptions> {
+    match knob {
+        "shading" => o.shading = Shading::parse(v)?,
+        "sort" => o.draw.sort = on_off(knob, v)?,
+        "instancing" => o.draw.instancing = on_off(knob, v)?,
+        "cull" => o.draw.cull = on_off(knob, v)?,
+        "size" => {
+            let (w, h) = v
+                .split_once('x')
+                .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
+                .ok_or_else(|| Error::invalid("sweep", format!("size={v}: expected WxH")))?;
+            (o.width, o.height) = (w, h);
+        }
+        _ => {
+            return Err(Error::invalid(
+                "sweep",
+                format!("unknown knob `{knob}`; known: shading, sort, instancing, cull, size"),
+            ));
+        }
+    }
+    Ok(o)
+}
+
+fn measure(r: &mut Renderer, scene: &Scene, opts: &RenderOptions) -> lamina::Result<Frame> {
+    r.render_offscreen(scene, opts)
+}
+
+fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<()> {
+    let (knob, values) =
+        sweep.split_once('=').ok_or_else(|| Error::invalid("sweep", format!("`{sweep}`: expected KNOB=V1,V2,…")))?;
+    let values: Vec<&str> = values.split(',').filter(|v| !v.is_empty()).collect();
+    let opts: Vec<RenderOptions> =
+        values.iter().map(|v| apply_knob(base_opts(args), knob, v)).collect::<lamina::Result<_>>()?;
+    let scene = args.scene.load()?;
+    let mut gpu = vec![Vec::new(); values.len()];
+    let mut cpu = vec![Vec::new(); values.len()];
+    let mut draws = vec![0; values.len()];
+    for _ in 0..args.rounds.max(1) {
+        for (i, o) in opts.iter().enumerate() {
+            let f = measure(r, &scene, o)?;
+            gpu[i].push(f.stats.gpu_ms);
+            cpu[i].push(f.stats.cpu_ms);
+            draws[i] = f.stats.draws;
+        }
+    }
+    let (g0, c0) = (median(&gpu[0]), median(&cpu[0]));
+    let rows: Vec<SweepRow> = values
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let (g, c) = (median(&gpu[i]), median(&cpu[i]));
+            SweepRow { value: v.to_string(), gpu_ms: g, cpu_ms: c, gpu_ratio: g / g0, cpu_ratio: c / c0, draws: draws[i] }
+        })
+        .collect();
+    println!("{} at {}x{}, {knob} sweep, device {}", scene.name, args.width, args.height, r.context().info().name);
+    println!("{:<14} {:>9} {:>9} {:>8} {:>8} {:>7}", knob, "gpu_ms", "cpu_ms", "gpu/1st", "cpu/1st", "draws");
+    for row in &rows {
+        println!(
+            "{:<14} {:>9.2} {:>9.2} {:>8.3} {:>8.3} {:>7}",
+            row.value, row.gpu_ms, row.cpu_ms, row.gpu_ratio, row.cpu_ratio, row.draws
+        );
+    }
+    if let Some(p) = &args.plot {
+        plot(p, &rows.iter().map(|r| vec![r.gpu_ms]).collect::<Vec<_>>())?;
+    }
+    match &args.json {
+        Some(p) => crate::write_json(p, &rows),
+        None => Ok(()),
+    }
+}
+
+fn run_compare_uber(r: &mut Renderer, args: &BenchArgs) -> lamina::Result<()> {
+    let names: Vec<String> = match &args.scenes {
+        Some(s) => s.split(',').map(str::to_string).collect(),
+        None => builtin::list().iter().map(|b| b.name.to_string()).collect(),
+    };
+    let families = [Shading::Specialized, Shading::Uber, Shading::Floor];
+    let mut rows = Vec::new();
+    println!("device {} at {}x{}; medians of {} rounds", r.context().info().name, args.width, args.height, args.rounds);
+    println!(
+        "{:<16} {:>8} {:>8} {:>8} {:>10} {:>11} {:>9} {:>4}",
+        "scene", "spec_ms", "uber_ms", "floor_ms", "uber/spec", "spec/floor", "flip", "vars"
+    );
+    for name in &names {
+        let scene = builtin::build(name)?;
+        let mut ms = [Vec::new(), Vec::new(), Vec::new()];
+        let mut images: [Option<Frame>; 2] = [None, None];
+        let mut variants = 0;
+        for _ in 0..args.rounds.max(1) {
+            for (i, s) in families.iter().enumerate() {
+                let f = measure(r, &scene, &base_opts(args).shading(*s).draw(DrawOptions::default()))?;
+                ms[i].push(f.stats.gpu_ms);
+                if i == 0 {
+                    variants = f.stats.variants.len();
+                }
+                if i < 2 {
+                    images[i] = Some(f);
+                }
+            }
+        }
+        let [Some(a), Some(b)] = &images else { unreachable!("at least one round ran") };
+        let flip = lamina::metrics::compare(&a.rgba8, &b.rgba8, a.width, a.height)?.flip_mean;
+        let [s, u, f] = [median(&ms[0]), median(&ms[1]), median(&ms[2])];
+        let row = UberRow {
+            scene: name.clone(),
+            specialized_ms: s,
+            uber_ms: u,
+            floor_ms: f,
+            uber_over_specialized: u / s,
+            specialized_over_floor: s / f,
+            flip_mean_specialized_vs_uber: flip,
+            variants,
+        };
+        println!(
+            "{:<16} {:>8.2} {:>8.2} {:>8.2} {:>10.3} {:>11.3} {:>9.5} {:>4}",
+            row.scene,
+            row.specialized_ms,
+            row.uber_ms,
+            row.floor_ms,
+            row.uber_over_specialized,
+            row.specialized_over_floor,
+            row.flip_mean_specialized_vs_uber,
+            row.variants
+        );
+        rows.push(row);
+    }
+    if let Some(p) = &args.plot {
+        plot(p, &rows.iter().map(|r| vec![r.specialized_ms, r.uber_ms, r.floor_ms]).collect::<Vec<_>>())?;
+    }
+    match &args.json {
+        Some(p) => crate::write_json(p, &rows),
+        None => Ok(()),
+    }
+}
+
+/// A bar chart: one group per row, one bar per value (blue, orange, gray), heights relative
+/// to the largest value. No text: the JSON carries the numbers.
+fn plot(path: &std::path::Path, groups: &[Vec<f64>]) -> lamina::Result<()> {
+    let (w, h) = (800u32, 400u32);
+    let mut img = vec![255u8; (w * h * 4) as usize];
+    let max = groups.iter().flatten().copied().fold(f64::MIN_POSITIVE, f64::max);
+    let colors = [[31, 119, 180], [255, 127, 14], [127, 127, 127]];
+    let slot = w as f64 / groups.len().max(1) as f64;
+    for (g, values) in groups.iter().enumerate() {
+        let bar = slot * 0.8 / values.len().max(1) as f64;
+        for (i, v) in values.iter().enumerate() {
+            let x0 = (g as f64 * slot + slot * 0.1 + i as f64 * bar) as u32;
+            let top = h - ((v / max) * (h as f64 - 20.0)) as u32;
+            for y in top..h {
+                for x in x0..(x0 + bar as u32).min(w) {
+                    let p = ((y * w + x) * 4) as usize;
+                    img[p..p + 3].copy_from_slice(&colors[i % 3]);
+                }
+            }
+        }
+    }
+    lamina::metrics::save_png(path, w, h, &img)
+}

@@ -1,0 +1,141 @@
+//! The draw list of a frame: frustum culling, sorting and instancing.
+//!
+//! On a CPU driver the cost per draw call is mostly the driver's, so the lever is fewer,
+//! larger draws: objects are culled against the view frustum, opaque draws are sorted by
+//! (pipeline, material, mesh) so binds change least and runs of the same mesh and material
+//! collapse into one instanced draw; blended draws are sorted back to front (and only merged
+//! when adjacent in that order) so "over" compositing stays correct.
+
+use glam::{Mat4, Vec3, Vec4};
+
+use super::gpu_scene::GpuScene;
+use crate::scene::Scene;
+
+/// One draw call: `count` instances of a mesh with a material, reading transforms
+/// `first..first + count` of the frame's object buffer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Batch {
+    /// Material index.
+    pub material: usize,
+    /// Mesh index (into `GpuScene::meshes`).
+    pub mesh: usize,
+    /// First transform slot (firstInstance).
+    pub first: u32,
+    /// Instance count.
+    pub count: u32,
+}
+
+/// How to build the list (the many-objects benchmark turns these off to measure them).
+#[derive(Clone, Copy, Debug)]
+pub struct DrawOptions {
+    /// Sort opaque draws by state and blended draws back to front.
+    pub sort: bool,
+    /// Merge runs of equal (material, mesh) into instanced draws.
+    pub instancing: bool,
+    /// Skip objects outside the view frustum.
+    pub cull: bool,
+}
+
+impl Default for DrawOptions {
+    fn default() -> Self {
+        Self { sort: true, instancing: true, cull: true }
+    }
+}
+
+/// A frame's draws: opaque (and masked) batches first, then blended ones.
+#[derive(Debug, Default)]
+pub struct DrawList {
+    /// Opaque and alpha-masked batches.
+    pub opaque: Vec<Batch>,
+    /// Blended batches, back to front when sorting.
+    pub blended: Vec<Batch>,
+    /// Object indices in transform-slot order.
+    pub order: Vec<usize>,
+    /// Objects skipped by frustum culling.
+    pub culled: u32,
+}
+
+impl DrawList {
+    /// Total draw calls.
+    pub fn calls(&self) -> usize {
+        self.opaque.len() + self.blended.len()
+    }
+}
+
+/// The planes of a reversed-Z, infinite-far frustum (Gribb–Hartmann from `view_proj`): left,
+/// right, bottom, top, near. A point is inside when `plane · (p, 1) >= 0` for all five.
+pub fn frustum_planes(view_proj: &Mat4) -> [Vec4; 5] {
+    let r = |i: usize| view_proj.row(i);
+    let normalize = |p: Vec4| p / p.truncate().length().max(f32::MIN_POSITIVE);
+    [r(3) + r(0), r(3) - r(0), r(3) + r(1), r(3) - r(1), r(3) - r(2)].map(normalize)
+}
+
+fn visible(planes: &[Vec4; 5], center: Vec3, radius: f32) -> bool {
+    planes.iter().all(|p| p.truncate().dot(center) + p.w >= -radius)
+}
+
+/// Builds the frame's draw list for `scene` seen through `view_proj`.
+pub fn build(scene: &Scene, gpu: &GpuScene, view_proj: &Mat4, opts: DrawOptions) -> DrawList {
+    let planes = frustum_planes(view_proj);
+    let eye = scene.camera.eye;
+    let mut opaque = Vec::new();
+    let mut blended = Vec::new();
+    let mut culled = 0;
+    for (i, o) in scene.objects.iter().enumerate() {
+        let mesh = &gpu.meshes[gpu.object_mesh[i]];
+        let center = o.transform.transform_point3(mesh.center);
+        let scale = o.transform.x_axis.truncate().length().max(o.transform.y_axis.truncate().length()).max(o.transform.z_axis.truncate().length());
+        if opts.cull && !visible(&planes, center, mesh.radius * scale) {
+            culled += 1;
+            continue;
+        }
+        let entry = (i, center.distance_squared(eye));
+        if gpu.materials[o.material].key.blends() {
+            blended.push(entry);
+        } else {
+            opaque.push(entry);
+        }
+    }
+    if opts.sort {
+        let key = |i: usize| (gpu.materials[scene.objects[i].material].key, scene.objects[i].material, gpu.object_mesh[i]);
+        opaque.sort_by_key(|&(i, _)| key(i));
+        blended.sort_by(|a, b| b.1.total_cmp(&a.1));
+    }
+    let mut list = DrawList { culled, ..Default::default() };
+    for (entries, out) in [(&opaque, 0), (&blended, 1)] {
+        for &(i, _) in entries {
+            let (material, mesh) = (scene.objects[i].material, gpu.object_mesh[i]);
+            let slot = list.order.len() as u32;
+            list.order.push(i);
+            let batches = if out == 0 { &mut list.opaque } else { &mut list.blended };
+            match batches.last_mut() {
+                Some(b) if opts.instancing && b.material == material && b.mesh == mesh => b.count += 1,
+                _ => batches.push(Batch { material, mesh, first: slot, count: 1 }),
+            }
+        }
+    }
+    list
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frustum_keeps_what_is_in_front_and_drops_what_is_behind() {
+        let cam = crate::scene::Camera {
+            eye: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y: 0.8,
+            near: 0.1,
+        };
+        let vp = cam.projection(1.0) * cam.view();
+        let planes = frustum_planes(&vp);
+        assert!(visible(&planes, Vec3::ZERO, 0.5));
+        assert!(!visible(&planes, Vec3::new(0.0, 0.0, 10.0), 0.5), "behind the camera");
+        assert!(!visible(&planes, Vec3::new(50.0, 0.0, 0.0), 0.5), "far to the right");
+        assert!(visible(&planes, Vec3::new(2.5, 0.0, 0.0), 0.5), "near the right edge, overlapping it");
+        assert!(visible(&planes, Vec3::new(0.0, 0.0, -1e5), 1.0), "no far plane with infinite reversed Z");
+    }
+}

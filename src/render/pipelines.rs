@@ -1,0 +1,159 @@
+//! Variants, layouts, samplers and pipelines: created once, on first use, and kept.
+//!
+//! A pipeline exists per variant key (which includes its render state: blending, culling).
+//! Only the variants the drawn objects use are compiled; SPIR-V comes from the shader cache
+//! and pipelines go through the on-disk `VkPipelineCache`.
+
+use ash::vk;
+
+use super::draws::DrawList;
+use super::gpu_scene::{self, GpuScene};
+use super::variant::{Shading, VariantKey};
+use super::{Renderer, VariantPipeline, target};
+use crate::error::{Error, Result};
+use crate::scene::{Light, MapKind, Material, Scene, UvTransform};
+use crate::vk::descriptor::SamplerDesc;
+use crate::vk::pipeline::GraphicsPipelineDesc;
+use crate::vk::shader::ShaderDesc;
+
+/// Why the lecture's shader cannot draw `m` in `scene`, if it cannot: it knows diffuse and
+/// tangent-space normal maps on uv set 0 with identity transforms, Phong, opaque surfaces
+/// and directional lights only.
+fn lecture_unsupported(m: &Material, scene: &Scene) -> Option<String> {
+    if scene.lights.iter().any(|l| !matches!(l, Light::Directional { .. })) {
+        return Some("the lecture shader supports directional lights only".into());
+    }
+    for k in MapKind::ALL {
+        let Some(map) = m.map(k) else { continue };
+        if !matches!(k, MapKind::Diffuse | MapKind::Normal) {
+            return Some(format!("the lecture shader has no {} map", k.name()));
+        }
+        if map.uv_set != 0 || map.transform != UvTransform::default() {
+            return Some("the lecture shader reads uv set 0 without transforms".into());
+        }
+    }
+    let extras = m.environment.is_some()
+        || m.specular_model != crate::scene::SpecularModel::Phong
+        || m.alpha_mode != crate::scene::AlphaMode::Opaque
+        || m.emission_color != glam::Vec3::ZERO
+        || m.normal_green_down
+        || m.normal_two_channel;
+    extras.then(|| "the lecture shader is Phong-only, opaque, without emission or normal-map options".into())
+}
+
+impl Renderer {
+    /// A sampler for `desc`, created once.
+    pub(crate) fn sampler(&mut self, desc: SamplerDesc) -> Result<vk::Sampler> {
+        if let Some(s) = self.samplers.get(&desc) {
+            return Ok(*s);
+        }
+        let name = format!("sampler {:?} linear={} mips={} aniso={}", desc.address, desc.linear, desc.mipmaps, desc.anisotropy);
+        let s = self.ctx.create_sampler(&name, &desc)?;
+        self.samplers.insert(desc, s);
+        Ok(s)
+    }
+
+    /// Step 1: the variant key of every material, its set-1 layout and its maps' samplers.
+    pub(crate) fn prepare_variants(&mut self, scene: &Scene, shading: Shading) -> Result<Vec<VariantKey>> {
+        let mut keys = Vec::with_capacity(scene.materials.len());
+        for m in &scene.materials {
+            if shading == Shading::Lecture {
+                if let Some(why) = lecture_unsupported(m, scene) {
+                    return Err(Error::invalid("shading", format!("material `{}`: {why}", m.name)));
+                }
+            }
+            let key = VariantKey::for_material(m, scene, shading);
+            if !self.material_layouts.contains_key(&key) {
+                let layout = self.ctx.create_set_layout(&format!("set 1 layout ({})", key.name()), &key.material_bindings())?;
+                self.material_layouts.insert(key, layout);
+            }
+            for map in m.maps.iter().flatten() {
+                self.sampler(gpu_scene::sampler_desc(map, scene.anisotropy))?;
+            }
+            keys.push(key);
+        }
+        Ok(keys)
+    }
+
+    /// Step 3: pipelines for the variants drawn this frame, and the sky pipeline if the sky
+    /// pass runs.
+    pub(crate) fn prepare_pipelines(&mut self, scene: &Scene, gpu: &GpuScene, list: &DrawList) -> Result<()> {
+        let mut used: Vec<VariantKey> =
+            list.opaque.iter().chain(&list.blended).map(|b| gpu.materials[b.material].key).collect();
+        used.sort();
+        used.dedup();
+        for key in used {
+            if !self.pipelines.contains_key(&key) {
+                let p = self.create_pipeline(&key)?;
+                self.pipelines.insert(key, p);
+            }
+        }
+        if Renderer::passes(scene).contains(&"sky") && self.sky.is_none() {
+            self.sky = Some(self.create_sky_pipeline()?);
+        }
+        Ok(())
+    }
+
+    fn create_pipeline(&mut self, key: &VariantKey) -> Result<VariantPipeline> {
+        let defines = key.defines();
+        let (vs_file, fs_file) = key.stages();
+        let vs = self.shaders.compile(&ShaderDesc { file: vs_file, defines: &defines })?;
+        let fs = self.shaders.compile(&ShaderDesc { file: fs_file, defines: &defines })?;
+        let sets = [self.frame_layout, self.material_layouts[key]];
+        let cull = if key.double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
+        self.build(&key.name(), &vs, &fs, &sets, &key.streams(), cull, key.blends(), vk::CompareOp::GREATER)
+    }
+
+    fn create_sky_pipeline(&mut self) -> Result<VariantPipeline> {
+        // The sky shader includes bindings.glsl: every switch off except the environment.
+        let mut defines: Vec<(String, String)> =
+            MapKind::ALL.iter().map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), "0".to_string())).collect();
+        defines.extend([("HAS_TANGENTS", "0"), ("HAS_UV1", "0"), ("HAS_ENVIRONMENT", "1")].map(|(k, v)| (k.into(), v.into())));
+        let vs = self.shaders.compile(&ShaderDesc { file: "sky.vert", defines: &defines })?;
+        let fs = self.shaders.compile(&ShaderDesc { file: "sky.frag", defines: &defines })?;
+        let sets = [self.frame_layout];
+        // Depth 0 is the far plane with reversed Z: GREATER_OR_EQUAL against the cleared 0
+        // fills exactly the pixels no object wrote.
+        self.build("sky", &vs, &fs, &sets, &[], vk::CullModeFlags::NONE, false, vk::CompareOp::GREATER_OR_EQUAL)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn build(
+        &mut self,
+        name: &str,
+        vs: &[u32],
+        fs: &[u32],
+        sets: &[vk::DescriptorSetLayout],
+        streams: &[crate::vk::pipeline::VertexStream],
+        cull: vk::CullModeFlags,
+        blend: bool,
+        depth_compare: vk::CompareOp,
+    ) -> Result<VariantPipeline> {
+        let layout = self.ctx.create_pipeline_layout(&format!("layout {name}"), sets, 0)?;
+        let cache = self.pipeline_cache.as_ref().unwrap_or_else(|| unreachable!("pipeline cache exists until drop"));
+        let pipeline = self.ctx.create_graphics_pipeline(cache, &GraphicsPipelineDesc {
+            name,
+            vertex: vs,
+            fragment: fs,
+            streams,
+            color_formats: &[target::COLOR_FORMAT, target::LINEAR_FORMAT],
+            depth_format: target::DEPTH_FORMAT,
+            cull,
+            depth_write: !blend && depth_compare == vk::CompareOp::GREATER,
+            depth_compare,
+            blend,
+            layout,
+        });
+        match pipeline {
+            Ok(pipeline) => {
+                self.pipelines_created += 1;
+                Ok(VariantPipeline { layout, pipeline })
+            }
+            Err(e) => {
+                // SAFETY: the layout is unused.
+                unsafe { self.ctx.device.destroy_pipeline_layout(layout, None) };
+                Err(e)
+            }
+        }
+    }
+}
