@@ -1,0 +1,294 @@
+//! Closed-form and equivalence checks of the material system: each map does what the
+//! equation says, and two ways of expressing the same surface give the same image.
+
+mod common;
+
+use std::sync::Arc;
+
+use glam::{Mat4, Quat, Vec2, Vec3};
+use lamina::metrics::{encode_srgb8, srgb_to_linear};
+use lamina::scene::{
+    Camera, ColorSpace, Filter, Light, MapKind, Material, Mesh, Object, Scene, SpecularModel, Texture, TextureMap,
+    UvTransform, Wrap, procedural, shapes,
+};
+use lamina::{Frame, RenderOptions, Renderer, Shading};
+
+const W: u32 = 96;
+const H: u32 = 72;
+
+fn scene(material: Material, mesh: Mesh, lights: Vec<Light>) -> Scene {
+    Scene {
+        name: "material test".into(),
+        camera: Camera { eye: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.8, near: 0.1 },
+        lights,
+        ambient_light: Vec3::splat(0.1),
+        background: Vec3::ZERO,
+        materials: vec![material],
+        objects: vec![Object { mesh: Arc::new(mesh), material: 0, transform: Mat4::IDENTITY }],
+        environment: None,
+        sky: false,
+        anisotropy: 1,
+    }
+}
+
+fn sun(direction: Vec3) -> Light {
+    Light::Directional { direction, diffuse: Vec3::new(0.9, 0.85, 0.8), specular: Vec3::ONE }
+}
+
+fn quad() -> Mesh {
+    shapes::quad("quad", 2.0, 2.0, Vec2::ONE).with_tangents().unwrap()
+}
+
+fn render(r: &mut Renderer, s: &Scene) -> Frame {
+    common::render_checked(r, s, W, H)
+}
+
+fn max_diff(a: &Frame, b: &Frame) -> u8 {
+    a.rgba8.iter().zip(&b.rgba8).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0)
+}
+
+fn solid(texel: [u8; 4], cs: ColorSpace) -> Arc<Texture> {
+    Arc::new(Texture::solid("solid", texel, cs))
+}
+
+#[test]
+fn emission_only_material_renders_k_e_whatever_the_lights_and_normals() {
+    let Some(mut r) = common::renderer("emission") else { return };
+    let texel = [200, 90, 30, 255];
+    let ke = Vec3::new(0.8, 1.0, 0.5);
+    let base = Material {
+        diffuse_color: Vec3::ZERO,
+        ambient_color: Vec3::ZERO,
+        specular_color: Vec3::ZERO,
+        emission_color: ke,
+        ..Material::named("glow")
+    }
+    .with_map(MapKind::Emission, solid(texel, ColorSpace::Srgb));
+    let tilted = base.clone().with_map(MapKind::Normal, solid([220, 60, 200, 255], ColorSpace::Linear));
+    let want: Vec<u8> = (0..3).map(|c| encode_srgb8(ke[c] as f64 * srgb_to_linear(texel[c] as f64 / 255.0))).collect();
+    for (m, lights) in [
+        (base.clone(), vec![sun(Vec3::NEG_Z)]),
+        (tilted, vec![sun(Vec3::new(0.5, -0.3, -1.0)), sun(Vec3::new(-1.0, 0.0, -0.2))]),
+        (base, vec![]),
+    ] {
+        let f = render(&mut r, &scene(m, quad(), lights));
+        let centre = common::pixel(&f, W / 2, H / 2);
+        for c in 0..3 {
+            assert!(centre[c].abs_diff(want[c]) <= 1, "emission pixel {centre:?}, want {want:?}");
+        }
+    }
+}
+
+#[test]
+fn zero_specular_map_removes_the_highlight_exactly() {
+    let Some(mut r) = common::renderer("specular_map") else { return };
+    let lit = |spec: Vec3, map: Option<[u8; 4]>| {
+        let mut m = Material { specular_color: spec, shininess: 8.0, ..Material::named("shiny") };
+        if let Some(t) = map {
+            m = m.with_map(MapKind::Specular, solid(t, ColorSpace::Srgb));
+        }
+        scene(m, quad(), vec![sun(Vec3::new(0.0, 0.0, -1.0))])
+    };
+    let with_highlight = render(&mut r, &lit(Vec3::ONE, None));
+    let masked = render(&mut r, &lit(Vec3::ONE, Some([0, 0, 0, 255])));
+    let matte = render(&mut r, &lit(Vec3::ZERO, None));
+    assert_eq!(masked.rgba8, matte.rgba8, "a black specular map must remove the highlight exactly");
+    assert!(max_diff(&with_highlight, &matte) > 20, "the test scene must have a visible highlight");
+}
+
+/// Expected sRGB bytes at the quad's centre pixel for a head-on light and eye: n = v = l =
+/// +z, so Phong and Blinn-Phong both give L_s k_s · 1^α and the exponent only matters off
+/// centre; off centre we compare with the closed form for α = 2^(11 g).
+#[test]
+fn gloss_texel_maps_to_the_documented_exponent() {
+    let Some(mut r) = common::renderer("gloss") else { return };
+    for g in [40u8, 128, 220] {
+        let alpha = (11.0 * g as f64 / 255.0).exp2();
+        let m = Material {
+            diffuse_color: Vec3::ZERO,
+            ambient_color: Vec3::ZERO,
+            specular_color: Vec3::ONE,
+            specular_model: SpecularModel::BlinnPhong,
+            ..Material::named("gloss")
+        }
+        .with_map(MapKind::Gloss, solid([g, g, g, 255], ColorSpace::Linear));
+        let f = render(&mut r, &scene(m, quad(), vec![sun(Vec3::NEG_Z)]));
+        // Pixel centres along the middle row: world point, view vector, half vector.
+        let t = (0.4f64).tan();
+        for x in (W / 2..W).step_by(6) {
+            let ndc_x = 2.0 * (x as f64 + 0.5) / W as f64 - 1.0;
+            let ndc_y = 1.0 - 2.0 * ((H / 2) as f64 + 0.5) / H as f64;
+            let dir = glam::DVec3::new(ndc_x * t * W as f64 / H as f64, ndc_y * t, -1.0);
+            let p = glam::DVec3::new(0.0, 0.0, 3.0) + dir * 3.0;
+            if p.x.abs() > 0.95 {
+                break;
+            }
+            let v = (glam::DVec3::new(0.0, 0.0, 3.0) - p).normalize();
+            let h = (glam::DVec3::Z + v).normalize();
+            let spec = h.z.max(0.0).powf(alpha);
+            let want = encode_srgb8(spec);
+            let got = common::pixel(&f, x, H / 2)[0];
+            assert!(got.abs_diff(want) <= 1, "gloss {g}: pixel {x} is {got}, α = {alpha:.2} gives {want}");
+        }
+    }
+}
+
+#[test]
+fn flat_normal_map_renders_like_no_normal_map() {
+    let Some(mut r) = common::renderer("flat_normal") else { return };
+    let m = Material { specular_color: Vec3::splat(0.5), shininess: 16.0, ..Material::named("plain") };
+    let light = vec![sun(Vec3::new(0.3, -0.4, -0.8))];
+    let plain = render(&mut r, &scene(m.clone(), quad(), light.clone()));
+    let flat = m.with_map(MapKind::Normal, solid([128, 128, 255, 255], ColorSpace::Linear));
+    let mapped = render(&mut r, &scene(flat, quad(), light));
+    // 8-bit UNORM cannot hold 0 exactly under n = 2·texel − 1 (128 decodes to 0.0039), so
+    // "exactly" means within one step of the 8-bit output.
+    assert!(max_diff(&plain, &mapped) <= 1, "flat normal map differs by {}", max_diff(&plain, &mapped));
+}
+
+#[test]
+fn object_space_map_equals_the_equivalent_tangent_space_map() {
+    let Some(mut r) = common::renderer("object_normal") else { return };
+    // On the quad, object space and tangent space coincide (T = +x, B = +y, N = +z), so the
+    // same texel means the same normal; the object is rotated so the two paths (normal
+    // matrix vs TBN) are exercised for real.
+    let texel = [170, 100, 230, 255];
+    let rotation = Mat4::from_quat(Quat::from_euler(glam::EulerRot::XYZ, 0.3, -0.4, 0.2));
+    let base = Material { specular_color: Vec3::splat(0.4), shininess: 20.0, ..Material::named("n") };
+    let mut a = scene(base.clone().with_map(MapKind::Normal, solid(texel, ColorSpace::Linear)), quad(), vec![sun(Vec3::new(0.2, -0.5, -1.0))]);
+    let mut b = scene(base.with_map(MapKind::ObjectNormal, solid(texel, ColorSpace::Linear)), quad(), a.lights.clone());
+    a.objects[0].transform = rotation;
+    b.objects[0].transform = rotation;
+    let (fa, fb) = (render(&mut r, &a), render(&mut r, &b));
+    assert!(max_diff(&fa, &fb) <= 1, "tangent vs object space differ by {}", max_diff(&fa, &fb));
+    assert!(fb.stats.vertex_streams.iter().all(|s| !s.starts_with("tangent")), "object-space maps need no tangents");
+}
+
+#[test]
+fn bump_from_height_agrees_with_the_normal_map_derived_from_it() {
+    let Some(mut r) = common::renderer("bump_vs_normal") else { return };
+    let n = 64;
+    // Quantise the height first, so both paths see the same 8-bit heights.
+    let h: Vec<f32> = procedural::brick_height(n, n).iter().map(|v| (v * 255.0).round() / 255.0).collect();
+    let height = Arc::new(procedural::height_texture("height", &h, n, n).unwrap());
+    let normal = Arc::new(procedural::normal_map_from_height("normal", &h, n, n, 3.0).unwrap());
+    let light = vec![sun(Vec3::new(0.5, -0.5, -0.7))];
+    let nearest = |t: Arc<Texture>| Some(TextureMap::new(t).filter(Filter::Nearest));
+    let mut bumped = Material { bump_scale: 3.0, ..Material::named("bumped") };
+    bumped.set_map(MapKind::Bump, nearest(height));
+    let mut mapped = Material::named("mapped");
+    mapped.set_map(MapKind::Normal, nearest(normal));
+    let fa = render(&mut r, &scene(bumped, quad(), light.clone()));
+    let fb = render(&mut r, &scene(mapped, quad(), light));
+    let c = lamina::metrics::compare(&fa.rgba8, &fb.rgba8, W, H).unwrap();
+    assert!(c.flip_mean < 0.02, "bump vs derived normal map: {c:?}");
+    let flat = render(&mut r, &scene(Material::named("flat"), quad(), vec![sun(Vec3::new(0.5, -0.5, -0.7))]));
+    let vs_flat = lamina::metrics::compare(&fa.rgba8, &flat.rgba8, W, H).unwrap();
+    assert!(vs_flat.flip_mean > 4.0 * c.flip_mean.max(0.005), "the bump must be visible: {vs_flat:?} vs {c:?}");
+}
+
+/// An 8×1 texture of distinct colours, sampled with nearest filtering through an emission-only
+/// material (so the pixel is the texel), with the UV transform u' = 3u − 1 spreading the quad
+/// over u' ∈ [−1, 2]. The pixels at u' = 1.25 and u' = −0.25 must show the texel each wrap mode
+/// predicts.
+#[test]
+fn wrap_modes_sample_the_predicted_texels_outside_0_1() {
+    let Some(mut r) = common::renderer("wrap") else { return };
+    // Eight texels, so mirrored repeat (0.75 → texel 6 at u' = 1.25) and clamp (texel 7)
+    // differ as well as repeat (texel 2) and the black border.
+    let texels: [[u8; 4]; 8] = [
+        [255, 0, 0, 255],
+        [0, 255, 0, 255],
+        [0, 0, 255, 255],
+        [255, 255, 0, 255],
+        [255, 0, 255, 255],
+        [0, 255, 255, 255],
+        [255, 128, 0, 255],
+        [128, 0, 255, 255],
+    ];
+    let tex = Arc::new(Texture::new("strip", 8, 1, texels.concat(), ColorSpace::Srgb).unwrap());
+    let expect = |wrap: Wrap, u: f64| -> [u8; 3] {
+        let i = (u * 8.0).floor() as i64;
+        let pick = match wrap {
+            Wrap::Repeat => Some(i.rem_euclid(8)),
+            Wrap::MirroredRepeat => Some({
+                let m = i.rem_euclid(16);
+                if m < 8 { m } else { 15 - m }
+            }),
+            Wrap::ClampToEdge => Some(i.clamp(0, 7)),
+            Wrap::ClampToBorder => (0..8).contains(&i).then_some(i),
+        };
+        pick.map_or([0, 0, 0], |i| [texels[i as usize][0], texels[i as usize][1], texels[i as usize][2]])
+    };
+    for wrap in [Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToEdge, Wrap::ClampToBorder] {
+        let map = TextureMap::new(tex.clone())
+            .wrap(wrap)
+            .filter(Filter::Nearest)
+            .transform(UvTransform { scale: Vec2::new(3.0, 1.0), offset: Vec2::new(-1.0, 0.0), rotation: 0.0 });
+        let mut m = Material {
+            diffuse_color: Vec3::ZERO,
+            ambient_color: Vec3::ZERO,
+            emission_color: Vec3::ONE,
+            ..Material::named("wrap")
+        };
+        m.set_map(MapKind::Emission, Some(map));
+        let f = render(&mut r, &scene(m, quad(), vec![]));
+        let half_w = 3.0 * (0.4f64).tan() * W as f64 / H as f64;
+        for target in [1.25f64, -0.25, 0.6] {
+            // u = (u' + 1) / 3 on the quad and x = 2u − 1: the pixel nearest the target, then
+            // the u' its centre really samples (so no pixel straddles a texel boundary).
+            let x_world = 2.0 * (target + 1.0) / 3.0 - 1.0;
+            let px = ((x_world / half_w + 1.0) * 0.5 * W as f64) as u32;
+            let x_centre = (2.0 * (px as f64 + 0.5) / W as f64 - 1.0) * half_w;
+            let u_prime = 3.0 * (x_centre + 1.0) / 2.0 - 1.0;
+            assert!((u_prime - target).abs() < 0.1, "pixel {px} samples u' = {u_prime}, far from {target}");
+            let got = common::pixel(&f, px, H / 2);
+            assert_eq!(got, expect(wrap, u_prime), "{wrap:?} at u' = {u_prime:.4} (pixel {px})");
+        }
+    }
+}
+
+#[test]
+fn gpu_matches_the_cpu_reference_for_local_shading_with_every_light_type() {
+    let Some(mut r) = common::renderer("reference") else { return };
+    let n = 128;
+    let h = procedural::dimple_height(n, n);
+    let mut m = Material {
+        specular_color: Vec3::splat(0.6),
+        shininess: 24.0,
+        specular_model: SpecularModel::BlinnPhong,
+        ..Material::named("dimples")
+    };
+    m.set_map(MapKind::Diffuse, Some(TextureMap::new(Arc::new(procedural::brick_diffuse(n, n).unwrap())).filter(Filter::Linear)));
+    m.set_map(
+        MapKind::Normal,
+        Some(TextureMap::new(Arc::new(procedural::normal_map_from_height("n", &h, n, n, 2.0).unwrap())).filter(Filter::Linear)),
+    );
+    let lights = vec![
+        sun(Vec3::new(0.3, -0.5, -0.8)),
+        Light::Point {
+            position: Vec3::new(-0.8, 0.6, 1.0),
+            diffuse: Vec3::new(0.8, 0.4, 0.2),
+            specular: Vec3::splat(0.5),
+            attenuation: Vec3::new(1.0, 0.1, 0.3),
+        },
+        Light::Spot {
+            position: Vec3::new(0.6, -0.6, 1.5),
+            direction: Vec3::new(-0.3, 0.3, -1.0),
+            diffuse: Vec3::new(0.2, 0.5, 0.9),
+            specular: Vec3::splat(0.5),
+            attenuation: Vec3::new(1.0, 0.0, 0.1),
+            inner: 0.25,
+            outer: 0.45,
+        },
+    ];
+    let s = scene(m, shapes::uv_sphere("sphere", 1.0, 64, 32).with_tangents().unwrap(), lights);
+    let gpu = r.render_offscreen(&s, &RenderOptions::new(160, 120)).unwrap();
+    common::assert_clean(&r);
+    let cpu = lamina::reference::render(&s, 160, 120, 1).unwrap();
+    let c = lamina::metrics::compare(&cpu.rgba8, &gpu.rgba8, 160, 120).unwrap();
+    assert!(c.flip_mean < 0.03, "GPU vs f64 reference: {c:?}");
+    // And the uber-shader agrees with the specialised variant.
+    let uber = r.render_offscreen(&s, &RenderOptions::new(160, 120).shading(Shading::Uber)).unwrap();
+    assert_eq!(uber.rgba8, gpu.rgba8);
+}
