@@ -19,8 +19,8 @@ use crate::vk::command::Timestamps;
 
 /// What the frames produced.
 pub(crate) struct FramesOut {
-    /// (gpu_ms, cpu_ms) per timed frame.
-    pub times: Vec<(f64, f64)>,
+    /// (gpu_ms, cpu_ms, record_ms) per timed frame.
+    pub times: Vec<(f64, f64, f64)>,
     pub rgba8: Vec<u8>,
     pub linear: Vec<f32>,
     /// GPU memory allocated while the frames ran.
@@ -58,7 +58,9 @@ impl Renderer {
         Ok(FramesOut { times, rgba8, linear, gpu_bytes })
     }
 
-    /// Per frame: record_frame → submit_frame; returns (gpu_ms, cpu_ms) of the timed frames.
+    /// Per frame: record_frame → submit_frame; returns (gpu_ms, cpu_ms, record_ms) of the
+    /// timed frames: GPU time from timestamps, CPU time for record + submit + wait, and the
+    /// recording alone.
     #[allow(clippy::too_many_arguments)]
     fn submit_frames(
         &mut self,
@@ -69,17 +71,19 @@ impl Renderer {
         readback: &Readback,
         timestamps: &Timestamps,
         opts: &RenderOptions,
-    ) -> Result<Vec<(f64, f64)>> {
+    ) -> Result<Vec<(f64, f64, f64)>> {
         let cmd = self.ctx.allocate_command_buffer("frame")?;
         let total = opts.warmup + opts.frames;
         let mut times = Vec::with_capacity(opts.frames as usize);
         let mut result = Ok(());
         for i in 0..total {
             let t0 = Instant::now();
+            let mut record_ms = 0.0;
             result = self.ctx.begin(cmd).and_then(|_| {
                 timestamps.begin(&self.ctx, cmd, i);
                 self.record_frame(cmd, scene, gpu, list, target);
                 timestamps.end(&self.ctx, cmd, i);
+                record_ms = ms_since(t0);
                 if i + 1 == total {
                     // Step 6: readback, recorded after the timed work.
                     readback.record(&self.ctx, cmd, target);
@@ -93,7 +97,7 @@ impl Renderer {
             let created = self.created_at();
             self.first_frame_ms.get_or_insert_with(|| ms_since(created));
             match timestamps.read_ms(&self.ctx, i) {
-                Ok(gpu_ms) if i >= opts.warmup => times.push((gpu_ms, cpu_ms)),
+                Ok(gpu_ms) if i >= opts.warmup => times.push((gpu_ms, cpu_ms, record_ms)),
                 Ok(_) => {}
                 Err(e) => {
                     result = Err(e);

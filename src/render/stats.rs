@@ -28,6 +28,8 @@ pub struct RenderStats {
     pub gpu_ms: f64,
     /// Median CPU time per frame (record + submit + wait), ms.
     pub cpu_ms: f64,
+    /// Median CPU time to record one frame's command buffer, ms.
+    pub record_ms: f64,
     /// Every frame's GPU time, ms.
     pub gpu_ms_all: Vec<f64>,
     /// Validation errors since the renderer was created.
@@ -88,7 +90,7 @@ pub(crate) struct Inputs<'a> {
     pub gpu: &'a GpuScene,
     pub list: &'a DrawList,
     pub opts: &'a RenderOptions,
-    pub times: &'a [(f64, f64)],
+    pub times: &'a [(f64, f64, f64)],
     pub linear: &'a [f32],
     pub shaders: &'a ShaderCompiler,
     pub pipelines_created: u32,
@@ -131,6 +133,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
     use std::sync::atomic::Ordering::Relaxed;
     let gpu_all: Vec<f64> = i.times.iter().map(|t| t.0).collect();
     let cpu_all: Vec<f64> = i.times.iter().map(|t| t.1).collect();
+    let record_all: Vec<f64> = i.times.iter().map(|t| t.2).collect();
     let nonfinite = i.linear.chunks_exact(4).filter(|p| p.iter().any(|c| !c.is_finite())).count() as u64;
     let mut streams: Vec<String> = Vec::new();
     for (name, loc) in [("position", 0), ("normal", 1), ("uv", 2), ("tangent", 3), ("uv1", 4)] {
@@ -149,6 +152,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         frames: i.opts.frames,
         gpu_ms: median(&gpu_all),
         cpu_ms: median(&cpu_all),
+        record_ms: median(&record_all),
         gpu_ms_all: gpu_all,
         validation_errors: v.errors(),
         validation_warnings: v.warnings(),

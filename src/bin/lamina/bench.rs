@@ -60,6 +60,7 @@ struct SweepRow {
     cpu_ms: f64,
     gpu_ratio: f64,
     cpu_ratio: f64,
+    record_ms: f64,
     draws: u32,
 }
 
@@ -139,11 +140,13 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
     let mut gpu = vec![Vec::new(); values.len()];
     let mut cpu = vec![Vec::new(); values.len()];
     let mut draws = vec![0; values.len()];
+    let mut record = vec![Vec::new(); values.len()];
     for _ in 0..args.rounds.max(1) {
         for (i, o) in opts.iter().enumerate() {
             let f = measure(r, &scene, o)?;
             gpu[i].push(f.stats.gpu_ms);
             cpu[i].push(f.stats.cpu_ms);
+            record[i].push(f.stats.record_ms);
             draws[i] = f.stats.draws;
         }
     }
@@ -153,15 +156,26 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
         .enumerate()
         .map(|(i, v)| {
             let (g, c) = (median(&gpu[i]), median(&cpu[i]));
-            SweepRow { value: v.to_string(), gpu_ms: g, cpu_ms: c, gpu_ratio: g / g0, cpu_ratio: c / c0, draws: draws[i] }
+            SweepRow {
+                value: v.to_string(),
+                gpu_ms: g,
+                cpu_ms: c,
+                gpu_ratio: g / g0,
+                cpu_ratio: c / c0,
+                record_ms: median(&record[i]),
+                draws: draws[i],
+            }
         })
         .collect();
     println!("{} at {}x{}, {knob} sweep, device {}", scene.name, args.width, args.height, r.context().info().name);
-    println!("{:<14} {:>9} {:>9} {:>8} {:>8} {:>7}", knob, "gpu_ms", "cpu_ms", "gpu/1st", "cpu/1st", "draws");
+    println!(
+        "{:<14} {:>9} {:>9} {:>8} {:>8} {:>10} {:>7}",
+        knob, "gpu_ms", "cpu_ms", "gpu/1st", "cpu/1st", "record_ms", "draws"
+    );
     for row in &rows {
         println!(
-            "{:<14} {:>9.2} {:>9.2} {:>8.3} {:>8.3} {:>7}",
-            row.value, row.gpu_ms, row.cpu_ms, row.gpu_ratio, row.cpu_ratio, row.draws
+            "{:<14} {:>9.2} {:>9.2} {:>8.3} {:>8.3} {:>10.3} {:>7}",
+            row.value, row.gpu_ms, row.cpu_ms, row.gpu_ratio, row.cpu_ratio, row.record_ms, row.draws
         );
     }
     if let Some(p) = &args.plot {
