@@ -1,0 +1,97 @@
+//! Skipping what a scene doesn't need: variants, vertex streams, passes, draws — read from
+//! the stats, as a benchmark or a test suite would — and the uber-shader as the check that
+//! specialisation changes speed, not pictures.
+
+mod common;
+
+use lamina::scene::{MapKind, builtin};
+use lamina::{DrawOptions, RenderOptions, Shading};
+
+#[test]
+fn a_scene_without_normal_maps_uses_no_normal_variant_and_uploads_no_tangents() {
+    let Some(mut r) = common::renderer("no_normals") else { return };
+    let mut scene = builtin::build("diffuse").unwrap();
+    assert!(scene.materials.iter().all(|m| !m.needs_tangents()), "the diffuse scene needs no tangents");
+    let f = common::render_checked(&mut r, &scene, 160, 120);
+    assert!(f.stats.variants.iter().all(|v| !v.contains("+normal")), "{:?}", f.stats.variants);
+    assert!(f.stats.vertex_streams.iter().all(|s| !s.starts_with("tangent")), "{:?}", f.stats.vertex_streams);
+    assert_eq!(f.stats.passes, vec!["main"], "no sky pass without an environment");
+    // The same scene with a normal map on one material gains exactly that stream and variant.
+    let n = lamina::scene::procedural::normal_map_from_height("n", &[0.0, 1.0, 1.0, 0.0], 2, 2, 1.0).unwrap();
+    scene.materials[0] = scene.materials[0].clone().with_map(MapKind::Normal, std::sync::Arc::new(n));
+    for o in &mut scene.objects {
+        o.mesh = std::sync::Arc::new((*o.mesh).clone().with_tangents().unwrap());
+    }
+    let g = common::render_checked(&mut r, &scene, 160, 120);
+    assert!(g.stats.variants.iter().any(|v| v.contains("+normal")), "{:?}", g.stats.variants);
+    assert!(g.stats.vertex_streams.iter().any(|s| s.starts_with("tangent")), "{:?}", g.stats.vertex_streams);
+}
+
+#[test]
+fn the_sky_pass_runs_only_when_the_scene_has_a_visible_environment() {
+    let Some(mut r) = common::renderer("sky_pass") else { return };
+    let mut scene = builtin::build("envmap-reflect").unwrap();
+    let f = common::render_checked(&mut r, &scene, 128, 96);
+    assert_eq!(f.stats.passes, vec!["main", "sky"]);
+    scene.sky = false;
+    let g = common::render_checked(&mut r, &scene, 128, 96);
+    assert_eq!(g.stats.passes, vec!["main"]);
+}
+
+#[test]
+fn specialised_and_uber_renders_of_every_builtin_scene_agree() {
+    let Some(mut r) = common::renderer("uber") else { return };
+    for info in builtin::list() {
+        let scene = builtin::build(info.name).unwrap();
+        let (w, h) = (160, 120);
+        let spec = r.render_offscreen(&scene, &RenderOptions::new(w, h)).unwrap();
+        let uber = r.render_offscreen(&scene, &RenderOptions::new(w, h).shading(Shading::Uber)).unwrap();
+        common::assert_clean(&r);
+        let c = lamina::metrics::compare(&spec.rgba8, &uber.rgba8, w, h).unwrap();
+        assert!(c.flip_mean <= 0.001, "{}: specialised vs uber {c:?}", info.name);
+        assert!(uber.stats.variants.iter().all(|v| v.starts_with("uber")), "{:?}", uber.stats.variants);
+    }
+}
+
+#[test]
+fn the_lecture_shader_and_the_general_path_render_the_same_normal_mapped_scene() {
+    let Some(mut r) = common::renderer("lecture") else { return };
+    let scene = builtin::build("normal-tangent").unwrap();
+    let general = r.render_offscreen(&scene, &RenderOptions::new(160, 120));
+    let lecture = r.render_offscreen(&scene, &RenderOptions::new(160, 120).shading(Shading::Lecture));
+    match (general, lecture) {
+        (Ok(a), Ok(b)) => {
+            let c = lamina::metrics::compare(&a.rgba8, &b.rgba8, 160, 120).unwrap();
+            assert!(c.flip_mean < 0.01, "lecture vs general: {c:?}");
+        }
+        (Ok(_), Err(e)) => assert!(e.to_string().contains("lecture shader"), "unexpected refusal: {e}"),
+        (Err(e), _) => panic!("{e}"),
+    }
+    // A scene with a feature the lecture never had is refused with a reason, not drawn wrong.
+    let env = builtin::build("envmap-reflect").unwrap();
+    let err = r.render_offscreen(&env, &RenderOptions::new(64, 48).shading(Shading::Lecture)).unwrap_err();
+    assert!(err.to_string().contains("lecture shader"), "{err}");
+    common::assert_clean(&r);
+}
+
+#[test]
+fn sorting_and_instancing_collapse_many_objects_into_few_draws_and_cull_the_hidden() {
+    let Some(mut r) = common::renderer("many") else { return };
+    let scene = lamina::scene::many_objects::many_objects().unwrap();
+    let on = r.render_offscreen(&scene, &RenderOptions::new(128, 96)).unwrap();
+    let off = r
+        .render_offscreen(
+            &scene,
+            &RenderOptions::new(128, 96).draw(DrawOptions { sort: false, instancing: false, cull: true }),
+        )
+        .unwrap();
+    common::assert_clean(&r);
+    assert!(scene.objects.len() >= 1000);
+    assert_eq!(on.stats.objects_culled, 512, "the objects behind the camera are culled");
+    assert_eq!(on.stats.objects_drawn, off.stats.objects_drawn);
+    assert_eq!(off.stats.draws, off.stats.objects_drawn, "unsorted, uninstanced: one draw per object");
+    assert!(on.stats.draws * 10 < off.stats.draws, "instanced draws {} vs {}", on.stats.draws, off.stats.draws);
+    // Same picture either way (opaque scene: order cannot change it).
+    let c = lamina::metrics::compare(&on.rgba8, &off.rgba8, 128, 96).unwrap();
+    assert!(c.flip_mean < 1e-4, "{c:?}");
+}
