@@ -5,8 +5,13 @@
 //! normal map) and the `reference` layer evaluates the same data on the CPU in f64.
 
 pub mod builtin;
+pub mod file;
+pub mod image_io;
+pub mod many_objects;
 pub mod material;
+pub mod obj;
 pub mod procedural;
+pub mod projector;
 pub mod shapes;
 pub mod tangent;
 
