@@ -173,6 +173,9 @@ fn duplicate_vertex(mesh: &mut Mesh, v: usize) -> u32 {
     mesh.positions.push(mesh.positions[v]);
     mesh.normals.push(mesh.normals[v]);
     mesh.uvs.push(mesh.uvs[v]);
+    if !mesh.uvs1.is_empty() {
+        mesh.uvs1.push(mesh.uvs1[v]);
+    }
     copy
 }
 
@@ -181,6 +184,20 @@ mod tests {
     use glam::{Vec2, Vec3, Vec4Swizzles};
 
     use super::*;
+
+    #[test]
+    fn split_vertices_keep_their_second_uv_set() {
+        // The mirrored grid splits its middle column; uv set 1 must follow the split.
+        let mut mesh = strip(&[-1.0, 0.0, 1.0], &[0.0, 1.0, 0.0]);
+        mesh.uvs1 = mesh.positions.iter().map(|p| Vec2::new(p.x, p.y)).collect();
+        let n = mesh.positions.len();
+        let out = mesh.with_tangents().unwrap();
+        assert!(out.positions.len() > n, "the mirror seam must split vertices");
+        assert_eq!(out.uvs1.len(), out.positions.len());
+        for (p, uv1) in out.positions.iter().zip(&out.uvs1) {
+            assert_eq!(*uv1, Vec2::new(p.x, p.y));
+        }
+    }
 
     /// A 2-row grid in the XY plane facing +Z: column `i` at `x = xs[i]` with `u = us[i]`,
     /// the top row at y = +1 with v = 0 and the bottom row at y = −1 with v = 1, so uv
