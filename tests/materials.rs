@@ -155,7 +155,11 @@ fn object_space_map_equals_the_equivalent_tangent_space_map() {
     let texel = [170, 100, 230, 255];
     let rotation = Mat4::from_quat(Quat::from_euler(glam::EulerRot::XYZ, 0.3, -0.4, 0.2));
     let base = Material { specular_color: Vec3::splat(0.4), shininess: 20.0, ..Material::named("n") };
-    let mut a = scene(base.clone().with_map(MapKind::Normal, solid(texel, ColorSpace::Linear)), quad(), vec![sun(Vec3::new(0.2, -0.5, -1.0))]);
+    let mut a = scene(
+        base.clone().with_map(MapKind::Normal, solid(texel, ColorSpace::Linear)),
+        quad(),
+        vec![sun(Vec3::new(0.2, -0.5, -1.0))],
+    );
     let mut b = scene(base.with_map(MapKind::ObjectNormal, solid(texel, ColorSpace::Linear)), quad(), a.lights.clone());
     a.objects[0].transform = rotation;
     b.objects[0].transform = rotation;
@@ -221,10 +225,11 @@ fn wrap_modes_sample_the_predicted_texels_outside_0_1() {
         pick.map_or([0, 0, 0], |i| [texels[i as usize][0], texels[i as usize][1], texels[i as usize][2]])
     };
     for wrap in [Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToEdge, Wrap::ClampToBorder] {
-        let map = TextureMap::new(tex.clone())
-            .wrap(wrap)
-            .filter(Filter::Nearest)
-            .transform(UvTransform { scale: Vec2::new(3.0, 1.0), offset: Vec2::new(-1.0, 0.0), rotation: 0.0 });
+        let map = TextureMap::new(tex.clone()).wrap(wrap).filter(Filter::Nearest).transform(UvTransform {
+            scale: Vec2::new(3.0, 1.0),
+            offset: Vec2::new(-1.0, 0.0),
+            rotation: 0.0,
+        });
         let mut m = Material {
             diffuse_color: Vec3::ZERO,
             ambient_color: Vec3::ZERO,
@@ -259,10 +264,16 @@ fn gpu_matches_the_cpu_reference_for_local_shading_with_every_light_type() {
         specular_model: SpecularModel::BlinnPhong,
         ..Material::named("dimples")
     };
-    m.set_map(MapKind::Diffuse, Some(TextureMap::new(Arc::new(procedural::brick_diffuse(n, n).unwrap())).filter(Filter::Linear)));
+    m.set_map(
+        MapKind::Diffuse,
+        Some(TextureMap::new(Arc::new(procedural::brick_diffuse(n, n).unwrap())).filter(Filter::Linear)),
+    );
     m.set_map(
         MapKind::Normal,
-        Some(TextureMap::new(Arc::new(procedural::normal_map_from_height("n", &h, n, n, 2.0).unwrap())).filter(Filter::Linear)),
+        Some(
+            TextureMap::new(Arc::new(procedural::normal_map_from_height("n", &h, n, n, 2.0).unwrap()))
+                .filter(Filter::Linear),
+        ),
     );
     let lights = vec![
         sun(Vec3::new(0.3, -0.5, -0.8)),

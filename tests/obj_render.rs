@@ -77,7 +77,9 @@ fn write_assets(d: &Path) {
     png(d, "diffuse2.png", |x, _| [(x * 8) as u8, 200, 90, 255]);
     png(d, "specular.png", |x, _| if x < 16 { [255, 255, 255, 255] } else { [0, 0, 0, 255] });
     png(d, "gloss.png", |_, y| [(y * 8) as u8, 0, 0, 255]);
-    png(d, "emission.png", |x, y| if (10..22).contains(&x) && (10..22).contains(&y) { [255, 200, 0, 255] } else { [0, 0, 0, 255] });
+    png(d, "emission.png", |x, y| {
+        if (10..22).contains(&x) && (10..22).contains(&y) { [255, 200, 0, 255] } else { [0, 0, 0, 255] }
+    });
     png(d, "normal.png", |x, _| if (x / 4) % 2 == 0 { [200, 128, 220, 255] } else { [56, 128, 220, 255] });
     png(d, "alpha.png", |x, y| {
         let (dx, dy) = (x as i32 - 16, y as i32 - 16);

@@ -84,7 +84,13 @@ pub fn build(scene: &Scene, gpu: &GpuScene, view_proj: &Mat4, opts: DrawOptions)
     for (i, o) in scene.objects.iter().enumerate() {
         let mesh = &gpu.meshes[gpu.object_mesh[i]];
         let center = o.transform.transform_point3(mesh.center);
-        let scale = o.transform.x_axis.truncate().length().max(o.transform.y_axis.truncate().length()).max(o.transform.z_axis.truncate().length());
+        let scale = o
+            .transform
+            .x_axis
+            .truncate()
+            .length()
+            .max(o.transform.y_axis.truncate().length())
+            .max(o.transform.z_axis.truncate().length());
         if opts.cull && !visible(&planes, center, mesh.radius * scale) {
             culled += 1;
             continue;
@@ -97,7 +103,8 @@ pub fn build(scene: &Scene, gpu: &GpuScene, view_proj: &Mat4, opts: DrawOptions)
         }
     }
     if opts.sort {
-        let key = |i: usize| (gpu.materials[scene.objects[i].material].key, scene.objects[i].material, gpu.object_mesh[i]);
+        let key =
+            |i: usize| (gpu.materials[scene.objects[i].material].key, scene.objects[i].material, gpu.object_mesh[i]);
         opaque.sort_by_key(|&(i, _)| key(i));
         blended.sort_by(|a, b| b.1.total_cmp(&a.1));
     }

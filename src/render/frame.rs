@@ -12,7 +12,7 @@ use super::draws::{Batch, DrawList};
 use super::gpu_scene::GpuScene;
 use super::target::{OffscreenTarget, Readback};
 use super::variant::VariantKey;
-use super::{Renderer, RenderOptions, ms_since};
+use super::{RenderOptions, Renderer, ms_since};
 use crate::error::Result;
 use crate::scene::Scene;
 use crate::vk::command::Timestamps;
@@ -28,7 +28,13 @@ pub(crate) struct FramesOut {
 }
 
 impl Renderer {
-    pub(crate) fn run_frames(&mut self, scene: &Scene, gpu: &GpuScene, list: &DrawList, opts: &RenderOptions) -> Result<FramesOut> {
+    pub(crate) fn run_frames(
+        &mut self,
+        scene: &Scene,
+        gpu: &GpuScene,
+        list: &DrawList,
+        opts: &RenderOptions,
+    ) -> Result<FramesOut> {
         let extent = [opts.width, opts.height];
         let target = OffscreenTarget::new(&self.ctx, extent)?;
         let resources = Readback::new(&self.ctx, extent).and_then(|rb| {
@@ -113,18 +119,29 @@ impl Renderer {
     }
 
     /// Records the main pass: clear; opaque batches; sky; blended batches.
-    fn record_frame(&self, cmd: vk::CommandBuffer, scene: &Scene, gpu: &GpuScene, list: &DrawList, target: &OffscreenTarget) {
+    fn record_frame(
+        &self,
+        cmd: vk::CommandBuffer,
+        scene: &Scene,
+        gpu: &GpuScene,
+        list: &DrawList,
+        target: &OffscreenTarget,
+    ) {
         let d = &self.ctx.device;
         target.begin(&self.ctx, cmd);
         let [w, h] = target.extent;
         let bg = scene.background;
         let (colors, depth) = target.attachments([bg.x, bg.y, bg.z, 1.0]);
         let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: vk::Extent2D { width: w, height: h } };
-        let info =
-            vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&colors).depth_attachment(&depth);
+        let info = vk::RenderingInfo::default()
+            .render_area(area)
+            .layer_count(1)
+            .color_attachments(&colors)
+            .depth_attachment(&depth);
         // Negative viewport height flips Y so +Y is up on screen, as in the lecture's GL
         // convention, keeping counter-clockwise front faces.
-        let viewport = vk::Viewport { x: 0.0, y: h as f32, width: w as f32, height: -(h as f32), min_depth: 0.0, max_depth: 1.0 };
+        let viewport =
+            vk::Viewport { x: 0.0, y: h as f32, width: w as f32, height: -(h as f32), min_depth: 0.0, max_depth: 1.0 };
         // SAFETY: `cmd` is recording; attachments are in attachment layouts (target.begin).
         unsafe {
             d.cmd_begin_rendering(cmd, &info);
@@ -157,11 +174,25 @@ impl Renderer {
             unsafe {
                 if bound.0 != Some(material.key) {
                     d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, vp.pipeline);
-                    d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, vp.layout, 0, &[gpu.frame_set], &[]);
+                    d.cmd_bind_descriptor_sets(
+                        cmd,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        vp.layout,
+                        0,
+                        &[gpu.frame_set],
+                        &[],
+                    );
                     bound = (Some(material.key), None, None);
                 }
                 if bound.1 != Some(b.material) {
-                    d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, vp.layout, 1, &[material.set], &[]);
+                    d.cmd_bind_descriptor_sets(
+                        cmd,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        vp.layout,
+                        1,
+                        &[material.set],
+                        &[],
+                    );
                     bound.1 = Some(b.material);
                 }
                 let mesh = &gpu.meshes[b.mesh];

@@ -156,7 +156,14 @@ struct Partial {
 }
 
 impl Partial {
-    fn fill(&mut self, ctx: &Context, up: &mut Uploader<'_>, scene: &Scene, keys: &[VariantKey], shading: Shading) -> Result<()> {
+    fn fill(
+        &mut self,
+        ctx: &Context,
+        up: &mut Uploader<'_>,
+        scene: &Scene,
+        keys: &[VariantKey],
+        shading: Shading,
+    ) -> Result<()> {
         // Which optional streams each mesh needs, over every object that draws it.
         let mut needs: HashMap<*const Mesh, (bool, bool)> = HashMap::new();
         for o in &scene.objects {
@@ -213,7 +220,13 @@ impl Partial {
         Ok(())
     }
 
-    fn describe(&mut self, ctx: &Context, scene: &Scene, keys: &[VariantKey], uc: &UploadContext<'_>) -> Result<GpuScene> {
+    fn describe(
+        &mut self,
+        ctx: &Context,
+        scene: &Scene,
+        keys: &[VariantKey],
+        uc: &UploadContext<'_>,
+    ) -> Result<GpuScene> {
         let n = scene.materials.len() as u32;
         let maps = (MapKind::COUNT as u32) * n + 1;
         let pool = ctx.create_descriptor_pool(&format!("`{}` sets", scene.name), n + 1, n + 1, 1, maps)?;
@@ -233,7 +246,8 @@ impl Partial {
         }
         let mut sets = Vec::with_capacity(keys.len());
         for (m, key) in scene.materials.iter().zip(keys) {
-            let mut buf = ctx.create_buffer(&format!("material `{}`", m.name), &ubo(uniforms::MATERIAL_UNIFORMS_SIZE))?;
+            let mut buf =
+                ctx.create_buffer(&format!("material `{}`", m.name), &ubo(uniforms::MATERIAL_UNIFORMS_SIZE))?;
             let written = buf.write(0, &uniforms::material_uniforms(m));
             let raw = buf.raw;
             self.ubos.push(buf);
@@ -303,13 +317,20 @@ fn upload_mesh(up: &mut Uploader<'_>, mesh: &Mesh, tangents: bool, uv1: bool) ->
     let usage = vk::BufferUsageFlags::VERTEX_BUFFER;
     let name = |s: &str| format!("mesh `{}` {s}", mesh.name);
     let mut streams: [Option<Buffer>; 5] = Default::default();
-    streams[stream::POSITION as usize] = Some(up.buffer(&name("positions"), usage, &bytes(&mesh.positions, |v| v.to_array()))?);
-    streams[stream::NORMAL as usize] = Some(up.buffer(&name("normals"), usage, &bytes(&mesh.normals, |v| v.to_array()))?);
+    streams[stream::POSITION as usize] =
+        Some(up.buffer(&name("positions"), usage, &bytes(&mesh.positions, |v| v.to_array()))?);
+    streams[stream::NORMAL as usize] =
+        Some(up.buffer(&name("normals"), usage, &bytes(&mesh.normals, |v| v.to_array()))?);
     streams[stream::UV as usize] = Some(up.buffer(&name("uvs"), usage, &bytes(&mesh.uvs, |v| v.to_array()))?);
     if tangents {
         // The uber-shader reads tangents from every mesh; a mesh without them gets +u, w = +1.
-        let data = if mesh.tangents.is_empty() { vec![Vec4::new(1.0, 0.0, 0.0, 1.0); mesh.positions.len()] } else { mesh.tangents.clone() };
-        streams[stream::TANGENT as usize] = Some(up.buffer(&name("tangents"), usage, &bytes(&data, |v| v.to_array()))?);
+        let data = if mesh.tangents.is_empty() {
+            vec![Vec4::new(1.0, 0.0, 0.0, 1.0); mesh.positions.len()]
+        } else {
+            mesh.tangents.clone()
+        };
+        streams[stream::TANGENT as usize] =
+            Some(up.buffer(&name("tangents"), usage, &bytes(&data, |v| v.to_array()))?);
     }
     if uv1 {
         let data: &[Vec2] = if mesh.uvs1.is_empty() { &mesh.uvs } else { &mesh.uvs1 };
@@ -329,7 +350,9 @@ fn upload_texture(ctx: &Context, up: &mut Uploader<'_>, tex: &Texture, mipmapped
         ColorSpace::Linear => (vk::Format::R8G8B8A8_UNORM, 4),
         ColorSpace::Float => (vk::Format::R32G32B32A32_SFLOAT, 16),
     };
-    let blit = vk::FormatFeatureFlags::BLIT_SRC | vk::FormatFeatureFlags::BLIT_DST | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
+    let blit = vk::FormatFeatureFlags::BLIT_SRC
+        | vk::FormatFeatureFlags::BLIT_DST
+        | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
     let levels = if mipmapped && ctx.format_supports(format, blit) { mip_count(tex.width, tex.height) } else { 1 };
     let mut desc = ImageDesc::new_2d(format, [tex.width, tex.height], vk::ImageUsageFlags::SAMPLED).mip_levels(levels);
     desc.layers = tex.layers;

@@ -47,7 +47,10 @@ impl Renderer {
         if let Some(s) = self.samplers.get(&desc) {
             return Ok(*s);
         }
-        let name = format!("sampler {:?} linear={} mips={} aniso={}", desc.address, desc.linear, desc.mipmaps, desc.anisotropy);
+        let name = format!(
+            "sampler {:?} linear={} mips={} aniso={}",
+            desc.address, desc.linear, desc.mipmaps, desc.anisotropy
+        );
         let s = self.ctx.create_sampler(&name, &desc)?;
         self.samplers.insert(desc, s);
         Ok(s)
@@ -64,7 +67,8 @@ impl Renderer {
             }
             let key = VariantKey::for_material(m, scene, shading);
             if !self.material_layouts.contains_key(&key) {
-                let layout = self.ctx.create_set_layout(&format!("set 1 layout ({})", key.name()), &key.material_bindings())?;
+                let layout =
+                    self.ctx.create_set_layout(&format!("set 1 layout ({})", key.name()), &key.material_bindings())?;
                 self.material_layouts.insert(key, layout);
             }
             for map in m.maps.iter().flatten() {
@@ -108,7 +112,9 @@ impl Renderer {
         // The sky shader includes bindings.glsl: every switch off except the environment.
         let mut defines: Vec<(String, String)> =
             MapKind::ALL.iter().map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), "0".to_string())).collect();
-        defines.extend([("HAS_TANGENTS", "0"), ("HAS_UV1", "0"), ("HAS_ENVIRONMENT", "1")].map(|(k, v)| (k.into(), v.into())));
+        defines.extend(
+            [("HAS_TANGENTS", "0"), ("HAS_UV1", "0"), ("HAS_ENVIRONMENT", "1")].map(|(k, v)| (k.into(), v.into())),
+        );
         let vs = self.shaders.compile(&ShaderDesc { file: "sky.vert", defines: &defines })?;
         let fs = self.shaders.compile(&ShaderDesc { file: "sky.frag", defines: &defines })?;
         let sets = [self.frame_layout];
@@ -131,19 +137,22 @@ impl Renderer {
     ) -> Result<VariantPipeline> {
         let layout = self.ctx.create_pipeline_layout(&format!("layout {name}"), sets, 0)?;
         let cache = self.pipeline_cache.as_ref().unwrap_or_else(|| unreachable!("pipeline cache exists until drop"));
-        let pipeline = self.ctx.create_graphics_pipeline(cache, &GraphicsPipelineDesc {
-            name,
-            vertex: vs,
-            fragment: fs,
-            streams,
-            color_formats: &[target::COLOR_FORMAT, target::LINEAR_FORMAT],
-            depth_format: target::DEPTH_FORMAT,
-            cull,
-            depth_write: !blend && depth_compare == vk::CompareOp::GREATER,
-            depth_compare,
-            blend,
-            layout,
-        });
+        let pipeline = self.ctx.create_graphics_pipeline(
+            cache,
+            &GraphicsPipelineDesc {
+                name,
+                vertex: vs,
+                fragment: fs,
+                streams,
+                color_formats: &[target::COLOR_FORMAT, target::LINEAR_FORMAT],
+                depth_format: target::DEPTH_FORMAT,
+                cull,
+                depth_write: !blend && depth_compare == vk::CompareOp::GREATER,
+                depth_compare,
+                blend,
+                layout,
+            },
+        );
         match pipeline {
             Ok(pipeline) => {
                 self.pipelines_created += 1;

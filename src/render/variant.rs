@@ -213,10 +213,8 @@ impl VariantKey {
     /// so a misspelt feature is a compile error rather than a silently absent one.
     pub fn defines(&self) -> Vec<(String, String)> {
         let b = |v: bool| (v as u8).to_string();
-        let mut d: Vec<(String, String)> = MapKind::ALL
-            .iter()
-            .map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), b(self.has(*k))))
-            .collect();
+        let mut d: Vec<(String, String)> =
+            MapKind::ALL.iter().map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), b(self.has(*k)))).collect();
         d.push(("HAS_TANGENTS".into(), b(self.tangents)));
         d.push(("HAS_UV1".into(), b(self.uv1)));
         d.push(("HAS_ENVIRONMENT".into(), b(self.has_environment)));
@@ -276,12 +274,14 @@ mod tests {
     use super::*;
 
     fn empty_scene() -> Scene {
-        crate::scene::builtin::build("showcase").map(|mut s| {
-            s.environment = None;
-            s.sky = false;
-            s.materials.iter_mut().for_each(|m| m.environment = None);
-            s
-        }).unwrap()
+        crate::scene::builtin::build("showcase")
+            .map(|mut s| {
+                s.environment = None;
+                s.sky = false;
+                s.materials.iter_mut().for_each(|m| m.environment = None);
+                s
+            })
+            .unwrap()
     }
 
     #[test]

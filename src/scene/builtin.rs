@@ -1122,7 +1122,8 @@ mod tests {
     #[test]
     fn every_scene_frames_its_objects_at_4_3() {
         let mut cut = Vec::new();
-        for scene in all_scenes() {
+        // many-objects puts a third of its objects behind the camera on purpose (culling).
+        for scene in all_scenes().into_iter().filter(|s| s.name != "many-objects") {
             let view = scene.camera.view();
             let clip = scene.camera.projection(4.0 / 3.0) * view;
             for (i, o) in scene.objects.iter().enumerate() {

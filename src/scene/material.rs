@@ -331,7 +331,8 @@ impl Material {
 
     /// Sets (or clears) the map of `kind`; light maps default to uv set 1.
     pub fn set_map(&mut self, kind: MapKind, map: Option<TextureMap>) {
-        self.maps[kind as usize] = map.map(|m| if kind == MapKind::LightMap && m.uv_set == 0 { m.uv_set(1) } else { m });
+        self.maps[kind as usize] =
+            map.map(|m| if kind == MapKind::LightMap && m.uv_set == 0 { m.uv_set(1) } else { m });
     }
 
     /// Builder form of [`Material::set_map`] taking just a texture.

@@ -128,7 +128,15 @@ impl Texture {
 
     /// A 1×1 texture of one texel; the closed-form tests use these.
     pub fn solid(name: impl Into<String>, texel: [u8; 4], color_space: ColorSpace) -> Self {
-        Self { name: name.into(), width: 1, height: 1, layers: 1, rgba8: texel.to_vec(), rgba32f: Vec::new(), color_space }
+        Self {
+            name: name.into(),
+            width: 1,
+            height: 1,
+            layers: 1,
+            rgba8: texel.to_vec(),
+            rgba32f: Vec::new(),
+            color_space,
+        }
     }
 
     /// The texel of layer 0 at integer coordinates (already wrapped into range by the caller,
@@ -294,7 +302,10 @@ impl Light {
                 if direction.length_squared() == 0.0 {
                     return bad("direction is zero");
                 }
-                position.is_finite() && direction.is_finite() && diffuse.is_finite() && specular.is_finite()
+                position.is_finite()
+                    && direction.is_finite()
+                    && diffuse.is_finite()
+                    && specular.is_finite()
                     && attenuation.is_finite()
             }
         };

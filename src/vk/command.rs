@@ -161,7 +161,8 @@ impl<'a> Uploader<'a> {
     pub fn image(&mut self, name: &str, desc: &ImageDesc, texels: &[u8], texel_bytes: u32) -> Result<Image> {
         let [w, h] = desc.extent;
         if texels.len() != (w * h * texel_bytes * desc.layers) as usize {
-            let msg = format!("`{name}`: {} bytes for {w}x{h}x{} texels of {texel_bytes} bytes", texels.len(), desc.layers);
+            let msg =
+                format!("`{name}`: {} bytes for {w}x{h}x{} texels of {texel_bytes} bytes", texels.len(), desc.layers);
             return Err(Error::invalid("texture data", msg));
         }
         let src = self.stage(name, texels)?;
@@ -257,7 +258,10 @@ pub fn generate_mips(ctx: &Context, cmd: vk::CommandBuffer, image: &Image) {
         ctx.cmd_transition(cmd, image.raw, level(l - 1), to_src);
         let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
         let sub = |m| {
-            vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).mip_level(m).layer_count(layers)
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(vk::ImageAspectFlags::COLOR)
+                .mip_level(m)
+                .layer_count(layers)
         };
         let blit = [vk::ImageBlit::default()
             .src_subresource(sub(l - 1))

@@ -109,9 +109,17 @@ impl Context {
         self.write_buffer(set, binding, vk::DescriptorType::STORAGE_BUFFER, buffer, range);
     }
 
-    fn write_buffer(&self, set: vk::DescriptorSet, binding: u32, ty: vk::DescriptorType, buffer: vk::Buffer, range: u64) {
+    fn write_buffer(
+        &self,
+        set: vk::DescriptorSet,
+        binding: u32,
+        ty: vk::DescriptorType,
+        buffer: vk::Buffer,
+        range: u64,
+    ) {
         let info = [vk::DescriptorBufferInfo::default().buffer(buffer).range(range)];
-        let write = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(ty).buffer_info(&info);
+        let write =
+            vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(ty).buffer_info(&info);
         // SAFETY: the set is not in use by a pending command buffer.
         unsafe { self.device.update_descriptor_sets(&[write], &[]) };
     }

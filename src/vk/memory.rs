@@ -121,7 +121,10 @@ impl Image {
     }
     /// The subresource range covering the whole image.
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
-        vk::ImageSubresourceRange::default().aspect_mask(self.aspect()).level_count(self.desc.mip_levels).layer_count(self.desc.layers)
+        vk::ImageSubresourceRange::default()
+            .aspect_mask(self.aspect())
+            .level_count(self.desc.mip_levels)
+            .layer_count(self.desc.layers)
     }
 }
 
