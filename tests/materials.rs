@@ -303,3 +303,27 @@ fn gpu_matches_the_cpu_reference_for_local_shading_with_every_light_type() {
     let uber = r.render_offscreen(&s, &RenderOptions::new(160, 120).shading(Shading::Uber)).unwrap();
     assert_eq!(uber.rgba8, gpu.rgba8);
 }
+
+/// A 64×64 black/white texel checker on a quad seen so small that the sampler reads mip
+/// levels ≥ 3: the GPU-generated mips must average in linear light, giving linear 0.5 —
+/// sRGB byte 188 — not the 128 an sRGB-space average would give.
+#[test]
+fn srgb_mipmaps_average_in_linear_light() {
+    let Some(mut r) = common::renderer("srgb_mips") else { return };
+    let checker: Vec<u8> = (0..64 * 64).flat_map(|i| if (i % 64 + i / 64) % 2 == 0 { [0, 0, 0, 255] } else { [255; 4] }).collect();
+    let tex = Arc::new(Texture::new("checker", 64, 64, checker, ColorSpace::Srgb).unwrap());
+    let mut m = Material {
+        diffuse_color: Vec3::ZERO,
+        ambient_color: Vec3::ZERO,
+        emission_color: Vec3::ONE,
+        ..Material::named("minified")
+    };
+    m.set_map(MapKind::Emission, Some(TextureMap::new(tex).filter(Filter::Mipmapped)));
+    let mut s = scene(m, quad(), vec![]);
+    s.camera.eye = Vec3::new(0.0, 0.0, 40.0); // the 2×2 quad covers about 6×6 pixels
+    let f = render(&mut r, &s);
+    let centre = common::pixel(&f, W / 2, H / 2);
+    for c in centre {
+        assert!(c.abs_diff(188) <= 3, "minified checker is {centre:?}; linear-light average is 188, sRGB-space 128");
+    }
+}
