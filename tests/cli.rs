@@ -130,3 +130,24 @@ fn unknown_scene_error_names_the_value() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.starts_with("error: ") && stderr.contains("no-such-scene"), "{stderr}");
 }
+
+#[test]
+fn the_example_scene_file_renders_cleanly() {
+    let json = tmp("gallery.json");
+    let out = lamina()
+        .args(["render", "--width", "160", "--height", "120", "--scene", "examples/scenes/gallery.toml", "--out"])
+        .arg(tmp("gallery.png"))
+        .arg("--stats")
+        .arg(&json)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && !gpu_required() && stderr.contains("no Vulkan") {
+        return;
+    }
+    assert!(out.status.success(), "{stderr}");
+    let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(stats["validation_errors"], 0);
+    assert_eq!(stats["passes"], serde_json::json!(["main", "sky"]));
+}
