@@ -310,7 +310,8 @@ fn gpu_matches_the_cpu_reference_for_local_shading_with_every_light_type() {
 #[test]
 fn srgb_mipmaps_average_in_linear_light() {
     let Some(mut r) = common::renderer("srgb_mips") else { return };
-    let checker: Vec<u8> = (0..64 * 64).flat_map(|i| if (i % 64 + i / 64) % 2 == 0 { [0, 0, 0, 255] } else { [255; 4] }).collect();
+    let checker: Vec<u8> =
+        (0..64 * 64).flat_map(|i| if (i % 64 + i / 64) % 2 == 0 { [0, 0, 0, 255] } else { [255; 4] }).collect();
     let tex = Arc::new(Texture::new("checker", 64, 64, checker, ColorSpace::Srgb).unwrap());
     let mut m = Material {
         diffuse_color: Vec3::ZERO,

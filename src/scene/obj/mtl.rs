@@ -1,417 +1,41 @@
-//! Wavefront OBJ models and their MTL materials.
-//!
-//! # Geometry
-//!
-//! `tobj` reads the OBJ (polygons triangulated as fans, one index per vertex). Every object
-//! or group (`o`/`g`, split further at each `usemtl`) becomes one [`Mesh`] with one
-//! material. Three conventions are fixed here:
-//!
-//! * **v is flipped.** OBJ's `vt` counts v upwards from the *bottom* of the image; lamina's
-//!   v = 0 is the image's *top* row. The loader stores `v = 1 − v_obj`, so an image appears
-//!   on the model as the modelling tool showed it.
-//! * **Missing normals are computed**, area-weighted over the triangles that share a position,
-//!   but only across edges sharper than 60° apart: a sphere comes out smooth and a cube keeps
-//!   its flat faces, as OBJ's usual smoothing groups would have it (tobj does not report `s`).
-//!   A file whose normals are unusable (some faces without, or zero vectors) gets computed
-//!   ones too, with a warning.
-//! * **Non-finite numbers are errors**: a `v`, `vt` or `vn` holding NaN or infinity is
-//!   reported with its line, rather than poisoning the bounds, the tangents and every pixel.
-//!
-//! # MTL
-//!
-//! MTL is parsed here, not by tobj, because tobj drops the map options (`-s`, `-o`,
-//! `-clamp`, `-bm`) and line numbers. The statements and what they become:
-//!
-//! | statement | becomes |
-//! | --- | --- |
-//! | `Kd`, `Ka`, `Ks`, `Ke` *r* [*g b*] | diffuse, ambient, specular, emission colour (one value = grey) |
-//! | `Ns` | shininess, raised to at least 1 |
-//! | `d`, `Tr` | opacity (`Tr` = 1 − `d`) |
-//! | `Ni` | index of refraction, raised to at least 1 |
-//! | `illum` | see below |
-//! | `map_Kd`, `map_Ka`, `map_Ks`, `map_Ke` | diffuse, ambient, specular, emission maps (sRGB) |
-//! | `map_Ns` | gloss map (linear) |
-//! | `map_d` | alpha map (linear) |
-//! | `map_bump`, `bump` | bump (height) map (linear); `-bm` sets the bump scale |
-//! | `disp` | also a bump map: lamina does not displace geometry, and shading the same height field as a bump is the closest look (a `bump` in the same material wins) |
-//! | `norm` | tangent-space normal map (linear) |
-//! | `refl -type cube_…` | six faces make one cube environment (sRGB; EXR: float) |
-//!
-//! **Colours are taken as linear.** Real MTL files are written by eye, so their `Kd` values are
-//! in practice sRGB-authored; but the MTL format defines no colour space, and taking the
-//! numbers as the linear factors of the shading equation keeps the file, the GPU and the CPU
-//! reference in exact agreement. Maps, which do carry a convention, are decoded as listed.
-//!
-//! A map without its colour factor (`map_Kd` without `Kd`, …) gets factor 1, so the image shows
-//! as painted; with a factor, the two multiply, as in the shading equation.
-//!
-//! **Transparency:** `map_d`, or `d` below 1, makes the material [`AlphaMode::Blend`]. The
-//! alpha channel of `map_Kd` joins the opacity only then.
-//!
-//! **`illum`** (the MTL illumination models), mapped onto lamina's shading:
-//!
-//! | illum | meaning in MTL | lamina |
-//! | --- | --- | --- |
-//! | 0 | colour on, ambient off | unlit: `Kd` (and `map_Kd`) become the emission; no diffuse, ambient or specular |
-//! | 1 | colour, ambient | diffuse + ambient, specular colour set to 0 |
-//! | 2 (or none) | highlight on | diffuse + ambient + specular: Blinn-Phong, the half-vector form the MTL specification writes |
-//! | 3, 5, 8 | + reflection | as 2, plus [`EnvironmentMode::Reflect`] of strength max(`Ks`) (1 without `Ks`) when the material has `refl` cube faces |
-//! | 4, 6, 7, 9 | + glass / refraction | as 2, plus [`EnvironmentMode::Refract`] when it has `refl` faces; the see-through look then comes from refraction, so the strength is 1 − `d` (1 when `d` = 1) and `d` no longer blends |
-//! | 10 | shadow matte | as 2 (shadow mattes are not supported) |
-//!
-//! **Map options:** `-s u [v [w]]` scales and `-o u [v [w]]` offsets the texture coordinates
-//! (the [`UvTransform`]; defaults 1 and 0, `w` ignored), `-clamp on` clamps to the edge
-//! ([`Wrap::ClampToEdge`]), `-bm mult` is the bump scale, and `-type` names a `refl` face.
-//! These are accepted and ignored, with their arguments: `-blendu on|off`, `-blendv on|off`,
-//! `-cc on|off`, `-boost f`, `-mm base gain`, `-t u [v [w]]`, `-texres n`, `-imfchan c`
-//! (the red channel is what lamina reads from single-channel maps). MTL's `-s`/`-o` act in
-//! OBJ's v-up texture space, so the offset is converted: lamina's `v' = s_v·v + (1 − s_v − o_v)`
-//! samples the same texel as MTL's `v'_obj = s_v·v_obj + o_v`.
-//!
-//! Texture paths are relative to the MTL file and may contain spaces: everything after the
-//! options is the file name. Statements are matched ignoring case.
-//!
-//! **Errors:** an unknown statement is logged (`log::warn`, once per statement per file) and
-//! ignored — MTL has many vendor extensions. A malformed known statement (wrong number of
-//! values, a non-number, a value out of range) is an error `FILE:LINE: …`; so is a texture
-//! that cannot be loaded, unless [`MissingTextures::Checker`] substitutes
-//! [`image_io::checker`].
+//! The MTL parser: statements matched ignoring case, map options, `illum` and the factor
+//! defaults resolved at the end of each material, `refl` cube faces gathered into one
+//! environment, and every error placed at `FILE:LINE` (the module docs of [`super`] list
+//! what each statement becomes). tobj calls [`MtlState::load`] for each `mtllib`.
 
-use std::cell::RefCell;
 use std::collections::{HashMap, HashSet};
-use std::io::{BufRead, Read};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
-use super::image_io::{self, TextureCache};
-use super::{
-    AlphaMode, ColorSpace, EnvironmentMode, MapKind, Material, Mesh, SpecularModel, Texture, TextureMap, UvTransform,
-    Wrap,
-};
+use super::{MissingTextures, ObjOptions, at};
 use crate::Error;
-
-/// What to do when a texture named by an MTL file (or a scene file) cannot be loaded.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum MissingTextures {
-    /// Fail with an error naming the MTL file, its line and the texture (the default: a
-    /// test or benchmark must not silently render something else).
-    #[default]
-    Error,
-    /// Substitute a magenta/black [`image_io::checker`] and log a warning, so a model with a
-    /// broken texture path can still be looked at.
-    Checker,
-}
-
-/// How to load OBJ files and the textures of their materials.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ObjOptions {
-    /// What a texture that cannot be loaded becomes.
-    pub missing_textures: MissingTextures,
-}
-
-/// An OBJ file's contents: meshes with material indices, the materials, and the cube
-/// environment its `refl` statements describe.
-#[derive(Clone, Debug)]
-pub struct ObjScene {
-    /// Each mesh with its index into `materials`; meshes whose material needs tangents have
-    /// them already.
-    pub meshes: Vec<(Mesh, usize)>,
-    /// The MTL materials in file order, then a default one if some face has no (known)
-    /// material.
-    pub materials: Vec<Material>,
-    /// The cube map of the first material with `refl -type cube_…` faces.
-    pub environment: Option<Arc<Texture>>,
-}
-
-impl ObjScene {
-    /// Object-space bounds of all meshes `(min, max)`.
-    pub fn bounds(&self) -> (Vec3, Vec3) {
-        self.meshes
-            .iter()
-            .map(|(m, _)| m.bounds())
-            .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), (a, b)| (lo.min(a), hi.max(b)))
-    }
-}
-
-/// Loads an OBJ file, the MTL files it names, and their textures (see the module docs).
-pub fn load_obj(path: &Path, opts: &ObjOptions) -> crate::Result<ObjScene> {
-    load_obj_cached(path, opts, &mut TextureCache::default())
-}
-
-/// [`load_obj`] sharing a texture cache with the rest of a scene.
-pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut TextureCache) -> crate::Result<ObjScene> {
-    let source = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
-    precheck(path, &source)?;
-    let state = RefCell::new(MtlState { opts: *opts, cache, lib: MtlLib::default(), error: None });
-    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
-    // `..Default::default()` covers the fields behind tobj's optional features.
-    #[allow(clippy::needless_update)]
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-        ..Default::default()
-    };
-    let mut reader = LineCounter { data: &source, pos: 0, newlines: 0, partial: false };
-    let result = tobj::load_obj_buf(&mut reader, &options, |name| state.borrow_mut().load(&dir, name));
-    let MtlState { lib, error, .. } = state.into_inner();
-    if let Some(e) = error {
-        return Err(e);
-    }
-    let (models, _) = result.map_err(|e| obj_error(path, e, reader.line()))?;
-    build(path, models, lib)
-}
-
-/// Turns tobj's models into meshes with materials (and tangents where the material needs
-/// them).
-fn build(path: &Path, models: Vec<tobj::Model>, mut lib: MtlLib) -> crate::Result<ObjScene> {
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let mut default_material = None;
-    let mut meshes = Vec::with_capacity(models.len());
-    for model in models {
-        if model.mesh.indices.is_empty() {
-            continue;
-        }
-        let material = match model.mesh.material_id {
-            Some(i) if i < lib.materials.len() => i,
-            _ => *default_material.get_or_insert_with(|| {
-                lib.materials.push(Material::named("default"));
-                lib.materials.len() - 1
-            }),
-        };
-        let mut mesh = mesh_from_model(path, &format!("{stem}/{}", model.name), model.mesh)?;
-        if lib.materials[material].needs_tangents() {
-            mesh = mesh.with_tangents().map_err(|e| Error::input(path, e.to_string()))?;
-        }
-        meshes.push((mesh, material));
-    }
-    if meshes.is_empty() {
-        return Err(Error::input(path, "contains no triangles (no `f` statements)"));
-    }
-    Ok(ObjScene { meshes, materials: lib.materials, environment: lib.environment })
-}
-
-/// A `BufRead` over the OBJ text that counts the lines tobj has read, so a parse error can
-/// name its line (tobj reports only the kind of error).
-struct LineCounter<'a> {
-    data: &'a [u8],
-    pos: usize,
-    newlines: usize,
-    partial: bool,
-}
-
-impl LineCounter<'_> {
-    /// The 1-based line most recently read.
-    fn line(&self) -> usize {
-        self.newlines + self.partial as usize
-    }
-}
-
-impl Read for LineCounter<'_> {
-    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        let n = buf.len().min(self.data.len() - self.pos);
-        buf[..n].copy_from_slice(&self.data[self.pos..self.pos + n]);
-        self.consume(n);
-        Ok(n)
-    }
-}
-
-impl BufRead for LineCounter<'_> {
-    fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
-        Ok(&self.data[self.pos..])
-    }
-
-    fn consume(&mut self, amt: usize) {
-        let taken = &self.data[self.pos..self.pos + amt];
-        if let Some(last) = taken.iter().rposition(|&b| b == b'\n') {
-            self.newlines += taken.iter().filter(|&&b| b == b'\n').count();
-            self.partial = last + 1 < taken.len();
-        } else if amt > 0 {
-            self.partial = true;
-        }
-        self.pos += amt;
-    }
-}
-
-/// Words tobj's errors with the file and, where the error is about one line, that line.
-fn obj_error(path: &Path, e: tobj::LoadError, line: usize) -> Error {
-    use tobj::LoadError as E;
-    match e {
-        E::FaceVertexOutOfBounds | E::FaceTexCoordOutOfBounds | E::FaceNormalOutOfBounds | E::FaceColorOutOfBounds => {
-            Error::input(path, format!("a face refers to a vertex that does not exist ({e})"))
-        }
-        E::ReadError => at(path, line, "cannot read (not UTF-8 text?)"),
-        E::OpenFileFailed => Error::input(path, "cannot open a file the OBJ refers to"),
-        _ => at(path, line, e),
-    }
-}
-
-/// Checks what tobj does not, naming the line: `v`, `vt` and `vn` holding NaN or infinity
-/// (tobj parses them as numbers), and face indices outside the file's vertices (tobj would
-/// overflow computing their offsets). Relative (negative) indices count back from the
-/// elements defined so far.
-fn precheck(path: &Path, source: &[u8]) -> crate::Result<()> {
-    let text = String::from_utf8_lossy(source);
-    let mut total = [0usize; 3];
-    for line in text.lines() {
-        match line.split_whitespace().next() {
-            Some("v") => total[0] += 1,
-            Some("vt") => total[1] += 1,
-            Some("vn") => total[2] += 1,
-            _ => {}
-        }
-    }
-    let mut so_far = [0usize; 3];
-    for (i, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        let slot = match words.next() {
-            Some("v") => 0,
-            Some("vt") => 1,
-            Some("vn") => 2,
-            Some("f" | "l") => {
-                check_face_indices(words, &so_far, &total).map_err(|m| at(path, i + 1, m))?;
-                continue;
-            }
-            _ => continue,
-        };
-        so_far[slot] += 1;
-        if words.filter_map(|w| w.parse::<f32>().ok()).any(|x| !x.is_finite()) {
-            return Err(at(path, i + 1, format!("non-finite number (NaN or infinity) in `{}`", line.trim())));
-        }
-    }
-    Ok(())
-}
-
-/// Checks the `v/vt/vn` indices of one face against the elements defined.
-fn check_face_indices<'a>(
-    corners: impl Iterator<Item = &'a str>,
-    so_far: &[usize; 3],
-    total: &[usize; 3],
-) -> Result<(), String> {
-    const WHAT: [&str; 3] = ["vertex", "texture coordinate", "normal"];
-    for corner in corners {
-        for (slot, part) in corner.split('/').enumerate().take(3) {
-            let Ok(x) = part.parse::<i64>() else { continue };
-            let in_range =
-                if x < 0 { x.unsigned_abs() as usize <= so_far[slot] } else { x >= 1 && x as usize <= total[slot] };
-            if !in_range {
-                let have = if x < 0 { so_far[slot] } else { total[slot] };
-                return Err(format!(
-                    "face {} index {x} is out of range ({have} defined; indices start at 1)",
-                    WHAT[slot]
-                ));
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Converts one tobj mesh: flips v, fills or computes normals.
-fn mesh_from_model(path: &Path, name: &str, m: tobj::Mesh) -> crate::Result<Mesh> {
-    let n = m.positions.len() / 3;
-    let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
-    let uvs = if m.texcoords.len() == 2 * n {
-        m.texcoords.chunks_exact(2).map(|t| Vec2::new(t[0], 1.0 - t[1])).collect()
-    } else {
-        if !m.texcoords.is_empty() {
-            log::warn!("{}: `{name}`: some faces have texture coordinates and some not; ignoring them", path.display());
-        }
-        vec![Vec2::ZERO; n]
-    };
-    let normals: Vec<Vec3> =
-        m.normals.chunks_exact(3).map(|v| Vec3::new(v[0], v[1], v[2]).normalize_or_zero()).collect();
-    let mut mesh = Mesh { name: name.into(), positions, uvs, indices: m.indices, ..Default::default() };
-    if normals.len() == n && normals.iter().all(|v| *v != Vec3::ZERO) {
-        mesh.normals = normals;
-    } else {
-        if !normals.is_empty() {
-            log::warn!("{}: `{name}`: normals missing on some faces or zero; computing them", path.display());
-        }
-        mesh = with_computed_normals(mesh);
-    }
-    mesh.validate().map_err(|e| Error::input(path, e.to_string()))?;
-    Ok(mesh)
-}
-
-/// Normals for a mesh that has none: per corner, the area-weighted sum of the face normals
-/// of the triangles around the same *position* whose faces are within 60° of the corner's
-/// own face. Corners of one vertex that end up with different normals get separate vertices.
-fn with_computed_normals(mesh: Mesh) -> Mesh {
-    const CREASE_COS: f32 = 0.5;
-    let tri_count = mesh.indices.len() / 3;
-    // Cross products: length = twice the area, so summing them weights by area.
-    let face: Vec<Vec3> = mesh
-        .indices
-        .chunks_exact(3)
-        .map(|t| {
-            let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[t[k] as usize]);
-            (b - a).cross(c - a)
-        })
-        .collect();
-    let key = |p: Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
-    let mut around: HashMap<[u32; 3], Vec<usize>> = HashMap::new();
-    for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
-        for &i in tri {
-            around.entry(key(mesh.positions[i as usize])).or_default().push(t);
-        }
-    }
-    let mut out = Mesh { name: mesh.name.clone(), ..Default::default() };
-    let mut vertex_of: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
-    for t in 0..tri_count {
-        let own = face[t].normalize_or_zero();
-        for k in 0..3 {
-            let i = mesh.indices[3 * t + k];
-            let tris = &around[&key(mesh.positions[i as usize])];
-            let near = |&&u: &&usize| own == Vec3::ZERO || face[u].normalize_or_zero().dot(own) >= CREASE_COS;
-            let mut n = tris.iter().filter(near).map(|&u| face[u]).sum::<Vec3>().normalize_or_zero();
-            if n == Vec3::ZERO {
-                n = tris.iter().map(|&u| face[u]).sum::<Vec3>().normalize_or_zero();
-            }
-            if n == Vec3::ZERO {
-                n = Vec3::Y; // every triangle here is degenerate: any unit normal will do
-            }
-            let v = *vertex_of.entry((i, key(n))).or_insert_with(|| {
-                out.positions.push(mesh.positions[i as usize]);
-                out.uvs.push(mesh.uvs[i as usize]);
-                if let Some(uv1) = mesh.uvs1.get(i as usize) {
-                    out.uvs1.push(*uv1);
-                }
-                out.normals.push(n);
-                out.positions.len() as u32 - 1
-            });
-            out.indices.push(v);
-        }
-    }
-    out
-}
-
-// ---------------------------------------------------------------------------------------
-// MTL
-// ---------------------------------------------------------------------------------------
+use crate::scene::image_io::{self, TextureCache};
+use crate::scene::{
+    AlphaMode, ColorSpace, EnvironmentMode, MapKind, Material, SpecularModel, Texture, TextureMap, UvTransform, Wrap,
+};
 
 /// The materials of every MTL file an OBJ names, in the order tobj indexes them.
 #[derive(Default)]
-struct MtlLib {
-    materials: Vec<Material>,
-    environment: Option<Arc<Texture>>,
+pub(super) struct MtlLib {
+    pub(super) materials: Vec<Material>,
+    pub(super) environment: Option<Arc<Texture>>,
 }
 
 /// What the tobj material callback needs: it cannot return our errors, so it parks the
 /// first one here.
-struct MtlState<'a> {
-    opts: ObjOptions,
-    cache: &'a mut TextureCache,
-    lib: MtlLib,
-    error: Option<Error>,
+pub(super) struct MtlState<'a> {
+    pub(super) opts: ObjOptions,
+    pub(super) cache: &'a mut TextureCache,
+    pub(super) lib: MtlLib,
+    pub(super) error: Option<Error>,
 }
 
 impl MtlState<'_> {
     /// Parses the MTL file(s) of one `mtllib` statement, appending to the library, and tells
     /// tobj the names → indices (local to this file, as tobj expects).
-    fn load(&mut self, dir: &Path, name: &Path) -> tobj::MTLLoadResult {
+    pub(super) fn load(&mut self, dir: &Path, name: &Path) -> tobj::MTLLoadResult {
         let files = mtllib_files(dir, name);
         let mut stubs = Vec::new();
         let mut names = HashMap::new();
@@ -460,11 +84,6 @@ fn mtllib_files(dir: &Path, name: &Path) -> Vec<PathBuf> {
     }
     let words: Vec<PathBuf> = text.split_whitespace().map(|w| dir.join(w)).collect();
     if words.iter().all(|p| p.exists()) { words } else { vec![whole] }
-}
-
-/// An error `FILE:LINE: message`.
-fn at(path: &Path, line: usize, msg: impl std::fmt::Display) -> Error {
-    Error::input(format!("{}:{line}", path.display()), msg.to_string())
 }
 
 /// Parses one MTL file into materials and the cube environment of its `refl` faces.

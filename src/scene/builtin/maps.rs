@@ -1,0 +1,118 @@
+//! Teaching scenes for the colour and shading maps, one map each: `diffuse` (colour maps
+//! under Lambert shading), `emission` (glow that ignores the lights), `specular`
+//! (specular-colour map, Phong against Blinn-Phong) and `gloss` (per-texel exponents).
+
+use glam::{Mat4, Vec2, Vec3};
+
+use super::helpers::{add_material, add_object, base_scene, camera, point, sun, tex, tilt, translate};
+use super::meshes::cylinder;
+use crate::scene::{MapKind, Material, Scene, SpecularModel, Texture, TextureMap, UvTransform, procedural, shapes};
+
+/// Colour maps alone: a brick quad (left, turned a little toward the centre) and a planet
+/// sphere (right) under one sun from the upper left, no specular.
+pub(super) fn diffuse() -> crate::Result<Scene> {
+    let mut scene = base_scene("diffuse", camera(Vec3::new(0.0, 0.4, 6.2), Vec3::ZERO));
+    scene.lights.push(sun(Vec3::new(0.5, -0.45, -0.75), Vec3::new(1.0, 0.97, 0.92)));
+    let bricks = add_material(
+        &mut scene,
+        Material { diffuse_color: Vec3::ONE, ..Material::named("brick colour") }
+            .with_map(MapKind::Diffuse, tex(procedural::brick_diffuse(256, 256)?)),
+    );
+    let planet = add_material(
+        &mut scene,
+        Material { diffuse_color: Vec3::ONE, ..Material::named("planet") }
+            .with_map(MapKind::Diffuse, tex(procedural::planet_diffuse(512, 256)?)),
+    );
+    let quad = shapes::quad("brick quad", 2.8, 2.8, Vec2::splat(2.0));
+    let at = Mat4::from_translation(Vec3::new(-1.6, 0.0, 0.0)) * Mat4::from_rotation_y(15f32.to_radians());
+    add_object(&mut scene, quad, bricks, at);
+    add_object(&mut scene, shapes::uv_sphere("planet", 1.2, 64, 32), planet, translate(1.6, 0.0, 0.0));
+    Ok(scene)
+}
+
+/// Emission maps on dark, barely reflective objects lit from behind and to the right: the
+/// fronts the camera sees are unlit, yet the lettering glows at full strength.
+pub(super) fn emission() -> crate::Result<Scene> {
+    let mut scene = base_scene("emission", camera(Vec3::new(0.0, 0.6, 6.0), Vec3::ZERO));
+    scene.lights.push(sun(Vec3::new(-0.5, -0.35, 0.8), Vec3::splat(1.0)));
+    scene.ambient_light = Vec3::splat(0.02);
+    let glowing = |name: &str, map: Texture| {
+        Material {
+            diffuse_color: Vec3::splat(0.12),
+            specular_color: Vec3::splat(0.2),
+            emission_color: Vec3::ONE,
+            ..Material::named(name)
+        }
+        .with_map(MapKind::Emission, tex(map))
+    };
+    let lines = ["LAMINA", "EMISSION"];
+    let sphere_map = procedural::emission_text(
+        "sphere glyphs",
+        512,
+        256,
+        &lines,
+        Vec3::new(0.3, 0.95, 1.0),
+        [0.3, 0.3, 0.7, 0.7],
+        true,
+    )?;
+    let cube_map = procedural::emission_text(
+        "cube glyphs",
+        256,
+        256,
+        &["K-E", "GLOW"],
+        Vec3::new(1.0, 0.55, 0.15),
+        [0.05, 0.05, 0.95, 0.95],
+        true,
+    )?;
+    let sphere = add_material(&mut scene, glowing("cyan glyphs", sphere_map));
+    let cube = add_material(&mut scene, glowing("amber glyphs", cube_map));
+    add_object(&mut scene, shapes::uv_sphere("glyph sphere", 1.1, 64, 32), sphere, translate(-1.4, 0.0, 0.0));
+    add_object(&mut scene, shapes::cube("glyph cube", 1.6), cube, translate(1.5, 0.0, 0.0) * tilt(35.0, 20.0));
+    Ok(scene)
+}
+
+/// A specular-colour map on two identical tiled spheres under a point light: Phong on the
+/// left, Blinn-Phong on the right, both with exponent 48.
+pub(super) fn specular() -> crate::Result<Scene> {
+    let mut scene = base_scene("specular", camera(Vec3::new(0.0, 0.3, 6.0), Vec3::ZERO));
+    scene.lights.push(point(Vec3::new(0.0, 2.6, 3.2), Vec3::splat(0.9), Vec3::ONE, Vec3::new(1.0, 0.0, 0.01)));
+    let diffuse = tex(procedural::tile_diffuse(512, 512)?);
+    let spec = tex(procedural::tile_specular(512, 512)?);
+    let sphere_uv = UvTransform { scale: Vec2::new(2.0, 1.0), ..Default::default() };
+    for (name, model, x) in
+        [("tiles, Phong", SpecularModel::Phong, -1.35), ("tiles, Blinn-Phong", SpecularModel::BlinnPhong, 1.35)]
+    {
+        let mut m = Material {
+            diffuse_color: Vec3::ONE,
+            specular_color: Vec3::ONE,
+            shininess: 48.0,
+            specular_model: model,
+            ..Material::named(name)
+        };
+        m.set_map(MapKind::Diffuse, Some(TextureMap::new(diffuse.clone()).transform(sphere_uv)));
+        m.set_map(MapKind::Specular, Some(TextureMap::new(spec.clone()).transform(sphere_uv)));
+        let i = add_material(&mut scene, m);
+        add_object(&mut scene, shapes::uv_sphere(name, 1.15, 64, 32), i, translate(x, 0.0, 0.0));
+    }
+    Ok(scene)
+}
+
+/// log₂ of the Phong exponents of the `gloss` scene's bands, top to bottom.
+const GLOSS_BANDS: [f32; 8] = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0];
+
+/// A gloss map on a cylinder whose circumference is twice its height (so the 2:1 maps have
+/// square texels): horizontal bands of exponent 2 … 1024 under a sun from the upper left,
+/// so the highlight is a vertical line crossing every band.
+pub(super) fn gloss() -> crate::Result<Scene> {
+    let mut scene = base_scene("gloss", camera(Vec3::new(0.0, 0.4, 5.8), Vec3::ZERO));
+    scene.lights.push(sun(Vec3::new(0.55, -0.25, -0.8), Vec3::ONE));
+    let labels = procedural::gloss_band_labels(512, 256, &GLOSS_BANDS, Vec3::new(0.36, 0.09, 0.07))?;
+    let m = add_material(
+        &mut scene,
+        Material { diffuse_color: Vec3::ONE, specular_color: Vec3::splat(0.9), ..Material::named("gloss bands") }
+            .with_map(MapKind::Diffuse, tex(labels))
+            .with_map(MapKind::Gloss, tex(procedural::gloss_bands(512, 256, &GLOSS_BANDS)?)),
+    );
+    add_object(&mut scene, cylinder("gloss cylinder", 0.95, 3.0, 96, 8), m, Mat4::IDENTITY);
+    Ok(scene)
+}

@@ -1,0 +1,370 @@
+//! Scenes that ship with lamina, built entirely in code (procedural textures, primitive
+//! meshes), so a render needs no asset files and is byte-for-byte reproducible.
+//!
+//! A built-in scene is a complete [`Scene`]: camera, lights and materials are fixed, and the
+//! camera is framed for a 4:3 image. Colours are linear RGB; texture bytes are sRGB (colour
+//! maps) or linear (data maps) as their [`ColorSpace`](super::ColorSpace) says.
+//!
+//! Besides the default `showcase`, which combines most maps, there is one *teaching scene*
+//! per technique — `diffuse`, `emission`, `specular`, `gloss`, `normal-tangent`,
+//! `normal-object`, `bump`, `alpha-mask`, `alpha-blend`, `lightmap`, `envmap-reflect`,
+//! `envmap-refract`, the four `uv-*` projector scenes and `wrap-modes` — each with a
+//! one-line description of what to look at ([`list`]).
+//!
+//! # What a renderer needs for them
+//!
+//! * `alpha-mask` materials and the `alpha-blend` panes are `double_sided` (no back-face
+//!   culling). The blended panes overlap in depth and must be drawn after the opaque
+//!   objects, sorted back to front (by object distance to the eye).
+//! * `lightmap` has **no lights**: all light is baked into light maps read through uv set
+//!   1, and `ambient_light` is 1, so with the material's `(ambient + diffuse) × texel` rule
+//!   a surface shows `k_a × light-map texel` (`k_a` = its albedo). The floor and walls share
+//!   one float atlas, the sphere has an sRGB one.
+//! * `showcase`, `envmap-reflect` and `envmap-refract` have an environment cube map and
+//!   `sky = true` (the sky pass draws the background).
+//! * `wrap-modes` needs the four wrap modes with `Filter::Nearest` and per-map uv
+//!   transforms; `showcase` maps its emission sign once across a wall whose other maps
+//!   tile, also through a per-map transform.
+
+mod alpha;
+mod helpers;
+mod lighting;
+mod maps;
+mod meshes;
+mod normals;
+mod showcase;
+mod uv;
+
+use alpha::{alpha_blend, alpha_mask};
+use lighting::{envmap_reflect, envmap_refract, lightmap};
+use maps::{diffuse, emission, gloss, specular};
+use normals::{bump, normal_object, normal_tangent};
+use showcase::showcase;
+use uv::{uv_box, uv_cylindrical, uv_planar, uv_spherical, wrap_modes};
+
+use super::Scene;
+use crate::Error;
+
+/// A built-in scene's name (as typed on the command line) and a one-line description.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BuiltinInfo {
+    /// The name [`build`] accepts.
+    pub name: &'static str,
+    /// What the scene shows and what to look at.
+    pub description: &'static str,
+}
+
+/// The scene rendered when none is named.
+pub const DEFAULT: &str = "showcase";
+
+const fn info(name: &'static str, description: &'static str) -> BuiltinInfo {
+    BuiltinInfo { name, description }
+}
+
+static BUILTINS: [BuiltinInfo; 19] = [
+    info(
+        "showcase",
+        "brick wall (colour, normal, specular maps, a neon emission sign) and a dimpled enamel sphere \
+         (normal + gloss maps, Fresnel sky reflection) under a warm sun: bevels lit on their upper left",
+    ),
+    info(
+        "diffuse",
+        "colour maps only, a brick quad and a planet sphere under one sun: texture detail with Lambert \
+         shading, no relief, no highlights",
+    ),
+    info(
+        "emission",
+        "emission maps on dark objects lit from behind: the glowing letters are as bright on the unlit \
+         front as on the lit rim, since k_e ignores lights",
+    ),
+    info(
+        "specular",
+        "a specular-colour map (white-glazed and gold tiles, dull grout) on two spheres, Phong left and \
+         Blinn-Phong right at one exponent: highlights stop at the grout, gold glints gold, Blinn's is wider",
+    ),
+    info(
+        "gloss",
+        "a gloss map of 8 bands on a cylinder, each band's exponent (2 to 1024) printed on it: the \
+         vertical highlight narrows and sharpens band by band",
+    ),
+    info(
+        "normal-tangent",
+        "a tangent-space normal map of bevelled tiles on a cube and a sphere: every tile bulges \
+         outward, lit on its upper-left edges, on every face",
+    ),
+    info(
+        "normal-object",
+        "an object-space normal map (left, no tangents) and the tangent-space map of the same dimples \
+         (right): the two spheres should look identical",
+    ),
+    info(
+        "bump",
+        "a height map of raised letters, TexelDifferences (left, tangent frame) vs SurfaceGradient \
+         (right, screen derivatives): both show raised letters lit from the upper left",
+    ),
+    info(
+        "alpha-mask",
+        "alpha-tested cut-outs in front of a brick wall: a chain-link fence (alpha map) and leaves \
+         (diffuse alpha), double-sided; hard edges, the wall shows through the holes",
+    ),
+    info(
+        "alpha-blend",
+        "three overlapping translucent panes (red, green, blue, 50 % opaque) in front of an opaque \
+         sphere: overlaps mix both tints; needs back-to-front sorting",
+    ),
+    info(
+        "lightmap",
+        "a room corner lit only by baked light maps on uv set 1 (a float atlas for floor and walls, \
+         sRGB for the sphere): soft sphere shadow, darker corners, no dynamic lights",
+    ),
+    info(
+        "envmap-reflect",
+        "environment reflection of the procedural sky: a chrome-like sphere (left, high ior, \
+         Fresnel ~0.85) and red lacquer (right, ior 1.5, reflects mostly at the rim)",
+    ),
+    info(
+        "envmap-refract",
+        "environment refraction at ior 1.5: a glass sphere shows sky and ground grid upside down, a \
+         glass cube shifts them (only the environment is refracted)",
+    ),
+    info(
+        "uv-planar",
+        "planar projector (along -Z) on a sphere and a cube without authored uvs: faces toward the \
+         projector read the grid cleanly, faces along it smear into streaks",
+    ),
+    info(
+        "uv-spherical",
+        "spherical projector on a lumpy blob and a cube: labels upright, cells pinch toward the poles, \
+         one clean seam at the back (split vertices, no zipper)",
+    ),
+    info(
+        "uv-cylindrical",
+        "cylindrical projector on a capped cylinder and a blob: an undistorted grid on the side, \
+         radial smears on the caps, the seam at the back",
+    ),
+    info(
+        "uv-box",
+        "box projector on a cube (one upright grid per face) and a sphere (six planar patches meeting \
+         at visible seams)",
+    ),
+    info(
+        "wrap-modes",
+        "one asymmetric 'F' texture at uv -0.5..1.5 with Repeat, MirroredRepeat, ClampToEdge and \
+         ClampToBorder, left to right, nearest filtering: copies, mirrors, smears, black border",
+    ),
+    info(
+        "many-objects",
+        "benchmark: 1,536 small objects (512 behind the camera), 4 shared meshes, 24 materials; \
+         sorting and instancing collapse 1,024 visible objects into a few dozen draws",
+    ),
+];
+
+/// All built-in scenes, the default first.
+pub fn list() -> &'static [BuiltinInfo] {
+    &BUILTINS
+}
+
+/// Builds the built-in scene called `name`; an unknown name is an error listing the known
+/// ones.
+pub fn build(name: &str) -> crate::Result<Scene> {
+    let scene = match name {
+        "showcase" => showcase(),
+        "diffuse" => diffuse(),
+        "emission" => emission(),
+        "specular" => specular(),
+        "gloss" => gloss(),
+        "normal-tangent" => normal_tangent(),
+        "normal-object" => normal_object(),
+        "bump" => bump(),
+        "alpha-mask" => alpha_mask(),
+        "alpha-blend" => alpha_blend(),
+        "lightmap" => lightmap(),
+        "envmap-reflect" => envmap_reflect(),
+        "envmap-refract" => envmap_refract(),
+        "uv-planar" => uv_planar(),
+        "uv-spherical" => uv_spherical(),
+        "uv-cylindrical" => uv_cylindrical(),
+        "uv-box" => uv_box(),
+        "wrap-modes" => wrap_modes(),
+        "many-objects" => super::many_objects::many_objects(),
+        _ => {
+            let known: Vec<String> = list().iter().map(|b| format!("`{}`", b.name)).collect();
+            let msg =
+                format!("unknown built-in scene `{name}` (known: {}); `lamina scenes` lists them", known.join(", "));
+            return Err(Error::invalid("scene", msg));
+        }
+    }?;
+    scene.validate()?;
+    Ok(scene)
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{Vec2, Vec3};
+
+    use super::*;
+    use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, MapKind, Material, Object, SpecularModel};
+
+    /// The teaching scenes the renderer and the docs rely on, in `list()` order.
+    const REQUIRED: [&str; 19] = [
+        "showcase",
+        "diffuse",
+        "emission",
+        "specular",
+        "gloss",
+        "normal-tangent",
+        "normal-object",
+        "bump",
+        "alpha-mask",
+        "alpha-blend",
+        "lightmap",
+        "envmap-reflect",
+        "envmap-refract",
+        "uv-planar",
+        "uv-spherical",
+        "uv-cylindrical",
+        "uv-box",
+        "wrap-modes",
+        "many-objects",
+    ];
+
+    fn all_scenes() -> Vec<Scene> {
+        list().iter().map(|i| build(i.name).unwrap_or_else(|e| panic!("{}: {e}", i.name))).collect()
+    }
+
+    #[test]
+    fn showcase_is_valid_and_the_default() {
+        let scene = build(DEFAULT).unwrap();
+        scene.validate().unwrap();
+        assert_eq!(list()[0].name, DEFAULT);
+        assert_eq!(scene.objects.len(), 2);
+        assert!(scene.objects.iter().all(|o| !o.mesh.tangents.is_empty()));
+        assert!(scene.sky && scene.environment.as_ref().is_some_and(|e| e.is_cube()));
+        let used: usize = scene.materials.iter().map(|m| m.maps.iter().flatten().count()).sum();
+        assert!(used >= 7, "showcase uses most maps, got {used}");
+    }
+
+    #[test]
+    fn names_are_unique_and_exactly_the_required_ones() {
+        let names: Vec<&str> = list().iter().map(|b| b.name).collect();
+        assert_eq!(names, REQUIRED);
+        let mut sorted = names.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), names.len(), "duplicate names");
+        for b in list() {
+            assert!(!b.description.is_empty() && !b.description.contains('\n'), "{}", b.name);
+            assert!(!b.description.contains("  "), "{}: description has a double space", b.name);
+        }
+    }
+
+    #[test]
+    fn every_listed_scene_builds_and_validates() {
+        for (info, scene) in list().iter().zip(all_scenes()) {
+            scene.validate().unwrap();
+            assert_eq!(scene.name, info.name);
+            assert!(!scene.objects.is_empty(), "{}", info.name);
+        }
+    }
+
+    #[test]
+    fn unknown_name_is_an_error_naming_it() {
+        let message = build("nope").unwrap_err().to_string();
+        assert!(message.contains("nope"), "{message}");
+        assert!(message.contains("showcase"), "{message}");
+    }
+
+    /// Every object's centre is in front of the camera and on screen at 4:3; for the
+    /// objects meant to be seen whole (not backdrops or the room), every vertex too.
+    #[test]
+    fn every_scene_frames_its_objects_at_4_3() {
+        let mut cut = Vec::new();
+        // many-objects puts a third of its objects behind the camera on purpose (culling).
+        for scene in all_scenes().into_iter().filter(|s| s.name != "many-objects") {
+            let view = scene.camera.view();
+            let clip = scene.camera.projection(4.0 / 3.0) * view;
+            for (i, o) in scene.objects.iter().enumerate() {
+                let (lo, hi) = o.mesh.bounds();
+                let centre = o.transform.transform_point3((lo + hi) * 0.5);
+                assert!(view.transform_point3(centre).z < -scene.camera.near, "{} object {i} is behind", scene.name);
+                let p = clip.project_point3(centre);
+                assert!(p.x.abs() < 1.0 && p.y.abs() < 1.0, "{} object {i} centre at {p}", scene.name);
+                let backdrop = (hi - lo).max_element() > 4.5;
+                if scene.name != "lightmap" && !backdrop {
+                    let ndc = o.mesh.positions.iter().map(|v| clip.project_point3(o.transform.transform_point3(*v)));
+                    let extent = ndc.fold(Vec2::ZERO, |e, p| e.max(p.truncate().abs()));
+                    if extent.max_element() > 0.98 {
+                        cut.push(format!("{} `{}` reaches {extent}", scene.name, o.mesh.name));
+                    }
+                }
+            }
+        }
+        assert!(cut.is_empty(), "cut off at the frame edge: {cut:#?}");
+    }
+
+    #[test]
+    fn textures_stay_modest() {
+        for scene in all_scenes() {
+            for m in &scene.materials {
+                for map in m.maps.iter().flatten() {
+                    let t = &map.texture;
+                    assert!(
+                        t.width * t.height <= 512 * 512,
+                        "{}: `{}` is {}x{}",
+                        scene.name,
+                        t.name,
+                        t.width,
+                        t.height
+                    );
+                    assert!(t.width <= 512 && t.height <= 512, "{}: `{}`", scene.name, t.name);
+                }
+            }
+            if let Some(env) = &scene.environment {
+                assert!(env.is_cube() && env.width <= 256, "{}: environment {}", scene.name, env.width);
+            }
+        }
+    }
+
+    fn materials_of(name: &str) -> Vec<Material> {
+        build(name).unwrap().materials
+    }
+
+    #[test]
+    fn each_scene_exercises_its_technique() {
+        let has = |name: &str, kind: MapKind| materials_of(name).iter().any(|m| m.map(kind).is_some());
+        assert!(has("diffuse", MapKind::Diffuse));
+        assert!(has("emission", MapKind::Emission));
+        assert!(
+            materials_of("emission")
+                .iter()
+                .all(|m| m.emission_color == Vec3::ONE && m.diffuse_color.max_element() < 0.2)
+        );
+        assert!(has("specular", MapKind::Specular));
+        let models: Vec<SpecularModel> = materials_of("specular").iter().map(|m| m.specular_model).collect();
+        assert!(models.contains(&SpecularModel::Phong) && models.contains(&SpecularModel::BlinnPhong));
+        assert!(has("gloss", MapKind::Gloss));
+        assert!(has("normal-tangent", MapKind::Normal));
+        assert!(has("normal-object", MapKind::ObjectNormal) && has("normal-object", MapKind::Normal));
+        let bump = materials_of("bump");
+        assert!(bump.iter().all(|m| m.map(MapKind::Bump).is_some()));
+        assert!(bump.iter().any(|m| m.bump_mode == BumpMode::TexelDifferences));
+        assert!(bump.iter().any(|m| m.bump_mode == BumpMode::SurfaceGradient));
+        let mask = materials_of("alpha-mask");
+        assert!(mask.iter().any(|m| matches!(m.alpha_mode, AlphaMode::Mask { .. }) && m.map(MapKind::Alpha).is_some()));
+        assert!(mask.iter().filter(|m| matches!(m.alpha_mode, AlphaMode::Mask { .. })).all(|m| m.double_sided));
+        let blend = build("alpha-blend").unwrap();
+        let panes: Vec<&Object> =
+            blend.objects.iter().filter(|o| blend.materials[o.material].alpha_mode == AlphaMode::Blend).collect();
+        assert_eq!(panes.len(), 3);
+        assert!(blend.objects.iter().any(|o| blend.materials[o.material].alpha_mode == AlphaMode::Opaque));
+        let reflect = build("envmap-reflect").unwrap();
+        assert!(reflect.sky && reflect.environment.is_some());
+        assert!(reflect.materials.iter().any(|m| matches!(m.environment, Some(EnvironmentMode::Reflect { .. }))));
+        let refract = build("envmap-refract").unwrap();
+        assert!(
+            refract.sky
+                && refract.materials.iter().all(|m| matches!(m.environment, Some(EnvironmentMode::Refract { .. })))
+        );
+        assert!(refract.materials.iter().all(|m| (m.ior - 1.5).abs() < 0.1));
+    }
+}

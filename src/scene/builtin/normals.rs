@@ -1,0 +1,108 @@
+//! Teaching scenes for surface relief without geometry: `normal-tangent` (a tangent-space
+//! normal map), `normal-object` (an object-space map beside the tangent-space map of the
+//! same height) and `bump` (a height map through both bump modes).
+
+use glam::{Vec2, Vec3};
+
+use super::helpers::{add_material, add_object, base_scene, camera, sun, tex, tilt, translate};
+use crate::scene::{BumpMode, MapKind, Material, Scene, TextureMap, UvTransform, procedural, shapes};
+
+/// A tangent-space normal map of bevelled tiles on a tilted cube (each face its own tangent
+/// frame) and a sphere, lit from the upper left.
+pub(super) fn normal_tangent() -> crate::Result<Scene> {
+    let mut scene = base_scene("normal-tangent", camera(Vec3::new(0.0, 0.5, 6.0), Vec3::ZERO));
+    scene.lights.push(sun(Vec3::new(0.5, -0.55, -0.67), Vec3::new(1.0, 0.97, 0.92)));
+    let height = procedural::tile_height(512, 512);
+    let normal = tex(procedural::normal_map_from_height("tile normal", &height, 512, 512, 6.0)?);
+    let diffuse = tex(procedural::tile_diffuse(512, 512)?);
+    let tiled = |name: &str, t: UvTransform| {
+        let mut m = Material {
+            diffuse_color: Vec3::ONE,
+            specular_color: Vec3::splat(0.3),
+            shininess: 40.0,
+            ..Material::named(name)
+        };
+        m.set_map(MapKind::Diffuse, Some(TextureMap::new(diffuse.clone()).transform(t)));
+        m.set_map(MapKind::Normal, Some(TextureMap::new(normal.clone()).transform(t)));
+        m
+    };
+    let cube = add_material(&mut scene, tiled("tile cube", UvTransform::default()));
+    let sphere_uv = UvTransform { scale: Vec2::new(2.0, 1.0), ..Default::default() };
+    let sphere = add_material(&mut scene, tiled("tile sphere", sphere_uv));
+    add_object(
+        &mut scene,
+        shapes::cube("tile cube", 1.8).with_tangents()?,
+        cube,
+        translate(-1.5, 0.0, 0.0) * tilt(35.0, 20.0),
+    );
+    add_object(
+        &mut scene,
+        shapes::uv_sphere("tile sphere", 1.1, 64, 32).with_tangents()?,
+        sphere,
+        translate(1.5, 0.0, 0.0),
+    );
+    Ok(scene)
+}
+
+/// An object-space normal map (left sphere, no tangents) generated from the same dimple
+/// height as the tangent-space map of the right sphere: the two must look alike.
+pub(super) fn normal_object() -> crate::Result<Scene> {
+    const W: u32 = 512;
+    const H: u32 = 256;
+    let mut scene = base_scene("normal-object", camera(Vec3::new(0.0, 0.3, 6.0), Vec3::ZERO));
+    scene.lights.push(sun(Vec3::new(0.45, -0.5, -0.74), Vec3::new(1.0, 0.97, 0.92)));
+    let height = procedural::dimple_height(W, H);
+    let object = procedural::sphere_object_normal_map("dimple object normal", &height, W, H, 4.0)?;
+    let tangent = procedural::normal_map_from_height("dimple normal", &height, W, H, 4.0)?;
+    let copper = |name: &str| Material {
+        diffuse_color: Vec3::new(0.55, 0.3, 0.12),
+        specular_color: Vec3::splat(0.5),
+        shininess: 40.0,
+        ..Material::named(name)
+    };
+    let left = add_material(&mut scene, copper("object-space normals").with_map(MapKind::ObjectNormal, tex(object)));
+    let right = add_material(&mut scene, copper("tangent-space normals").with_map(MapKind::Normal, tex(tangent)));
+    add_object(&mut scene, shapes::uv_sphere("object-space sphere", 1.15, 64, 32), left, translate(-1.35, 0.0, 0.0));
+    let sphere = shapes::uv_sphere("tangent-space sphere", 1.15, 64, 32).with_tangents()?;
+    add_object(&mut scene, sphere, right, translate(1.35, 0.0, 0.0));
+    Ok(scene)
+}
+
+/// One height map of raised letters, two bump modes: texel differences along the tangent
+/// frame (left column, quad over sphere) and the surface gradient from screen-space
+/// derivatives (right column, meshes without tangents).
+pub(super) fn bump() -> crate::Result<Scene> {
+    const SIZE: u32 = 256;
+    let mut scene = base_scene("bump", camera(Vec3::new(0.0, 0.0, 6.5), Vec3::ZERO));
+    scene.lights.push(sun(Vec3::new(0.5, -0.5, -0.7), Vec3::new(1.0, 0.97, 0.92)));
+    let height = procedural::emboss_height(SIZE, SIZE, &["BUMP", "MAP"]);
+    let map = tex(procedural::height_texture("letters height", &height, SIZE, SIZE)?);
+    let stone = |name: &str, mode: BumpMode, t: UvTransform| {
+        let mut m = Material {
+            diffuse_color: Vec3::new(0.7, 0.68, 0.62),
+            specular_color: Vec3::splat(0.2),
+            shininess: 24.0,
+            bump_mode: mode,
+            bump_scale: 3.0,
+            ..Material::named(name)
+        };
+        m.set_map(MapKind::Bump, Some(TextureMap::new(map.clone()).transform(t)));
+        m
+    };
+    let sphere_uv = UvTransform { scale: Vec2::new(2.0, 1.0), ..Default::default() };
+    for (mode, x) in [(BumpMode::TexelDifferences, -1.5), (BumpMode::SurfaceGradient, 1.5)] {
+        let label = if mode == BumpMode::TexelDifferences { "texel differences" } else { "surface gradient" };
+        let flat = add_material(&mut scene, stone(&format!("{label} quad"), mode, UvTransform::default()));
+        let round = add_material(&mut scene, stone(&format!("{label} sphere"), mode, sphere_uv));
+        let quad = shapes::quad(&format!("{label} quad"), 2.0, 2.0, Vec2::ONE);
+        let sphere = shapes::uv_sphere(&format!("{label} sphere"), 0.75, 64, 32);
+        let (quad, sphere) = if mode == BumpMode::TexelDifferences {
+            (quad.with_tangents()?, sphere.with_tangents()?)
+        } else {
+            (quad, sphere)
+        };
+        add_object(&mut scene, quad, flat, translate(x, 0.9, 0.0));
+        add_object(&mut scene, sphere, round, translate(x, -1.3, 0.0));
+    }
+    Ok(scene)
+}

@@ -1,0 +1,165 @@
+//! The small helpers every generator shares: evaluating a function at texel centres or
+//! supersampled over each texel, the deterministic integer hash and the tileable value
+//! noise built on it, a smooth step, a wrap-around blur, and the encodings from floats to
+//! texel bytes (UNORM, sRGB) with HSV for picking hues.
+
+use glam::{Vec3, Vec4};
+
+use crate::Error;
+
+/// Evaluates `f(s, t)` at every texel centre, `s = (x + ½) / width`, `t = (y + ½) / height`,
+/// row-major from the top row. Sampling centres (not corners) keeps the pattern symmetric
+/// under the wrap-around.
+pub(super) fn map_texels<T>(width: u32, height: u32, f: impl Fn(f32, f32) -> T) -> Vec<T> {
+    let mut out = Vec::with_capacity(width as usize * height as usize);
+    for y in 0..height {
+        let t = (y as f32 + 0.5) / height as f32;
+        for x in 0..width {
+            out.push(f((x as f32 + 0.5) / width as f32, t));
+        }
+    }
+    out
+}
+
+/// The size and finiteness checks every height-field consumer needs.
+pub(super) fn check_height_field(name: &str, h: &[f32], width: u32, height: u32) -> crate::Result<()> {
+    let expected = width as usize * height as usize;
+    if expected == 0 || h.len() != expected {
+        let msg = format!("`{name}` is {width}x{height} but holds {} heights", h.len());
+        return Err(Error::invalid("height field", msg));
+    }
+    if let Some(i) = h.iter().position(|v| !v.is_finite()) {
+        let msg = format!("`{name}` has a non-finite height at texel {i}");
+        return Err(Error::invalid("height field", msg));
+    }
+    Ok(())
+}
+
+pub(super) fn unorm8(v: f32) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+pub(super) fn colour_texel(c: Vec3) -> [u8; 4] {
+    [unorm8(c.x), unorm8(c.y), unorm8(c.z), 255]
+}
+
+/// Hermite step from 0 at `e0` to 1 at `e1`, with zero slope at both ends — so bevels built
+/// from it have continuous normals.
+pub(super) fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// A well-mixing 32-bit integer hash of a lattice point and a seed (a "lowbias32"-style
+/// finaliser): cheap, deterministic, no visible lattice structure.
+pub(super) fn hash(x: u32, y: u32, seed: u32) -> u32 {
+    let mut h = x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ seed.wrapping_mul(0xcb1a_b31f);
+    h ^= h >> 16;
+    h = h.wrapping_mul(0x7feb_352d);
+    h ^= h >> 15;
+    h = h.wrapping_mul(0x846c_a68b);
+    h ^ (h >> 16)
+}
+
+/// [`hash`] mapped to [0, 1).
+pub(super) fn hash01(x: u32, y: u32, seed: u32) -> f32 {
+    (hash(x, y, seed) >> 8) as f32 / (1u32 << 24) as f32
+}
+
+/// Smooth value noise in [0, 1] over a `period × period` lattice spanning the tile; lattice
+/// coordinates wrap, so the noise tiles.
+pub(super) fn value_noise(s: f32, t: f32, period: u32, seed: u32) -> f32 {
+    let (x, y) = (s * period as f32, t * period as f32);
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (smoothstep(0.0, 1.0, x - x0), smoothstep(0.0, 1.0, y - y0));
+    let (ix, iy) = (x0 as i64, y0 as i64);
+    let p = period as i64;
+    let corner = |dx: i64, dy: i64| hash01((ix + dx).rem_euclid(p) as u32, (iy + dy).rem_euclid(p) as u32, seed);
+    let top = corner(0, 0) + (corner(1, 0) - corner(0, 0)) * fx;
+    let bottom = corner(0, 1) + (corner(1, 1) - corner(0, 1)) * fx;
+    top + (bottom - top) * fy
+}
+
+/// Averages `f(x, y)` over `n × n` stratified points of every texel, in texel coordinates
+/// (texel `(i, j)` spans `[i, i + 1) × [j, j + 1)`), row-major from the top: anti-aliasing
+/// for hard-edged patterns.
+pub(super) fn supersample(width: u32, height: u32, n: u32, f: impl Fn(f32, f32) -> Vec4) -> Vec<Vec4> {
+    let n = n.max(1);
+    let step = 1.0 / n as f32;
+    let mut out = Vec::with_capacity(width as usize * height as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let mut sum = Vec4::ZERO;
+            for j in 0..n {
+                for i in 0..n {
+                    sum += f(x as f32 + (i as f32 + 0.5) * step, y as f32 + (j as f32 + 0.5) * step);
+                }
+            }
+            out.push(sum * (step * step));
+        }
+    }
+    out
+}
+
+/// Already-encoded RGBA values in [0, 1] as bytes.
+pub(super) fn to_bytes(texels: &[Vec4]) -> Vec<u8> {
+    texels.iter().flat_map(|c| c.to_array().map(unorm8)).collect()
+}
+
+/// A wrap-around blur (three box passes of `radius` texels each way, close to a Gaussian).
+pub(super) fn blur_wrap(field: &[f32], width: u32, height: u32, radius: u32) -> Vec<f32> {
+    let (w, h, r) = (width as i64, height as i64, radius as i64);
+    let norm = 1.0 / (2 * r + 1) as f32;
+    let mut a = field.to_vec();
+    let mut b = vec![0.0; a.len()];
+    for _ in 0..3 {
+        for y in 0..h {
+            for x in 0..w {
+                let sum: f32 = (-r..=r).map(|k| a[(y * w + (x + k).rem_euclid(w)) as usize]).sum();
+                b[(y * w + x) as usize] = sum * norm;
+            }
+        }
+        for y in 0..h {
+            for x in 0..w {
+                let sum: f32 = (-r..=r).map(|k| b[((y + k).rem_euclid(h) * w + x) as usize]).sum();
+                a[(y * w + x) as usize] = sum * norm;
+            }
+        }
+    }
+    a
+}
+
+/// Encodes a linear value as an sRGB byte.
+pub(super) fn srgb8(linear: f32) -> u8 {
+    let x = linear.clamp(0.0, 1.0);
+    unorm8(if x <= 0.003_130_8 { 12.92 * x } else { 1.055 * x.powf(1.0 / 2.4) - 0.055 })
+}
+
+/// A linear RGB colour as an opaque sRGB texel.
+pub(super) fn srgb_texel(c: Vec3) -> [u8; 4] {
+    [srgb8(c.x), srgb8(c.y), srgb8(c.z), 255]
+}
+
+/// HSV (each in [0, 1], hue wrapping) to RGB.
+pub(super) fn hsv(h: f32, s: f32, v: f32) -> Vec3 {
+    let h6 = h.rem_euclid(1.0) * 6.0;
+    let f = |n: f32| {
+        let k = (n + h6) % 6.0;
+        v - v * s * k.min(4.0 - k).clamp(0.0, 1.0)
+    };
+    Vec3::new(f(5.0), f(3.0), f(1.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_encoding_and_hsv_helpers() {
+        assert_eq!((srgb8(0.0), srgb8(1.0), srgb8(2.0), srgb8(-1.0)), (0, 255, 255, 0));
+        assert_eq!(srgb8(0.2159), 128);
+        assert!(hsv(0.0, 1.0, 1.0).abs_diff_eq(Vec3::X, 1e-6));
+        assert!(hsv(1.0 / 3.0, 1.0, 1.0).abs_diff_eq(Vec3::Y, 1e-6));
+        assert!(hsv(0.5, 0.0, 0.5).abs_diff_eq(Vec3::splat(0.5), 1e-6));
+    }
+}
