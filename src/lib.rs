@@ -6,7 +6,7 @@
 //! runs, including lavapipe (Mesa's CPU driver), so it needs no GPU to test.
 //!
 //! Data flows one way: [`scene`] (what to draw) → [`render`] (what is needed) → [`vk`]
-//! (records and submits) → readback → [`metrics`]. [`reference`] reads `scene` only.
+//! (records and submits) → readback → [`metrics`]. [`reference`](mod@reference) reads `scene` only.
 //!
 //! ```
 //! use lamina::{RenderOptions, Renderer, RendererConfig};
