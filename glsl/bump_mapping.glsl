@@ -16,8 +16,10 @@ vec3 bump_texel_differences(sampler2D height, vec2 uv, float k) {
 // Surfaces on the GPU"): no tangents needed.
 //     s = dP/dx, t = dP/dy, r1 = t x n, r2 = n x s, det = s · r1
 //     grad = sign(det) (dh/dx r1 + dh/dy r2),   n' = normalize(|det| n - grad)
-// h is in world units: the texel-unit height times the world size of one texel, estimated
-// from the same derivatives, so k means the same as in bump_texel_differences.
+// The height H is in texel units; k · (world size of one texel), estimated from the same
+// derivatives, scales its gradient to world units so k means the same as in
+// bump_texel_differences. The scale multiplies the derivatives of H (not H itself), so its
+// own variation across the screen adds no spurious slope.
 vec3 bump_surface_gradient(sampler2D height, vec2 uv, float k, vec3 world_pos, vec3 n) {
     vec3 s = dFdx(world_pos);
     vec3 t = dFdy(world_pos);
@@ -26,10 +28,10 @@ vec3 bump_surface_gradient(sampler2D height, vec2 uv, float k, vec3 world_pos, v
     vec2 duv_y = dFdy(uv) * size;
     float texels_per_pixel = max(length(duv_x) + length(duv_y), 1e-8);
     float world_per_texel = (length(s) + length(t)) / texels_per_pixel;
-    float h = k * world_per_texel * texture(height, uv).r;
+    float h = texture(height, uv).r;
     vec3 r1 = cross(t, n);
     vec3 r2 = cross(n, s);
     float det = dot(s, r1);
-    vec3 grad = sign(det) * (dFdx(h) * r1 + dFdy(h) * r2);
+    vec3 grad = sign(det) * k * world_per_texel * (dFdx(h) * r1 + dFdy(h) * r2);
     return normalize(abs(det) * n - grad);
 }

@@ -33,7 +33,7 @@ void main() {
     v_uv = in_uv;
 #if HAS_NORMAL_MAP
     vec3 t = normalize(mat3(o.model) * in_tangent.xyz);
-    vec3 b = bitangent(n, t, in_tangent.w);
+    vec3 b = bitangent(n, t, in_tangent.w * (determinant(mat3(o.model)) < 0.0 ? -1.0 : 1.0));
     v_view = to_tangent_space(view, t, b, n);
 #if NUM_DIRECTIONAL > 0
     for (int i = 0; i < NUM_DIRECTIONAL; ++i) {

@@ -37,10 +37,12 @@ float attenuation(vec3 k, float d) {
     return 1.0 / max(k.x + k.y * d + k.z * d * d, 1e-6);
 }
 
-// Spot cone: 1 inside the inner half-angle, 0 outside the outer, smooth in between.
+// Spot cone: 1 inside the inner half-angle, 0 outside the outer, smooth (Hermite) in
+// between; written out because smoothstep is undefined when inner == outer.
 float spot_cone(vec3 spot_dir, vec3 l, vec2 cos_inner_outer) {
     float c = dot(-l, spot_dir);
-    return smoothstep(cos_inner_outer.y, cos_inner_outer.x, c);
+    float t = clamp((c - cos_inner_outer.y) / max(cos_inner_outer.x - cos_inner_outer.y, 1e-6), 0.0, 1.0);
+    return t * t * (3.0 - 2.0 * t);
 }
 
 // Gloss texel g in [0, 1] -> Phong exponent:  alpha = 2^(11 g), i.e. 1 ... 2048.

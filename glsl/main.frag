@@ -35,8 +35,9 @@ vec2 uv_for(int kind) {
 #endif
 }
 
-// The shading normal: geometric, then at most one of tangent-space map, object-space map or
-// bump map (Material::validate allows only one).
+// The shading normal: geometric, then the tangent-space or the object-space map (validation
+// allows one of the two), then the bump map as detail on top (MTL files often carry both
+// `norm` and `bump`); all in the front face's frame.
 vec3 shading_normal(vec3 n) {
 #if HAS_NORMAL_MAP
     if (enabled(MAP_NORMAL)) {
@@ -79,9 +80,6 @@ vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
 
 void main() {
     vec3 n = normalize(v_normal);
-    if (!gl_FrontFacing) {
-        n = -n;   // double-sided materials light their back faces as front faces
-    }
 
     // Opacity: factor x diffuse alpha x alpha map; the mask mode discards below the cutoff.
     float opacity = material.diffuse_color.a;
@@ -98,11 +96,16 @@ void main() {
         opacity *= texture(alpha_map, uv_for(MAP_ALPHA)).r;
     }
 #endif
-    if (ALPHA_MODE == ALPHA_MASK && opacity < material.emission_color.a) {
-        discard;
-    }
+    // The alpha test is decided here but carried out last: derivatives (implicit mip selection,
+    // the surface-gradient bump) need every pixel of a 2x2 quad alive until they are taken.
+    bool masked_out = ALPHA_MODE == ALPHA_MASK && opacity < material.emission_color.a;
 
     n = shading_normal(n);
+    if (!gl_FrontFacing) {
+        // Double-sided back faces: the whole perturbed frame flips (as in glTF), so they are
+        // lit as front faces with the same relief.
+        n = -n;
+    }
     vec3 v = normalize(frame.camera_pos.xyz - v_world);
 
     vec3 kd = material.diffuse_color.rgb * albedo;
@@ -170,6 +173,9 @@ void main() {
     }
 #endif
 
+    if (masked_out) {
+        discard;
+    }
     float out_alpha = ALPHA_MODE == ALPHA_BLEND ? opacity : 1.0;
     out_color = vec4(color, out_alpha);
     out_linear = vec4(color, out_alpha);

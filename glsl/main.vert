@@ -40,7 +40,10 @@ void main() {
     v_object = uint(gl_InstanceIndex);
 #endif
 #if HAS_TANGENTS
-    v_tangent = vec4(mat3(o.model) * in_tangent.xyz, in_tangent.w);
+    // A mirroring transform (negative determinant) flips cross(N, T), so the handedness sign
+    // flips with it to keep B pointing along the texture's up.
+    float mirror = determinant(mat3(o.model)) < 0.0 ? -1.0 : 1.0;
+    v_tangent = vec4(mat3(o.model) * in_tangent.xyz, in_tangent.w * mirror);
 #endif
 #if HAS_UV1
     v_uv1 = in_uv1;

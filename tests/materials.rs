@@ -328,3 +328,38 @@ fn srgb_mipmaps_average_in_linear_light() {
         assert!(c.abs_diff(188) <= 3, "minified checker is {centre:?}; linear-light average is 188, sRGB-space 128");
     }
 }
+
+/// A mirroring transform (negative determinant) flips the winding and the sign of
+/// cross(N, T): the renderer must flip its front face and the handedness, so the mirrored,
+/// normal-mapped sphere is not drawn inside-out and matches the f64 reference.
+#[test]
+fn mirrored_objects_render_right_side_out_and_match_the_reference() {
+    let Some(mut r) = common::renderer("mirrored_object") else { return };
+    let n = 128;
+    let h = procedural::dimple_height(n, n);
+    let mut m = Material { specular_color: Vec3::splat(0.5), shininess: 24.0, ..Material::named("mirrored") };
+    m.set_map(
+        MapKind::Diffuse,
+        Some(TextureMap::new(Arc::new(procedural::brick_diffuse(n, n).unwrap())).filter(Filter::Linear)),
+    );
+    m.set_map(
+        MapKind::Normal,
+        Some(
+            TextureMap::new(Arc::new(procedural::normal_map_from_height("n", &h, n, n, 2.0).unwrap()))
+                .filter(Filter::Linear),
+        ),
+    );
+    let mut s = scene(
+        m,
+        shapes::uv_sphere("sphere", 1.0, 64, 32).with_tangents().unwrap(),
+        vec![sun(Vec3::new(0.5, -0.4, -0.8))],
+    );
+    s.objects[0].transform = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)) * Mat4::from_rotation_y(0.4);
+    let gpu = r.render_offscreen(&s, &RenderOptions::new(160, 120)).unwrap();
+    common::assert_clean(&r);
+    let cpu = lamina::reference::render(&s, 160, 120, 1).unwrap();
+    let c = lamina::metrics::compare(&cpu.rgba8, &gpu.rgba8, 160, 120).unwrap();
+    assert!(c.flip_mean < 0.03, "mirrored sphere, GPU vs reference: {c:?}");
+    let lit = gpu.rgba8.chunks_exact(4).filter(|p| p[0] > 20).count();
+    assert!(lit > 160 * 120 / 5, "the mirrored sphere must be visible ({lit} lit pixels)");
+}

@@ -56,12 +56,17 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
         let nm = DMat3::from_mat4(m).inverse().transpose();
         let m3 = DMat3::from_mat4(m);
         let mesh = &o.mesh;
+        // A mirroring transform flips the winding (the GPU flips its front face) and the sign
+        // of cross(N, T) (the GPU flips the handedness).
+        let mirror = m3.determinant() < 0.0;
+        let order: [usize; 3] = if mirror { [0, 2, 1] } else { [0, 1, 2] };
+        let w_sign = if mirror { -1.0 } else { 1.0 };
         for f in mesh.indices.chunks_exact(3) {
-            let v = |k: usize| f[k] as usize;
+            let v = |k: usize| f[order[k]] as usize;
             let tangent = |k: usize| {
                 mesh.tangents.get(v(k)).map_or(DVec4::new(1.0, 0.0, 0.0, 1.0), |t| {
                     let t = t.as_dvec4();
-                    (m3 * t.truncate()).normalize_or_zero().extend(t.w)
+                    (m3 * t.truncate()).normalize_or_zero().extend(t.w * w_sign)
                 })
             };
             tris.push(Tri {

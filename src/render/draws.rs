@@ -23,6 +23,9 @@ pub struct Batch {
     pub first: u32,
     /// Instance count.
     pub count: u32,
+    /// The transforms mirror (negative determinant): the winding flips, so the front face is
+    /// clockwise for this batch.
+    pub mirrored: bool,
 }
 
 /// How to build the list (the many-objects benchmark turns these off to measure them).
@@ -102,22 +105,27 @@ pub fn build(scene: &Scene, gpu: &GpuScene, view_proj: &Mat4, opts: DrawOptions)
             opaque.push(entry);
         }
     }
+    let is_mirrored = |i: usize| scene.objects[i].transform.determinant() < 0.0;
     if opts.sort {
-        let key =
-            |i: usize| (gpu.materials[scene.objects[i].material].key, scene.objects[i].material, gpu.object_mesh[i]);
+        let key = |i: usize| {
+            let o = &scene.objects[i];
+            (gpu.materials[o.material].key, o.material, gpu.object_mesh[i], is_mirrored(i))
+        };
         opaque.sort_by_key(|&(i, _)| key(i));
         blended.sort_by(|a, b| b.1.total_cmp(&a.1));
     }
     let mut list = DrawList { culled, ..Default::default() };
     for (entries, out) in [(&opaque, 0), (&blended, 1)] {
         for &(i, _) in entries {
-            let (material, mesh) = (scene.objects[i].material, gpu.object_mesh[i]);
+            let (material, mesh, mirrored) = (scene.objects[i].material, gpu.object_mesh[i], is_mirrored(i));
             let slot = list.order.len() as u32;
             list.order.push(i);
             let batches = if out == 0 { &mut list.opaque } else { &mut list.blended };
             match batches.last_mut() {
-                Some(b) if opts.instancing && b.material == material && b.mesh == mesh => b.count += 1,
-                _ => batches.push(Batch { material, mesh, first: slot, count: 1 }),
+                Some(b) if opts.instancing && (b.material, b.mesh, b.mirrored) == (material, mesh, mirrored) => {
+                    b.count += 1
+                }
+                _ => batches.push(Batch { material, mesh, first: slot, count: 1, mirrored }),
             }
         }
     }

@@ -147,16 +147,21 @@ impl Renderer {
             d.cmd_begin_rendering(cmd, &info);
             d.cmd_set_viewport(cmd, 0, &[viewport]);
             d.cmd_set_scissor(cmd, 0, &[area]);
+            d.cmd_set_front_face(cmd, vk::FrontFace::COUNTER_CLOCKWISE);
         }
         self.record_batches(cmd, gpu, &list.opaque);
-        if let (Some(sky), true) = (&self.sky, Renderer::passes(scene).contains(&"sky")) {
+        if let (Some(sky), true) = (&self.sky, Renderer::sky_pass(scene)) {
             // SAFETY: the sky pipeline's layout is set 0 only; set 0 holds the environment.
             unsafe {
+                d.cmd_set_front_face(cmd, vk::FrontFace::COUNTER_CLOCKWISE);
                 d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, sky.pipeline);
                 d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, sky.layout, 0, &[gpu.frame_set], &[]);
                 d.cmd_draw(cmd, 3, 1, 0, 0);
             }
         }
+        // SAFETY: `cmd` is recording inside the rendering scope; record_batches assumes every
+        // list starts counter-clockwise.
+        unsafe { d.cmd_set_front_face(cmd, vk::FrontFace::COUNTER_CLOCKWISE) };
         self.record_batches(cmd, gpu, &list.blended);
         // SAFETY: matches cmd_begin_rendering above.
         unsafe { d.cmd_end_rendering(cmd) };
@@ -166,6 +171,7 @@ impl Renderer {
     fn record_batches(&self, cmd: vk::CommandBuffer, gpu: &GpuScene, batches: &[Batch]) {
         let d = &self.ctx.device;
         let mut bound: (Option<VariantKey>, Option<usize>, Option<usize>) = (None, None, None);
+        let mut mirrored = false;
         for b in batches {
             let material = &gpu.materials[b.material];
             let vp = &self.pipelines[&material.key];
@@ -205,6 +211,11 @@ impl Renderer {
                     }
                     d.cmd_bind_index_buffer(cmd, mesh.indices.raw, 0, vk::IndexType::UINT32);
                     bound.2 = Some(b.mesh);
+                }
+                if b.mirrored != mirrored {
+                    let face = if b.mirrored { vk::FrontFace::CLOCKWISE } else { vk::FrontFace::COUNTER_CLOCKWISE };
+                    d.cmd_set_front_face(cmd, face);
+                    mirrored = b.mirrored;
                 }
                 d.cmd_draw_indexed(cmd, mesh.index_count, b.count, 0, 0, b.first);
             }

@@ -313,31 +313,63 @@ impl Partial {
     }
 }
 
+/// Uploads one mesh's streams; on failure frees the streams already created.
 fn upload_mesh(up: &mut Uploader<'_>, mesh: &Mesh, tangents: bool, uv1: bool) -> Result<GpuMesh> {
-    let usage = vk::BufferUsageFlags::VERTEX_BUFFER;
-    let name = |s: &str| format!("mesh `{}` {s}", mesh.name);
-    let mut streams: [Option<Buffer>; 5] = Default::default();
-    streams[stream::POSITION as usize] =
-        Some(up.buffer(&name("positions"), usage, &bytes(&mesh.positions, |v| v.to_array()))?);
-    streams[stream::NORMAL as usize] =
-        Some(up.buffer(&name("normals"), usage, &bytes(&mesh.normals, |v| v.to_array()))?);
-    streams[stream::UV as usize] = Some(up.buffer(&name("uvs"), usage, &bytes(&mesh.uvs, |v| v.to_array()))?);
+    let mut done: Vec<Buffer> = Vec::new();
+    match upload_streams(up, mesh, tangents, uv1, &mut done) {
+        Ok(m) => Ok(m),
+        Err(e) => {
+            for b in done {
+                up.context().destroy_buffer(b);
+            }
+            Err(e)
+        }
+    }
+}
+
+fn upload_streams(
+    up: &mut Uploader<'_>,
+    mesh: &Mesh,
+    tangents: bool,
+    uv1: bool,
+    done: &mut Vec<Buffer>,
+) -> Result<GpuMesh> {
+    let mut data: Vec<(u32, &str, Vec<u8>)> = vec![
+        (stream::POSITION, "positions", bytes(&mesh.positions, |v| v.to_array())),
+        (stream::NORMAL, "normals", bytes(&mesh.normals, |v| v.to_array())),
+        (stream::UV, "uvs", bytes(&mesh.uvs, |v| v.to_array())),
+    ];
     if tangents {
         // The uber-shader reads tangents from every mesh; a mesh without them gets +u, w = +1.
-        let data = if mesh.tangents.is_empty() {
+        let t = if mesh.tangents.is_empty() {
             vec![Vec4::new(1.0, 0.0, 0.0, 1.0); mesh.positions.len()]
         } else {
             mesh.tangents.clone()
         };
-        streams[stream::TANGENT as usize] =
-            Some(up.buffer(&name("tangents"), usage, &bytes(&data, |v| v.to_array()))?);
+        data.push((stream::TANGENT, "tangents", bytes(&t, |v| v.to_array())));
     }
     if uv1 {
-        let data: &[Vec2] = if mesh.uvs1.is_empty() { &mesh.uvs } else { &mesh.uvs1 };
-        streams[stream::UV1 as usize] = Some(up.buffer(&name("uvs1"), usage, &bytes(data, |v| v.to_array()))?);
+        let uvs: &[Vec2] = if mesh.uvs1.is_empty() { &mesh.uvs } else { &mesh.uvs1 };
+        data.push((stream::UV1, "uvs1", bytes(uvs, |v| v.to_array())));
     }
     let index_bytes: Vec<u8> = mesh.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
-    let indices = up.buffer(&name("indices"), vk::BufferUsageFlags::INDEX_BUFFER, &index_bytes)?;
+    data.push((u32::MAX, "indices", index_bytes));
+    let mut locations = Vec::with_capacity(data.len());
+    for (location, what, bytes) in data {
+        let usage =
+            if location == u32::MAX { vk::BufferUsageFlags::INDEX_BUFFER } else { vk::BufferUsageFlags::VERTEX_BUFFER };
+        done.push(up.buffer(&format!("mesh `{}` {what}", mesh.name), usage, &bytes)?);
+        locations.push(location);
+    }
+    let mut streams: [Option<Buffer>; 5] = Default::default();
+    let mut indices = None;
+    for (location, buffer) in locations.into_iter().zip(done.drain(..)) {
+        match streams.get_mut(location as usize) {
+            Some(slot) => *slot = Some(buffer),
+            None => indices = Some(buffer),
+        }
+    }
+    let indices = indices.unwrap_or_else(|| unreachable!("the index buffer was uploaded last"));
     let (lo, hi) = mesh.bounds();
     let center = (lo + hi) * 0.5;
     let radius = mesh.positions.iter().map(|p| p.distance(center)).fold(0.0, f32::max);

@@ -137,6 +137,9 @@ pub struct Renderer {
     pub(crate) ctx: Context,
 }
 
+/// The most frames (and warm-up frames) one render may ask for: timings are kept per frame.
+pub const MAX_FRAMES: u32 = 100_000;
+
 pub(crate) fn ms_since(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
@@ -199,8 +202,14 @@ impl Renderer {
                 format!("{}x{}; width and height must be in 1..={max}", opts.width, opts.height),
             ));
         }
-        if opts.frames == 0 {
-            return Err(Error::invalid("frames", "must be at least 1"));
+        if opts.frames == 0 || opts.frames > MAX_FRAMES || opts.warmup > MAX_FRAMES {
+            return Err(Error::invalid(
+                "frames",
+                format!(
+                    "{} frames and {} warm-up frames; each must be in 1..={MAX_FRAMES} (warm-up may be 0)",
+                    opts.frames, opts.warmup
+                ),
+            ));
         }
         scene.validate()?;
         let t0 = Instant::now();
@@ -268,10 +277,15 @@ impl Renderer {
     /// Which passes run for `scene`: the sky pass only when something consumes it.
     pub fn passes(scene: &Scene) -> Vec<&'static str> {
         let mut p = vec!["main"];
-        if scene.sky && scene.environment.is_some() {
+        if Self::sky_pass(scene) {
             p.push("sky");
         }
         p
+    }
+
+    /// Whether the sky pass runs: the scene shows its environment as the background.
+    pub fn sky_pass(scene: &Scene) -> bool {
+        scene.sky && scene.environment.is_some()
     }
 
     pub(crate) fn created_at(&self) -> Instant {

@@ -33,12 +33,15 @@ fn lecture_unsupported(m: &Material, scene: &Scene) -> Option<String> {
         }
     }
     let extras = m.environment.is_some()
+        || m.double_sided
         || m.specular_model != crate::scene::SpecularModel::Phong
         || m.alpha_mode != crate::scene::AlphaMode::Opaque
         || m.emission_color != glam::Vec3::ZERO
         || m.normal_green_down
         || m.normal_two_channel;
-    extras.then(|| "the lecture shader is Phong-only, opaque, without emission or normal-map options".into())
+    extras.then(|| {
+        "the lecture shader is Phong-only, opaque, single-sided, without emission or normal-map options".into()
+    })
 }
 
 impl Renderer {
@@ -92,7 +95,7 @@ impl Renderer {
                 self.pipelines.insert(key, p);
             }
         }
-        if Renderer::passes(scene).contains(&"sky") && self.sky.is_none() {
+        if Renderer::sky_pass(scene) && self.sky.is_none() {
             self.sky = Some(self.create_sky_pipeline()?);
         }
         Ok(())
@@ -110,8 +113,7 @@ impl Renderer {
 
     fn create_sky_pipeline(&mut self) -> Result<VariantPipeline> {
         // The sky shader includes bindings.glsl: every switch off except the environment.
-        let mut defines: Vec<(String, String)> =
-            MapKind::ALL.iter().map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), "0".to_string())).collect();
+        let mut defines = super::variant::map_defines(0);
         defines.extend(
             [("HAS_TANGENTS", "0"), ("HAS_UV1", "0"), ("HAS_ENVIRONMENT", "1")].map(|(k, v)| (k.into(), v.into())),
         );

@@ -84,6 +84,14 @@ pub struct VariantKey {
     pub double_sided: bool,
 }
 
+/// `HAS_<KIND>_MAP` = 0 or 1 for every map kind, from a bit set of present maps.
+pub fn map_defines(maps: u16) -> Vec<(String, String)> {
+    MapKind::ALL
+        .iter()
+        .map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), ((maps >> *k as u16) & 1).to_string()))
+        .collect()
+}
+
 /// Light counts by type, in the frame-uniform packing order.
 pub fn light_counts(scene: &Scene) -> [u8; 3] {
     let mut c = [0u8; 3];

@@ -380,6 +380,20 @@ impl Material {
         if self.map(MapKind::Normal).is_some() && self.map(MapKind::ObjectNormal).is_some() {
             return bad("has both a tangent-space and an object-space normal map; use one".into());
         }
+        // The tangent frame follows uv set 0's axes, so a map read in that frame must not be
+        // rotated, mirrored or read through uv set 1 — its slopes would point the wrong way.
+        for kind in [MapKind::Normal, MapKind::Bump] {
+            let frame_bound = kind == MapKind::Normal || self.bump_mode == BumpMode::TexelDifferences;
+            if let Some(m) = self.map(kind).filter(|_| frame_bound) {
+                let t = m.transform;
+                if m.uv_set != 0 || t.rotation != 0.0 || t.scale.min_element() <= 0.0 {
+                    return bad(format!(
+                        "{} map must use uv set 0 without rotation or mirroring (the tangent frame follows uv set 0)",
+                        kind.name()
+                    ));
+                }
+            }
+        }
         for kind in MapKind::ALL {
             let Some(m) = self.map(kind) else { continue };
             if m.texture.is_cube() {

@@ -342,6 +342,20 @@ impl Camera {
         Mat4::look_at_rh(self.eye, self.target, self.up)
     }
 
+    /// What is wrong with this camera, if anything: a degenerate view (eye = target, up along
+    /// the view, non-finite values) or a field of view / near plane out of range.
+    pub fn fault(&self) -> Option<&'static str> {
+        let finite = self.eye.is_finite() && self.target.is_finite() && self.up.is_finite();
+        let view = self.target - self.eye;
+        if !finite || view.length_squared() == 0.0 || view.cross(self.up).length_squared() == 0.0 {
+            return Some("camera: eye, target and up must be finite, eye ≠ target, up not along the view");
+        }
+        if !(self.fov_y > 0.0 && self.fov_y < std::f32::consts::PI && self.near > 0.0 && self.near.is_finite()) {
+            return Some("camera: fov_deg must be in (0, 180) and near > 0");
+        }
+        None
+    }
+
     /// View → clip for Vulkan: depth in [0, 1] with reversed Z (near → 1, infinity → 0),
     /// which spreads float precision evenly over distance. Y is flipped by the viewport.
     pub fn projection(&self, aspect: f32) -> Mat4 {
@@ -392,6 +406,9 @@ pub const MAX_LIGHTS: usize = 8;
 impl Scene {
     /// Checks references and counts before anything reaches the GPU.
     pub fn validate(&self) -> crate::Result<()> {
+        if let Some(fault) = self.camera.fault() {
+            return Err(crate::Error::invalid("scene", format!("`{}`: {fault}", self.name)));
+        }
         if self.lights.len() > MAX_LIGHTS {
             return Err(crate::Error::invalid(
                 "scene",
@@ -425,8 +442,12 @@ impl Scene {
                     format!("object {i} uses material {} but there are {}", o.material, self.materials.len()),
                 ));
             }
-            if !o.transform.is_finite() {
-                return Err(crate::Error::invalid("scene", format!("object {i} has a non-finite transform")));
+            // A singular transform (a zero scale) has no normal matrix: shading would be NaN.
+            if !o.transform.is_finite() || o.transform.determinant().abs() < 1e-12 {
+                return Err(crate::Error::invalid(
+                    "scene",
+                    format!("object {i} has a non-finite or singular (zero-scale) transform"),
+                ));
             }
             o.mesh.validate()?;
             let m = &self.materials[o.material];

@@ -160,7 +160,7 @@ impl<'a> Uploader<'a> {
     /// one above, linear filter — see [`generate_mips`]).
     pub fn image(&mut self, name: &str, desc: &ImageDesc, texels: &[u8], texel_bytes: u32) -> Result<Image> {
         let [w, h] = desc.extent;
-        if texels.len() != (w * h * texel_bytes * desc.layers) as usize {
+        if texels.len() as u64 != u64::from(w) * u64::from(h) * u64::from(texel_bytes) * u64::from(desc.layers) {
             let msg =
                 format!("`{name}`: {} bytes for {w}x{h}x{} texels of {texel_bytes} bytes", texels.len(), desc.layers);
             return Err(Error::invalid("texture data", msg));
@@ -205,8 +205,24 @@ impl<'a> Uploader<'a> {
         Ok(image)
     }
 
+    /// The context uploads are made on.
+    pub fn context(&self) -> &'a Context {
+        self.ctx
+    }
+
     /// Submits every recorded upload, waits, and frees the staging memory.
     pub fn finish(self) -> Result<()> {
+        // Make the buffer copies visible to vertex and index fetches (images got their own
+        // barriers into SHADER_READ_ONLY_OPTIMAL).
+        let reads = [vk::MemoryBarrier2::default()
+            .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
+            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT | vk::PipelineStageFlags2::INDEX_INPUT)
+            .dst_access_mask(vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ)];
+        // SAFETY: `cmd` is recording.
+        unsafe {
+            self.ctx.device.cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().memory_barriers(&reads))
+        };
         let result = self.ctx.end_submit_wait(self.cmd);
         if result.is_err() {
             let _ = self.ctx.wait_idle();

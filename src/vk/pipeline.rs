@@ -206,7 +206,8 @@ impl Context {
             .alpha_blend_op(vk::BlendOp::ADD);
         let blend_attachments: Vec<_> = desc.color_formats.iter().map(|_| over).collect();
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        // Front face is dynamic (core in 1.3) so mirrored objects flip it per draw.
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR, vk::DynamicState::FRONT_FACE];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(desc.color_formats)

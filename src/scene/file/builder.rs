@@ -125,17 +125,10 @@ impl Builder<'_> {
             fov_y: d.fov_deg.unwrap_or(45.0).to_radians(),
             near: d.near.unwrap_or(0.1),
         };
-        let finite = cam.eye.is_finite() && cam.target.is_finite() && cam.up.is_finite();
-        let view = cam.target - cam.eye;
-        if !finite || view.length_squared() == 0.0 || view.cross(cam.up).length_squared() == 0.0 {
-            return Err(
-                self.at(c.span(), "camera: eye, target and up must be finite, eye ≠ target, up not along the view")
-            );
+        match cam.fault() {
+            Some(fault) => Err(self.at(c.span(), fault)),
+            None => Ok(cam),
         }
-        if !(cam.fov_y > 0.0 && cam.fov_y < std::f32::consts::PI && cam.near > 0.0 && cam.near.is_finite()) {
-            return Err(self.at(c.span(), "camera: fov_deg must be in (0, 180) and near > 0"));
-        }
-        Ok(cam)
     }
 
     fn lights(&self, defs: &[Spanned<LightDef>]) -> crate::Result<Vec<Light>> {
