@@ -136,7 +136,15 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
     let record_all: Vec<f64> = i.times.iter().map(|t| t.2).collect();
     let nonfinite = i.linear.chunks_exact(4).filter(|p| p.iter().any(|c| !c.is_finite())).count() as u64;
     let mut streams: Vec<String> = Vec::new();
-    for (name, loc) in [("position", 0), ("normal", 1), ("uv", 2), ("tangent", 3), ("uv1", 4)] {
+    use super::variant::stream;
+    let names = [
+        ("position", stream::POSITION),
+        ("normal", stream::NORMAL),
+        ("uv", stream::UV),
+        ("tangent", stream::TANGENT),
+        ("uv1", stream::UV1),
+    ];
+    for (name, loc) in names.map(|(n, l)| (n, l as usize)) {
         let n = i.gpu.meshes.iter().filter(|m| m.streams[loc].is_some()).count();
         if n > 0 {
             streams.push(format!("{name}x{n}"));

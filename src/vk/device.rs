@@ -36,6 +36,8 @@ pub struct DeviceInfo {
 /// A chosen physical device with its graphics queue family.
 pub(crate) struct Chosen {
     pub physical: vk::PhysicalDevice,
+    /// Preference rank of the device type (0 = discrete … 4 = other).
+    pub rank: u32,
     pub queue_family: u32,
     pub info: DeviceInfo,
     pub anisotropy: bool,
@@ -98,7 +100,14 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
         max_sampler_anisotropy: if anisotropy { p.limits.max_sampler_anisotropy } else { 1.0 },
         optimal_row_pitch_alignment: p.limits.optimal_buffer_copy_row_pitch_alignment.max(1),
     };
-    Ok(Chosen { physical: pd, queue_family, info, anisotropy, maintenance4: f13.maintenance4 == vk::TRUE })
+    Ok(Chosen {
+        physical: pd,
+        rank: kind_rank(p.device_type).0,
+        queue_family,
+        info,
+        anisotropy,
+        maintenance4: f13.maintenance4 == vk::TRUE,
+    })
 }
 
 /// Picks the best qualifying device, or the first whose name contains `wanted`
@@ -124,20 +133,10 @@ pub(crate) fn choose(instance: &Instance, wanted: Option<&str>) -> Result<Chosen
             Error::NoDevice(format!("no Vulkan device matches `{w}`; available: {}", names.join(", ")))
         });
     }
-    ok.sort_by_key(|c| kind_rank(kind_from(&c.info.kind)).0);
+    ok.sort_by_key(|c| c.rank);
     ok.into_iter()
         .next()
         .ok_or_else(|| Error::NoDevice(format!("no Vulkan 1.3 device qualifies: {}", rejected.join("; "))))
-}
-
-fn kind_from(s: &str) -> vk::PhysicalDeviceType {
-    match s {
-        "discrete" => vk::PhysicalDeviceType::DISCRETE_GPU,
-        "integrated" => vk::PhysicalDeviceType::INTEGRATED_GPU,
-        "virtual" => vk::PhysicalDeviceType::VIRTUAL_GPU,
-        "cpu" => vk::PhysicalDeviceType::CPU,
-        _ => vk::PhysicalDeviceType::OTHER,
-    }
 }
 
 /// Creates the logical device with one graphics queue and the features lamina uses.
