@@ -253,17 +253,11 @@ fn wrap_modes_sample_the_predicted_texels_outside_0_1() {
     }
 }
 
-#[test]
-fn gpu_matches_the_cpu_reference_for_local_shading_with_every_light_type() {
-    let Some(mut r) = common::renderer("reference") else { return };
+/// `m` with a bilinear brick diffuse map and a dimple normal map (128², linear filtering, so
+/// the f64 reference, which samples level 0, sees what the GPU sees).
+fn with_brick_maps(mut m: Material) -> Material {
     let n = 128;
     let h = procedural::dimple_height(n, n);
-    let mut m = Material {
-        specular_color: Vec3::splat(0.6),
-        shininess: 24.0,
-        specular_model: SpecularModel::BlinnPhong,
-        ..Material::named("dimples")
-    };
     m.set_map(
         MapKind::Diffuse,
         Some(TextureMap::new(Arc::new(procedural::brick_diffuse(n, n).unwrap())).filter(Filter::Linear)),
@@ -275,6 +269,18 @@ fn gpu_matches_the_cpu_reference_for_local_shading_with_every_light_type() {
                 .filter(Filter::Linear),
         ),
     );
+    m
+}
+
+#[test]
+fn gpu_matches_the_cpu_reference_for_local_shading_with_every_light_type() {
+    let Some(mut r) = common::renderer("reference") else { return };
+    let m = with_brick_maps(Material {
+        specular_color: Vec3::splat(0.6),
+        shininess: 24.0,
+        specular_model: SpecularModel::BlinnPhong,
+        ..Material::named("dimples")
+    });
     let lights = vec![
         sun(Vec3::new(0.3, -0.5, -0.8)),
         Light::Point {
@@ -335,20 +341,8 @@ fn srgb_mipmaps_average_in_linear_light() {
 #[test]
 fn mirrored_objects_render_right_side_out_and_match_the_reference() {
     let Some(mut r) = common::renderer("mirrored_object") else { return };
-    let n = 128;
-    let h = procedural::dimple_height(n, n);
-    let mut m = Material { specular_color: Vec3::splat(0.5), shininess: 24.0, ..Material::named("mirrored") };
-    m.set_map(
-        MapKind::Diffuse,
-        Some(TextureMap::new(Arc::new(procedural::brick_diffuse(n, n).unwrap())).filter(Filter::Linear)),
-    );
-    m.set_map(
-        MapKind::Normal,
-        Some(
-            TextureMap::new(Arc::new(procedural::normal_map_from_height("n", &h, n, n, 2.0).unwrap()))
-                .filter(Filter::Linear),
-        ),
-    );
+    let m =
+        with_brick_maps(Material { specular_color: Vec3::splat(0.5), shininess: 24.0, ..Material::named("mirrored") });
     let mut s = scene(
         m,
         shapes::uv_sphere("sphere", 1.0, 64, 32).with_tangents().unwrap(),
