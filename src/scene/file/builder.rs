@@ -31,6 +31,13 @@ struct LoadedObj {
     names: HashMap<String, usize>,
 }
 
+/// A mesh prepared for a material, and the mesh it was made from (held so that the cache key,
+/// the source's address, cannot be reused by another mesh while the entry exists).
+struct DerivedMesh {
+    _source: Arc<Mesh>,
+    mesh: Arc<Mesh>,
+}
+
 /// Builds the [`Scene`] of one scene file, holding what its tables share: the file and its
 /// text (for errors), its directory (for paths), and the OBJs, textures and derived meshes
 /// loaded so far.
@@ -41,8 +48,10 @@ pub(super) struct Builder<'a> {
     opts: ObjOptions,
     cache: TextureCache,
     objs: HashMap<PathBuf, Arc<LoadedObj>>,
-    /// Meshes given tangents or a second uv set, by (source mesh, which was added).
-    derived_meshes: HashMap<(usize, bool, bool), Arc<Mesh>>,
+    /// Meshes given tangents or a second uv set, by (source mesh address, which was added).
+    /// Each entry keeps its source mesh alive: an address is only an identity while the
+    /// allocation behind it exists, and a dropped shape's address is soon reused by the next.
+    derived_meshes: HashMap<(usize, bool, bool), DerivedMesh>,
 }
 
 /// An error `FILE:LINE: message`, the line being that of byte `span.start` of `text`.
@@ -431,8 +440,8 @@ impl Builder<'_> {
         }
         let key = (Arc::as_ptr(mesh) as usize, needs_tangents, needs_uv1);
         if !edit_uvs {
-            if let Some(m) = self.derived_meshes.get(&key) {
-                return Ok(m.clone());
+            if let Some(d) = self.derived_meshes.get(&key) {
+                return Ok(d.mesh.clone());
             }
         }
         let mut m = match projector {
@@ -456,7 +465,7 @@ impl Builder<'_> {
         }
         let m = Arc::new(m);
         if !edit_uvs {
-            self.derived_meshes.insert(key, m.clone());
+            self.derived_meshes.insert(key, DerivedMesh { _source: mesh.clone(), mesh: m.clone() });
         }
         Ok(m)
     }
