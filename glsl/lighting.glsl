@@ -32,6 +32,13 @@ vec3 ambient(vec3 ka, vec3 La) {
     return La * ka;
 }
 
+// Light map, the lecture's "pre-computed incident flux": light baked into a texture arrives
+// at the surface and is reflected diffusely, so it adds  k_d * L_map  (no n·l: the bake
+// already accounted for the angle of incidence).
+vec3 baked_light(vec3 kd, vec3 L_map) {
+    return kd * L_map;
+}
+
 // Distance attenuation of point and spot lights:  g = 1 / (k_c + k_l d + k_q d^2)
 float attenuation(vec3 k, float d) {
     return 1.0 / max(k.x + k.y * d + k.z * d * d, 1e-6);

@@ -1,6 +1,7 @@
 #version 450
-// lamina's general fragment shader: the equation of DESIGN.md,
-//     I = k_e + sum_i g_i [ L_d k_d max(0, n·l_i) + L_s k_s spec(n, l_i, v)^alpha ] + L_a k_a
+// lamina's general fragment shader: the shading equation of docs/ARCHITECTURE.md,
+//     I = k_e + sum_i g_i v_i [ L_d k_d max(0, n·l_i) + L_s k_s spec(n, l_i, v)^alpha ] + k_a L_a + k_d L_map
+// (g_i attenuation and spot cone, v_i shadow visibility, L_map the light map's baked light)
 // with every map optional (HAS_* defines of the variant, or run-time flags in the uber-shader),
 // then environment reflection / refraction and the alpha mode.
 
@@ -154,16 +155,14 @@ void main() {
         diffuse += g * lambert(n, l, kd, light.diffuse.rgb);
         specular += g * specular_term(n, l, v, ks, alpha, light.specular.rgb);
     }
-    vec3 ambient_term = ambient(ka, frame.ambient_light.rgb);
+    vec3 color = ke + ambient(ka, frame.ambient_light.rgb) + diffuse + specular;
 #if HAS_LIGHT_MAP
     if (enabled(MAP_LIGHT)) {
-        // Precomputed incident light scales the diffuse and ambient terms.
-        vec3 baked = texture(light_map, uv_for(MAP_LIGHT)).rgb;
-        diffuse *= baked;
-        ambient_term *= baked;
+        // The lecture's "pre-computed incident flux": baked light arriving at the surface,
+        // reflected diffusely like any other incident light:  + k_d L_map
+        color += baked_light(kd, texture(light_map, uv_for(MAP_LIGHT)).rgb);
     }
 #endif
-    vec3 color = ke + ambient_term + diffuse + specular;
 
 #if HAS_ENVIRONMENT
     if (ENV_MODE == ENV_REFLECT) {

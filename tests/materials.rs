@@ -357,3 +357,42 @@ fn mirrored_objects_render_right_side_out_and_match_the_reference() {
     let lit = gpu.rgba8.chunks_exact(4).filter(|p| p[0] > 20).count();
     assert!(lit > 160 * 120 / 5, "the mirrored sphere must be visible ({lit} lit pixels)");
 }
+
+/// The light map is incident light: `I = k_a L_a + k_d L_map` (+ the dynamic lights), so it
+/// lights a surface with no ambient light at all, and adds to a light rather than scaling it.
+#[test]
+fn light_map_adds_k_d_times_baked_light_to_ambient_and_dynamic_light() {
+    let Some(mut r) = common::renderer("light_map") else { return };
+    let albedo_texel = [180u8, 140, 100, 255];
+    let albedo = Vec3::from_array(std::array::from_fn(|c| srgb_to_linear(albedo_texel[c] as f64 / 255.0) as f32));
+    let baked = Vec3::new(0.6, 0.45, 0.3);
+    let map = Arc::new(Texture::new_float("baked", 1, 1, vec![baked.x, baked.y, baked.z, 1.0]).unwrap());
+    let kd_factor = Vec3::new(0.9, 0.8, 1.0);
+    let ka_factor = Vec3::new(0.5, 0.6, 0.7);
+    let m = Material {
+        diffuse_color: kd_factor,
+        ambient_color: ka_factor,
+        specular_color: Vec3::ZERO,
+        ..Material::named("baked")
+    }
+    .with_map(MapKind::Diffuse, solid(albedo_texel, ColorSpace::Srgb))
+    .with_map(MapKind::LightMap, map);
+    let mut mesh = quad();
+    mesh.uvs1 = mesh.uvs.clone();
+    let (kd, ka) = (kd_factor * albedo, ka_factor * albedo);
+    let head_on = Light::Directional { direction: Vec3::NEG_Z, diffuse: Vec3::new(0.3, 0.2, 0.1), specular: Vec3::ZERO };
+    for (ambient, lights, want) in [
+        (Vec3::ZERO, vec![], kd * baked),
+        (Vec3::splat(0.2), vec![], kd * baked + ka * 0.2),
+        (Vec3::splat(0.2), vec![head_on], kd * baked + ka * 0.2 + kd * Vec3::new(0.3, 0.2, 0.1)),
+    ] {
+        let mut s = scene(m.clone(), mesh.clone(), lights);
+        s.ambient_light = ambient;
+        let f = render(&mut r, &s);
+        let got = common::pixel(&f, W / 2, H / 2);
+        let want: [u8; 3] = std::array::from_fn(|c| encode_srgb8(want[c] as f64));
+        for c in 0..3 {
+            assert!(got[c].abs_diff(want[c]) <= 1, "ambient {ambient}: pixel {got:?}, want {want:?}");
+        }
+    }
+}

@@ -205,9 +205,9 @@ fn light_at(light: &Light, x: DVec3) -> (DVec3, f64, DVec3, DVec3) {
     }
 }
 
-/// The equation of DESIGN.md at one surface point, in f64:
-/// `k_e + Σ_i g_i [L_d k_d max(0, n·l) + L_s k_s spec^α] + L_a k_a`, the diffuse and ambient
-/// terms scaled by the light map. Returns linear RGB and the opacity.
+/// The shading equation at one surface point, in f64:
+/// `k_e + Σ_i g_i [L_d k_d max(0, n·l) + L_s k_s spec^α] + k_a L_a + k_d L_map`, with
+/// `L_map` the light map's baked incident light. Returns linear RGB and the opacity.
 pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint) -> (DVec3, f64) {
     let diffuse_texel = lookup(m, MapKind::Diffuse, p).unwrap_or(DVec4::ONE);
     let albedo = diffuse_texel.truncate();
@@ -228,12 +228,9 @@ pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint) -> (DVec3, f64) {
         diffuse += g * ld * kd * n.dot(l).max(0.0);
         spec += g * ls * ks * specular(m.specular_model, n, l, v, alpha);
     }
-    let mut ambient = scene.ambient_light.as_dvec3() * ka;
-    if let Some(baked) = lookup(m, MapKind::LightMap, p) {
-        diffuse *= baked.truncate();
-        ambient *= baked.truncate();
-    }
-    (ke + ambient + diffuse + spec, opacity)
+    let ambient = scene.ambient_light.as_dvec3() * ka;
+    let baked = lookup(m, MapKind::LightMap, p).map_or(DVec3::ZERO, |l| kd * l.truncate());
+    (ke + ambient + diffuse + spec + baked, opacity)
 }
 
 /// Why the reference cannot evaluate `scene`, if it cannot (it covers the local shading

@@ -1,8 +1,11 @@
 //! Materials: the factors and maps of the shading equation
 //!
 //! ```text
-//! I = g · ( k_e + Σ_i [ L_d^i k_d (n·l_i) + L_s^i k_s (h_i·n)^α ] + L_a k_a )
+//! I = k_e + Σ_i g_i v_i [ L_d^i k_d max(0, n·l_i) + L_s^i k_s spec_i^α ] + k_a L_a + k_d L_map
 //! ```
+//!
+//! `g_i` is light i's attenuation and spot cone, applied per light so emission and ambient are
+//! not attenuated; `v_i` its shadow visibility; `L_map` the light map's baked incident light.
 //!
 //! Every map is optional and each has its own sampler (wrap mode, filter) and UV transform,
 //! so a material is a list of [`TextureMap`]s indexed by [`MapKind`]. What a map does:
@@ -18,7 +21,7 @@
 //! | object normal | UNORM | object-space normal `n = 2·texel − 1`; no tangents needed |
 //! | bump | UNORM | height field (red channel) perturbing `n` ([`BumpMode`]) |
 //! | alpha | UNORM | red channel multiplies the opacity ([`AlphaMode`]) |
-//! | light map | sRGB or float | incident light on uv set 1: `(ambient + diffuse) × texel` |
+//! | light map | sRGB or float | baked incident light `L_map` on uv set 1: adds `k_d × L_map` |
 
 use std::sync::Arc;
 

@@ -56,12 +56,12 @@ impl Chart {
 /// A room corner (a 4 × 4 m floor, 3 m walls at the back and on the left) and a sphere,
 /// lit only by light maps baked from one point light near the ceiling: the floor and walls
 /// share a float atlas (uv set 1 laid out unlike their tiling uv set 0), the sphere has its
-/// own sRGB light map. The scene has no lights; `ambient_light` = 1 lets the material's
-/// `(ambient + diffuse) × texel` rule show `k_a × texel`.
+/// own sRGB light map. The scene has no lights and no ambient light: what shows is the light
+/// map's term `k_d × L_map` alone (the bake already holds the ambient fill).
 pub(super) fn lightmap() -> crate::Result<Scene> {
     const ATLAS: u32 = 256;
     let mut scene = base_scene("lightmap", camera(Vec3::new(3.0, 2.5, 3.6), Vec3::new(-0.6, 0.8, -0.6)));
-    scene.ambient_light = Vec3::ONE;
+    scene.ambient_light = Vec3::ZERO;
     scene.anisotropy = 8;
     let floor = Chart {
         origin: Vec3::new(-2.0, 0.0, -2.0),

@@ -16,10 +16,9 @@
 //! * `alpha-mask` materials and the `alpha-blend` panes are `double_sided` (no back-face
 //!   culling). The blended panes overlap in depth and must be drawn after the opaque
 //!   objects, sorted back to front (by object distance to the eye).
-//! * `lightmap` has **no lights**: all light is baked into light maps read through uv set
-//!   1, and `ambient_light` is 1, so with the material's `(ambient + diffuse) × texel` rule
-//!   a surface shows `k_a × light-map texel` (`k_a` = its albedo). The floor and walls share
-//!   one float atlas, the sphere has an sRGB one.
+//! * `lightmap` has **no lights** and no ambient light: all light is baked into light maps
+//!   read through uv set 1, so a surface shows the light map's term `k_d × L_map` alone.
+//!   The floor and walls share one float atlas, the sphere has an sRGB one.
 //! * `showcase`, `envmap-reflect` and `envmap-refract` have an environment cube map and
 //!   `sky = true` (the sky pass draws the background).
 //! * `wrap-modes` needs the four wrap modes with `Filter::Nearest` and per-map uv
