@@ -151,3 +151,55 @@ fn the_example_scene_file_renders_cleanly() {
     assert_eq!(stats["validation_errors"], 0);
     assert_eq!(stats["passes"], serde_json::json!(["main", "sky"]));
 }
+
+/// An OBJ without `vt` under a textured material: rendered, with the warning in the stats;
+/// `--uv-projector` gives it uvs (no warning, a different image); `--strict` refuses it.
+#[test]
+fn obj_without_uvs_warns_in_the_stats_and_uv_projector_fixes_it() {
+    let dir = tmp("no-uvs");
+    std::fs::create_dir_all(&dir).unwrap();
+    let stripes = image::RgbaImage::from_fn(8, 8, |x, _| image::Rgba([if x < 4 { 230 } else { 20 }, 90, 40, 255]));
+    stripes.save(dir.join("stripes.png")).unwrap();
+    std::fs::write(dir.join("m.mtl"), "newmtl striped\nmap_Kd stripes.png\n").unwrap();
+    std::fs::write(
+        dir.join("m.obj"),
+        "mtllib m.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nusemtl striped\nf 1 2 3 4\n",
+    )
+    .unwrap();
+    let run = |extra: &[&str], name: &str| {
+        let (png, json) = (dir.join(format!("{name}.png")), dir.join(format!("{name}.json")));
+        let out = lamina()
+            .args(["render", "--width", "64", "--height", "48", "--scene"])
+            .arg(dir.join("m.obj"))
+            .args(extra)
+            .arg("--out")
+            .arg(&png)
+            .arg("--stats")
+            .arg(&json)
+            .output()
+            .unwrap();
+        let stats = std::fs::read_to_string(&json).ok().and_then(|t| serde_json::from_str(&t).ok());
+        (out, stats, png)
+    };
+    let (out, stats, plain_png) = run(&[], "plain");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && !gpu_required() && stderr.contains("no Vulkan") {
+        return;
+    }
+    assert!(out.status.success(), "{stderr}");
+    let stats: serde_json::Value = stats.unwrap();
+    let warnings = stats["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0].as_str().unwrap().contains("striped"), "{warnings:?}");
+    let (out, stats, planar_png) = run(&["--uv-projector", "planar"], "planar");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(stats.unwrap()["warnings"], serde_json::json!([]));
+    let (_, _, a) = lamina::metrics::load_png(&plain_png).unwrap();
+    let (_, _, b) = lamina::metrics::load_png(&planar_png).unwrap();
+    let distinct = |px: &[u8]| px.chunks_exact(4).collect::<std::collections::HashSet<_>>().len();
+    assert!(distinct(&b) > distinct(&a), "the projected stripes should add colours");
+    let (out, _, _) = run(&["--strict"], "strict");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.starts_with("error: ") && stderr.contains("striped") && !stderr.contains("panicked"), "{stderr}");
+}

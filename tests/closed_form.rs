@@ -54,6 +54,7 @@ impl Setup {
             environment: None,
             sky: false,
             anisotropy: 1,
+            warnings: Vec::new(),
         }
     }
 

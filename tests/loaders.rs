@@ -221,7 +221,7 @@ fn illum_and_bump_statements_map_as_documented() {
     assert_eq!((glass.opacity, glass.alpha_mode), (1.0, AlphaMode::Opaque), "refraction carries the see-through");
 
     // The mesh using the normal-mapped material has tangents, the other does not need them.
-    for (mesh, mi) in &scene.meshes {
+    for lamina::scene::obj::ObjMesh { mesh, material: mi, .. } in &scene.meshes {
         assert_eq!(!mesh.tangents.is_empty(), scene.materials[*mi].needs_tangents(), "{}", mesh.name);
         mesh.validate().unwrap();
     }
@@ -232,7 +232,7 @@ fn illum_and_bump_statements_map_as_documented() {
 fn obj_v_is_flipped_to_lamina_convention() {
     let dir = temp_dir("v_flip");
     let scene = load_obj(&write_all(&dir), &opts()).unwrap();
-    let (mesh, _) = &scene.meshes[0];
+    let mesh = &scene.meshes[0].mesh;
     let at = |p: Vec3| mesh.uvs[mesh.positions.iter().position(|q| *q == p).unwrap()];
     assert_eq!(at(Vec3::new(-1.0, -1.0, 0.0)), Vec2::new(0.0, 1.0), "vt 0 0 (image bottom) is v = 1");
     assert_eq!(at(Vec3::new(1.0, 1.0, 0.0)), Vec2::new(1.0, 0.0), "vt 1 1 (image top) is v = 0");
@@ -254,13 +254,15 @@ fn checker_replaces_missing_textures_when_asked() {
     let dir = temp_dir("checker");
     write(&dir, "m.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
     write(&dir, "m.mtl", "newmtl a\nmap_Kd missing.png\nnorm missing_normal.png\n");
-    let scene = load_obj(&dir.join("m.obj"), &ObjOptions { missing_textures: MissingTextures::Checker }).unwrap();
+    let scene =
+        load_obj(&dir.join("m.obj"), &ObjOptions { missing_textures: MissingTextures::Checker, ..Default::default() })
+            .unwrap();
     let m = &scene.materials[0];
     let t = &m.map(MapKind::Diffuse).unwrap().texture;
     assert_eq!((t.width, t.height, t.color_space), (8, 8, ColorSpace::Srgb));
     assert_eq!((t.texel(0, 0), t.texel(1, 0)), ([255, 0, 255, 255], [0, 0, 0, 255]));
     assert_eq!(m.map(MapKind::Normal).unwrap().texture.color_space, ColorSpace::Linear);
-    assert!(!scene.meshes[0].0.tangents.is_empty());
+    assert!(!scene.meshes[0].mesh.tangents.is_empty());
 }
 
 #[test]
@@ -293,12 +295,98 @@ fn unknown_mtl_statements_are_ignored() {
     assert_eq!(scene.materials[0].diffuse_color, Vec3::splat(0.5));
 }
 
+/// What other loaders accept, lamina loads too — with a warning naming file (and line) —
+/// and refuses with `strict`.
 #[test]
-fn missing_mtl_file_is_named() {
-    let dir = temp_dir("missing_mtl");
-    write(&dir, "m.obj", "mtllib nowhere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    let msg = err(load_obj(&dir.join("m.obj"), &opts()));
-    assert!(msg.contains("nowhere.mtl"), "{msg}");
+fn real_world_quirks_load_with_a_warning_and_fail_when_strict() {
+    let dir = temp_dir("quirks");
+    let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
+    // (OBJ file, its text, MTL file and bytes, what the warning must name, a check)
+    let latin1_mtl: &[u8] = b"newmtl Caf\xE9\nKd 0.5 0.5 0.5\n";
+    let utf16: Vec<u8> = [0xFF, 0xFE]
+        .into_iter()
+        .chain(format!("mtllib w.mtl\n{tri}usemtl white\nf 1/1 2/2 3/3\n").encode_utf16().flat_map(u16::to_le_bytes))
+        .collect();
+    type Case<'a> = (&'a str, Vec<u8>, Option<(&'a str, &'a [u8])>, &'a str);
+    let cases: Vec<Case> = vec![
+        (
+            "latin1.obj",
+            [b"mtllib latin1.mtl\n".as_slice(), tri.as_bytes(), b"usemtl Caf\xE9\nf 1/1 2/2 3/3\n"].concat(),
+            Some(("latin1.mtl", latin1_mtl)),
+            "latin1.mtl:1",
+        ),
+        (
+            "unnamed.obj",
+            format!("mtllib unnamed.mtl\n{tri}usemtl\nf 1/1 2/2 3/3\n").into_bytes(),
+            Some(("unnamed.mtl", b"newmtl\nKd 0.2 0.4 0.6\n")),
+            "unnamed.mtl:1",
+        ),
+        ("no_mtl.obj", format!("mtllib nowhere.mtl\n{tri}usemtl x\nf 1/1 2/2 3/3\n").into_bytes(), None, "nowhere.mtl"),
+        ("colours.obj", "v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0 0 0 1\nf 1 2 3\n".as_bytes().to_vec(), None, "colours.obj:1"),
+        ("utf16.obj", utf16, Some(("w.mtl", b"newmtl white\nKd 1 1 1\n")), "utf16.obj"),
+    ];
+    for (obj, text, mtl, needle) in cases {
+        std::fs::write(dir.join(obj), &text).unwrap();
+        if let Some((name, bytes)) = mtl {
+            std::fs::write(dir.join(name), bytes).unwrap();
+        }
+        let scene = load_obj(&dir.join(obj), &opts()).unwrap_or_else(|e| panic!("{obj}: {e}"));
+        assert!(
+            scene.warnings.iter().any(|w| w.contains(needle)),
+            "{obj}: warnings {:?} lack {needle}",
+            scene.warnings
+        );
+        let strict = ObjOptions { strict: true, ..opts() };
+        let msg = err(load_obj(&dir.join(obj), &strict));
+        // Strict stops at the first problem, which may come before the one looked for.
+        assert!((msg.contains(needle) || msg.contains(obj)) && msg.contains("--strict"), "{obj} strict: {msg}");
+        match obj {
+            "latin1.obj" => assert_eq!(scene.materials[scene.meshes[0].material].name, "Caf\u{e9}"),
+            "unnamed.obj" => {
+                assert_eq!(scene.materials[scene.meshes[0].material].diffuse_color, Vec3::new(0.2, 0.4, 0.6))
+            }
+            "no_mtl.obj" => assert_eq!(scene.materials[scene.meshes[0].material].name, "default"),
+            "utf16.obj" => assert_eq!(scene.materials[scene.meshes[0].material].name, "white"),
+            _ => assert_eq!(scene.meshes[0].mesh.triangle_count(), 1),
+        }
+    }
+}
+
+#[test]
+fn an_obj_without_uvs_under_a_textured_material_warns_naming_file_and_material() {
+    let dir = temp_dir("no_uvs");
+    png(&dir, "c.png", [200, 10, 10, 255]);
+    write(&dir, "m.mtl", "newmtl painted\nmap_Kd c.png\n");
+    write(&dir, "m.obj", "mtllib m.mtl\nv -1 -1 0\nv 1 -1 0\nv 0 1 0\nusemtl painted\nf 1 2 3\n");
+    let scene = scene_from_obj(&dir.join("m.obj"), &opts()).unwrap();
+    assert_eq!(scene.warnings.len(), 1, "{:?}", scene.warnings);
+    assert!(scene.warnings[0].contains("m.obj") && scene.warnings[0].contains("`painted`"), "{:?}", scene.warnings);
+    assert!(scene.objects[0].mesh.uvs.iter().all(|uv| *uv == Vec2::ZERO));
+    let strict = ObjOptions { strict: true, ..opts() };
+    assert!(err(scene_from_obj(&dir.join("m.obj"), &strict)).contains("painted"));
+    // A fitted projector gives the corners distinct uvs, and silences the warning.
+    for kind in ["planar", "spherical", "cylindrical", "box"] {
+        let kind = lamina::scene::projector::ProjectorKind::parse(kind).unwrap();
+        let o = ObjOptions { uv_projector: Some(kind), ..opts() };
+        let scene = scene_from_obj(&dir.join("m.obj"), &o).unwrap();
+        assert!(scene.warnings.is_empty(), "{kind:?}: {:?}", scene.warnings);
+        let uvs = &scene.objects[0].mesh.uvs;
+        assert!(uvs.iter().any(|uv| (*uv - uvs[0]).length() > 0.1), "{kind:?}: uvs {uvs:?}");
+    }
+    // Planar along −Z over the bounds: the bottom corners at v = 1 spanning u, the top
+    // vertex at the top edge (v = 0) in the middle.
+    let planar = ObjOptions { uv_projector: Some(lamina::scene::projector::ProjectorKind::Planar), ..opts() };
+    let uvs = scene_from_obj(&dir.join("m.obj"), &planar).unwrap().objects[0].mesh.uvs.clone();
+    let want = [Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0), Vec2::new(0.5, 0.0)];
+    assert!(uvs.iter().zip(want).all(|(a, b)| (*a - b).length() < 1e-5), "{uvs:?}");
+    // In a scene file, the object's `uv_projector` does the same.
+    let toml = "[[objects]]\nmesh = \"m.obj\"\nuv_projector = { type = \"spherical\" }\n";
+    let scene = load_scene(&write(&dir, "s.toml", toml), &opts()).unwrap();
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let uvs = &scene.objects[0].mesh.uvs;
+    assert!(uvs.iter().any(|uv| (*uv - uvs[0]).length() > 0.1), "{uvs:?}");
+    let scene = load_scene(&write(&dir, "t.toml", "[[objects]]\nmesh = \"m.obj\"\n"), &opts()).unwrap();
+    assert!(scene.warnings.iter().any(|w| w.contains("painted")), "{:?}", scene.warnings);
 }
 
 #[test]
@@ -328,14 +416,14 @@ fn missing_normals_are_flat_across_creases_and_smooth_elsewhere() {
     let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\n\
                 o ridge\nv 0 10 0\nv 1 10 0\nv 0.5 10.0872 1\nv 0.5 10.0872 -1\nf 6 5 7\nf 5 6 8\n";
     let scene = load_obj(&write(&dir, "n.obj", text), &opts()).unwrap();
-    let (folded, _) = &scene.meshes[0];
+    let folded = &scene.meshes[0].mesh;
     assert_eq!(folded.positions.len(), 6, "the crease splits shared vertices");
     for (tri, want) in folded.indices.chunks(3).zip([Vec3::Z, Vec3::Y]) {
         for &i in tri {
             assert!(folded.normals[i as usize].abs_diff_eq(want, 1e-6), "{}", folded.normals[i as usize]);
         }
     }
-    let (ridge, _) = &scene.meshes[1];
+    let ridge = &scene.meshes[1].mesh;
     assert_eq!(ridge.positions.len(), 4, "a shallow ridge stays smooth");
     let shared = ridge.positions.iter().position(|p| *p == Vec3::new(0.0, 10.0, 0.0)).unwrap();
     assert!(ridge.normals[shared].abs_diff_eq(Vec3::Y, 1e-5), "{}", ridge.normals[shared]);

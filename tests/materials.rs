@@ -28,6 +28,7 @@ fn scene(material: Material, mesh: Mesh, lights: Vec<Light>) -> Scene {
         environment: None,
         sky: false,
         anisotropy: 1,
+        warnings: Vec::new(),
     }
 }
 
@@ -380,7 +381,8 @@ fn light_map_adds_k_d_times_baked_light_to_ambient_and_dynamic_light() {
     let mut mesh = quad();
     mesh.uvs1 = mesh.uvs.clone();
     let (kd, ka) = (kd_factor * albedo, ka_factor * albedo);
-    let head_on = Light::Directional { direction: Vec3::NEG_Z, diffuse: Vec3::new(0.3, 0.2, 0.1), specular: Vec3::ZERO };
+    let head_on =
+        Light::Directional { direction: Vec3::NEG_Z, diffuse: Vec3::new(0.3, 0.2, 0.1), specular: Vec3::ZERO };
     for (ambient, lights, want) in [
         (Vec3::ZERO, vec![], kd * baked),
         (Vec3::splat(0.2), vec![], kd * baked + ka * 0.2),

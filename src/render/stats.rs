@@ -44,6 +44,8 @@ pub struct RenderStats {
     pub variants: Vec<String>,
     /// Pixels of the float target with a NaN or infinite channel.
     pub nonfinite_pixels: u64,
+    /// Input problems the loader found that did not stop the render (`FILE[:LINE]: …`).
+    pub warnings: Vec<String>,
     /// Draw calls per frame.
     pub draws: u32,
     /// Objects drawn per frame (instances summed over draws).
@@ -168,6 +170,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         passes: Renderer::passes(i.scene).into_iter().map(String::from).collect(),
         variants: variants(i.gpu, i.list),
         nonfinite_pixels: nonfinite,
+        warnings: i.scene.warnings.clone(),
         draws: i.list.calls() as u32,
         objects_drawn: i.list.order.len() as u32,
         objects_culled: i.list.culled,

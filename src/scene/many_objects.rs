@@ -91,5 +91,6 @@ pub fn many_objects() -> crate::Result<Scene> {
         environment: None,
         sky: false,
         anisotropy: 1,
+        warnings: Vec::new(),
     })
 }

@@ -14,6 +14,7 @@ pub mod procedural;
 pub mod projector;
 pub mod shapes;
 pub mod tangent;
+pub mod warnings;
 
 use std::sync::Arc;
 
@@ -398,6 +399,10 @@ pub struct Scene {
     pub sky: bool,
     /// Maximum sampler anisotropy for mipmapped maps (1 = off).
     pub anisotropy: u32,
+    /// Problems the loader found in the input files that did not stop it (a missing MTL
+    /// file, a texture replaced by a checker, …), `FILE[:LINE]: message` each; reported in
+    /// the stats JSON. Empty for scenes built in code.
+    pub warnings: Vec<String>,
 }
 
 /// Lights beyond this count are rejected; the frame uniform holds a fixed-size array.

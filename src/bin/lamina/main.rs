@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use lamina::scene::obj::{MissingTextures, ObjOptions};
+use lamina::scene::projector::ProjectorKind;
 use lamina::scene::{Scene, builtin, file};
 use lamina::{Error, RenderOptions, Renderer, RendererConfig, Shading};
 
@@ -34,6 +35,14 @@ pub(crate) struct SceneArgs {
     /// What to do about a texture an MTL or scene file names but that does not exist.
     #[arg(long, value_parser = ["error", "checker"], default_value = "error")]
     missing_textures: String,
+    /// Treat every input warning (missing MTL file, text that is not UTF-8, an OBJ without
+    /// uvs under a textured material, …) as an error.
+    #[arg(long)]
+    strict: bool,
+    /// For `--scene model.obj`: give every mesh uvs from this projector, fitted to the
+    /// model's bounds (for models without `vt`).
+    #[arg(long, value_parser = ["planar", "spherical", "cylindrical", "box"])]
+    uv_projector: Option<String>,
 }
 
 impl SceneArgs {
@@ -44,7 +53,16 @@ impl SceneArgs {
             } else {
                 MissingTextures::Error
             },
+            strict: self.strict,
+            uv_projector: self.uv_projector.as_deref().map(ProjectorKind::parse).transpose()?,
         };
+        let is_obj = self.scene.as_ref().is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")));
+        if opts.uv_projector.is_some() && !is_obj {
+            return Err(Error::invalid(
+                "--uv-projector",
+                "applies to `--scene FILE.obj`; in a scene file, set `uv_projector` on the object",
+            ));
+        }
         match &self.scene {
             Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) => file::scene_from_obj(p, &opts),
             Some(p) => file::load_scene(p, &opts),

@@ -26,6 +26,7 @@ pub(super) fn base_scene(name: &str, camera: Camera) -> Scene {
         environment: None,
         sky: false,
         anisotropy: 1,
+        warnings: Vec::new(),
     }
 }
 

@@ -20,6 +20,7 @@ use crate::Error;
 use crate::scene::image_io::{self, TextureCache};
 use crate::scene::obj::{self, MissingTextures, ObjOptions, ObjScene};
 use crate::scene::projector::Projector;
+use crate::scene::warnings::Warnings;
 use crate::scene::{
     AlphaMode, BumpMode, Camera, ColorSpace, EnvironmentMode, Filter, Light, MAX_LIGHTS, MapKind, Material, Mesh,
     Object, Scene, SpecularModel, Texture, TextureMap, UvTransform, Wrap, shapes,
@@ -27,7 +28,8 @@ use crate::scene::{
 
 /// An OBJ file loaded for the scene, and where its materials start in the scene's list.
 struct LoadedObj {
-    meshes: Vec<(Arc<Mesh>, usize)>,
+    /// Each mesh, its material's index in the scene, and whether the file gave it uvs.
+    meshes: Vec<(Arc<Mesh>, usize, bool)>,
     names: HashMap<String, usize>,
 }
 
@@ -48,6 +50,8 @@ pub(super) struct Builder<'a> {
     opts: ObjOptions,
     cache: TextureCache,
     objs: HashMap<PathBuf, Arc<LoadedObj>>,
+    /// Input problems found so far.
+    warnings: Warnings,
     /// Meshes given tangents or a second uv set, by (source mesh address, which was added).
     /// Each entry keeps its source mesh alive: an address is only an identity while the
     /// allocation behind it exists, and a dropped shape's address is soon reused by the next.
@@ -70,6 +74,7 @@ impl<'a> Builder<'a> {
             opts: *opts,
             cache: TextureCache::default(),
             objs: HashMap::new(),
+            warnings: Warnings::new(opts.strict),
             derived_meshes: HashMap::new(),
         }
     }
@@ -79,6 +84,11 @@ impl Builder<'_> {
     /// An error `FILE:LINE: message` at the start of `span`.
     fn at(&self, span: std::ops::Range<usize>, msg: impl fmt::Display) -> Error {
         error_at(self.file, self.text, span, msg)
+    }
+
+    /// `FILE:LINE` of the start of `span`, for warnings.
+    fn place(&self, span: std::ops::Range<usize>) -> String {
+        format!("{}:{}", self.file.display(), line_col(self.text, span.start).0)
     }
 
     pub(super) fn scene(&mut self, def: SceneDef) -> crate::Result<Scene> {
@@ -120,6 +130,7 @@ impl Builder<'_> {
             sky: def.environment.as_ref().and_then(|e| e.get_ref().sky).unwrap_or(false),
             environment,
             anisotropy,
+            warnings: std::mem::take(&mut self.warnings).into_vec(),
         };
         scene.validate().map_err(|e| Error::input(self.file, e.to_string()))?;
         Ok(scene)
@@ -216,7 +227,7 @@ impl Builder<'_> {
         match self.cache.cube(&paths, ColorSpace::Srgb) {
             Ok(cube) => Ok(cube),
             Err(e) if self.opts.missing_textures == MissingTextures::Checker => {
-                log::warn!("{}: environment: {e}; using a checker cube", self.file.display());
+                self.warnings.warn(self.place(env.span()), format!("environment: {e}; using a checker cube"))?;
                 Ok(Arc::new(image_io::checker_cube("environment", ColorSpace::Srgb)?))
             }
             Err(e) => Err(self.at(env.span(), format!("environment: {e}"))),
@@ -278,7 +289,8 @@ impl Builder<'_> {
         let texture = match self.cache.texture(&path, cs) {
             Ok(t) => t,
             Err(e) if self.opts.missing_textures == MissingTextures::Checker => {
-                log::warn!("{}: material `{material}`: {e}; using a checker", self.file.display());
+                let msg = format!("material `{material}`, {} map: {e}; using a checker", kind.name());
+                self.warnings.warn(self.place(spanned.span()), msg)?;
                 Arc::new(image_io::checker(&d.file, cs))
             }
             Err(e) => return Err(self.at(spanned.span(), format!("material `{material}`, {} map: {e}", kind.name()))),
@@ -341,7 +353,16 @@ impl Builder<'_> {
                     },
                     _ => None,
                 };
-                loaded.meshes.iter().map(|(m, mat)| (m.clone(), own.unwrap_or(*mat))).collect()
+                let obj_path = self.path(mesh_file);
+                let mut parts = Vec::with_capacity(loaded.meshes.len());
+                for (m, mat, has_uvs) in &loaded.meshes {
+                    let material = own.unwrap_or(*mat);
+                    if o.uv_projector.is_none() {
+                        obj::warn_missing_uvs(&obj_path, m, *has_uvs, &materials[material], &mut self.warnings)?;
+                    }
+                    parts.push((m.clone(), material));
+                }
+                parts
             }
             (None, Some(shape)) => vec![(Arc::new(self.shape(shape, &label, o).map_err(fail)?), usize::MAX)],
             _ => return Err(fail("give exactly one of `mesh` (an OBJ file) or `shape`".into())),
@@ -380,15 +401,16 @@ impl Builder<'_> {
         if let Some(l) = self.objs.get(&path) {
             return Ok(l.clone());
         }
-        let ObjScene { meshes, materials: mtl, environment: env } =
+        let ObjScene { meshes, materials: mtl, environment: env, warnings } =
             obj::load_obj_cached(&path, &self.opts, &mut self.cache)?;
+        self.warnings.extend(warnings);
         let offset = materials.len();
         let names = mtl.iter().enumerate().rev().map(|(j, m)| (m.name.clone(), offset + j)).collect();
         materials.extend(mtl);
         if environment.is_none() {
             *environment = env;
         }
-        let meshes = meshes.into_iter().map(|(m, j)| (Arc::new(m), offset + j)).collect();
+        let meshes = meshes.into_iter().map(|m| (Arc::new(m.mesh), offset + m.material, m.has_uvs)).collect();
         let loaded = Arc::new(LoadedObj { meshes, names });
         self.objs.insert(path, loaded.clone());
         Ok(loaded)

@@ -107,6 +107,7 @@ use builder::Builder;
 use schema::SceneDef;
 
 use super::obj::{self, ObjOptions, ObjScene};
+use super::warnings::Warnings;
 use super::{Camera, Light, Object, Scene};
 use crate::Error;
 
@@ -129,14 +130,35 @@ pub fn load_scene(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
 
 /// A scene showing one OBJ file: its MTL materials (and `refl` environment), a camera that
 /// frames its bounds ([`framing_camera`]), one white directional light from the upper left
-/// front and ambient light 0.1.
+/// front and ambient light 0.1. With [`ObjOptions::uv_projector`] every mesh gets its uvs
+/// from that projector fitted to the model's bounds; without it, a mesh lacking uvs under a
+/// textured material is a warning.
 pub fn scene_from_obj(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
-    let ObjScene { meshes, materials, environment } = obj::load_obj(path, opts)?;
-    let (lo, hi) = meshes.iter().map(|(m, _)| m.bounds()).fold(EMPTY_BOUNDS, union);
-    let objects = meshes
-        .into_iter()
-        .map(|(mesh, material)| Object { mesh: Arc::new(mesh), material, transform: Mat4::IDENTITY })
-        .collect();
+    let mut obj = obj::load_obj(path, opts)?;
+    let mut warnings = Warnings::new(opts.strict);
+    warnings.extend(std::mem::take(&mut obj.warnings));
+    let (lo, hi) = obj.bounds();
+    let projector = opts.uv_projector.map(|kind| kind.fit(lo, hi));
+    let mut objects = Vec::with_capacity(obj.meshes.len());
+    for m in obj.meshes.iter() {
+        let material = &obj.materials[m.material];
+        let mesh = match projector {
+            Some(p) => {
+                let mut projected = p.apply(&m.mesh).map_err(|e| Error::input(path, e.to_string()))?;
+                projected.tangents.clear();
+                if material.needs_tangents() {
+                    projected = projected.with_tangents().map_err(|e| Error::input(path, e.to_string()))?;
+                }
+                projected
+            }
+            None => {
+                obj::warn_missing_uvs(path, &m.mesh, m.has_uvs, material, &mut warnings)?;
+                m.mesh.clone()
+            }
+        };
+        objects.push(Object { mesh: Arc::new(mesh), material: m.material, transform: Mat4::IDENTITY });
+    }
+    let ObjScene { materials, environment, .. } = obj;
     let scene = Scene {
         name: file_name(path),
         camera: framing_camera(lo, hi),
@@ -152,6 +174,7 @@ pub fn scene_from_obj(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
         environment,
         sky: false,
         anisotropy: DEFAULT_ANISOTROPY,
+        warnings: warnings.into_vec(),
     };
     scene.validate().map_err(|e| Error::input(path, e.to_string()))?;
     Ok(scene)

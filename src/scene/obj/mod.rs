@@ -71,8 +71,8 @@
 //! Texture paths are relative to the MTL file and may contain spaces: everything after the
 //! options is the file name. Statements are matched ignoring case.
 //!
-//! **Errors:** an unknown statement is logged (`log::warn`, once per statement per file) and
-//! ignored — MTL has many vendor extensions. A malformed known statement (wrong number of
+//! **Errors and warnings:** an unknown statement is a warning (once per statement per file)
+//! and ignored — MTL has many vendor extensions. A malformed known statement (wrong number of
 //! values, a non-number, a value out of range) is an error `FILE:LINE: …`; so is a texture
 //! that cannot be loaded, unless [`MissingTextures::Checker`] substitutes
 //! [`image_io::checker`].
@@ -85,6 +85,7 @@
 //! [`image_io::checker`]: super::image_io::checker
 
 mod mtl;
+mod text;
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -97,6 +98,8 @@ use glam::{Vec2, Vec3};
 use mtl::{MtlLib, MtlState};
 
 use super::image_io::TextureCache;
+use super::projector::ProjectorKind;
+use super::warnings::Warnings;
 use super::{Material, Mesh, Texture};
 use crate::Error;
 
@@ -117,20 +120,39 @@ pub enum MissingTextures {
 pub struct ObjOptions {
     /// What a texture that cannot be loaded becomes.
     pub missing_textures: MissingTextures,
+    /// Every input problem that would be a warning (see [`Warnings`]) is an error instead.
+    pub strict: bool,
+    /// For a bare OBJ rendered on its own ([`crate::scene::file::scene_from_obj`]): replace
+    /// its uvs by this projector, fitted to the model's bounds — the cure for a model
+    /// without `vt` under a textured material.
+    pub uv_projector: Option<ProjectorKind>,
+}
+
+/// One mesh of an OBJ file and its material.
+#[derive(Clone, Debug)]
+pub struct ObjMesh {
+    /// The geometry; when its material needs tangents it has them already.
+    pub mesh: Mesh,
+    /// Index into [`ObjScene::materials`].
+    pub material: usize,
+    /// Whether the file gave every vertex of this mesh a texture coordinate (`vt`); without
+    /// them every uv is (0, 0) and a textured material shows one texel.
+    pub has_uvs: bool,
 }
 
 /// An OBJ file's contents: meshes with material indices, the materials, and the cube
 /// environment its `refl` statements describe.
 #[derive(Clone, Debug)]
 pub struct ObjScene {
-    /// Each mesh with its index into `materials`; meshes whose material needs tangents have
-    /// them already.
-    pub meshes: Vec<(Mesh, usize)>,
+    /// The meshes, one per object, group and material change.
+    pub meshes: Vec<ObjMesh>,
     /// The MTL materials in file order, then a default one if some face has no (known)
     /// material.
     pub materials: Vec<Material>,
     /// The cube map of the first material with `refl -type cube_…` faces.
     pub environment: Option<Arc<Texture>>,
+    /// Input problems that did not stop the load (see [`Warnings`]).
+    pub warnings: Vec<String>,
 }
 
 impl ObjScene {
@@ -138,7 +160,7 @@ impl ObjScene {
     pub fn bounds(&self) -> (Vec3, Vec3) {
         self.meshes
             .iter()
-            .map(|(m, _)| m.bounds())
+            .map(|m| m.mesh.bounds())
             .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), (a, b)| (lo.min(a), hi.max(b)))
     }
 }
@@ -150,9 +172,12 @@ pub fn load_obj(path: &Path, opts: &ObjOptions) -> crate::Result<ObjScene> {
 
 /// [`load_obj`] sharing a texture cache with the rest of a scene.
 pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut TextureCache) -> crate::Result<ObjScene> {
-    let source = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
+    let bytes = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
+    let mut warnings = Warnings::new(opts.strict);
+    let source = text::decode(path, &bytes, &mut warnings)?;
+    let source = text::normalize_obj(path, &source, &mut warnings)?;
     precheck(path, &source)?;
-    let state = RefCell::new(MtlState { opts: *opts, cache, lib: MtlLib::default(), error: None });
+    let state = RefCell::new(MtlState { obj: path, opts: *opts, cache, lib: MtlLib::default(), error: None, warnings });
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     // `..Default::default()` covers the fields behind tobj's optional features.
     #[allow(clippy::needless_update)]
@@ -163,19 +188,19 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
         ignore_lines: true,
         ..Default::default()
     };
-    let mut reader = LineCounter { data: &source, pos: 0, newlines: 0, partial: false };
+    let mut reader = LineCounter { data: source.as_bytes(), pos: 0, newlines: 0, partial: false };
     let result = tobj::load_obj_buf(&mut reader, &options, |name| state.borrow_mut().load(&dir, name));
-    let MtlState { lib, error, .. } = state.into_inner();
+    let MtlState { lib, error, warnings, .. } = state.into_inner();
     if let Some(e) = error {
         return Err(e);
     }
     let (models, _) = result.map_err(|e| obj_error(path, e, reader.line()))?;
-    build(path, models, lib)
+    build(path, models, lib, warnings)
 }
 
 /// Turns tobj's models into meshes with materials (and tangents where the material needs
 /// them).
-fn build(path: &Path, models: Vec<tobj::Model>, mut lib: MtlLib) -> crate::Result<ObjScene> {
+fn build(path: &Path, models: Vec<tobj::Model>, mut lib: MtlLib, mut warnings: Warnings) -> crate::Result<ObjScene> {
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let mut default_material = None;
     let mut meshes = Vec::with_capacity(models.len());
@@ -190,16 +215,38 @@ fn build(path: &Path, models: Vec<tobj::Model>, mut lib: MtlLib) -> crate::Resul
                 lib.materials.len() - 1
             }),
         };
-        let mut mesh = mesh_from_model(path, &format!("{stem}/{}", model.name), model.mesh)?;
+        let (mut mesh, has_uvs) = mesh_from_model(path, &format!("{stem}/{}", model.name), model.mesh, &mut warnings)?;
         if lib.materials[material].needs_tangents() {
             mesh = mesh.with_tangents().map_err(|e| Error::input(path, e.to_string()))?;
         }
-        meshes.push((mesh, material));
+        meshes.push(ObjMesh { mesh, material, has_uvs });
     }
     if meshes.is_empty() {
         return Err(Error::input(path, "contains no triangles (no `f` statements)"));
     }
-    Ok(ObjScene { meshes, materials: lib.materials, environment: lib.environment })
+    Ok(ObjScene { meshes, materials: lib.materials, environment: lib.environment, warnings: warnings.into_vec() })
+}
+
+/// Warns that `mesh` of the OBJ at `path` has no texture coordinates although `material`
+/// has maps, so every lookup reads the texel at uv (0, 0).
+pub(crate) fn warn_missing_uvs(
+    path: &Path,
+    mesh: &Mesh,
+    has_uvs: bool,
+    material: &Material,
+    warnings: &mut Warnings,
+) -> crate::Result<()> {
+    if has_uvs || material.maps.iter().all(Option::is_none) {
+        return Ok(());
+    }
+    warnings.warn(
+        path.display(),
+        format!(
+            "mesh `{}` has no texture coordinates (`vt`) but its material `{}` has maps, so they show one \
+             texel; give it uvs with --uv-projector (or `uv_projector` in a scene file)",
+            mesh.name, material.name
+        ),
+    )
 }
 
 /// A `BufRead` over the OBJ text that counts the lines tobj has read, so a parse error can
@@ -251,7 +298,7 @@ fn obj_error(path: &Path, e: tobj::LoadError, line: usize) -> Error {
         E::FaceVertexOutOfBounds | E::FaceTexCoordOutOfBounds | E::FaceNormalOutOfBounds | E::FaceColorOutOfBounds => {
             Error::input(path, format!("a face refers to a vertex that does not exist ({e})"))
         }
-        E::ReadError => at(path, line, "cannot read (not UTF-8 text?)"),
+        E::ReadError => at(path, line, "cannot read this line"),
         E::OpenFileFailed => Error::input(path, "cannot open a file the OBJ refers to"),
         _ => at(path, line, e),
     }
@@ -261,8 +308,7 @@ fn obj_error(path: &Path, e: tobj::LoadError, line: usize) -> Error {
 /// (tobj parses them as numbers), and face indices outside the file's vertices (tobj would
 /// overflow computing their offsets). Relative (negative) indices count back from the
 /// elements defined so far.
-fn precheck(path: &Path, source: &[u8]) -> crate::Result<()> {
-    let text = String::from_utf8_lossy(source);
+fn precheck(path: &Path, text: &str) -> crate::Result<()> {
     let mut total = [0usize; 3];
     for line in text.lines() {
         match line.split_whitespace().next() {
@@ -317,15 +363,20 @@ fn check_face_indices<'a>(
     Ok(())
 }
 
-/// Converts one tobj mesh: flips v, fills or computes normals.
-fn mesh_from_model(path: &Path, name: &str, m: tobj::Mesh) -> crate::Result<Mesh> {
+/// Converts one tobj mesh: flips v, fills or computes normals. Also says whether the file
+/// gave it texture coordinates.
+fn mesh_from_model(path: &Path, name: &str, m: tobj::Mesh, warnings: &mut Warnings) -> crate::Result<(Mesh, bool)> {
     let n = m.positions.len() / 3;
     let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
-    let uvs = if m.texcoords.len() == 2 * n {
+    let has_uvs = m.texcoords.len() == 2 * n;
+    let uvs = if has_uvs {
         m.texcoords.chunks_exact(2).map(|t| Vec2::new(t[0], 1.0 - t[1])).collect()
     } else {
         if !m.texcoords.is_empty() {
-            log::warn!("{}: `{name}`: some faces have texture coordinates and some not; ignoring them", path.display());
+            warnings.warn(
+                path.display(),
+                format!("`{name}`: some faces have texture coordinates and some not; ignoring them"),
+            )?;
         }
         vec![Vec2::ZERO; n]
     };
@@ -336,12 +387,13 @@ fn mesh_from_model(path: &Path, name: &str, m: tobj::Mesh) -> crate::Result<Mesh
         mesh.normals = normals;
     } else {
         if !normals.is_empty() {
-            log::warn!("{}: `{name}`: normals missing on some faces or zero; computing them", path.display());
+            warnings
+                .warn(path.display(), format!("`{name}`: normals missing on some faces or zero; computing them"))?;
         }
         mesh = with_computed_normals(mesh);
     }
     mesh.validate().map_err(|e| Error::input(path, e.to_string()))?;
-    Ok(mesh)
+    Ok((mesh, has_uvs))
 }
 
 /// Normals for a mesh that has none: per corner, the area-weighted sum of the face normals

@@ -9,9 +9,11 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
+use super::text::{UNNAMED_MATERIAL, decode};
 use super::{MissingTextures, ObjOptions, at};
 use crate::Error;
 use crate::scene::image_io::{self, TextureCache};
+use crate::scene::warnings::Warnings;
 use crate::scene::{
     AlphaMode, ColorSpace, EnvironmentMode, MapKind, Material, SpecularModel, Texture, TextureMap, UvTransform, Wrap,
 };
@@ -26,50 +28,67 @@ pub(super) struct MtlLib {
 /// What the tobj material callback needs: it cannot return our errors, so it parks the
 /// first one here.
 pub(super) struct MtlState<'a> {
+    /// The OBJ file whose `mtllib` statements are being read.
+    pub(super) obj: &'a Path,
     pub(super) opts: ObjOptions,
     pub(super) cache: &'a mut TextureCache,
     pub(super) lib: MtlLib,
     pub(super) error: Option<Error>,
+    pub(super) warnings: Warnings,
 }
 
 impl MtlState<'_> {
     /// Parses the MTL file(s) of one `mtllib` statement, appending to the library, and tells
     /// tobj the names → indices (local to this file, as tobj expects).
     pub(super) fn load(&mut self, dir: &Path, name: &Path) -> tobj::MTLLoadResult {
-        let files = mtllib_files(dir, name);
+        match self.load_files(dir, name) {
+            Ok((stubs, names)) => Ok((stubs, names.into_iter().collect())),
+            Err(e) => {
+                self.error.get_or_insert(e);
+                Err(tobj::LoadError::MaterialParseError)
+            }
+        }
+    }
+
+    fn load_files(&mut self, dir: &Path, name: &Path) -> crate::Result<(Vec<tobj::Material>, HashMap<String, usize>)> {
         let mut stubs = Vec::new();
         let mut names = HashMap::new();
-        for file in files {
-            let parsed = parse_mtl(&file, &self.opts, self.cache);
-            let (materials, environment) = match parsed {
-                Ok(p) => p,
-                Err(e) => {
-                    self.error.get_or_insert(e);
-                    return Err(tobj::LoadError::MaterialParseError);
-                }
-            };
+        for file in mtllib_files(dir, name) {
+            if !file.exists() {
+                // Other loaders render such a model with default materials; so does lamina.
+                let msg = format!(
+                    "`mtllib` names {}, which does not exist; its materials render as the default",
+                    file.display()
+                );
+                self.warnings.warn(self.obj.display(), msg)?;
+                continue;
+            }
+            let (materials, environment) = parse_mtl(&file, &self.opts, self.cache, &mut self.warnings)?;
             for m in materials {
                 if names.contains_key(&m.name) {
-                    log::warn!("{}: material `{}` is defined twice; the first is used", file.display(), m.name);
+                    self.warnings
+                        .warn(file.display(), format!("material `{}` is defined twice; the first is used", m.name))?;
                 }
                 names.entry(m.name.clone()).or_insert(stubs.len());
                 stubs.push(tobj::Material { name: m.name.clone(), ..Default::default() });
                 self.lib.materials.push(m);
             }
-            self.set_environment(environment);
+            self.set_environment(environment)?;
         }
-        Ok((stubs, names.into_iter().collect()))
+        Ok((stubs, names))
     }
 
     /// The first cube environment wins: a scene has one.
-    fn set_environment(&mut self, env: Option<Arc<Texture>>) {
+    fn set_environment(&mut self, env: Option<Arc<Texture>>) -> crate::Result<()> {
         match (&self.lib.environment, env) {
             (None, env) => self.lib.environment = env,
             (Some(have), Some(new)) if !Arc::ptr_eq(have, &new) => {
-                log::warn!("several `refl` cube maps; `{}` is used, `{}` ignored", have.name, new.name)
+                let msg = format!("several `refl` cube maps; `{}` is used, `{}` ignored", have.name, new.name);
+                self.warnings.warn(&new.name, msg)?;
             }
             _ => {}
         }
+        Ok(())
     }
 }
 
@@ -91,9 +110,10 @@ fn parse_mtl(
     path: &Path,
     opts: &ObjOptions,
     cache: &mut TextureCache,
+    warnings: &mut Warnings,
 ) -> crate::Result<(Vec<Material>, Option<Arc<Texture>>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open MTL file: {e}")))?;
-    let text = String::from_utf8_lossy(&bytes);
+    let text = decode(path, &bytes, warnings)?;
     let mut p = MtlParser {
         path,
         dir: path.parent().unwrap_or(Path::new("")).to_path_buf(),
@@ -103,6 +123,8 @@ fn parse_mtl(
         done: Vec::new(),
         environment: None,
         warned: HashSet::new(),
+        unnamed: 0,
+        warnings,
     };
     for (i, line) in text.lines().enumerate() {
         p.statement(i + 1, line)?;
@@ -132,6 +154,9 @@ struct MtlParser<'a> {
     done: Vec<Material>,
     environment: Option<Arc<Texture>>,
     warned: HashSet<String>,
+    /// Materials written without a name so far (`newmtl` alone).
+    unnamed: usize,
+    warnings: &'a mut Warnings,
 }
 
 /// Whitespace-separated words with their byte offsets, so a file name can be taken as the
@@ -286,6 +311,11 @@ fn map_spec(line: &str, args: &[(usize, &str)]) -> Result<MapSpec, String> {
 }
 
 impl MtlParser<'_> {
+    /// A warning at `FILE:LINE` of this MTL file.
+    fn warn(&mut self, line_no: usize, message: impl std::fmt::Display) -> crate::Result<()> {
+        self.warnings.warn(format!("{}:{line_no}", self.path.display()), message)
+    }
+
     /// Handles one line.
     fn statement(&mut self, line_no: usize, line: &str) -> crate::Result<()> {
         let w = words(line);
@@ -297,9 +327,15 @@ impl MtlParser<'_> {
         let args = &w[1..];
         if key == "newmtl" {
             self.finish_current()?;
-            let name = args.first().map(|&(s, _)| line[s..].trim()).unwrap_or("");
+            let mut name = args.first().map(|&(s, _)| line[s..].trim().to_string()).unwrap_or_default();
             if name.is_empty() {
-                return Err(at(self.path, line_no, "`newmtl` without a name"));
+                // Blender writes these; a bare `usemtl` in the OBJ refers to the first one.
+                self.unnamed += 1;
+                name = match self.unnamed {
+                    1 => UNNAMED_MATERIAL.to_string(),
+                    k => format!("{UNNAMED_MATERIAL} {k}"),
+                };
+                self.warn(line_no, format!("`newmtl` without a name; called `{name}`"))?;
             }
             let pending = Pending {
                 line: line_no,
@@ -337,7 +373,7 @@ impl MtlParser<'_> {
         );
         if !known {
             if self.warned.insert(key.clone()) {
-                log::warn!("{}:{line_no}: ignoring unsupported MTL statement `{keyword}`", self.path.display());
+                self.warn(line_no, format!("ignoring unsupported MTL statement `{keyword}`"))?;
             }
             return Ok(());
         }
@@ -365,11 +401,7 @@ impl MtlParser<'_> {
             _ => return self.map(line_no, line, keyword, key, args),
         }
         if matches!(args.first(), Some((_, "spectral" | "xyz"))) {
-            log::warn!(
-                "{}:{line_no}: `{keyword} {}` colours are not supported; ignored",
-                self.path.display(),
-                args[0].1
-            );
+            self.warn(line_no, format!("`{keyword} {}` colours are not supported; ignored", args[0].1))?;
             return Ok(());
         }
         let Some(cur) = self.current.as_mut() else { return Ok(()) };
@@ -442,7 +474,7 @@ impl MtlParser<'_> {
             _ => (MapKind::Bump, ColorSpace::Linear), // map_bump, bump, disp
         };
         if spec.kind.is_some() {
-            log::warn!("{}:{line_no}: `-type` only applies to `refl`; ignored", self.path.display());
+            self.warn(line_no, "`-type` only applies to `refl`; ignored")?;
         }
         let texture = self.texture(line_no, keyword, &spec.file, cs)?;
         if !kind.accepts(texture.color_space) {
@@ -465,7 +497,7 @@ impl MtlParser<'_> {
         if kind == MapKind::Bump {
             let from_disp = key == "disp";
             if cur.m.map(MapKind::Bump).is_some() && from_disp && !cur.bump_from_disp {
-                log::warn!("{}:{line_no}: `disp` after a bump map is ignored", self.path.display());
+                self.warn(line_no, "`disp` after a bump map is ignored")?;
                 return Ok(());
             }
             cur.bump_from_disp = from_disp;
@@ -488,7 +520,7 @@ impl MtlParser<'_> {
         match self.cache.texture(&path, cs) {
             Ok(t) => Ok(t),
             Err(e) if self.opts.missing_textures == MissingTextures::Checker => {
-                log::warn!("{}:{line_no}: `{keyword}` `{file}`: {e}; using a checker", self.path.display());
+                self.warn(line_no, format!("`{keyword}` `{file}`: {e}; using a checker"))?;
                 Ok(Arc::new(image_io::checker(file, cs)))
             }
             Err(e) => Err(Parse::Msg(format!("texture `{file}`: {e}"))),
@@ -542,7 +574,8 @@ impl MtlParser<'_> {
             match &self.environment {
                 None => self.environment = Some(cube),
                 Some(have) if !Arc::ptr_eq(have, &cube) => {
-                    log::warn!("{}: material `{}`: a second `refl` cube map is ignored", self.path.display(), p.m.name)
+                    let msg = format!("material `{}`: a second `refl` cube map is ignored", p.m.name);
+                    self.warn(p.line, msg)?;
                 }
                 _ => {}
             }
@@ -565,7 +598,7 @@ impl MtlParser<'_> {
         match self.cache.cube(&paths, ColorSpace::Srgb) {
             Ok(c) => Ok(Some(c)),
             Err(e) if self.opts.missing_textures == MissingTextures::Checker => {
-                log::warn!("{}:{}: `refl`: {e}; using a checker cube", self.path.display(), p.refl_line);
+                self.warn(p.refl_line, format!("`refl`: {e}; using a checker cube"))?;
                 Ok(Some(Arc::new(image_io::checker_cube(&p.m.name, ColorSpace::Srgb)?)))
             }
             Err(e) => Err(at(self.path, p.refl_line, format!("`refl` cube map: {e}"))),

@@ -163,6 +163,57 @@ pub enum Projector {
     },
 }
 
+/// Which projector to fit to a mesh's bounds ([`ProjectorKind::fit`]): what the CLI's
+/// `--uv-projector` takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ProjectorKind {
+    /// [`Projector::Planar`] along −Z: the model's front, one tile over its bounds.
+    Planar,
+    /// [`Projector::Spherical`] about the bounds' centre, pole along +Y.
+    Spherical,
+    /// [`Projector::Cylindrical`] about the vertical axis through the bounds' centre.
+    Cylindrical,
+    /// [`Projector::Box`] around the bounds, one tile per face of the largest extent.
+    Box,
+}
+
+impl ProjectorKind {
+    /// Parses `planar`, `spherical`, `cylindrical` or `box`.
+    pub fn parse(s: &str) -> crate::Result<Self> {
+        match s {
+            "planar" => Ok(Self::Planar),
+            "spherical" => Ok(Self::Spherical),
+            "cylindrical" => Ok(Self::Cylindrical),
+            "box" => Ok(Self::Box),
+            _ => Err(crate::Error::invalid(
+                "uv projector",
+                format!("`{s}`; expected planar, spherical, cylindrical or box"),
+            )),
+        }
+    }
+
+    /// The projector of this kind whose one tile covers the box `lo..hi` (a flat or empty
+    /// extent is widened to 1, so every fit is a valid projector).
+    pub fn fit(self, lo: Vec3, hi: Vec3) -> Projector {
+        let extent = (hi - lo).max(Vec3::splat(f32::MIN_POSITIVE));
+        let extent = Vec3::select(extent.cmpgt(Vec3::splat(1e-6)), extent, Vec3::ONE);
+        let center = (lo + hi) * 0.5;
+        match self {
+            Self::Planar => Projector::Planar {
+                origin: Vec3::new(lo.x, hi.y, center.z),
+                u_axis: Vec3::new(extent.x, 0.0, 0.0),
+                v_axis: Vec3::new(0.0, -extent.y, 0.0),
+            },
+            Self::Spherical => Projector::Spherical { center, axis: Vec3::Y },
+            Self::Cylindrical => Projector::Cylindrical {
+                a_b: Vec3::new(center.x, lo.y, center.z),
+                a_t: Vec3::new(center.x, lo.y + extent.y, center.z),
+            },
+            Self::Box => Projector::Box { center, size: extent.max_element() },
+        }
+    }
+}
+
 /// The angular projectors' frame, derived once from the parameters.
 struct AxisFrame {
     /// Where angles and heights are measured from (`center` or `a_b`).
