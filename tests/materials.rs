@@ -398,3 +398,53 @@ fn light_map_adds_k_d_times_baked_light_to_ambient_and_dynamic_light() {
         }
     }
 }
+
+/// The `gloss` teaching scene shows what its description says: in every band a highlight,
+/// all on one vertical line, whose lobe narrows band by band as the exponent grows. The
+/// highlight is measured alone, as the linear difference between the scene and the same
+/// scene without specular light, along the centre row of each band.
+#[test]
+fn gloss_scene_highlight_narrows_band_by_band_at_one_place() {
+    let Some(mut r) = common::renderer("gloss_scene") else { return };
+    let (w, h) = (640, 480);
+    let scene = lamina::scene::builtin::build("gloss").unwrap();
+    let mut matte = scene.clone();
+    matte.materials.iter_mut().for_each(|m| m.specular_color = Vec3::ZERO);
+    let lit = common::render_checked(&mut r, &scene, w, h);
+    let flat = common::render_checked(&mut r, &matte, w, h);
+    let clip = scene.camera.projection(w as f32 / h as f32) * scene.camera.view();
+    let bands = 8;
+    let mut measured = Vec::new();
+    for b in 0..bands {
+        let y_world = 1.5 - 3.0 * (b as f32 + 0.5) / bands as f32;
+        let ndc = clip.project_point3(Vec3::new(0.0, y_world, 0.95));
+        let row = ((1.0 - ndc.y) * 0.5 * h as f32) as u32;
+        let spec: Vec<f32> = (0..w)
+            .map(|x| {
+                let i = ((row * w + x) * 4) as usize;
+                lit.linear[i] - flat.linear[i]
+            })
+            .collect();
+        let (peak_x, peak) =
+            spec.iter().copied().enumerate().fold((0, 0.0f32), |a, (x, v)| if v > a.1 { (x, v) } else { a });
+        // Full width at half maximum, with the crossings interpolated between pixels.
+        let half = peak * 0.5;
+        let crossing = |step: isize| {
+            let mut x = peak_x as isize;
+            while x + step >= 0 && ((x + step) as usize) < spec.len() && spec[(x + step) as usize] > half {
+                x += step;
+            }
+            let (inside, outside) = (spec[x as usize], spec.get((x + step) as usize).copied().unwrap_or(0.0));
+            x as f32 + step as f32 * (inside - half) / (inside - outside).max(1e-9)
+        };
+        measured.push((peak, crossing(1) - crossing(-1), peak_x));
+    }
+    let strongest = measured.iter().map(|m| m.0).fold(0.0, f32::max);
+    for (b, (peak, width, x)) in measured.iter().enumerate() {
+        assert!(*peak > 0.8 * strongest, "band {b}: peak {peak} of {strongest}: {measured:?}");
+        assert!((*x as i32 - measured[bands - 1].2 as i32).abs() <= 3, "band {b}: highlight at x = {x}: {measured:?}");
+    }
+    for pair in measured.windows(2) {
+        assert!(pair[1].1 < pair[0].1 * 0.9, "the lobe must narrow band by band: {measured:?}");
+    }
+}

@@ -101,11 +101,25 @@ pub(super) fn specular() -> crate::Result<Scene> {
 const GLOSS_BANDS: [f32; 8] = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0];
 
 /// A gloss map on a cylinder whose circumference is twice its height (so the 2:1 maps have
-/// square texels): horizontal bands of exponent 2 … 1024 under a sun from the upper left,
-/// so the highlight is a vertical line crossing every band.
+/// square texels): horizontal bands of exponent 2 … 1024, top to bottom, each band's
+/// exponent printed on it, under a sun from the front left.
+///
+/// Why the set-up is what it is: a highlight on a cylinder sits where the mirror direction of
+/// the light meets the eye. The sun is horizontal, so the mirror direction has no vertical
+/// part, and a band at height y then peaks at `cos(β)^α`, β the eye's elevation seen from
+/// the band. A nearby eye makes β large for bands far from eye level, and `cos(β)^1024`
+/// vanishes — the highlight would fade out band by band instead of narrowing. So the camera
+/// stands far away (22 units, a 10° lens: nearly orthographic) at the height of the sharpest
+/// band: every band then peaks above 0.9 of full strength, all on one vertical line, and
+/// only the lobe's width changes with the exponent.
 pub(super) fn gloss() -> crate::Result<Scene> {
-    let mut scene = base_scene("gloss", camera(Vec3::new(0.0, 0.4, 5.8), Vec3::ZERO));
-    scene.lights.push(sun(Vec3::new(0.55, -0.25, -0.8), Vec3::ONE));
+    // Eye level at the centre of the bottom (sharpest) band.
+    let band = GLOSS_HEIGHT / GLOSS_BANDS.len() as f32;
+    let eye_height = -0.5 * GLOSS_HEIGHT + 0.5 * band;
+    let mut cam = camera(Vec3::new(0.0, eye_height, 22.0), Vec3::ZERO);
+    cam.fov_y = 10f32.to_radians();
+    let mut scene = base_scene("gloss", cam);
+    scene.lights.push(sun(Vec3::new(0.55, 0.0, -0.8), Vec3::ONE));
     let labels = procedural::gloss_band_labels(512, 256, &GLOSS_BANDS, Vec3::new(0.36, 0.09, 0.07))?;
     let m = add_material(
         &mut scene,
@@ -113,6 +127,9 @@ pub(super) fn gloss() -> crate::Result<Scene> {
             .with_map(MapKind::Diffuse, tex(labels))
             .with_map(MapKind::Gloss, tex(procedural::gloss_bands(512, 256, &GLOSS_BANDS)?)),
     );
-    add_object(&mut scene, cylinder("gloss cylinder", 0.95, 3.0, 96, 8), m, Mat4::IDENTITY);
+    add_object(&mut scene, cylinder("gloss cylinder", 0.95, GLOSS_HEIGHT, 192, 8), m, Mat4::IDENTITY);
     Ok(scene)
 }
+
+/// Height of the `gloss` cylinder (its circumference is about twice this).
+const GLOSS_HEIGHT: f32 = 3.0;
