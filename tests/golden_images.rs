@@ -1,45 +1,39 @@
-//! Golden-image tests: each built-in scene against its committed PNG, by FLIP.
+//! Golden-image tests: one test per built-in scene (`golden::NAME`), generated from the
+//! scene table, each comparing a 320×240 render with `tests/golden/NAME.png` by FLIP at the
+//! scene's own threshold. A missing golden fails (`LAMINA_BLESS=1` writes it).
 
 mod common;
 
-/// Per-image FLIP-mean thresholds, beside the goldens they guard. lavapipe is deterministic,
-/// so a render on the same driver matches to ~0; the margin absorbs other drivers' rounding
-/// of filtering and sRGB encoding while still catching a wrong map, light or convention.
-const GOLDENS: &[(&str, f32)] = &[
-    ("showcase", 0.01),
-    ("diffuse", 0.01),
-    ("emission", 0.01),
-    ("specular", 0.01),
-    ("gloss", 0.01),
-    ("normal-tangent", 0.01),
-    ("normal-object", 0.01),
-    ("bump", 0.01),
-    ("alpha-mask", 0.01),
-    ("alpha-blend", 0.01),
-    ("lightmap", 0.01),
-    ("envmap-reflect", 0.01),
-    ("envmap-refract", 0.01),
-    ("uv-planar", 0.01),
-    ("uv-spherical", 0.01),
-    ("uv-cylindrical", 0.01),
-    ("uv-box", 0.01),
-    ("wrap-modes", 0.005),
-    ("many-objects", 0.01),
-];
+use libtest_mimic::{Arguments, Failed, Trial};
+use std::sync::Mutex;
 
-#[test]
-fn builtin_scenes_match_their_goldens() {
-    let Some(mut r) = common::renderer("golden") else { return };
-    for &(name, threshold) in GOLDENS {
-        let scene = lamina::scene::builtin::build(name).unwrap();
-        let frame = common::render_checked(&mut r, &scene, 320, 240);
+/// One renderer for all the goldens (device creation dominates a small render), behind a
+/// lock because libtest-mimic runs trials on several threads.
+static RENDERER: Mutex<Option<Option<lamina::Renderer>>> = Mutex::new(None);
+
+fn golden(name: &'static str, threshold: f32) -> Result<(), Failed> {
+    let mut guard = RENDERER.lock().unwrap_or_else(|p| p.into_inner());
+    let renderer = guard.get_or_insert_with(|| common::renderer("golden"));
+    let Some(r) = renderer.as_mut() else { return Ok(()) };
+    let scene = lamina::scene::builtin::build(name).map_err(|e| e.to_string())?;
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let frame = common::render_checked(r, &scene, 320, 240);
         common::check_golden(name, &frame, threshold);
-    }
+    }));
+    outcome.map_err(|p| {
+        let msg = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()));
+        Failed::from(msg.unwrap_or_else(|| format!("{name}: golden test panicked")))
+    })
 }
 
-#[test]
-fn every_listed_builtin_has_a_golden_threshold() {
-    for s in lamina::scene::builtin::list() {
-        assert!(GOLDENS.iter().any(|(n, _)| *n == s.name), "built-in `{}` has no golden", s.name);
-    }
+fn main() {
+    let args = Arguments::from_args();
+    let trials = lamina::scene::builtin::list()
+        .iter()
+        .map(|b| {
+            let (name, threshold) = (b.name, b.golden_flip);
+            Trial::test(format!("golden::{name}"), move || golden(name, threshold))
+        })
+        .collect();
+    libtest_mimic::run(&args, trials).exit();
 }

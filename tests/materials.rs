@@ -440,11 +440,40 @@ fn gloss_scene_highlight_narrows_band_by_band_at_one_place() {
         measured.push((peak, crossing(1) - crossing(-1), peak_x));
     }
     let strongest = measured.iter().map(|m| m.0).fold(0.0, f32::max);
-    for (b, (peak, width, x)) in measured.iter().enumerate() {
+    for (b, (peak, _, x)) in measured.iter().enumerate() {
         assert!(*peak > 0.8 * strongest, "band {b}: peak {peak} of {strongest}: {measured:?}");
         assert!((*x as i32 - measured[bands - 1].2 as i32).abs() <= 3, "band {b}: highlight at x = {x}: {measured:?}");
     }
     for pair in measured.windows(2) {
         assert!(pair[1].1 < pair[0].1 * 0.9, "the lobe must narrow band by band: {measured:?}");
     }
+}
+
+/// The `ambient` teaching scene: lit by ambient light alone, the corner without an ambient
+/// map is one flat colour per surface (`k_a L_a` exactly), the corner with it is darker where
+/// floor meets wall than in the open.
+#[test]
+fn ambient_scene_darkens_only_the_corner_with_the_ambient_map() {
+    let Some(mut r) = common::renderer("ambient_scene") else { return };
+    let (w, h) = (320, 240);
+    let scene = lamina::scene::builtin::build("ambient").unwrap();
+    let f = common::render_checked(&mut r, &scene, w, h);
+    let clip = scene.camera.projection(w as f32 / h as f32) * scene.camera.view();
+    let at = |p: Vec3| {
+        let ndc = clip.project_point3(p);
+        common::pixel(&f, ((ndc.x + 1.0) * 0.5 * w as f32) as u32, ((1.0 - ndc.y) * 0.5 * h as f32) as u32)
+    };
+    // Floor points in each corner's local frame: by the side wall, and in the open.
+    let (by_walls, open) = (Vec3::new(-0.93, 0.0, 0.6), Vec3::new(0.7, 0.0, 0.8));
+    let left = |p: Vec3| at(p + Vec3::new(-1.2, 0.0, 0.0));
+    let right = |p: Vec3| at(Vec3::new(1.2 - p.x, p.y, p.z));
+    let floor = scene.materials.iter().find(|m| m.name == "floor").unwrap().ambient_color;
+    let flat: [u8; 3] = std::array::from_fn(|c| encode_srgb8(floor[c] as f64));
+    for p in [by_walls, open] {
+        let got = right(p);
+        assert!((0..3).all(|c| got[c].abs_diff(flat[c]) <= 1), "plain corner at {p}: {got:?}, want {flat:?}");
+    }
+    let (dark, light) = (left(by_walls), left(open));
+    assert!(light[1] > dark[1] + 15, "occlusion must darken the corner: {dark:?} vs {light:?}");
+    assert!(light[1] <= flat[1] + 1, "occlusion only darkens: {light:?} vs {flat:?}");
 }

@@ -1,6 +1,7 @@
 //! Teaching scenes for light that does not come from the scene's lights: `lightmap` (a
-//! room lit only by baked light maps on uv set 1, with the charts that lay out its atlas)
-//! and `envmap-reflect` / `envmap-refract` (the procedural sky reflected and refracted).
+//! room lit only by baked light maps on uv set 1, with the charts that lay out its atlas),
+//! `ambient` (ambient light alone, with and without an ambient-occlusion map) and
+//! `envmap-reflect` / `envmap-refract` (the procedural sky reflected and refracted).
 
 use std::sync::Arc;
 
@@ -28,7 +29,7 @@ pub(super) struct Chart {
 }
 
 impl Chart {
-    fn surface(&self) -> BakeSurface {
+    pub(super) fn surface(&self) -> BakeSurface {
         BakeSurface::Rect {
             atlas_min: self.atlas_min,
             atlas_max: self.atlas_max,
@@ -131,6 +132,103 @@ pub(super) fn lightmap() -> crate::Result<Scene> {
     add_object(&mut scene, floor_mesh, floor_m, Mat4::IDENTITY);
     add_object(&mut scene, walls_mesh, walls_m, Mat4::IDENTITY);
     add_object(&mut scene, ball_mesh, ball_m, Mat4::from_translation(ball_centre));
+    Ok(scene)
+}
+
+/// Ambient light alone, `I = k_a L_a`, in two identical room corners with a ball: the left
+/// one's materials carry an ambient map — occlusion baked from the floor, the walls and the
+/// ball (uv set 1) — the right one's do not. Without the map every surface is one flat
+/// colour and the ball a disc; with it the corners darken, the ball sits in its contact
+/// shadow and gains its round shape. No lights at all.
+pub(super) fn ambient() -> crate::Result<Scene> {
+    const ATLAS: u32 = 128;
+    let mut scene = base_scene("ambient", camera(Vec3::new(0.0, 2.1, 5.1), Vec3::new(0.0, 0.6, -0.2)));
+    scene.ambient_light = Vec3::ONE;
+    // One corner in local space: the floor, the back wall (z = −1) and the left wall (x = −1).
+    let floor = Chart {
+        origin: Vec3::new(-1.0, 0.0, -1.0),
+        u_edge: Vec3::new(2.0, 0.0, 0.0),
+        v_edge: Vec3::new(0.0, 0.0, 2.0),
+        uv0_max: Vec2::ONE,
+        atlas_min: Vec2::new(0.02, 0.52),
+        atlas_max: Vec2::new(0.48, 0.98),
+    };
+    let back = Chart {
+        origin: Vec3::new(-1.0, 1.5, -1.0),
+        u_edge: Vec3::new(2.0, 0.0, 0.0),
+        v_edge: Vec3::new(0.0, -1.5, 0.0),
+        uv0_max: Vec2::ONE,
+        atlas_min: Vec2::new(0.02, 0.02),
+        atlas_max: Vec2::new(0.48, 0.365),
+    };
+    let left = Chart {
+        origin: Vec3::new(-1.0, 1.5, 1.0),
+        u_edge: Vec3::new(0.0, 0.0, -2.0),
+        v_edge: Vec3::new(0.0, -1.5, 0.0),
+        uv0_max: Vec2::ONE,
+        atlas_min: Vec2::new(0.52, 0.02),
+        atlas_max: Vec2::new(0.98, 0.365),
+    };
+    let (ball_centre, ball_radius) = (Vec3::new(-0.3, 0.42, -0.25), 0.42);
+    // Occlusion only: no light, unit ambient, so the bake is the fraction of sky each point sees.
+    let occlusion = Bake {
+        light_position: Vec3::Y,
+        light_color: Vec3::ZERO,
+        attenuation: Vec3::X,
+        light_radius: 0.1,
+        ambient: Vec3::ONE,
+        spheres: vec![(ball_centre, ball_radius)],
+        planes: vec![(Vec3::ZERO, Vec3::Y), (Vec3::new(0.0, 0.0, -1.0), Vec3::Z), (Vec3::new(-1.0, 0.0, 0.0), Vec3::X)],
+    };
+    let room =
+        procedural::bake_light_map(ATLAS, ATLAS, &[floor.surface(), back.surface(), left.surface()], &occlusion)?;
+    let room_ao = tex(procedural::light_map_srgb("corner occlusion", ATLAS, ATLAS, &room)?);
+    let ball = procedural::bake_light_map(
+        64,
+        32,
+        &[BakeSurface::Sphere { center: ball_centre, radius: ball_radius }],
+        &occlusion,
+    )?;
+    let ball_ao = tex(procedural::light_map_srgb("ball occlusion", 64, 32, &ball)?);
+
+    let surfaces = [
+        ("floor", Vec3::new(0.78, 0.72, 0.62)),
+        ("walls", Vec3::new(0.86, 0.85, 0.82)),
+        ("ball", Vec3::new(0.9, 0.55, 0.3)),
+    ];
+    let mut plain = Vec::new();
+    let mut occluded = Vec::new();
+    for (i, (name, albedo)) in surfaces.into_iter().enumerate() {
+        let m = Material {
+            diffuse_color: albedo,
+            ambient_color: albedo,
+            specular_color: Vec3::ZERO,
+            ..Material::named(name)
+        };
+        plain.push(add_material(&mut scene, m.clone()));
+        let ao = if i == 2 { &ball_ao } else { &room_ao };
+        let map = TextureMap::new(ao.clone()).wrap(Wrap::ClampToEdge).uv_set(1);
+        let mut m = Material { name: format!("{name}, ambient map"), ..m };
+        m.set_map(MapKind::Ambient, Some(map));
+        occluded.push(add_material(&mut scene, m));
+    }
+    let mut floor_mesh = Mesh { name: "corner floor".into(), ..Default::default() };
+    floor.push_to(&mut floor_mesh);
+    let mut walls_mesh = Mesh { name: "corner walls".into(), ..Default::default() };
+    back.push_to(&mut walls_mesh);
+    left.push_to(&mut walls_mesh);
+    let mut ball_mesh = shapes::uv_sphere("corner ball", ball_radius, 48, 24);
+    ball_mesh.uvs1 = ball_mesh.uvs.clone();
+    let meshes = [Arc::new(floor_mesh), Arc::new(walls_mesh), Arc::new(ball_mesh)];
+    let offsets = [Mat4::IDENTITY, Mat4::IDENTITY, Mat4::from_translation(ball_centre)];
+    // Left: with the map. Right: the mirror image (walls at the back and on the right), without.
+    let left_corner = translate(-1.2, 0.0, 0.0);
+    let right_corner = translate(1.2, 0.0, 0.0) * Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+    for (corner, materials) in [(left_corner, &occluded), (right_corner, &plain)] {
+        for ((mesh, offset), &material) in meshes.iter().zip(offsets).zip(materials.iter()) {
+            scene.objects.push(crate::scene::Object { mesh: mesh.clone(), material, transform: corner * offset });
+        }
+    }
     Ok(scene)
 }
 
