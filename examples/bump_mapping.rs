@@ -1,8 +1,10 @@
 //! The lecture's tangent-space bump mapping, switched on and off side by side.
 //!
-//! Renders the `showcase` scene twice — as built (normal maps on) and with every normal map
-//! removed (the geometric normal only) — and writes both images plus the FLIP difference, so
-//! the bricks' bevels and the sphere's dimples can be seen to come from the normal maps alone.
+//! Renders the `lecture` scene with the lecture's own shader (`Shading::Lecture`: the vertex
+//! shader moves l and v into tangent space with the TBN matrix, the fragment shader decodes
+//! n = 2·texel − 1) twice — as built (normal maps on) and with every normal map removed (the
+//! geometric normal only) — and writes both images plus the FLIP difference, so the bricks'
+//! bevels and the sphere's dimples can be seen to come from the normal maps alone.
 //!
 //! ```text
 //! cargo run --example bump_mapping -- [OUT_DIR]
@@ -11,14 +13,14 @@
 use std::path::PathBuf;
 
 use lamina::scene::{MapKind, builtin};
-use lamina::{RenderOptions, Renderer, RendererConfig, metrics};
+use lamina::{RenderOptions, Renderer, RendererConfig, Shading, metrics};
 
 fn main() -> lamina::Result<()> {
     let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "target/examples".into()));
     let mut renderer = Renderer::new(&RendererConfig::default())?;
-    let opts = RenderOptions::new(640, 480);
+    let opts = RenderOptions::new(640, 480).shading(Shading::Lecture);
 
-    let bumped = builtin::build("showcase")?;
+    let bumped = builtin::build("lecture")?;
     let mut flat = bumped.clone();
     for m in &mut flat.materials {
         m.set_map(MapKind::Normal, None); // the variant without HAS_NORMAL_MAP: no tangent stream either

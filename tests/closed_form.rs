@@ -1,7 +1,9 @@
-//! Closed-form checks of the ported lecture shader: a quad with a constant normal-map texel
-//! is shaded, at every pixel, with the value the equation gives on the CPU for the decoded
-//! texel — computed here from first principles (ray–plane intersection, world-space
-//! vectors), not by lamina's own reference renderer.
+//! Closed-form checks of both normal-mapping paths — the ported lecture shader
+//! (`lecture_bump.vert/.frag`, lighting in tangent space) and the general path (`main.frag`,
+//! lighting in world space): a quad with a constant normal-map texel is shaded, at every
+//! pixel, with the value the equation gives on the CPU for the decoded texel — computed here
+//! from first principles (ray–plane intersection, world-space vectors), not by lamina's own
+//! reference renderer.
 
 mod common;
 
@@ -10,6 +12,10 @@ use std::sync::Arc;
 use glam::{DVec3, Mat4, Vec2, Vec3};
 use lamina::metrics::encode_srgb8;
 use lamina::scene::{Camera, ColorSpace, Light, MapKind, Material, Mesh, Object, Scene, Texture, shapes};
+use lamina::{RenderOptions, Shading};
+
+/// The two paths every check runs.
+const PATHS: [Shading; 2] = [Shading::Lecture, Shading::Specialized];
 
 const W: u32 = 96;
 const H: u32 = 72;
@@ -108,15 +114,20 @@ fn max_channel_error(a: [u8; 3], b: [u8; 3]) -> u8 {
 fn check(test: &str, setup: &Setup, n_world: DVec3, wrong: &[(&str, DVec3)]) {
     let Some(mut r) = common::renderer(test) else { return };
     let mesh = shapes::quad("quad", 2.0, 2.0, Vec2::ONE).with_tangents().unwrap();
-    let frame = common::render_checked(&mut r, &setup.scene(mesh), W, H);
-    let mut checked = 0;
-    for (x, y, p) in interior(1.0) {
-        let want = srgb8(setup.expected(p, n_world));
-        let got = common::pixel(&frame, x, y);
-        assert!(max_channel_error(want, got) <= 1, "{test}: pixel ({x},{y}) is {got:?}, the equation gives {want:?}");
-        checked += 1;
+    let scene = setup.scene(mesh);
+    for shading in PATHS {
+        let frame = common::render_checked_with(&mut r, &scene, &RenderOptions::new(W, H).shading(shading));
+        assert!(frame.stats.variants.iter().all(|v| v.contains("+normal")), "{:?}", frame.stats.variants);
+        let mut checked = 0;
+        for (x, y, p) in interior(1.0) {
+            let want = srgb8(setup.expected(p, n_world));
+            let got = common::pixel(&frame, x, y);
+            let e = max_channel_error(want, got);
+            assert!(e <= 1, "{test} ({shading:?}): pixel ({x},{y}) is {got:?}, the equation gives {want:?}");
+            checked += 1;
+        }
+        assert!(checked > (W * H / 3) as usize, "only {checked} pixels checked");
     }
-    assert!(checked > (W * H / 3) as usize, "only {checked} pixels checked");
     for (bug, n) in wrong {
         let caught = interior(1.0)
             .any(|(_, _, p)| max_channel_error(srgb8(setup.expected(p, n_world)), srgb8(setup.expected(p, *n))) > 1);
@@ -200,11 +211,17 @@ fn mirrored_uvs_give_mirror_symmetric_lighting() {
     };
     let mut scene = setup.scene(mirrored_quad().with_tangents().unwrap());
     scene.camera.eye = Vec3::new(0.0, 0.0, 3.0);
-    let frame = common::render_checked(&mut r, &scene, 128, 64);
+    for shading in PATHS {
+        let frame = common::render_checked_with(&mut r, &scene, &RenderOptions::new(128, 64).shading(shading));
+        assert_mirror_symmetric(&frame);
+    }
+}
+
+fn assert_mirror_symmetric(frame: &lamina::Frame) {
     let mut lit = 0;
     for y in 0..64 {
         for x in 0..64 {
-            let (a, b) = (common::pixel(&frame, x, y), common::pixel(&frame, 127 - x, y));
+            let (a, b) = (common::pixel(frame, x, y), common::pixel(frame, 127 - x, y));
             assert!(max_channel_error(a, b) <= 1, "pixel ({x},{y}) = {a:?} but its mirror = {b:?}");
             lit += (a != [0, 0, 0]) as u32;
         }
@@ -213,6 +230,6 @@ fn mirrored_uvs_give_mirror_symmetric_lighting() {
     // The two halves must not simply be flat: the tilt is visible as a left/right difference
     // within each half's highlight, so symmetric output is not trivially uniform.
     let row = 32;
-    let distinct: std::collections::BTreeSet<[u8; 3]> = (8..56).map(|x| common::pixel(&frame, x, row)).collect();
+    let distinct: std::collections::BTreeSet<[u8; 3]> = (8..56).map(|x| common::pixel(frame, x, row)).collect();
     assert!(distinct.len() > 4, "left half row is nearly uniform: {distinct:?}");
 }

@@ -54,23 +54,41 @@ fn specialised_and_uber_renders_of_every_builtin_scene_agree() {
 }
 
 #[test]
-fn the_lecture_shader_and_the_general_path_render_the_same_normal_mapped_scene() {
+fn the_lecture_shader_and_the_general_path_render_the_lecture_scene_alike() {
     let Some(mut r) = common::renderer("lecture") else { return };
-    let scene = builtin::build("normal-tangent").unwrap();
-    let general = r.render_offscreen(&scene, &RenderOptions::new(160, 120));
-    let lecture = r.render_offscreen(&scene, &RenderOptions::new(160, 120).shading(Shading::Lecture));
-    match (general, lecture) {
-        (Ok(a), Ok(b)) => {
-            let c = lamina::metrics::compare(&a.rgba8, &b.rgba8, 160, 120).unwrap();
-            assert!(c.flip_mean < 0.01, "lecture vs general: {c:?}");
-        }
-        (Ok(_), Err(e)) => assert!(e.to_string().contains("lecture shader"), "unexpected refusal: {e}"),
-        (Err(e), _) => panic!("{e}"),
-    }
+    let scene = builtin::build("lecture").unwrap();
+    let (w, h) = (320, 240);
+    let general = r.render_offscreen(&scene, &RenderOptions::new(w, h)).unwrap();
+    let lecture = r
+        .render_offscreen(&scene, &RenderOptions::new(w, h).shading(Shading::Lecture))
+        .unwrap_or_else(|e| panic!("the lecture shader must render its own scene: {e}"));
+    assert!(lecture.stats.variants.iter().all(|v| v.starts_with("lecture")), "{:?}", lecture.stats.variants);
+    assert!(lecture.stats.variants.iter().any(|v| v.contains("+normal")), "{:?}", lecture.stats.variants);
+    let c = lamina::metrics::compare(&general.rgba8, &lecture.rgba8, w, h).unwrap();
+    assert!(c.flip_mean < 0.01, "lecture vs general: {c:?}");
+    // ... and the normal map matters: without it the image is far from both.
+    let mut flat = scene.clone();
+    flat.materials.iter_mut().for_each(|m| m.set_map(lamina::scene::MapKind::Normal, None));
+    let no_map = r.render_offscreen(&flat, &RenderOptions::new(w, h).shading(Shading::Lecture)).unwrap();
+    let d = lamina::metrics::compare(&lecture.rgba8, &no_map.rgba8, w, h).unwrap();
+    assert!(d.flip_mean > 5.0 * c.flip_mean.max(0.002), "normal map on vs off: {d:?} (paths: {c:?})");
+    common::assert_clean(&r);
+}
+
+#[test]
+fn the_lecture_shader_refuses_only_what_is_drawn() {
+    let Some(mut r) = common::renderer("lecture_refusal") else { return };
     // A scene with a feature the lecture never had is refused with a reason, not drawn wrong.
     let env = builtin::build("envmap-reflect").unwrap();
     let err = r.render_offscreen(&env, &RenderOptions::new(64, 48).shading(Shading::Lecture)).unwrap_err();
     assert!(err.to_string().contains("lecture shader"), "{err}");
+    // A material nothing draws does not count.
+    let mut scene = builtin::build("lecture").unwrap();
+    scene.materials.push(lamina::scene::Material {
+        alpha_mode: lamina::scene::AlphaMode::Blend,
+        ..lamina::scene::Material::named("unused, blended")
+    });
+    r.render_offscreen(&scene, &RenderOptions::new(64, 48).shading(Shading::Lecture)).unwrap();
     common::assert_clean(&r);
 }
 

@@ -62,7 +62,14 @@ impl Renderer {
     /// Step 1: the variant key of every material, its set-1 layout and its maps' samplers.
     pub(crate) fn prepare_variants(&mut self, scene: &Scene, shading: Shading) -> Result<Vec<VariantKey>> {
         let mut keys = Vec::with_capacity(scene.materials.len());
-        for m in &scene.materials {
+        let drawn = scene.drawn_materials();
+        for (i, m) in scene.materials.iter().enumerate() {
+            // Only what is drawn can be refused: a material no object uses keeps the
+            // general path's key, and is never bound.
+            let shading = match shading {
+                Shading::Lecture if !drawn[i] => Shading::Specialized,
+                s => s,
+            };
             if shading == Shading::Lecture {
                 if let Some(why) = lecture_unsupported(m, scene) {
                     return Err(Error::invalid("shading", format!("material `{}`: {why}", m.name)));

@@ -409,6 +409,17 @@ pub struct Scene {
 pub const MAX_LIGHTS: usize = 8;
 
 impl Scene {
+    /// For each material, whether some object draws with it.
+    pub fn drawn_materials(&self) -> Vec<bool> {
+        let mut drawn = vec![false; self.materials.len()];
+        for o in &self.objects {
+            if let Some(d) = drawn.get_mut(o.material) {
+                *d = true;
+            }
+        }
+        drawn
+    }
+
     /// Checks references and counts before anything reaches the GPU.
     pub fn validate(&self) -> crate::Result<()> {
         if let Some(fault) = self.camera.fault() {

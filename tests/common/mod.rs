@@ -25,7 +25,12 @@ pub fn renderer(test: &str) -> Option<Renderer> {
 /// Renders and asserts the contracts every GPU test checks: zero validation messages, no
 /// non-finite pixels, and no GPU allocation left behind once the render returns.
 pub fn render_checked(r: &mut Renderer, scene: &Scene, w: u32, h: u32) -> Frame {
-    let frame = r.render_offscreen(scene, &RenderOptions::new(w, h)).unwrap_or_else(|e| panic!("render failed: {e}"));
+    render_checked_with(r, scene, &RenderOptions::new(w, h))
+}
+
+/// [`render_checked`] with any options (shading, frames, draw switches).
+pub fn render_checked_with(r: &mut Renderer, scene: &Scene, opts: &RenderOptions) -> Frame {
+    let frame = r.render_offscreen(scene, opts).unwrap_or_else(|e| panic!("render failed: {e}"));
     assert_clean(r);
     assert_eq!(frame.stats.nonfinite_pixels, 0, "non-finite pixels in {}", scene.name);
     assert_eq!(r.context().allocation_report(), (0, 0), "GPU allocations leaked by the render of {}", scene.name);

@@ -6,7 +6,7 @@
 //! maps) or linear (data maps) as their [`ColorSpace`](super::ColorSpace) says.
 //!
 //! Besides the default `showcase`, which combines most maps, there is one *teaching scene*
-//! per technique — `diffuse`, `ambient`, `emission`, `specular`, `gloss`, `normal-tangent`,
+//! per technique — `lecture` (the lecture's bump-shader set-up), `diffuse`, `ambient`, `emission`, `specular`, `gloss`, `normal-tangent`,
 //! `normal-object`, `bump`, `alpha-mask`, `alpha-blend`, `lightmap`, `envmap-reflect`,
 //! `envmap-refract`, the four `uv-*` projector scenes and `wrap-modes` — each with a
 //! one-line description of what to look at ([`list`]).
@@ -37,7 +37,7 @@ mod uv;
 use alpha::{alpha_blend, alpha_mask};
 use lighting::{ambient, envmap_reflect, envmap_refract, lightmap};
 use maps::{diffuse, emission, gloss, specular};
-use normals::{bump, normal_object, normal_tangent};
+use normals::{bump, lecture, normal_object, normal_tangent};
 use showcase::showcase;
 use uv::{uv_box, uv_cylindrical, uv_planar, uv_spherical, wrap_modes};
 
@@ -123,6 +123,13 @@ static BUILTINS: &[Builtin] = &[
         "a gloss map of 8 bands on a cylinder, each band's exponent (2 to 1024) printed on it: the \
          vertical highlight narrows and sharpens band by band",
         gloss,
+        0.01,
+    ),
+    Builtin::new(
+        "lecture",
+        "the lecture's bump-shader set-up: one sun, a diffuse and a tangent-space normal map, Phong, on a \
+         brick wall and a dimpled sphere; `--shading lecture` renders it with the lecture's own shader",
+        lecture,
         0.01,
     ),
     Builtin::new(

@@ -1,11 +1,56 @@
-//! Teaching scenes for surface relief without geometry: `normal-tangent` (a tangent-space
-//! normal map), `normal-object` (an object-space map beside the tangent-space map of the
-//! same height) and `bump` (a height map through both bump modes).
+//! Teaching scenes for surface relief without geometry: `lecture` (the set-up of the
+//! lecture's tangent-space bump shader), `normal-tangent` (a tangent-space normal map),
+//! `normal-object` (an object-space map beside the tangent-space map of the same height) and
+//! `bump` (a height map through both bump modes).
 
 use glam::{Vec2, Vec3};
 
 use super::helpers::{add_material, add_object, base_scene, camera, sun, tex, tilt, translate};
 use crate::scene::{BumpMode, MapKind, Material, Scene, TextureMap, UvTransform, procedural, shapes};
+
+/// The lecture's own set-up for its tangent-space bump shader (Surface Mapping One): one
+/// directional light, a diffuse map and a tangent-space normal map, Phong. A brick wall,
+/// turned a little, and a dimpled sphere in front of it. Everything the lecture's shader
+/// (`--shading lecture`) knows and nothing more — the wall's tiling is in its mesh uvs, not in
+/// a map transform — so both that shader and the general path render it.
+pub(super) fn lecture() -> crate::Result<Scene> {
+    let mut scene = base_scene("lecture", camera(Vec3::new(0.0, 0.5, 6.2), Vec3::new(0.0, -0.1, 0.0)));
+    scene.lights.push(sun(Vec3::new(0.55, -0.5, -0.67), Vec3::new(1.0, 0.96, 0.9)));
+    scene.ambient_light = Vec3::splat(0.08);
+    let phong = |name: &str, diffuse, normal| {
+        Material {
+            diffuse_color: Vec3::ONE,
+            specular_color: Vec3::splat(0.35),
+            shininess: 24.0,
+            ..Material::named(name)
+        }
+        .with_map(MapKind::Diffuse, diffuse)
+        .with_map(MapKind::Normal, normal)
+    };
+    let brick_height = procedural::brick_height(512, 512);
+    let brick = add_material(
+        &mut scene,
+        phong(
+            "brick",
+            tex(procedural::brick_diffuse(512, 512)?),
+            tex(procedural::normal_map_from_height("brick normal", &brick_height, 512, 512, 5.0)?),
+        ),
+    );
+    let dimples = procedural::dimple_height(512, 256);
+    let enamel = add_material(
+        &mut scene,
+        phong(
+            "dimpled enamel",
+            tex(procedural::dimple_diffuse(512, 256)?),
+            tex(procedural::normal_map_from_height("dimple normal", &dimples, 512, 256, 4.0)?),
+        ),
+    );
+    let wall = shapes::quad("brick wall", 5.0, 3.4, Vec2::new(2.5, 1.7)).with_tangents()?;
+    add_object(&mut scene, wall, brick, translate(-0.4, 0.0, -0.6) * tilt(18.0, 0.0));
+    let ball = shapes::uv_sphere("dimpled sphere", 0.9, 96, 48).with_tangents()?;
+    add_object(&mut scene, ball, enamel, translate(1.1, -0.55, 1.0));
+    Ok(scene)
+}
 
 /// A tangent-space normal map of bevelled tiles on a tilted cube (each face its own tangent
 /// frame) and a sphere, lit from the upper left.
