@@ -19,6 +19,11 @@ pub enum Error {
     /// No physical device satisfies lamina's needs (or none matched the requested name).
     #[error("{0}")]
     NoDevice(String),
+    /// Validation was asked for but the Khronos validation layer is not installed.
+    #[error(
+        "validation requested but VK_LAYER_KHRONOS_validation is not installed; on Debian install `vulkan-validationlayers` (or set LAMINA_VALIDATION=0)"
+    )]
+    ValidationLayerMissing,
     /// A Vulkan call returned an error code.
     #[error("Vulkan call {call} failed: {result}")]
     Vk {

@@ -5,8 +5,10 @@
 //! checked against closed-form answers and an f64 CPU reference. It runs anywhere Vulkan 1.3
 //! runs, including lavapipe (Mesa's CPU driver), so it needs no GPU to test.
 //!
-//! Data flows one way: [`scene`] (what to draw) → [`render`] (what is needed) → [`vk`]
-//! (records and submits) → readback → [`metrics`]. [`reference`](mod@reference) reads `scene` only.
+//! Data flows one way: [`scene`] (what to draw) → `render` (what is needed: the
+//! [`Renderer`]) → `vk` (creates, records and submits) → readback → [`metrics`].
+//! [`reference`](mod@reference) reads `scene` only. `docs/ARCHITECTURE.md` describes the
+//! layers, the frame, the descriptor-set convention and the shading equation.
 //!
 //! ```
 //! use lamina::{RenderOptions, Renderer, RendererConfig};
@@ -18,6 +20,7 @@
 //! assert_eq!(frame.rgba8.len(), 64 * 48 * 4);
 //! assert_eq!(frame.stats.nonfinite_pixels, 0);
 //! assert_eq!(frame.stats.validation_errors, 0);
+//! assert_eq!(renderer.allocation_report(), (0, 0));
 //! # Ok(())
 //! # }
 //! ```
@@ -26,9 +29,13 @@
 pub mod error;
 pub mod metrics;
 pub mod reference;
-pub mod render;
+mod render;
 pub mod scene;
-pub mod vk;
+pub(crate) mod vk;
 
 pub use error::{Error, Result};
-pub use render::{DrawOptions, Frame, RenderOptions, RenderStats, Renderer, RendererConfig, Shading};
+pub use render::stats::Phases;
+pub use render::{
+    DrawOptions, FRAMES_IN_FLIGHT, Frame, MAX_FRAMES, RenderOptions, RenderStats, Renderer, RendererConfig, Shading,
+};
+pub use vk::{DeviceInfo, ValidationCounters, default_cache_dir};

@@ -9,7 +9,7 @@ use std::sync::Mutex;
 
 /// One renderer for all the goldens (device creation dominates a small render), behind a
 /// lock because libtest-mimic runs trials on several threads.
-static RENDERER: Mutex<Option<Option<lamina::Renderer>>> = Mutex::new(None);
+static RENDERER: Mutex<Option<Option<common::Checked>>> = Mutex::new(None);
 
 fn golden(name: &'static str, threshold: f32) -> Result<(), Failed> {
     let mut guard = RENDERER.lock().unwrap_or_else(|p| p.into_inner());
@@ -35,5 +35,8 @@ fn main() {
             Trial::test(format!("golden::{name}"), move || golden(name, threshold))
         })
         .collect();
-    libtest_mimic::run(&args, trials).exit();
+    let conclusion = libtest_mimic::run(&args, trials);
+    // Tear the renderer down here, so its leak check (the object tracker) runs.
+    drop(RENDERER.lock().unwrap_or_else(|p| p.into_inner()).take());
+    conclusion.exit();
 }

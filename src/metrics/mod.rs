@@ -147,3 +147,26 @@ mod tests {
         assert!(compare(&[0; 16], &[0; 12], 2, 2).is_err());
     }
 }
+
+/// Median of the finite values of `v` (mean of the middle two for even lengths); 0 when there
+/// are none. Timings are reported as medians: robust to the odd slow frame on a shared machine.
+pub fn median(v: &[f64]) -> f64 {
+    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if s.is_empty() {
+        return 0.0;
+    }
+    s.sort_by(f64::total_cmp);
+    let m = s.len() / 2;
+    if s.len() % 2 == 1 { s[m] } else { (s[m - 1] + s[m]) / 2.0 }
+}
+
+#[cfg(test)]
+mod median_tests {
+    #[test]
+    fn median_of_odd_even_and_empty() {
+        assert_eq!(super::median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(super::median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert_eq!(super::median(&[]), 0.0);
+        assert_eq!(super::median(&[f64::NAN, 1.0]), 1.0);
+    }
+}

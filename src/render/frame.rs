@@ -1,224 +1,243 @@
-//! Steps 5 and 6 of a render: record and submit the frames, then read the target back.
+//! Steps 4 and 5 of a render, once per frame: `update_uniforms` → `record_frame` →
+//! `submit_frame`, with [`FRAMES_IN_FLIGHT`] frames overlapping.
 //!
-//! One frame is: attachments into attachment layouts; one dynamic-rendering scope with the
+//! Each frame in flight has its own [`FrameResources`]: the per-frame uniform buffer, the
+//! object-transform buffer, the set 0 that binds them (with the environment) and two
+//! timestamps. A frame waits only for the frame that last used its resources — never for the
+//! whole device — so the CPU records frame n + 1 while the GPU renders frame n.
+//!
+//! One frame is: the target's attachments into attachment layouts; one render pass with the
 //! opaque batches, the sky (where no object wrote depth) and the blended batches (back to
-//! front, no depth writes); timestamps around it all.
+//! front, no depth writes); timestamps around it all; on the last frame, the readback.
 
 use std::time::Instant;
 
 use ash::vk;
 
 use super::draws::{Batch, DrawList};
-use super::gpu_scene::GpuScene;
+use super::gpu_scene::{CUBE_SAMPLER, GpuScene};
 use super::target::{OffscreenTarget, Readback};
 use super::variant::VariantKey;
-use super::{RenderOptions, Renderer, ms_since};
+use super::{RenderOptions, Renderer, ms_since, uniforms};
 use crate::error::Result;
 use crate::scene::Scene;
-use crate::vk::command::Timestamps;
+use crate::vk::command::{Encoder, RenderPass};
+use crate::vk::descriptor::{DescriptorSet, Resource, SetDesc};
+use crate::vk::memory::{Buffer, BufferDesc};
+use crate::vk::query::QueryPool;
+use crate::vk::{Context, SubmissionIndex};
 
-/// What the frames produced.
+/// How many frames the CPU may be ahead of the GPU.
+pub const FRAMES_IN_FLIGHT: usize = 2;
+
+/// What one frame in flight owns.
+pub(crate) struct FrameResources {
+    uniforms: Buffer,
+    transforms: Buffer,
+    set: DescriptorSet,
+    timestamps: QueryPool,
+    /// The submission that last used these resources, and whether its time is wanted.
+    in_flight: Option<(SubmissionIndex, bool)>,
+}
+
+/// The frames in flight of one prepared scene.
+pub(crate) struct FrameRing {
+    frames: Vec<FrameResources>,
+}
+
+impl FrameRing {
+    /// Resources for [`FRAMES_IN_FLIGHT`] frames of `scene` (its object count sizes the
+    /// transform buffers).
+    pub fn new(r: &Renderer, scene: &Scene, gpu: &GpuScene) -> Result<Self> {
+        let ubo = BufferDesc::cpu_to_gpu(uniforms::FRAME_UNIFORMS_SIZE as u64, vk::BufferUsageFlags::UNIFORM_BUFFER);
+        let slots = (scene.objects.len().max(1) * uniforms::OBJECT_TRANSFORM_SIZE) as u64;
+        let ssbo = BufferDesc::cpu_to_gpu(slots, vk::BufferUsageFlags::STORAGE_BUFFER);
+        let mut buffers = Vec::with_capacity(FRAMES_IN_FLIGHT);
+        for i in 0..FRAMES_IN_FLIGHT {
+            let u = r.ctx.create_buffer(&format!("frame {i} uniforms"), &ubo)?;
+            let t = r.ctx.create_buffer(&format!("frame {i} object transforms"), &ssbo)?;
+            buffers.push((u, t));
+        }
+        let env_sampler = &r.samplers[&CUBE_SAMPLER];
+        let descs: Vec<SetDesc<'_>> = buffers
+            .iter()
+            .enumerate()
+            .map(|(i, (u, t))| SetDesc {
+                name: format!("set 0 (frame {i})"),
+                layout: &r.frame_layout,
+                writes: vec![
+                    (0, Resource::Uniform(u)),
+                    (1, Resource::Storage(t)),
+                    (2, Resource::Texture(&gpu.environment, env_sampler)),
+                ],
+            })
+            .collect();
+        let sets = r.ctx.create_sets("frame sets", &descs)?;
+        let mut frames = Vec::with_capacity(FRAMES_IN_FLIGHT);
+        for (i, ((uniforms, transforms), set)) in buffers.into_iter().zip(sets).enumerate() {
+            let timestamps = QueryPool::timestamps(&r.ctx, &format!("frame {i} timestamps"), 2)?;
+            frames.push(FrameResources { uniforms, transforms, set, timestamps, in_flight: None });
+        }
+        Ok(Self { frames })
+    }
+}
+
+/// Per timed frame: GPU ms (timestamps), CPU ms (waiting for the frame's resources,
+/// updating, recording and submitting) and recording ms.
+pub(crate) type FrameTimes = Vec<(f64, f64, f64)>;
+
+/// What the frames produced besides pixels.
 pub(crate) struct FramesOut {
-    /// (gpu_ms, cpu_ms, record_ms) per timed frame.
-    pub times: Vec<(f64, f64, f64)>,
-    pub rgba8: Vec<u8>,
-    pub linear: Vec<f32>,
-    /// GPU memory allocated while the frames ran.
-    pub gpu_bytes: u64,
+    pub times: FrameTimes,
+    /// Names of the passes the frames recorded, in order.
+    pub passes: Vec<&'static str>,
+}
+
+/// Waits for the frame that last used `f`, and returns its GPU time if it was timed.
+fn retire_frame(ctx: &Context, f: &mut FrameResources) -> Result<Option<f64>> {
+    let Some((index, timed)) = f.in_flight.take() else { return Ok(None) };
+    ctx.wait(index)?;
+    if !timed {
+        return Ok(None);
+    }
+    Ok(Some(f.timestamps.elapsed_ms(0, 1)?.unwrap_or_else(|| panic!("timestamps of a finished frame are available"))))
 }
 
 impl Renderer {
+    /// Renders `opts.warmup` untimed and `opts.frames` timed frames into `target`, reading
+    /// the last one back into `readback`.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn run_frames(
         &mut self,
         scene: &Scene,
         gpu: &GpuScene,
         list: &DrawList,
-        opts: &RenderOptions,
-    ) -> Result<FramesOut> {
-        let extent = [opts.width, opts.height];
-        let target = OffscreenTarget::new(&self.ctx, extent)?;
-        let resources = Readback::new(&self.ctx, extent).and_then(|rb| {
-            match Timestamps::new(&self.ctx, opts.frames + opts.warmup) {
-                Ok(ts) => Ok((rb, ts)),
-                Err(e) => {
-                    rb.destroy(&self.ctx);
-                    Err(e)
-                }
-            }
-        });
-        let (readback, timestamps) = match resources {
-            Ok(r) => r,
-            Err(e) => {
-                target.destroy(&self.ctx);
-                return Err(e);
-            }
-        };
-        let gpu_bytes = self.ctx.allocation_report().0;
-        let result = self.submit_frames(scene, gpu, list, &target, &readback, &timestamps, opts);
-        let pixels = result.and_then(|times| readback.read().map(|p| (p, times)));
-        let _ = self.ctx.wait_idle();
-        timestamps.destroy(&self.ctx);
-        readback.destroy(&self.ctx);
-        target.destroy(&self.ctx);
-        let ((rgba8, linear), times) = pixels?;
-        Ok(FramesOut { times, rgba8, linear, gpu_bytes })
-    }
-
-    /// Per frame: record_frame → submit_frame; returns (gpu_ms, cpu_ms, record_ms) of the
-    /// timed frames: GPU time from timestamps, CPU time for record + submit + wait, and the
-    /// recording alone.
-    #[allow(clippy::too_many_arguments)]
-    fn submit_frames(
-        &mut self,
-        scene: &Scene,
-        gpu: &GpuScene,
-        list: &DrawList,
+        ring: &mut FrameRing,
         target: &OffscreenTarget,
         readback: &Readback,
-        timestamps: &Timestamps,
         opts: &RenderOptions,
-    ) -> Result<Vec<(f64, f64, f64)>> {
-        let cmd = self.ctx.allocate_command_buffer("frame")?;
+    ) -> Result<FramesOut> {
         let total = opts.warmup + opts.frames;
-        let mut times = Vec::with_capacity(opts.frames as usize);
-        let mut result = Ok(());
+        let mut cpu = Vec::with_capacity(opts.frames as usize);
+        let mut gpu_ms = Vec::with_capacity(opts.frames as usize);
+        let mut passes = Vec::new();
+        let aspect = opts.width as f32 / opts.height as f32;
         for i in 0..total {
             let t0 = Instant::now();
-            let mut record_ms = 0.0;
-            result = self.ctx.begin(cmd).and_then(|_| {
-                timestamps.begin(&self.ctx, cmd, i);
-                self.record_frame(cmd, scene, gpu, list, target);
-                timestamps.end(&self.ctx, cmd, i);
-                record_ms = ms_since(t0);
-                if i + 1 == total {
-                    // Step 6: readback, recorded after the timed work.
-                    readback.record(&self.ctx, cmd, target);
-                }
-                self.ctx.end_submit_wait(cmd)
-            });
-            let cpu_ms = ms_since(t0);
-            if result.is_err() {
-                break;
+            let f = &mut ring.frames[i as usize % FRAMES_IN_FLIGHT];
+            gpu_ms.extend(retire_frame(&self.ctx, f)?);
+            update_uniforms(f, scene, list, aspect)?;
+            let t_record = Instant::now();
+            let mut enc = Encoder::new(&self.ctx, "frame")?;
+            passes = self.record_frame(&mut enc, f, scene, gpu, list, target);
+            let last = i + 1 == total;
+            if last {
+                // Step 6: readback, recorded after the timed work.
+                readback.record(&mut enc, target);
+            }
+            let record_ms = ms_since(t_record);
+            // submit_frame
+            f.in_flight = Some((enc.submit()?, i >= opts.warmup));
+            if i >= opts.warmup {
+                cpu.push((ms_since(t0), record_ms));
             }
             let created = self.created_at();
             self.first_frame_ms.get_or_insert_with(|| ms_since(created));
-            match timestamps.read_ms(&self.ctx, i) {
-                Ok(gpu_ms) if i >= opts.warmup => times.push((gpu_ms, cpu_ms, record_ms)),
-                Ok(_) => {}
-                Err(e) => {
-                    result = Err(e);
-                    break;
-                }
-            }
         }
-        if result.is_err() {
-            let _ = self.ctx.wait_idle();
+        for f in &mut ring.frames {
+            gpu_ms.extend(retire_frame(&self.ctx, f)?);
         }
-        self.ctx.free_command_buffer(cmd);
-        result.map(|_| times)
+        let times = gpu_ms.into_iter().zip(cpu).map(|(g, (c, r))| (g, c, r)).collect();
+        Ok(FramesOut { times, passes })
     }
 
-    /// Records the main pass: clear; opaque batches; sky; blended batches.
-    fn record_frame(
-        &self,
-        cmd: vk::CommandBuffer,
+    /// Records one frame: timestamps around the target's main pass. Returns the names of the
+    /// passes recorded.
+    fn record_frame<'a>(
+        &'a self,
+        enc: &mut Encoder<'a>,
+        f: &'a FrameResources,
         scene: &Scene,
-        gpu: &GpuScene,
-        list: &DrawList,
-        target: &OffscreenTarget,
-    ) {
-        let d = &self.ctx.device;
-        target.begin(&self.ctx, cmd);
-        let [w, h] = target.extent;
+        gpu: &'a GpuScene,
+        list: &'a DrawList,
+        target: &'a OffscreenTarget,
+    ) -> Vec<&'static str> {
+        enc.reset_queries(&f.timestamps, 0, 2);
+        enc.write_timestamp(&f.timestamps, 0, vk::PipelineStageFlags2::TOP_OF_PIPE);
+        target.begin(enc);
         let bg = scene.background;
-        let (colors, depth) = target.attachments([bg.x, bg.y, bg.z, 1.0]);
-        let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: vk::Extent2D { width: w, height: h } };
-        let info = vk::RenderingInfo::default()
-            .render_area(area)
-            .layer_count(1)
-            .color_attachments(&colors)
-            .depth_attachment(&depth);
-        // Negative viewport height flips Y so +Y is up on screen, as in the lecture's GL
-        // convention, keeping counter-clockwise front faces.
-        let viewport =
-            vk::Viewport { x: 0.0, y: h as f32, width: w as f32, height: -(h as f32), min_depth: 0.0, max_depth: 1.0 };
-        // SAFETY: `cmd` is recording; attachments are in attachment layouts (target.begin).
-        unsafe {
-            d.cmd_begin_rendering(cmd, &info);
-            d.cmd_set_viewport(cmd, 0, &[viewport]);
-            d.cmd_set_scissor(cmd, 0, &[area]);
-            d.cmd_set_front_face(cmd, vk::FrontFace::COUNTER_CLOCKWISE);
-        }
-        self.record_batches(cmd, gpu, &list.opaque);
-        if let (Some(sky), true) = (&self.sky, Renderer::sky_pass(scene)) {
-            // SAFETY: the sky pipeline's layout is set 0 only; set 0 holds the environment.
-            unsafe {
-                d.cmd_set_front_face(cmd, vk::FrontFace::COUNTER_CLOCKWISE);
-                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, sky.pipeline);
-                d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, sky.layout, 0, &[gpu.frame_set], &[]);
-                d.cmd_draw(cmd, 3, 1, 0, 0);
+        let mut colors = Vec::new();
+        let mut passes = vec!["main"];
+        {
+            let mut pass = enc.render_pass(&target.pass([bg.x, bg.y, bg.z, 1.0], &mut colors));
+            self.record_batches(&mut pass, f, gpu, &list.opaque);
+            if let (Some(sky), true) = (&self.sky, Renderer::sky_pass(scene)) {
+                pass.set_pipeline(sky);
+                pass.bind_set(0, &f.set);
+                pass.draw(3, 0..1);
+                passes.push("sky");
             }
+            self.record_batches(&mut pass, f, gpu, &list.blended);
         }
-        // SAFETY: `cmd` is recording inside the rendering scope; record_batches assumes every
-        // list starts counter-clockwise.
-        unsafe { d.cmd_set_front_face(cmd, vk::FrontFace::COUNTER_CLOCKWISE) };
-        self.record_batches(cmd, gpu, &list.blended);
-        // SAFETY: matches cmd_begin_rendering above.
-        unsafe { d.cmd_end_rendering(cmd) };
+        enc.write_timestamp(&f.timestamps, 1, vk::PipelineStageFlags2::BOTTOM_OF_PIPE);
+        passes
     }
 
     /// Records `batches`, binding pipeline, sets and streams only when they change.
-    fn record_batches(&self, cmd: vk::CommandBuffer, gpu: &GpuScene, batches: &[Batch]) {
-        let d = &self.ctx.device;
+    fn record_batches<'a>(
+        &'a self,
+        pass: &mut RenderPass<'_, 'a>,
+        f: &'a FrameResources,
+        gpu: &'a GpuScene,
+        batches: &[Batch],
+    ) {
         let mut bound: (Option<VariantKey>, Option<usize>, Option<usize>) = (None, None, None);
         let mut mirrored = false;
+        pass.set_front_face(vk::FrontFace::COUNTER_CLOCKWISE);
         for b in batches {
             let material = &gpu.materials[b.material];
-            let vp = &self.pipelines[&material.key];
-            // SAFETY: all handles are live; sets match the pipeline layout; the mesh holds
-            // every stream the variant reads (gpu_scene uploads them by the same keys).
-            unsafe {
-                if bound.0 != Some(material.key) {
-                    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, vp.pipeline);
-                    d.cmd_bind_descriptor_sets(
-                        cmd,
-                        vk::PipelineBindPoint::GRAPHICS,
-                        vp.layout,
-                        0,
-                        &[gpu.frame_set],
-                        &[],
-                    );
-                    bound = (Some(material.key), None, None);
-                }
-                if bound.1 != Some(b.material) {
-                    d.cmd_bind_descriptor_sets(
-                        cmd,
-                        vk::PipelineBindPoint::GRAPHICS,
-                        vp.layout,
-                        1,
-                        &[material.set],
-                        &[],
-                    );
-                    bound.1 = Some(b.material);
-                }
-                let mesh = &gpu.meshes[b.mesh];
-                if bound.2 != Some(b.mesh) {
-                    for s in material.key.streams() {
-                        let buf = mesh.streams[s.location as usize]
-                            .as_ref()
-                            .unwrap_or_else(|| panic!("mesh lacks stream {} for {}", s.location, material.key.name()));
-                        d.cmd_bind_vertex_buffers(cmd, s.location, &[buf.raw], &[0]);
-                    }
-                    d.cmd_bind_index_buffer(cmd, mesh.indices.raw, 0, vk::IndexType::UINT32);
-                    bound.2 = Some(b.mesh);
-                }
-                if b.mirrored != mirrored {
-                    let face = if b.mirrored { vk::FrontFace::CLOCKWISE } else { vk::FrontFace::COUNTER_CLOCKWISE };
-                    d.cmd_set_front_face(cmd, face);
-                    mirrored = b.mirrored;
-                }
-                d.cmd_draw_indexed(cmd, mesh.index_count, b.count, 0, 0, b.first);
+            if bound.0 != Some(material.key) {
+                pass.set_pipeline(&self.pipelines[&material.key]);
+                pass.bind_set(0, &f.set);
+                bound = (Some(material.key), None, None);
             }
+            if bound.1 != Some(b.material) {
+                pass.bind_set(1, &material.set);
+                bound.1 = Some(b.material);
+            }
+            let mesh = &gpu.meshes[b.mesh];
+            if bound.2 != Some(b.mesh) {
+                for s in material.key.streams() {
+                    let buf = mesh.streams[s.location as usize]
+                        .as_ref()
+                        .unwrap_or_else(|| panic!("mesh lacks stream {} for {}", s.location, material.key.name()));
+                    pass.bind_vertex_buffer(s.location, buf);
+                }
+                pass.bind_index_buffer(&mesh.indices);
+                bound.2 = Some(b.mesh);
+            }
+            if b.mirrored != mirrored {
+                pass.set_front_face(if b.mirrored {
+                    vk::FrontFace::CLOCKWISE
+                } else {
+                    vk::FrontFace::COUNTER_CLOCKWISE
+                });
+                mirrored = b.mirrored;
+            }
+            pass.draw_indexed(0..mesh.indices.count(), b.first..b.first + b.count);
         }
     }
+}
+
+/// Step 4: camera and lights into the frame's uniform buffer, the drawn objects' transforms
+/// into its object buffer (slot order = draw-list order, so instanced draws read runs).
+fn update_uniforms(f: &mut FrameResources, scene: &Scene, list: &DrawList, aspect: f32) -> Result<()> {
+    f.uniforms.write(0, &uniforms::frame_uniforms(scene, aspect))?;
+    let transforms: Vec<u8> =
+        list.order.iter().flat_map(|&i| uniforms::object_transform(&scene.objects[i].transform)).collect();
+    assert!(transforms.len() as u64 <= f.transforms.size(), "draw list larger than the object buffer");
+    if !transforms.is_empty() {
+        f.transforms.write(0, &transforms)?;
+    }
+    Ok(())
 }

@@ -1,45 +1,58 @@
 //! The frame: which passes run, which shader variant each material needs, per-frame
-//! uniforms, and the offscreen target.
+//! uniforms, frames in flight and the offscreen target.
 //!
-//! A render follows one fixed sequence of named steps (after Sascha Willems' examples), so a
-//! reader always knows where to look:
+//! A render follows one fixed sequence of named steps (after Sascha Willems' examples); each
+//! is a function of [`Renderer`], called in this order by [`Renderer::render_offscreen`], so a
+//! reader can step through them:
 //!
-//! 1. `prepare_variants` — the variant key of every material, its set-1 layout and samplers
-//!    ([`pipelines`]);
-//! 2. `load_scene` — validate and upload the scene ([`gpu_scene`]);
-//! 3. `prepare_pipelines` — compile (or fetch from cache) only the variants drawn, and the sky
-//!    pipeline only when the sky pass runs;
-//! 4. `update_uniforms` — camera and lights into set 0; the draw list ([`draws`]: culled,
-//!    sorted, instanced) and its transforms;
-//! 5. per frame: `record_frame` → `submit_frame` (timestamps around the work) ([`frame`]);
-//! 6. `readback` — copy the target to host memory, honouring the row pitch.
+//! 1. [`prepare_variants`](Renderer::prepare_variants) — the variant key of every material,
+//!    its set-1 layout and samplers ([`pipelines`]);
+//! 2. [`load_scene`](Renderer::load_scene) — upload the scene in one submission
+//!    ([`gpu_scene`]);
+//! 3. [`prepare_pipelines`](Renderer::prepare_pipelines) — the draw list ([`draws`]: culled,
+//!    sorted, instanced), then compile (or fetch from cache) only the variants it draws, and
+//!    the sky pipeline only when the sky pass runs;
+//! 4. per frame, [`run_frames`](Renderer::run_frames) ([`frame`]): `update_uniforms` (camera,
+//!    lights and the drawn objects' transforms into the frame's own buffers) →
+//!    `record_frame` (timestamps around the main pass) → `submit_frame`, two frames in flight;
+//! 5. `readback` — recorded after the last frame, copied out honouring the row pitch
+//!    ([`target`]).
+//!
+//! Every resource is owned by a value ([`gpu_scene::GpuScene`], [`frame::FrameRing`],
+//! [`target::OffscreenTarget`]) and freed when it drops, after the GPU is done with it; there
+//! is no clean-up code to get wrong on an error path.
 
-pub mod draws;
-pub mod frame;
-pub mod gpu_scene;
-pub mod pipelines;
-pub mod shaders;
-pub mod stats;
-pub mod target;
-pub mod uniforms;
-pub mod variant;
+pub(crate) mod draws;
+pub(crate) mod frame;
+pub(crate) mod gpu_scene;
+pub(crate) mod pipelines;
+pub(crate) mod shaders;
+pub(crate) mod stats;
+pub(crate) mod target;
+pub(crate) mod uniforms;
+pub(crate) mod variant;
 
 use std::collections::HashMap;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Instant;
 
 use ash::vk;
 
+use self::draws::DrawList;
+use self::frame::FrameRing;
 use self::gpu_scene::{GpuScene, UploadContext};
+use self::target::{OffscreenTarget, Readback};
 use self::variant::VariantKey;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
-use crate::vk::descriptor::SamplerDesc;
-use crate::vk::pipeline::PipelineCache;
+use crate::vk::descriptor::{Binding, BindingKind, Sampler, SamplerDesc, SetLayout};
+use crate::vk::pipeline::{Pipeline, PipelineCache};
 use crate::vk::shader::ShaderCompiler;
-use crate::vk::{Context, ContextDesc};
+use crate::vk::{Context, ContextDesc, DeviceInfo, ValidationCounters};
 
 pub use draws::DrawOptions;
+pub use frame::FRAMES_IN_FLIGHT;
 pub use stats::RenderStats;
 pub use variant::Shading;
 
@@ -114,26 +127,19 @@ pub struct Frame {
     pub stats: RenderStats,
 }
 
-/// A pipeline and its layout.
-pub(crate) struct VariantPipeline {
-    pub layout: vk::PipelineLayout,
-    pub pipeline: vk::Pipeline,
-}
-
 /// The renderer: owns the Vulkan context, shader and pipeline caches, and the pipelines.
 pub struct Renderer {
     pub(crate) shaders: ShaderCompiler,
-    pub(crate) pipeline_cache: Option<PipelineCache>,
-    pub(crate) frame_layout: vk::DescriptorSetLayout,
-    pub(crate) material_layouts: HashMap<VariantKey, vk::DescriptorSetLayout>,
-    pub(crate) pipelines: HashMap<VariantKey, VariantPipeline>,
-    pub(crate) sky: Option<VariantPipeline>,
-    pub(crate) samplers: HashMap<SamplerDesc, vk::Sampler>,
+    pub(crate) pipeline_cache: PipelineCache,
+    pub(crate) frame_layout: SetLayout,
+    pub(crate) material_layouts: HashMap<VariantKey, SetLayout>,
+    pub(crate) pipelines: HashMap<VariantKey, Pipeline>,
+    pub(crate) sky: Option<Pipeline>,
+    pub(crate) samplers: HashMap<SamplerDesc, Sampler>,
     pub(crate) pipelines_created: u32,
     created_at: Instant,
     pub(crate) first_frame_ms: Option<f64>,
     setup_ms: f64,
-    // Declared last so it drops after `Drop::drop` destroyed everything above.
     pub(crate) ctx: Context,
 }
 
@@ -144,6 +150,16 @@ pub(crate) fn ms_since(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
 
+/// Set 0, once per frame: the frame uniforms, the object transforms, the environment.
+fn frame_bindings() -> [Binding; 3] {
+    let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+    [
+        Binding { binding: 0, kind: BindingKind::Uniform, stages },
+        Binding { binding: 1, kind: BindingKind::Storage, stages },
+        Binding { binding: 2, kind: BindingKind::Texture, stages: vk::ShaderStageFlags::FRAGMENT },
+    ]
+}
+
 impl Renderer {
     /// Creates the Vulkan context and the caches.
     pub fn new(config: &RendererConfig) -> Result<Self> {
@@ -152,22 +168,10 @@ impl Renderer {
         let cache_dir = config.cache_dir.clone().or_else(crate::vk::shader::default_cache_dir);
         let shaders = ShaderCompiler::new(shaders::source(), cache_dir.as_ref().map(|d| d.join("spirv")))?;
         let pipeline_cache = PipelineCache::new(&ctx, cache_dir.map(|d| d.join("pipelines.bin")))?;
-        let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-        let frame_bindings = [
-            (0, vk::DescriptorType::UNIFORM_BUFFER, stages),
-            (1, vk::DescriptorType::STORAGE_BUFFER, stages),
-            (2, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT),
-        ];
-        let frame_layout = match ctx.create_set_layout("set 0 layout (frame)", &frame_bindings) {
-            Ok(l) => l,
-            Err(e) => {
-                pipeline_cache.save_and_destroy(&ctx);
-                return Err(e);
-            }
-        };
+        let frame_layout = ctx.create_set_layout("set 0 layout (frame)", &frame_bindings())?;
         let mut renderer = Self {
             shaders,
-            pipeline_cache: Some(pipeline_cache),
+            pipeline_cache,
             frame_layout,
             material_layouts: HashMap::new(),
             pipelines: HashMap::new(),
@@ -184,103 +188,123 @@ impl Renderer {
         Ok(renderer)
     }
 
-    /// The Vulkan context (device info, validation counters, allocation report).
-    pub fn context(&self) -> &Context {
-        &self.ctx
+    /// The chosen device: name, kind, driver, limits.
+    pub fn device_info(&self) -> &DeviceInfo {
+        self.ctx.info()
+    }
+
+    /// Whether the validation layer is on.
+    pub fn validation_enabled(&self) -> bool {
+        self.ctx.validation_enabled()
+    }
+
+    /// The validation layer's message counters since this renderer was created. They are
+    /// shared: keep the `Arc` to read what the layer reports while the renderer is torn down
+    /// (every Vulkan object still alive at that point is reported as an error).
+    pub fn validation(&self) -> &Arc<ValidationCounters> {
+        self.ctx.validation()
+    }
+
+    /// Bytes and number of GPU allocations alive now. Between renders this is `(0, 0)`.
+    pub fn allocation_report(&self) -> (u64, usize) {
+        self.ctx.allocation_report()
     }
 
     /// Renders `scene` offscreen (`opts.warmup` untimed frames, then `opts.frames` timed
     /// ones) and reads back the last frame.
     ///
-    /// Every GPU resource of the scene is created for this call and destroyed before it
-    /// returns, on success and on error alike.
+    /// Every GPU resource of the scene is created for this call and freed before it returns,
+    /// on success and on error alike.
     pub fn render_offscreen(&mut self, scene: &Scene, opts: &RenderOptions) -> Result<Frame> {
-        let max = self.ctx.info().max_image_dimension_2d;
-        if opts.width == 0 || opts.height == 0 || opts.width > max || opts.height > max {
-            return Err(Error::invalid(
-                "size",
-                format!("{}x{}; width and height must be in 1..={max}", opts.width, opts.height),
-            ));
-        }
-        if opts.frames == 0 || opts.frames > MAX_FRAMES || opts.warmup > MAX_FRAMES {
-            return Err(Error::invalid(
-                "frames",
-                format!(
-                    "{} frames and {} warm-up frames; each must be in 1..={MAX_FRAMES} (warm-up may be 0)",
-                    opts.frames, opts.warmup
-                ),
-            ));
-        }
+        self.check_options(opts)?;
         scene.validate()?;
-        let t0 = Instant::now();
-        // Steps 1 and 2: prepare_variants, load_scene.
-        let keys = self.prepare_variants(scene, opts.shading)?;
-        let uc = UploadContext {
-            shading: opts.shading,
-            frame_layout: self.frame_layout,
-            material_layouts: &self.material_layouts,
-            samplers: &self.samplers,
-        };
-        let mut gpu = GpuScene::upload(&self.ctx, scene, &keys, &uc)?;
-        let upload_ms = ms_since(t0);
-        let result = self.render_uploaded(scene, &mut gpu, opts).map(|mut f| {
-            f.stats.phases.upload_ms = upload_ms;
-            f
-        });
+        let result = self.render_steps(scene, opts);
+        // Everything the render created has been dropped; free it now, so the allocation
+        // report is empty between renders.
         let idle = self.ctx.wait_idle();
-        gpu.destroy(&self.ctx);
         let frame = result?;
         idle?;
         Ok(frame)
     }
 
-    fn render_uploaded(&mut self, scene: &Scene, gpu: &mut GpuScene, opts: &RenderOptions) -> Result<Frame> {
+    fn check_options(&self, opts: &RenderOptions) -> Result<()> {
+        let max = self.ctx.info().max_image_dimension_2d;
+        if opts.width == 0 || opts.height == 0 || opts.width > max || opts.height > max {
+            let msg = format!("{}x{}; width and height must be in 1..={max}", opts.width, opts.height);
+            return Err(Error::invalid("size", msg));
+        }
+        if opts.frames == 0 || opts.frames > MAX_FRAMES || opts.warmup > MAX_FRAMES {
+            let msg = format!(
+                "{} frames and {} warm-up frames; each must be in 1..={MAX_FRAMES} (warm-up may be 0)",
+                opts.frames, opts.warmup
+            );
+            return Err(Error::invalid("frames", msg));
+        }
+        Ok(())
+    }
+
+    /// The steps of the module docs, in order.
+    fn render_steps(&mut self, scene: &Scene, opts: &RenderOptions) -> Result<Frame> {
         let t0 = Instant::now();
+        let keys = self.prepare_variants(scene, opts.shading)?;
+        let gpu = self.load_scene(scene, &keys, opts.shading)?;
+        let upload_ms = ms_since(t0);
+        let t1 = Instant::now();
         let shader_ms_before = self.shaders.stats.time_ms();
-        // Step 3: prepare_pipelines.
         let aspect = opts.width as f32 / opts.height as f32;
         let view_proj = scene.camera.projection(aspect) * scene.camera.view();
-        let list = draws::build(scene, gpu, &view_proj, opts.draw);
-        self.prepare_pipelines(scene, gpu, &list)?;
+        let list = draws::build(scene, &gpu, &view_proj, opts.draw);
+        self.prepare_pipelines(scene, &gpu, &list)?;
         let phases = stats::Phases {
             setup_ms: self.setup_ms,
-            upload_ms: 0.0,
-            pipelines_ms: ms_since(t0),
+            upload_ms,
+            pipelines_ms: ms_since(t1),
             shaders_ms: self.shaders.stats.time_ms() - shader_ms_before,
         };
-        // Step 4: update_uniforms (camera, lights, the drawn objects' transforms).
-        gpu.frame_ubo.write(0, &uniforms::frame_uniforms(scene, aspect))?;
-        let transforms: Vec<u8> =
-            list.order.iter().flat_map(|&i| uniforms::object_transform(&scene.objects[i].transform)).collect();
-        if !transforms.is_empty() {
-            gpu.transforms.write(0, &transforms)?;
-        }
-        // Steps 5 and 6.
-        let out = self.run_frames(scene, gpu, &list, opts)?;
-        let stats = stats::collect(stats::Inputs {
+        let extent = [opts.width, opts.height];
+        let target = OffscreenTarget::new(&self.ctx, extent)?;
+        let readback = Readback::new(&self.ctx, extent)?;
+        let mut ring = FrameRing::new(self, scene, &gpu)?;
+        let gpu_bytes = self.ctx.allocation_report().0;
+        let out = self.run_frames(scene, &gpu, &list, &mut ring, &target, &readback, opts)?;
+        let (rgba8, linear) = readback.read()?;
+        let stats = self.collect_stats(scene, &gpu, &list, opts, &out, &linear, gpu_bytes, phases);
+        Ok(Frame { width: opts.width, height: opts.height, rgba8, linear, stats })
+    }
+
+    /// Step 2: validates nothing more (the scene was validated) and uploads it.
+    pub(crate) fn load_scene(&self, scene: &Scene, keys: &[VariantKey], shading: Shading) -> Result<GpuScene> {
+        let uc = UploadContext { shading, material_layouts: &self.material_layouts, samplers: &self.samplers };
+        GpuScene::upload(&self.ctx, scene, keys, &uc)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn collect_stats(
+        &self,
+        scene: &Scene,
+        gpu: &GpuScene,
+        list: &DrawList,
+        opts: &RenderOptions,
+        out: &frame::FramesOut,
+        linear: &[f32],
+        gpu_bytes: u64,
+        phases: stats::Phases,
+    ) -> RenderStats {
+        stats::collect(stats::Inputs {
             ctx: &self.ctx,
             scene,
             gpu,
-            list: &list,
+            list,
             opts,
             times: &out.times,
-            linear: &out.linear,
+            passes: &out.passes,
+            linear,
             shaders: &self.shaders,
             pipelines_created: self.pipelines_created,
             first_frame_ms: self.first_frame_ms,
-            gpu_bytes: out.gpu_bytes,
+            gpu_bytes,
             phases,
-        });
-        Ok(Frame { width: opts.width, height: opts.height, rgba8: out.rgba8, linear: out.linear, stats })
-    }
-
-    /// Which passes run for `scene`: the sky pass only when something consumes it.
-    pub fn passes(scene: &Scene) -> Vec<&'static str> {
-        let mut p = vec!["main"];
-        if Self::sky_pass(scene) {
-            p.push("sky");
-        }
-        p
+        })
     }
 
     /// Whether the sky pass runs: the scene shows its environment as the background.
@@ -295,23 +319,8 @@ impl Renderer {
 
 impl Drop for Renderer {
     fn drop(&mut self) {
+        // Let the GPU finish before the pipelines and caches are retired; the device itself
+        // goes when the last object holding it does.
         let _ = self.ctx.wait_idle();
-        // SAFETY: the device is idle; nothing below is used by a pending command buffer.
-        unsafe {
-            for p in self.pipelines.drain().map(|(_, p)| p).chain(self.sky.take()) {
-                self.ctx.device.destroy_pipeline(p.pipeline, None);
-                self.ctx.device.destroy_pipeline_layout(p.layout, None);
-            }
-            for (_, l) in self.material_layouts.drain() {
-                self.ctx.device.destroy_descriptor_set_layout(l, None);
-            }
-            self.ctx.device.destroy_descriptor_set_layout(self.frame_layout, None);
-            for (_, s) in self.samplers.drain() {
-                self.ctx.device.destroy_sampler(s, None);
-            }
-        }
-        if let Some(cache) = self.pipeline_cache.take() {
-            cache.save_and_destroy(&self.ctx);
-        }
     }
 }

@@ -9,11 +9,11 @@ use ash::vk;
 use super::draws::DrawList;
 use super::gpu_scene::{self, GpuScene};
 use super::variant::{Shading, VariantKey};
-use super::{Renderer, VariantPipeline, target};
+use super::{Renderer, target};
 use crate::error::{Error, Result};
 use crate::scene::{Light, MapKind, Material, Scene, UvTransform};
 use crate::vk::descriptor::SamplerDesc;
-use crate::vk::pipeline::GraphicsPipelineDesc;
+use crate::vk::pipeline::{GraphicsPipelineDesc, Pipeline, PipelineLayout, RasterState, VertexStream};
 use crate::vk::shader::ShaderDesc;
 
 /// Why the lecture's shader cannot draw `m` in `scene`, if it cannot: it knows diffuse and
@@ -46,17 +46,16 @@ fn lecture_unsupported(m: &Material, scene: &Scene) -> Option<String> {
 
 impl Renderer {
     /// A sampler for `desc`, created once.
-    pub(crate) fn sampler(&mut self, desc: SamplerDesc) -> Result<vk::Sampler> {
-        if let Some(s) = self.samplers.get(&desc) {
-            return Ok(*s);
+    pub(crate) fn sampler(&mut self, desc: SamplerDesc) -> Result<()> {
+        if !self.samplers.contains_key(&desc) {
+            let name = format!(
+                "sampler {:?} linear={} mips={} aniso={}",
+                desc.address, desc.linear, desc.mipmaps, desc.anisotropy
+            );
+            let s = self.ctx.create_sampler(&name, &desc)?;
+            self.samplers.insert(desc, s);
         }
-        let name = format!(
-            "sampler {:?} linear={} mips={} aniso={}",
-            desc.address, desc.linear, desc.mipmaps, desc.anisotropy
-        );
-        let s = self.ctx.create_sampler(&name, &desc)?;
-        self.samplers.insert(desc, s);
-        Ok(s)
+        Ok(())
     }
 
     /// Step 1: the variant key of every material, its set-1 layout and its maps' samplers.
@@ -108,17 +107,22 @@ impl Renderer {
         Ok(())
     }
 
-    fn create_pipeline(&mut self, key: &VariantKey) -> Result<VariantPipeline> {
+    fn create_pipeline(&mut self, key: &VariantKey) -> Result<Pipeline> {
         let defines = key.defines();
         let (vs_file, fs_file) = key.stages();
         let vs = self.shaders.compile(&ShaderDesc { file: vs_file, defines: &defines })?;
         let fs = self.shaders.compile(&ShaderDesc { file: fs_file, defines: &defines })?;
-        let sets = [self.frame_layout, self.material_layouts[key]];
+        let layout = self.ctx.create_pipeline_layout(
+            &format!("layout {}", key.name()),
+            &[&self.frame_layout, &self.material_layouts[key]],
+        )?;
         let cull = if key.double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
-        self.build(&key.name(), &vs, &fs, &sets, &key.streams(), cull, key.blends(), vk::CompareOp::GREATER)
+        let blend = key.blends();
+        let raster = RasterState { cull, depth_write: !blend, depth_compare: vk::CompareOp::GREATER, blend };
+        self.build(&key.name(), &vs, &fs, &layout, &key.streams(), raster)
     }
 
-    fn create_sky_pipeline(&mut self) -> Result<VariantPipeline> {
+    fn create_sky_pipeline(&mut self) -> Result<Pipeline> {
         // The sky shader includes bindings.glsl: every switch off except the environment.
         let mut defines = super::variant::map_defines(0);
         defines.extend(
@@ -126,28 +130,29 @@ impl Renderer {
         );
         let vs = self.shaders.compile(&ShaderDesc { file: "sky.vert", defines: &defines })?;
         let fs = self.shaders.compile(&ShaderDesc { file: "sky.frag", defines: &defines })?;
-        let sets = [self.frame_layout];
+        let layout = self.ctx.create_pipeline_layout("layout sky", &[&self.frame_layout])?;
         // Depth 0 is the far plane with reversed Z: GREATER_OR_EQUAL against the cleared 0
         // fills exactly the pixels no object wrote.
-        self.build("sky", &vs, &fs, &sets, &[], vk::CullModeFlags::NONE, false, vk::CompareOp::GREATER_OR_EQUAL)
+        let raster = RasterState {
+            cull: vk::CullModeFlags::NONE,
+            depth_write: false,
+            depth_compare: vk::CompareOp::GREATER_OR_EQUAL,
+            blend: false,
+        };
+        self.build("sky", &vs, &fs, &layout, &[], raster)
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn build(
         &mut self,
         name: &str,
         vs: &[u32],
         fs: &[u32],
-        sets: &[vk::DescriptorSetLayout],
-        streams: &[crate::vk::pipeline::VertexStream],
-        cull: vk::CullModeFlags,
-        blend: bool,
-        depth_compare: vk::CompareOp,
-    ) -> Result<VariantPipeline> {
-        let layout = self.ctx.create_pipeline_layout(&format!("layout {name}"), sets, 0)?;
-        let cache = self.pipeline_cache.as_ref().unwrap_or_else(|| unreachable!("pipeline cache exists until drop"));
+        layout: &PipelineLayout,
+        streams: &[VertexStream],
+        raster: RasterState,
+    ) -> Result<Pipeline> {
         let pipeline = self.ctx.create_graphics_pipeline(
-            cache,
+            &self.pipeline_cache,
             &GraphicsPipelineDesc {
                 name,
                 vertex: vs,
@@ -155,23 +160,11 @@ impl Renderer {
                 streams,
                 color_formats: &[target::COLOR_FORMAT, target::LINEAR_FORMAT],
                 depth_format: target::DEPTH_FORMAT,
-                cull,
-                depth_write: !blend && depth_compare == vk::CompareOp::GREATER,
-                depth_compare,
-                blend,
+                raster,
                 layout,
             },
-        );
-        match pipeline {
-            Ok(pipeline) => {
-                self.pipelines_created += 1;
-                Ok(VariantPipeline { layout, pipeline })
-            }
-            Err(e) => {
-                // SAFETY: the layout is unused.
-                unsafe { self.ctx.device.destroy_pipeline_layout(layout, None) };
-                Err(e)
-            }
-        }
+        )?;
+        self.pipelines_created += 1;
+        Ok(pipeline)
     }
 }

@@ -1,10 +1,12 @@
-//! The stats JSON of a render (the contract in DESIGN.md: tests and benchmarks read it).
+//! The stats JSON of a render: a contract that tests and benchmarks read (see
+//! `docs/ARCHITECTURE.md` for the keys they rely on).
 
 use serde::Serialize;
 
 use super::draws::DrawList;
 use super::gpu_scene::GpuScene;
-use super::{RenderOptions, Renderer};
+use super::{FRAMES_IN_FLIGHT, RenderOptions};
+use crate::metrics::median;
 use crate::scene::Scene;
 use crate::vk::Context;
 use crate::vk::shader::ShaderCompiler;
@@ -26,20 +28,23 @@ pub struct RenderStats {
     pub frames: u32,
     /// Median GPU time per frame (timestamp queries), ms.
     pub gpu_ms: f64,
-    /// Median CPU time per frame (record + submit + wait), ms.
+    /// Median CPU time per frame (waiting for the frame's resources, update, record,
+    /// submit), ms.
     pub cpu_ms: f64,
     /// Median CPU time to record one frame's command buffer, ms.
     pub record_ms: f64,
     /// Every frame's GPU time, ms.
     pub gpu_ms_all: Vec<f64>,
-    /// Validation errors since the renderer was created.
+    /// Validation errors since the renderer was created (counted by the messenger).
     pub validation_errors: u32,
     /// Validation warnings since the renderer was created.
     pub validation_warnings: u32,
     /// Whether the validation layer was on (counts are 0 by construction when off).
     pub validation_enabled: bool,
-    /// Passes that ran, in order.
+    /// Passes the frames recorded, in order (from the recording itself).
     pub passes: Vec<String>,
+    /// How many frames the CPU may run ahead of the GPU.
+    pub frames_in_flight: u32,
     /// Variant keys used by this scene.
     pub variants: Vec<String>,
     /// Pixels of the float target with a NaN or infinite channel.
@@ -64,6 +69,8 @@ pub struct RenderStats {
     pub time_to_first_frame_ms: Option<f64>,
     /// Vertex streams uploaded, by name, summed over meshes (proves stream skipping).
     pub vertex_streams: Vec<String>,
+    /// Vertex and index data uploaded, MiB.
+    pub geometry_mib: f64,
     /// GPU memory allocated through gpu-allocator during the frames, MiB.
     pub gpu_memory_mib: f64,
     /// Peak resident memory of the process so far (VmHWM), MiB; 0 where unavailable.
@@ -93,23 +100,13 @@ pub(crate) struct Inputs<'a> {
     pub list: &'a DrawList,
     pub opts: &'a RenderOptions,
     pub times: &'a [(f64, f64, f64)],
+    pub passes: &'a [&'static str],
     pub linear: &'a [f32],
     pub shaders: &'a ShaderCompiler,
     pub pipelines_created: u32,
     pub first_frame_ms: Option<f64>,
     pub gpu_bytes: u64,
     pub phases: Phases,
-}
-
-/// Median of `v` (mean of the middle two for even lengths); 0 for an empty slice.
-pub fn median(v: &[f64]) -> f64 {
-    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    if s.is_empty() {
-        return 0.0;
-    }
-    s.sort_by(f64::total_cmp);
-    let m = s.len() / 2;
-    if s.len() % 2 == 1 { s[m] } else { (s[m - 1] + s[m]) / 2.0 }
 }
 
 /// Peak resident set size from `/proc/self/status`, MiB.
@@ -167,7 +164,8 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         validation_errors: v.errors(),
         validation_warnings: v.warnings(),
         validation_enabled: i.ctx.validation_enabled(),
-        passes: Renderer::passes(i.scene).into_iter().map(String::from).collect(),
+        passes: i.passes.iter().map(|p| p.to_string()).collect(),
+        frames_in_flight: FRAMES_IN_FLIGHT as u32,
         variants: variants(i.gpu, i.list),
         nonfinite_pixels: nonfinite,
         warnings: i.scene.warnings.clone(),
@@ -180,18 +178,9 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         shader_disk_hits: i.shaders.stats.disk_hits.load(Relaxed),
         time_to_first_frame_ms: i.first_frame_ms,
         vertex_streams: streams,
+        geometry_mib: i.gpu.geometry_bytes as f64 / (1024.0 * 1024.0),
         gpu_memory_mib: i.gpu_bytes as f64 / (1024.0 * 1024.0),
         peak_rss_mib: peak_rss_mib(),
         phases: i.phases,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn median_of_odd_even_and_empty() {
-        assert_eq!(super::median(&[3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(super::median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
-        assert_eq!(super::median(&[]), 0.0);
     }
 }

@@ -10,6 +10,7 @@
 use ash::vk;
 
 use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, MapKind, Material, Scene, SpecularModel};
+use crate::vk::descriptor::{Binding, BindingKind};
 use crate::vk::pipeline::VertexStream;
 
 /// Vertex stream locations (mirror `glsl/main.vert`).
@@ -244,7 +245,7 @@ impl VariantKey {
     }
 
     /// The vertex streams the variant's vertex shader reads.
-    pub fn streams(&self) -> Vec<VertexStream> {
+    pub(crate) fn streams(&self) -> Vec<VertexStream> {
         let f3 = vk::Format::R32G32B32_SFLOAT;
         let f2 = vk::Format::R32G32_SFLOAT;
         let mut s = vec![
@@ -262,11 +263,11 @@ impl VariantKey {
     }
 
     /// Set-1 bindings: the material UBO plus one sampler per map present (binding = kind + 1).
-    pub fn material_bindings(&self) -> Vec<(u32, vk::DescriptorType, vk::ShaderStageFlags)> {
-        let frag = vk::ShaderStageFlags::FRAGMENT;
-        let mut b = vec![(0, vk::DescriptorType::UNIFORM_BUFFER, frag)];
+    pub(crate) fn material_bindings(&self) -> Vec<Binding> {
+        let stages = vk::ShaderStageFlags::FRAGMENT;
+        let mut b = vec![Binding { binding: 0, kind: BindingKind::Uniform, stages }];
         for k in MapKind::ALL.into_iter().filter(|k| self.has(*k)) {
-            b.push((k as u32 + 1, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, frag));
+            b.push(Binding { binding: k as u32 + 1, kind: BindingKind::Texture, stages });
         }
         b
     }

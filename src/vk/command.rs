@@ -1,375 +1,408 @@
-//! Command recording and submission: one-shot submits, barriers, uploads, timestamps.
+//! Typed command recording: an [`Encoder`] records transfers, barriers and timestamps, and
+//! opens [`RenderPass`]es that record draws; [`Encoder::submit`] hands the commands to the
+//! queue.
 //!
-//! Uploads go through an [`Uploader`]: every staging copy of a scene is recorded into one
-//! command buffer and submitted once, then the staging buffers are freed — one queue wait
-//! per scene load instead of one per resource.
+//! # What keeps this safe
+//!
+//! * **Lifetimes.** An encoder borrows every resource it records (`&'a Buffer`, `&'a Image`,
+//!   …) until it is submitted, so nothing recorded can be dropped in between; after
+//!   submission, dropping retires a resource behind that submission (see [`super::context`]).
+//! * **Checks before the driver sees a draw**, each a panic with a message (they are bugs in
+//!   the caller, not bad input): a pipeline is bound; every descriptor set its layout has is
+//!   bound, with the layout it declares; every vertex stream it reads is bound, with enough
+//!   vertices for the draw (for indexed draws: for the largest index); index ranges lie inside
+//!   the index buffer; attachments share one extent and were created for their use.
+//! * **What stays the caller's contract** (checked by the validation layer in every test, not
+//!   here): image layouts named in transitions match the image's real state, and shaders index
+//!   storage buffers within their size (render/ sizes the per-draw transform buffer to its
+//!   draw list).
+
+use std::marker::PhantomData;
+use std::sync::MutexGuard;
 
 use ash::vk;
 
 use super::Context;
-use super::memory::{Buffer, BufferDesc, Image, ImageDesc};
-use crate::error::{Error, Result, vk_err};
+use super::context::{CommandBuffers, SubmissionIndex};
+use super::conv::{self, ImageUse};
+use super::descriptor::DescriptorSet;
+use super::memory::{Buffer, Image, IndexBuffer};
+use super::pipeline::Pipeline;
+use super::query::QueryPool;
+use crate::error::Result;
 
-/// One image layout transition, expressed with synchronization2 stage and access masks.
-#[derive(Clone, Copy, Debug)]
-pub struct Transition {
-    /// Layout before.
-    pub old: vk::ImageLayout,
-    /// Layout after.
-    pub new: vk::ImageLayout,
-    /// Stages that wrote (or must finish) before.
-    pub src_stage: vk::PipelineStageFlags2,
-    /// Writes to make available.
-    pub src_access: vk::AccessFlags2,
-    /// Stages that wait.
-    pub dst_stage: vk::PipelineStageFlags2,
-    /// Accesses that must see the writes.
-    pub dst_access: vk::AccessFlags2,
+/// Records commands into one command buffer; see the module docs.
+pub(crate) struct Encoder<'a> {
+    ctx: &'a Context,
+    commands: Option<MutexGuard<'a, CommandBuffers>>,
+    cmd: vk::CommandBuffer,
+    _borrows: PhantomData<&'a ()>,
 }
 
-impl Context {
-    /// Records an image barrier for `range` of `image`.
-    pub fn cmd_transition(
-        &self,
-        cmd: vk::CommandBuffer,
+impl Drop for Encoder<'_> {
+    fn drop(&mut self) {
+        // Not submitted (an error on the way): the buffer goes back unused.
+        if let Some(commands) = self.commands.take() {
+            self.ctx.release_commands(commands, self.cmd);
+        }
+    }
+}
+
+impl<'a> Encoder<'a> {
+    /// Begins recording. Only one encoder may record at a time on a context.
+    pub fn new(ctx: &'a Context, name: &str) -> Result<Self> {
+        let (commands, cmd) = ctx.begin_commands(name)?;
+        Ok(Self { ctx, commands: Some(commands), cmd, _borrows: PhantomData })
+    }
+
+    /// Submits the commands; the returned index can be waited on.
+    pub fn submit(self) -> Result<SubmissionIndex> {
+        self.submit_with(&[], &[])
+    }
+
+    /// Submits, waiting on and then signalling binary semaphores (presentation).
+    pub fn submit_with(
+        mut self,
+        waits: &[(vk::Semaphore, vk::PipelineStageFlags2)],
+        signals: &[vk::Semaphore],
+    ) -> Result<SubmissionIndex> {
+        let commands = self.commands.take().expect("an encoder is submitted once");
+        self.ctx.submit_commands(commands, self.cmd, waits, signals)
+    }
+
+    pub(super) fn device(&self) -> &ash::Device {
+        self.ctx.device()
+    }
+
+    pub(super) fn raw(&self) -> vk::CommandBuffer {
+        self.cmd
+    }
+
+    /// Records an image barrier over `range` from the uses in `from` (their stages and writes
+    /// are the source scope; the first one's layout is the old layout when `keep`, else the
+    /// contents are discarded) to `to`.
+    pub(super) fn barrier_range(
+        &mut self,
         image: vk::Image,
         range: vk::ImageSubresourceRange,
-        t: Transition,
+        from: &[ImageUse],
+        to: ImageUse,
+        keep: bool,
     ) {
+        let old = from.first().map_or(vk::ImageLayout::UNDEFINED, |u| conv::image_use(*u).0);
+        let (src_stage, src_access) =
+            from.iter().fold((vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE), |(s, a), u| {
+                let (_, stage, access) = conv::image_use(*u);
+                (s | stage, a | conv::writes(access))
+            });
+        let (new, dst_stage, dst_access) = conv::image_use(to);
         let barrier = vk::ImageMemoryBarrier2::default()
             .image(image)
             .subresource_range(range)
-            .old_layout(t.old)
-            .new_layout(t.new)
-            .src_stage_mask(t.src_stage)
-            .src_access_mask(t.src_access)
-            .dst_stage_mask(t.dst_stage)
-            .dst_access_mask(t.dst_access);
+            .old_layout(if keep { old } else { vk::ImageLayout::UNDEFINED })
+            .new_layout(new)
+            .src_stage_mask(src_stage)
+            .src_access_mask(src_access)
+            .dst_stage_mask(dst_stage)
+            .dst_access_mask(dst_access);
         let barriers = [barrier];
         let dep = vk::DependencyInfo::default().image_memory_barriers(&barriers);
-        // SAFETY: `cmd` is recording; the image is live.
-        unsafe { self.device.cmd_pipeline_barrier2(cmd, &dep) };
+        // SAFETY: `cmd` is recording outside a render pass; the image is alive.
+        unsafe { self.device().cmd_pipeline_barrier2(self.cmd, &dep) };
     }
 
-    /// Allocates a primary command buffer from the context's pool.
-    pub fn allocate_command_buffer(&self, name: &str) -> Result<vk::CommandBuffer> {
-        let info = vk::CommandBufferAllocateInfo::default()
-            .command_pool(self.command_pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(1);
-        // SAFETY: valid pool owned by this device.
-        let cmd =
-            unsafe { self.device.allocate_command_buffers(&info) }.map_err(vk_err("vkAllocateCommandBuffers"))?[0];
-        self.set_name(cmd, name);
-        Ok(cmd)
+    /// Moves `image` from `from` to `to`, keeping its contents.
+    pub fn transition(&mut self, image: &'a Image, from: ImageUse, to: ImageUse) {
+        self.barrier_range(image.raw(), image.desc().full_range(), &[from], to, true);
     }
 
-    /// Frees a command buffer that is not pending.
-    pub fn free_command_buffer(&self, cmd: vk::CommandBuffer) {
-        // SAFETY: the caller waited for its submission.
-        unsafe { self.device.free_command_buffers(self.command_pool, &[cmd]) };
+    /// Makes `image` ready for `to`, discarding its contents, after whatever of its
+    /// `previous` uses happened (so the new use waits for the old ones: a target reused
+    /// frame after frame, sometimes read back).
+    pub fn discard_into(&mut self, image: &'a Image, previous: &[ImageUse], to: ImageUse) {
+        self.barrier_range(image.raw(), image.desc().full_range(), previous, to, false);
     }
 
-    /// Begins a one-time-submit recording on `cmd` (resetting it).
-    pub fn begin(&self, cmd: vk::CommandBuffer) -> Result<()> {
-        let info = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // SAFETY: `cmd` is not pending (callers wait on their fences before re-recording).
+    /// A global memory barrier between two stage/access scopes.
+    pub fn memory_barrier(
+        &mut self,
+        src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+        dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    ) {
+        let barrier = [vk::MemoryBarrier2::default()
+            .src_stage_mask(src.0)
+            .src_access_mask(src.1)
+            .dst_stage_mask(dst.0)
+            .dst_access_mask(dst.1)];
+        // SAFETY: `cmd` is recording outside a render pass.
         unsafe {
-            self.device
-                .reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
-                .map_err(vk_err("vkResetCommandBuffer"))?;
-            self.device.begin_command_buffer(cmd, &info).map_err(vk_err("vkBeginCommandBuffer"))
-        }
-    }
-
-    /// Ends `cmd`, submits it and blocks until the GPU has finished it.
-    pub fn end_submit_wait(&self, cmd: vk::CommandBuffer) -> Result<()> {
-        // SAFETY: `cmd` is recording and was begun by `begin`.
-        unsafe { self.device.end_command_buffer(cmd) }.map_err(vk_err("vkEndCommandBuffer"))?;
-        // SAFETY: default fence create info.
-        let fence = unsafe { self.device.create_fence(&vk::FenceCreateInfo::default(), None) }
-            .map_err(vk_err("vkCreateFence"))?;
-        let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
-        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
-        // SAFETY: the queue is externally synchronised by `&self` use on one thread at a time
-        // (Context is not Sync for queue submission: Renderer methods take `&mut self`).
-        let result = unsafe {
-            self.device
-                .queue_submit2(self.queue, &submit, fence)
-                .map_err(vk_err("vkQueueSubmit2"))
-                .and_then(|_| self.device.wait_for_fences(&[fence], true, u64::MAX).map_err(vk_err("vkWaitForFences")))
+            self.device().cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().memory_barriers(&barrier))
         };
-        // SAFETY: the fence is signalled (or the submit failed and it was never used).
-        unsafe { self.device.destroy_fence(fence, None) };
-        result
     }
 
-    /// Records `f` into a fresh command buffer, submits it and waits.
-    pub fn one_shot(&self, name: &str, f: impl FnOnce(vk::CommandBuffer) -> Result<()>) -> Result<()> {
-        let cmd = self.allocate_command_buffer(name)?;
-        let result = self.begin(cmd).and_then(|_| f(cmd)).and_then(|_| self.end_submit_wait(cmd));
-        if result.is_err() {
-            // Wait so freeing cannot race a submission that did go out.
-            let _ = self.wait_idle();
-        }
-        self.free_command_buffer(cmd);
-        result
-    }
-}
-
-/// Batches staging uploads into one submission.
-pub struct Uploader<'a> {
-    ctx: &'a Context,
-    cmd: vk::CommandBuffer,
-    staging: Vec<Buffer>,
-}
-
-impl<'a> Uploader<'a> {
-    /// Starts recording uploads.
-    pub fn new(ctx: &'a Context) -> Result<Self> {
-        let cmd = ctx.allocate_command_buffer("lamina upload")?;
-        if let Err(e) = ctx.begin(cmd) {
-            ctx.free_command_buffer(cmd);
-            return Err(e);
-        }
-        Ok(Self { ctx, cmd, staging: Vec::new() })
-    }
-
-    fn stage(&mut self, name: &str, bytes: &[u8]) -> Result<vk::Buffer> {
-        let desc = BufferDesc::cpu_to_gpu(bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC);
-        let mut buf = self.ctx.create_buffer(&format!("{name} staging"), &desc)?;
-        let written = buf.write(0, bytes);
-        let raw = buf.raw;
-        self.staging.push(buf);
-        written.map(|_| raw)
-    }
-
-    /// A device-local buffer filled with `bytes`.
-    pub fn buffer(&mut self, name: &str, usage: vk::BufferUsageFlags, bytes: &[u8]) -> Result<Buffer> {
-        let src = self.stage(name, bytes)?;
-        let desc = BufferDesc::gpu_only(bytes.len() as u64, usage | vk::BufferUsageFlags::TRANSFER_DST);
-        let dst = self.ctx.create_buffer(name, &desc)?;
-        let region = [vk::BufferCopy::default().size(bytes.len() as u64)];
-        // SAFETY: both buffers are live and large enough; `cmd` is recording.
-        unsafe { self.ctx.device.cmd_copy_buffer(self.cmd, src, dst.raw, &region) };
-        Ok(dst)
-    }
-
-    /// A sampled image whose level 0 (every layer) is `texels` (`texel_bytes` per texel,
-    /// layers consecutive), with the remaining levels generated by blits (each level from the
-    /// one above, linear filter — see [`generate_mips`]).
-    pub fn image(&mut self, name: &str, desc: &ImageDesc, texels: &[u8], texel_bytes: u32) -> Result<Image> {
-        let [w, h] = desc.extent;
-        if texels.len() as u64 != u64::from(w) * u64::from(h) * u64::from(texel_bytes) * u64::from(desc.layers) {
-            let msg =
-                format!("`{name}`: {} bytes for {w}x{h}x{} texels of {texel_bytes} bytes", texels.len(), desc.layers);
-            return Err(Error::invalid("texture data", msg));
-        }
-        let src = self.stage(name, texels)?;
-        let mut desc = desc.clone();
-        desc.usage |= vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED;
-        if desc.mip_levels > 1 {
-            desc.usage |= vk::ImageUsageFlags::TRANSFER_SRC;
-        }
-        let image = self.ctx.create_image(name, &desc)?;
-        self.ctx.cmd_transition(
-            self.cmd,
-            image.raw,
-            image.full_range(),
-            Transition {
-                old: vk::ImageLayout::UNDEFINED,
-                new: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                src_stage: vk::PipelineStageFlags2::NONE,
-                src_access: vk::AccessFlags2::NONE,
-                // Both the copy into level 0 and the blits into levels 1.. wait on this.
-                dst_stage: vk::PipelineStageFlags2::ALL_TRANSFER,
-                dst_access: vk::AccessFlags2::TRANSFER_WRITE,
-            },
-        );
+    /// Copies level 0, layer 0 of `image` (in `TransferSrc`) into `buffer` at `row_pitch`
+    /// bytes a row.
+    ///
+    /// # Panics
+    /// If the buffer is too small or the pitch is not a whole number of texels.
+    pub fn copy_image_to_buffer(&mut self, image: &'a Image, buffer: &'a Buffer, row_pitch: u64, texel_bytes: u64) {
+        let [w, h] = image.extent();
+        assert!(row_pitch % texel_bytes == 0 && row_pitch >= u64::from(w) * texel_bytes, "bad row pitch {row_pitch}");
+        assert!(buffer.size() >= row_pitch * u64::from(h), "readback buffer too small for {w}x{h}");
+        assert!(buffer.usage().contains(vk::BufferUsageFlags::TRANSFER_DST), "readback buffer lacks TRANSFER_DST");
         let region = [vk::BufferImageCopy::default()
-            .image_subresource(
-                vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(desc.layers),
-            )
+            .buffer_row_length((row_pitch / texel_bytes) as u32)
+            .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(image.desc().aspect()).layer_count(1))
             .image_extent(vk::Extent3D { width: w, height: h, depth: 1 })];
-        // SAFETY: the image is in TRANSFER_DST_OPTIMAL and the staging buffer holds w*h texels.
+        // SAFETY: sizes checked above; the image is in TRANSFER_SRC_OPTIMAL (caller's
+        // transition, checked by validation).
         unsafe {
-            self.ctx.device.cmd_copy_buffer_to_image(
+            self.device().cmd_copy_image_to_buffer(
                 self.cmd,
-                src,
-                image.raw,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                image.raw(),
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer.raw(),
                 &region,
             )
         };
-        generate_mips(self.ctx, self.cmd, &image);
-        Ok(image)
     }
 
-    /// The context uploads are made on.
-    pub fn context(&self) -> &'a Context {
-        self.ctx
+    /// Resets queries `first..first + count` of `pool` (before writing them again).
+    pub fn reset_queries(&mut self, pool: &'a QueryPool, first: u32, count: u32) {
+        assert!(first + count <= pool.count(), "queries {first}..{} of {}", first + count, pool.count());
+        // SAFETY: in range; outside a render pass.
+        unsafe { self.device().cmd_reset_query_pool(self.cmd, pool.raw(), first, count) };
     }
 
-    /// Submits every recorded upload, waits, and frees the staging memory.
-    pub fn finish(self) -> Result<()> {
-        // Make the buffer copies visible to vertex and index fetches (images got their own
-        // barriers into SHADER_READ_ONLY_OPTIMAL).
-        let reads = [vk::MemoryBarrier2::default()
-            .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
-            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT | vk::PipelineStageFlags2::INDEX_INPUT)
-            .dst_access_mask(vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ)];
-        // SAFETY: `cmd` is recording.
+    /// Writes a timestamp into query `index` of `pool` once all earlier commands have reached
+    /// `stage`.
+    pub fn write_timestamp(&mut self, pool: &'a QueryPool, index: u32, stage: vk::PipelineStageFlags2) {
+        assert!(index < pool.count(), "query {index} of {}", pool.count());
+        // SAFETY: in range; the query was reset earlier in this or a previous submission.
+        unsafe { self.device().cmd_write_timestamp2(self.cmd, stage, pool.raw(), index) };
+    }
+
+    /// Opens a dynamic-rendering pass; it ends when the returned [`RenderPass`] drops.
+    ///
+    /// # Panics
+    /// If the attachments differ in extent or were not created as attachments.
+    pub fn render_pass<'e>(&'e mut self, desc: &RenderPassDesc<'a, '_>) -> RenderPass<'e, 'a> {
+        let extent = desc.colors.first().map(|c| c.image.extent()).or(desc.depth.as_ref().map(|d| d.image.extent()));
+        let [w, h] = extent.expect("a render pass needs an attachment");
+        let color_infos: Vec<_> = desc
+            .colors
+            .iter()
+            .map(|c| {
+                assert_eq!(c.image.extent(), [w, h], "attachments of `{}` differ in size", desc.label);
+                assert!(
+                    c.image.desc().usage.contains(vk::ImageUsageFlags::COLOR_ATTACHMENT),
+                    "not a colour attachment"
+                );
+                vk::RenderingAttachmentInfo::default()
+                    .image_view(c.image.view())
+                    .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                    .load_op(conv::load_op(c.clear.is_some()))
+                    .store_op(conv::store_op(c.store))
+                    .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: c.clear.unwrap_or([0.0; 4]) } })
+            })
+            .collect();
+        let depth_info = desc.depth.as_ref().map(|d| {
+            assert_eq!(d.image.extent(), [w, h], "attachments of `{}` differ in size", desc.label);
+            assert!(
+                d.image.desc().usage.contains(vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT),
+                "not a depth attachment"
+            );
+            vk::RenderingAttachmentInfo::default()
+                .image_view(d.image.view())
+                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .load_op(conv::load_op(d.clear.is_some()))
+                .store_op(conv::store_op(d.store))
+                .clear_value(vk::ClearValue {
+                    depth_stencil: vk::ClearDepthStencilValue { depth: d.clear.unwrap_or(0.0), stencil: 0 },
+                })
+        });
+        let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: vk::Extent2D { width: w, height: h } };
+        let mut info = vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&color_infos);
+        if let Some(d) = &depth_info {
+            info = info.depth_attachment(d);
+        }
+        // lamina's convention: +Y up on screen, as in the lecture's OpenGL, through a
+        // negative-height viewport (core since Vulkan 1.1); counter-clockwise front faces stay.
+        let viewport =
+            vk::Viewport { x: 0.0, y: h as f32, width: w as f32, height: -(h as f32), min_depth: 0.0, max_depth: 1.0 };
+        self.ctx.begin_label(self.cmd, desc.label);
+        // SAFETY: `cmd` is recording; the attachments are alive (borrowed for 'a) and in
+        // attachment layouts (the caller's transitions, checked by validation).
         unsafe {
-            self.ctx.device.cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().memory_barriers(&reads))
-        };
-        let result = self.ctx.end_submit_wait(self.cmd);
-        if result.is_err() {
-            let _ = self.ctx.wait_idle();
+            let d = self.device();
+            d.cmd_begin_rendering(self.cmd, &info);
+            d.cmd_set_viewport(self.cmd, 0, &[viewport]);
+            d.cmd_set_scissor(self.cmd, 0, &[area]);
+            d.cmd_set_front_face(self.cmd, vk::FrontFace::COUNTER_CLOCKWISE);
         }
-        self.ctx.free_command_buffer(self.cmd);
-        for b in self.staging {
-            self.ctx.destroy_buffer(b);
-        }
-        result
-    }
-
-    /// Abandons the batch (after an error), freeing everything it staged.
-    pub fn abandon(self) {
-        // SAFETY: ending a recording command buffer that is never submitted.
-        let _ = unsafe { self.ctx.device.end_command_buffer(self.cmd) };
-        self.ctx.free_command_buffer(self.cmd);
-        for b in self.staging {
-            self.ctx.destroy_buffer(b);
-        }
+        RenderPass { enc: self, pipeline: None, sets: Vec::new(), streams: Vec::new(), index: None }
     }
 }
 
-/// Fills levels 1.. of `image` (level 0 in TRANSFER_DST) by successive linear blits and
-/// leaves every level in SHADER_READ_ONLY_OPTIMAL.
-///
-/// Why blits from level i−1: each level averages 2×2 texels of the previous one, which is a
-/// box filter; blitting between `_SRGB` images filters in linear space (the spec requires
-/// the conversion), so sRGB data stays correct.
-pub fn generate_mips(ctx: &Context, cmd: vk::CommandBuffer, image: &Image) {
-    let levels = image.desc.mip_levels;
-    let layers = image.desc.layers;
-    let level = |l: u32| {
-        vk::ImageSubresourceRange::default()
-            .aspect_mask(vk::ImageAspectFlags::COLOR)
-            .base_mip_level(l)
-            .level_count(1)
-            .layer_count(layers)
-    };
-    let to_src = Transition {
-        old: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-        new: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        src_stage: vk::PipelineStageFlags2::ALL_TRANSFER,
-        src_access: vk::AccessFlags2::TRANSFER_WRITE,
-        dst_stage: vk::PipelineStageFlags2::BLIT,
-        dst_access: vk::AccessFlags2::TRANSFER_READ,
-    };
-    let [mut w, mut h] = image.desc.extent.map(|v| v as i32);
-    for l in 1..levels {
-        ctx.cmd_transition(cmd, image.raw, level(l - 1), to_src);
-        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
-        let sub = |m| {
-            vk::ImageSubresourceLayers::default()
-                .aspect_mask(vk::ImageAspectFlags::COLOR)
-                .mip_level(m)
-                .layer_count(layers)
-        };
-        let blit = [vk::ImageBlit::default()
-            .src_subresource(sub(l - 1))
-            .src_offsets([vk::Offset3D::default(), vk::Offset3D { x: w, y: h, z: 1 }])
-            .dst_subresource(sub(l))
-            .dst_offsets([vk::Offset3D::default(), vk::Offset3D { x: nw, y: nh, z: 1 }])];
-        // SAFETY: level l-1 is TRANSFER_SRC, level l TRANSFER_DST; format features were
-        // checked by the caller (linear blit support) before asking for mips.
+/// One colour attachment of a render pass.
+pub(crate) struct ColorAttachment<'a> {
+    /// The image (in `ColorTarget`).
+    pub image: &'a Image,
+    /// Clear to this first, or keep what is there.
+    pub clear: Option<[f32; 4]>,
+    /// Keep the result after the pass.
+    pub store: bool,
+}
+
+/// The depth attachment of a render pass.
+pub(crate) struct DepthAttachment<'a> {
+    /// The image (in `DepthTarget`).
+    pub image: &'a Image,
+    /// Clear to this first (reversed Z: 0 is infinitely far), or keep what is there.
+    pub clear: Option<f32>,
+    /// Keep the result after the pass (only when something reads it later).
+    pub store: bool,
+}
+
+/// What a render pass draws into.
+pub(crate) struct RenderPassDesc<'a, 'd> {
+    /// Debug label (shown by RenderDoc and in validation messages).
+    pub label: &'d str,
+    /// Colour attachments in location order.
+    pub colors: &'d [ColorAttachment<'a>],
+    /// The depth attachment.
+    pub depth: Option<DepthAttachment<'a>>,
+}
+
+/// Records draws inside a render pass; see the module docs for what it checks.
+pub(crate) struct RenderPass<'e, 'a> {
+    enc: &'e mut Encoder<'a>,
+    pipeline: Option<&'a Pipeline>,
+    /// Bound sets' layouts by set number.
+    sets: Vec<Option<vk::DescriptorSetLayout>>,
+    /// Vertex buffer sizes by binding (stream location).
+    streams: Vec<Option<u64>>,
+    index: Option<&'a IndexBuffer>,
+}
+
+impl Drop for RenderPass<'_, '_> {
+    fn drop(&mut self) {
+        // SAFETY: matches cmd_begin_rendering in `Encoder::render_pass`.
+        unsafe { self.enc.device().cmd_end_rendering(self.enc.cmd) };
+        self.enc.ctx.end_label(self.enc.cmd);
+    }
+}
+
+impl<'a> RenderPass<'_, 'a> {
+    /// Binds `pipeline`; descriptor sets bound before stay bound where layouts agree.
+    pub fn set_pipeline(&mut self, pipeline: &'a Pipeline) {
+        // SAFETY: recording inside a render pass; the pipeline is alive for 'a.
+        unsafe { self.enc.device().cmd_bind_pipeline(self.enc.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw()) };
+        self.pipeline = Some(pipeline);
+    }
+
+    /// Binds `set` as set number `index` of the bound pipeline's layout.
+    ///
+    /// # Panics
+    /// Without a bound pipeline, or if the set's layout is not the one the pipeline declares.
+    pub fn bind_set(&mut self, index: u32, set: &'a DescriptorSet) {
+        let p = self.pipeline.expect("bind a pipeline before its descriptor sets");
+        let layout = p.layout();
+        assert_eq!(layout.set_layout(index), Some(set.layout()), "set {index} does not match the pipeline's layout");
+        // SAFETY: the set is complete (sets are written at creation) and alive for 'a; its
+        // layout matches set `index` of the pipeline layout.
         unsafe {
-            ctx.device.cmd_blit_image(
-                cmd,
-                image.raw,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                image.raw,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &blit,
-                vk::Filter::LINEAR,
+            self.enc.device().cmd_bind_descriptor_sets(
+                self.enc.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                layout.raw(),
+                index,
+                &[set.raw()],
+                &[],
             )
         };
-        (w, h) = (nw, nh);
-    }
-    // Levels 0..levels-1 are TRANSFER_SRC now, the last one TRANSFER_DST.
-    let read = |old, src_access| Transition {
-        old,
-        new: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-        src_stage: vk::PipelineStageFlags2::ALL_TRANSFER,
-        src_access,
-        dst_stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
-        dst_access: vk::AccessFlags2::SHADER_SAMPLED_READ,
-    };
-    if levels > 1 {
-        let t = read(vk::ImageLayout::TRANSFER_SRC_OPTIMAL, vk::AccessFlags2::TRANSFER_READ);
-        ctx.cmd_transition(cmd, image.raw, level(0).level_count(levels - 1), t);
-    }
-    let t = read(vk::ImageLayout::TRANSFER_DST_OPTIMAL, vk::AccessFlags2::TRANSFER_WRITE);
-    ctx.cmd_transition(cmd, image.raw, level(levels - 1), t);
-}
-
-/// A timestamp query pool: two queries (begin, end) per frame slot.
-pub struct Timestamps {
-    pool: vk::QueryPool,
-    slots: u32,
-}
-
-impl Timestamps {
-    /// A pool for `slots` frames.
-    pub fn new(ctx: &Context, slots: u32) -> Result<Self> {
-        let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(slots * 2);
-        // SAFETY: valid create info.
-        let pool = unsafe { ctx.device.create_query_pool(&info, None) }.map_err(vk_err("vkCreateQueryPool"))?;
-        ctx.set_name(pool, "lamina timestamps");
-        Ok(Self { pool, slots })
+        let i = index as usize;
+        if self.sets.len() <= i {
+            self.sets.resize(i + 1, None);
+        }
+        self.sets[i] = Some(set.layout());
     }
 
-    /// Resets slot `i` and writes its begin stamp (call before any work in `cmd`).
-    pub fn begin(&self, ctx: &Context, cmd: vk::CommandBuffer, i: u32) {
-        let i = i % self.slots;
-        // SAFETY: `cmd` is recording outside a rendering scope; queries are in range.
+    /// Binds `buffer` as the vertex stream at `location`.
+    pub fn bind_vertex_buffer(&mut self, location: u32, buffer: &'a Buffer) {
+        assert!(buffer.usage().contains(vk::BufferUsageFlags::VERTEX_BUFFER), "not a vertex buffer");
+        // SAFETY: the buffer is alive for 'a and a vertex buffer.
+        unsafe { self.enc.device().cmd_bind_vertex_buffers(self.enc.cmd, location, &[buffer.raw()], &[0]) };
+        let i = location as usize;
+        if self.streams.len() <= i {
+            self.streams.resize(i + 1, None);
+        }
+        self.streams[i] = Some(buffer.size());
+    }
+
+    /// Binds `indices` for indexed draws.
+    pub fn bind_index_buffer(&mut self, indices: &'a IndexBuffer) {
+        // SAFETY: the buffer is alive for 'a and holds u32 indices.
         unsafe {
-            ctx.device.cmd_reset_query_pool(cmd, self.pool, i * 2, 2);
-            ctx.device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::TOP_OF_PIPE, self.pool, i * 2);
+            self.enc.device().cmd_bind_index_buffer(self.enc.cmd, indices.buffer.raw(), 0, vk::IndexType::UINT32)
+        };
+        self.index = Some(indices);
+    }
+
+    /// Sets which winding is the front face (mirrored transforms flip it).
+    pub fn set_front_face(&mut self, face: vk::FrontFace) {
+        // SAFETY: front face is dynamic state in every lamina pipeline.
+        unsafe { self.enc.device().cmd_set_front_face(self.enc.cmd, face) };
+    }
+
+    /// Checks the bound state against the pipeline for a draw reading vertices
+    /// `0..=max_vertex`.
+    fn check_draw(&self, max_vertex: u64) {
+        let p = self.pipeline.expect("draw without a pipeline");
+        for i in 0..p.layout().set_count() {
+            let bound = self.sets.get(i as usize).copied().flatten();
+            assert_eq!(bound, p.layout().set_layout(i), "draw with set {i} unbound or of another layout");
+        }
+        for s in p.streams() {
+            let size = self.streams.get(s.location as usize).copied().flatten();
+            let size = size.unwrap_or_else(|| panic!("draw without vertex stream {}", s.location));
+            assert!(
+                (max_vertex + 1) * u64::from(s.stride) <= size,
+                "stream {} holds fewer than {} vertices",
+                s.location,
+                max_vertex + 1
+            );
         }
     }
 
-    /// Writes the end stamp of slot `i`, after all work in `cmd`.
-    pub fn end(&self, ctx: &Context, cmd: vk::CommandBuffer, i: u32) {
-        let i = i % self.slots;
-        // SAFETY: as in `begin`.
-        unsafe { ctx.device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::BOTTOM_OF_PIPE, self.pool, i * 2 + 1) };
+    /// Draws `vertices` non-indexed vertices, instances `instances`.
+    pub fn draw(&mut self, vertices: u32, instances: std::ops::Range<u32>) {
+        if vertices == 0 || instances.is_empty() {
+            return;
+        }
+        self.check_draw(u64::from(vertices) - 1);
+        // SAFETY: state checked above.
+        unsafe { self.enc.device().cmd_draw(self.enc.cmd, vertices, instances.len() as u32, 0, instances.start) };
     }
 
-    /// Milliseconds between the two stamps of slot `i` (the submission must have completed).
-    pub fn read_ms(&self, ctx: &Context, i: u32) -> Result<f64> {
-        let i = i % self.slots;
-        let mut data = [0u64; 2];
-        // SAFETY: both queries were written by a completed submission.
+    /// Draws `indices` of the bound index buffer, instances `instances`.
+    pub fn draw_indexed(&mut self, indices: std::ops::Range<u32>, instances: std::ops::Range<u32>) {
+        if indices.is_empty() || instances.is_empty() {
+            return;
+        }
+        let ib = self.index.expect("indexed draw without an index buffer");
+        assert!(indices.end <= ib.count(), "indices {indices:?} of {}", ib.count());
+        self.check_draw(u64::from(ib.max_index()));
+        // SAFETY: state and ranges checked above.
         unsafe {
-            ctx.device.get_query_pool_results(
-                self.pool,
-                i * 2,
-                &mut data,
-                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            self.enc.device().cmd_draw_indexed(
+                self.enc.cmd,
+                indices.len() as u32,
+                instances.len() as u32,
+                indices.start,
+                0,
+                instances.start,
             )
-        }
-        .map_err(vk_err("vkGetQueryPoolResults"))?;
-        let ticks = data[1].saturating_sub(data[0]) as f64;
-        Ok(ticks * ctx.info().timestamp_period_ns as f64 / 1.0e6)
-    }
-
-    /// Destroys the pool.
-    pub fn destroy(self, ctx: &Context) {
-        // SAFETY: no pending submission uses it.
-        unsafe { ctx.device.destroy_query_pool(self.pool, None) };
+        };
     }
 }

@@ -1,8 +1,9 @@
 //! Physical-device selection and the logical device.
 //!
 //! lamina needs Vulkan 1.3 with dynamic rendering and synchronization2 (so there are no
-//! render-pass or framebuffer objects to keep in sync with attachments) and a graphics queue
-//! with timestamps. Among the devices that qualify it prefers discrete, then integrated, then
+//! render-pass or framebuffer objects to keep in sync with attachments), timeline semaphores
+//! (one counter tells which submissions finished, so resources are destroyed exactly when the
+//! GPU is done with them) and a graphics queue with timestamps. Among the devices that qualify it prefers discrete, then integrated, then
 //! virtual, then CPU (lavapipe); a name substring from `--device` / `LAMINA_DEVICE` overrides.
 
 use std::ffi::CStr;
@@ -34,7 +35,7 @@ pub struct DeviceInfo {
 }
 
 /// A chosen physical device with its graphics queue family.
-pub(crate) struct Chosen {
+pub(super) struct Chosen {
     pub physical: vk::PhysicalDevice,
     /// Preference rank of the device type (0 = discrete … 4 = other).
     pub rank: u32,
@@ -66,7 +67,8 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
     let mut driver = vk::PhysicalDeviceDriverProperties::default();
     let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
     let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
-    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+    let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13).push_next(&mut f12);
     // SAFETY: `pd` came from this instance; the out structs are valid for writing.
     let families = unsafe {
         raw.get_physical_device_properties2(pd, &mut props2);
@@ -81,6 +83,9 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
     }
     if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
         return Err(format!("{name}: lacks dynamicRendering or synchronization2"));
+    }
+    if f12.timeline_semaphore == vk::FALSE {
+        return Err(format!("{name}: lacks timelineSemaphore"));
     }
     let queue_family = families
         .iter()
@@ -112,7 +117,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
 
 /// Picks the best qualifying device, or the first whose name contains `wanted`
 /// (case-insensitive).
-pub(crate) fn choose(instance: &Instance, wanted: Option<&str>) -> Result<Chosen> {
+pub(super) fn choose(instance: &Instance, wanted: Option<&str>) -> Result<Chosen> {
     // SAFETY: enumeration on a live instance.
     let devices = unsafe { instance.raw.enumerate_physical_devices() }.map_err(vk_err("vkEnumeratePhysicalDevices"))?;
     if devices.is_empty() {
@@ -140,7 +145,7 @@ pub(crate) fn choose(instance: &Instance, wanted: Option<&str>) -> Result<Chosen
 }
 
 /// Creates the logical device with one graphics queue and the features lamina uses.
-pub(crate) fn create_device(instance: &Instance, chosen: &Chosen) -> Result<(ash::Device, vk::Queue)> {
+pub(super) fn create_device(instance: &Instance, chosen: &Chosen) -> Result<(ash::Device, vk::Queue)> {
     let priorities = [1.0];
     let queues =
         [vk::DeviceQueueCreateInfo::default().queue_family_index(chosen.queue_family).queue_priorities(&priorities)];
@@ -149,8 +154,12 @@ pub(crate) fn create_device(instance: &Instance, chosen: &Chosen) -> Result<(ash
         .dynamic_rendering(true)
         .synchronization2(true)
         .maintenance4(chosen.maintenance4);
-    let info =
-        vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_features(&features).push_next(&mut f13);
+    let mut f12 = vk::PhysicalDeviceVulkan12Features::default().timeline_semaphore(true);
+    let info = vk::DeviceCreateInfo::default()
+        .queue_create_infos(&queues)
+        .enabled_features(&features)
+        .push_next(&mut f13)
+        .push_next(&mut f12);
     // SAFETY: the physical device belongs to this instance; features were checked in `describe`.
     let device =
         unsafe { instance.raw.create_device(chosen.physical, &info, None) }.map_err(vk_err("vkCreateDevice"))?;

@@ -6,8 +6,8 @@
 //! messages about instance creation and destruction are counted too.
 
 use std::ffi::{CStr, c_void};
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::{Arc, Mutex};
 
 use ash::vk;
 
@@ -15,7 +15,11 @@ use crate::error::{Error, Result, vk_err};
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
-/// Counts of validation-layer messages since the instance was created (or last reset).
+/// Counts of validation-layer messages since the instance was created.
+///
+/// Shared (`Arc`) so a caller can keep reading it after the renderer is gone: the layer's
+/// object tracker reports every Vulkan object still alive when the device and the instance
+/// are destroyed, so "zero messages after teardown" is the leak check for Vulkan objects.
 #[derive(Default, Debug)]
 pub struct ValidationCounters {
     errors: AtomicU32,
@@ -62,7 +66,8 @@ unsafe extern "system" fn debug_callback(
     user: *mut c_void,
 ) -> vk::Bool32 {
     // SAFETY: the layer passes a valid callback-data pointer for the duration of the call,
-    // and `user` is the `ValidationCounters` box that outlives the messenger (see Drop).
+    // and `user` points into the `ValidationCounters` Arc the instance holds until after
+    // vkDestroyInstance (see Drop), so it outlives both messengers.
     let (text, counters) = unsafe {
         let msg = (*data).message_as_c_str().map(|s| s.to_string_lossy().into_owned());
         (msg.unwrap_or_default(), &*(user as *const ValidationCounters))
@@ -78,17 +83,17 @@ unsafe extern "system" fn debug_callback(
 }
 
 /// Owns the loader entry, the instance and (when validation is on) the messenger.
-pub struct Instance {
+pub(crate) struct Instance {
     /// Never read, but owning it keeps `libvulkan.so.1` loaded for the instance's lifetime.
     #[allow(dead_code)]
     entry: ash::Entry,
-    pub(crate) raw: ash::Instance,
+    pub(super) raw: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-    counters: Box<ValidationCounters>,
+    counters: Arc<ValidationCounters>,
     validation: bool,
 }
 
-fn messenger_info(counters: &ValidationCounters) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
+fn messenger_info(counters: &Arc<ValidationCounters>) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
     vk::DebugUtilsMessengerCreateInfoEXT::default()
         .message_severity(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR)
         .message_type(
@@ -97,21 +102,19 @@ fn messenger_info(counters: &ValidationCounters) -> vk::DebugUtilsMessengerCreat
                 | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
         )
         .pfn_user_callback(Some(debug_callback))
-        .user_data(counters as *const ValidationCounters as *mut c_void)
+        .user_data(Arc::as_ptr(counters) as *mut c_void)
 }
 
 impl Instance {
     /// Creates a Vulkan 1.3 instance. With `validation`, the Khronos layer is enabled with
     /// synchronization validation, and its absence is an error naming the Debian package.
-    pub fn new(validation: bool, extra_extensions: &[*const std::ffi::c_char]) -> Result<Self> {
+    pub(super) fn new(validation: bool, extra_extensions: &[*const std::ffi::c_char]) -> Result<Self> {
         // SAFETY: loading the system loader library; no Vulkan calls happen before it succeeds.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| Error::Loader(e.to_string()))?;
         if validation && !layer_present(&entry)? {
-            return Err(Error::NoDevice(
-                "validation requested but VK_LAYER_KHRONOS_validation is not installed; on Debian install `vulkan-validationlayers` (or set LAMINA_VALIDATION=0)".into(),
-            ));
+            return Err(Error::ValidationLayerMissing);
         }
-        let counters = Box::<ValidationCounters>::default();
+        let counters = Arc::<ValidationCounters>::default();
         let app = vk::ApplicationInfo::default()
             .application_name(c"lamina")
             .engine_name(c"lamina")
@@ -158,23 +161,23 @@ impl Instance {
     }
 
     /// Whether the validation layer is active.
-    pub fn validation_enabled(&self) -> bool {
+    pub(super) fn validation_enabled(&self) -> bool {
         self.validation
     }
 
     /// The live message counters.
-    pub fn counters(&self) -> &ValidationCounters {
+    pub(super) fn counters(&self) -> &Arc<ValidationCounters> {
         &self.counters
     }
 
     /// Whether debug-utils (object names) is available.
-    pub(crate) fn debug_utils(&self) -> bool {
+    pub(super) fn debug_utils(&self) -> bool {
         self.debug.is_some()
     }
 }
 
 /// The message for a machine with a loader but no driver at all.
-pub(crate) fn no_driver_message() -> String {
+pub(super) fn no_driver_message() -> String {
     "no Vulkan driver found; on Debian install `mesa-vulkan-drivers` for lavapipe (Mesa's CPU Vulkan driver)".into()
 }
 

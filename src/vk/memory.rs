@@ -1,21 +1,25 @@
 //! Buffers and images with their memory, through gpu-allocator.
 //!
-//! Resources are destroyed explicitly (`Context::destroy_buffer`, `destroy_image`) by their
-//! owner, because destruction must be ordered after the GPU's last use, which only the owner
-//! knows. The price of explicit destruction is the risk of a leak (kajiya's staging-buffer
-//! story), so [`Context::allocation_report`] is asserted to be empty by the tests after every
-//! render.
+//! Both own their lifetime: dropping one retires its handles and memory to the context,
+//! which destroys them once the GPU has finished every submission made before the drop (see
+//! [`super::context`]). Descriptor sets keep what they point at alive through the same shared
+//! inner object, so a set can never refer to a destroyed buffer or image. gpu-allocator's
+//! report is empty again after teardown — the tests assert it after every render.
+
+use std::ptr::NonNull;
+use std::sync::Arc;
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
 use super::Context;
+use super::context::{Garbage, Shared};
 use crate::error::{Error, Result, vk_err};
 
 /// What to create a [`Buffer`] with.
 #[derive(Clone, Debug)]
-pub struct BufferDesc {
+pub(crate) struct BufferDesc {
     /// Size in bytes (non-zero).
     pub size: u64,
     /// Vulkan usage flags.
@@ -39,38 +43,93 @@ impl BufferDesc {
     }
 }
 
-/// A buffer and its memory.
-pub struct Buffer {
-    /// The Vulkan handle.
-    pub raw: vk::Buffer,
-    /// Size in bytes.
-    pub size: u64,
-    allocation: Allocation,
+/// The shared part of a buffer: its handle and memory, kept alive by the buffer and by every
+/// descriptor set pointing at it.
+pub(super) struct BufferInner {
+    shared: Arc<Shared>,
+    pub(super) raw: vk::Buffer,
+    pub(super) size: u64,
+    allocation: Option<Allocation>,
 }
+
+impl Drop for BufferInner {
+    fn drop(&mut self) {
+        if let Some(a) = self.allocation.take() {
+            self.shared.retire(Garbage::Buffer(self.raw, a));
+        }
+    }
+}
+
+/// A buffer and its memory. Host-visible buffers are mapped for their whole life.
+pub(crate) struct Buffer {
+    inner: Arc<BufferInner>,
+    /// The mapping of a host-visible buffer (gpu-allocator maps persistently).
+    mapped: Option<NonNull<u8>>,
+    usage: vk::BufferUsageFlags,
+}
+
+// SAFETY: the only non-Send/Sync field is the mapping pointer, which points into memory this
+// buffer owns for as long as it lives; writing through it needs `&mut self`.
+unsafe impl Send for Buffer {}
+// SAFETY: as above; `&self` methods only copy out of the mapping.
+unsafe impl Sync for Buffer {}
 
 impl Buffer {
-    /// The mapped bytes of a host-visible buffer.
-    pub fn mapped(&self) -> Option<&[u8]> {
-        self.allocation.mapped_slice()
+    /// Size in bytes.
+    pub fn size(&self) -> u64 {
+        self.inner.size
     }
-    /// Writes `bytes` at `offset` into a host-visible buffer.
+
+    /// The usage it was created with.
+    pub fn usage(&self) -> vk::BufferUsageFlags {
+        self.usage
+    }
+
+    /// Writes `bytes` at `offset` into a host-visible buffer. A buffer the GPU may be reading
+    /// gets undefined contents there (not unsafety): write per-frame data into per-frame
+    /// buffers.
     pub fn write(&mut self, offset: usize, bytes: &[u8]) -> Result<()> {
-        let size = self.size;
-        let slice = self
-            .allocation
-            .mapped_slice_mut()
-            .ok_or_else(|| Error::invalid("buffer write", "buffer is not host-visible"))?;
-        let dst = slice.get_mut(offset..offset + bytes.len()).ok_or_else(|| {
-            Error::invalid("buffer write", format!("{} bytes at {offset} overflow a {size}-byte buffer", bytes.len()))
-        })?;
-        dst.copy_from_slice(bytes);
+        let ptr = self.mapped.ok_or_else(|| Error::invalid("buffer write", "buffer is not host-visible"))?;
+        self.check_range(offset, bytes.len(), "write")?;
+        // SAFETY: the range is inside the mapping, which lives as long as `self`; `&mut self`
+        // excludes any other host access through this buffer.
+        unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.as_ptr().add(offset), bytes.len()) };
         Ok(())
+    }
+
+    /// Copies `out.len()` bytes at `offset` out of a host-visible buffer (after the
+    /// submission that wrote them has finished).
+    pub fn read(&self, offset: usize, out: &mut [u8]) -> Result<()> {
+        let ptr = self.mapped.ok_or_else(|| Error::invalid("buffer read", "buffer is not host-visible"))?;
+        self.check_range(offset, out.len(), "read")?;
+        // SAFETY: the range is inside the mapping, which lives as long as `self`.
+        unsafe { std::ptr::copy_nonoverlapping(ptr.as_ptr().add(offset), out.as_mut_ptr(), out.len()) };
+        Ok(())
+    }
+
+    fn check_range(&self, offset: usize, len: usize, what: &str) -> Result<()> {
+        let size = self.inner.size;
+        if offset.checked_add(len).is_none_or(|end| end as u64 > size) {
+            return Err(Error::invalid(
+                "buffer access",
+                format!("{what} of {len} bytes at {offset} overflows a {size}-byte buffer"),
+            ));
+        }
+        Ok(())
+    }
+
+    pub(super) fn raw(&self) -> vk::Buffer {
+        self.inner.raw
+    }
+
+    pub(super) fn keep_alive(&self) -> Arc<BufferInner> {
+        self.inner.clone()
     }
 }
 
-/// What to create an [`Image`] with (2D, optionally cube-compatible later).
-#[derive(Clone, Debug)]
-pub struct ImageDesc {
+/// What to create an [`Image`] with: 2D, with array layers (6 and `cube` for a cube map).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct ImageDesc {
     /// Texel format.
     pub format: vk::Format,
     /// Width and height.
@@ -79,57 +138,88 @@ pub struct ImageDesc {
     pub mip_levels: u32,
     /// Usage flags.
     pub usage: vk::ImageUsageFlags,
-    /// Array layers: 1, or 6 for a cube map.
+    /// Array layers.
     pub layers: u32,
+    /// Viewed as a cube map (six layers).
+    pub cube: bool,
 }
 
 impl ImageDesc {
     /// A single-level 2D image.
     pub fn new_2d(format: vk::Format, extent: [u32; 2], usage: vk::ImageUsageFlags) -> Self {
-        Self { format, extent, mip_levels: 1, usage, layers: 1 }
+        Self { format, extent, mip_levels: 1, usage, layers: 1, cube: false }
     }
     /// A single-level cube map (six square layers, viewed as a cube).
     pub fn new_cube(format: vk::Format, size: u32, usage: vk::ImageUsageFlags) -> Self {
-        Self { format, extent: [size, size], mip_levels: 1, usage, layers: 6 }
-    }
-    /// Whether this is a cube map.
-    pub fn is_cube(&self) -> bool {
-        self.layers == 6
+        Self { format, extent: [size, size], mip_levels: 1, usage, layers: 6, cube: true }
     }
     /// Sets the mip count.
     pub fn mip_levels(mut self, n: u32) -> Self {
         self.mip_levels = n.max(1);
         self
     }
-}
-
-/// An image, its memory and a view of all its levels.
-pub struct Image {
-    /// The Vulkan handle.
-    pub raw: vk::Image,
-    /// A view of every mip level.
-    pub view: vk::ImageView,
-    /// What it was created with.
-    pub desc: ImageDesc,
-    allocation: Allocation,
-}
-
-impl Image {
-    /// The aspect its view covers.
+    /// The aspect of its format.
     pub fn aspect(&self) -> vk::ImageAspectFlags {
-        aspect_of(self.desc.format)
+        aspect_of(self.format)
     }
     /// The subresource range covering the whole image.
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
         vk::ImageSubresourceRange::default()
             .aspect_mask(self.aspect())
-            .level_count(self.desc.mip_levels)
-            .layer_count(self.desc.layers)
+            .level_count(self.mip_levels)
+            .layer_count(self.layers)
+    }
+}
+
+/// The shared part of an image: handle, view and memory.
+pub(super) struct ImageInner {
+    shared: Arc<Shared>,
+    pub(super) raw: vk::Image,
+    pub(super) view: vk::ImageView,
+    pub(super) desc: ImageDesc,
+    allocation: Option<Allocation>,
+}
+
+impl Drop for ImageInner {
+    fn drop(&mut self) {
+        if let Some(a) = self.allocation.take() {
+            self.shared.retire(Garbage::Image(self.raw, self.view, a));
+        }
+    }
+}
+
+/// An image, its memory and a view of all its levels and layers. Clones share the image.
+#[derive(Clone)]
+pub(crate) struct Image {
+    inner: Arc<ImageInner>,
+}
+
+impl Image {
+    /// What it was created with.
+    pub fn desc(&self) -> &ImageDesc {
+        &self.inner.desc
+    }
+
+    /// Width and height.
+    pub fn extent(&self) -> [u32; 2] {
+        self.inner.desc.extent
+    }
+
+    pub(super) fn raw(&self) -> vk::Image {
+        self.inner.raw
+    }
+
+    pub(super) fn view(&self) -> vk::ImageView {
+        self.inner.view
+    }
+
+    pub(super) fn keep_alive(&self) -> Arc<ImageInner> {
+        self.inner.clone()
     }
 }
 
 /// Depth formats get the depth aspect; everything else colour.
-pub fn aspect_of(format: vk::Format) -> vk::ImageAspectFlags {
+pub(crate) fn aspect_of(format: vk::Format) -> vk::ImageAspectFlags {
     match format {
         vk::Format::D32_SFLOAT | vk::Format::D16_UNORM => vk::ImageAspectFlags::DEPTH,
         _ => vk::ImageAspectFlags::COLOR,
@@ -144,9 +234,8 @@ impl Context {
         location: MemoryLocation,
         linear: bool,
     ) -> Result<Allocation> {
-        let mut guard = self.allocator.lock().unwrap_or_else(|p| p.into_inner());
-        let allocator = guard.as_mut().ok_or_else(|| Error::invalid("allocator", "used after shutdown"))?;
-        allocator
+        self.shared
+            .allocator()
             .allocate(&AllocationCreateDesc {
                 name,
                 requirements,
@@ -157,57 +246,44 @@ impl Context {
             .map_err(|source| Error::Alloc { name: name.into(), source })
     }
 
-    fn free(&self, allocation: Allocation) {
-        let mut guard = self.allocator.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some(a) = guard.as_mut() {
-            if let Err(e) = a.free(allocation) {
-                log::error!("freeing GPU memory failed: {e}");
-            }
-        }
-    }
-
-    /// Creates a named buffer with memory bound.
+    /// Creates a named buffer with memory bound (mapped when host-visible).
     pub fn create_buffer(&self, name: &str, desc: &BufferDesc) -> Result<Buffer> {
         if desc.size == 0 {
             return Err(Error::invalid("buffer size", format!("`{name}` has size 0")));
         }
         let info = vk::BufferCreateInfo::default().size(desc.size).usage(desc.usage);
+        let d = self.device();
         // SAFETY: valid create info on a live device.
-        let raw = unsafe { self.device.create_buffer(&info, None) }.map_err(vk_err("vkCreateBuffer"))?;
+        let raw = unsafe { d.create_buffer(&info, None) }.map_err(vk_err("vkCreateBuffer"))?;
         // SAFETY: `raw` was just created from this device.
-        let req = unsafe { self.device.get_buffer_memory_requirements(raw) };
+        let req = unsafe { d.get_buffer_memory_requirements(raw) };
         let allocation = match self.allocate(name, req, desc.location, true) {
             Ok(a) => a,
             Err(e) => {
                 // SAFETY: unused, unbound buffer.
-                unsafe { self.device.destroy_buffer(raw, None) };
+                unsafe { d.destroy_buffer(raw, None) };
                 return Err(e);
             }
         };
         // SAFETY: the allocation satisfies `req` and is not bound to anything else.
-        let bound = unsafe { self.device.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) };
-        let buffer = Buffer { raw, size: desc.size, allocation };
-        if let Err(r) = bound {
-            self.destroy_buffer(buffer);
-            return Err(Error::Vk { call: "vkBindBufferMemory", result: r });
-        }
+        let bound = unsafe { d.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) };
+        let mapped = allocation.mapped_ptr().map(|p| p.cast::<u8>());
+        let inner = BufferInner { shared: self.shared.clone(), raw, size: desc.size, allocation: Some(allocation) };
+        // From here on, dropping `inner` retires the buffer and its memory.
+        bound.map_err(vk_err("vkBindBufferMemory"))?;
         self.set_name(raw, name);
-        Ok(buffer)
+        Ok(Buffer { inner: Arc::new(inner), mapped, usage: desc.usage })
     }
 
-    /// Destroys a buffer the GPU no longer uses, and frees its memory.
-    pub fn destroy_buffer(&self, buffer: Buffer) {
-        // SAFETY: the caller guarantees the GPU is done with it.
-        unsafe { self.device.destroy_buffer(buffer.raw, None) };
-        self.free(buffer.allocation);
-    }
-
-    /// Creates a named, device-local 2D image with a view of all levels.
+    /// Creates a named, device-local 2D (or cube) image with a view of all levels and layers.
     pub fn create_image(&self, name: &str, desc: &ImageDesc) -> Result<Image> {
         let [w, h] = desc.extent;
         let max = self.info().max_image_dimension_2d;
         if w == 0 || h == 0 || w > max || h > max {
             return Err(Error::invalid("image size", format!("`{name}` is {w}x{h}; allowed 1..={max}")));
+        }
+        if desc.cube && (desc.layers != 6 || w != h) {
+            return Err(Error::invalid("image", format!("cube map `{name}` needs 6 square layers")));
         }
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
@@ -215,55 +291,78 @@ impl Context {
             .extent(vk::Extent3D { width: w, height: h, depth: 1 })
             .mip_levels(desc.mip_levels)
             .array_layers(desc.layers)
-            .flags(if desc.is_cube() { vk::ImageCreateFlags::CUBE_COMPATIBLE } else { vk::ImageCreateFlags::empty() })
+            .flags(if desc.cube { vk::ImageCreateFlags::CUBE_COMPATIBLE } else { vk::ImageCreateFlags::empty() })
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
             .initial_layout(vk::ImageLayout::UNDEFINED);
+        let d = self.device();
         // SAFETY: valid create info on a live device.
-        let raw = unsafe { self.device.create_image(&info, None) }.map_err(vk_err("vkCreateImage"))?;
+        let raw = unsafe { d.create_image(&info, None) }.map_err(vk_err("vkCreateImage"))?;
         // SAFETY: `raw` was just created from this device.
-        let req = unsafe { self.device.get_image_memory_requirements(raw) };
+        let req = unsafe { d.get_image_memory_requirements(raw) };
         let allocation = match self.allocate(name, req, MemoryLocation::GpuOnly, false) {
             Ok(a) => a,
             Err(e) => {
                 // SAFETY: unused, unbound image.
-                unsafe { self.device.destroy_image(raw, None) };
+                unsafe { d.destroy_image(raw, None) };
                 return Err(e);
             }
         };
         // SAFETY: the allocation satisfies `req` and is not bound to anything else.
-        let bound = unsafe { self.device.bind_image_memory(raw, allocation.memory(), allocation.offset()) };
-        let mut image = Image { raw, view: vk::ImageView::null(), desc: desc.clone(), allocation };
-        if let Err(r) = bound {
-            self.destroy_image(image);
-            return Err(Error::Vk { call: "vkBindImageMemory", result: r });
-        }
+        let bound = unsafe { d.bind_image_memory(raw, allocation.memory(), allocation.offset()) };
+        let mut inner = ImageInner {
+            shared: self.shared.clone(),
+            raw,
+            view: vk::ImageView::null(),
+            desc: desc.clone(),
+            allocation: Some(allocation),
+        };
+        bound.map_err(vk_err("vkBindImageMemory"))?;
+        let view_type = match (desc.cube, desc.layers) {
+            (true, _) => vk::ImageViewType::CUBE,
+            (false, 1) => vk::ImageViewType::TYPE_2D,
+            (false, _) => vk::ImageViewType::TYPE_2D_ARRAY,
+        };
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
-            .view_type(if desc.is_cube() { vk::ImageViewType::CUBE } else { vk::ImageViewType::TYPE_2D })
+            .view_type(view_type)
             .format(desc.format)
-            .subresource_range(image.full_range());
-        // SAFETY: the image is bound and the range is within it.
-        match unsafe { self.device.create_image_view(&view_info, None) } {
-            Ok(v) => image.view = v,
-            Err(r) => {
-                self.destroy_image(image);
-                return Err(Error::Vk { call: "vkCreateImageView", result: r });
-            }
-        }
+            .subresource_range(desc.full_range());
+        // SAFETY: the image is bound and the range is within it. A null view is ignored when
+        // `inner` is retired after a failure here.
+        inner.view = unsafe { d.create_image_view(&view_info, None) }.map_err(vk_err("vkCreateImageView"))?;
         self.set_name(raw, name);
-        self.set_name(image.view, &format!("{name} view"));
-        Ok(image)
+        self.set_name(inner.view, &format!("{name} view"));
+        Ok(Image { inner: Arc::new(inner) })
+    }
+}
+
+/// A buffer of 32-bit triangle-list indices that knows how many it holds and the largest:
+/// a draw checks both against what it binds, so no index can fetch past a vertex buffer.
+pub(crate) struct IndexBuffer {
+    pub(super) buffer: Buffer,
+    count: u32,
+    max_index: u32,
+}
+
+impl IndexBuffer {
+    pub(super) fn new(buffer: Buffer, indices: &[u32]) -> Self {
+        Self { buffer, count: indices.len() as u32, max_index: indices.iter().copied().max().unwrap_or(0) }
     }
 
-    /// Destroys an image the GPU no longer uses, its view, and frees its memory.
-    pub fn destroy_image(&self, image: Image) {
-        // SAFETY: the caller guarantees the GPU is done with it; a null view is ignored.
-        unsafe {
-            self.device.destroy_image_view(image.view, None);
-            self.device.destroy_image(image.raw, None);
-        }
-        self.free(image.allocation);
+    /// Number of indices.
+    pub fn count(&self) -> u32 {
+        self.count
+    }
+
+    /// The largest index.
+    pub fn max_index(&self) -> u32 {
+        self.max_index
+    }
+
+    /// Bytes of index data.
+    pub fn size(&self) -> u64 {
+        self.buffer.size()
     }
 }

@@ -1,179 +1,75 @@
-//! Thin, safe-by-construction wrappers over `ash`.
+//! The Vulkan layer: thin wrappers over `ash` that own their lifetime and record through
+//! typed encoders. Nothing here knows what a material is.
 //!
-//! Nothing here knows what a material is: this layer creates, names, records and destroys
-//! Vulkan objects. [`Context`] owns the instance, the device, the allocator and a command
-//! pool, and tears them down in the reverse order of creation.
+//! One module per lifetime or concept, after wgpu-hal's Vulkan backend:
+//!
+//! | module | holds |
+//! | --- | --- |
+//! | [`instance`] | the instance, the validation layer and the messenger that counts its messages |
+//! | [`device`] | physical-device choice and the logical device's features |
+//! | [`context`] | the device's lifetime: queue, allocator, command pool, the submission counter, deferred destruction |
+//! | [`memory`] | buffers, index buffers and images with their memory |
+//! | [`descriptor`] | samplers, set layouts, immutable descriptor sets |
+//! | [`pipeline`] | pipeline layouts, graphics pipelines, the on-disk pipeline cache |
+//! | [`command`] | the encoder and the render pass: every command `render/` records |
+//! | [`upload`] | staging uploads in one submission, mip chains by blits |
+//! | [`query`] | timestamp queries |
+//! | [`shader`] | GLSL → SPIR-V with shaderc, cached in memory and on disk |
+//! | [`conv`] | translations to Vulkan enums and flags |
+//!
+//! The raw `ash::Device` and command buffers never leave this module: `render/` creates
+//! resources through [`Context`] and records through [`command::Encoder`]. Everything that
+//! can be misused from there is either prevented by lifetimes and ownership or checked before
+//! the driver sees it (see [`command`] for the list).
 
-pub mod command;
-pub mod descriptor;
-pub mod device;
-pub mod instance;
-pub mod memory;
-pub mod pipeline;
-pub mod shader;
+pub(crate) mod command;
+pub(crate) mod context;
+pub(crate) mod conv;
+pub(crate) mod descriptor;
+pub(crate) mod device;
+pub(crate) mod instance;
+pub(crate) mod memory;
+pub(crate) mod pipeline;
+pub(crate) mod query;
+pub(crate) mod shader;
+pub(crate) mod upload;
 
-use std::sync::Mutex;
-
-use ash::vk;
-use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
-
+pub(crate) use context::{Context, ContextDesc, SubmissionIndex};
 pub use device::DeviceInfo;
 pub use instance::ValidationCounters;
+pub use shader::default_cache_dir;
 
-use crate::error::{Error, Result, vk_err};
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-/// How to create a [`Context`].
-#[derive(Clone, Debug, Default)]
-pub struct ContextDesc {
-    /// Enable the Khronos validation layer. `None`: `LAMINA_VALIDATION` decides, else on in
-    /// debug builds and off in release builds.
-    pub validation: Option<bool>,
-    /// Substring of the device name to pick; `None`: `LAMINA_DEVICE`, else the best device.
-    pub device: Option<String>,
-}
-
-impl ContextDesc {
-    fn resolve_validation(&self) -> bool {
-        if let Some(v) = self.validation {
-            return v;
-        }
-        match std::env::var("LAMINA_VALIDATION").as_deref() {
-            Ok("0") | Ok("false") | Ok("off") => false,
-            Ok(_) => true,
-            Err(_) => cfg!(debug_assertions),
-        }
-    }
-}
-
-/// The device-level state every other `vk` object is created from.
-pub struct Context {
-    // Field order is irrelevant: Drop below destroys explicitly, in dependency order.
-    pub(crate) instance: instance::Instance,
-    pub(crate) physical: vk::PhysicalDevice,
-    pub(crate) device: ash::Device,
-    pub(crate) queue: vk::Queue,
-    pub(crate) allocator: Mutex<Option<Allocator>>,
-    pub(crate) command_pool: vk::CommandPool,
-    debug_utils: Option<ash::ext::debug_utils::Device>,
-    info: DeviceInfo,
-}
-
-impl Context {
-    /// Creates the instance, picks a device and creates it with the allocator.
-    pub fn new(desc: &ContextDesc) -> Result<Self> {
-        let instance = instance::Instance::new(desc.resolve_validation(), &[])?;
-        let wanted = desc.device.clone().or_else(|| std::env::var("LAMINA_DEVICE").ok());
-        let chosen = device::choose(&instance, wanted.as_deref())?;
-        let (device, queue) = device::create_device(&instance, &chosen)?;
-        let debug_utils = instance.debug_utils().then(|| ash::ext::debug_utils::Device::new(&instance.raw, &device));
-        let allocator = Allocator::new(&AllocatorCreateDesc {
-            instance: instance.raw.clone(),
-            device: device.clone(),
-            physical_device: chosen.physical,
-            debug_settings: Default::default(),
-            buffer_device_address: false,
-            allocation_sizes: Default::default(),
-        });
-        let allocator = match allocator {
-            Ok(a) => a,
-            Err(e) => {
-                // SAFETY: nothing was created from the device yet.
-                unsafe { device.destroy_device(None) };
-                return Err(Error::Alloc { name: "allocator".into(), source: e });
+    /// The leak check for Vulkan objects works: an object created and never destroyed is
+    /// reported by the validation layer's object tracker when the device is destroyed, and the
+    /// counters (shared) can still be read afterwards.
+    #[test]
+    fn a_leaked_vulkan_object_is_reported_at_teardown() {
+        let ctx = match Context::new(&ContextDesc { validation: Some(true), device: None }) {
+            Ok(c) => c,
+            Err(e @ (crate::Error::NoDevice(_) | crate::Error::Loader(_) | crate::Error::ValidationLayerMissing))
+                if std::env::var("LAMINA_REQUIRE_GPU").as_deref() != Ok("1") =>
+            {
+                eprintln!("SKIPPED a_leaked_vulkan_object_is_reported_at_teardown: {e}");
+                return;
             }
+            Err(e) => panic!("{e}"),
         };
-        let pool_info = vk::CommandPoolCreateInfo::default()
-            .queue_family_index(chosen.queue_family)
-            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        // SAFETY: valid device and family.
-        let command_pool =
-            unsafe { device.create_command_pool(&pool_info, None) }.map_err(vk_err("vkCreateCommandPool"))?;
-        let ctx = Self {
-            instance,
-            physical: chosen.physical,
-            device,
-            queue,
-            allocator: Mutex::new(Some(allocator)),
-            command_pool,
-            debug_utils,
-            info: chosen.info,
-        };
-        ctx.set_name(ctx.command_pool, "lamina command pool");
-        ctx.set_name(ctx.queue, "lamina graphics queue");
-        Ok(ctx)
-    }
-
-    /// The chosen device's description.
-    pub fn info(&self) -> &DeviceInfo {
-        &self.info
-    }
-
-    /// Validation message counters (all zero when validation is off).
-    pub fn validation(&self) -> &ValidationCounters {
-        self.instance.counters()
-    }
-
-    /// Whether the validation layer is on.
-    pub fn validation_enabled(&self) -> bool {
-        self.instance.validation_enabled()
-    }
-
-    /// The raw `ash` device, for callers that record their own commands.
-    pub fn device(&self) -> &ash::Device {
-        &self.device
-    }
-
-    /// Gives `handle` a debug name, so validation messages name the object.
-    pub fn set_name<H: vk::Handle>(&self, handle: H, name: &str) {
-        let Some(du) = &self.debug_utils else { return };
-        let Ok(cname) = std::ffi::CString::new(name) else { return };
-        let info = vk::DebugUtilsObjectNameInfoEXT::default().object_handle(handle).object_name(&cname);
-        // SAFETY: `handle` is a live object of this device; naming failure is harmless.
-        let _ = unsafe { du.set_debug_utils_object_name(&info) };
-    }
-
-    /// Bytes currently allocated through gpu-allocator, and the number of live allocations.
-    /// After every resource of a render is destroyed this must be `(0, 0)`: the leak check.
-    pub fn allocation_report(&self) -> (u64, usize) {
-        let guard = self.allocator.lock().unwrap_or_else(|p| p.into_inner());
-        guard.as_ref().map_or((0, 0), |a| {
-            let r = a.generate_report();
-            (r.total_allocated_bytes, r.allocations.len())
-        })
-    }
-
-    /// Whether `format` supports `features` with optimal tiling.
-    pub fn format_supports(&self, format: vk::Format, features: vk::FormatFeatureFlags) -> bool {
-        // SAFETY: query on a physical device of this instance.
-        let props = unsafe { self.instance.raw.get_physical_device_format_properties(self.physical, format) };
-        props.optimal_tiling_features.contains(features)
-    }
-
-    /// Blocks until the device is idle (before destroying resources it may still use).
-    pub fn wait_idle(&self) -> Result<()> {
-        // SAFETY: plain device call.
-        unsafe { self.device.device_wait_idle() }.map_err(vk_err("vkDeviceWaitIdle"))
-    }
-}
-
-impl Drop for Context {
-    fn drop(&mut self) {
-        // SAFETY: owners of buffers/images destroy them before the context (Renderer's Drop);
-        // after waiting for idle, pool → allocator → device → instance is the reverse of creation.
-        unsafe {
-            let _ = self.device.device_wait_idle();
-            self.device.destroy_command_pool(self.command_pool, None);
-        }
-        let allocator = self.allocator.get_mut().map(|a| a.take()).unwrap_or_else(|p| p.into_inner().take());
-        if let Some(a) = &allocator {
-            let live = a.generate_report().allocations.len();
-            if live > 0 {
-                log::error!("{live} GPU allocations leaked at shutdown");
-            }
-        }
-        drop(allocator);
-        // SAFETY: every child object of the device is gone.
-        unsafe { self.device.destroy_device(None) };
-        // `instance` drops after this body: messenger, then instance.
+        let counters = ctx.validation().clone();
+        let info = ash::vk::SamplerCreateInfo::default();
+        // SAFETY: a valid sampler, deliberately never destroyed.
+        let leaked = unsafe { ctx.device().create_sampler(&info, None) }.unwrap();
+        ctx.set_name(leaked, "deliberately leaked sampler");
+        assert_eq!(counters.errors(), 0);
+        drop(ctx);
+        assert!(counters.errors() > 0, "the object tracker did not report the leaked sampler");
+        assert!(
+            counters.messages().iter().any(|m| m.contains("deliberately leaked sampler")),
+            "{:?}",
+            counters.messages()
+        );
     }
 }

@@ -1,19 +1,23 @@
 //! Graphics pipelines for dynamic rendering, and a `VkPipelineCache` persisted on disk.
 //!
 //! Reversed Z is baked in: depth is cleared to 0 and compared with `GREATER`, matching the
-//! projection in `scene::Camera::projection`.
+//! projection in `scene::Camera::projection`. Viewport, scissor and front face are dynamic:
+//! the front face flips per draw for mirrored objects.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use ash::vk;
 
 use super::Context;
-use crate::error::{Result, vk_err};
+use super::context::{Garbage, Shared};
+use super::descriptor::SetLayout;
+use crate::error::{Error, Result, vk_err};
 
 /// One vertex stream: a separate buffer per attribute (position, normal, uv, tangent), so a
 /// variant that does not read an attribute simply does not bind its stream.
-#[derive(Clone, Copy, Debug)]
-pub struct VertexStream {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct VertexStream {
     /// Shader `location` and vertex-buffer binding number (the same, by convention).
     pub location: u32,
     /// Attribute format.
@@ -22,8 +26,22 @@ pub struct VertexStream {
     pub stride: u32,
 }
 
+/// Fixed-function state of a pipeline beyond its shaders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct RasterState {
+    /// Back-face culling or none.
+    pub cull: vk::CullModeFlags,
+    /// Depth writes (off for blended and sky draws).
+    pub depth_write: bool,
+    /// Depth comparison (GREATER for geometry with reversed Z; GREATER_OR_EQUAL for the sky
+    /// at depth 0).
+    pub depth_compare: vk::CompareOp,
+    /// "Over" blending on every colour attachment: `src·α + dst·(1 − α)`.
+    pub blend: bool,
+}
+
 /// What to create a graphics pipeline with.
-pub struct GraphicsPipelineDesc<'a> {
+pub(crate) struct GraphicsPipelineDesc<'a> {
     /// Debug name.
     pub name: &'a str,
     /// Vertex shader SPIR-V.
@@ -36,23 +54,82 @@ pub struct GraphicsPipelineDesc<'a> {
     pub color_formats: &'a [vk::Format],
     /// Depth attachment format.
     pub depth_format: vk::Format,
-    /// Back-face culling or none.
-    pub cull: vk::CullModeFlags,
-    /// Depth writes (off for blended and sky draws).
-    pub depth_write: bool,
-    /// Depth comparison (GREATER for geometry with reversed Z; GREATER_OR_EQUAL for the sky
-    /// at depth 0).
-    pub depth_compare: vk::CompareOp,
-    /// Premultiplied-free "over" blending: `src·α + dst·(1 − α)` on every colour attachment.
-    pub blend: bool,
-    /// Layout (sets + push constants).
-    pub layout: vk::PipelineLayout,
+    /// Culling, depth and blending.
+    pub raster: RasterState,
+    /// The layout: one set layout per set number.
+    pub layout: &'a PipelineLayout,
 }
 
-/// A `VkPipelineCache` loaded from and saved to a file.
-pub struct PipelineCache {
-    /// The Vulkan handle.
-    pub raw: vk::PipelineCache,
+struct PipelineLayoutInner {
+    shared: Arc<Shared>,
+    raw: vk::PipelineLayout,
+    sets: Vec<vk::DescriptorSetLayout>,
+    /// Held so the set-layout handles above stay unique while sets are checked against them.
+    _set_layouts: Vec<SetLayout>,
+}
+
+impl Drop for PipelineLayoutInner {
+    fn drop(&mut self) {
+        self.shared.retire(Garbage::PipelineLayout(self.raw));
+    }
+}
+
+/// A pipeline layout: set layouts by set number (no push constants). Clones share it.
+#[derive(Clone)]
+pub(crate) struct PipelineLayout {
+    inner: Arc<PipelineLayoutInner>,
+}
+
+impl PipelineLayout {
+    pub(super) fn raw(&self) -> vk::PipelineLayout {
+        self.inner.raw
+    }
+
+    /// The set layout of set `index`.
+    pub(super) fn set_layout(&self, index: u32) -> Option<vk::DescriptorSetLayout> {
+        self.inner.sets.get(index as usize).copied()
+    }
+
+    /// Number of sets.
+    pub(super) fn set_count(&self) -> u32 {
+        self.inner.sets.len() as u32
+    }
+}
+
+/// A graphics pipeline, its layout and the vertex streams it reads.
+pub(crate) struct Pipeline {
+    shared: Arc<Shared>,
+    raw: vk::Pipeline,
+    layout: PipelineLayout,
+    streams: Vec<VertexStream>,
+}
+
+impl Drop for Pipeline {
+    fn drop(&mut self) {
+        self.shared.retire(Garbage::Pipeline(self.raw));
+    }
+}
+
+impl Pipeline {
+    pub(super) fn raw(&self) -> vk::Pipeline {
+        self.raw
+    }
+
+    /// Its layout.
+    pub(super) fn layout(&self) -> &PipelineLayout {
+        &self.layout
+    }
+
+    /// The streams its vertex shader reads.
+    pub(super) fn streams(&self) -> &[VertexStream] {
+        &self.streams
+    }
+}
+
+/// A `VkPipelineCache` loaded from a file and written back (atomically) when dropped.
+pub(crate) struct PipelineCache {
+    shared: Arc<Shared>,
+    raw: vk::PipelineCache,
     path: Option<PathBuf>,
 }
 
@@ -62,24 +139,25 @@ impl PipelineCache {
     pub fn new(ctx: &Context, path: Option<PathBuf>) -> Result<Self> {
         let data = path.as_ref().and_then(|p| std::fs::read(p).ok()).unwrap_or_default();
         let info = vk::PipelineCacheCreateInfo::default().initial_data(&data);
+        let d = ctx.device();
         // SAFETY: initial data is either empty or a blob the driver validates by its header.
-        let raw = match unsafe { ctx.device.create_pipeline_cache(&info, None) } {
+        let raw = match unsafe { d.create_pipeline_cache(&info, None) } {
             Ok(c) => c,
-            Err(_) => {
-                // SAFETY: an empty cache.
-                unsafe { ctx.device.create_pipeline_cache(&vk::PipelineCacheCreateInfo::default(), None) }
-                    .map_err(vk_err("vkCreatePipelineCache"))?
-            }
+            // SAFETY: an empty cache.
+            Err(_) => unsafe { d.create_pipeline_cache(&vk::PipelineCacheCreateInfo::default(), None) }
+                .map_err(vk_err("vkCreatePipelineCache"))?,
         };
         ctx.set_name(raw, "lamina pipeline cache");
-        Ok(Self { raw, path })
+        Ok(Self { shared: ctx.shared.clone(), raw, path })
     }
+}
 
-    /// Writes the cache to its file (atomically) and destroys it.
-    pub fn save_and_destroy(self, ctx: &Context) {
+impl Drop for PipelineCache {
+    fn drop(&mut self) {
+        let d = &self.shared.device;
         if let Some(path) = &self.path {
-            // SAFETY: the cache is live and externally synchronised by `&mut Renderer`.
-            if let Ok(data) = unsafe { ctx.device.get_pipeline_cache_data(self.raw) } {
+            // SAFETY: the cache is live; `&mut self` means no pipeline creation uses it now.
+            if let Ok(data) = unsafe { d.get_pipeline_cache_data(self.raw) } {
                 let tmp = path.with_extension(format!("tmp{}", std::process::id()));
                 let ok = path
                     .parent()
@@ -91,80 +169,66 @@ impl PipelineCache {
                 }
             }
         }
-        // SAFETY: no pipeline creation is in flight.
-        unsafe { ctx.device.destroy_pipeline_cache(self.raw, None) };
+        // SAFETY: pipeline caches are used only during pipeline creation, never by the GPU.
+        unsafe { d.destroy_pipeline_cache(self.raw, None) };
+    }
+}
+
+/// A shader module destroyed when it goes out of scope (right after pipeline creation).
+struct ShaderModule<'a> {
+    device: &'a ash::Device,
+    raw: vk::ShaderModule,
+}
+
+impl Drop for ShaderModule<'_> {
+    fn drop(&mut self) {
+        // SAFETY: modules are needed only while the pipeline is created.
+        unsafe { self.device.destroy_shader_module(self.raw, None) };
     }
 }
 
 impl Context {
-    /// Creates a shader module; destroy it after pipeline creation.
-    pub fn create_shader_module(&self, name: &str, spirv: &[u32]) -> Result<vk::ShaderModule> {
+    fn shader_module(&self, name: &str, spirv: &[u32]) -> Result<ShaderModule<'_>> {
+        if spirv.first() != Some(&0x0723_0203) {
+            return Err(Error::invalid("shader", format!("`{name}` is not SPIR-V")));
+        }
         let info = vk::ShaderModuleCreateInfo::default().code(spirv);
-        // SAFETY: `spirv` is shaderc output for Vulkan 1.3.
-        let module =
-            unsafe { self.device.create_shader_module(&info, None) }.map_err(vk_err("vkCreateShaderModule"))?;
-        self.set_name(module, name);
-        Ok(module)
+        // SAFETY: `spirv` starts with the SPIR-V magic; it is shaderc output for Vulkan 1.3.
+        let raw = unsafe { self.device().create_shader_module(&info, None) }.map_err(vk_err("vkCreateShaderModule"))?;
+        self.set_name(raw, name);
+        Ok(ShaderModule { device: self.device(), raw })
     }
 
-    /// Creates a pipeline layout from set layouts and one push-constant range of `push_bytes`.
-    pub fn create_pipeline_layout(
-        &self,
-        name: &str,
-        sets: &[vk::DescriptorSetLayout],
-        push_bytes: u32,
-    ) -> Result<vk::PipelineLayout> {
-        let ranges = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
-            .size(push_bytes)];
-        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(sets).push_constant_ranges(if push_bytes > 0 {
-            &ranges
-        } else {
-            &[]
-        });
+    /// Creates a pipeline layout from set layouts (set `i` = `sets[i]`).
+    pub fn create_pipeline_layout(&self, name: &str, sets: &[&SetLayout]) -> Result<PipelineLayout> {
+        let raws: Vec<_> = sets.iter().map(|s| s.raw()).collect();
+        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&raws);
         // SAFETY: the set layouts are live.
-        let layout =
-            unsafe { self.device.create_pipeline_layout(&info, None) }.map_err(vk_err("vkCreatePipelineLayout"))?;
-        self.set_name(layout, name);
-        Ok(layout)
+        let raw =
+            unsafe { self.device().create_pipeline_layout(&info, None) }.map_err(vk_err("vkCreatePipelineLayout"))?;
+        self.set_name(raw, name);
+        let inner = PipelineLayoutInner {
+            shared: self.shared.clone(),
+            raw,
+            sets: raws,
+            _set_layouts: sets.iter().map(|s| (*s).clone()).collect(),
+        };
+        Ok(PipelineLayout { inner: Arc::new(inner) })
     }
 
     /// Creates a graphics pipeline for dynamic rendering with reversed-Z depth testing.
-    pub fn create_graphics_pipeline(
-        &self,
-        cache: &PipelineCache,
-        desc: &GraphicsPipelineDesc<'_>,
-    ) -> Result<vk::Pipeline> {
-        let vs = self.create_shader_module(&format!("{} vs", desc.name), desc.vertex)?;
-        let fs = match self.create_shader_module(&format!("{} fs", desc.name), desc.fragment) {
-            Ok(m) => m,
-            Err(e) => {
-                // SAFETY: unused module.
-                unsafe { self.device.destroy_shader_module(vs, None) };
-                return Err(e);
-            }
-        };
-        let result = self.build_pipeline(cache, desc, vs, fs);
-        // SAFETY: modules may be destroyed once the pipeline exists (or failed).
-        unsafe {
-            self.device.destroy_shader_module(vs, None);
-            self.device.destroy_shader_module(fs, None);
-        }
-        let pipeline = result?;
-        self.set_name(pipeline, desc.name);
-        Ok(pipeline)
-    }
-
-    fn build_pipeline(
-        &self,
-        cache: &PipelineCache,
-        desc: &GraphicsPipelineDesc<'_>,
-        vs: vk::ShaderModule,
-        fs: vk::ShaderModule,
-    ) -> Result<vk::Pipeline> {
+    pub fn create_graphics_pipeline(&self, cache: &PipelineCache, desc: &GraphicsPipelineDesc<'_>) -> Result<Pipeline> {
+        let vs = self.shader_module(&format!("{} vs", desc.name), desc.vertex)?;
+        let fs = self.shader_module(&format!("{} fs", desc.name), desc.fragment)?;
         let stages = [
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vs).name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(fs).name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vs.raw)
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fs.raw)
+                .name(c"main"),
         ];
         let bindings: Vec<_> = desc
             .streams
@@ -184,20 +248,21 @@ impl Context {
         let assembly =
             vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
         let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+        let r = desc.raster;
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(desc.cull)
+            .cull_mode(r.cull)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
-            .depth_write_enable(desc.depth_write)
-            .depth_compare_op(desc.depth_compare);
+            .depth_write_enable(r.depth_write)
+            .depth_compare_op(r.depth_compare);
         let over = vk::PipelineColorBlendAttachmentState::default()
             .color_write_mask(vk::ColorComponentFlags::RGBA)
-            .blend_enable(desc.blend)
+            .blend_enable(r.blend)
             .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
             .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
             .color_blend_op(vk::BlendOp::ADD)
@@ -206,7 +271,6 @@ impl Context {
             .alpha_blend_op(vk::BlendOp::ADD);
         let blend_attachments: Vec<_> = desc.color_formats.iter().map(|_| over).collect();
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-        // Front face is dynamic (core in 1.3) so mirrored objects flip it per draw.
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR, vk::DynamicState::FRONT_FACE];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
@@ -222,11 +286,12 @@ impl Context {
             .depth_stencil_state(&depth)
             .color_blend_state(&blend)
             .dynamic_state(&dynamic)
-            .layout(desc.layout)
+            .layout(desc.layout.raw())
             .push_next(&mut rendering);
         // SAFETY: every referenced struct lives across the call; modules and layout are live.
-        let pipelines = unsafe { self.device.create_graphics_pipelines(cache.raw, &[info], None) }
-            .map_err(|(_, r)| crate::Error::Vk { call: "vkCreateGraphicsPipelines", result: r })?;
-        Ok(pipelines[0])
+        let raw = unsafe { self.device().create_graphics_pipelines(cache.raw, &[info], None) }
+            .map_err(|(_, r)| Error::Vk { call: "vkCreateGraphicsPipelines", result: r })?[0];
+        self.set_name(raw, desc.name);
+        Ok(Pipeline { shared: self.shared.clone(), raw, layout: desc.layout.clone(), streams: desc.streams.to_vec() })
     }
 }

@@ -15,7 +15,7 @@ use crate::error::{Error, Result};
 /// Where GLSL text comes from: the files embedded at build time, or a directory on disk
 /// (`LAMINA_GLSL_DIR`) so a student can edit shaders without rebuilding.
 #[derive(Clone, Debug)]
-pub enum ShaderSource {
+pub(crate) enum ShaderSource {
     /// `(file name, text)` pairs compiled into the binary.
     Embedded(&'static [(&'static str, &'static str)]),
     /// A folder holding the same file names.
@@ -41,7 +41,7 @@ impl ShaderSource {
 
 /// One compile request.
 #[derive(Clone, Debug)]
-pub struct ShaderDesc<'a> {
+pub(crate) struct ShaderDesc<'a> {
     /// Stage file name, e.g. `main.frag`; the stage is taken from the extension.
     pub file: &'a str,
     /// `#define NAME VALUE` pairs (value may be empty).
@@ -50,7 +50,7 @@ pub struct ShaderDesc<'a> {
 
 /// Counters for the stats JSON: how often shaderc actually ran.
 #[derive(Debug, Default)]
-pub struct ShaderCacheStats {
+pub(crate) struct ShaderCacheStats {
     /// Compiles (misses in both caches).
     pub compiles: AtomicU32,
     /// Disk-cache hits.
@@ -69,7 +69,7 @@ impl ShaderCacheStats {
 }
 
 /// The compiler and its two cache levels.
-pub struct ShaderCompiler {
+pub(crate) struct ShaderCompiler {
     compiler: shaderc::Compiler,
     source: ShaderSource,
     memory: HashMap<u64, Arc<Vec<u32>>>,
@@ -124,11 +124,6 @@ impl ShaderCompiler {
         let compiler =
             shaderc::Compiler::new().map_err(|e| Error::Shader { file: "<shaderc>".into(), message: e.to_string() })?;
         Ok(Self { compiler, source, memory: HashMap::new(), disk, stats: Default::default() })
-    }
-
-    /// The disk cache folder in use.
-    pub fn disk_dir(&self) -> Option<&std::path::Path> {
-        self.disk.as_deref()
     }
 
     fn key(&self, desc: &ShaderDesc<'_>) -> Result<u64> {

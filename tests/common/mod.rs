@@ -6,19 +6,56 @@ use std::path::PathBuf;
 use lamina::{Frame, RenderOptions, Renderer, RendererConfig, scene::Scene};
 
 /// A renderer with validation forced on and a per-test shader cache folder, or `None` when
-/// no Vulkan device exists and `LAMINA_REQUIRE_GPU` is not `1` (then the test says so).
-pub fn renderer(test: &str) -> Option<Renderer> {
+/// no Vulkan device (or no validation layer) exists and `LAMINA_REQUIRE_GPU` is not `1`
+/// (then the test says so).
+///
+/// The renderer is wrapped in [`Checked`]: when the test drops it, the validation layer's
+/// object tracker reports every Vulkan object still alive, and the drop asserts there were
+/// none — the leak check for Vulkan objects, beside the allocation report for memory.
+pub fn renderer(test: &str) -> Option<Checked> {
     let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cache").join(test);
     let config = RendererConfig { validation: Some(true), cache_dir: Some(cache), ..Default::default() };
     match Renderer::new(&config) {
-        Ok(r) => Some(r),
-        Err(e @ (lamina::Error::NoDevice(_) | lamina::Error::Loader(_)))
+        Ok(r) => Some(Checked { renderer: Some(r), test: test.to_string() }),
+        Err(e @ (lamina::Error::NoDevice(_) | lamina::Error::Loader(_) | lamina::Error::ValidationLayerMissing))
             if std::env::var("LAMINA_REQUIRE_GPU").as_deref() != Ok("1") =>
         {
             eprintln!("SKIPPED {test}: {e} (set LAMINA_REQUIRE_GPU=1 to make this a failure)");
             None
         }
         Err(e) => panic!("{test}: cannot create a renderer: {e}"),
+    }
+}
+
+/// A renderer whose teardown is checked by the validation layer (see [`renderer`]).
+pub struct Checked {
+    renderer: Option<Renderer>,
+    test: String,
+}
+
+impl std::ops::Deref for Checked {
+    type Target = Renderer;
+    fn deref(&self) -> &Renderer {
+        self.renderer.as_ref().expect("alive until dropped")
+    }
+}
+
+impl std::ops::DerefMut for Checked {
+    fn deref_mut(&mut self) -> &mut Renderer {
+        self.renderer.as_mut().expect("alive until dropped")
+    }
+}
+
+impl Drop for Checked {
+    fn drop(&mut self) {
+        let Some(r) = self.renderer.take() else { return };
+        let counters = r.validation().clone();
+        let before = (counters.errors(), counters.warnings());
+        drop(r);
+        let after = (counters.errors(), counters.warnings());
+        if after != before && !std::thread::panicking() {
+            panic!("{}: Vulkan objects alive at teardown (object tracker): {:#?}", self.test, counters.messages());
+        }
     }
 }
 
@@ -33,14 +70,14 @@ pub fn render_checked_with(r: &mut Renderer, scene: &Scene, opts: &RenderOptions
     let frame = r.render_offscreen(scene, opts).unwrap_or_else(|e| panic!("render failed: {e}"));
     assert_clean(r);
     assert_eq!(frame.stats.nonfinite_pixels, 0, "non-finite pixels in {}", scene.name);
-    assert_eq!(r.context().allocation_report(), (0, 0), "GPU allocations leaked by the render of {}", scene.name);
+    assert_eq!(r.allocation_report(), (0, 0), "GPU allocations leaked by the render of {}", scene.name);
     frame
 }
 
 /// Asserts the validation canary is silent.
 pub fn assert_clean(r: &Renderer) {
-    let v = r.context().validation();
-    assert!(r.context().validation_enabled(), "tests must run with the validation layer on");
+    let v = r.validation();
+    assert!(r.validation_enabled(), "tests must run with the validation layer on");
     assert_eq!((v.errors(), v.warnings()), (0, 0), "validation messages: {:#?}", v.messages());
 }
 

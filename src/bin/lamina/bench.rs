@@ -9,7 +9,7 @@
 
 use std::path::PathBuf;
 
-use lamina::render::stats::median;
+use lamina::metrics::median;
 use lamina::scene::{Scene, builtin};
 use lamina::{DrawOptions, Error, Frame, RenderOptions, Renderer, RendererConfig, Shading};
 use serde::Serialize;
@@ -167,7 +167,7 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
             }
         })
         .collect();
-    println!("{} at {}x{}, {knob} sweep, device {}", scene.name, args.width, args.height, r.context().info().name);
+    println!("{} at {}x{}, {knob} sweep, device {}", scene.name, args.width, args.height, r.device_info().name);
     println!(
         "{:<14} {:>9} {:>9} {:>8} {:>8} {:>10} {:>7}",
         knob, "gpu_ms", "cpu_ms", "gpu/1st", "cpu/1st", "record_ms", "draws"
@@ -194,7 +194,7 @@ fn run_compare_uber(r: &mut Renderer, args: &BenchArgs) -> lamina::Result<()> {
     };
     let families = [Shading::Specialized, Shading::Uber, Shading::Floor];
     let mut rows = Vec::new();
-    println!("device {} at {}x{}; medians of {} rounds", r.context().info().name, args.width, args.height, args.rounds);
+    println!("device {} at {}x{}; medians of {} rounds", r.device_info().name, args.width, args.height, args.rounds);
     println!(
         "{:<16} {:>8} {:>8} {:>8} {:>10} {:>11} {:>9} {:>4}",
         "scene", "spec_ms", "uber_ms", "floor_ms", "uber/spec", "spec/floor", "flip", "vars"

@@ -1,5 +1,5 @@
-//! The `lamina` command-line tool: a thin client of the library API (see DESIGN.md for the
-//! contract tests and benchmarks rely on).
+//! The `lamina` command-line tool: a thin client of the library's public API (the commands,
+//! options and stats keys tests and benchmarks rely on are listed in `docs/ARCHITECTURE.md`).
 
 mod bench;
 
@@ -246,20 +246,19 @@ fn save_exr(path: &Path, w: u32, h: u32, linear: &[f32]) -> lamina::Result<()> {
 
 fn info(config: &RendererConfig, json: bool) -> lamina::Result<()> {
     let renderer = Renderer::new(config)?;
-    let ctx = renderer.context();
     let report = serde_json::json!({
-        "device": ctx.info(),
-        "validation_enabled": ctx.validation_enabled(),
-        "shader_cache": lamina::vk::shader::default_cache_dir(),
+        "device": renderer.device_info(),
+        "validation_enabled": renderer.validation_enabled(),
+        "shader_cache": lamina::default_cache_dir(),
     });
     if json {
         println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
     } else {
-        let d = ctx.info();
+        let d = renderer.device_info();
         println!("device:      {} ({})", d.name, d.kind);
         println!("driver:      {}", d.driver);
         println!("api version: {}", d.api_version);
-        println!("validation:  {}", if ctx.validation_enabled() { "on" } else { "off" });
+        println!("validation:  {}", if renderer.validation_enabled() { "on" } else { "off" });
         println!(
             "limits:      max image 2D {}, max anisotropy {}, timestamp period {} ns",
             d.max_image_dimension_2d, d.max_sampler_anisotropy, d.timestamp_period_ns
