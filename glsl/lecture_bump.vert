@@ -8,11 +8,11 @@
 #include "bindings.glsl"
 #include "normal_mapping.glsl"
 
-layout(location = 0) in vec3 in_position;
-layout(location = 1) in vec3 in_normal;
-layout(location = 2) in vec2 in_uv;
+layout(location = LOCATION_POSITION) in vec3 in_position;
+layout(location = LOCATION_NORMAL) in vec3 in_normal;
+layout(location = LOCATION_UV) in vec2 in_uv;
 #if HAS_NORMAL_MAP
-layout(location = 3) in vec4 in_tangent;   // xyz: tangent, w: handedness (+1 / -1)
+layout(location = LOCATION_TANGENT) in vec4 in_tangent;   // xyz: tangent, w: handedness (+1 / -1)
 #endif
 
 layout(location = 0) out vec2 v_uv;

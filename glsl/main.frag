@@ -73,10 +73,10 @@ vec3 shading_normal(vec3 n) {
 }
 
 vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
-    if (SPECULAR_MODEL == SPECULAR_BLINN_PHONG) {
-        return blinn_phong_specular(n, l, v, ks, alpha, Ls);
+    if (SPECULAR_MODEL == SPECULAR_PHONG) {
+        return phong_specular(n, l, v, ks, alpha, Ls);
     }
-    return phong_specular(n, l, v, ks, alpha, Ls);
+    return blinn_phong_specular(n, l, v, ks, alpha, Ls);
 }
 
 void main() {

@@ -6,14 +6,14 @@
 
 #include "bindings.glsl"
 
-layout(location = 0) in vec3 in_position;
-layout(location = 1) in vec3 in_normal;
-layout(location = 2) in vec2 in_uv;
+layout(location = LOCATION_POSITION) in vec3 in_position;
+layout(location = LOCATION_NORMAL) in vec3 in_normal;
+layout(location = LOCATION_UV) in vec2 in_uv;
 #if HAS_TANGENTS
-layout(location = 3) in vec4 in_tangent;   // xyz: tangent, w: handedness (+1 / -1)
+layout(location = LOCATION_TANGENT) in vec4 in_tangent;   // xyz: tangent, w: handedness (+1 / -1)
 #endif
 #if HAS_UV1
-layout(location = 4) in vec2 in_uv1;
+layout(location = LOCATION_UV1) in vec2 in_uv1;
 #endif
 
 layout(location = 0) out vec3 v_world;

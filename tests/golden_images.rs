@@ -5,21 +5,16 @@
 mod common;
 
 use libtest_mimic::{Arguments, Failed, Trial};
-use std::sync::Mutex;
 
-/// One renderer for all the goldens (device creation dominates a small render), behind a
-/// lock because libtest-mimic runs trials on several threads.
-static RENDERER: Mutex<Option<Option<common::Checked>>> = Mutex::new(None);
-
+/// Each golden has its own renderer, so one golden's validation message cannot fail another;
+/// they share warm shader and pipeline caches.
 fn golden(name: &'static str, threshold: f32) -> Result<(), Failed> {
-    let mut guard = RENDERER.lock().unwrap_or_else(|p| p.into_inner());
-    let renderer = guard.get_or_insert_with(|| common::renderer("golden"));
-    let Some(r) = renderer.as_mut() else { return Ok(()) };
     let scene = lamina::scene::builtin::build(name).map_err(|e| e.to_string())?;
-    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let frame = common::render_checked(r, &scene, 320, 240);
+    let outcome = std::panic::catch_unwind(|| {
+        let Some(mut r) = common::renderer_sharing_cache(&format!("golden::{name}"), "golden") else { return };
+        let frame = common::render_checked(&mut r, &scene, 320, 240);
         common::check_golden(name, &frame, threshold);
-    }));
+    });
     outcome.map_err(|p| {
         let msg = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()));
         Failed::from(msg.unwrap_or_else(|| format!("{name}: golden test panicked")))
@@ -35,8 +30,5 @@ fn main() {
             Trial::test(format!("golden::{name}"), move || golden(name, threshold))
         })
         .collect();
-    let conclusion = libtest_mimic::run(&args, trials);
-    // Tear the renderer down here, so its leak check (the object tracker) runs.
-    drop(RENDERER.lock().unwrap_or_else(|p| p.into_inner()).take());
-    conclusion.exit();
+    libtest_mimic::run(&args, trials).exit();
 }

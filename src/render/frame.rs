@@ -14,6 +14,7 @@ use std::time::Instant;
 
 use ash::vk;
 
+use super::constants::set0;
 use super::draws::{Batch, DrawList};
 use super::gpu_scene::{CUBE_SAMPLER, GpuScene};
 use super::target::{OffscreenTarget, Readback};
@@ -66,9 +67,9 @@ impl FrameRing {
                 name: format!("set 0 (frame {i})"),
                 layout: &r.frame_layout,
                 writes: vec![
-                    (0, Resource::Uniform(u)),
-                    (1, Resource::Storage(t)),
-                    (2, Resource::Texture(&gpu.environment, env_sampler)),
+                    (set0::FRAME_UNIFORMS, Resource::Uniform(u)),
+                    (set0::OBJECT_TRANSFORMS, Resource::Storage(t)),
+                    (set0::ENVIRONMENT, Resource::Texture(&gpu.environment, env_sampler)),
                 ],
             })
             .collect();

@@ -13,6 +13,7 @@ use std::sync::Arc;
 use ash::vk;
 use glam::{Vec2, Vec4};
 
+use super::constants::set1;
 use super::uniforms;
 use super::variant::{Shading, VariantKey, stream};
 use crate::error::Result;
@@ -203,7 +204,7 @@ fn material_sets(
             .material_layouts
             .get(key)
             .unwrap_or_else(|| panic!("renderer did not create the set-1 layout of {}", key.name()));
-        let mut writes = vec![(0, Resource::Uniform(buf))];
+        let mut writes = vec![(set1::MATERIAL_UNIFORMS, Resource::Uniform(buf))];
         for kind in MapKind::ALL.into_iter().filter(|k| key.has(*k)) {
             let (image, sampler) = match m.map(kind) {
                 Some(map) => {
@@ -211,7 +212,7 @@ fn material_sets(
                 }
                 None => (neutral.unwrap_or_else(|| panic!("variant {} binds an absent map", key.name())), cube),
             };
-            writes.push((kind as u32 + 1, Resource::Texture(image, sampler)));
+            writes.push((set1::map(kind), Resource::Texture(image, sampler)));
         }
         descs.push(SetDesc { name: format!("set 1 (material `{}`)", m.name), layout, writes });
     }

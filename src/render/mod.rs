@@ -22,6 +22,7 @@
 //! [`target::OffscreenTarget`]) and freed when it drops, after the GPU is done with it; there
 //! is no clean-up code to get wrong on an error path.
 
+pub(crate) mod constants;
 pub(crate) mod draws;
 pub(crate) mod frame;
 pub(crate) mod gpu_scene;
@@ -39,6 +40,7 @@ use std::time::Instant;
 
 use ash::vk;
 
+use self::constants::set0;
 use self::draws::DrawList;
 use self::frame::FrameRing;
 use self::gpu_scene::{GpuScene, UploadContext};
@@ -154,9 +156,9 @@ pub(crate) fn ms_since(t: Instant) -> f64 {
 fn frame_bindings() -> [Binding; 3] {
     let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     [
-        Binding { binding: 0, kind: BindingKind::Uniform, stages },
-        Binding { binding: 1, kind: BindingKind::Storage, stages },
-        Binding { binding: 2, kind: BindingKind::Texture, stages: vk::ShaderStageFlags::FRAGMENT },
+        Binding { binding: set0::FRAME_UNIFORMS, kind: BindingKind::Uniform, stages },
+        Binding { binding: set0::OBJECT_TRANSFORMS, kind: BindingKind::Storage, stages },
+        Binding { binding: set0::ENVIRONMENT, kind: BindingKind::Texture, stages: vk::ShaderStageFlags::FRAGMENT },
     ]
 }
 

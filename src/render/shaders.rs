@@ -1,7 +1,7 @@
 //! The GLSL in `glsl/`, embedded at build time so the library is self-contained.
 //! Set `LAMINA_GLSL_DIR=glsl` to compile from the folder instead (edit without rebuilding).
 
-use crate::vk::shader::ShaderSource;
+use crate::vk::shader::{ShaderFiles, ShaderSource};
 
 /// `(file name, text)` of every file in `glsl/`.
 pub static EMBEDDED: &[(&str, &str)] = &[
@@ -20,10 +20,12 @@ pub static EMBEDDED: &[(&str, &str)] = &[
     ("floor.frag", include_str!("../../glsl/floor.frag")),
 ];
 
-/// The embedded files, or `LAMINA_GLSL_DIR` when set.
+/// The embedded files, or `LAMINA_GLSL_DIR` when set; with either, the generated
+/// `constants.glsl` (see [`super::constants`]).
 pub fn source() -> ShaderSource {
-    match std::env::var_os("LAMINA_GLSL_DIR") {
-        Some(dir) => ShaderSource::Dir(dir.into()),
-        None => ShaderSource::Embedded(EMBEDDED),
-    }
+    let files = match std::env::var_os("LAMINA_GLSL_DIR") {
+        Some(dir) => ShaderFiles::Dir(dir.into()),
+        None => ShaderFiles::Embedded(EMBEDDED),
+    };
+    ShaderSource { files, generated: vec![("constants.glsl", super::constants::glsl())] }
 }

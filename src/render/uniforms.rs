@@ -5,7 +5,8 @@
 
 use glam::{Mat3, Mat4, Vec3};
 
-use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, Scene, SpecularModel};
+use super::constants::mode_bits;
+use crate::scene::{AlphaMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, Scene};
 
 /// Bytes of one `Light` (6 vec4).
 const LIGHT_SIZE: usize = 6 * 16;
@@ -82,21 +83,15 @@ pub fn frame_uniforms(scene: &Scene, aspect: f32) -> Vec<u8> {
     w.0
 }
 
-/// The mode bits of `flags.y` (mirrors the UBER block of `bindings.glsl`).
+/// The mode bits of `flags.y`, read by the uber-shader (the layout is [`mode_bits`]).
 pub fn mode_bits(m: &Material) -> u32 {
-    let bump = (m.bump_mode == BumpMode::SurfaceGradient) as u32;
-    let spec = (m.specular_model == SpecularModel::BlinnPhong) as u32;
-    let alpha = match m.alpha_mode {
-        AlphaMode::Opaque => 0,
-        AlphaMode::Mask { .. } => 1,
-        AlphaMode::Blend => 2,
-    };
-    let env = match m.environment {
-        None => 0,
-        Some(EnvironmentMode::Reflect { .. }) => 1,
-        Some(EnvironmentMode::Refract { .. }) => 2,
-    };
-    bump | spec << 2 | alpha << 4 | env << 6 | (m.normal_green_down as u32) << 8 | (m.normal_two_channel as u32) << 9
+    use super::variant::{alpha_mode, bump_mode, env_mode, specular_mode};
+    u32::from(bump_mode(m)) << mode_bits::BUMP_SHIFT
+        | u32::from(specular_mode(m)) << mode_bits::SPECULAR_SHIFT
+        | u32::from(alpha_mode(m)) << mode_bits::ALPHA_SHIFT
+        | u32::from(env_mode(m)) << mode_bits::ENV_SHIFT
+        | u32::from(m.normal_green_down) << mode_bits::GREEN_DOWN_BIT
+        | u32::from(m.normal_two_channel) << mode_bits::TWO_CHANNEL_BIT
 }
 
 /// `MaterialUniforms` for `m`.

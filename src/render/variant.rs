@@ -9,23 +9,12 @@
 
 use ash::vk;
 
+use super::constants::{mode, set1};
 use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, MapKind, Material, Scene, SpecularModel};
 use crate::vk::descriptor::{Binding, BindingKind};
 use crate::vk::pipeline::VertexStream;
 
-/// Vertex stream locations (mirror `glsl/main.vert`).
-pub mod stream {
-    /// Object-space position.
-    pub const POSITION: u32 = 0;
-    /// Object-space normal.
-    pub const NORMAL: u32 = 1;
-    /// Texture coordinate set 0.
-    pub const UV: u32 = 2;
-    /// MikkTSpace tangent (xyz + handedness).
-    pub const TANGENT: u32 = 3;
-    /// Texture coordinate set 1.
-    pub const UV1: u32 = 4;
-}
+pub(crate) use super::constants::stream;
 
 /// Which shader family a draw uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
@@ -85,6 +74,40 @@ pub struct VariantKey {
     pub double_sided: bool,
 }
 
+/// The bump mode value of `m` (see [`mode`]).
+pub(crate) fn bump_mode(m: &Material) -> u8 {
+    match m.bump_mode {
+        BumpMode::TexelDifferences => mode::BUMP_TEXEL,
+        BumpMode::SurfaceGradient => mode::BUMP_SURFACE_GRADIENT,
+    }
+}
+
+/// The specular model value of `m`.
+pub(crate) fn specular_mode(m: &Material) -> u8 {
+    match m.specular_model {
+        SpecularModel::Phong => mode::SPECULAR_PHONG,
+        SpecularModel::BlinnPhong => mode::SPECULAR_BLINN_PHONG,
+    }
+}
+
+/// The alpha mode value of `m`.
+pub(crate) fn alpha_mode(m: &Material) -> u8 {
+    match m.alpha_mode {
+        AlphaMode::Opaque => mode::ALPHA_OPAQUE,
+        AlphaMode::Mask { .. } => mode::ALPHA_MASK,
+        AlphaMode::Blend => mode::ALPHA_BLEND,
+    }
+}
+
+/// The environment mode value of `m`.
+pub(crate) fn env_mode(m: &Material) -> u8 {
+    match m.environment {
+        None => mode::ENV_NONE,
+        Some(EnvironmentMode::Reflect { .. }) => mode::ENV_REFLECT,
+        Some(EnvironmentMode::Refract { .. }) => mode::ENV_REFRACT,
+    }
+}
+
 /// `HAS_<KIND>_MAP` = 0 or 1 for every map kind, from a bit set of present maps.
 pub fn map_defines(maps: u16) -> Vec<(String, String)> {
     MapKind::ALL
@@ -108,7 +131,7 @@ impl VariantKey {
         let has_environment = scene.environment.is_some();
         if shading == Shading::Uber {
             // Blending is pipeline state, so blended materials get their own uber pipeline.
-            let alpha = if m.alpha_mode == AlphaMode::Blend { 2 } else { 0 };
+            let alpha = if m.alpha_mode == AlphaMode::Blend { mode::ALPHA_BLEND } else { mode::ALPHA_OPAQUE };
             return Self { alpha, double_sided: m.double_sided, ..Self::uber(has_environment) };
         }
         let mut maps = 0u16;
@@ -128,18 +151,10 @@ impl VariantKey {
             tangents: full && m.needs_tangents(),
             green_down: full && m.normal_green_down && m.map(MapKind::Normal).is_some(),
             two_channel: full && m.normal_two_channel && m.map(MapKind::Normal).is_some(),
-            bump_mode: (full && m.map(MapKind::Bump).is_some() && m.bump_mode == BumpMode::SurfaceGradient) as u8,
-            specular: (full && m.specular_model == SpecularModel::BlinnPhong) as u8,
-            alpha: match m.alpha_mode {
-                AlphaMode::Opaque => 0,
-                AlphaMode::Mask { .. } => 1,
-                AlphaMode::Blend => 2,
-            },
-            env: match (full, m.environment) {
-                (true, Some(EnvironmentMode::Reflect { .. })) => 1,
-                (true, Some(EnvironmentMode::Refract { .. })) => 2,
-                _ => 0,
-            },
+            bump_mode: if full && m.map(MapKind::Bump).is_some() { bump_mode(m) } else { mode::BUMP_TEXEL },
+            specular: if full { specular_mode(m) } else { mode::SPECULAR_PHONG },
+            alpha: alpha_mode(m),
+            env: if full { env_mode(m) } else { mode::ENV_NONE },
             has_environment: full && has_environment && m.environment.is_some(),
             lights: if full { light_counts(scene) } else { [0; 3] },
             double_sided: m.double_sided,
@@ -179,7 +194,7 @@ impl VariantKey {
             Shading::Floor => "floor",
         });
         if self.shading == Shading::Uber {
-            let blend = if self.alpha == 2 { "+blend" } else { "" };
+            let blend = if self.alpha == mode::ALPHA_BLEND { "+blend" } else { "" };
             let sides = if self.double_sided { "+double-sided" } else { "" };
             return format!("{s}{blend}{sides}");
         }
@@ -190,12 +205,12 @@ impl VariantKey {
         let flags = [
             (self.green_down, "green-down"),
             (self.two_channel, "two-channel"),
-            (self.bump_mode == 1, "surface-gradient"),
-            (self.specular == 1, "blinn-phong"),
-            (self.alpha == 1, "mask"),
-            (self.alpha == 2, "blend"),
-            (self.env == 1, "reflect"),
-            (self.env == 2, "refract"),
+            (self.bump_mode == mode::BUMP_SURFACE_GRADIENT, "surface-gradient"),
+            (self.specular == mode::SPECULAR_BLINN_PHONG, "blinn-phong"),
+            (self.alpha == mode::ALPHA_MASK, "mask"),
+            (self.alpha == mode::ALPHA_BLEND, "blend"),
+            (self.env == mode::ENV_REFLECT, "reflect"),
+            (self.env == mode::ENV_REFRACT, "refract"),
             (self.double_sided, "double-sided"),
         ];
         for (on, name) in flags {
@@ -265,16 +280,16 @@ impl VariantKey {
     /// Set-1 bindings: the material UBO plus one sampler per map present (binding = kind + 1).
     pub(crate) fn material_bindings(&self) -> Vec<Binding> {
         let stages = vk::ShaderStageFlags::FRAGMENT;
-        let mut b = vec![Binding { binding: 0, kind: BindingKind::Uniform, stages }];
+        let mut b = vec![Binding { binding: set1::MATERIAL_UNIFORMS, kind: BindingKind::Uniform, stages }];
         for k in MapKind::ALL.into_iter().filter(|k| self.has(*k)) {
-            b.push(Binding { binding: k as u32 + 1, kind: BindingKind::Texture, stages });
+            b.push(Binding { binding: set1::map(k), kind: BindingKind::Texture, stages });
         }
         b
     }
 
     /// Whether the pipeline blends (alpha mode blend).
     pub fn blends(&self) -> bool {
-        self.alpha == 2
+        self.alpha == mode::ALPHA_BLEND
     }
 }
 

@@ -13,7 +13,13 @@ use lamina::{Frame, RenderOptions, Renderer, RendererConfig, scene::Scene};
 /// object tracker reports every Vulkan object still alive, and the drop asserts there were
 /// none — the leak check for Vulkan objects, beside the allocation report for memory.
 pub fn renderer(test: &str) -> Option<Checked> {
-    let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cache").join(test);
+    renderer_sharing_cache(test, test)
+}
+
+/// [`renderer`] with the shader and pipeline caches of `cache` (tests of one family share
+/// warm caches).
+pub fn renderer_sharing_cache(test: &str, cache: &str) -> Option<Checked> {
+    let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cache").join(cache);
     let config = RendererConfig { validation: Some(true), cache_dir: Some(cache), ..Default::default() };
     match Renderer::new(&config) {
         Ok(r) => Some(Checked { renderer: Some(r), test: test.to_string() }),
