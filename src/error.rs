@@ -2,7 +2,7 @@
 //!
 //! Every variant names what was at fault — the Vulkan call, the file, the value — so the CLI
 //! can print a single actionable `error: …` line. Bad input is an [`Error`]; a broken internal
-//! invariant is a panic with a message (see `STYLE.md`).
+//! invariant is a panic with a message.
 
 use std::path::PathBuf;
 

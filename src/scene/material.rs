@@ -210,7 +210,7 @@ pub enum SpecularModel {
     /// `(r·v)^α` with `r = reflect(−l, n)`: the lecture's fragment shader.
     #[default]
     Phong,
-    /// `(h·n)^α` with `h = normalize(l + v)`: the equation in DESIGN.md.
+    /// `(h·n)^α` with `h = normalize(l + v)`: the shading equation's form (docs/ARCHITECTURE.md).
     BlinnPhong,
 }
 
