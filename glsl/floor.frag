@@ -6,8 +6,7 @@
 
 layout(location = 2) in vec2 v_uv;
 
-layout(location = 0) out vec4 out_color;
-layout(location = 1) out vec4 out_linear;
+#include "output.glsl"
 
 void main() {
 #if HAS_DIFFUSE_MAP
@@ -15,6 +14,5 @@ void main() {
 #else
     vec3 c = material.diffuse_color.rgb;
 #endif
-    out_color = vec4(c, 1.0);
-    out_linear = vec4(c, 1.0);
+    write_output(vec4(c, 1.0));
 }

@@ -16,8 +16,7 @@ layout(location = 2) in vec3 v_view;
 layout(location = 3) in vec3 v_light[NUM_DIRECTIONAL];
 #endif
 
-layout(location = 0) out vec4 out_color;    // sRGB target: the hardware encodes
-layout(location = 1) out vec4 out_linear;   // float target: exact linear value, NaNs kept
+#include "output.glsl"
 
 void main() {
 #if HAS_NORMAL_MAP
@@ -44,6 +43,5 @@ void main() {
         color += phong_specular(n, l, v, ks, alpha, frame.lights[i].specular.rgb);
     }
 #endif
-    out_color = vec4(color, 1.0);
-    out_linear = vec4(color, 1.0);
+    write_output(vec4(color, 1.0));
 }

@@ -25,8 +25,7 @@ layout(location = 4) in vec4 v_tangent;
 layout(location = 5) in vec2 v_uv1;
 #endif
 
-layout(location = 0) out vec4 out_color;    // sRGB target: the hardware encodes
-layout(location = 1) out vec4 out_linear;   // float target: exact linear value, NaNs kept
+#include "output.glsl"
 
 vec2 uv_for(int kind) {
 #if HAS_UV1
@@ -176,6 +175,5 @@ void main() {
         discard;
     }
     float out_alpha = ALPHA_MODE == ALPHA_BLEND ? opacity : 1.0;
-    out_color = vec4(color, out_alpha);
-    out_linear = vec4(color, out_alpha);
+    write_output(vec4(color, out_alpha));
 }

@@ -4,14 +4,12 @@
 #include "bindings.glsl"
 
 layout(location = 0) in vec2 v_ndc;
-layout(location = 0) out vec4 out_color;
-layout(location = 1) out vec4 out_linear;
+#include "output.glsl"
 
 void main() {
     // The point on the near plane (depth 1 with reversed Z) under this pixel, minus the eye.
     vec4 near = frame.inv_view_proj * vec4(v_ndc, 1.0, 1.0);
     vec3 dir = normalize(near.xyz / near.w - frame.camera_pos.xyz);
     vec3 c = texture(environment_map, dir).rgb;
-    out_color = vec4(c, 1.0);
-    out_linear = vec4(c, 1.0);
+    write_output(vec4(c, 1.0));
 }

@@ -17,7 +17,7 @@ use ash::vk;
 use super::constants::set0;
 use super::draws::{Batch, DrawList};
 use super::gpu_scene::{CUBE_SAMPLER, GpuScene};
-use super::target::{OffscreenTarget, Readback};
+use super::target::{OffscreenTarget, Outputs, Readback};
 use super::variant::VariantKey;
 use super::{RenderOptions, Renderer, ms_since, uniforms};
 use crate::error::Result;
@@ -129,9 +129,10 @@ impl Renderer {
             gpu_ms.extend(retire_frame(&self.ctx, f)?);
             update_uniforms(f, scene, list, aspect)?;
             let t_record = Instant::now();
-            let mut enc = Encoder::new(&self.ctx, "frame")?;
-            passes = self.record_frame(&mut enc, f, scene, gpu, list, target);
             let last = i + 1 == total;
+            let outputs = if last { Outputs::ColorAndLinear } else { Outputs::Color };
+            let mut enc = Encoder::new(&self.ctx, "frame")?;
+            passes = self.record_frame(&mut enc, f, scene, gpu, list, target, outputs);
             if last {
                 // Step 6: readback, recorded after the timed work.
                 readback.record(&mut enc, target);
@@ -154,6 +155,7 @@ impl Renderer {
 
     /// Records one frame: timestamps around the target's main pass. Returns the names of the
     /// passes recorded.
+    #[allow(clippy::too_many_arguments)]
     fn record_frame<'a>(
         &'a self,
         enc: &mut Encoder<'a>,
@@ -162,23 +164,24 @@ impl Renderer {
         gpu: &'a GpuScene,
         list: &'a DrawList,
         target: &'a OffscreenTarget,
+        outputs: Outputs,
     ) -> Vec<&'static str> {
         enc.reset_queries(&f.timestamps, 0, 2);
         enc.write_timestamp(&f.timestamps, 0, vk::PipelineStageFlags2::TOP_OF_PIPE);
-        target.begin(enc);
+        target.begin(enc, outputs);
         let bg = scene.background;
         let mut colors = Vec::new();
         let mut passes = vec!["main"];
         {
-            let mut pass = enc.render_pass(&target.pass([bg.x, bg.y, bg.z, 1.0], &mut colors));
-            self.record_batches(&mut pass, f, gpu, &list.opaque);
-            if let (Some(sky), true) = (&self.sky, Renderer::sky_pass(scene)) {
+            let mut pass = enc.render_pass(&target.pass(outputs, [bg.x, bg.y, bg.z, 1.0], &mut colors));
+            self.record_batches(&mut pass, f, gpu, &list.opaque, outputs);
+            if let (Some(sky), true) = (self.sky.get(&outputs), Renderer::sky_pass(scene)) {
                 pass.set_pipeline(sky);
                 pass.bind_set(0, &f.set);
                 pass.draw(3, 0..1);
                 passes.push("sky");
             }
-            self.record_batches(&mut pass, f, gpu, &list.blended);
+            self.record_batches(&mut pass, f, gpu, &list.blended, outputs);
         }
         enc.write_timestamp(&f.timestamps, 1, vk::PipelineStageFlags2::BOTTOM_OF_PIPE);
         passes
@@ -191,6 +194,7 @@ impl Renderer {
         f: &'a FrameResources,
         gpu: &'a GpuScene,
         batches: &[Batch],
+        outputs: Outputs,
     ) {
         let mut bound: (Option<VariantKey>, Option<usize>, Option<usize>) = (None, None, None);
         let mut mirrored = false;
@@ -198,7 +202,7 @@ impl Renderer {
         for b in batches {
             let material = &gpu.materials[b.material];
             if bound.0 != Some(material.key) {
-                pass.set_pipeline(&self.pipelines[&material.key]);
+                pass.set_pipeline(&self.pipelines[&(material.key, outputs)]);
                 pass.bind_set(0, &f.set);
                 bound = (Some(material.key), None, None);
             }

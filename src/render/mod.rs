@@ -44,7 +44,7 @@ use self::constants::set0;
 use self::draws::DrawList;
 use self::frame::FrameRing;
 use self::gpu_scene::{GpuScene, UploadContext};
-use self::target::{OffscreenTarget, Readback};
+use self::target::{OffscreenTarget, Outputs, Readback};
 use self::variant::VariantKey;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
@@ -135,8 +135,8 @@ pub struct Renderer {
     pub(crate) pipeline_cache: PipelineCache,
     pub(crate) frame_layout: SetLayout,
     pub(crate) material_layouts: HashMap<VariantKey, SetLayout>,
-    pub(crate) pipelines: HashMap<VariantKey, Pipeline>,
-    pub(crate) sky: Option<Pipeline>,
+    pub(crate) pipelines: HashMap<(VariantKey, Outputs), Pipeline>,
+    pub(crate) sky: HashMap<Outputs, Pipeline>,
     pub(crate) samplers: HashMap<SamplerDesc, Sampler>,
     pub(crate) pipelines_created: u32,
     created_at: Instant,
@@ -177,7 +177,7 @@ impl Renderer {
             frame_layout,
             material_layouts: HashMap::new(),
             pipelines: HashMap::new(),
-            sky: None,
+            sky: HashMap::new(),
             samplers: HashMap::new(),
             pipelines_created: 0,
             created_at,
@@ -256,7 +256,13 @@ impl Renderer {
         let aspect = opts.width as f32 / opts.height as f32;
         let view_proj = scene.camera.projection(aspect) * scene.camera.view();
         let list = draws::build(scene, &gpu, &view_proj, opts.draw);
-        self.prepare_pipelines(scene, &gpu, &list)?;
+        // Timed frames write the colour target only; the frame read back also the float copy.
+        let outputs: &[Outputs] = if opts.frames + opts.warmup > 1 {
+            &[Outputs::Color, Outputs::ColorAndLinear]
+        } else {
+            &[Outputs::ColorAndLinear]
+        };
+        self.prepare_pipelines(scene, &gpu, &list, outputs)?;
         let phases = stats::Phases {
             setup_ms: self.setup_ms,
             upload_ms,

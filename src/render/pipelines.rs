@@ -6,10 +6,11 @@
 
 use ash::vk;
 
+use super::Renderer;
 use super::draws::DrawList;
 use super::gpu_scene::{self, GpuScene};
+use super::target::{self, Outputs};
 use super::variant::{Shading, VariantKey};
-use super::{Renderer, target};
 use crate::error::{Error, Result};
 use crate::scene::{Light, MapKind, Material, Scene, UvTransform};
 use crate::vk::descriptor::SamplerDesc;
@@ -88,30 +89,41 @@ impl Renderer {
         Ok(keys)
     }
 
-    /// Step 3: pipelines for the variants drawn this frame, and the sky pipeline if the sky
-    /// pass runs.
-    pub(crate) fn prepare_pipelines(&mut self, scene: &Scene, gpu: &GpuScene, list: &DrawList) -> Result<()> {
+    /// Step 3: pipelines for the variants drawn, for each set of frame `outputs`, and the sky
+    /// pipeline if the sky pass runs.
+    pub(crate) fn prepare_pipelines(
+        &mut self,
+        scene: &Scene,
+        gpu: &GpuScene,
+        list: &DrawList,
+        outputs: &[Outputs],
+    ) -> Result<()> {
         let mut used: Vec<VariantKey> =
             list.opaque.iter().chain(&list.blended).map(|b| gpu.materials[b.material].key).collect();
         used.sort();
         used.dedup();
-        for key in used {
-            if !self.pipelines.contains_key(&key) {
-                let p = self.create_pipeline(&key)?;
-                self.pipelines.insert(key, p);
+        for &out in outputs {
+            for &key in &used {
+                if !self.pipelines.contains_key(&(key, out)) {
+                    let p = self.create_pipeline(&key, out)?;
+                    self.pipelines.insert((key, out), p);
+                }
             }
-        }
-        if Renderer::sky_pass(scene) && self.sky.is_none() {
-            self.sky = Some(self.create_sky_pipeline()?);
+            if Renderer::sky_pass(scene) && !self.sky.contains_key(&out) {
+                let p = self.create_sky_pipeline(out)?;
+                self.sky.insert(out, p);
+            }
         }
         Ok(())
     }
 
-    fn create_pipeline(&mut self, key: &VariantKey) -> Result<Pipeline> {
+    fn create_pipeline(&mut self, key: &VariantKey, outputs: Outputs) -> Result<Pipeline> {
         let defines = key.defines();
         let (vs_file, fs_file) = key.stages();
         let vs = self.shaders.compile(&ShaderDesc { file: vs_file, defines: &defines })?;
-        let fs = self.shaders.compile(&ShaderDesc { file: fs_file, defines: &defines })?;
+        // Only the fragment stage knows about the outputs: one vertex module serves both.
+        let fs_defines: Vec<_> = defines.iter().cloned().chain([outputs.define()]).collect();
+        let fs = self.shaders.compile(&ShaderDesc { file: fs_file, defines: &fs_defines })?;
         let layout = self.ctx.create_pipeline_layout(
             &format!("layout {}", key.name()),
             &[&self.frame_layout, &self.material_layouts[key]],
@@ -119,16 +131,17 @@ impl Renderer {
         let cull = if key.double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
         let blend = key.blends();
         let raster = RasterState { cull, depth_write: !blend, depth_compare: vk::CompareOp::GREATER, blend };
-        self.build(&key.name(), &vs, &fs, &layout, &key.streams(), raster)
+        self.build(&key.name(), &vs, &fs, &layout, &key.streams(), raster, outputs)
     }
 
-    fn create_sky_pipeline(&mut self) -> Result<Pipeline> {
+    fn create_sky_pipeline(&mut self, outputs: Outputs) -> Result<Pipeline> {
         // The sky shader includes bindings.glsl: every switch off except the environment.
         let mut defines = super::variant::map_defines(0);
         defines.extend(
             [("HAS_TANGENTS", "0"), ("HAS_UV1", "0"), ("HAS_ENVIRONMENT", "1")].map(|(k, v)| (k.into(), v.into())),
         );
         let vs = self.shaders.compile(&ShaderDesc { file: "sky.vert", defines: &defines })?;
+        defines.push(outputs.define());
         let fs = self.shaders.compile(&ShaderDesc { file: "sky.frag", defines: &defines })?;
         let layout = self.ctx.create_pipeline_layout("layout sky", &[&self.frame_layout])?;
         // Depth 0 is the far plane with reversed Z: GREATER_OR_EQUAL against the cleared 0
@@ -139,9 +152,10 @@ impl Renderer {
             depth_compare: vk::CompareOp::GREATER_OR_EQUAL,
             blend: false,
         };
-        self.build("sky", &vs, &fs, &layout, &[], raster)
+        self.build("sky", &vs, &fs, &layout, &[], raster, outputs)
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn build(
         &mut self,
         name: &str,
@@ -150,6 +164,7 @@ impl Renderer {
         layout: &PipelineLayout,
         streams: &[VertexStream],
         raster: RasterState,
+        outputs: Outputs,
     ) -> Result<Pipeline> {
         let pipeline = self.ctx.create_graphics_pipeline(
             &self.pipeline_cache,
@@ -158,7 +173,7 @@ impl Renderer {
                 vertex: vs,
                 fragment: fs,
                 streams,
-                color_formats: &[target::COLOR_FORMAT, target::LINEAR_FORMAT],
+                color_formats: outputs.formats(),
                 depth_format: target::DEPTH_FORMAT,
                 raster,
                 layout,

@@ -11,6 +11,7 @@ pub static EMBEDDED: &[(&str, &str)] = &[
     ("bump_mapping.glsl", include_str!("../../glsl/bump_mapping.glsl")),
     ("lighting.glsl", include_str!("../../glsl/lighting.glsl")),
     ("environment.glsl", include_str!("../../glsl/environment.glsl")),
+    ("output.glsl", include_str!("../../glsl/output.glsl")),
     ("main.vert", include_str!("../../glsl/main.vert")),
     ("main.frag", include_str!("../../glsl/main.frag")),
     ("lecture_bump.vert", include_str!("../../glsl/lecture_bump.vert")),

@@ -1,6 +1,7 @@
 //! The offscreen target: an sRGB colour image (what PNGs show), a float colour image (exact
-//! linear values, for non-finite counting and EXR), and a reversed-Z depth image; plus the
-//! readback that copies both colour images to host memory.
+//! linear values, for non-finite counting and EXR — written only by the frame that is read
+//! back), and a reversed-Z depth image that is never stored; plus the readback that copies
+//! both colour images to host memory.
 
 use ash::vk;
 
@@ -16,6 +17,31 @@ pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
 pub const LINEAR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 /// Depth format; cleared to 0 and tested with GREATER (reversed Z).
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// What a frame writes: the sRGB colour target alone (timed frames), or also the float copy
+/// (the frame that is read back).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub(crate) enum Outputs {
+    /// The sRGB colour target.
+    Color,
+    /// The sRGB colour target and the linear float copy.
+    ColorAndLinear,
+}
+
+impl Outputs {
+    /// The colour attachment formats, in location order.
+    pub fn formats(self) -> &'static [vk::Format] {
+        match self {
+            Outputs::Color => &[COLOR_FORMAT],
+            Outputs::ColorAndLinear => &[COLOR_FORMAT, LINEAR_FORMAT],
+        }
+    }
+
+    /// The `LINEAR_OUTPUT` define of `output.glsl`.
+    pub fn define(self) -> (String, String) {
+        ("LINEAR_OUTPUT".into(), ((self == Outputs::ColorAndLinear) as u8).to_string())
+    }
+}
 
 /// The three attachments of an offscreen render.
 pub(crate) struct OffscreenTarget {
@@ -36,22 +62,31 @@ impl OffscreenTarget {
         Ok(Self { color, linear, depth })
     }
 
-    /// Records the transitions into attachment layouts, discarding the contents — after the
-    /// previous frame's attachment writes and, when it was read back, its copies.
-    pub fn begin<'a>(&'a self, enc: &mut Encoder<'a>) {
+    /// Records the transitions into attachment layouts of what `outputs` writes, discarding
+    /// the contents — after the previous frame's attachment writes and, when it was read
+    /// back, its copies.
+    pub fn begin<'a>(&'a self, enc: &mut Encoder<'a>, outputs: Outputs) {
         let previous = [ImageUse::ColorTarget, ImageUse::TransferSrc];
         enc.discard_into(&self.color, &previous, ImageUse::ColorTarget);
-        enc.discard_into(&self.linear, &previous, ImageUse::ColorTarget);
+        if outputs == Outputs::ColorAndLinear {
+            enc.discard_into(&self.linear, &previous, ImageUse::ColorTarget);
+        }
         enc.discard_into(&self.depth, &[ImageUse::DepthTarget], ImageUse::DepthTarget);
     }
 
-    /// The render pass over the three attachments: colour cleared to `clear`, depth to 0
-    /// (reversed Z) and not stored (nothing reads it after the pass).
-    pub fn pass<'a, 'd>(&'a self, clear: [f32; 4], colors: &'d mut Vec<ColorAttachment<'a>>) -> RenderPassDesc<'a, 'd> {
-        *colors = vec![
-            ColorAttachment { image: &self.color, clear: Some(clear), store: true },
-            ColorAttachment { image: &self.linear, clear: Some(clear), store: true },
-        ];
+    /// The render pass writing `outputs`: colour cleared to `clear`, depth to 0 (reversed Z)
+    /// and not stored (nothing reads it after the pass).
+    pub fn pass<'a, 'd>(
+        &'a self,
+        outputs: Outputs,
+        clear: [f32; 4],
+        colors: &'d mut Vec<ColorAttachment<'a>>,
+    ) -> RenderPassDesc<'a, 'd> {
+        colors.clear();
+        colors.push(ColorAttachment { image: &self.color, clear: Some(clear), store: true });
+        if outputs == Outputs::ColorAndLinear {
+            colors.push(ColorAttachment { image: &self.linear, clear: Some(clear), store: true });
+        }
         RenderPassDesc {
             label: "main pass",
             colors,

@@ -1,0 +1,16 @@
+// The fragment outputs. Every frame writes the sRGB colour target (the hardware encodes
+// linear -> sRGB on store). The frame that is read back also writes an exact float copy
+// (LINEAR_OUTPUT = 1), so non-finite values can be counted per pixel and an EXR written,
+// without every timed frame paying 16 more bytes a pixel.
+
+layout(location = 0) out vec4 out_color;
+#if LINEAR_OUTPUT
+layout(location = 1) out vec4 out_linear;
+#endif
+
+void write_output(vec4 c) {
+    out_color = c;
+#if LINEAR_OUTPUT
+    out_linear = c;
+#endif
+}
