@@ -27,7 +27,15 @@ layout(location = 5) in vec2 v_uv1;
 
 #include "output.glsl"
 
+// The uv map `kind` is sampled at. A map on uv set 0 with the identity transform (bit
+// `kind` of PLAIN_UV_MASK, a constant of the variant) reads v_uv as it is; `kind` is a
+// constant at every call, so the test folds away.
 vec2 uv_for(int kind) {
+#ifndef UBER
+    if ((PLAIN_UV_MASK & (1u << kind)) != 0u) {
+        return v_uv;
+    }
+#endif
 #if HAS_UV1
     return map_uv(kind, v_uv, v_uv1);
 #else

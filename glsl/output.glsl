@@ -9,6 +9,12 @@ layout(location = 1) out vec4 out_linear;
 #endif
 
 void write_output(vec4 c) {
+#if DEBUG_INJECT_NAN
+    // Test hook (RenderOptions::debug_inject_nan): NaN in the 4 leftmost columns.
+    if (gl_FragCoord.x < 4.0) {
+        c = vec4(uintBitsToFloat(0x7fc00000u));
+    }
+#endif
     out_color = c;
 #if LINEAR_OUTPUT
     out_linear = c;

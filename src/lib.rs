@@ -36,6 +36,7 @@ pub(crate) mod vk;
 pub use error::{Error, Result};
 pub use render::stats::Phases;
 pub use render::{
-    DrawOptions, FRAMES_IN_FLIGHT, Frame, MAX_FRAMES, RenderOptions, RenderStats, Renderer, RendererConfig, Shading,
+    DrawOptions, FRAMES_IN_FLIGHT, Frame, MAX_FRAMES, PreparedScene, RenderOptions, RenderStats, Renderer,
+    RendererConfig, Shading,
 };
 pub use vk::{DeviceInfo, ValidationCounters, default_cache_dir};

@@ -18,13 +18,13 @@ use super::constants::set0;
 use super::draws::{Batch, DrawList};
 use super::gpu_scene::{CUBE_SAMPLER, GpuScene};
 use super::target::{OffscreenTarget, Outputs, Readback};
-use super::variant::VariantKey;
 use super::{RenderOptions, Renderer, ms_since, uniforms};
 use crate::error::Result;
 use crate::scene::Scene;
 use crate::vk::command::{Encoder, RenderPass};
 use crate::vk::descriptor::{DescriptorSet, Resource, SetDesc};
 use crate::vk::memory::{Buffer, BufferDesc};
+use crate::vk::pipeline::Pipeline;
 use crate::vk::query::QueryPool;
 use crate::vk::{Context, SubmissionIndex};
 
@@ -44,14 +44,17 @@ pub(crate) struct FrameResources {
 /// The frames in flight of one prepared scene.
 pub(crate) struct FrameRing {
     frames: Vec<FrameResources>,
+    /// Objects the transform buffers have room for.
+    capacity: usize,
 }
 
 impl FrameRing {
-    /// Resources for [`FRAMES_IN_FLIGHT`] frames of `scene` (its object count sizes the
-    /// transform buffers).
-    pub fn new(r: &Renderer, scene: &Scene, gpu: &GpuScene) -> Result<Self> {
+    /// Resources for [`FRAMES_IN_FLIGHT`] frames, with transform buffers for `capacity`
+    /// objects.
+    pub fn new(r: &Renderer, capacity: usize, gpu: &GpuScene) -> Result<Self> {
+        let capacity = capacity.max(1);
         let ubo = BufferDesc::cpu_to_gpu(uniforms::FRAME_UNIFORMS_SIZE as u64, vk::BufferUsageFlags::UNIFORM_BUFFER);
-        let slots = (scene.objects.len().max(1) * uniforms::OBJECT_TRANSFORM_SIZE) as u64;
+        let slots = (capacity * uniforms::OBJECT_TRANSFORM_SIZE) as u64;
         let ssbo = BufferDesc::cpu_to_gpu(slots, vk::BufferUsageFlags::STORAGE_BUFFER);
         let mut buffers = Vec::with_capacity(FRAMES_IN_FLIGHT);
         for i in 0..FRAMES_IN_FLIGHT {
@@ -79,7 +82,12 @@ impl FrameRing {
             let timestamps = QueryPool::timestamps(&r.ctx, &format!("frame {i} timestamps"), 2)?;
             frames.push(FrameResources { uniforms, transforms, set, timestamps, in_flight: None });
         }
-        Ok(Self { frames })
+        Ok(Self { frames, capacity })
+    }
+
+    /// Objects the transform buffers have room for.
+    pub fn capacity(&self) -> usize {
+        self.capacity
     }
 }
 
@@ -130,7 +138,7 @@ impl Renderer {
             update_uniforms(f, scene, list, aspect)?;
             let t_record = Instant::now();
             let last = i + 1 == total;
-            let outputs = if last { Outputs::ColorAndLinear } else { Outputs::Color };
+            let outputs = Outputs { linear: last, inject_nan: opts.debug_inject_nan };
             let mut enc = Encoder::new(&self.ctx, "frame")?;
             passes = self.record_frame(&mut enc, f, scene, gpu, list, target, outputs);
             if last {
@@ -196,15 +204,21 @@ impl Renderer {
         batches: &[Batch],
         outputs: Outputs,
     ) {
-        let mut bound: (Option<VariantKey>, Option<usize>, Option<usize>) = (None, None, None);
+        // One pipeline lookup per material, not per draw.
+        let pipelines: Vec<Option<&'a Pipeline>> =
+            gpu.materials.iter().map(|m| self.pipelines.get(&(m.key, outputs))).collect();
+        let mut bound: (Option<*const Pipeline>, Option<usize>, Option<usize>) = (None, None, None);
         let mut mirrored = false;
         pass.set_front_face(vk::FrontFace::COUNTER_CLOCKWISE);
         for b in batches {
             let material = &gpu.materials[b.material];
-            if bound.0 != Some(material.key) {
-                pass.set_pipeline(&self.pipelines[&(material.key, outputs)]);
+            let pipeline =
+                pipelines[b.material].unwrap_or_else(|| panic!("no pipeline was prepared for {}", material.key.name()));
+            if bound.0 != Some(pipeline as *const Pipeline) {
+                pass.set_pipeline(pipeline);
                 pass.bind_set(0, &f.set);
-                bound = (Some(material.key), None, None);
+                // A new pipeline may read more streams than the last: bind the mesh again.
+                bound = (Some(pipeline as *const Pipeline), None, None);
             }
             if bound.1 != Some(b.material) {
                 pass.bind_set(1, &material.set);
@@ -212,7 +226,7 @@ impl Renderer {
             }
             let mesh = &gpu.meshes[b.mesh];
             if bound.2 != Some(b.mesh) {
-                for s in material.key.streams() {
+                for s in pipeline.streams() {
                     let buf = mesh.streams[s.location as usize]
                         .as_ref()
                         .unwrap_or_else(|| panic!("mesh lacks stream {} for {}", s.location, material.key.name()));
@@ -222,11 +236,8 @@ impl Renderer {
                 bound.2 = Some(b.mesh);
             }
             if b.mirrored != mirrored {
-                pass.set_front_face(if b.mirrored {
-                    vk::FrontFace::CLOCKWISE
-                } else {
-                    vk::FrontFace::COUNTER_CLOCKWISE
-                });
+                let face = if b.mirrored { vk::FrontFace::CLOCKWISE } else { vk::FrontFace::COUNTER_CLOCKWISE };
+                pass.set_front_face(face);
                 mirrored = b.mirrored;
             }
             pass.draw_indexed(0..mesh.indices.count(), b.first..b.first + b.count);

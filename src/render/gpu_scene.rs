@@ -25,6 +25,11 @@ use crate::vk::upload::Uploader;
 
 /// One mesh's streams and its object-space bounding sphere.
 pub(crate) struct GpuMesh {
+    /// The mesh it was made from, held so its address — the key meshes are found by —
+    /// cannot be reused by another mesh while this one is resident.
+    pub source: Arc<Mesh>,
+    /// Whether the tangent and second-uv streams were uploaded.
+    pub has: (bool, bool),
     /// Stream buffers by location: position, normal, uv, tangent, uv1 (those uploaded).
     pub streams: [Option<Buffer>; 5],
     /// 32-bit indices.
@@ -62,7 +67,7 @@ pub(crate) struct UploadContext<'a> {
     /// Shader family of this render.
     pub shading: Shading,
     /// Set 1 layout of each variant.
-    pub material_layouts: &'a HashMap<VariantKey, SetLayout>,
+    pub material_layouts: &'a HashMap<u16, SetLayout>,
     /// Sampler of each sampler description.
     pub samplers: &'a HashMap<SamplerDesc, Sampler>,
 }
@@ -120,8 +125,9 @@ impl GpuScene {
     }
 }
 
-/// Each distinct mesh once, with the optional streams some material drawing it reads.
-fn upload_meshes(up: &mut Uploader<'_>, scene: &Scene, keys: &[VariantKey]) -> Result<(Vec<GpuMesh>, Vec<usize>, u64)> {
+/// The optional streams (tangents, uv set 1) each distinct mesh needs, over every object
+/// that draws it.
+fn stream_needs(scene: &Scene, keys: &[VariantKey]) -> HashMap<*const Mesh, (bool, bool)> {
     let mut needs: HashMap<*const Mesh, (bool, bool)> = HashMap::new();
     for o in &scene.objects {
         let k = keys[o.material];
@@ -129,7 +135,12 @@ fn upload_meshes(up: &mut Uploader<'_>, scene: &Scene, keys: &[VariantKey]) -> R
         e.0 |= k.tangents;
         e.1 |= k.uv1;
     }
-    // The scene holds every mesh alive during the upload, so addresses are identities here.
+    needs
+}
+
+/// Each distinct mesh once, with the optional streams some material drawing it reads.
+fn upload_meshes(up: &mut Uploader<'_>, scene: &Scene, keys: &[VariantKey]) -> Result<(Vec<GpuMesh>, Vec<usize>, u64)> {
+    let needs = stream_needs(scene, keys);
     let mut index: HashMap<*const Mesh, usize> = HashMap::new();
     let (mut meshes, mut object_mesh, mut bytes_total) = (Vec::new(), Vec::new(), 0u64);
     for o in &scene.objects {
@@ -139,7 +150,7 @@ fn upload_meshes(up: &mut Uploader<'_>, scene: &Scene, keys: &[VariantKey]) -> R
             None => {
                 let (t, u) = needs[&key];
                 let mesh = upload_mesh(up, &o.mesh, t, u)?;
-                bytes_total += mesh.streams.iter().flatten().map(Buffer::size).sum::<u64>() + mesh.indices.size();
+                bytes_total += mesh_bytes(&mesh);
                 meshes.push(mesh);
                 index.insert(key, meshes.len() - 1);
                 meshes.len() - 1
@@ -148,6 +159,36 @@ fn upload_meshes(up: &mut Uploader<'_>, scene: &Scene, keys: &[VariantKey]) -> R
         object_mesh.push(i);
     }
     Ok((meshes, object_mesh, bytes_total))
+}
+
+fn mesh_bytes(m: &GpuMesh) -> u64 {
+    m.streams.iter().flatten().map(Buffer::size).sum::<u64>() + m.indices.size()
+}
+
+impl GpuScene {
+    /// The resident mesh of `object` of `scene` (uploading it, in its own submission, when it
+    /// is new or lacks a stream its material reads): what adding an object to a prepared
+    /// scene costs.
+    pub fn mesh_for(&mut self, ctx: &Context, mesh: &Arc<Mesh>, key: VariantKey) -> Result<usize> {
+        let found = self.meshes.iter().position(|m| Arc::ptr_eq(&m.source, mesh));
+        if let Some(i) = found {
+            let (t, u) = self.meshes[i].has;
+            if (t || !key.tangents) && (u || !key.uv1) {
+                return Ok(i);
+            }
+        }
+        let mut up = Uploader::new(ctx)?;
+        let (t, u) = found.map_or((false, false), |i| self.meshes[i].has);
+        let uploaded = upload_mesh(&mut up, mesh, t || key.tangents, u || key.uv1)?;
+        up.finish()?;
+        self.geometry_bytes += mesh_bytes(&uploaded);
+        match found {
+            // Objects already drawing it keep working: the new one has every stream the old had.
+            Some(i) => self.meshes[i] = uploaded,
+            None => self.meshes.push(uploaded),
+        }
+        Ok(found.unwrap_or(self.meshes.len() - 1))
+    }
 }
 
 /// Each distinct texture of the materials once; mip chains only for those some map samples
@@ -202,7 +243,7 @@ fn material_sets(
     for ((m, key), buf) in scene.materials.iter().zip(keys).zip(&ubos) {
         let layout = uc
             .material_layouts
-            .get(key)
+            .get(&key.maps)
             .unwrap_or_else(|| panic!("renderer did not create the set-1 layout of {}", key.name()));
         let mut writes = vec![(set1::MATERIAL_UNIFORMS, Resource::Uniform(buf))];
         for kind in MapKind::ALL.into_iter().filter(|k| key.has(*k)) {
@@ -221,7 +262,7 @@ fn material_sets(
 }
 
 /// Uploads one mesh's streams (tangents and uv set 1 only when asked for).
-fn upload_mesh(up: &mut Uploader<'_>, mesh: &Mesh, tangents: bool, uv1: bool) -> Result<GpuMesh> {
+fn upload_mesh(up: &mut Uploader<'_>, mesh: &Arc<Mesh>, tangents: bool, uv1: bool) -> Result<GpuMesh> {
     let name = |what: &str| format!("mesh `{}` {what}", mesh.name);
     let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
     let mut streams: [Option<Buffer>; 5] = Default::default();
@@ -247,7 +288,7 @@ fn upload_mesh(up: &mut Uploader<'_>, mesh: &Mesh, tangents: bool, uv1: bool) ->
     let (lo, hi) = mesh.bounds();
     let center = (lo + hi) * 0.5;
     let radius = mesh.positions.iter().map(|p| p.distance(center)).fold(0.0, f32::max);
-    Ok(GpuMesh { streams, indices, center, radius })
+    Ok(GpuMesh { source: mesh.clone(), has: (tangents, uv1), streams, indices, center, radius })
 }
 
 fn upload_texture(ctx: &Context, up: &mut Uploader<'_>, tex: &Texture, mipmapped: bool) -> Result<Image> {

@@ -27,6 +27,7 @@ pub(crate) mod draws;
 pub(crate) mod frame;
 pub(crate) mod gpu_scene;
 pub(crate) mod pipelines;
+pub(crate) mod prepared;
 pub(crate) mod shaders;
 pub(crate) mod stats;
 pub(crate) mod target;
@@ -42,7 +43,6 @@ use ash::vk;
 
 use self::constants::set0;
 use self::draws::DrawList;
-use self::frame::FrameRing;
 use self::gpu_scene::{GpuScene, UploadContext};
 use self::target::{OffscreenTarget, Outputs, Readback};
 use self::variant::VariantKey;
@@ -55,6 +55,7 @@ use crate::vk::{Context, ContextDesc, DeviceInfo, ValidationCounters};
 
 pub use draws::DrawOptions;
 pub use frame::FRAMES_IN_FLIGHT;
+pub use prepared::PreparedScene;
 pub use stats::RenderStats;
 pub use variant::Shading;
 
@@ -85,12 +86,23 @@ pub struct RenderOptions {
     pub shading: Shading,
     /// Culling, sorting and instancing switches.
     pub draw: DrawOptions,
+    /// Test hook: every fragment in the 4 leftmost pixel columns writes NaN, so a test can
+    /// prove that `nonfinite_pixels` counts what the shaders produce.
+    pub debug_inject_nan: bool,
 }
 
 impl RenderOptions {
     /// One frame at `width`×`height` with specialised shaders.
     pub fn new(width: u32, height: u32) -> Self {
-        Self { width, height, frames: 1, warmup: 0, shading: Shading::Specialized, draw: DrawOptions::default() }
+        Self {
+            width,
+            height,
+            frames: 1,
+            warmup: 0,
+            shading: Shading::Specialized,
+            draw: DrawOptions::default(),
+            debug_inject_nan: false,
+        }
     }
     /// Sets the timed frame count.
     pub fn frames(mut self, n: u32) -> Self {
@@ -134,7 +146,8 @@ pub struct Renderer {
     pub(crate) shaders: ShaderCompiler,
     pub(crate) pipeline_cache: PipelineCache,
     pub(crate) frame_layout: SetLayout,
-    pub(crate) material_layouts: HashMap<VariantKey, SetLayout>,
+    /// Set-1 layouts by the maps they bind (light counts and modes do not change a layout).
+    pub(crate) material_layouts: HashMap<u16, SetLayout>,
     pub(crate) pipelines: HashMap<(VariantKey, Outputs), Pipeline>,
     pub(crate) sky: HashMap<Outputs, Pipeline>,
     pub(crate) samplers: HashMap<SamplerDesc, Sampler>,
@@ -213,14 +226,14 @@ impl Renderer {
     }
 
     /// Renders `scene` offscreen (`opts.warmup` untimed frames, then `opts.frames` timed
-    /// ones) and reads back the last frame.
+    /// ones) and reads back the last frame: [`prepare`](Self::prepare), then one
+    /// [`render_prepared`](Self::render_prepared).
     ///
     /// Every GPU resource of the scene is created for this call and freed before it returns,
     /// on success and on error alike.
     pub fn render_offscreen(&mut self, scene: &Scene, opts: &RenderOptions) -> Result<Frame> {
         self.check_options(opts)?;
-        scene.validate()?;
-        let result = self.render_steps(scene, opts);
+        let result = self.prepare(scene.clone(), opts.shading).and_then(|mut p| self.render_prepared(&mut p, opts));
         // Everything the render created has been dropped; free it now, so the allocation
         // report is empty between renders.
         let idle = self.ctx.wait_idle();
@@ -245,38 +258,44 @@ impl Renderer {
         Ok(())
     }
 
-    /// The steps of the module docs, in order.
-    fn render_steps(&mut self, scene: &Scene, opts: &RenderOptions) -> Result<Frame> {
-        let t0 = Instant::now();
-        let keys = self.prepare_variants(scene, opts.shading)?;
-        let gpu = self.load_scene(scene, &keys, opts.shading)?;
-        let upload_ms = ms_since(t0);
+    /// Renders a prepared scene as it stands: `opts.warmup` untimed and `opts.frames` timed
+    /// frames, the last one read back. The steps of the module docs from step 3 on (steps 1
+    /// and 2 ran in `prepare`; the variants are refreshed here, since lights may have changed).
+    pub fn render_prepared(&mut self, prepared: &mut PreparedScene, opts: &RenderOptions) -> Result<Frame> {
+        self.check_owner(prepared)?;
+        self.check_options(opts)?;
+        if opts.shading != prepared.shading {
+            let msg = format!("the scene was prepared for {:?} shading, not {:?}", prepared.shading, opts.shading);
+            return Err(Error::invalid("shading", msg));
+        }
+        self.refresh_variants(prepared)?;
         let t1 = Instant::now();
         let shader_ms_before = self.shaders.stats.time_ms();
+        let scene = &prepared.scene;
         let aspect = opts.width as f32 / opts.height as f32;
         let view_proj = scene.camera.projection(aspect) * scene.camera.view();
-        let list = draws::build(scene, &gpu, &view_proj, opts.draw);
+        let list = draws::build(scene, &prepared.gpu, &view_proj, opts.draw);
         // Timed frames write the colour target only; the frame read back also the float copy.
-        let outputs: &[Outputs] = if opts.frames + opts.warmup > 1 {
-            &[Outputs::Color, Outputs::ColorAndLinear]
-        } else {
-            &[Outputs::ColorAndLinear]
-        };
-        self.prepare_pipelines(scene, &gpu, &list, outputs)?;
+        let nan = opts.debug_inject_nan;
+        let read_back = Outputs { linear: true, inject_nan: nan };
+        let timed = Outputs { linear: false, inject_nan: nan };
+        let outputs: &[Outputs] = if opts.frames + opts.warmup > 1 { &[timed, read_back] } else { &[read_back] };
+        self.prepare_pipelines(scene, &prepared.gpu, &list, outputs)?;
         let phases = stats::Phases {
             setup_ms: self.setup_ms,
-            upload_ms,
+            upload_ms: prepared.upload_ms,
             pipelines_ms: ms_since(t1),
             shaders_ms: self.shaders.stats.time_ms() - shader_ms_before,
         };
         let extent = [opts.width, opts.height];
-        let target = OffscreenTarget::new(&self.ctx, extent)?;
-        let readback = Readback::new(&self.ctx, extent)?;
-        let mut ring = FrameRing::new(self, scene, &gpu)?;
+        if prepared.target.as_ref().is_none_or(|(t, _)| t.extent() != extent) {
+            prepared.target = Some((OffscreenTarget::new(&self.ctx, extent)?, Readback::new(&self.ctx, extent)?));
+        }
+        let (target, readback) = prepared.target.as_ref().expect("just made");
         let gpu_bytes = self.ctx.allocation_report().0;
-        let out = self.run_frames(scene, &gpu, &list, &mut ring, &target, &readback, opts)?;
+        let out = self.run_frames(scene, &prepared.gpu, &list, &mut prepared.ring, target, readback, opts)?;
         let (rgba8, linear) = readback.read()?;
-        let stats = self.collect_stats(scene, &gpu, &list, opts, &out, &linear, gpu_bytes, phases);
+        let stats = self.collect_stats(scene, &prepared.gpu, &list, opts, &out, &linear, gpu_bytes, phases);
         Ok(Frame { width: opts.width, height: opts.height, rgba8, linear, stats })
     }
 

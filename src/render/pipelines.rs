@@ -76,10 +76,10 @@ impl Renderer {
                 }
             }
             let key = VariantKey::for_material(m, scene, shading);
-            if !self.material_layouts.contains_key(&key) {
+            if !self.material_layouts.contains_key(&key.maps) {
                 let layout =
                     self.ctx.create_set_layout(&format!("set 1 layout ({})", key.name()), &key.material_bindings())?;
-                self.material_layouts.insert(key, layout);
+                self.material_layouts.insert(key.maps, layout);
             }
             for map in m.maps.iter().flatten() {
                 self.sampler(gpu_scene::sampler_desc(map, scene.anisotropy))?;
@@ -122,11 +122,11 @@ impl Renderer {
         let (vs_file, fs_file) = key.stages();
         let vs = self.shaders.compile(&ShaderDesc { file: vs_file, defines: &defines })?;
         // Only the fragment stage knows about the outputs: one vertex module serves both.
-        let fs_defines: Vec<_> = defines.iter().cloned().chain([outputs.define()]).collect();
+        let fs_defines: Vec<_> = defines.iter().cloned().chain(outputs.defines()).collect();
         let fs = self.shaders.compile(&ShaderDesc { file: fs_file, defines: &fs_defines })?;
         let layout = self.ctx.create_pipeline_layout(
             &format!("layout {}", key.name()),
-            &[&self.frame_layout, &self.material_layouts[key]],
+            &[&self.frame_layout, &self.material_layouts[&key.maps]],
         )?;
         let cull = if key.double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
         let blend = key.blends();
@@ -141,7 +141,7 @@ impl Renderer {
             [("HAS_TANGENTS", "0"), ("HAS_UV1", "0"), ("HAS_ENVIRONMENT", "1")].map(|(k, v)| (k.into(), v.into())),
         );
         let vs = self.shaders.compile(&ShaderDesc { file: "sky.vert", defines: &defines })?;
-        defines.push(outputs.define());
+        defines.extend(outputs.defines());
         let fs = self.shaders.compile(&ShaderDesc { file: "sky.frag", defines: &defines })?;
         let layout = self.ctx.create_pipeline_layout("layout sky", &[&self.frame_layout])?;
         // Depth 0 is the far plane with reversed Z: GREATER_OR_EQUAL against the cleared 0

@@ -19,27 +19,27 @@ pub const LINEAR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
 /// What a frame writes: the sRGB colour target alone (timed frames), or also the float copy
-/// (the frame that is read back).
+/// (the frame that is read back); and whether the test hook that writes NaN is on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub(crate) enum Outputs {
-    /// The sRGB colour target.
-    Color,
-    /// The sRGB colour target and the linear float copy.
-    ColorAndLinear,
+pub(crate) struct Outputs {
+    /// The linear float copy is written too.
+    pub linear: bool,
+    /// `RenderOptions::debug_inject_nan`: fragments of the 4 leftmost pixel columns write NaN.
+    pub inject_nan: bool,
 }
 
 impl Outputs {
     /// The colour attachment formats, in location order.
     pub fn formats(self) -> &'static [vk::Format] {
-        match self {
-            Outputs::Color => &[COLOR_FORMAT],
-            Outputs::ColorAndLinear => &[COLOR_FORMAT, LINEAR_FORMAT],
-        }
+        if self.linear { &[COLOR_FORMAT, LINEAR_FORMAT] } else { &[COLOR_FORMAT] }
     }
 
-    /// The `LINEAR_OUTPUT` define of `output.glsl`.
-    pub fn define(self) -> (String, String) {
-        ("LINEAR_OUTPUT".into(), ((self == Outputs::ColorAndLinear) as u8).to_string())
+    /// The `LINEAR_OUTPUT` and `DEBUG_INJECT_NAN` defines of `output.glsl`.
+    pub fn defines(self) -> [(String, String); 2] {
+        [
+            ("LINEAR_OUTPUT".into(), (self.linear as u8).to_string()),
+            ("DEBUG_INJECT_NAN".into(), (self.inject_nan as u8).to_string()),
+        ]
     }
 }
 
@@ -62,13 +62,18 @@ impl OffscreenTarget {
         Ok(Self { color, linear, depth })
     }
 
+    /// Size in pixels.
+    pub fn extent(&self) -> [u32; 2] {
+        self.color.extent()
+    }
+
     /// Records the transitions into attachment layouts of what `outputs` writes, discarding
     /// the contents — after the previous frame's attachment writes and, when it was read
     /// back, its copies.
     pub fn begin<'a>(&'a self, enc: &mut Encoder<'a>, outputs: Outputs) {
         let previous = [ImageUse::ColorTarget, ImageUse::TransferSrc];
         enc.discard_into(&self.color, &previous, ImageUse::ColorTarget);
-        if outputs == Outputs::ColorAndLinear {
+        if outputs.linear {
             enc.discard_into(&self.linear, &previous, ImageUse::ColorTarget);
         }
         enc.discard_into(&self.depth, &[ImageUse::DepthTarget], ImageUse::DepthTarget);
@@ -84,7 +89,7 @@ impl OffscreenTarget {
     ) -> RenderPassDesc<'a, 'd> {
         colors.clear();
         colors.push(ColorAttachment { image: &self.color, clear: Some(clear), store: true });
-        if outputs == Outputs::ColorAndLinear {
+        if outputs.linear {
             colors.push(ColorAttachment { image: &self.linear, clear: Some(clear), store: true });
         }
         RenderPassDesc {

@@ -10,7 +10,7 @@
 use ash::vk;
 
 use super::constants::{mode, set1};
-use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, MapKind, Material, Scene, SpecularModel};
+use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, MapKind, Material, Scene, SpecularModel, UvTransform};
 use crate::vk::descriptor::{Binding, BindingKind};
 use crate::vk::pipeline::VertexStream;
 
@@ -50,6 +50,10 @@ pub struct VariantKey {
     pub shading: Shading,
     /// Bit `k` set: the map of `MapKind` discriminant `k` is bound.
     pub maps: u16,
+    /// Bit `k` set: map `k` reads uv set 0 through the identity transform, so its lookup is
+    /// the interpolated uv itself (no uniform reads, no arithmetic, one uv for every such
+    /// map, which lets the driver share their derivatives).
+    pub plain_uv: u16,
     /// Some map reads uv set 1 (the second uv stream is bound).
     pub uv1: bool,
     /// Tangents are read (normal map, or texel-difference bump).
@@ -143,10 +147,18 @@ impl VariantKey {
         if shading == Shading::Floor {
             maps &= 1 << MapKind::Diffuse as u16;
         }
+        let mut plain_uv = 0u16;
+        for k in MapKind::ALL {
+            if m.map(k).is_some_and(|map| map.uv_set == 0 && map.transform == UvTransform::default()) {
+                plain_uv |= 1 << k as u16;
+            }
+        }
+        plain_uv &= maps;
         let full = shading != Shading::Floor;
         Self {
             shading,
             maps,
+            plain_uv,
             uv1: full && m.needs_uv1(),
             tangents: full && m.needs_tangents(),
             green_down: full && m.normal_green_down && m.map(MapKind::Normal).is_some(),
@@ -166,6 +178,7 @@ impl VariantKey {
         Self {
             shading: Shading::Uber,
             maps: (1 << MapKind::COUNT) - 1,
+            plain_uv: 0,
             uv1: true,
             tangents: true,
             green_down: false,
@@ -203,6 +216,7 @@ impl VariantKey {
             s.push_str(k.name());
         }
         let flags = [
+            (self.maps & !self.plain_uv != 0, "uv-transform"),
             (self.green_down, "green-down"),
             (self.two_channel, "two-channel"),
             (self.bump_mode == mode::BUMP_SURFACE_GRADIENT, "surface-gradient"),
@@ -239,6 +253,7 @@ impl VariantKey {
         let b = |v: bool| (v as u8).to_string();
         let mut d: Vec<(String, String)> =
             MapKind::ALL.iter().map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), b(self.has(*k)))).collect();
+        d.push(("PLAIN_UV_MASK".into(), format!("{}u", self.plain_uv)));
         d.push(("HAS_TANGENTS".into(), b(self.tangents)));
         d.push(("HAS_UV1".into(), b(self.uv1)));
         d.push(("HAS_ENVIRONMENT".into(), b(self.has_environment)));

@@ -260,6 +260,11 @@ impl Context {
         }
     }
 
+    /// A number identifying this device among the live ones.
+    pub fn id(&self) -> usize {
+        Arc::as_ptr(&self.shared) as usize
+    }
+
     /// The chosen device's description.
     pub fn info(&self) -> &DeviceInfo {
         &self.shared.info

@@ -121,7 +121,7 @@ impl Pipeline {
     }
 
     /// The streams its vertex shader reads.
-    pub(super) fn streams(&self) -> &[VertexStream] {
+    pub fn streams(&self) -> &[VertexStream] {
         &self.streams
     }
 }

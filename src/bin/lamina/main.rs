@@ -148,6 +148,9 @@ struct RenderArgs {
     /// Write the linear float image as OpenEXR here.
     #[arg(long)]
     float_out: Option<PathBuf>,
+    /// Test hook: the 4 leftmost pixel columns write NaN (to see `nonfinite_pixels` count).
+    #[arg(long, hide = true)]
+    debug_inject_nan: bool,
 }
 
 fn main() -> ExitCode {
@@ -207,7 +210,8 @@ fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
     let scene = args.scene.load()?;
     let shading = if args.uber { Shading::Uber } else { Shading::parse(&args.shading)? };
     let mut renderer = Renderer::new(config)?;
-    let opts = RenderOptions::new(args.width, args.height).frames(args.frames).warmup(args.warmup).shading(shading);
+    let mut opts = RenderOptions::new(args.width, args.height).frames(args.frames).warmup(args.warmup).shading(shading);
+    opts.debug_inject_nan = args.debug_inject_nan;
     let frame = renderer.render_offscreen(&scene, &opts)?;
     lamina::metrics::save_png(&args.out, frame.width, frame.height, &frame.rgba8)?;
     if let Some(path) = &args.float_out {
