@@ -80,6 +80,10 @@ vec3 shading_normal(vec3 n) {
 }
 
 vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
+    if (HAS_SPECULAR == 0) {
+        // A matte material (k_s = 0, no specular map): nothing to compute.
+        return vec3(0.0);
+    }
     if (SPECULAR_MODEL == SPECULAR_PHONG) {
         return phong_specular(n, l, v, ks, alpha, Ls);
     }
@@ -135,7 +139,7 @@ void main() {
         alpha = gloss_to_exponent(texture(gloss_map, uv_for(MAP_GLOSS)).r);
     }
 #endif
-    vec3 ke = material.emission_color.rgb;
+    vec3 ke = HAS_EMISSION == 1 ? material.emission_color.rgb : vec3(0.0);
 #if HAS_EMISSION_MAP
     if (enabled(MAP_EMISSION)) {
         ke *= texture(emission_map, uv_for(MAP_EMISSION)).rgb;

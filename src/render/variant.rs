@@ -56,6 +56,11 @@ pub struct VariantKey {
     pub plain_uv: u16,
     /// Some map reads uv set 1 (the second uv stream is bound).
     pub uv1: bool,
+    /// The material reflects specular light (a non-zero factor or a specular map); without
+    /// it the specular term is not computed at all.
+    pub specular_term: bool,
+    /// The material emits (a non-zero factor); without it `k_e` is not read.
+    pub emission: bool,
     /// Tangents are read (normal map, or texel-difference bump).
     pub tangents: bool,
     /// DirectX-style normal map.
@@ -155,10 +160,13 @@ impl VariantKey {
         }
         plain_uv &= maps;
         let full = shading != Shading::Floor;
+        let specular_term = full && (m.specular_color != glam::Vec3::ZERO || m.map(MapKind::Specular).is_some());
         Self {
             shading,
             maps,
             plain_uv,
+            specular_term,
+            emission: full && m.emission_color != glam::Vec3::ZERO,
             uv1: full && m.needs_uv1(),
             tangents: full && m.needs_tangents(),
             green_down: full && m.normal_green_down && m.map(MapKind::Normal).is_some(),
@@ -179,6 +187,8 @@ impl VariantKey {
             shading: Shading::Uber,
             maps: (1 << MapKind::COUNT) - 1,
             plain_uv: 0,
+            specular_term: true,
+            emission: true,
             uv1: true,
             tangents: true,
             green_down: false,
@@ -217,6 +227,8 @@ impl VariantKey {
         }
         let flags = [
             (self.maps & !self.plain_uv != 0, "uv-transform"),
+            (!self.specular_term, "matte"),
+            (self.emission, "emissive"),
             (self.green_down, "green-down"),
             (self.two_channel, "two-channel"),
             (self.bump_mode == mode::BUMP_SURFACE_GRADIENT, "surface-gradient"),
@@ -254,6 +266,8 @@ impl VariantKey {
         let mut d: Vec<(String, String)> =
             MapKind::ALL.iter().map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), b(self.has(*k)))).collect();
         d.push(("PLAIN_UV_MASK".into(), format!("{}u", self.plain_uv)));
+        d.push(("HAS_SPECULAR".into(), b(self.specular_term)));
+        d.push(("HAS_EMISSION".into(), b(self.emission)));
         d.push(("HAS_TANGENTS".into(), b(self.tangents)));
         d.push(("HAS_UV1".into(), b(self.uv1)));
         d.push(("HAS_ENVIRONMENT".into(), b(self.has_environment)));

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 
 use lamina::metrics::median;
-use lamina::scene::{Scene, builtin};
+use lamina::scene::{MapKind, Scene, builtin};
 use lamina::{DrawOptions, Error, Frame, RenderOptions, Renderer, RendererConfig, Shading};
 use serde::Serialize;
 
@@ -21,7 +21,8 @@ pub(crate) struct BenchArgs {
     #[command(flatten)]
     scene: SceneArgs,
     /// KNOB=V1,V2,…  Knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
-    /// (on|off), size (WxH).
+    /// (on|off), size (WxH), without (none|diffuse-map|specular-map|normal-map|specular|lights:
+    /// the cost of each feature of the general path), uv (plain|transformed).
     #[arg(long)]
     sweep: Option<String>,
     /// Specialised vs uber-shader vs floor, for every built-in scene (or --scenes).
@@ -102,8 +103,12 @@ fn on_off(knob: &str, v: &str) -> lamina::Result<bool> {
     }
 }
 
-/// The render options for `knob=value`.
-fn apply_knob(mut o: RenderOptions, knob: &str, v: &str) -> lamina::Result<RenderOptions> {
+/// The render options and the scene for `knob=value`. Render knobs change the options;
+/// `without` and `uv` change the scene's materials, to measure what each feature of the
+/// general path costs (`without=none,diffuse-map,specular-map,normal-map,specular,lights`;
+/// `uv=plain,transformed`, the latter giving every map a transform that samples the same
+/// texels — an integer offset under repeat — so only the cost of the transform path differs).
+fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> lamina::Result<(RenderOptions, Scene)> {
     match knob {
         "shading" => o.shading = Shading::parse(v)?,
         "sort" => o.draw.sort = on_off(knob, v)?,
@@ -116,14 +121,45 @@ fn apply_knob(mut o: RenderOptions, knob: &str, v: &str) -> lamina::Result<Rende
                 .ok_or_else(|| Error::invalid("sweep", format!("size={v}: expected WxH")))?;
             (o.width, o.height) = (w, h);
         }
+        "without" => {
+            for m in &mut scene.materials {
+                match v {
+                    "none" => {}
+                    "diffuse-map" => m.set_map(MapKind::Diffuse, None),
+                    "specular-map" => m.set_map(MapKind::Specular, None),
+                    "normal-map" => m.set_map(MapKind::Normal, None),
+                    "specular" => {
+                        m.set_map(MapKind::Specular, None);
+                        m.specular_color = glam::Vec3::ZERO;
+                    }
+                    "lights" => {}
+                    _ => {
+                        let known = "none, diffuse-map, specular-map, normal-map, specular, lights";
+                        return Err(Error::invalid("sweep", format!("without={v}; known: {known}")));
+                    }
+                }
+            }
+            if v == "lights" {
+                scene.lights.clear();
+            }
+        }
+        "uv" => match v {
+            "plain" => {}
+            "transformed" => {
+                for map in scene.materials.iter_mut().flat_map(|m| m.maps.iter_mut().flatten()) {
+                    map.transform.offset += glam::Vec2::ONE;
+                }
+            }
+            _ => return Err(Error::invalid("sweep", format!("uv={v}; expected plain or transformed"))),
+        },
         _ => {
             return Err(Error::invalid(
                 "sweep",
-                format!("unknown knob `{knob}`; known: shading, sort, instancing, cull, size"),
+                format!("unknown knob `{knob}`; known: shading, sort, instancing, cull, size, without, uv"),
             ));
         }
     }
-    Ok(o)
+    Ok((o, scene))
 }
 
 fn measure(r: &mut Renderer, scene: &Scene, opts: &RenderOptions) -> lamina::Result<Frame> {
@@ -134,16 +170,17 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
     let (knob, values) =
         sweep.split_once('=').ok_or_else(|| Error::invalid("sweep", format!("`{sweep}`: expected KNOB=V1,V2,…")))?;
     let values: Vec<&str> = values.split(',').filter(|v| !v.is_empty()).collect();
-    let opts: Vec<RenderOptions> =
-        values.iter().map(|v| apply_knob(base_opts(args), knob, v)).collect::<lamina::Result<_>>()?;
-    let scene = args.scene.load()?;
+    let base = args.scene.load()?;
+    let cases: Vec<(RenderOptions, Scene)> =
+        values.iter().map(|v| apply_knob(base_opts(args), base.clone(), knob, v)).collect::<lamina::Result<_>>()?;
+    let scene = &base;
     let mut gpu = vec![Vec::new(); values.len()];
     let mut cpu = vec![Vec::new(); values.len()];
     let mut draws = vec![0; values.len()];
     let mut record = vec![Vec::new(); values.len()];
     for _ in 0..args.rounds.max(1) {
-        for (i, o) in opts.iter().enumerate() {
-            let f = measure(r, &scene, o)?;
+        for (i, (o, scene)) in cases.iter().enumerate() {
+            let f = measure(r, scene, o)?;
             gpu[i].push(f.stats.gpu_ms);
             cpu[i].push(f.stats.cpu_ms);
             record[i].push(f.stats.record_ms);
