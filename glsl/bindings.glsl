@@ -16,7 +16,7 @@
 // Map kinds (MAP_*) are a map's slot in material.uv and its bit in material.flags.x.
 
 struct Light {
-    vec4 position;     // xyz: world position (point, spot)
+    vec4 position;     // xyz: position in eye space (point, spot)
     vec4 direction;    // xyz: unit direction the light travels (directional, spot)
     vec4 diffuse;      // rgb: L_d
     vec4 specular;     // rgb: L_s
@@ -24,19 +24,20 @@ struct Light {
     vec4 cone;         // x: cos(inner), y: cos(outer)
 };
 
+// Positions on the GPU are relative to the eye ("eye space" below: world axes, eye at the
+// origin), composed in f64 on the CPU: a scene far from the world's origin keeps its
+// precision, and a fragment's view vector is simply -position.
 layout(set = 0, binding = FRAME_UNIFORMS_BINDING, std140) uniform FrameUniforms {
-    mat4 view;
-    mat4 proj;
-    mat4 inv_view_proj;  // clip -> world, for the sky pass
-    vec4 camera_pos;     // xyz: eye in world space
+    mat4 view_proj;      // eye space -> clip (projection x view rotation)
+    mat4 inv_view_proj;  // clip -> eye space, for the sky pass
     vec4 ambient_light;  // rgb: L_a
     uvec4 light_counts;  // directional, point, spot (packed in that order in `lights`)
     Light lights[MAX_LIGHTS];
 } frame;
 
 struct ObjectTransform {
-    mat4 model;          // object -> world
-    mat4 normal_matrix;  // inverse-transpose of model's upper 3x3 (in a mat4 for alignment)
+    mat4 model;          // object -> eye space
+    mat4 normal_matrix;  // inverse-transpose of model's upper 3x3; [3][3]: mirror sign (+1 / -1)
 };
 
 layout(set = 0, binding = OBJECT_TRANSFORMS_BINDING, std430) readonly buffer ObjectTransforms {

@@ -27,13 +27,13 @@ layout(location = 3) out vec3 v_light[NUM_DIRECTIONAL];   // surface -> light, i
 void main() {
     ObjectTransform o = transforms.objects[gl_InstanceIndex];
     vec4 world = o.model * vec4(in_position, 1.0);
-    gl_Position = frame.proj * frame.view * world;
+    gl_Position = frame.view_proj * world;   // world is eye space: the eye is the origin
     vec3 n = normalize(mat3(o.normal_matrix) * in_normal);
-    vec3 view = frame.camera_pos.xyz - world.xyz;
+    vec3 view = -world.xyz;
     v_uv = in_uv;
 #if HAS_NORMAL_MAP
     vec3 t = normalize(mat3(o.model) * in_tangent.xyz);
-    vec3 b = bitangent(n, t, in_tangent.w * (determinant(mat3(o.model)) < 0.0 ? -1.0 : 1.0));
+    vec3 b = bitangent(n, t, in_tangent.w * o.normal_matrix[3][3]);
     v_view = to_tangent_space(view, t, b, n);
 #if NUM_DIRECTIONAL > 0
     for (int i = 0; i < NUM_DIRECTIONAL; ++i) {

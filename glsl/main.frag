@@ -118,7 +118,7 @@ void main() {
         // lit as front faces with the same relief.
         n = -n;
     }
-    vec3 v = normalize(frame.camera_pos.xyz - v_world);
+    vec3 v = normalize(-v_world);   // v_world is eye space: the eye is the origin
 
     vec3 kd = material.diffuse_color.rgb * albedo;
     vec3 ka = material.ambient_color.rgb * albedo;

@@ -31,8 +31,8 @@ layout(location = 5) out vec2 v_uv1;
 
 void main() {
     ObjectTransform o = transforms.objects[gl_InstanceIndex];
-    vec4 world = o.model * vec4(in_position, 1.0);
-    gl_Position = frame.proj * frame.view * world;
+    vec4 world = o.model * vec4(in_position, 1.0);   // eye space: the eye is the origin
+    gl_Position = frame.view_proj * world;
     v_world = world.xyz;
     v_normal = mat3(o.normal_matrix) * in_normal;
     v_uv = in_uv;
@@ -42,8 +42,7 @@ void main() {
 #if HAS_TANGENTS
     // A mirroring transform (negative determinant) flips cross(N, T), so the handedness sign
     // flips with it to keep B pointing along the texture's up.
-    float mirror = determinant(mat3(o.model)) < 0.0 ? -1.0 : 1.0;
-    v_tangent = vec4(mat3(o.model) * in_tangent.xyz, in_tangent.w * mirror);
+    v_tangent = vec4(mat3(o.model) * in_tangent.xyz, in_tangent.w * o.normal_matrix[3][3]);
 #endif
 #if HAS_UV1
     v_uv1 = in_uv1;

@@ -7,9 +7,10 @@ layout(location = 0) in vec2 v_ndc;
 #include "output.glsl"
 
 void main() {
-    // The point on the near plane (depth 1 with reversed Z) under this pixel, minus the eye.
+    // The point on the near plane (depth 1 with reversed Z) under this pixel, relative to
+    // the eye: the direction of the pixel's view ray.
     vec4 near = frame.inv_view_proj * vec4(v_ndc, 1.0, 1.0);
-    vec3 dir = normalize(near.xyz / near.w - frame.camera_pos.xyz);
+    vec3 dir = normalize(near.xyz / near.w);
     vec3 c = texture(environment_map, dir).rgb;
     write_output(vec4(c, 1.0));
 }

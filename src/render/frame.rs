@@ -249,8 +249,9 @@ impl Renderer {
 /// into its object buffer (slot order = draw-list order, so instanced draws read runs).
 fn update_uniforms(f: &mut FrameResources, scene: &Scene, list: &DrawList, aspect: f32) -> Result<()> {
     f.uniforms.write(0, &uniforms::frame_uniforms(scene, aspect))?;
+    let eye = uniforms::eye(scene);
     let transforms: Vec<u8> =
-        list.order.iter().flat_map(|&i| uniforms::object_transform(&scene.objects[i].transform)).collect();
+        list.order.iter().flat_map(|&i| uniforms::object_transform(&scene.objects[i].transform, eye)).collect();
     assert!(transforms.len() as u64 <= f.transforms.size(), "draw list larger than the object buffer");
     if !transforms.is_empty() {
         f.transforms.write(0, &transforms)?;

@@ -2,16 +2,24 @@
 //!
 //! Written as flat `f32`/`u32` words so the byte layout is explicit and checked by size tests,
 //! instead of relying on `#[repr(C)]` padding rules matching std140.
+//!
+//! # Camera-relative positions
+//!
+//! The GPU never sees a world position: every position it gets (object transforms, light
+//! positions) is relative to the eye, composed in f64 here, so the eye is the origin of the
+//! space the shaders light in. Float spacing is then finest where the pixels are, whatever
+//! the distance of the scene from the world's origin, and the view vector of a fragment is
+//! simply `-position` (no uniform read, no subtraction).
 
-use glam::{Mat3, Mat4, Vec3};
+use glam::{DMat4, DVec3, Mat3, Mat4, Vec3};
 
 use super::constants::mode_bits;
 use crate::scene::{AlphaMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, Scene};
 
 /// Bytes of one `Light` (6 vec4).
 const LIGHT_SIZE: usize = 6 * 16;
-/// Size of `FrameUniforms`: 3 mat4 + 3 vec4 + MAX_LIGHTS lights.
-pub const FRAME_UNIFORMS_SIZE: usize = 3 * 64 + 3 * 16 + MAX_LIGHTS * LIGHT_SIZE;
+/// Size of `FrameUniforms`: 2 mat4 + 2 vec4 + MAX_LIGHTS lights.
+pub const FRAME_UNIFORMS_SIZE: usize = 2 * 64 + 2 * 16 + MAX_LIGHTS * LIGHT_SIZE;
 /// Size of `MaterialUniforms`: 6 vec4 + one 2-vec4 uv transform per map kind.
 pub const MATERIAL_UNIFORMS_SIZE: usize = 6 * 16 + MapKind::COUNT * 32;
 /// Size of one `ObjectTransform` (std430): 2 mat4.
@@ -45,36 +53,50 @@ pub fn packed_lights(scene: &Scene) -> Vec<Light> {
     lights
 }
 
-fn light_words(w: &mut Words, light: &Light) {
+fn light_words(w: &mut Words, light: &Light, eye: DVec3) {
     let zero = Vec3::ZERO;
+    let relative = |p: Vec3| (p.as_dvec3() - eye).as_vec3();
     let (position, direction, diffuse, specular, att, cone) = match *light {
         Light::Directional { direction, diffuse, specular } => {
             (zero, direction.normalize_or_zero(), diffuse, specular, Vec3::X, [1.0, 1.0])
         }
         Light::Point { position, diffuse, specular, attenuation } => {
-            (position, zero, diffuse, specular, attenuation, [1.0, 1.0])
+            (relative(position), zero, diffuse, specular, attenuation, [1.0, 1.0])
         }
         Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer } => {
-            (position, direction.normalize_or_zero(), diffuse, specular, attenuation, [inner.cos(), outer.cos()])
+            let cone = [inner.cos(), outer.cos()];
+            (relative(position), direction.normalize_or_zero(), diffuse, specular, attenuation, cone)
         }
     };
     w.v4(position, 1.0).v4(direction, 0.0).v4(diffuse, 0.0).v4(specular, 0.0).v4(att, 0.0);
     w.f(&[cone[0], cone[1], 0.0, 0.0]);
 }
 
+/// The eye, in f64: the origin of the space the GPU sees.
+pub fn eye(scene: &Scene) -> DVec3 {
+    scene.camera.eye.as_dvec3()
+}
+
+/// The view rotation (the view matrix without its translation): eye-relative → view space.
+fn view_rotation(scene: &Scene) -> Mat4 {
+    let c = &scene.camera;
+    let view = DMat4::look_at_rh(c.eye.as_dvec3(), c.target.as_dvec3(), c.up.as_dvec3());
+    Mat4::from_mat3(Mat3::from_mat4(view.as_mat4()))
+}
+
 /// `FrameUniforms` for `scene` seen at `aspect`.
 pub fn frame_uniforms(scene: &Scene, aspect: f32) -> Vec<u8> {
-    let view = scene.camera.view();
-    let proj = scene.camera.projection(aspect);
+    let view_proj = scene.camera.projection(aspect) * view_rotation(scene);
     let mut w = Words::default();
-    w.mat(&view).mat(&proj).mat(&(proj * view).inverse());
-    w.v4(scene.camera.eye, 1.0).v4(scene.ambient_light, 0.0);
+    w.mat(&view_proj).mat(&view_proj.inverse());
+    w.v4(scene.ambient_light, 0.0);
     let counts = super::variant::light_counts(scene);
     w.u(&[counts[0] as u32, counts[1] as u32, counts[2] as u32, scene.lights.len() as u32]);
     let lights = packed_lights(scene);
+    let eye = eye(scene);
     for i in 0..MAX_LIGHTS {
         match lights.get(i) {
-            Some(l) => light_words(&mut w, l),
+            Some(l) => light_words(&mut w, l, eye),
             None => {
                 w.f(&[0.0; LIGHT_SIZE / 4]);
             }
@@ -115,12 +137,18 @@ pub fn material_uniforms(m: &Material) -> Vec<u8> {
     w.0
 }
 
-/// One `ObjectTransform` for `model`. The normal matrix is the inverse-transpose of the upper
-/// 3×3, so normals stay perpendicular under non-uniform scale.
-pub fn object_transform(model: &Mat4) -> Vec<u8> {
-    let normal = Mat4::from_mat3(Mat3::from_mat4(*model).inverse().transpose());
+/// One `ObjectTransform` for `model` seen from `eye`: the model matrix relative to the eye
+/// (composed in f64, so a scene far from the origin keeps its precision), and the normal
+/// matrix — the inverse-transpose of the upper 3×3, so normals stay perpendicular under
+/// non-uniform scale — whose last element is the mirror sign (−1 when the transform has a
+/// negative determinant, flipping the tangent frame's handedness).
+pub fn object_transform(model: &Mat4, eye: DVec3) -> Vec<u8> {
+    let relative = (DMat4::from_translation(-eye) * model.as_dmat4()).as_mat4();
+    let m3 = Mat3::from_mat4(*model);
+    let mut normal = Mat4::from_mat3(m3.inverse().transpose());
+    normal.w_axis.w = if m3.determinant() < 0.0 { -1.0 } else { 1.0 };
     let mut w = Words::default();
-    w.mat(model).mat(&normal);
+    w.mat(&relative).mat(&normal);
     w.0
 }
 
@@ -133,6 +161,6 @@ mod tests {
         let scene = crate::scene::builtin::build("showcase").unwrap();
         assert_eq!(frame_uniforms(&scene, 1.0).len(), FRAME_UNIFORMS_SIZE);
         assert_eq!(material_uniforms(&Material::default()).len(), MATERIAL_UNIFORMS_SIZE);
-        assert_eq!(object_transform(&Mat4::IDENTITY).len(), OBJECT_TRANSFORM_SIZE);
+        assert_eq!(object_transform(&Mat4::IDENTITY, DVec3::ZERO).len(), OBJECT_TRANSFORM_SIZE);
     }
 }

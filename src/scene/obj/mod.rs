@@ -172,11 +172,14 @@ pub fn load_obj(path: &Path, opts: &ObjOptions) -> crate::Result<ObjScene> {
 
 /// [`load_obj`] sharing a texture cache with the rest of a scene.
 pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut TextureCache) -> crate::Result<ObjScene> {
+    let t0 = std::time::Instant::now();
     let bytes = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
     let mut warnings = Warnings::new(opts.strict);
     let source = text::decode(path, &bytes, &mut warnings)?;
     let source = text::normalize_obj(path, &source, &mut warnings)?;
+    log::info!("{}: read and normalised in {:.0} ms", path.display(), t0.elapsed().as_secs_f64() * 1e3);
     precheck(path, &source)?;
+    log::info!("{}: prechecked at {:.0} ms", path.display(), t0.elapsed().as_secs_f64() * 1e3);
     let state = RefCell::new(MtlState { obj: path, opts: *opts, cache, lib: MtlLib::default(), error: None, warnings });
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     // `..Default::default()` covers the fields behind tobj's optional features.
@@ -195,7 +198,10 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
         return Err(e);
     }
     let (models, _) = result.map_err(|e| obj_error(path, e, reader.line()))?;
-    build(path, models, lib, warnings)
+    log::info!("{}: parsed by tobj at {:.0} ms", path.display(), t0.elapsed().as_secs_f64() * 1e3);
+    let scene = build(path, models, lib, warnings);
+    log::info!("{}: meshes built at {:.0} ms", path.display(), t0.elapsed().as_secs_f64() * 1e3);
+    scene
 }
 
 /// Turns tobj's models into meshes with materials (and tangents where the material needs
@@ -215,9 +221,13 @@ fn build(path: &Path, models: Vec<tobj::Model>, mut lib: MtlLib, mut warnings: W
                 lib.materials.len() - 1
             }),
         };
+        let t = std::time::Instant::now();
         let (mut mesh, has_uvs) = mesh_from_model(path, &format!("{stem}/{}", model.name), model.mesh, &mut warnings)?;
+        log::info!("`{}`: converted in {:.0} ms", mesh.name, t.elapsed().as_secs_f64() * 1e3);
         if lib.materials[material].needs_tangents() {
+            let t = std::time::Instant::now();
             mesh = mesh.with_tangents().map_err(|e| Error::input(path, e.to_string()))?;
+            log::info!("`{}`: MikkTSpace tangents in {:.0} ms", mesh.name, t.elapsed().as_secs_f64() * 1e3);
         }
         meshes.push(ObjMesh { mesh, material, has_uvs });
     }
