@@ -12,6 +12,24 @@
 #include "lighting.glsl"
 #include "environment.glsl"
 
+// The colour factors k_d, k_a, k_s: the material's, or the constant 1 when the variant knows
+// the factor is 1 (so the shader reads no uniform for it).
+#if UNIT_FACTORS & 1
+#define DIFFUSE_FACTOR vec3(1.0)
+#else
+#define DIFFUSE_FACTOR material.diffuse_color.rgb
+#endif
+#if UNIT_FACTORS & 2
+#define SPECULAR_FACTOR vec3(1.0)
+#else
+#define SPECULAR_FACTOR material.specular_color.rgb
+#endif
+#if UNIT_FACTORS & 4
+#define AMBIENT_FACTOR vec3(1.0)
+#else
+#define AMBIENT_FACTOR material.ambient_color.rgb
+#endif
+
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) in vec2 v_uv;
@@ -120,14 +138,14 @@ void main() {
     }
     vec3 v = normalize(-v_world);   // v_world is eye space: the eye is the origin
 
-    vec3 kd = material.diffuse_color.rgb * albedo;
-    vec3 ka = material.ambient_color.rgb * albedo;
+    vec3 kd = DIFFUSE_FACTOR * albedo;
+    vec3 ka = AMBIENT_FACTOR * albedo;
 #if HAS_AMBIENT_MAP
     if (enabled(MAP_AMBIENT)) {
-        ka = material.ambient_color.rgb * texture(ambient_map, uv_for(MAP_AMBIENT)).rgb;
+        ka = AMBIENT_FACTOR * texture(ambient_map, uv_for(MAP_AMBIENT)).rgb;
     }
 #endif
-    vec3 ks = material.specular_color.rgb;
+    vec3 ks = SPECULAR_FACTOR;
 #if HAS_SPECULAR_MAP
     if (enabled(MAP_SPECULAR)) {
         ks *= texture(specular_map, uv_for(MAP_SPECULAR)).rgb;

@@ -61,6 +61,9 @@ pub struct VariantKey {
     pub specular_term: bool,
     /// The material emits (a non-zero factor); without it `k_e` is not read.
     pub emission: bool,
+    /// Bits 0, 1, 2: the diffuse, specular, ambient colour factor is exactly 1, so the shader
+    /// uses the constant instead of reading it.
+    pub unit_factors: u8,
     /// Tangents are read (normal map, or texel-difference bump).
     pub tangents: bool,
     /// DirectX-style normal map.
@@ -81,6 +84,12 @@ pub struct VariantKey {
     pub lights: [u8; 3],
     /// No back-face culling (pipeline state).
     pub double_sided: bool,
+}
+
+/// Which of `m`'s diffuse, specular and ambient factors are exactly 1 (bits 0, 1, 2).
+pub(crate) fn unit_factors(m: &Material) -> u8 {
+    let one = |c: glam::Vec3| c == glam::Vec3::ONE;
+    u8::from(one(m.diffuse_color)) | u8::from(one(m.specular_color)) << 1 | u8::from(one(m.ambient_color)) << 2
 }
 
 /// The bump mode value of `m` (see [`mode`]).
@@ -167,6 +176,7 @@ impl VariantKey {
             plain_uv,
             specular_term,
             emission: full && m.emission_color != glam::Vec3::ZERO,
+            unit_factors: if full { unit_factors(m) } else { 0 },
             uv1: full && m.needs_uv1(),
             tangents: full && m.needs_tangents(),
             green_down: full && m.normal_green_down && m.map(MapKind::Normal).is_some(),
@@ -189,6 +199,7 @@ impl VariantKey {
             plain_uv: 0,
             specular_term: true,
             emission: true,
+            unit_factors: 0,
             uv1: true,
             tangents: true,
             green_down: false,
@@ -268,6 +279,7 @@ impl VariantKey {
         d.push(("PLAIN_UV_MASK".into(), format!("{}u", self.plain_uv)));
         d.push(("HAS_SPECULAR".into(), b(self.specular_term)));
         d.push(("HAS_EMISSION".into(), b(self.emission)));
+        d.push(("UNIT_FACTORS".into(), self.unit_factors.to_string()));
         d.push(("HAS_TANGENTS".into(), b(self.tangents)));
         d.push(("HAS_UV1".into(), b(self.uv1)));
         d.push(("HAS_ENVIRONMENT".into(), b(self.has_environment)));
