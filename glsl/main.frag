@@ -131,11 +131,13 @@ void main() {
     bool masked_out = ALPHA_MODE == ALPHA_MASK && opacity < material.emission_color.a;
 
     n = shading_normal(n);
+#if DOUBLE_SIDED
     if (!gl_FrontFacing) {
         // Double-sided back faces: the whole perturbed frame flips (as in glTF), so they are
-        // lit as front faces with the same relief.
+        // lit as front faces with the same relief. (Single-sided pipelines cull back faces.)
         n = -n;
     }
+#endif
     vec3 v = normalize(-v_world);   // v_world is eye space: the eye is the origin
 
     vec3 kd = DIFFUSE_FACTOR * albedo;

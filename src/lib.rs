@@ -26,6 +26,7 @@
 //! ```
 #![warn(unsafe_op_in_unsafe_fn, missing_docs)]
 
+pub(crate) mod cache;
 pub mod error;
 pub mod metrics;
 pub mod reference;
@@ -33,10 +34,11 @@ mod render;
 pub mod scene;
 pub(crate) mod vk;
 
+pub use cache::default_cache_dir;
 pub use error::{Error, Result};
 pub use render::stats::Phases;
 pub use render::{
     DrawOptions, FRAMES_IN_FLIGHT, Frame, MAX_FRAMES, PreparedScene, RenderOptions, RenderStats, Renderer,
     RendererConfig, Shading,
 };
-pub use vk::{DeviceInfo, ValidationCounters, default_cache_dir};
+pub use vk::{DeviceInfo, ValidationCounters};

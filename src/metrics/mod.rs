@@ -170,3 +170,15 @@ mod median_tests {
         assert_eq!(super::median(&[f64::NAN, 1.0]), 1.0);
     }
 }
+
+/// CPU time the calling thread has used, ms (0 where the clock is unavailable).
+///
+/// lamina measures command recording in it rather than in wall time: on a CPU driver the
+/// GPU's threads share the cores with the recording thread, and time spent preempted by them
+/// is not the cost of recording.
+pub fn thread_cpu_ms() -> f64 {
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: a valid clock id and a valid, writable timespec.
+    let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0;
+    if ok { t.tv_sec as f64 * 1e3 + t.tv_nsec as f64 / 1e6 } else { 0.0 }
+}

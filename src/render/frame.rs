@@ -16,10 +16,12 @@ use ash::vk;
 
 use super::constants::set0;
 use super::draws::{Batch, DrawList};
-use super::gpu_scene::{CUBE_SAMPLER, GpuScene};
+use super::gpu_scene::{CUBE_SAMPLER, GpuMesh, GpuScene};
 use super::target::{OffscreenTarget, Outputs, Readback};
+use super::variant::VariantKey;
 use super::{RenderOptions, Renderer, ms_since, uniforms};
 use crate::error::Result;
+use crate::metrics::thread_cpu_ms;
 use crate::scene::Scene;
 use crate::vk::command::{Encoder, RenderPass};
 use crate::vk::descriptor::{DescriptorSet, Resource, SetDesc};
@@ -39,6 +41,8 @@ pub(crate) struct FrameResources {
     timestamps: QueryPool,
     /// The submission that last used these resources, and whether its time is wanted.
     in_flight: Option<(SubmissionIndex, bool)>,
+    /// The transforms of a frame, staged (kept to reuse its memory).
+    scratch: Vec<u8>,
 }
 
 /// The frames in flight of one prepared scene.
@@ -80,7 +84,7 @@ impl FrameRing {
         let mut frames = Vec::with_capacity(FRAMES_IN_FLIGHT);
         for (i, ((uniforms, transforms), set)) in buffers.into_iter().zip(sets).enumerate() {
             let timestamps = QueryPool::timestamps(&r.ctx, &format!("frame {i} timestamps"), 2)?;
-            frames.push(FrameResources { uniforms, transforms, set, timestamps, in_flight: None });
+            frames.push(FrameResources { uniforms, transforms, set, timestamps, in_flight: None, scratch: Vec::new() });
         }
         Ok(Self { frames, capacity })
     }
@@ -136,7 +140,7 @@ impl Renderer {
             let f = &mut ring.frames[i as usize % FRAMES_IN_FLIGHT];
             gpu_ms.extend(retire_frame(&self.ctx, f)?);
             update_uniforms(f, scene, list, aspect)?;
-            let t_record = Instant::now();
+            let t_record = thread_cpu_ms();
             let last = i + 1 == total;
             let outputs = Outputs { linear: last, inject_nan: opts.debug_inject_nan };
             let mut enc = Encoder::new(&self.ctx, "frame")?;
@@ -145,7 +149,7 @@ impl Renderer {
                 // Step 6: readback, recorded after the timed work.
                 readback.record(&mut enc, target);
             }
-            let record_ms = ms_since(t_record);
+            let record_ms = thread_cpu_ms() - t_record;
             // submit_frame
             f.in_flight = Some((enc.submit()?, i >= opts.warmup));
             if i >= opts.warmup {
@@ -216,7 +220,11 @@ impl Renderer {
                 pipelines[b.material].unwrap_or_else(|| panic!("no pipeline was prepared for {}", material.key.name()));
             if bound.0 != Some(pipeline as *const Pipeline) {
                 pass.set_pipeline(pipeline);
-                pass.bind_set(0, &f.set);
+                if bound.0.is_none() {
+                    // Every pipeline shares the set-0 layout, so set 0 stays bound across
+                    // pipeline changes (Vulkan's pipeline-layout compatibility).
+                    pass.bind_set(0, &f.set);
+                }
                 // A new pipeline may read more streams than the last: bind the mesh again.
                 bound = (Some(pipeline as *const Pipeline), None, None);
             }
@@ -226,13 +234,7 @@ impl Renderer {
             }
             let mesh = &gpu.meshes[b.mesh];
             if bound.2 != Some(b.mesh) {
-                for s in pipeline.streams() {
-                    let buf = mesh.streams[s.location as usize]
-                        .as_ref()
-                        .unwrap_or_else(|| panic!("mesh lacks stream {} for {}", s.location, material.key.name()));
-                    pass.bind_vertex_buffer(s.location, buf);
-                }
-                pass.bind_index_buffer(&mesh.indices);
+                bind_mesh(pass, pipeline, mesh, material.key);
                 bound.2 = Some(b.mesh);
             }
             if b.mirrored != mirrored {
@@ -245,16 +247,47 @@ impl Renderer {
     }
 }
 
+/// Binds the streams `pipeline` reads from `mesh` — consecutive locations in one command —
+/// and its indices.
+fn bind_mesh<'a>(pass: &mut RenderPass<'_, 'a>, pipeline: &Pipeline, mesh: &'a GpuMesh, key: VariantKey) {
+    let stream = |location: u32| {
+        mesh.streams[location as usize]
+            .as_ref()
+            .unwrap_or_else(|| panic!("mesh lacks stream {location} for {}", key.name()))
+    };
+    // A run of consecutive locations, on the stack: no allocation per draw.
+    let mut run = [stream(pipeline.streams()[0].location); 8];
+    let (mut first, mut len) = (0u32, 0usize);
+    for s in pipeline.streams() {
+        if len > 0 && s.location != first + len as u32 {
+            pass.bind_vertex_buffers(first, &run[..len]);
+            len = 0;
+        }
+        if len == 0 {
+            first = s.location;
+        }
+        run[len] = stream(s.location);
+        len += 1;
+    }
+    if len > 0 {
+        pass.bind_vertex_buffers(first, &run[..len]);
+    }
+    pass.bind_index_buffer(&mesh.indices);
+}
+
 /// Step 4: camera and lights into the frame's uniform buffer, the drawn objects' transforms
 /// into its object buffer (slot order = draw-list order, so instanced draws read runs).
 fn update_uniforms(f: &mut FrameResources, scene: &Scene, list: &DrawList, aspect: f32) -> Result<()> {
     f.uniforms.write(0, &uniforms::frame_uniforms(scene, aspect))?;
     let eye = uniforms::eye(scene);
-    let transforms: Vec<u8> =
-        list.order.iter().flat_map(|&i| uniforms::object_transform(&scene.objects[i].transform, eye)).collect();
-    assert!(transforms.len() as u64 <= f.transforms.size(), "draw list larger than the object buffer");
-    if !transforms.is_empty() {
-        f.transforms.write(0, &transforms)?;
+    // Staged in a buffer the frame keeps, so a frame allocates nothing here.
+    f.scratch.clear();
+    for &i in &list.order {
+        uniforms::push_object_transform(&mut f.scratch, &scene.objects[i].transform, eye);
+    }
+    assert!(f.scratch.len() as u64 <= f.transforms.size(), "draw list larger than the object buffer");
+    if !f.scratch.is_empty() {
+        f.transforms.write(0, &f.scratch)?;
     }
     Ok(())
 }

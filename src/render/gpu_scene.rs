@@ -98,8 +98,10 @@ pub fn mip_count(w: u32, h: u32) -> u32 {
     32 - w.max(h).max(1).leading_zeros()
 }
 
-fn bytes<T: Copy, const N: usize>(items: &[T], to: impl Fn(&T) -> [f32; N]) -> Vec<u8> {
-    items.iter().flat_map(|v| to(v).into_iter().flat_map(f32::to_le_bytes)).collect()
+/// The bytes of vertex data as the GPU reads them (lamina runs on little-endian hosts, as
+/// every Vulkan driver's host does): no copy.
+fn bytes<T: bytemuck::Pod>(items: &[T]) -> &[u8] {
+    bytemuck::cast_slice(items)
 }
 
 impl GpuScene {
@@ -266,23 +268,23 @@ fn upload_mesh(up: &mut Uploader<'_>, mesh: &Arc<Mesh>, tangents: bool, uv1: boo
     let name = |what: &str| format!("mesh `{}` {what}", mesh.name);
     let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
     let mut streams: [Option<Buffer>; 5] = Default::default();
-    streams[stream::POSITION as usize] =
-        Some(up.buffer(&name("positions"), vertex, &bytes(&mesh.positions, |v| v.to_array()))?);
-    streams[stream::NORMAL as usize] =
-        Some(up.buffer(&name("normals"), vertex, &bytes(&mesh.normals, |v| v.to_array()))?);
-    streams[stream::UV as usize] = Some(up.buffer(&name("uvs"), vertex, &bytes(&mesh.uvs, |v| v.to_array()))?);
+    streams[stream::POSITION as usize] = Some(up.buffer(&name("positions"), vertex, bytes(&mesh.positions))?);
+    streams[stream::NORMAL as usize] = Some(up.buffer(&name("normals"), vertex, bytes(&mesh.normals))?);
+    streams[stream::UV as usize] = Some(up.buffer(&name("uvs"), vertex, bytes(&mesh.uvs))?);
     if tangents {
         // The uber-shader reads tangents from every mesh; a mesh without them gets +u, w = +1.
-        let t = if mesh.tangents.is_empty() {
-            vec![Vec4::new(1.0, 0.0, 0.0, 1.0); mesh.positions.len()]
+        let stand_in;
+        let t: &[Vec4] = if mesh.tangents.is_empty() {
+            stand_in = vec![Vec4::new(1.0, 0.0, 0.0, 1.0); mesh.positions.len()];
+            &stand_in
         } else {
-            mesh.tangents.clone()
+            &mesh.tangents
         };
-        streams[stream::TANGENT as usize] = Some(up.buffer(&name("tangents"), vertex, &bytes(&t, |v| v.to_array()))?);
+        streams[stream::TANGENT as usize] = Some(up.buffer(&name("tangents"), vertex, bytes(t))?);
     }
     if uv1 {
         let uvs: &[Vec2] = if mesh.uvs1.is_empty() { &mesh.uvs } else { &mesh.uvs1 };
-        streams[stream::UV1 as usize] = Some(up.buffer(&name("uvs1"), vertex, &bytes(uvs, |v| v.to_array()))?);
+        streams[stream::UV1 as usize] = Some(up.buffer(&name("uvs1"), vertex, bytes(uvs))?);
     }
     let indices = up.index_buffer(&name("indices"), &mesh.indices)?;
     let (lo, hi) = mesh.bounds();
@@ -308,13 +310,7 @@ fn upload_texture(ctx: &Context, up: &mut Uploader<'_>, tex: &Texture, mipmapped
         ImageDesc::new_2d(format, [tex.width, tex.height], usage)
     }
     .mip_levels(levels);
-    let float_bytes: Vec<u8>;
-    let data: &[u8] = if tex.color_space == ColorSpace::Float {
-        float_bytes = tex.rgba32f.iter().flat_map(|f| f.to_le_bytes()).collect();
-        &float_bytes
-    } else {
-        &tex.rgba8
-    };
+    let data: &[u8] = if tex.color_space == ColorSpace::Float { bytes(&tex.rgba32f) } else { &tex.rgba8 };
     up.image(&format!("texture `{}`", tex.name), &desc, data, texel_bytes)
 }
 

@@ -67,7 +67,7 @@ pub struct RendererConfig {
     /// Device name substring; `None`: `LAMINA_DEVICE`, else the best device.
     pub device: Option<String>,
     /// Folder for the SPIR-V and pipeline caches; `None`: the default (see
-    /// [`crate::vk::shader::default_cache_dir`]).
+    /// [`crate::default_cache_dir`]).
     pub cache_dir: Option<PathBuf>,
 }
 
@@ -180,7 +180,7 @@ impl Renderer {
     pub fn new(config: &RendererConfig) -> Result<Self> {
         let created_at = Instant::now();
         let ctx = Context::new(&ContextDesc { validation: config.validation, device: config.device.clone() })?;
-        let cache_dir = config.cache_dir.clone().or_else(crate::vk::shader::default_cache_dir);
+        let cache_dir = config.cache_dir.clone().or_else(crate::cache::default_cache_dir);
         let shaders = ShaderCompiler::new(shaders::source(), cache_dir.as_ref().map(|d| d.join("spirv")))?;
         let pipeline_cache = PipelineCache::new(&ctx, cache_dir.map(|d| d.join("pipelines.bin")))?;
         let frame_layout = ctx.create_set_layout("set 0 layout (frame)", &frame_bindings())?;

@@ -31,7 +31,7 @@ pub struct RenderStats {
     /// Median CPU time per frame (waiting for the frame's resources, update, record,
     /// submit), ms.
     pub cpu_ms: f64,
-    /// Median CPU time to record one frame's command buffer, ms.
+    /// Median CPU time (this thread's, not wall time) to record one frame's command buffer, ms.
     pub record_ms: f64,
     /// Every frame's GPU time, ms.
     pub gpu_ms_all: Vec<f64>,

@@ -137,19 +137,19 @@ pub fn material_uniforms(m: &Material) -> Vec<u8> {
     w.0
 }
 
-/// One `ObjectTransform` for `model` seen from `eye`: the model matrix relative to the eye
+/// Appends one `ObjectTransform` for `model` seen from `eye` to `out`: the model matrix relative to the eye
 /// (composed in f64, so a scene far from the origin keeps its precision), and the normal
 /// matrix — the inverse-transpose of the upper 3×3, so normals stay perpendicular under
 /// non-uniform scale — whose last element is the mirror sign (−1 when the transform has a
 /// negative determinant, flipping the tangent frame's handedness).
-pub fn object_transform(model: &Mat4, eye: DVec3) -> Vec<u8> {
+pub fn push_object_transform(out: &mut Vec<u8>, model: &Mat4, eye: DVec3) {
     let relative = (DMat4::from_translation(-eye) * model.as_dmat4()).as_mat4();
     let m3 = Mat3::from_mat4(*model);
     let mut normal = Mat4::from_mat3(m3.inverse().transpose());
     normal.w_axis.w = if m3.determinant() < 0.0 { -1.0 } else { 1.0 };
-    let mut w = Words::default();
-    w.mat(&relative).mat(&normal);
-    w.0
+    for m in [relative, normal] {
+        out.extend(m.to_cols_array().iter().flat_map(|f| f.to_le_bytes()));
+    }
 }
 
 #[cfg(test)]
@@ -161,6 +161,8 @@ mod tests {
         let scene = crate::scene::builtin::build("showcase").unwrap();
         assert_eq!(frame_uniforms(&scene, 1.0).len(), FRAME_UNIFORMS_SIZE);
         assert_eq!(material_uniforms(&Material::default()).len(), MATERIAL_UNIFORMS_SIZE);
-        assert_eq!(object_transform(&Mat4::IDENTITY, DVec3::ZERO).len(), OBJECT_TRANSFORM_SIZE);
+        let mut t = Vec::new();
+        push_object_transform(&mut t, &Mat4::IDENTITY, DVec3::ZERO);
+        assert_eq!(t.len(), OBJECT_TRANSFORM_SIZE);
     }
 }

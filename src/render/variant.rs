@@ -280,6 +280,7 @@ impl VariantKey {
         d.push(("HAS_SPECULAR".into(), b(self.specular_term)));
         d.push(("HAS_EMISSION".into(), b(self.emission)));
         d.push(("UNIT_FACTORS".into(), self.unit_factors.to_string()));
+        d.push(("DOUBLE_SIDED".into(), b(self.double_sided)));
         d.push(("HAS_TANGENTS".into(), b(self.tangents)));
         d.push(("HAS_UV1".into(), b(self.uv1)));
         d.push(("HAS_ENVIRONMENT".into(), b(self.has_environment)));

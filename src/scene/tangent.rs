@@ -43,6 +43,18 @@
 //! `w`) while the vertex's position, normal and uv are identical. A single vertex cannot
 //! carry both, so [`Mesh::with_tangents`] duplicates such vertices: one copy per distinct
 //! tangent, each corner pointing at the copy that holds *its* tangent.
+//!
+//! # Why big meshes are split into chunks, and why that changes nothing
+//!
+//! MikkTSpace is sequential, and slow on a million triangles. But the tangent of a corner
+//! depends only on the triangles around its vertex (the vertex's 1-ring: welding, the groups
+//! of consistently oriented neighbours, the averages, the fallback of degenerate triangles all
+//! look no further), taken in the mesh's triangle order. So a big mesh is cut into chunks of
+//! consecutive triangles; each chunk is run through MikkTSpace *with every triangle that
+//! shares a (welded) vertex with it*, in the original order, on its own thread, and keeps the
+//! tangents of its own triangles. Every corner sees exactly the 1-ring it would see in the
+//! whole mesh, so the result is bit for bit the same — a test compares the two on meshes with
+//! seams, mirrors and degenerate triangles.
 
 use std::collections::HashMap;
 
@@ -61,32 +73,193 @@ impl Mesh {
     /// a copy are re-pointed at it. Corners on
     /// degenerate triangles with no usable neighbour get an arbitrary unit tangent
     /// perpendicular to the normal (with `w = +1`), so the frame is always well-formed.
+    ///
+    /// Big meshes (at least [`CACHED_TRIANGLES`]) keep their result in the disk cache (see
+    /// [`crate::default_cache_dir`]), keyed by their positions, normals, uvs and indices: a
+    /// model loaded again skips MikkTSpace.
     pub fn with_tangents(self) -> crate::Result<Mesh> {
         self.validate()?;
-        let mut corners = Corners { mesh: &self, tangents: vec![Vec4::ZERO; self.indices.len()] };
-        bevy_mikktspace::generate_tangents(&mut corners)
-            .map_err(|e| Error::invalid("mesh", format!("`{}`: MikkTSpace failed: {e:?}", self.name)))?;
-        let tangents = corners.tangents;
-        Ok(split_by_tangent(self, &tangents))
+        let cache = (self.triangle_count() >= CACHED_TRIANGLES)
+            .then(crate::cache::default_cache_dir)
+            .flatten()
+            .map(|dir| dir.join("tangents").join(format!("{:016x}.mesh", tangent_key(&self))));
+        if let Some(mesh) = cache.as_deref().and_then(|p| read_cached(p, &self.name)) {
+            return Ok(mesh);
+        }
+        let tangents = corner_tangents(&self, CHUNK_TRIANGLES)?;
+        let mesh = split_by_tangent(self, &tangents);
+        if let Some(p) = &cache {
+            write_cached(p, &mesh);
+        }
+        Ok(mesh)
     }
 }
 
-/// The view of a mesh MikkTSpace reads from and writes to: one face per triangle, and one
-/// output tangent per corner (`3 · face + vert`).
+/// Meshes with at least this many triangles keep their tangent frames in the disk cache.
+pub const CACHED_TRIANGLES: usize = 1 << 16;
+
+/// The cache key of a mesh's tangent frames: everything MikkTSpace reads, and the version
+/// of what derives them.
+fn tangent_key(mesh: &Mesh) -> u64 {
+    let mut h = crate::cache::ContentHash::default();
+    h.add(concat!("lamina ", env!("CARGO_PKG_VERSION"), " tangents 1").as_bytes());
+    h.add(bytemuck::cast_slice(&mesh.positions)).add(bytemuck::cast_slice(&mesh.normals));
+    h.add(bytemuck::cast_slice(&mesh.uvs))
+        .add(bytemuck::cast_slice(&mesh.uvs1))
+        .add(bytemuck::cast_slice(&mesh.indices));
+    h.finish()
+}
+
+/// Cache file: magic, the five counts, then positions, normals, uvs, uvs1, tangents and
+/// indices as raw little-endian arrays.
+const MESH_MAGIC: &[u8; 8] = b"LAMMESH1";
+
+fn write_cached(path: &std::path::Path, m: &Mesh) {
+    let counts = [m.positions.len(), m.uvs1.len(), m.tangents.len(), m.indices.len()].map(|c| c as u64);
+    let mut bytes = MESH_MAGIC.to_vec();
+    bytes.extend_from_slice(bytemuck::cast_slice(&counts));
+    for part in [
+        bytemuck::cast_slice::<_, u8>(&m.positions),
+        bytemuck::cast_slice(&m.normals),
+        bytemuck::cast_slice(&m.uvs),
+        bytemuck::cast_slice(&m.uvs1),
+        bytemuck::cast_slice(&m.tangents),
+        bytemuck::cast_slice(&m.indices),
+    ] {
+        bytes.extend_from_slice(part);
+    }
+    crate::cache::write_atomic(path, &bytes);
+}
+
+/// The cached mesh at `path`, or `None` for any file that is missing or not exactly what
+/// [`write_cached`] writes.
+fn read_cached(path: &std::path::Path, name: &str) -> Option<Mesh> {
+    let bytes = std::fs::read(path).ok()?;
+    let rest = bytes.strip_prefix(MESH_MAGIC.as_slice())?;
+    let counts: Vec<usize> = (0..4)
+        .map(|i| Some(u64::from_le_bytes(rest.get(8 * i..8 * i + 8)?.try_into().ok()?) as usize))
+        .collect::<Option<_>>()?;
+    let (n, n1, nt, ni) = (counts[0], counts[1], counts[2], counts[3]);
+    let sizes = [n * 12, n * 12, n * 8, n1 * 8, nt * 16, ni * 4];
+    let mut data = rest.get(32..)?;
+    if data.len() != sizes.iter().sum::<usize>() {
+        return None;
+    }
+    let mut take = |len: usize| {
+        let (a, b) = data.split_at(len);
+        data = b;
+        a
+    };
+    let mesh = Mesh {
+        name: name.to_string(),
+        positions: bytemuck::pod_collect_to_vec(take(sizes[0])),
+        normals: bytemuck::pod_collect_to_vec(take(sizes[1])),
+        uvs: bytemuck::pod_collect_to_vec(take(sizes[2])),
+        uvs1: bytemuck::pod_collect_to_vec(take(sizes[3])),
+        tangents: bytemuck::pod_collect_to_vec(take(sizes[4])),
+        indices: bytemuck::pod_collect_to_vec(take(sizes[5])),
+    };
+    mesh.validate().ok()?;
+    (mesh.tangents.len() == n).then_some(mesh)
+}
+
+/// Triangles per chunk of a big mesh (see the module docs); smaller meshes run whole.
+const CHUNK_TRIANGLES: usize = 1 << 15;
+
+/// MikkTSpace's tangent of every corner (`3 · triangle + vertex`), whole or by chunks of
+/// `chunk` triangles.
+fn corner_tangents(mesh: &Mesh, chunk: usize) -> crate::Result<Vec<Vec4>> {
+    let triangles = mesh.indices.len() / 3;
+    if triangles <= 2 * chunk || rayon::current_num_threads() < 2 {
+        let all: Vec<u32> = (0..triangles as u32).collect();
+        return mikktspace(mesh, &all);
+    }
+    let weld = welded_vertices(mesh);
+    let around = triangles_around(mesh, &weld);
+    let chunks: Vec<std::ops::Range<usize>> =
+        (0..triangles).step_by(chunk).map(|start| start..(start + chunk).min(triangles)).collect();
+    use rayon::prelude::*;
+    let parts: Vec<crate::Result<Vec<Vec4>>> = chunks
+        .par_iter()
+        .map(|r| {
+            // The chunk and its 1-ring halo, in the mesh's triangle order.
+            let mut set: Vec<u32> = r.clone().map(|t| t as u32).collect();
+            for t in r.clone() {
+                for &v in &mesh.indices[3 * t..3 * t + 3] {
+                    set.extend_from_slice(&around[weld[v as usize] as usize]);
+                }
+            }
+            set.sort_unstable();
+            set.dedup();
+            let tangents = mikktspace(mesh, &set)?;
+            let own = set.iter().position(|&t| t as usize == r.start).expect("the chunk is in its own set");
+            Ok(tangents[3 * own..3 * (own + r.len())].to_vec())
+        })
+        .collect();
+    let mut out = Vec::with_capacity(mesh.indices.len());
+    for p in parts {
+        out.extend(p?);
+    }
+    Ok(out)
+}
+
+/// MikkTSpace over the triangles `tris` of `mesh` (in that order): one tangent per corner.
+fn mikktspace(mesh: &Mesh, tris: &[u32]) -> crate::Result<Vec<Vec4>> {
+    let mut corners = Corners { mesh, tris, tangents: vec![Vec4::ZERO; tris.len() * 3] };
+    bevy_mikktspace::generate_tangents(&mut corners)
+        .map_err(|e| Error::invalid("mesh", format!("`{}`: MikkTSpace failed: {e:?}", mesh.name)))?;
+    Ok(corners.tangents)
+}
+
+/// For every vertex, a number shared by exactly the vertices MikkTSpace welds with it: equal
+/// position, normal and (flipped) uv, compared as MikkTSpace compares them (`-0 == +0`).
+fn welded_vertices(mesh: &Mesh) -> Vec<u32> {
+    let key = |i: usize| {
+        let uv = mesh.uvs[i];
+        let fields = [mesh.positions[i].to_array(), mesh.normals[i].to_array(), [uv.x, 1.0 - uv.y, 0.0]];
+        fields.map(|f| f.map(|x| (x + 0.0).to_bits()))
+    };
+    let mut ids: HashMap<[[u32; 3]; 3], u32> = HashMap::with_capacity(mesh.positions.len());
+    (0..mesh.positions.len())
+        .map(|i| {
+            let next = ids.len() as u32;
+            *ids.entry(key(i)).or_insert(next)
+        })
+        .collect()
+}
+
+/// For every welded vertex, the triangles that use it, in order.
+fn triangles_around(mesh: &Mesh, weld: &[u32]) -> Vec<Vec<u32>> {
+    let welded = weld.iter().copied().max().map_or(0, |m| m as usize + 1);
+    let mut around = vec![Vec::new(); welded];
+    for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
+        for &v in tri {
+            let list = &mut around[weld[v as usize] as usize];
+            if list.last() != Some(&(t as u32)) {
+                list.push(t as u32);
+            }
+        }
+    }
+    around
+}
+
+/// The view of (part of) a mesh MikkTSpace reads from and writes to: one face per triangle of
+/// `tris`, and one output tangent per corner (`3 · face + vert`).
 struct Corners<'a> {
     mesh: &'a Mesh,
+    tris: &'a [u32],
     tangents: Vec<Vec4>,
 }
 
 impl Corners<'_> {
     fn vertex(&self, face: usize, vert: usize) -> usize {
-        self.mesh.indices[face * 3 + vert] as usize
+        self.mesh.indices[self.tris[face] as usize * 3 + vert] as usize
     }
 }
 
 impl Geometry for Corners<'_> {
     fn num_faces(&self) -> usize {
-        self.mesh.indices.len() / 3
+        self.tris.len()
     }
 
     fn num_vertices_of_face(&self, _face: usize) -> usize {
@@ -289,6 +462,54 @@ mod tests {
         mesh.uvs.iter_mut().for_each(|uv| *uv = Vec2::splat(0.5));
         let mesh = mesh.with_tangents().unwrap();
         assert_frames_well_formed(&mesh);
+    }
+
+    /// Chunked MikkTSpace gives every corner the tangent the whole mesh gives it, bit for bit:
+    /// on a sphere (seams, poles), a bumpy displaced sphere, a mirrored strip and a mesh with
+    /// degenerate triangles, with chunks small enough to cut each into many pieces.
+    #[test]
+    fn chunked_tangents_are_exactly_the_whole_mesh_tangents() {
+        let sphere = crate::scene::shapes::uv_sphere("s", 1.0, 48, 24);
+        let mut bumpy = sphere.clone();
+        for (i, p) in bumpy.positions.iter_mut().enumerate() {
+            *p *= 1.0 + 0.05 * ((i * 7919) % 13) as f32 / 13.0;
+        }
+        let mut mirrored = strip(&[-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0], &[0.0, 0.5, 1.0, 0.5, 0.0, 0.5, 1.0]);
+        mirrored.indices.extend_from_slice(&mirrored.indices.clone());
+        let mut degenerate = sphere.clone();
+        degenerate.indices.extend([0, 0, 1, 5, 5, 5, 2, 3, 2]);
+        for (name, mesh, chunk) in
+            [("sphere", sphere, 97), ("bumpy", bumpy, 61), ("mirrored", mirrored, 3), ("degenerate", degenerate, 50)]
+        {
+            let whole = {
+                let all: Vec<u32> = (0..mesh.indices.len() as u32 / 3).collect();
+                mikktspace(&mesh, &all).unwrap()
+            };
+            let chunked = corner_tangents(&mesh, chunk).unwrap();
+            assert_eq!(whole.len(), chunked.len());
+            let differ = whole.iter().zip(&chunked).filter(|(a, b)| bits(**a) != bits(**b)).count();
+            assert_eq!(differ, 0, "{name}: {differ} corners differ");
+        }
+    }
+
+    #[test]
+    fn cached_tangent_frames_read_back_exactly_and_a_bad_file_is_a_miss() {
+        let mesh = crate::scene::shapes::uv_sphere("s", 1.0, 32, 16).with_tangents().unwrap();
+        let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/tmp-tangent-cache");
+        let path = dir.join("m.mesh");
+        write_cached(&path, &mesh);
+        let back = read_cached(&path, "s").expect("a fresh entry reads back");
+        assert_eq!(back.positions, mesh.positions);
+        assert_eq!(back.tangents, mesh.tangents);
+        assert_eq!(back.indices, mesh.indices);
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 4]).unwrap();
+        assert!(read_cached(&path, "s").is_none(), "truncated");
+        std::fs::write(&path, b"LAMMESH1 and then garbage").unwrap();
+        assert!(read_cached(&path, "s").is_none(), "garbage");
+        let mut other = mesh.clone();
+        other.positions[0].x += 1.0;
+        assert_ne!(tangent_key(&mesh), tangent_key(&other), "the key sees the positions");
     }
 
     #[test]

@@ -240,7 +240,7 @@ impl<'a> Encoder<'a> {
             d.cmd_set_scissor(self.cmd, 0, &[area]);
             d.cmd_set_front_face(self.cmd, vk::FrontFace::COUNTER_CLOCKWISE);
         }
-        RenderPass { enc: self, pipeline: None, sets: Vec::new(), streams: Vec::new(), index: None }
+        RenderPass { enc: self, pipeline: None, sets: Vec::new(), streams: Vec::new(), index: None, checked: None }
     }
 }
 
@@ -283,6 +283,9 @@ pub(crate) struct RenderPass<'e, 'a> {
     /// Vertex buffer sizes by binding (stream location).
     streams: Vec<Option<u64>>,
     index: Option<&'a IndexBuffer>,
+    /// The largest vertex index the bound state was last checked for (cleared by every bind):
+    /// a run of draws with unchanged bindings is checked once.
+    checked: Option<u64>,
 }
 
 impl Drop for RenderPass<'_, '_> {
@@ -299,6 +302,7 @@ impl<'a> RenderPass<'_, 'a> {
         // SAFETY: recording inside a render pass; the pipeline is alive for 'a.
         unsafe { self.enc.device().cmd_bind_pipeline(self.enc.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw()) };
         self.pipeline = Some(pipeline);
+        self.checked = None;
     }
 
     /// Binds `set` as set number `index` of the bound pipeline's layout.
@@ -326,18 +330,26 @@ impl<'a> RenderPass<'_, 'a> {
             self.sets.resize(i + 1, None);
         }
         self.sets[i] = Some(set.layout());
+        self.checked = None;
     }
 
-    /// Binds `buffer` as the vertex stream at `location`.
-    pub fn bind_vertex_buffer(&mut self, location: u32, buffer: &'a Buffer) {
-        assert!(buffer.usage().contains(vk::BufferUsageFlags::VERTEX_BUFFER), "not a vertex buffer");
-        // SAFETY: the buffer is alive for 'a and a vertex buffer.
-        unsafe { self.enc.device().cmd_bind_vertex_buffers(self.enc.cmd, location, &[buffer.raw()], &[0]) };
-        let i = location as usize;
-        if self.streams.len() <= i {
-            self.streams.resize(i + 1, None);
+    /// Binds `buffers` as the vertex streams at `first`, `first + 1`, … in one command.
+    pub fn bind_vertex_buffers(&mut self, first: u32, buffers: &[&'a Buffer]) {
+        let mut raws = [vk::Buffer::null(); 8];
+        assert!(buffers.len() <= raws.len(), "at most {} streams at once", raws.len());
+        for (i, b) in buffers.iter().enumerate() {
+            assert!(b.usage().contains(vk::BufferUsageFlags::VERTEX_BUFFER), "not a vertex buffer");
+            raws[i] = b.raw();
+            let loc = first as usize + i;
+            if self.streams.len() <= loc {
+                self.streams.resize(loc + 1, None);
+            }
+            self.streams[loc] = Some(b.size());
         }
-        self.streams[i] = Some(buffer.size());
+        let n = buffers.len();
+        // SAFETY: the buffers are alive for 'a and vertex buffers.
+        unsafe { self.enc.device().cmd_bind_vertex_buffers(self.enc.cmd, first, &raws[..n], &[0; 8][..n]) };
+        self.checked = None;
     }
 
     /// Binds `indices` for indexed draws.
@@ -347,6 +359,7 @@ impl<'a> RenderPass<'_, 'a> {
             self.enc.device().cmd_bind_index_buffer(self.enc.cmd, indices.buffer.raw(), 0, vk::IndexType::UINT32)
         };
         self.index = Some(indices);
+        self.checked = None;
     }
 
     /// Sets which winding is the front face (mirrored transforms flip it).
@@ -357,7 +370,10 @@ impl<'a> RenderPass<'_, 'a> {
 
     /// Checks the bound state against the pipeline for a draw reading vertices
     /// `0..=max_vertex`.
-    fn check_draw(&self, max_vertex: u64) {
+    fn check_draw(&mut self, max_vertex: u64) {
+        if self.checked.is_some_and(|m| m >= max_vertex) {
+            return;
+        }
         let p = self.pipeline.expect("draw without a pipeline");
         for i in 0..p.layout().set_count() {
             let bound = self.sets.get(i as usize).copied().flatten();
@@ -373,6 +389,7 @@ impl<'a> RenderPass<'_, 'a> {
                 max_vertex + 1
             );
         }
+        self.checked = Some(max_vertex);
     }
 
     /// Draws `vertices` non-indexed vertices, instances `instances`.

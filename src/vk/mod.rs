@@ -37,7 +37,6 @@ pub(crate) mod upload;
 pub(crate) use context::{Context, ContextDesc, SubmissionIndex};
 pub use device::DeviceInfo;
 pub use instance::ValidationCounters;
-pub use shader::default_cache_dir;
 
 #[cfg(test)]
 mod tests {

@@ -118,19 +118,6 @@ fn stage_of(file: &str) -> Result<shaderc::ShaderKind> {
     }
 }
 
-/// The default disk cache folder: `LAMINA_CACHE_DIR`, else `$XDG_CACHE_HOME/lamina`, else
-/// `~/.cache/lamina`. `LAMINA_CACHE_DIR=off` disables the disk cache.
-pub fn default_cache_dir() -> Option<PathBuf> {
-    match std::env::var_os("LAMINA_CACHE_DIR") {
-        Some(v) if v == "off" => None,
-        Some(v) => Some(PathBuf::from(v)),
-        None => std::env::var_os("XDG_CACHE_HOME")
-            .map(PathBuf::from)
-            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
-            .map(|d| d.join("lamina")),
-    }
-}
-
 impl ShaderCompiler {
     /// A compiler reading `source`, caching on disk under `disk` (if any).
     pub fn new(source: ShaderSource, disk: Option<PathBuf>) -> Result<Self> {
@@ -236,20 +223,7 @@ fn read_spirv(path: &std::path::Path) -> Option<Vec<u32>> {
 }
 
 fn write_spirv(path: &std::path::Path, words: &[u32]) {
-    let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
-    let Some(dir) = path.parent() else { return };
-    // Write to a temporary name and rename, so a concurrent reader never sees half a file.
-    let tmp = dir.join(format!(
-        ".{}.{}",
-        std::process::id(),
-        path.file_name().map(|n| n.to_string_lossy()).unwrap_or_default()
-    ));
-    let ok = std::fs::create_dir_all(dir)
-        .and_then(|_| std::fs::write(&tmp, &bytes))
-        .and_then(|_| std::fs::rename(&tmp, path));
-    if let Err(e) = ok {
-        log::warn!("could not write shader cache {}: {e}", path.display());
-    }
+    crate::cache::write_atomic(path, bytemuck::cast_slice(words));
 }
 
 #[cfg(test)]

@@ -56,8 +56,7 @@ impl<'c> Uploader<'c> {
 
     /// A device-local index buffer holding `indices`.
     pub fn index_buffer(&mut self, name: &str, indices: &[u32]) -> Result<IndexBuffer> {
-        let bytes: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
-        let buffer = self.buffer(name, vk::BufferUsageFlags::INDEX_BUFFER, &bytes)?;
+        let buffer = self.buffer(name, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(indices))?;
         Ok(IndexBuffer::new(buffer, indices))
     }
 

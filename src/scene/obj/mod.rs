@@ -173,13 +173,12 @@ pub fn load_obj(path: &Path, opts: &ObjOptions) -> crate::Result<ObjScene> {
 /// [`load_obj`] sharing a texture cache with the rest of a scene.
 pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut TextureCache) -> crate::Result<ObjScene> {
     let t0 = std::time::Instant::now();
+    let ms = || t0.elapsed().as_secs_f64() * 1e3;
     let bytes = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
     let mut warnings = Warnings::new(opts.strict);
-    let source = text::decode(path, &bytes, &mut warnings)?;
-    let source = text::normalize_obj(path, &source, &mut warnings)?;
-    log::info!("{}: read and normalised in {:.0} ms", path.display(), t0.elapsed().as_secs_f64() * 1e3);
-    precheck(path, &source)?;
-    log::info!("{}: prechecked at {:.0} ms", path.display(), t0.elapsed().as_secs_f64() * 1e3);
+    let source = text::decode(path, bytes, &mut warnings)?;
+    let source = text::normalize_obj(path, source, &mut warnings)?;
+    log::info!("{}: read and normalised in {:.0} ms", path.display(), ms());
     let state = RefCell::new(MtlState { obj: path, opts: *opts, cache, lib: MtlLib::default(), error: None, warnings });
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     // `..Default::default()` covers the fields behind tobj's optional features.
@@ -191,17 +190,51 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
         ignore_lines: true,
         ..Default::default()
     };
-    let mut reader = LineCounter { data: source.as_bytes(), pos: 0, newlines: 0, partial: false };
-    let result = tobj::load_obj_buf(&mut reader, &options, |name| state.borrow_mut().load(&dir, name));
+    let mut reader = Reader { data: source.as_bytes(), pos: 0 };
+    // tobj may overflow computing the offset of an absurd face index; a panic there is input
+    // the line-by-line check below names.
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        tobj::load_obj_buf(&mut reader, &options, |name| state.borrow_mut().load(&dir, name))
+    }));
     let MtlState { lib, error, warnings, .. } = state.into_inner();
     if let Some(e) = error {
         return Err(e);
     }
-    let (models, _) = result.map_err(|e| obj_error(path, e, reader.line()))?;
-    log::info!("{}: parsed by tobj at {:.0} ms", path.display(), t0.elapsed().as_secs_f64() * 1e3);
+    let models = match result {
+        Ok(Ok((models, _))) if all_finite(&models) && !partial_attributes(&models) => models,
+        // Partial normals or uvs can be a relative index beyond what was defined, which tobj
+        // reads as "absent": the check decides whether it is that (an error) or a real gap.
+        Ok(Ok((models, _))) if all_finite(&models) => {
+            precheck(path, &source)?;
+            models
+        }
+        // Something is wrong: the slower check names the line if it can, else tobj's error.
+        Ok(Ok(_)) => {
+            return Err(precheck(path, &source).err().unwrap_or_else(|| Error::input(path, "non-finite number")));
+        }
+        Ok(Err(e)) => return Err(precheck(path, &source).err().unwrap_or_else(|| obj_error(path, e, reader.line()))),
+        Err(_) => return Err(precheck(path, &source).err().unwrap_or_else(|| Error::input(path, "malformed face"))),
+    };
+    log::info!("{}: parsed by tobj at {:.0} ms", path.display(), ms());
     let scene = build(path, models, lib, warnings);
-    log::info!("{}: meshes built at {:.0} ms", path.display(), t0.elapsed().as_secs_f64() * 1e3);
+    log::info!("{}: meshes built at {:.0} ms", path.display(), ms());
     scene
+}
+
+/// Whether some mesh has normals or texture coordinates on only some of its vertices.
+fn partial_attributes(models: &[tobj::Model]) -> bool {
+    models.iter().any(|m| {
+        let (n, m) = (m.mesh.positions.len() / 3, &m.mesh);
+        (!m.normals.is_empty() && m.normals.len() != 3 * n) || (!m.texcoords.is_empty() && m.texcoords.len() != 2 * n)
+    })
+}
+
+/// Whether every number tobj read is finite (tobj parses NaN and infinity as numbers).
+fn all_finite(models: &[tobj::Model]) -> bool {
+    models.iter().all(|m| {
+        let m = &m.mesh;
+        m.positions.iter().chain(&m.normals).chain(&m.texcoords).all(|x| x.is_finite())
+    })
 }
 
 /// Turns tobj's models into meshes with materials (and tangents where the material needs
@@ -259,44 +292,37 @@ pub(crate) fn warn_missing_uvs(
     )
 }
 
-/// A `BufRead` over the OBJ text that counts the lines tobj has read, so a parse error can
-/// name its line (tobj reports only the kind of error).
-struct LineCounter<'a> {
+/// A `BufRead` over the OBJ text that knows how far tobj has read, so a parse error can name
+/// its line (tobj reports only the kind of error).
+struct Reader<'a> {
     data: &'a [u8],
     pos: usize,
-    newlines: usize,
-    partial: bool,
 }
 
-impl LineCounter<'_> {
-    /// The 1-based line most recently read.
+impl Reader<'_> {
+    /// The 1-based line most recently read (counted only when an error needs it).
     fn line(&self) -> usize {
-        self.newlines + self.partial as usize
+        let read = &self.data[..self.pos];
+        let newlines = read.iter().filter(|&&b| b == b'\n').count();
+        newlines + usize::from(!read.is_empty() && !read.ends_with(b"\n"))
     }
 }
 
-impl Read for LineCounter<'_> {
+impl Read for Reader<'_> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let n = buf.len().min(self.data.len() - self.pos);
         buf[..n].copy_from_slice(&self.data[self.pos..self.pos + n]);
-        self.consume(n);
+        self.pos += n;
         Ok(n)
     }
 }
 
-impl BufRead for LineCounter<'_> {
+impl BufRead for Reader<'_> {
     fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
         Ok(&self.data[self.pos..])
     }
 
     fn consume(&mut self, amt: usize) {
-        let taken = &self.data[self.pos..self.pos + amt];
-        if let Some(last) = taken.iter().rposition(|&b| b == b'\n') {
-            self.newlines += taken.iter().filter(|&&b| b == b'\n').count();
-            self.partial = last + 1 < taken.len();
-        } else if amt > 0 {
-            self.partial = true;
-        }
         self.pos += amt;
     }
 }
@@ -317,7 +343,8 @@ fn obj_error(path: &Path, e: tobj::LoadError, line: usize) -> Error {
 /// Checks what tobj does not, naming the line: `v`, `vt` and `vn` holding NaN or infinity
 /// (tobj parses them as numbers), and face indices outside the file's vertices (tobj would
 /// overflow computing their offsets). Relative (negative) indices count back from the
-/// elements defined so far.
+/// elements defined so far. Run only after tobj failed or read a non-finite number: a good
+/// file is read once.
 fn precheck(path: &Path, text: &str) -> crate::Result<()> {
     let mut total = [0usize; 3];
     for line in text.lines() {

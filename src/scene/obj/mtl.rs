@@ -113,7 +113,7 @@ fn parse_mtl(
     warnings: &mut Warnings,
 ) -> crate::Result<(Vec<Material>, Option<Arc<Texture>>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open MTL file: {e}")))?;
-    let text = decode(path, &bytes, warnings)?;
+    let text = decode(path, bytes, warnings)?;
     let mut p = MtlParser {
         path,
         dir: path.parent().unwrap_or(Path::new("")).to_path_buf(),
