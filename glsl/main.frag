@@ -67,10 +67,14 @@ vec2 uv_for(int kind) {
 vec3 shading_normal(vec3 n) {
 #if HAS_NORMAL_MAP
     if (enabled(MAP_NORMAL)) {
-        vec3 t = normalize(v_tangent.xyz);
-        vec3 b = bitangent(n, t, v_tangent.w);
+        // MikkTSpace exactly, as the bakers assume: the interpolated N and T are used as they
+        // are (not normalised, no Gram-Schmidt), B = w cross(N, T), and only the result is
+        // normalised. That makes decoding the exact inverse of baking.
+        vec3 N = v_normal;
+        vec3 t = v_tangent.xyz;
+        vec3 b = bitangent(N, t, v_tangent.w);
         vec3 texel = texture(normal_map, uv_for(MAP_NORMAL)).rgb;
-        n = tangent_to_world(decode_normal_map(texel, NORMAL_GREEN_DOWN, NORMAL_TWO_CHANNEL), t, b, n);
+        n = tangent_to_world(decode_normal_map(texel, NORMAL_GREEN_DOWN, NORMAL_TWO_CHANNEL), t, b, N);
     }
 #endif
 #if HAS_OBJECT_NORMAL_MAP

@@ -27,6 +27,7 @@ vec3 decode_normal(vec3 texel) {
 
 // The conventions that bite real users: DirectX maps store -y ("green down"); two-channel
 // (BC5-style) maps store only x, y and z is rebuilt:  z = sqrt(1 - x^2 - y^2).
+// Not normalised: tangent_to_world normalises the mapped normal, as MikkTSpace decodes it.
 vec3 decode_normal_map(vec3 texel, bool green_down, bool two_channel) {
     vec3 n = 2.0 * texel - 1.0;
     if (two_channel) {
@@ -35,7 +36,7 @@ vec3 decode_normal_map(vec3 texel, bool green_down, bool two_channel) {
     if (green_down) {
         n.y = -n.y;
     }
-    return normalize(n);
+    return n;
 }
 
 // Tangent space -> world:  n' = x·T + y·B + z·N

@@ -66,12 +66,13 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
             let tangent = |k: usize| {
                 mesh.tangents.get(v(k)).map_or(DVec4::new(1.0, 0.0, 0.0, 1.0), |t| {
                     let t = t.as_dvec4();
-                    (m3 * t.truncate()).normalize_or_zero().extend(t.w * w_sign)
+                    // Transformed as the vertex shader transforms it: not normalised.
+                    (m3 * t.truncate()).extend(t.w * w_sign)
                 })
             };
             tris.push(Tri {
                 p: [0, 1, 2].map(|k| m.transform_point3(mesh.positions[v(k)].as_dvec3())),
-                n: [0, 1, 2].map(|k| (nm * mesh.normals[v(k)].as_dvec3()).normalize_or_zero()),
+                n: [0, 1, 2].map(|k| nm * mesh.normals[v(k)].as_dvec3()),
                 uv: [0, 1, 2].map(|k| mesh.uvs[v(k)].as_dvec2()),
                 uv1: [0, 1, 2].map(|k| mesh.uvs1.get(v(k)).unwrap_or(&mesh.uvs[v(k)]).as_dvec2()),
                 t: [0, 1, 2].map(tangent),
@@ -157,10 +158,10 @@ fn shading_normal(m: &Material, p: &SurfacePoint) -> DVec3 {
         if m.normal_green_down {
             ts.y = -ts.y;
         }
-        let ts = ts.normalize();
-        let t = p.tangent.truncate().normalize();
-        let b = p.tangent.w * n.cross(t);
-        return (ts.x * t + ts.y * b + ts.z * n).normalize();
+        // MikkTSpace exactly: the interpolated N and T as they are, one normalisation at the end.
+        let (big_n, t) = (p.normal, p.tangent.truncate());
+        let b = p.tangent.w * big_n.cross(t);
+        return (ts.x * t + ts.y * b + ts.z * big_n).normalize();
     }
     if let Some(texel) = lookup(m, MapKind::ObjectNormal, p) {
         return (p.normal_matrix * (2.0 * texel.truncate() - DVec3::ONE).normalize()).normalize();
