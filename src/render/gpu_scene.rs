@@ -17,7 +17,7 @@ use super::constants::set1;
 use super::uniforms;
 use super::variant::{Shading, VariantKey, stream};
 use crate::error::Result;
-use crate::scene::{ColorSpace, Filter, MapKind, Mesh, Scene, Texture, TextureMap, Wrap};
+use crate::scene::{ColorSpace, Filter, MapKind, Mesh, Scene, Texture, TextureMap, Wrap, mipmap};
 use crate::vk::Context;
 use crate::vk::descriptor::{DescriptorSet, Resource, Sampler, SamplerDesc, SetDesc, SetLayout};
 use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc, IndexBuffer};
@@ -93,11 +93,6 @@ pub(crate) fn sampler_desc(map: &TextureMap, anisotropy: u32) -> SamplerDesc {
 pub(crate) const CUBE_SAMPLER: SamplerDesc =
     SamplerDesc { address: vk::SamplerAddressMode::CLAMP_TO_EDGE, linear: true, mipmaps: true, anisotropy: 1 };
 
-/// Full mip chain length for a `w`×`h` image.
-pub fn mip_count(w: u32, h: u32) -> u32 {
-    32 - w.max(h).max(1).leading_zeros()
-}
-
 /// The bytes of vertex data as the GPU reads them (lamina runs on little-endian hosts, as
 /// every Vulkan driver's host does): no copy.
 fn bytes<T: bytemuck::Pod>(items: &[T]) -> &[u8] {
@@ -112,12 +107,9 @@ impl GpuScene {
         let textures = upload_textures(ctx, &mut up, scene)?;
         let environment = upload_environment(ctx, &mut up, scene)?;
         let neutral = match uc.shading {
-            Shading::Uber => Some(upload_texture(
-                ctx,
-                &mut up,
-                &Texture::solid("neutral white", [255; 4], ColorSpace::Linear),
-                false,
-            )?),
+            Shading::Uber => {
+                Some(upload_texture(&mut up, &Texture::solid("neutral white", [255; 4], ColorSpace::Linear), &[])?)
+            }
             _ => None,
         };
         let materials = material_sets(ctx, scene, keys, uc, &textures, neutral.as_ref())?;
@@ -197,16 +189,22 @@ impl GpuScene {
 /// with mipmaps.
 fn upload_textures(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene) -> Result<HashMap<*const Texture, Image>> {
     let mut mipmapped: HashMap<*const Texture, bool> = HashMap::new();
-    for map in scene.materials.iter().flat_map(|m| m.maps.iter().flatten()) {
-        *mipmapped.entry(Arc::as_ptr(&map.texture)).or_default() |=
-            matches!(map.filter, Filter::Mipmapped | Filter::Anisotropic);
-    }
-    let mut images = HashMap::new();
+    let mut unique: Vec<&Arc<Texture>> = Vec::new();
     for map in scene.materials.iter().flat_map(|m| m.maps.iter().flatten()) {
         let key = Arc::as_ptr(&map.texture);
-        if let std::collections::hash_map::Entry::Vacant(e) = images.entry(key) {
-            e.insert(upload_texture(ctx, up, &map.texture, mipmapped[&key])?);
-        }
+        let e = mipmapped.entry(key).or_insert_with(|| {
+            unique.push(&map.texture);
+            false
+        });
+        *e |= matches!(map.filter, Filter::Mipmapped | Filter::Anisotropic);
+    }
+    // The chains of all textures at once, on every core.
+    use rayon::prelude::*;
+    let wanted: Vec<(&Arc<Texture>, bool)> = unique.iter().map(|t| (*t, mipmapped[&Arc::as_ptr(t)])).collect();
+    let chains: Vec<Vec<Vec<u8>>> = wanted.par_iter().map(|(t, m)| levels(ctx, t, *m)).collect();
+    let mut images = HashMap::with_capacity(unique.len());
+    for (tex, chain) in unique.into_iter().zip(chains) {
+        images.insert(Arc::as_ptr(tex), upload_texture(up, tex, &chain)?);
     }
     Ok(images)
 }
@@ -215,11 +213,11 @@ fn upload_textures(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene) -> Resul
 /// has the binding, and lavapipe does not tolerate unwritten descriptors).
 fn upload_environment(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene) -> Result<Image> {
     match &scene.environment {
-        Some(env) => upload_texture(ctx, up, env, true),
+        Some(env) => upload_texture(up, env, &levels(ctx, env, true)),
         None => {
             let face = || Texture::solid("no environment", [0, 0, 0, 255], ColorSpace::Linear);
             let black = Texture::cube("no environment", std::array::from_fn(|_| face()))?;
-            upload_texture(ctx, up, &black, false)
+            upload_texture(up, &black, &[])
         }
     }
 }
@@ -293,33 +291,36 @@ fn upload_mesh(up: &mut Uploader<'_>, mesh: &Arc<Mesh>, tangents: bool, uv1: boo
     Ok(GpuMesh { source: mesh.clone(), has: (tangents, uv1), streams, indices, center, radius })
 }
 
-fn upload_texture(ctx: &Context, up: &mut Uploader<'_>, tex: &Texture, mipmapped: bool) -> Result<Image> {
-    let (format, texel_bytes) = match tex.color_space {
+/// The levels below level 0 of `tex` when it is `mipmapped` (built on the CPU, or read from
+/// the disk cache) and its format can be filtered linearly (trilinear filtering needs that).
+fn levels(ctx: &Context, tex: &Texture, mipmapped: bool) -> Vec<Vec<u8>> {
+    let format = texture_format(tex.color_space).0;
+    if mipmapped && ctx.format_supports(format, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR) {
+        mipmap::chain(tex)
+    } else {
+        Vec::new()
+    }
+}
+
+/// The Vulkan format of a texture and its bytes a texel.
+fn texture_format(cs: ColorSpace) -> (vk::Format, u32) {
+    match cs {
         ColorSpace::Srgb => (vk::Format::R8G8B8A8_SRGB, 4),
         ColorSpace::Linear => (vk::Format::R8G8B8A8_UNORM, 4),
         ColorSpace::Float => (vk::Format::R32G32B32A32_SFLOAT, 16),
-    };
-    let blit = vk::FormatFeatureFlags::BLIT_SRC
-        | vk::FormatFeatureFlags::BLIT_DST
-        | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
-    let levels = if mipmapped && ctx.format_supports(format, blit) { mip_count(tex.width, tex.height) } else { 1 };
+    }
+}
+
+fn upload_texture(up: &mut Uploader<'_>, tex: &Texture, chain: &[Vec<u8>]) -> Result<Image> {
+    let (format, texel_bytes) = texture_format(tex.color_space);
     let usage = vk::ImageUsageFlags::SAMPLED;
     let desc = if tex.is_cube() {
         ImageDesc::new_cube(format, tex.width, usage)
     } else {
         ImageDesc::new_2d(format, [tex.width, tex.height], usage)
     }
-    .mip_levels(levels);
-    let data: &[u8] = if tex.color_space == ColorSpace::Float { bytes(&tex.rgba32f) } else { &tex.rgba8 };
-    up.image(&format!("texture `{}`", tex.name), &desc, data, texel_bytes)
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn mip_chain_lengths() {
-        assert_eq!(super::mip_count(1, 1), 1);
-        assert_eq!(super::mip_count(512, 512), 10);
-        assert_eq!(super::mip_count(640, 1), 10);
-    }
+    .mip_levels(1 + chain.len() as u32);
+    let base: &[u8] = if tex.color_space == ColorSpace::Float { bytes(&tex.rgba32f) } else { &tex.rgba8 };
+    let all: Vec<&[u8]> = std::iter::once(base).chain(chain.iter().map(Vec::as_slice)).collect();
+    up.image(&format!("texture `{}`", tex.name), &desc, &all, texel_bytes)
 }

@@ -9,6 +9,7 @@ pub mod file;
 pub mod image_io;
 pub mod many_objects;
 pub mod material;
+pub mod mipmap;
 pub mod obj;
 pub mod procedural;
 pub mod projector;

@@ -1,0 +1,236 @@
+//! Mip chains, built on the CPU.
+//!
+//! # What a mip chain is for
+//!
+//! A texture seen from far away covers fewer pixels than it has texels; sampling it at one
+//! point per pixel then skips texels and aliases (shimmering bricks, moiré on a grid). A mip
+//! chain stores the image again at half, quarter, … the size, each level averaging the one
+//! above, so the sampler can read a level whose texels are about pixel-sized (the level of
+//! detail, from the uv derivatives) and blend two levels (trilinear filtering).
+//!
+//! # How the levels are made here
+//!
+//! Level `i` is level `i − 1` resampled to `max(1, ⌊w/2⌋) × max(1, ⌊h/2⌋)` exactly as
+//! `vkCmdBlitImage` with a linear filter defines it: each destination texel centre maps to
+//! `(x + ½) · w_src / w_dst` in the source, which is filtered bilinearly (edges clamped). For
+//! even sizes that is the average of a 2×2 block. Colour textures are filtered in linear light
+//! (decode sRGB, average, encode — the blit between `_SRGB` images does the same), so a chain
+//! of a black-and-white checker converges to middle grey in *light*, not in code values.
+//!
+//! Why on the CPU: a GPU blit chain costs a CPU driver (lavapipe) far more than this loop,
+//! and a chain built once can be kept in the disk cache (see [`crate::default_cache_dir`]),
+//! keyed by the texels it was made from.
+
+use super::{ColorSpace, Texture};
+use crate::cache::ContentHash;
+
+/// The number of levels of a full chain for a `w`×`h` image.
+pub fn level_count(w: u32, h: u32) -> u32 {
+    32 - w.max(h).max(1).leading_zeros()
+}
+
+/// Every level of `tex` after level 0, in order, each with every layer (a cube's six faces
+/// consecutive), as the bytes the GPU image holds (RGBA8, or RGBA32F for float textures).
+pub fn chain(tex: &Texture) -> Vec<Vec<u8>> {
+    let cache = crate::cache::default_cache_dir().map(|d| d.join("mips").join(format!("{:016x}.mips", key(tex))));
+    if let Some(levels) = cache.as_deref().and_then(|p| read(p, tex)) {
+        return levels;
+    }
+    let levels = build(tex);
+    if let Some(p) = &cache {
+        write(p, &levels);
+    }
+    levels
+}
+
+/// The chain without the cache.
+fn build(tex: &Texture) -> Vec<Vec<u8>> {
+    let layers = tex.layers as usize;
+    let mut size = [tex.width, tex.height];
+    // Level 0 as linear floats, one Vec per layer.
+    let texel_count = (tex.width * tex.height) as usize;
+    let mut current: Vec<Vec<[f32; 4]>> = (0..layers)
+        .map(|l| {
+            let range = l * texel_count..(l + 1) * texel_count;
+            match tex.color_space {
+                ColorSpace::Float => tex.rgba32f[range.start * 4..range.end * 4]
+                    .chunks_exact(4)
+                    .map(|c| [c[0], c[1], c[2], c[3]])
+                    .collect(),
+                cs => tex.rgba8[range.start * 4..range.end * 4].chunks_exact(4).map(|c| decode(c, cs)).collect(),
+            }
+        })
+        .collect();
+    let mut out = Vec::new();
+    for _ in 1..level_count(tex.width, tex.height) {
+        let next = [(size[0] / 2).max(1), (size[1] / 2).max(1)];
+        current = current.iter().map(|layer| downsample(layer, size, next)).collect();
+        size = next;
+        let bytes = match tex.color_space {
+            ColorSpace::Float => current.iter().flatten().flatten().flat_map(|f| f.to_le_bytes()).collect(),
+            cs => current.iter().flatten().flat_map(|t| encode(t, cs)).collect(),
+        };
+        out.push(bytes);
+    }
+    out
+}
+
+/// A texel as linear floats (alpha is never sRGB-encoded).
+fn decode(c: &[u8], cs: ColorSpace) -> [f32; 4] {
+    let f = |v: u8| v as f32 / 255.0;
+    match cs {
+        ColorSpace::Srgb => {
+            let l = |v: u8| crate::metrics::srgb_to_linear(v as f64 / 255.0) as f32;
+            [l(c[0]), l(c[1]), l(c[2]), f(c[3])]
+        }
+        _ => [f(c[0]), f(c[1]), f(c[2]), f(c[3])],
+    }
+}
+
+fn encode(t: &[f32; 4], cs: ColorSpace) -> [u8; 4] {
+    let unorm = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    match cs {
+        ColorSpace::Srgb => {
+            let s = |v: f32| crate::metrics::encode_srgb8(v as f64);
+            [s(t[0]), s(t[1]), s(t[2]), unorm(t[3])]
+        }
+        _ => t.map(unorm),
+    }
+}
+
+/// `src` (`from` texels) resampled to `to` as a linear blit does (module docs).
+fn downsample(src: &[[f32; 4]], from: [u32; 2], to: [u32; 2]) -> Vec<[f32; 4]> {
+    let [sw, sh] = from.map(|v| v as usize);
+    let at = |x: usize, y: usize| src[y.min(sh - 1) * sw + x.min(sw - 1)];
+    let mut out = Vec::with_capacity((to[0] * to[1]) as usize);
+    for y in 0..to[1] {
+        let sy = (y as f32 + 0.5) * sh as f32 / to[1] as f32 - 0.5;
+        let (y0, fy) = (sy.floor().max(0.0) as usize, (sy - sy.floor().max(0.0)).clamp(0.0, 1.0));
+        for x in 0..to[0] {
+            let sx = (x as f32 + 0.5) * sw as f32 / to[0] as f32 - 0.5;
+            let (x0, fx) = (sx.floor().max(0.0) as usize, (sx - sx.floor().max(0.0)).clamp(0.0, 1.0));
+            let (a, b, c, d) = (at(x0, y0), at(x0 + 1, y0), at(x0, y0 + 1), at(x0 + 1, y0 + 1));
+            out.push(std::array::from_fn(|i| {
+                let top = a[i] + (b[i] - a[i]) * fx;
+                let bottom = c[i] + (d[i] - c[i]) * fx;
+                top + (bottom - top) * fy
+            }));
+        }
+    }
+    out
+}
+
+/// The cache key: the texels, their layout and colour space, and the version of this code.
+fn key(tex: &Texture) -> u64 {
+    let mut h = ContentHash::default();
+    h.add(concat!("lamina ", env!("CARGO_PKG_VERSION"), " mips 1").as_bytes());
+    h.add(&[tex.width, tex.height, tex.layers, tex.color_space as u32].map(u32::to_le_bytes).concat());
+    h.add(&tex.rgba8).add(bytemuck::cast_slice(&tex.rgba32f));
+    h.finish()
+}
+
+const MAGIC: &[u8; 8] = b"LAMMIPS1";
+
+fn write(path: &std::path::Path, levels: &[Vec<u8>]) {
+    let mut bytes = MAGIC.to_vec();
+    bytes.extend((levels.len() as u64).to_le_bytes());
+    for l in levels {
+        bytes.extend((l.len() as u64).to_le_bytes());
+    }
+    for l in levels {
+        bytes.extend_from_slice(l);
+    }
+    crate::cache::write_atomic(path, &bytes);
+}
+
+/// The cached chain of `tex`, if the file holds exactly the levels `tex` needs.
+fn read(path: &std::path::Path, tex: &Texture) -> Option<Vec<Vec<u8>>> {
+    let bytes = std::fs::read(path).ok()?;
+    let rest = bytes.strip_prefix(MAGIC.as_slice())?;
+    let word = |i: usize| Some(u64::from_le_bytes(rest.get(8 * i..8 * i + 8)?.try_into().ok()?) as usize);
+    let n = word(0)?;
+    if n + 1 != level_count(tex.width, tex.height) as usize {
+        return None;
+    }
+    let texel = if tex.color_space == ColorSpace::Float { 16 } else { 4 };
+    let mut size = [tex.width as usize, tex.height as usize];
+    let mut offset = 8 * (n + 1);
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        size = [(size[0] / 2).max(1), (size[1] / 2).max(1)];
+        let len = word(i + 1)?;
+        if len != size[0] * size[1] * texel * tex.layers as usize {
+            return None;
+        }
+        out.push(rest.get(offset..offset + len)?.to_vec());
+        offset += len;
+    }
+    (offset == rest.len()).then_some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn even_levels_average_2x2_blocks_in_linear_light() {
+        // A 2×2 checker of sRGB black and white: one level below, the average *light* is ½,
+        // which sRGB encodes as 188, not 128.
+        let t = Texture::new(
+            "c",
+            2,
+            2,
+            [0, 0, 0, 255, 255, 255, 255, 255, 255, 255, 255, 255, 0, 0, 0, 255].to_vec(),
+            ColorSpace::Srgb,
+        )
+        .unwrap();
+        let levels = build(&t);
+        assert_eq!(levels, vec![vec![188, 188, 188, 255]]);
+        let linear = Texture::new("c", 2, 2, t.rgba8.clone(), ColorSpace::Linear).unwrap();
+        assert_eq!(build(&linear), vec![vec![128, 128, 128, 255]]);
+    }
+
+    #[test]
+    fn odd_and_thin_sizes_follow_the_blit_rule() {
+        // Texels 0, 40, 80, 120, 160 in a row.
+        let t = Texture::new("thin", 5, 1, (0..20).map(|i| (i / 4 * 40) as u8).collect(), ColorSpace::Linear).unwrap();
+        let levels = build(&t);
+        assert_eq!(levels.len() as u32 + 1, level_count(5, 1));
+        // 5 → 2: destination centres land at 1.25 and 3.75 source texels, so the bilinear
+        // taps are at 0.75 (between texels 0 and 1) and 3.25 (between 3 and 4).
+        assert_eq!(levels[0], [30, 30, 30, 30, 130, 130, 130, 130]);
+        // 2 → 1: the centre lands exactly between the two.
+        assert_eq!(levels[1], [80, 80, 80, 80]);
+    }
+
+    #[test]
+    fn cube_faces_are_filtered_apart() {
+        let big = |v: u8| Texture::new("f", 4, 4, vec![v; 64], ColorSpace::Linear).unwrap();
+        let cube = Texture::cube("c", [big(0), big(50), big(100), big(150), big(200), big(250)]).unwrap();
+        let levels = build(&cube);
+        assert_eq!(levels.len(), 2);
+        let l1 = &levels[0];
+        assert_eq!(l1.len(), 6 * 2 * 2 * 4);
+        for (f, v) in [0u8, 50, 100, 150, 200, 250].iter().enumerate() {
+            assert!(l1[f * 16..f * 16 + 16].chunks(4).all(|t| t[0] == *v), "face {f} bled");
+        }
+    }
+
+    #[test]
+    fn a_cached_chain_reads_back_and_a_wrong_file_is_a_miss() {
+        let t = Texture::new("g", 8, 4, (0..128).map(|i| (i * 2) as u8).collect(), ColorSpace::Srgb).unwrap();
+        let levels = build(&t);
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/tmp-mip-cache/t.mips");
+        write(&path, &levels);
+        assert_eq!(read(&path, &t), Some(levels));
+        let bigger = Texture::new("g", 16, 4, vec![0; 256], ColorSpace::Srgb).unwrap();
+        assert!(read(&path, &bigger).is_none(), "a chain of another size");
+        assert_ne!(
+            key(&t),
+            key(&Texture::new("g", 4, 8, t.rgba8.clone(), ColorSpace::Srgb).unwrap()),
+            "the key sees the shape"
+        );
+        std::fs::write(&path, b"LAMMIPS1").unwrap();
+        assert!(read(&path, &t).is_none());
+    }
+}
