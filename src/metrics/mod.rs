@@ -92,7 +92,15 @@ pub fn save_png(path: &Path, w: u32, h: u32, rgba8: &[u8]) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
-    image::save_buffer(path, rgba8, w, h, image::ExtendedColorType::Rgba8)
+    // Fast deflate with adaptive filtering: a fraction of the default's time for files a few
+    // per cent larger — renders are written far more often than they are archived.
+    use image::ImageEncoder;
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    let encoder =
+        PngEncoder::new_with_quality(std::io::BufWriter::new(file), CompressionType::Fast, FilterType::Adaptive);
+    encoder
+        .write_image(rgba8, w, h, image::ExtendedColorType::Rgba8)
         .map_err(|e| Error::input(path, format!("cannot write PNG: {e}")))
 }
 

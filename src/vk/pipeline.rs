@@ -126,11 +126,17 @@ impl Pipeline {
     }
 }
 
-/// A `VkPipelineCache` loaded from a file and written back (atomically) when dropped.
+/// A `VkPipelineCache` loaded from a file and written back (atomically) when dropped, if a
+/// pipeline was created through it.
 pub(crate) struct PipelineCache {
     shared: Arc<Shared>,
     raw: vk::PipelineCache,
     path: Option<PathBuf>,
+    /// Whether a pipeline was created since loading (otherwise the file is already current).
+    used: std::sync::atomic::AtomicBool,
+    /// The hash of the file's contents when loaded: a cache that learned nothing new is not
+    /// written again.
+    loaded: u64,
 }
 
 impl PipelineCache {
@@ -148,16 +154,21 @@ impl PipelineCache {
                 .map_err(vk_err("vkCreatePipelineCache"))?,
         };
         ctx.set_name(raw, "lamina pipeline cache");
-        Ok(Self { shared: ctx.shared.clone(), raw, path })
+        let loaded = crate::cache::ContentHash::default().add(&data).finish();
+        Ok(Self { shared: ctx.shared.clone(), raw, path, used: Default::default(), loaded })
     }
 }
 
 impl Drop for PipelineCache {
     fn drop(&mut self) {
         let d = &self.shared.device;
-        if let Some(path) = &self.path {
+        let used = self.used.load(std::sync::atomic::Ordering::Relaxed);
+        if let Some(path) = self.path.as_ref().filter(|_| used) {
             // SAFETY: the cache is live; `&mut self` means no pipeline creation uses it now.
-            if let Ok(data) = unsafe { d.get_pipeline_cache_data(self.raw) } {
+            let data = unsafe { d.get_pipeline_cache_data(self.raw) }
+                .ok()
+                .filter(|data| crate::cache::ContentHash::default().add(data).finish() != self.loaded);
+            if let Some(data) = data {
                 let tmp = path.with_extension(format!("tmp{}", std::process::id()));
                 let ok = path
                     .parent()
@@ -288,6 +299,7 @@ impl Context {
             .dynamic_state(&dynamic)
             .layout(desc.layout.raw())
             .push_next(&mut rendering);
+        cache.used.store(true, std::sync::atomic::Ordering::Relaxed);
         // SAFETY: every referenced struct lives across the call; modules and layout are live.
         let raw = unsafe { self.device().create_graphics_pipelines(cache.raw, &[info], None) }
             .map_err(|(_, r)| Error::Vk { call: "vkCreateGraphicsPipelines", result: r })?[0];

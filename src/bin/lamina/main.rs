@@ -207,9 +207,14 @@ fn default_render_args() -> lamina::Result<RenderArgs> {
 }
 
 fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
-    let scene = args.scene.load()?;
     let shading = if args.uber { Shading::Uber } else { Shading::parse(&args.shading)? };
-    let mut renderer = Renderer::new(config)?;
+    // The device comes up while the scene loads: both take a while, and neither needs the other.
+    let (scene, renderer) = std::thread::scope(|s| {
+        let device = s.spawn(|| Renderer::new(config));
+        let scene = args.scene.load();
+        (scene, device.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+    });
+    let (scene, mut renderer) = (scene?, renderer?);
     let mut opts = RenderOptions::new(args.width, args.height).frames(args.frames).warmup(args.warmup).shading(shading);
     opts.debug_inject_nan = args.debug_inject_nan;
     let frame = renderer.render_offscreen(&scene, &opts)?;

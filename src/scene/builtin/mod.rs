@@ -73,8 +73,10 @@ impl Builtin {
 
     /// Builds and validates the scene.
     pub fn build(&self) -> crate::Result<Scene> {
+        let t0 = std::time::Instant::now();
         let scene = (self.builder)()?;
         scene.validate()?;
+        log::info!("built-in `{}` built in {:.1} ms", self.name, t0.elapsed().as_secs_f64() * 1e3);
         Ok(scene)
     }
 }

@@ -10,15 +10,19 @@ use crate::Error;
 /// Evaluates `f(s, t)` at every texel centre, `s = (x + ½) / width`, `t = (y + ½) / height`,
 /// row-major from the top row. Sampling centres (not corners) keeps the pattern symmetric
 /// under the wrap-around.
-pub(super) fn map_texels<T>(width: u32, height: u32, f: impl Fn(f32, f32) -> T) -> Vec<T> {
-    let mut out = Vec::with_capacity(width as usize * height as usize);
-    for y in 0..height {
-        let t = (y as f32 + 0.5) / height as f32;
-        for x in 0..width {
-            out.push(f((x as f32 + 0.5) / width as f32, t));
-        }
-    }
-    out
+///
+/// Rows are evaluated in parallel (every texel is a pure function of its position, so the
+/// result does not depend on the thread count).
+pub(super) fn map_texels<T: Send>(width: u32, height: u32, f: impl Fn(f32, f32) -> T + Sync) -> Vec<T> {
+    use rayon::prelude::*;
+    let rows: Vec<Vec<T>> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            let t = (y as f32 + 0.5) / height as f32;
+            (0..width).map(|x| f((x as f32 + 0.5) / width as f32, t)).collect()
+        })
+        .collect();
+    rows.into_iter().flatten().collect()
 }
 
 /// The size and finiteness checks every height-field consumer needs.
@@ -83,22 +87,21 @@ pub(super) fn value_noise(s: f32, t: f32, period: u32, seed: u32) -> f32 {
 /// Averages `f(x, y)` over `n × n` stratified points of every texel, in texel coordinates
 /// (texel `(i, j)` spans `[i, i + 1) × [j, j + 1)`), row-major from the top: anti-aliasing
 /// for hard-edged patterns.
-pub(super) fn supersample(width: u32, height: u32, n: u32, f: impl Fn(f32, f32) -> Vec4) -> Vec<Vec4> {
+pub(super) fn supersample(width: u32, height: u32, n: u32, f: impl Fn(f32, f32) -> Vec4 + Sync) -> Vec<Vec4> {
+    use rayon::prelude::*;
     let n = n.max(1);
     let step = 1.0 / n as f32;
-    let mut out = Vec::with_capacity(width as usize * height as usize);
-    for y in 0..height {
-        for x in 0..width {
-            let mut sum = Vec4::ZERO;
-            for j in 0..n {
-                for i in 0..n {
-                    sum += f(x as f32 + (i as f32 + 0.5) * step, y as f32 + (j as f32 + 0.5) * step);
-                }
+    let texel = |x: u32, y: u32| {
+        let mut sum = Vec4::ZERO;
+        for j in 0..n {
+            for i in 0..n {
+                sum += f(x as f32 + (i as f32 + 0.5) * step, y as f32 + (j as f32 + 0.5) * step);
             }
-            out.push(sum * (step * step));
         }
-    }
-    out
+        sum * (step * step)
+    };
+    let rows: Vec<Vec<Vec4>> = (0..height).into_par_iter().map(|y| (0..width).map(|x| texel(x, y)).collect()).collect();
+    rows.into_iter().flatten().collect()
 }
 
 /// Already-encoded RGBA values in [0, 1] as bytes.
@@ -112,19 +115,20 @@ pub(super) fn blur_wrap(field: &[f32], width: u32, height: u32, radius: u32) -> 
     let norm = 1.0 / (2 * r + 1) as f32;
     let mut a = field.to_vec();
     let mut b = vec![0.0; a.len()];
+    use rayon::prelude::*;
     for _ in 0..3 {
-        for y in 0..h {
-            for x in 0..w {
-                let sum: f32 = (-r..=r).map(|k| a[(y * w + (x + k).rem_euclid(w)) as usize]).sum();
-                b[(y * w + x) as usize] = sum * norm;
+        b.par_chunks_mut(w as usize).enumerate().for_each(|(y, row)| {
+            for (x, out) in row.iter_mut().enumerate() {
+                let sum: f32 = (-r..=r).map(|k| a[y * w as usize + (x as i64 + k).rem_euclid(w) as usize]).sum();
+                *out = sum * norm;
             }
-        }
-        for y in 0..h {
-            for x in 0..w {
-                let sum: f32 = (-r..=r).map(|k| b[((y + k).rem_euclid(h) * w + x) as usize]).sum();
-                a[(y * w + x) as usize] = sum * norm;
+        });
+        a.par_chunks_mut(w as usize).enumerate().for_each(|(y, row)| {
+            for (x, out) in row.iter_mut().enumerate() {
+                let sum: f32 = (-r..=r).map(|k| b[((y as i64 + k).rem_euclid(h) * w) as usize + x]).sum();
+                *out = sum * norm;
             }
-        }
+        });
     }
     a
 }
