@@ -1,11 +1,11 @@
 // The descriptor-set convention (docs/ARCHITECTURE.md):
-//   set 0  changes once per frame: camera, lights, object transforms, environment map
+//   set 0  changes once per frame: camera, lights, environment map
 //   set 1  changes per material: factors, and one binding per map kind
 // Every binding number, map kind, mode value and vertex location comes from the generated
 // include constants.glsl (written by src/render/constants.rs), so Rust and GLSL cannot drift.
-// Per-draw data: instanced draws read their transforms from set 0's object buffer at
-// gl_InstanceIndex (firstInstance selects the draw's slice), so one draw call can place many
-// copies of a mesh; there are no push constants.
+// Per-draw data: each drawn object's model and normal matrix arrive as a per-instance vertex
+// stream (objects.glsl) from the frame's object buffer, and firstInstance selects the draw's
+// slice, so one draw call can place many copies of a mesh; there are no push constants.
 //
 // A specialised variant is compiled with every HAS_* / mode define set to a constant by the
 // variant key, and declares only the bindings it reads. The uber-shader (UBER defined) declares
@@ -34,15 +34,6 @@ layout(set = 0, binding = FRAME_UNIFORMS_BINDING, std140) uniform FrameUniforms 
     uvec4 light_counts;  // directional, point, spot (packed in that order in `lights`)
     Light lights[MAX_LIGHTS];
 } frame;
-
-struct ObjectTransform {
-    mat4 model;          // object -> eye space
-    mat4 normal_matrix;  // inverse-transpose of model's upper 3x3; [3][3]: mirror sign (+1 / -1)
-};
-
-layout(set = 0, binding = OBJECT_TRANSFORMS_BINDING, std430) readonly buffer ObjectTransforms {
-    ObjectTransform objects[];
-} transforms;
 
 #if HAS_ENVIRONMENT
 layout(set = 0, binding = ENVIRONMENT_BINDING) uniform samplerCube environment_map;

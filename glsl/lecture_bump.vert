@@ -6,6 +6,7 @@
 // general path, and the tests show both give the same image.
 
 #include "bindings.glsl"
+#include "objects.glsl"
 #include "normal_mapping.glsl"
 
 layout(location = LOCATION_POSITION) in vec3 in_position;
@@ -25,15 +26,14 @@ layout(location = 3) out vec3 v_light[NUM_DIRECTIONAL];   // surface -> light, i
 #endif
 
 void main() {
-    ObjectTransform o = transforms.objects[gl_InstanceIndex];
-    vec4 world = o.model * vec4(in_position, 1.0);
+    vec4 world = in_model * vec4(in_position, 1.0);
     gl_Position = frame.view_proj * world;   // world is eye space: the eye is the origin
-    vec3 n = normalize(mat3(o.normal_matrix) * in_normal);
+    vec3 n = normalize(mat3(in_normal_matrix) * in_normal);
     vec3 view = -world.xyz;
     v_uv = in_uv;
 #if HAS_NORMAL_MAP
-    vec3 t = normalize(mat3(o.model) * in_tangent.xyz);
-    vec3 b = bitangent(n, t, in_tangent.w * o.normal_matrix[3][3]);
+    vec3 t = normalize(mat3(in_model) * in_tangent.xyz);
+    vec3 b = bitangent(n, t, in_tangent.w * in_normal_matrix[3][3]);
     v_view = to_tangent_space(view, t, b, n);
 #if NUM_DIRECTIONAL > 0
     for (int i = 0; i < NUM_DIRECTIONAL; ++i) {

@@ -33,14 +33,14 @@
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) in vec2 v_uv;
-#if HAS_OBJECT_NORMAL_MAP
-layout(location = 3) flat in uint v_object;
-#endif
 #if HAS_TANGENTS
-layout(location = 4) in vec4 v_tangent;
+layout(location = 3) in vec4 v_tangent;
 #endif
 #if HAS_UV1
-layout(location = 5) in vec2 v_uv1;
+layout(location = 4) in vec2 v_uv1;
+#endif
+#if HAS_OBJECT_NORMAL_MAP
+layout(location = 5) flat in mat3 v_normal_matrix;
 #endif
 
 #include "output.glsl"
@@ -80,7 +80,7 @@ vec3 shading_normal(vec3 n) {
 #if HAS_OBJECT_NORMAL_MAP
     if (enabled(MAP_OBJECT_NORMAL)) {
         vec3 n_obj = decode_normal(texture(object_normal_map, uv_for(MAP_OBJECT_NORMAL)).rgb);
-        n = normalize(mat3(transforms.objects[v_object].normal_matrix) * n_obj);
+        n = normalize(v_normal_matrix * n_obj);
     }
 #endif
 #if HAS_BUMP_MAP

@@ -5,6 +5,7 @@
 // one path. The lecture's tangent-space version is lecture_bump.vert.
 
 #include "bindings.glsl"
+#include "objects.glsl"
 
 layout(location = LOCATION_POSITION) in vec3 in_position;
 layout(location = LOCATION_NORMAL) in vec3 in_normal;
@@ -19,30 +20,29 @@ layout(location = LOCATION_UV1) in vec2 in_uv1;
 layout(location = 0) out vec3 v_world;
 layout(location = 1) out vec3 v_normal;
 layout(location = 2) out vec2 v_uv;
-#if HAS_OBJECT_NORMAL_MAP
-layout(location = 3) flat out uint v_object;   // for the object's normal matrix
-#endif
 #if HAS_TANGENTS
-layout(location = 4) out vec4 v_tangent;
+layout(location = 3) out vec4 v_tangent;
 #endif
 #if HAS_UV1
-layout(location = 5) out vec2 v_uv1;
+layout(location = 4) out vec2 v_uv1;
+#endif
+#if HAS_OBJECT_NORMAL_MAP
+layout(location = 5) flat out mat3 v_normal_matrix;   // the object's, for object-space normals
 #endif
 
 void main() {
-    ObjectTransform o = transforms.objects[gl_InstanceIndex];
-    vec4 world = o.model * vec4(in_position, 1.0);   // eye space: the eye is the origin
+    vec4 world = in_model * vec4(in_position, 1.0);   // eye space: the eye is the origin
     gl_Position = frame.view_proj * world;
     v_world = world.xyz;
-    v_normal = mat3(o.normal_matrix) * in_normal;
+    v_normal = mat3(in_normal_matrix) * in_normal;
     v_uv = in_uv;
 #if HAS_OBJECT_NORMAL_MAP
-    v_object = uint(gl_InstanceIndex);
+    v_normal_matrix = mat3(in_normal_matrix);
 #endif
 #if HAS_TANGENTS
     // A mirroring transform (negative determinant) flips cross(N, T), so the handedness sign
     // flips with it to keep B pointing along the texture's up.
-    v_tangent = vec4(mat3(o.model) * in_tangent.xyz, in_tangent.w * o.normal_matrix[3][3]);
+    v_tangent = vec4(mat3(in_model) * in_tangent.xyz, in_tangent.w * in_normal_matrix[3][3]);
 #endif
 #if HAS_UV1
     v_uv1 = in_uv1;

@@ -13,10 +13,8 @@ use crate::scene::{MAX_LIGHTS, MapKind};
 pub(crate) mod set0 {
     /// `FrameUniforms`: camera, ambient light, lights.
     pub const FRAME_UNIFORMS: u32 = 0;
-    /// `ObjectTransforms`: one model and normal matrix per drawn object (storage buffer).
-    pub const OBJECT_TRANSFORMS: u32 = 1;
     /// The environment cube map.
-    pub const ENVIRONMENT: u32 = 2;
+    pub const ENVIRONMENT: u32 = 1;
 }
 
 /// Set 1 (per material): binding numbers.
@@ -44,9 +42,23 @@ pub(crate) mod stream {
     pub const TANGENT: u32 = 3;
     /// Texture coordinate set 1.
     pub const UV1: u32 = 4;
-    /// Every stream with its GLSL name, in location order.
-    pub const ALL: [(&str, u32); 5] =
-        [("POSITION", POSITION), ("NORMAL", NORMAL), ("UV", UV), ("TANGENT", TANGENT), ("UV1", UV1)];
+    /// The per-instance stream of the drawn objects' transforms (the frame's object buffer):
+    /// its vertex-buffer binding.
+    pub const OBJECT: u32 = 5;
+    /// `mat4` object -> eye space, from the object stream (4 locations).
+    pub const MODEL: u32 = 5;
+    /// `mat4` normal matrix and mirror sign, from the object stream (4 locations).
+    pub const NORMAL_MATRIX: u32 = 9;
+    /// Every location with its GLSL name, in location order.
+    pub const ALL: [(&str, u32); 7] = [
+        ("POSITION", POSITION),
+        ("NORMAL", NORMAL),
+        ("UV", UV),
+        ("TANGENT", TANGENT),
+        ("UV1", UV1),
+        ("MODEL", MODEL),
+        ("NORMAL_MATRIX", NORMAL_MATRIX),
+    ];
 }
 
 /// The values of the variant key's mode fields (`#define`s in a specialised variant, bit
@@ -132,7 +144,6 @@ pub(crate) fn glsl() -> String {
     }
     define("MAP_COUNT", MapKind::COUNT.to_string());
     define("FRAME_UNIFORMS_BINDING", set0::FRAME_UNIFORMS.to_string());
-    define("OBJECT_TRANSFORMS_BINDING", set0::OBJECT_TRANSFORMS.to_string());
     define("ENVIRONMENT_BINDING", set0::ENVIRONMENT.to_string());
     define("MATERIAL_UNIFORMS_BINDING", set1::MATERIAL_UNIFORMS.to_string());
     for k in MapKind::ALL {

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use ash::vk;
 
-use super::constants::set0;
+use super::constants::{set0, stream};
 use super::draws::{Batch, DrawList};
 use super::gpu_scene::{CUBE_SAMPLER, GpuMesh, GpuScene};
 use super::target::{OffscreenTarget, Outputs, Readback};
@@ -59,23 +59,23 @@ impl FrameRing {
         let capacity = capacity.max(1);
         let ubo = BufferDesc::cpu_to_gpu(uniforms::FRAME_UNIFORMS_SIZE as u64, vk::BufferUsageFlags::UNIFORM_BUFFER);
         let slots = (capacity * uniforms::OBJECT_TRANSFORM_SIZE) as u64;
-        let ssbo = BufferDesc::cpu_to_gpu(slots, vk::BufferUsageFlags::STORAGE_BUFFER);
+        // Read as a per-instance vertex stream (see `VertexStream`), not as a storage buffer.
+        let objects = BufferDesc::cpu_to_gpu(slots, vk::BufferUsageFlags::VERTEX_BUFFER);
         let mut buffers = Vec::with_capacity(FRAMES_IN_FLIGHT);
         for i in 0..FRAMES_IN_FLIGHT {
             let u = r.ctx.create_buffer(&format!("frame {i} uniforms"), &ubo)?;
-            let t = r.ctx.create_buffer(&format!("frame {i} object transforms"), &ssbo)?;
+            let t = r.ctx.create_buffer(&format!("frame {i} object transforms"), &objects)?;
             buffers.push((u, t));
         }
         let env_sampler = &r.samplers[&CUBE_SAMPLER];
         let descs: Vec<SetDesc<'_>> = buffers
             .iter()
             .enumerate()
-            .map(|(i, (u, t))| SetDesc {
+            .map(|(i, (u, _))| SetDesc {
                 name: format!("set 0 (frame {i})"),
                 layout: &r.frame_layout,
                 writes: vec![
                     (set0::FRAME_UNIFORMS, Resource::Uniform(u)),
-                    (set0::OBJECT_TRANSFORMS, Resource::Storage(t)),
                     (set0::ENVIRONMENT, Resource::Texture(&gpu.environment, env_sampler)),
                 ],
             })
@@ -222,8 +222,10 @@ impl Renderer {
                 pass.set_pipeline(pipeline);
                 if bound.0.is_none() {
                     // Every pipeline shares the set-0 layout, so set 0 stays bound across
-                    // pipeline changes (Vulkan's pipeline-layout compatibility).
+                    // pipeline changes (Vulkan's pipeline-layout compatibility); vertex
+                    // buffers do not depend on the pipeline at all.
                     pass.bind_set(0, &f.set);
+                    pass.bind_vertex_buffers(stream::OBJECT, &[&f.transforms]);
                 }
                 // A new pipeline may read more streams than the last: bind the mesh again.
                 bound = (Some(pipeline as *const Pipeline), None, None);
@@ -247,8 +249,8 @@ impl Renderer {
     }
 }
 
-/// Binds the streams `pipeline` reads from `mesh` — consecutive locations in one command —
-/// and its indices.
+/// Binds the per-vertex streams `pipeline` reads from `mesh` — consecutive bindings in one
+/// command — and its indices. (The per-instance object stream is the frame's, bound once.)
 fn bind_mesh<'a>(pass: &mut RenderPass<'_, 'a>, pipeline: &Pipeline, mesh: &'a GpuMesh, key: VariantKey) {
     let stream = |location: u32| {
         mesh.streams[location as usize]
@@ -256,17 +258,17 @@ fn bind_mesh<'a>(pass: &mut RenderPass<'_, 'a>, pipeline: &Pipeline, mesh: &'a G
             .unwrap_or_else(|| panic!("mesh lacks stream {location} for {}", key.name()))
     };
     // A run of consecutive locations, on the stack: no allocation per draw.
-    let mut run = [stream(pipeline.streams()[0].location); 8];
+    let mut run = [stream(pipeline.streams()[0].binding); 8];
     let (mut first, mut len) = (0u32, 0usize);
-    for s in pipeline.streams() {
-        if len > 0 && s.location != first + len as u32 {
+    for s in pipeline.streams().iter().filter(|s| s.rate == vk::VertexInputRate::VERTEX) {
+        if len > 0 && s.binding != first + len as u32 {
             pass.bind_vertex_buffers(first, &run[..len]);
             len = 0;
         }
         if len == 0 {
-            first = s.location;
+            first = s.binding;
         }
-        run[len] = stream(s.location);
+        run[len] = stream(s.binding);
         len += 1;
     }
     if len > 0 {

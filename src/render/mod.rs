@@ -166,11 +166,10 @@ pub(crate) fn ms_since(t: Instant) -> f64 {
 }
 
 /// Set 0, once per frame: the frame uniforms, the object transforms, the environment.
-fn frame_bindings() -> [Binding; 3] {
+fn frame_bindings() -> [Binding; 2] {
     let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     [
         Binding { binding: set0::FRAME_UNIFORMS, kind: BindingKind::Uniform, stages },
-        Binding { binding: set0::OBJECT_TRANSFORMS, kind: BindingKind::Storage, stages },
         Binding { binding: set0::ENVIRONMENT, kind: BindingKind::Texture, stages: vk::ShaderStageFlags::FRAGMENT },
     ]
 }

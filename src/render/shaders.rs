@@ -12,6 +12,7 @@ pub static EMBEDDED: &[(&str, &str)] = &[
     ("lighting.glsl", include_str!("../../glsl/lighting.glsl")),
     ("environment.glsl", include_str!("../../glsl/environment.glsl")),
     ("output.glsl", include_str!("../../glsl/output.glsl")),
+    ("objects.glsl", include_str!("../../glsl/objects.glsl")),
     ("main.vert", include_str!("../../glsl/main.vert")),
     ("main.frag", include_str!("../../glsl/main.frag")),
     ("lecture_bump.vert", include_str!("../../glsl/lecture_bump.vert")),

@@ -22,7 +22,8 @@ const LIGHT_SIZE: usize = 6 * 16;
 pub const FRAME_UNIFORMS_SIZE: usize = 2 * 64 + 2 * 16 + MAX_LIGHTS * LIGHT_SIZE;
 /// Size of `MaterialUniforms`: 6 vec4 + one 2-vec4 uv transform per map kind.
 pub const MATERIAL_UNIFORMS_SIZE: usize = 6 * 16 + MapKind::COUNT * 32;
-/// Size of one `ObjectTransform` (std430): 2 mat4.
+/// Size of one element of the per-instance object stream: 2 column-major mat4 (model, and
+/// normal matrix with the mirror sign in [3][3]).
 pub const OBJECT_TRANSFORM_SIZE: usize = 2 * 64;
 
 /// Little-endian words written in block order.

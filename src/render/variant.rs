@@ -13,6 +13,7 @@ use super::constants::{mode, set1};
 use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, MapKind, Material, Scene, SpecularModel, UvTransform};
 use crate::vk::descriptor::{Binding, BindingKind};
 use crate::vk::pipeline::VertexStream;
+use super::uniforms::OBJECT_TRANSFORM_SIZE;
 
 pub(crate) use super::constants::stream;
 
@@ -301,21 +302,34 @@ impl VariantKey {
         d
     }
 
-    /// The vertex streams the variant's vertex shader reads.
+    /// The vertex streams the variant's vertex shader reads: the mesh's per-vertex streams,
+    /// and the per-instance object stream (model and normal matrix, bound once per frame).
     pub(crate) fn streams(&self) -> Vec<VertexStream> {
         let f3 = vk::Format::R32G32B32_SFLOAT;
         let f2 = vk::Format::R32G32_SFLOAT;
+        let f4 = vk::Format::R32G32B32A32_SFLOAT;
         let mut s = vec![
-            VertexStream { location: stream::POSITION, format: f3, stride: 12 },
-            VertexStream { location: stream::NORMAL, format: f3, stride: 12 },
-            VertexStream { location: stream::UV, format: f2, stride: 8 },
+            VertexStream::per_vertex(stream::POSITION, f3, 12),
+            VertexStream::per_vertex(stream::NORMAL, f3, 12),
+            VertexStream::per_vertex(stream::UV, f2, 8),
         ];
         if self.tangents {
-            s.push(VertexStream { location: stream::TANGENT, format: vk::Format::R32G32B32A32_SFLOAT, stride: 16 });
+            s.push(VertexStream::per_vertex(stream::TANGENT, f4, 16));
         }
         if self.uv1 {
-            s.push(VertexStream { location: stream::UV1, format: f2, stride: 8 });
+            s.push(VertexStream::per_vertex(stream::UV1, f2, 8));
         }
+        let object = |location, offset| VertexStream {
+            binding: stream::OBJECT,
+            location,
+            format: f4,
+            offset,
+            columns: 4,
+            stride: OBJECT_TRANSFORM_SIZE as u32,
+            rate: vk::VertexInputRate::INSTANCE,
+        };
+        s.push(object(stream::MODEL, 0));
+        s.push(object(stream::NORMAL_MATRIX, 64));
         s
     }
 

@@ -283,9 +283,10 @@ pub(crate) struct RenderPass<'e, 'a> {
     /// Vertex buffer sizes by binding (stream location).
     streams: Vec<Option<u64>>,
     index: Option<&'a IndexBuffer>,
-    /// The largest vertex index the bound state was last checked for (cleared by every bind):
-    /// a run of draws with unchanged bindings is checked once.
-    checked: Option<u64>,
+    /// The largest vertex index the bound state was last checked for and the instances its
+    /// instance-rate streams hold (cleared by every bind): a run of draws with unchanged
+    /// bindings is checked once.
+    checked: Option<(u64, u64)>,
 }
 
 impl Drop for RenderPass<'_, '_> {
@@ -369,27 +370,34 @@ impl<'a> RenderPass<'_, 'a> {
     }
 
     /// Checks the bound state against the pipeline for a draw reading vertices
-    /// `0..=max_vertex`.
-    fn check_draw(&mut self, max_vertex: u64) {
-        if self.checked.is_some_and(|m| m >= max_vertex) {
-            return;
+    /// `0..=max_vertex` and instances `instances`.
+    fn check_draw(&mut self, max_vertex: u64, instances: &std::ops::Range<u32>) {
+        if !self.checked.is_some_and(|(m, _)| m >= max_vertex) {
+            let p = self.pipeline.expect("draw without a pipeline");
+            for i in 0..p.layout().set_count() {
+                let bound = self.sets.get(i as usize).copied().flatten();
+                assert_eq!(bound, p.layout().set_layout(i), "draw with set {i} unbound or of another layout");
+            }
+            // Instances the instance-rate streams hold: the cap on every draw until a bind.
+            let mut instance_cap = u64::MAX;
+            for s in p.streams() {
+                let size = self.streams.get(s.binding as usize).copied().flatten();
+                let size = size.unwrap_or_else(|| panic!("draw without vertex stream {}", s.binding));
+                if s.rate == vk::VertexInputRate::INSTANCE {
+                    instance_cap = instance_cap.min(size / u64::from(s.stride));
+                } else {
+                    assert!(
+                        (max_vertex + 1) * u64::from(s.stride) <= size,
+                        "stream {} holds fewer than {} vertices",
+                        s.binding,
+                        max_vertex + 1
+                    );
+                }
+            }
+            self.checked = Some((max_vertex, instance_cap));
         }
-        let p = self.pipeline.expect("draw without a pipeline");
-        for i in 0..p.layout().set_count() {
-            let bound = self.sets.get(i as usize).copied().flatten();
-            assert_eq!(bound, p.layout().set_layout(i), "draw with set {i} unbound or of another layout");
-        }
-        for s in p.streams() {
-            let size = self.streams.get(s.location as usize).copied().flatten();
-            let size = size.unwrap_or_else(|| panic!("draw without vertex stream {}", s.location));
-            assert!(
-                (max_vertex + 1) * u64::from(s.stride) <= size,
-                "stream {} holds fewer than {} vertices",
-                s.location,
-                max_vertex + 1
-            );
-        }
-        self.checked = Some(max_vertex);
+        let cap = self.checked.map_or(0, |(_, c)| c);
+        assert!(u64::from(instances.end) <= cap, "instances {instances:?}: the instance streams hold {cap}");
     }
 
     /// Draws `vertices` non-indexed vertices, instances `instances`.
@@ -397,7 +405,7 @@ impl<'a> RenderPass<'_, 'a> {
         if vertices == 0 || instances.is_empty() {
             return;
         }
-        self.check_draw(u64::from(vertices) - 1);
+        self.check_draw(u64::from(vertices) - 1, &instances);
         // SAFETY: state checked above.
         unsafe { self.enc.device().cmd_draw(self.enc.cmd, vertices, instances.len() as u32, 0, instances.start) };
     }
@@ -409,7 +417,7 @@ impl<'a> RenderPass<'_, 'a> {
         }
         let ib = self.index.expect("indexed draw without an index buffer");
         assert!(indices.end <= ib.count(), "indices {indices:?} of {}", ib.count());
-        self.check_draw(u64::from(ib.max_index()));
+        self.check_draw(u64::from(ib.max_index()), &instances);
         // SAFETY: state and ranges checked above.
         unsafe {
             self.enc.device().cmd_draw_indexed(

@@ -61,8 +61,6 @@ pub(crate) struct Sampler {
 pub(crate) enum BindingKind {
     /// A uniform buffer (std140 block).
     Uniform,
-    /// A storage buffer (std430 block), read-only in lamina's shaders.
-    Storage,
     /// A combined image sampler.
     Texture,
 }
@@ -107,8 +105,6 @@ impl SetLayout {
 pub(crate) enum Resource<'a> {
     /// The whole of a uniform buffer.
     Uniform(&'a Buffer),
-    /// The whole of a storage buffer.
-    Storage(&'a Buffer),
     /// An image (all its levels, in `SHADER_READ_ONLY_OPTIMAL` when sampled) and a sampler.
     Texture(&'a Image, &'a Sampler),
 }
@@ -164,7 +160,6 @@ pub(crate) struct SetDesc<'a> {
 fn descriptor_type(kind: BindingKind) -> vk::DescriptorType {
     match kind {
         BindingKind::Uniform => vk::DescriptorType::UNIFORM_BUFFER,
-        BindingKind::Storage => vk::DescriptorType::STORAGE_BUFFER,
         BindingKind::Texture => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
     }
 }
@@ -185,9 +180,6 @@ fn check_set(desc: &SetDesc<'_>) -> Result<()> {
         let ok = match (b.kind, r) {
             (BindingKind::Uniform, Resource::Uniform(buf)) => {
                 buf.usage().contains(vk::BufferUsageFlags::UNIFORM_BUFFER)
-            }
-            (BindingKind::Storage, Resource::Storage(buf)) => {
-                buf.usage().contains(vk::BufferUsageFlags::STORAGE_BUFFER)
             }
             (BindingKind::Texture, Resource::Texture(img, _)) => {
                 img.desc().usage.contains(vk::ImageUsageFlags::SAMPLED)
@@ -251,11 +243,11 @@ impl Context {
         for s in sets {
             check_set(s)?;
         }
-        let mut counts = [0u32; 3];
+        let mut counts = [0u32; 2];
         for b in sets.iter().flat_map(|s| &s.layout.inner.bindings) {
             counts[b.kind as usize] += 1;
         }
-        let kinds = [BindingKind::Uniform, BindingKind::Storage, BindingKind::Texture];
+        let kinds = [BindingKind::Uniform, BindingKind::Texture];
         let sizes: Vec<_> = kinds
             .iter()
             .zip(counts)
@@ -292,7 +284,7 @@ impl Context {
         let mut held = Vec::with_capacity(desc.writes.len() + 1);
         for (_, r) in &desc.writes {
             match r {
-                Resource::Uniform(b) | Resource::Storage(b) => {
+                Resource::Uniform(b) => {
                     buffer_infos.push([vk::DescriptorBufferInfo::default().buffer(b.raw()).range(vk::WHOLE_SIZE)]);
                     held.push(Held::Buffer(b.keep_alive()));
                 }
@@ -315,9 +307,6 @@ impl Context {
                 match r {
                     Resource::Uniform(_) => w
                         .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
-                        .buffer_info(bi.next().expect("one info per buffer")),
-                    Resource::Storage(_) => w
-                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
                         .buffer_info(bi.next().expect("one info per buffer")),
                     Resource::Texture(..) => w
                         .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)

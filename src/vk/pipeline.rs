@@ -16,14 +16,38 @@ use crate::error::{Error, Result, vk_err};
 
 /// One vertex stream: a separate buffer per attribute (position, normal, uv, tangent), so a
 /// variant that does not read an attribute simply does not bind its stream.
+///
+/// A stream may also advance per instance and feed consecutive locations (`columns` of them,
+/// 16 bytes apart): the per-object matrices arrive that way, because a vertex fetch of an
+/// instance-rate attribute is one load broadcast to the whole batch of vertices, where a
+/// storage-buffer read indexed by `gl_InstanceIndex` is a gather per vertex (on lavapipe, a
+/// scalar loop with a bounds check per lane).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct VertexStream {
-    /// Shader `location` and vertex-buffer binding number (the same, by convention).
+    /// Vertex-buffer binding number.
+    pub binding: u32,
+    /// Shader `location` of the first column.
     pub location: u32,
-    /// Attribute format.
+    /// Attribute format of each column.
     pub format: vk::Format,
-    /// Bytes per vertex.
+    /// Byte offset of the first column in an element of the stream.
+    pub offset: u32,
+    /// Consecutive locations read (a `mat4` is 4 columns of `R32G32B32A32_SFLOAT`).
+    pub columns: u32,
+    /// Bytes per element (vertex or instance).
     pub stride: u32,
+    /// Per vertex or per instance.
+    pub rate: vk::VertexInputRate,
+}
+
+impl VertexStream {
+    /// A per-vertex stream of one attribute whose binding number is its location.
+    pub const fn per_vertex(location: u32, format: vk::Format, stride: u32) -> Self {
+        Self { binding: location, location, format, offset: 0, columns: 1, stride, rate: vk::VertexInputRate::VERTEX }
+    }
+
+    /// Bytes between two columns (only 16-byte vec4 columns are multi-column).
+    const COLUMN_BYTES: u32 = 16;
 }
 
 /// Fixed-function state of a pipeline beyond its shaders.
@@ -241,18 +265,37 @@ impl Context {
                 .module(fs.raw)
                 .name(c"main"),
         ];
-        let bindings: Vec<_> = desc
-            .streams
-            .iter()
-            .map(|s| vk::VertexInputBindingDescription::default().binding(s.location).stride(s.stride))
-            .collect();
-        let attributes: Vec<_> = desc
-            .streams
-            .iter()
-            .map(|s| {
-                vk::VertexInputAttributeDescription::default().location(s.location).binding(s.location).format(s.format)
-            })
-            .collect();
+        let mut bindings: Vec<vk::VertexInputBindingDescription> = Vec::new();
+        let mut attributes = Vec::new();
+        for st in desc.streams {
+            assert!(
+                st.columns == 1 || st.offset + st.columns * VertexStream::COLUMN_BYTES <= st.stride,
+                "stream at location {} reads past its element",
+                st.location
+            );
+            match bindings.iter().find(|b| b.binding == st.binding) {
+                Some(b) => assert!(
+                    b.stride == st.stride && b.input_rate == st.rate,
+                    "streams sharing binding {} disagree on stride or rate",
+                    st.binding
+                ),
+                None => bindings.push(
+                    vk::VertexInputBindingDescription::default()
+                        .binding(st.binding)
+                        .stride(st.stride)
+                        .input_rate(st.rate),
+                ),
+            }
+            for c in 0..st.columns {
+                attributes.push(
+                    vk::VertexInputAttributeDescription::default()
+                        .location(st.location + c)
+                        .binding(st.binding)
+                        .format(st.format)
+                        .offset(st.offset + c * VertexStream::COLUMN_BYTES),
+                );
+            }
+        }
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);

@@ -1,0 +1,8 @@
+// The drawn object's transforms, for vertex shaders: one element per instance of the frame's
+// object buffer (firstInstance selects the draw's objects). They come in as instance-rate
+// vertex attributes rather than a storage buffer indexed by gl_InstanceIndex: the vertex fetch
+// loads an instance's matrices once for a whole batch of vertices, where the buffer read would
+// gather them again for every vertex.
+layout(location = LOCATION_MODEL) in mat4 in_model;                 // object -> eye space
+layout(location = LOCATION_NORMAL_MATRIX) in mat4 in_normal_matrix; // inverse-transpose of the
+                                                                     // model's 3x3; [3][3]: mirror sign
