@@ -76,11 +76,20 @@ pub(super) fn value_noise(s: f32, t: f32, period: u32, seed: u32) -> f32 {
     let (x, y) = (s * period as f32, t * period as f32);
     let (x0, y0) = (x.floor(), y.floor());
     let (fx, fy) = (smoothstep(0.0, 1.0, x - x0), smoothstep(0.0, 1.0, y - y0));
-    let (ix, iy) = (x0 as i64, y0 as i64);
-    let p = period as i64;
-    let corner = |dx: i64, dy: i64| hash01((ix + dx).rem_euclid(p) as u32, (iy + dy).rem_euclid(p) as u32, seed);
-    let top = corner(0, 0) + (corner(1, 0) - corner(0, 0)) * fx;
-    let bottom = corner(0, 1) + (corner(1, 1) - corner(0, 1)) * fx;
+    // The lattice cells on each axis, wrapped into 0..period: a remainder only off the tile
+    // (callers pass s, t in [0, 1], so the common case is the one compare).
+    let p = period.max(1) as i64;
+    let wrap = |i: i64| if (0..p).contains(&i) { i as u32 } else { i.rem_euclid(p) as u32 };
+    let cells = |c: f32| {
+        let i = c as i64;
+        let i1 = if i + 1 == p { 0 } else { wrap(i + 1) };
+        (wrap(i), i1)
+    };
+    let ((x0, x1), (y0, y1)) = (cells(x0), cells(y0));
+    let (c00, c10) = (hash01(x0, y0, seed), hash01(x1, y0, seed));
+    let (c01, c11) = (hash01(x0, y1, seed), hash01(x1, y1, seed));
+    let top = c00 + (c10 - c00) * fx;
+    let bottom = c01 + (c11 - c01) * fx;
     top + (bottom - top) * fy
 }
 
@@ -157,6 +166,32 @@ pub(super) fn hsv(h: f32, s: f32, v: f32) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn value_noise_tiles_and_wraps_its_lattice_anywhere() {
+        // Against the definition: bilinear (smoothstep-weighted) interpolation of the hashes
+        // of the four lattice corners, each corner index taken modulo the period.
+        let reference = |s: f32, t: f32, period: u32, seed: u32| {
+            let (x, y) = (s * period as f32, t * period as f32);
+            let (x0, y0) = (x.floor(), y.floor());
+            let (fx, fy) = (smoothstep(0.0, 1.0, x - x0), smoothstep(0.0, 1.0, y - y0));
+            let p = period as i64;
+            let c = |dx: i64, dy: i64| {
+                hash01((x0 as i64 + dx).rem_euclid(p) as u32, (y0 as i64 + dy).rem_euclid(p) as u32, seed)
+            };
+            let top = c(0, 0) + (c(1, 0) - c(0, 0)) * fx;
+            top + (c(0, 1) + (c(1, 1) - c(0, 1)) * fx - top) * fy
+        };
+        for period in [1, 3, 16, 48] {
+            for i in -40..=80 {
+                let (s, t) = (i as f32 * 0.0173, 1.0 - i as f32 * 0.0219);
+                assert_eq!(value_noise(s, t, period, 9), reference(s, t, period, 9), "({s}, {t}) period {period}");
+            }
+            // Tileable: one tile apart is the same value (up to the rounding of s * period).
+            let (a, b) = (value_noise(0.3, 0.7, period, 2), value_noise(1.3, -0.3, period, 2));
+            assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+        }
+    }
 
     #[test]
     fn srgb_encoding_and_hsv_helpers() {
