@@ -10,10 +10,10 @@
 use ash::vk;
 
 use super::constants::{mode, set1};
+use super::uniforms::OBJECT_TRANSFORM_SIZE;
 use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, MapKind, Material, Scene, SpecularModel, UvTransform};
 use crate::vk::descriptor::{Binding, BindingKind};
 use crate::vk::pipeline::VertexStream;
-use super::uniforms::OBJECT_TRANSFORM_SIZE;
 
 pub(crate) use super::constants::stream;
 
