@@ -372,7 +372,7 @@ impl<'a> RenderPass<'_, 'a> {
     /// Checks the bound state against the pipeline for a draw reading vertices
     /// `0..=max_vertex` and instances `instances`.
     fn check_draw(&mut self, max_vertex: u64, instances: &std::ops::Range<u32>) {
-        if !self.checked.is_some_and(|(m, _)| m >= max_vertex) {
+        if self.checked.is_none_or(|(m, _)| m < max_vertex) {
             let p = self.pipeline.expect("draw without a pipeline");
             for i in 0..p.layout().set_count() {
                 let bound = self.sets.get(i as usize).copied().flatten();
