@@ -27,12 +27,24 @@ struct Light {
 // Positions on the GPU are relative to the eye ("eye space" below: world axes, eye at the
 // origin), composed in f64 on the CPU: a scene far from the world's origin keeps its
 // precision, and a fragment's view vector is simply -position.
+// A light's shadow map (see shadow.glsl): one projection per layer (cascades of a directional
+// light, the six faces of a point light's cube, one for a spot), eye space -> the map's clip
+// space with depth in [0, 1] (standard Z: near 0).
+struct ShadowSlot {
+    mat4 view_proj[6];
+    vec4 splits;         // directional: the view depth where cascade c ends
+    vec4 texel;          // per layer: world size of one texel per unit of clip w
+    vec4 params;         // x: bias (texels), y: normal offset (texels), z: size, w: layers
+};
+
 layout(set = 0, binding = FRAME_UNIFORMS_BINDING, std140) uniform FrameUniforms {
     mat4 view_proj;      // eye space -> clip (projection x view rotation)
     mat4 inv_view_proj;  // clip -> eye space, for the sky pass
     vec4 ambient_light;  // rgb: L_a
     uvec4 light_counts;  // directional, point, spot (packed in that order in `lights`)
     Light lights[MAX_LIGHTS];
+    vec4 view_forward;   // xyz: the camera's forward axis (unit), for picking cascades
+    ShadowSlot shadows[MAX_LIGHTS];   // by light slot; read only for lights that cast shadows
 } frame;
 
 #if HAS_ENVIRONMENT

@@ -1,7 +1,8 @@
 #version 450
 // lamina's general fragment shader: the shading equation of docs/ARCHITECTURE.md,
 //     I = k_e + sum_i g_i v_i [ L_d k_d max(0, n·l_i) + L_s k_s spec(n, l_i, v)^alpha ] + k_a L_a + k_d L_map
-// (g_i attenuation and spot cone, v_i shadow visibility, L_map the light map's baked light)
+// (g_i attenuation and spot cone, v_i shadow visibility (shadow.glsl), L_map the light map's
+// baked light)
 // with every map optional (HAS_* defines of the variant, or run-time flags in the uber-shader),
 // then environment reflection / refraction and the alpha mode.
 
@@ -11,6 +12,9 @@
 #include "bump_mapping.glsl"
 #include "lighting.glsl"
 #include "environment.glsl"
+#if HAS_SHADOWS
+#include "shadow.glsl"
+#endif
 
 // The colour factors k_d, k_a, k_s: the material's, or the constant 1 when the variant knows
 // the factor is 1 (so the shader reads no uniform for it).
@@ -42,24 +46,13 @@ layout(location = 4) in vec2 v_uv1;
 #if HAS_OBJECT_NORMAL_MAP
 layout(location = 5) flat in mat3 v_normal_matrix;
 #endif
+#if HAS_SHADOWS
+layout(location = 8) flat in float v_receives_shadows;   // 1: the object receives shadows
+#endif
 
 #include "output.glsl"
 
-// The uv map `kind` is sampled at. A map on uv set 0 with the identity transform (bit
-// `kind` of PLAIN_UV_MASK, a constant of the variant) reads v_uv as it is; `kind` is a
-// constant at every call, so the test folds away.
-vec2 uv_for(int kind) {
-#ifndef UBER
-    if ((PLAIN_UV_MASK & (1u << kind)) != 0u) {
-        return v_uv;
-    }
-#endif
-#if HAS_UV1
-    return map_uv(kind, v_uv, v_uv1);
-#else
-    return map_uv(kind, v_uv, v_uv);
-#endif
-}
+#include "surface.glsl"
 
 // The shading normal: geometric, then the tangent-space or the object-space map (validation
 // allows one of the two), then the bump map as detail on top (MTL files often carry both
@@ -101,6 +94,13 @@ vec3 shading_normal(vec3 n) {
     return n;
 }
 
+// v_i, the visibility of light slot i: its shadow map's, for objects that receive shadows.
+#if HAS_SHADOWS
+#define VISIBILITY(i) (v_receives_shadows > 0.5 ? shadow_visibility(i, v_world, n_geom, view_depth) : 1.0)
+#else
+#define VISIBILITY(i) 1.0
+#endif
+
 vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
     if (HAS_SPECULAR == 0) {
         // A matte material (k_s = 0, no specular map): nothing to compute.
@@ -114,22 +114,17 @@ vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
 
 void main() {
     vec3 n = normalize(v_normal);
+#if HAS_SHADOWS
+    // Taken here, in uniform control flow: the triangle's own plane (the shadow lookups'
+    // normal offset and receiver plane), facing the side the interpolated normal is on.
+    vec3 n_geom = normalize(cross(dFdx(v_world), dFdy(v_world)));
+    n_geom = dot(n_geom, v_normal) < 0.0 ? -n_geom : n_geom;
+    float view_depth = dot(v_world, frame.view_forward.xyz);
+#endif
 
     // Opacity: factor x diffuse alpha x alpha map; the mask mode discards below the cutoff.
-    float opacity = material.diffuse_color.a;
-    vec3 albedo = vec3(1.0);
-#if HAS_DIFFUSE_MAP
-    if (enabled(MAP_DIFFUSE)) {
-        vec4 t = texture(diffuse_map, uv_for(MAP_DIFFUSE));
-        albedo = t.rgb;
-        opacity *= t.a;
-    }
-#endif
-#if HAS_ALPHA_MAP
-    if (enabled(MAP_ALPHA)) {
-        opacity *= texture(alpha_map, uv_for(MAP_ALPHA)).r;
-    }
-#endif
+    vec3 albedo;
+    float opacity = surface_opacity(albedo);
     // The alpha test is decided here but carried out last: derivatives (implicit mip selection,
     // the surface-gradient bump) need every pixel of a 2x2 quad alive until they are taken.
     bool masked_out = ALPHA_MODE == ALPHA_MASK && opacity < material.emission_color.a;
@@ -175,8 +170,9 @@ void main() {
     for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
         Light light = frame.lights[i];
         vec3 l = -light.direction.xyz;
-        diffuse += lambert(n, l, kd, light.diffuse.rgb);
-        specular += specular_term(n, l, v, ks, alpha, light.specular.rgb);
+        float vis = VISIBILITY(i);
+        diffuse += vis * lambert(n, l, kd, light.diffuse.rgb);
+        specular += vis * specular_term(n, l, v, ks, alpha, light.specular.rgb);
     }
     for (int i = NUM_DIRECTIONAL; i < NUM_DIRECTIONAL + NUM_POINT + NUM_SPOT; ++i) {
         Light light = frame.lights[i];
@@ -187,6 +183,7 @@ void main() {
         if (i >= NUM_DIRECTIONAL + NUM_POINT) {
             g *= spot_cone(light.direction.xyz, l, light.cone.xy);
         }
+        g *= VISIBILITY(i);
         diffuse += g * lambert(n, l, kd, light.diffuse.rgb);
         specular += g * specular_term(n, l, v, ks, alpha, light.specular.rgb);
     }

@@ -29,6 +29,9 @@ layout(location = 4) out vec2 v_uv1;
 #if HAS_OBJECT_NORMAL_MAP
 layout(location = 5) flat out mat3 v_normal_matrix;   // the object's, for object-space normals
 #endif
+#if HAS_SHADOWS
+layout(location = 8) flat out float v_receives_shadows;
+#endif
 
 void main() {
     vec4 world = in_model * vec4(in_position, 1.0);   // eye space: the eye is the origin
@@ -38,6 +41,9 @@ void main() {
     v_uv = in_uv;
 #if HAS_OBJECT_NORMAL_MAP
     v_normal_matrix = mat3(in_normal_matrix);
+#endif
+#if HAS_SHADOWS
+    v_receives_shadows = in_normal_matrix[3][0];
 #endif
 #if HAS_TANGENTS
     // A mirroring transform (negative determinant) flips cross(N, T), so the handedness sign

@@ -541,7 +541,8 @@ fn scene_file_round_trip() {
         Light::Directional {
             direction: Vec3::new(0.0, -1.0, -1.0),
             diffuse: Vec3::new(2.0, 1.0, 0.5),
-            specular: Vec3::new(2.0, 1.0, 0.5)
+            specular: Vec3::new(2.0, 1.0, 0.5),
+            shadow: None,
         }
     );
     assert_eq!(
@@ -550,7 +551,8 @@ fn scene_file_round_trip() {
             position: Vec3::new(1.0, 2.0, 3.0),
             diffuse: Vec3::splat(0.5),
             specular: Vec3::splat(0.25),
-            attenuation: Vec3::new(1.0, 0.1, 0.01)
+            attenuation: Vec3::new(1.0, 0.1, 0.01),
+            shadow: None,
         }
     );
     let Light::Spot { attenuation, inner, outer, diffuse, .. } = scene.lights[2] else { panic!("not a spot") };

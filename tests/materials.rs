@@ -24,7 +24,7 @@ fn scene(material: Material, mesh: Mesh, lights: Vec<Light>) -> Scene {
         ambient_light: Vec3::splat(0.1),
         background: Vec3::ZERO,
         materials: vec![material],
-        objects: vec![Object { mesh: Arc::new(mesh), material: 0, transform: Mat4::IDENTITY }],
+        objects: vec![Object::new(Arc::new(mesh), 0, Mat4::IDENTITY)],
         environment: None,
         sky: false,
         anisotropy: 1,
@@ -33,7 +33,7 @@ fn scene(material: Material, mesh: Mesh, lights: Vec<Light>) -> Scene {
 }
 
 fn sun(direction: Vec3) -> Light {
-    Light::Directional { direction, diffuse: Vec3::new(0.9, 0.85, 0.8), specular: Vec3::ONE }
+    Light::Directional { direction, diffuse: Vec3::new(0.9, 0.85, 0.8), specular: Vec3::ONE, shadow: None }
 }
 
 fn quad() -> Mesh {
@@ -289,6 +289,7 @@ fn gpu_matches_the_cpu_reference_for_local_shading_with_every_light_type() {
             diffuse: Vec3::new(0.8, 0.4, 0.2),
             specular: Vec3::splat(0.5),
             attenuation: Vec3::new(1.0, 0.1, 0.3),
+            shadow: None,
         },
         Light::Spot {
             position: Vec3::new(0.6, -0.6, 1.5),
@@ -298,6 +299,7 @@ fn gpu_matches_the_cpu_reference_for_local_shading_with_every_light_type() {
             attenuation: Vec3::new(1.0, 0.0, 0.1),
             inner: 0.25,
             outer: 0.45,
+            shadow: None,
         },
     ];
     let s = scene(m, shapes::uv_sphere("sphere", 1.0, 64, 32).with_tangents().unwrap(), lights);
@@ -381,8 +383,12 @@ fn light_map_adds_k_d_times_baked_light_to_ambient_and_dynamic_light() {
     let mut mesh = quad();
     mesh.uvs1 = mesh.uvs.clone();
     let (kd, ka) = (kd_factor * albedo, ka_factor * albedo);
-    let head_on =
-        Light::Directional { direction: Vec3::NEG_Z, diffuse: Vec3::new(0.3, 0.2, 0.1), specular: Vec3::ZERO };
+    let head_on = Light::Directional {
+        direction: Vec3::NEG_Z,
+        diffuse: Vec3::new(0.3, 0.2, 0.1),
+        specular: Vec3::ZERO,
+        shadow: None,
+    };
     for (ambient, lights, want) in [
         (Vec3::ZERO, vec![], kd * baked),
         (Vec3::splat(0.2), vec![], kd * baked + ka * 0.2),

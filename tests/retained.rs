@@ -42,6 +42,7 @@ fn updates_of_a_prepared_scene_render_like_a_fresh_scene() {
         diffuse: Vec3::new(0.6, 0.3, 0.2),
         specular: Vec3::splat(0.5),
         attenuation: Vec3::new(1.0, 0.0, 0.1),
+        shadow: None,
     });
     prepared.set_lights(fresh.lights.clone()).unwrap();
     let moved = r.render_prepared(&mut prepared, &opts).unwrap();
@@ -60,7 +61,7 @@ fn updates_of_a_prepared_scene_render_like_a_fresh_scene() {
     assert_eq!(added.stats.geometry_mib, geometry);
     assert_eq!(added.rgba8, fresh_render(&mut r, &fresh), "after adding a copy");
     let cube = shapes::cube("new cube", 0.6).with_tangents().unwrap();
-    let new = Object { mesh: Arc::new(cube), material: 0, transform: Mat4::from_translation(Vec3::new(1.8, 0.9, 0.8)) };
+    let new = Object::new(Arc::new(cube), 0, Mat4::from_translation(Vec3::new(1.8, 0.9, 0.8)));
     fresh.objects.push(new.clone());
     r.add_object(&mut prepared, new).unwrap();
     let grown = r.render_prepared(&mut prepared, &opts).unwrap();

@@ -187,14 +187,14 @@ fn specular(model: SpecularModel, n: DVec3, l: DVec3, v: DVec3, alpha: f64) -> f
 fn light_at(light: &Light, x: DVec3) -> (DVec3, f64, DVec3, DVec3) {
     let att = |k: glam::Vec3, d: f64| 1.0 / (k.x as f64 + k.y as f64 * d + k.z as f64 * d * d).max(1e-6);
     match *light {
-        Light::Directional { direction, diffuse, specular } => {
+        Light::Directional { direction, diffuse, specular, .. } => {
             (-direction.as_dvec3().normalize(), 1.0, diffuse.as_dvec3(), specular.as_dvec3())
         }
-        Light::Point { position, diffuse, specular, attenuation } => {
+        Light::Point { position, diffuse, specular, attenuation, .. } => {
             let d = position.as_dvec3() - x;
             (d.normalize(), att(attenuation, d.length()), diffuse.as_dvec3(), specular.as_dvec3())
         }
-        Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer } => {
+        Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer, .. } => {
             let d = position.as_dvec3() - x;
             let l = d.normalize();
             let c = (-l).dot(direction.as_dvec3().normalize());

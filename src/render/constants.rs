@@ -30,6 +30,30 @@ pub(crate) mod set1 {
     }
 }
 
+/// Set 2 (the scene's shadow maps, when a light casts shadows): binding numbers.
+pub(crate) mod set2 {
+    /// The shadow map of the light in packed slot `slot` (directional, then point, then
+    /// spot lights, as in the frame uniforms): a 2D array (cascades; one layer for a spot)
+    /// or a cube (point).
+    pub const fn shadow_map(slot: usize) -> u32 {
+        slot as u32
+    }
+}
+
+/// The cube-map face conventions (Vulkan's table of major axes): face `f` is seen along
+/// `AXIS[f]`; a direction `d` lands at `s = (d·S[f] / d·AXIS[f] + 1) / 2`, `t = (d·T[f] /
+/// d·AXIS[f] + 1) / 2`. Point-light shadow passes render each face through a matrix built
+/// from these, and the shader turns face coordinates back into directions with them.
+pub(crate) mod cube {
+    use glam::Vec3;
+    /// Major axis of each face, in Vulkan's order +X, −X, +Y, −Y, +Z, −Z.
+    pub const AXIS: [Vec3; 6] = [Vec3::X, Vec3::NEG_X, Vec3::Y, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_Z];
+    /// The direction of increasing `s`.
+    pub const S: [Vec3; 6] = [Vec3::NEG_Z, Vec3::Z, Vec3::X, Vec3::X, Vec3::X, Vec3::NEG_X];
+    /// The direction of increasing `t`.
+    pub const T: [Vec3; 6] = [Vec3::NEG_Y, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_Z, Vec3::NEG_Y, Vec3::NEG_Y];
+}
+
 /// Vertex stream locations (= vertex-buffer binding numbers).
 pub(crate) mod stream {
     /// Object-space position.
@@ -84,8 +108,20 @@ pub(crate) mod mode {
     pub const ENV_REFLECT: u8 = 1;
     /// Environment refraction.
     pub const ENV_REFRACT: u8 = 2;
+    /// No shadow map (a light slot's `SHADOW_FILTER_<slot>`).
+    pub const SHADOW_NONE: u8 = 0;
+    /// One hardware 2×2 compare lookup.
+    pub const SHADOW_HARDWARE: u8 = 1;
+    /// 3×3 lookups.
+    pub const SHADOW_PCF3: u8 = 2;
+    /// 5×5 lookups.
+    pub const SHADOW_PCF5: u8 = 3;
+    /// 7×7 lookups.
+    pub const SHADOW_PCF7: u8 = 4;
+    /// A rotated 16-tap Poisson disk.
+    pub const SHADOW_POISSON: u8 = 5;
     /// Every mode value with its GLSL name.
-    pub const ALL: [(&str, u8); 10] = [
+    pub const ALL: [(&str, u8); 16] = [
         ("BUMP_TEXEL", BUMP_TEXEL),
         ("BUMP_SURFACE_GRADIENT", BUMP_SURFACE_GRADIENT),
         ("SPECULAR_PHONG", SPECULAR_PHONG),
@@ -96,6 +132,12 @@ pub(crate) mod mode {
         ("ENV_NONE", ENV_NONE),
         ("ENV_REFLECT", ENV_REFLECT),
         ("ENV_REFRACT", ENV_REFRACT),
+        ("SHADOW_NONE", SHADOW_NONE),
+        ("SHADOW_HARDWARE", SHADOW_HARDWARE),
+        ("SHADOW_PCF3", SHADOW_PCF3),
+        ("SHADOW_PCF5", SHADOW_PCF5),
+        ("SHADOW_PCF7", SHADOW_PCF7),
+        ("SHADOW_POISSON", SHADOW_POISSON),
     ];
 }
 
@@ -149,6 +191,9 @@ pub(crate) fn glsl() -> String {
     for k in MapKind::ALL {
         define(&format!("{}_MAP_BINDING", map_stem(k)), set1::map(k).to_string());
     }
+    for slot in 0..MAX_LIGHTS {
+        define(&format!("SHADOW_MAP_{slot}_BINDING"), set2::shadow_map(slot).to_string());
+    }
     for (name, loc) in stream::ALL {
         define(&format!("LOCATION_{name}"), loc.to_string());
     }
@@ -158,6 +203,12 @@ pub(crate) fn glsl() -> String {
     for (name, v) in mode_bits::ALL {
         define(name, v.to_string());
     }
+    let vecs = |v: &[glam::Vec3; 6]| {
+        v.iter().map(|a| format!("vec3({:.1}, {:.1}, {:.1})", a.x, a.y, a.z)).collect::<Vec<_>>().join(", ")
+    };
+    let _ = writeln!(s, "const vec3 CUBE_FACE_AXIS[6] = vec3[]({});", vecs(&cube::AXIS));
+    let _ = writeln!(s, "const vec3 CUBE_FACE_S[6] = vec3[]({});", vecs(&cube::S));
+    let _ = writeln!(s, "const vec3 CUBE_FACE_T[6] = vec3[]({});", vecs(&cube::T));
     s
 }
 

@@ -9,6 +9,7 @@
 use glam::{Mat4, Vec3, Vec4};
 
 use super::gpu_scene::GpuScene;
+use super::shadow::Sphere;
 use crate::scene::Scene;
 
 /// One draw call: `count` instances of a mesh with a material, reading transforms
@@ -52,10 +53,15 @@ pub struct DrawList {
     pub opaque: Vec<Batch>,
     /// Blended batches, back to front when sorting.
     pub blended: Vec<Batch>,
-    /// Object indices in transform-slot order.
+    /// Object indices in transform-slot order: the drawn objects, then (when a light casts
+    /// shadows) the casters the camera does not see, which only shadow passes draw.
     pub order: Vec<usize>,
     /// Objects skipped by frustum culling.
     pub culled: u32,
+    /// Every object's world bounding sphere.
+    pub spheres: Vec<Sphere>,
+    /// Which objects the camera sees.
+    pub visible: Vec<bool>,
 }
 
 impl DrawList {
@@ -77,27 +83,33 @@ fn visible(planes: &[Vec4; 5], center: Vec3, radius: f32) -> bool {
     planes.iter().all(|p| p.truncate().dot(center) + p.w >= -radius)
 }
 
+/// Every object's world bounding sphere (its mesh's, through its transform).
+pub(crate) fn object_spheres(scene: &Scene, gpu: &GpuScene) -> Vec<Sphere> {
+    let sphere = |(i, o): (usize, &crate::scene::Object)| {
+        let mesh = &gpu.meshes[gpu.object_mesh[i]];
+        let m = o.transform.as_dmat4();
+        let scale = m.x_axis.truncate().length().max(m.y_axis.truncate().length()).max(m.z_axis.truncate().length());
+        Sphere { center: m.transform_point3(mesh.center.as_dvec3()), radius: f64::from(mesh.radius) * scale }
+    };
+    scene.objects.iter().enumerate().map(sphere).collect()
+}
+
 /// Builds the frame's draw list for `scene` seen through `view_proj`.
 pub fn build(scene: &Scene, gpu: &GpuScene, view_proj: &Mat4, opts: DrawOptions) -> DrawList {
     let planes = frustum_planes(view_proj);
     let eye = scene.camera.eye;
+    let spheres = object_spheres(scene, gpu);
+    let mut seen = vec![false; scene.objects.len()];
     let mut opaque = Vec::new();
     let mut blended = Vec::new();
     let mut culled = 0;
     for (i, o) in scene.objects.iter().enumerate() {
-        let mesh = &gpu.meshes[gpu.object_mesh[i]];
-        let center = o.transform.transform_point3(mesh.center);
-        let scale = o
-            .transform
-            .x_axis
-            .truncate()
-            .length()
-            .max(o.transform.y_axis.truncate().length())
-            .max(o.transform.z_axis.truncate().length());
-        if opts.cull && !visible(&planes, center, mesh.radius * scale) {
+        let (center, radius) = (spheres[i].center.as_vec3(), spheres[i].radius as f32);
+        if opts.cull && !visible(&planes, center, radius) {
             culled += 1;
             continue;
         }
+        seen[i] = true;
         let entry = (i, center.distance_squared(eye));
         if gpu.materials[o.material].key.blends() {
             blended.push(entry);
@@ -115,6 +127,7 @@ pub fn build(scene: &Scene, gpu: &GpuScene, view_proj: &Mat4, opts: DrawOptions)
         blended.sort_by(|a, b| b.1.total_cmp(&a.1));
     }
     let mut list = DrawList { culled, ..Default::default() };
+    let shadows = super::shadow::any(scene);
     for (entries, out) in [(&opaque, 0), (&blended, 1)] {
         for &(i, _) in entries {
             let (material, mesh, mirrored) = (scene.objects[i].material, gpu.object_mesh[i], is_mirrored(i));
@@ -129,6 +142,13 @@ pub fn build(scene: &Scene, gpu: &GpuScene, view_proj: &Mat4, opts: DrawOptions)
             }
         }
     }
+    if shadows {
+        // Casters out of the camera's sight still shadow what it sees: they get transform
+        // slots after the drawn objects, for the shadow passes alone.
+        list.order.extend((0..scene.objects.len()).filter(|&i| !seen[i] && scene.objects[i].casts_shadows));
+    }
+    list.spheres = spheres;
+    list.visible = seen;
     list
 }
 

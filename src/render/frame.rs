@@ -17,13 +17,15 @@ use ash::vk;
 use super::constants::{set0, stream};
 use super::draws::{Batch, DrawList};
 use super::gpu_scene::{CUBE_SAMPLER, GpuMesh, GpuScene};
+use super::shadow::{self, ShadowBatch, ShadowMaps, ShadowPlan, ShadowView, SlotUniform};
 use super::target::{OffscreenTarget, Outputs, Readback};
 use super::variant::VariantKey;
 use super::{RenderOptions, Renderer, ms_since, uniforms};
 use crate::error::Result;
 use crate::metrics::thread_cpu_ms;
-use crate::scene::Scene;
-use crate::vk::command::{Encoder, RenderPass};
+use crate::scene::{MAX_LIGHTS, Scene};
+use crate::vk::command::{DepthAttachment, Encoder, RenderPass, RenderPassDesc};
+use crate::vk::conv::ImageUse;
 use crate::vk::descriptor::{DescriptorSet, Resource, SetDesc};
 use crate::vk::memory::{Buffer, BufferDesc};
 use crate::vk::pipeline::Pipeline;
@@ -33,6 +35,10 @@ use crate::vk::{Context, SubmissionIndex};
 /// How many frames the CPU may be ahead of the GPU.
 pub const FRAMES_IN_FLIGHT: usize = 2;
 
+/// Timestamps a frame can write: its start, and the end of each pass (the main pass, and up
+/// to 6 shadow passes for each light).
+const TIMESTAMPS: u32 = 2 + 6 * MAX_LIGHTS as u32;
+
 /// What one frame in flight owns.
 pub(crate) struct FrameResources {
     uniforms: Buffer,
@@ -41,6 +47,8 @@ pub(crate) struct FrameResources {
     timestamps: QueryPool,
     /// The submission that last used these resources, and whether its time is wanted.
     in_flight: Option<(SubmissionIndex, bool)>,
+    /// The passes that submission recorded, in order: pass k ends at timestamp k + 1.
+    labels: Vec<String>,
     /// The transforms of a frame, staged (kept to reuse its memory).
     scratch: Vec<u8>,
 }
@@ -83,8 +91,16 @@ impl FrameRing {
         let sets = r.ctx.create_sets("frame sets", &descs)?;
         let mut frames = Vec::with_capacity(FRAMES_IN_FLIGHT);
         for (i, ((uniforms, transforms), set)) in buffers.into_iter().zip(sets).enumerate() {
-            let timestamps = QueryPool::timestamps(&r.ctx, &format!("frame {i} timestamps"), 2)?;
-            frames.push(FrameResources { uniforms, transforms, set, timestamps, in_flight: None, scratch: Vec::new() });
+            let timestamps = QueryPool::timestamps(&r.ctx, &format!("frame {i} timestamps"), TIMESTAMPS)?;
+            frames.push(FrameResources {
+                uniforms,
+                transforms,
+                set,
+                timestamps,
+                in_flight: None,
+                labels: Vec::new(),
+                scratch: Vec::new(),
+            });
         }
         Ok(Self { frames, capacity })
     }
@@ -102,56 +118,101 @@ pub(crate) type FrameTimes = Vec<(f64, f64, f64)>;
 /// What the frames produced besides pixels.
 pub(crate) struct FramesOut {
     pub times: FrameTimes,
-    /// Names of the passes the frames recorded, in order.
-    pub passes: Vec<&'static str>,
+    /// Names of the passes the frames recorded (`shadow`, `main`, `sky`), in order of first
+    /// appearance.
+    pub passes: Vec<String>,
+    /// Per timed frame, the GPU ms of each pass it recorded.
+    pub pass_times: Vec<Vec<(String, f64)>>,
+    /// Shadow maps rendered and reused (not rendered: unchanged), over all frames.
+    pub shadow_maps: (u32, u32),
 }
 
-/// Waits for the frame that last used `f`, and returns its GPU time if it was timed.
-fn retire_frame(ctx: &Context, f: &mut FrameResources) -> Result<Option<f64>> {
+/// A finished frame's GPU time and the time of each of its passes.
+type FrameGpu = (f64, Vec<(String, f64)>);
+
+/// Waits for the frame that last used `f`, and returns its GPU times if it was timed.
+fn retire_frame(ctx: &Context, f: &mut FrameResources) -> Result<Option<FrameGpu>> {
     let Some((index, timed)) = f.in_flight.take() else { return Ok(None) };
     ctx.wait(index)?;
     if !timed {
         return Ok(None);
     }
-    Ok(Some(f.timestamps.elapsed_ms(0, 1)?.unwrap_or_else(|| panic!("timestamps of a finished frame are available"))))
+    let at = |a: usize, b: usize| -> Result<f64> {
+        let ms = f.timestamps.elapsed_ms(a as u32, b as u32)?;
+        Ok(ms.unwrap_or_else(|| panic!("timestamps of a finished frame are available")))
+    };
+    let total = at(0, f.labels.len())?;
+    let passes = f.labels.iter().enumerate().map(|(k, l)| Ok((l.clone(), at(k, k + 1)?))).collect::<Result<_>>()?;
+    Ok(Some((total, passes)))
+}
+
+/// What the frames of one render draw: the scene, its resident part, the draw list, the
+/// shadow work, and where the pixels go.
+pub(crate) struct FrameInputs<'a> {
+    pub scene: &'a Scene,
+    pub gpu: &'a GpuScene,
+    pub list: &'a DrawList,
+    pub plan: &'a ShadowPlan,
+    pub target: &'a OffscreenTarget,
+    pub readback: &'a Readback,
 }
 
 impl Renderer {
     /// Renders `opts.warmup` untimed and `opts.frames` timed frames into `target`, reading
-    /// the last one back into `readback`.
-    #[allow(clippy::too_many_arguments)]
+    /// the last one back into `readback`. `maps` holds the shadow maps of `plan` (none when no
+    /// light casts shadows); a map is rendered only when its content key changed.
     pub(crate) fn run_frames(
         &mut self,
-        scene: &Scene,
-        gpu: &GpuScene,
-        list: &DrawList,
+        inputs: &FrameInputs<'_>,
         ring: &mut FrameRing,
-        target: &OffscreenTarget,
-        readback: &Readback,
+        mut maps: Option<&mut ShadowMaps>,
         opts: &RenderOptions,
     ) -> Result<FramesOut> {
         let total = opts.warmup + opts.frames;
         let mut cpu = Vec::with_capacity(opts.frames as usize);
-        let mut gpu_ms = Vec::with_capacity(opts.frames as usize);
+        let mut gpu_times = Vec::with_capacity(opts.frames as usize);
         let mut passes = Vec::new();
+        let mut shadow_maps = (0, 0);
         let aspect = opts.width as f32 / opts.height as f32;
+        let slots = shadow::slot_uniforms(&inputs.plan.fits);
         for i in 0..total {
             let t0 = Instant::now();
             let f = &mut ring.frames[i as usize % FRAMES_IN_FLIGHT];
-            gpu_ms.extend(retire_frame(&self.ctx, f)?);
-            update_uniforms(f, scene, list, aspect)?;
+            gpu_times.extend(retire_frame(&self.ctx, f)?);
+            update_uniforms(f, inputs.scene, inputs.list, aspect, &slots)?;
+            // Which maps this frame renders: those not already holding what the plan wants.
+            let mut render = vec![false; inputs.plan.fits.len()];
+            if let Some(m) = maps.as_deref_mut() {
+                for (k, key) in inputs.plan.keys.iter().enumerate() {
+                    render[k] = m.contents[k] != Some(*key);
+                    m.contents[k] = Some(*key);
+                    if render[k] { shadow_maps.0 += 1 } else { shadow_maps.1 += 1 }
+                }
+            }
             let t_record = thread_cpu_ms();
             let last = i + 1 == total;
             let outputs = Outputs { linear: last, inject_nan: opts.debug_inject_nan };
             let mut enc = Encoder::new(&self.ctx, "frame")?;
-            passes = self.record_frame(&mut enc, f, scene, gpu, list, target, outputs);
+            let labels = self.record_frame(&mut enc, f, inputs, maps.as_deref(), &render, outputs);
             if last {
                 // Step 6: readback, recorded after the timed work.
-                readback.record(&mut enc, target);
+                inputs.readback.record(&mut enc, inputs.target);
             }
             let record_ms = thread_cpu_ms() - t_record;
             // submit_frame
             f.in_flight = Some((enc.submit()?, i >= opts.warmup));
+            // The passes of every frame, in order of first appearance.
+            let mut names: Vec<String> =
+                labels.iter().map(|l| if l.starts_with("shadow") { "shadow".into() } else { l.clone() }).collect();
+            if Renderer::sky_pass(inputs.scene) {
+                names.push("sky".into());
+            }
+            for n in names {
+                if !passes.contains(&n) {
+                    passes.push(n);
+                }
+            }
+            f.labels = labels;
             if i >= opts.warmup {
                 cpu.push((ms_since(t0), record_ms));
             }
@@ -159,44 +220,101 @@ impl Renderer {
             self.first_frame_ms.get_or_insert_with(|| ms_since(created));
         }
         for f in &mut ring.frames {
-            gpu_ms.extend(retire_frame(&self.ctx, f)?);
+            gpu_times.extend(retire_frame(&self.ctx, f)?);
         }
+        let (gpu_ms, pass_times): (Vec<f64>, Vec<_>) = gpu_times.into_iter().unzip();
         let times = gpu_ms.into_iter().zip(cpu).map(|(g, (c, r))| (g, c, r)).collect();
-        Ok(FramesOut { times, passes })
+        Ok(FramesOut { times, passes, pass_times, shadow_maps })
     }
 
-    /// Records one frame: timestamps around the target's main pass. Returns the names of the
-    /// passes recorded.
-    #[allow(clippy::too_many_arguments)]
+    /// Records one frame: the shadow passes of the maps in `render`, then the target's main
+    /// pass, each followed by a timestamp. Returns the labels of the passes recorded.
     fn record_frame<'a>(
         &'a self,
         enc: &mut Encoder<'a>,
         f: &'a FrameResources,
-        scene: &Scene,
-        gpu: &'a GpuScene,
-        list: &'a DrawList,
-        target: &'a OffscreenTarget,
+        inputs: &FrameInputs<'a>,
+        maps: Option<&'a ShadowMaps>,
+        render: &[bool],
         outputs: Outputs,
-    ) -> Vec<&'static str> {
-        enc.reset_queries(&f.timestamps, 0, 2);
+    ) -> Vec<String> {
+        let (scene, gpu, list, target) = (inputs.scene, inputs.gpu, inputs.list, inputs.target);
+        enc.reset_queries(&f.timestamps, 0, TIMESTAMPS);
         enc.write_timestamp(&f.timestamps, 0, vk::PipelineStageFlags2::TOP_OF_PIPE);
+        let mut labels = Vec::new();
+        if let Some(maps) = maps {
+            for (k, fit) in inputs.plan.fits.iter().enumerate().filter(|(k, _)| render[*k]) {
+                let image = &maps.images[k];
+                // After the last frame's lookups (or from nothing, the first time).
+                enc.discard_into(image, &[ImageUse::Sampled], ImageUse::DepthTarget);
+                for (view, batches) in fit.views.iter().zip(&inputs.plan.batches[k]) {
+                    self.record_shadow_view(enc, f, gpu, image, view, batches);
+                    labels.push(view.label.clone());
+                    enc.write_timestamp(&f.timestamps, labels.len() as u32, vk::PipelineStageFlags2::BOTTOM_OF_PIPE);
+                }
+                enc.transition(image, ImageUse::DepthTarget, ImageUse::Sampled);
+            }
+        }
         target.begin(enc, outputs);
         let bg = scene.background;
         let mut colors = Vec::new();
-        let mut passes = vec!["main"];
         {
             let mut pass = enc.render_pass(&target.pass(outputs, [bg.x, bg.y, bg.z, 1.0], &mut colors));
-            self.record_batches(&mut pass, f, gpu, &list.opaque, outputs);
+            let shadow_set = maps.map(|m| &m.set);
+            self.record_batches(&mut pass, f, gpu, shadow_set, &list.opaque, outputs);
             if let (Some(sky), true) = (self.sky.get(&outputs), Renderer::sky_pass(scene)) {
                 pass.set_pipeline(sky);
                 pass.bind_set(0, &f.set);
                 pass.draw(3, 0..1);
-                passes.push("sky");
             }
-            self.record_batches(&mut pass, f, gpu, &list.blended, outputs);
+            self.record_batches(&mut pass, f, gpu, shadow_set, &list.blended, outputs);
         }
-        enc.write_timestamp(&f.timestamps, 1, vk::PipelineStageFlags2::BOTTOM_OF_PIPE);
-        passes
+        labels.push("main".into());
+        enc.write_timestamp(&f.timestamps, labels.len() as u32, vk::PipelineStageFlags2::BOTTOM_OF_PIPE);
+        labels
+    }
+
+    /// Records one shadow pass: `view`'s layer of `image` cleared to the far plane, then its
+    /// caster draws.
+    fn record_shadow_view<'a>(
+        &'a self,
+        enc: &mut Encoder<'a>,
+        f: &'a FrameResources,
+        gpu: &'a GpuScene,
+        image: &'a crate::vk::memory::Image,
+        view: &ShadowView,
+        batches: &[ShadowBatch],
+    ) {
+        let desc = RenderPassDesc {
+            label: "shadow pass",
+            colors: &[],
+            depth: Some(DepthAttachment { image, layer: view.layer, clear: Some(1.0), store: true }),
+        };
+        let mut pass = enc.render_pass(&desc);
+        let matrix: Vec<u8> = view.view_proj.to_cols_array().iter().flat_map(|v| v.to_le_bytes()).collect();
+        let mut bound: (Option<*const Pipeline>, Option<usize>, Option<usize>) = (None, None, None);
+        for b in batches {
+            let key = b.masked.map(|m| gpu.materials[m].key);
+            let pipeline = self.shadow_pipelines.get(&key).unwrap_or_else(|| panic!("no shadow pipeline for {key:?}"));
+            if bound.0 != Some(pipeline as *const Pipeline) {
+                pass.set_pipeline(pipeline);
+                pass.bind_set(0, &f.set);
+                pass.push_constants(&matrix);
+                if bound.0.is_none() {
+                    pass.bind_vertex_buffers(stream::OBJECT, &[&f.transforms]);
+                }
+                bound = (Some(pipeline as *const Pipeline), None, None);
+            }
+            if let Some(m) = b.masked.filter(|m| bound.1 != Some(*m)) {
+                pass.bind_set(1, &gpu.materials[m].set);
+                bound.1 = Some(m);
+            }
+            if bound.2 != Some(b.mesh) {
+                bind_mesh(&mut pass, pipeline, &gpu.meshes[b.mesh], key.unwrap_or_else(|| VariantKey::uber(false)));
+                bound.2 = Some(b.mesh);
+            }
+            pass.draw_indexed(0..gpu.meshes[b.mesh].indices.count(), b.first..b.first + b.count);
+        }
     }
 
     /// Records `batches`, binding pipeline, sets and streams only when they change.
@@ -205,6 +323,7 @@ impl Renderer {
         pass: &mut RenderPass<'_, 'a>,
         f: &'a FrameResources,
         gpu: &'a GpuScene,
+        shadow_set: Option<&'a DescriptorSet>,
         batches: &[Batch],
         outputs: Outputs,
     ) {
@@ -232,6 +351,11 @@ impl Renderer {
             }
             if bound.1 != Some(b.material) {
                 pass.bind_set(1, &material.set);
+                if material.key.has_shadows() {
+                    // Set 2 follows set 1's layout in compatibility, so it is bound again
+                    // whenever set 1 is.
+                    pass.bind_set(2, shadow_set.expect("a variant with shadows and no shadow maps"));
+                }
                 bound.1 = Some(b.material);
             }
             let mesh = &gpu.meshes[b.mesh];
@@ -279,13 +403,20 @@ fn bind_mesh<'a>(pass: &mut RenderPass<'_, 'a>, pipeline: &Pipeline, mesh: &'a G
 
 /// Step 4: camera and lights into the frame's uniform buffer, the drawn objects' transforms
 /// into its object buffer (slot order = draw-list order, so instanced draws read runs).
-fn update_uniforms(f: &mut FrameResources, scene: &Scene, list: &DrawList, aspect: f32) -> Result<()> {
-    f.uniforms.write(0, &uniforms::frame_uniforms(scene, aspect))?;
+fn update_uniforms(
+    f: &mut FrameResources,
+    scene: &Scene,
+    list: &DrawList,
+    aspect: f32,
+    shadows: &[SlotUniform; MAX_LIGHTS],
+) -> Result<()> {
+    f.uniforms.write(0, &uniforms::frame_uniforms(scene, aspect, shadows))?;
     let eye = uniforms::eye(scene);
     // Staged in a buffer the frame keeps, so a frame allocates nothing here.
     f.scratch.clear();
     for &i in &list.order {
-        uniforms::push_object_transform(&mut f.scratch, &scene.objects[i].transform, eye);
+        let o = &scene.objects[i];
+        uniforms::push_object_transform(&mut f.scratch, &o.transform, eye, o.receives_shadows);
     }
     assert!(f.scratch.len() as u64 <= f.transforms.size(), "draw list larger than the object buffer");
     if !f.scratch.is_empty() {

@@ -86,12 +86,17 @@ pub(crate) fn sampler_desc(map: &TextureMap, anisotropy: u32) -> SamplerDesc {
         Filter::Mipmapped => (true, true, 1),
         Filter::Anisotropic => (true, true, anisotropy.max(1)),
     };
-    SamplerDesc { address, linear, mipmaps, anisotropy: aniso }
+    SamplerDesc { address, linear, mipmaps, anisotropy: aniso, compare: false }
 }
 
 /// The sampler of the environment cube and of the uber-shader's neutral texture.
-pub(crate) const CUBE_SAMPLER: SamplerDesc =
-    SamplerDesc { address: vk::SamplerAddressMode::CLAMP_TO_EDGE, linear: true, mipmaps: true, anisotropy: 1 };
+pub(crate) const CUBE_SAMPLER: SamplerDesc = SamplerDesc {
+    address: vk::SamplerAddressMode::CLAMP_TO_EDGE,
+    linear: true,
+    mipmaps: true,
+    anisotropy: 1,
+    compare: false,
+};
 
 /// The bytes of vertex data as the GPU reads them (lamina runs on little-endian hosts, as
 /// every Vulkan driver's host does): no copy.

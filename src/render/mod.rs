@@ -29,6 +29,7 @@ pub(crate) mod gpu_scene;
 pub(crate) mod pipelines;
 pub(crate) mod prepared;
 pub(crate) mod shaders;
+pub(crate) mod shadow;
 pub(crate) mod stats;
 pub(crate) mod target;
 pub(crate) mod uniforms;
@@ -150,6 +151,10 @@ pub struct Renderer {
     pub(crate) material_layouts: HashMap<u16, SetLayout>,
     pub(crate) pipelines: HashMap<(VariantKey, Outputs), Pipeline>,
     pub(crate) sky: HashMap<Outputs, Pipeline>,
+    /// Set-2 layouts by the light slots whose shadow maps they bind.
+    pub(crate) shadow_layouts: HashMap<u8, SetLayout>,
+    /// Shadow-pass pipelines: opaque casters (`None`) and alpha-tested ones by variant.
+    pub(crate) shadow_pipelines: HashMap<Option<VariantKey>, Pipeline>,
     pub(crate) samplers: HashMap<SamplerDesc, Sampler>,
     pub(crate) pipelines_created: u32,
     created_at: Instant,
@@ -190,6 +195,8 @@ impl Renderer {
             material_layouts: HashMap::new(),
             pipelines: HashMap::new(),
             sky: HashMap::new(),
+            shadow_layouts: HashMap::new(),
+            shadow_pipelines: HashMap::new(),
             samplers: HashMap::new(),
             pipelines_created: 0,
             created_at,
@@ -198,6 +205,7 @@ impl Renderer {
             ctx,
         };
         renderer.sampler(gpu_scene::CUBE_SAMPLER)?;
+        renderer.sampler(shadow::SHADOW_SAMPLER)?;
         renderer.setup_ms = ms_since(created_at);
         Ok(renderer)
     }
@@ -290,9 +298,19 @@ impl Renderer {
         if prepared.target.as_ref().is_none_or(|(t, _)| t.extent() != extent) {
             prepared.target = Some((OffscreenTarget::new(&self.ctx, extent)?, Readback::new(&self.ctx, extent)?));
         }
+        let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, aspect);
+        self.prepare_shadow_pipelines(&prepared.gpu, &plan)?;
+        if plan.fits.is_empty() {
+            prepared.shadows = None;
+        } else if prepared.shadows.as_ref().is_none_or(|m| !m.matches(&plan.fits)) {
+            let layout = self.shadow_layout(shadow::slot_mask(&plan.fits))?;
+            let sampler = &self.samplers[&shadow::SHADOW_SAMPLER];
+            prepared.shadows = Some(shadow::ShadowMaps::new(&self.ctx, &plan.fits, &layout, sampler)?);
+        }
         let (target, readback) = prepared.target.as_ref().expect("just made");
         let gpu_bytes = self.ctx.allocation_report().0;
-        let out = self.run_frames(scene, &prepared.gpu, &list, &mut prepared.ring, target, readback, opts)?;
+        let inputs = frame::FrameInputs { scene, gpu: &prepared.gpu, list: &list, plan: &plan, target, readback };
+        let out = self.run_frames(&inputs, &mut prepared.ring, prepared.shadows.as_mut(), opts)?;
         let (rgba8, linear) = readback.read()?;
         let stats = self.collect_stats(scene, &prepared.gpu, &list, opts, &out, &linear, gpu_bytes, phases);
         Ok(Frame { width: opts.width, height: opts.height, rgba8, linear, stats })
@@ -324,6 +342,8 @@ impl Renderer {
             opts,
             times: &out.times,
             passes: &out.passes,
+            pass_times: &out.pass_times,
+            shadow_maps: out.shadow_maps,
             linear,
             shaders: &self.shaders,
             pipelines_created: self.pipelines_created,

@@ -9,11 +9,12 @@ use ash::vk;
 use super::Renderer;
 use super::draws::DrawList;
 use super::gpu_scene::{self, GpuScene};
+use super::shadow;
 use super::target::{self, Outputs};
 use super::variant::{Shading, VariantKey};
 use crate::error::{Error, Result};
 use crate::scene::{Light, MapKind, Material, Scene, UvTransform};
-use crate::vk::descriptor::SamplerDesc;
+use crate::vk::descriptor::{SamplerDesc, SetLayout};
 use crate::vk::pipeline::{GraphicsPipelineDesc, Pipeline, PipelineLayout, RasterState, VertexStream};
 use crate::vk::shader::ShaderDesc;
 
@@ -23,6 +24,9 @@ use crate::vk::shader::ShaderDesc;
 fn lecture_unsupported(m: &Material, scene: &Scene) -> Option<String> {
     if scene.lights.iter().any(|l| !matches!(l, Light::Directional { .. })) {
         return Some("the lecture shader supports directional lights only".into());
+    }
+    if shadow::any(scene) {
+        return Some("the lecture shader has no shadow maps".into());
     }
     for k in MapKind::ALL {
         let Some(map) = m.map(k) else { continue };
@@ -124,14 +128,93 @@ impl Renderer {
         // Only the fragment stage knows about the outputs: one vertex module serves both.
         let fs_defines: Vec<_> = defines.iter().cloned().chain(outputs.defines()).collect();
         let fs = self.shaders.compile(&ShaderDesc { file: fs_file, defines: &fs_defines })?;
-        let layout = self.ctx.create_pipeline_layout(
-            &format!("layout {}", key.name()),
-            &[&self.frame_layout, &self.material_layouts[&key.maps]],
-        )?;
+        let shadow_layout = if key.has_shadows() { Some(self.shadow_layout(key.shadow_mask())?) } else { None };
+        let mut sets = vec![&self.frame_layout, &self.material_layouts[&key.maps]];
+        sets.extend(shadow_layout.as_ref());
+        let layout = self.ctx.create_pipeline_layout(&format!("layout {}", key.name()), &sets)?;
         let cull = if key.double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
         let blend = key.blends();
-        let raster = RasterState { cull, depth_write: !blend, depth_compare: vk::CompareOp::GREATER, blend };
-        self.build(&key.name(), &vs, &fs, &layout, &key.streams(), raster, outputs)
+        let raster =
+            RasterState { cull, depth_write: !blend, depth_compare: vk::CompareOp::GREATER, blend, depth_clamp: false };
+        let targets = (outputs.formats(), target::DEPTH_FORMAT);
+        self.build(&key.name(), &vs, Some(&fs), &layout, &key.streams(), raster, targets)
+    }
+
+    /// The set-2 layout binding the shadow maps of the light slots in `mask`, created once.
+    pub(crate) fn shadow_layout(&mut self, mask: u8) -> Result<SetLayout> {
+        if let Some(l) = self.shadow_layouts.get(&mask) {
+            return Ok(l.clone());
+        }
+        let l =
+            self.ctx.create_set_layout(&format!("set 2 layout (shadow maps {mask:#010b})"), &shadow::bindings(mask))?;
+        self.shadow_layouts.insert(mask, l.clone());
+        Ok(l)
+    }
+
+    /// Shadow-pass pipelines for the casters of `plan`: one for opaque casters (depth only) and
+    /// one per variant of the alpha-tested ones (whose fragment shader discards).
+    pub(crate) fn prepare_shadow_pipelines(&mut self, gpu: &GpuScene, plan: &shadow::ShadowPlan) -> Result<()> {
+        let mut keys: Vec<Option<VariantKey>> =
+            plan.batches.iter().flatten().flatten().map(|b| b.masked.map(|m| gpu.materials[m].key)).collect();
+        keys.sort();
+        keys.dedup();
+        for key in keys {
+            if !self.shadow_pipelines.contains_key(&key) {
+                let p = self.create_shadow_pipeline(key)?;
+                self.shadow_pipelines.insert(key, p);
+            }
+        }
+        Ok(())
+    }
+
+    /// The shadow pipeline of opaque casters (`None`) or of alpha-tested casters of a variant.
+    fn create_shadow_pipeline(&mut self, masked: Option<VariantKey>) -> Result<Pipeline> {
+        let mut defines = match masked {
+            Some(key) => key.defines(),
+            None => {
+                let mut d = super::variant::map_defines(0);
+                d.extend(
+                    [("HAS_TANGENTS", "0"), ("HAS_UV1", "0"), ("HAS_ENVIRONMENT", "0")]
+                        .map(|(k, v)| (k.into(), v.into())),
+                );
+                d
+            }
+        };
+        defines.push(("SHADOW_MASKED".into(), (masked.is_some() as u8).to_string()));
+        let vs = self.shaders.compile(&ShaderDesc { file: "shadow.vert", defines: &defines })?;
+        let fs = match masked {
+            Some(_) => Some(self.shaders.compile(&ShaderDesc { file: "shadow.frag", defines: &defines })?),
+            None => None,
+        };
+        let mut sets = vec![&self.frame_layout];
+        if let Some(key) = &masked {
+            sets.push(&self.material_layouts[&key.maps]);
+        }
+        let name = match &masked {
+            Some(k) => format!("shadow {}", k.name()),
+            None => "shadow (opaque casters)".into(),
+        };
+        let push = Some((vk::ShaderStageFlags::VERTEX, 64));
+        let layout = self.ctx.create_pipeline_layout_with_push(&format!("layout {name}"), &sets, push)?;
+        let streams = shadow::caster_streams(masked.as_ref());
+        // No culling (open meshes cast from both sides), standard depth (cleared to 1), and
+        // depth clamping: a caster between the light and the map's near plane still writes 0.
+        let raster = RasterState {
+            cull: vk::CullModeFlags::NONE,
+            depth_write: true,
+            depth_compare: vk::CompareOp::LESS,
+            blend: false,
+            depth_clamp: true,
+        };
+        self.build(
+            &name,
+            &vs,
+            fs.as_ref().map(|v| v.as_slice()),
+            &layout,
+            &streams,
+            raster,
+            (&[], shadow::SHADOW_FORMAT),
+        )
     }
 
     fn create_sky_pipeline(&mut self, outputs: Outputs) -> Result<Pipeline> {
@@ -151,8 +234,9 @@ impl Renderer {
             depth_write: false,
             depth_compare: vk::CompareOp::GREATER_OR_EQUAL,
             blend: false,
+            depth_clamp: false,
         };
-        self.build("sky", &vs, &fs, &layout, &[], raster, outputs)
+        self.build("sky", &vs, Some(&fs), &layout, &[], raster, (outputs.formats(), target::DEPTH_FORMAT))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -160,11 +244,11 @@ impl Renderer {
         &mut self,
         name: &str,
         vs: &[u32],
-        fs: &[u32],
+        fs: Option<&[u32]>,
         layout: &PipelineLayout,
         streams: &[VertexStream],
         raster: RasterState,
-        outputs: Outputs,
+        (color_formats, depth_format): (&[vk::Format], vk::Format),
     ) -> Result<Pipeline> {
         let pipeline = self.ctx.create_graphics_pipeline(
             &self.pipeline_cache,
@@ -172,9 +256,10 @@ impl Renderer {
                 name,
                 vertex: vs,
                 fragment: fs,
+                tessellation: None,
                 streams,
-                color_formats: outputs.formats(),
-                depth_format: target::DEPTH_FORMAT,
+                color_formats,
+                depth_format,
                 raster,
                 layout,
             },

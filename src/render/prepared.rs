@@ -15,6 +15,7 @@ use glam::Mat4;
 
 use super::frame::FrameRing;
 use super::gpu_scene::GpuScene;
+use super::shadow::ShadowMaps;
 use super::target::{OffscreenTarget, Readback};
 use super::variant::{Shading, VariantKey};
 use super::{Renderer, ms_since};
@@ -31,6 +32,9 @@ pub struct PreparedScene {
     pub(crate) ring: FrameRing,
     /// The offscreen target and readback of the last size rendered.
     pub(crate) target: Option<(OffscreenTarget, Readback)>,
+    /// The shadow maps of the lights that cast shadows, kept (with what each holds) so an
+    /// unchanged map is not rendered again.
+    pub(crate) shadows: Option<ShadowMaps>,
     /// Time `prepare` spent validating and uploading, ms.
     pub(crate) upload_ms: f64,
     /// Which renderer made it (a prepared scene cannot move between devices).
@@ -108,6 +112,7 @@ impl Renderer {
             gpu,
             ring,
             target: None,
+            shadows: None,
             upload_ms: ms_since(t0),
             renderer_id: self.id(),
         })

@@ -43,6 +43,14 @@ pub struct RenderStats {
     pub validation_enabled: bool,
     /// Passes the frames recorded, in order (from the recording itself).
     pub passes: Vec<String>,
+    /// Median GPU time of each pass over the timed frames (timestamps around each pass), ms,
+    /// keyed by pass label (`shadow:L<light>[:face|cascade]`, `main`, `sky`).
+    pub pass_ms: std::collections::BTreeMap<String, f64>,
+    /// Shadow maps rendered over all frames (one per face or cascade).
+    pub shadow_maps_rendered: u32,
+    /// Shadow maps not rendered because neither their light nor a caster changed since the
+    /// contents were made.
+    pub shadow_maps_reused: u32,
     /// How many frames the CPU may run ahead of the GPU.
     pub frames_in_flight: u32,
     /// Variant keys used by this scene.
@@ -100,7 +108,9 @@ pub(crate) struct Inputs<'a> {
     pub list: &'a DrawList,
     pub opts: &'a RenderOptions,
     pub times: &'a [(f64, f64, f64)],
-    pub passes: &'a [&'static str],
+    pub passes: &'a [String],
+    pub pass_times: &'a [Vec<(String, f64)>],
+    pub shadow_maps: (u32, u32),
     pub linear: &'a [f32],
     pub shaders: &'a ShaderCompiler,
     pub pipelines_created: u32,
@@ -126,6 +136,15 @@ fn variants(gpu: &GpuScene, list: &DrawList) -> Vec<String> {
     v.sort();
     v.dedup();
     v
+}
+
+/// The median of each pass label's times over the frames that recorded it.
+fn pass_medians(frames: &[Vec<(String, f64)>]) -> std::collections::BTreeMap<String, f64> {
+    let mut by: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    for (label, ms) in frames.iter().flatten() {
+        by.entry(label.clone()).or_default().push(*ms);
+    }
+    by.into_iter().map(|(k, v)| (k, median(&v))).collect()
 }
 
 pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
@@ -164,7 +183,10 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         validation_errors: v.errors(),
         validation_warnings: v.warnings(),
         validation_enabled: i.ctx.validation_enabled(),
-        passes: i.passes.iter().map(|p| p.to_string()).collect(),
+        passes: i.passes.to_vec(),
+        pass_ms: pass_medians(i.pass_times),
+        shadow_maps_rendered: i.shadow_maps.0,
+        shadow_maps_reused: i.shadow_maps.1,
         frames_in_flight: FRAMES_IN_FLIGHT as u32,
         variants: variants(i.gpu, i.list),
         nonfinite_pixels: nonfinite,

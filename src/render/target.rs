@@ -95,7 +95,7 @@ impl OffscreenTarget {
         RenderPassDesc {
             label: "main pass",
             colors,
-            depth: Some(DepthAttachment { image: &self.depth, clear: Some(0.0), store: false }),
+            depth: Some(DepthAttachment { image: &self.depth, layer: 0, clear: Some(0.0), store: false }),
         }
     }
 }

@@ -14,12 +14,15 @@
 use glam::{DMat4, DVec3, Mat3, Mat4, Vec3};
 
 use super::constants::mode_bits;
+use super::shadow::SlotUniform;
 use crate::scene::{AlphaMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, Scene};
 
 /// Bytes of one `Light` (6 vec4).
 const LIGHT_SIZE: usize = 6 * 16;
-/// Size of `FrameUniforms`: 2 mat4 + 2 vec4 + MAX_LIGHTS lights.
-pub const FRAME_UNIFORMS_SIZE: usize = 2 * 64 + 2 * 16 + MAX_LIGHTS * LIGHT_SIZE;
+/// Size of `FrameUniforms`: 2 mat4 + 2 vec4 + MAX_LIGHTS lights + the view axis + one shadow
+/// slot per light.
+pub const FRAME_UNIFORMS_SIZE: usize =
+    2 * 64 + 2 * 16 + MAX_LIGHTS * LIGHT_SIZE + 16 + MAX_LIGHTS * super::shadow::SLOT_UNIFORM_SIZE;
 /// Size of `MaterialUniforms`: 6 vec4 + one 2-vec4 uv transform per map kind.
 pub const MATERIAL_UNIFORMS_SIZE: usize = 6 * 16 + MapKind::COUNT * 32;
 /// Size of one element of the per-instance object stream: 2 column-major mat4 (model, and
@@ -58,13 +61,13 @@ fn light_words(w: &mut Words, light: &Light, eye: DVec3) {
     let zero = Vec3::ZERO;
     let relative = |p: Vec3| (p.as_dvec3() - eye).as_vec3();
     let (position, direction, diffuse, specular, att, cone) = match *light {
-        Light::Directional { direction, diffuse, specular } => {
+        Light::Directional { direction, diffuse, specular, .. } => {
             (zero, direction.normalize_or_zero(), diffuse, specular, Vec3::X, [1.0, 1.0])
         }
-        Light::Point { position, diffuse, specular, attenuation } => {
+        Light::Point { position, diffuse, specular, attenuation, .. } => {
             (relative(position), zero, diffuse, specular, attenuation, [1.0, 1.0])
         }
-        Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer } => {
+        Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer, .. } => {
             let cone = [inner.cos(), outer.cos()];
             (relative(position), direction.normalize_or_zero(), diffuse, specular, attenuation, cone)
         }
@@ -85,8 +88,9 @@ fn view_rotation(scene: &Scene) -> Mat4 {
     Mat4::from_mat3(Mat3::from_mat4(view.as_mat4()))
 }
 
-/// `FrameUniforms` for `scene` seen at `aspect`.
-pub fn frame_uniforms(scene: &Scene, aspect: f32) -> Vec<u8> {
+/// `FrameUniforms` for `scene` seen at `aspect`, with its lights' shadow maps `shadows` (by
+/// packed slot).
+pub(crate) fn frame_uniforms(scene: &Scene, aspect: f32, shadows: &[SlotUniform; MAX_LIGHTS]) -> Vec<u8> {
     let view_proj = scene.camera.projection(aspect) * view_rotation(scene);
     let mut w = Words::default();
     w.mat(&view_proj).mat(&view_proj.inverse());
@@ -102,6 +106,11 @@ pub fn frame_uniforms(scene: &Scene, aspect: f32) -> Vec<u8> {
                 w.f(&[0.0; LIGHT_SIZE / 4]);
             }
         }
+    }
+    let c = &scene.camera;
+    w.v4((c.target - c.eye).normalize_or(Vec3::NEG_Z), 0.0);
+    for s in shadows {
+        s.write(&mut w.0);
     }
     w.0
 }
@@ -142,12 +151,14 @@ pub fn material_uniforms(m: &Material) -> Vec<u8> {
 /// (composed in f64, so a scene far from the origin keeps its precision), and the normal
 /// matrix — the inverse-transpose of the upper 3×3, so normals stay perpendicular under
 /// non-uniform scale — whose last element is the mirror sign (−1 when the transform has a
-/// negative determinant, flipping the tangent frame's handedness).
-pub fn push_object_transform(out: &mut Vec<u8>, model: &Mat4, eye: DVec3) {
+/// negative determinant, flipping the tangent frame's handedness) and whose `[3][0]` is 1
+/// when the object receives shadows.
+pub fn push_object_transform(out: &mut Vec<u8>, model: &Mat4, eye: DVec3, receives_shadows: bool) {
     let relative = (DMat4::from_translation(-eye) * model.as_dmat4()).as_mat4();
     let m3 = Mat3::from_mat4(*model);
     let mut normal = Mat4::from_mat3(m3.inverse().transpose());
     normal.w_axis.w = if m3.determinant() < 0.0 { -1.0 } else { 1.0 };
+    normal.w_axis.x = if receives_shadows { 1.0 } else { 0.0 };
     for m in [relative, normal] {
         out.extend(m.to_cols_array().iter().flat_map(|f| f.to_le_bytes()));
     }
@@ -160,10 +171,11 @@ mod tests {
     #[test]
     fn block_sizes_match_the_glsl_layout() {
         let scene = crate::scene::builtin::build("showcase").unwrap();
-        assert_eq!(frame_uniforms(&scene, 1.0).len(), FRAME_UNIFORMS_SIZE);
+        let slots = [SlotUniform::default(); MAX_LIGHTS];
+        assert_eq!(frame_uniforms(&scene, 1.0, &slots).len(), FRAME_UNIFORMS_SIZE);
         assert_eq!(material_uniforms(&Material::default()).len(), MATERIAL_UNIFORMS_SIZE);
         let mut t = Vec::new();
-        push_object_transform(&mut t, &Mat4::IDENTITY, DVec3::ZERO);
+        push_object_transform(&mut t, &Mat4::IDENTITY, DVec3::ZERO, true);
         assert_eq!(t.len(), OBJECT_TRANSFORM_SIZE);
     }
 }

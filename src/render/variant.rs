@@ -11,7 +11,10 @@ use ash::vk;
 
 use super::constants::{mode, set1};
 use super::uniforms::OBJECT_TRANSFORM_SIZE;
-use crate::scene::{AlphaMode, BumpMode, EnvironmentMode, MapKind, Material, Scene, SpecularModel, UvTransform};
+use crate::scene::{
+    AlphaMode, BumpMode, EnvironmentMode, MAX_LIGHTS, MapKind, Material, Scene, ShadowFilter, SpecularModel,
+    UvTransform,
+};
 use crate::vk::descriptor::{Binding, BindingKind};
 use crate::vk::pipeline::VertexStream;
 
@@ -85,6 +88,29 @@ pub struct VariantKey {
     pub lights: [u8; 3],
     /// No back-face culling (pipeline state).
     pub double_sided: bool,
+    /// Per packed light slot: its shadow filter (`mode::SHADOW_*`), `SHADOW_NONE` for lights
+    /// without a shadow map. Only the filters used are compiled.
+    pub shadows: [u8; MAX_LIGHTS],
+}
+
+/// The shadow-filter mode value of `f`.
+pub(crate) fn shadow_mode(f: ShadowFilter) -> u8 {
+    match f {
+        ShadowFilter::Hardware => mode::SHADOW_HARDWARE,
+        ShadowFilter::Pcf3 => mode::SHADOW_PCF3,
+        ShadowFilter::Pcf5 => mode::SHADOW_PCF5,
+        ShadowFilter::Pcf7 => mode::SHADOW_PCF7,
+        ShadowFilter::Poisson => mode::SHADOW_POISSON,
+    }
+}
+
+/// The shadow filter of each packed light slot (`SHADOW_NONE` where a light casts none).
+pub(crate) fn shadow_modes(scene: &Scene) -> [u8; MAX_LIGHTS] {
+    let mut out = [mode::SHADOW_NONE; MAX_LIGHTS];
+    for (slot, _, shadow) in super::shadow::casting_slots(scene) {
+        out[slot] = shadow_mode(shadow.filter);
+    }
+    out
 }
 
 /// Which of `m`'s diffuse, specular and ambient factors are exactly 1 (bits 0, 1, 2).
@@ -151,7 +177,11 @@ impl VariantKey {
         if shading == Shading::Uber {
             // Blending is pipeline state, so blended materials get their own uber pipeline.
             let alpha = if m.alpha_mode == AlphaMode::Blend { mode::ALPHA_BLEND } else { mode::ALPHA_OPAQUE };
-            return Self { alpha, double_sided: m.double_sided, ..Self::uber(has_environment) };
+            // Light counts are uniforms in the uber-shader, but which slots hold cube maps is
+            // a sampler type: with shadows, the counts are part of the key.
+            let shadows = shadow_modes(scene);
+            let lights = if shadows.iter().any(|&f| f != mode::SHADOW_NONE) { light_counts(scene) } else { [0; 3] };
+            return Self { alpha, double_sided: m.double_sided, shadows, lights, ..Self::uber(has_environment) };
         }
         let mut maps = 0u16;
         for k in MapKind::ALL {
@@ -189,6 +219,7 @@ impl VariantKey {
             has_environment: full && has_environment && m.environment.is_some(),
             lights: if full { light_counts(scene) } else { [0; 3] },
             double_sided: m.double_sided,
+            shadows: if full { shadow_modes(scene) } else { [mode::SHADOW_NONE; MAX_LIGHTS] },
         }
     }
 
@@ -212,7 +243,31 @@ impl VariantKey {
             has_environment,
             lights: [0; 3],
             double_sided: false,
+            shadows: [mode::SHADOW_NONE; MAX_LIGHTS],
         }
+    }
+
+    /// Whether some light's shadow map is read (set 2 is bound).
+    pub fn has_shadows(&self) -> bool {
+        self.shadows.iter().any(|&m| m != mode::SHADOW_NONE)
+    }
+
+    /// Bit `slot` set for each light slot whose shadow map is read: the set-2 layout.
+    pub fn shadow_mask(&self) -> u8 {
+        self.shadows.iter().enumerate().fold(0u8, |m, (i, &f)| if f != mode::SHADOW_NONE { m | 1 << i } else { m })
+    }
+
+    /// The `HAS_SHADOWS`, `SHADOW_FILTER_<slot>` and `SHADOW_CUBE_<slot>` defines (a slot is a
+    /// cube when it holds a point light: the packed order is directional, point, spot).
+    fn shadow_defines(&self) -> Vec<(String, String)> {
+        let mut d = vec![("HAS_SHADOWS".to_string(), (self.has_shadows() as u8).to_string())];
+        let (dl, pl) = (self.lights[0] as usize, self.lights[1] as usize);
+        for (slot, f) in self.shadows.iter().enumerate() {
+            d.push((format!("SHADOW_FILTER_{slot}"), f.to_string()));
+            let cube = (dl..dl + pl).contains(&slot);
+            d.push((format!("SHADOW_CUBE_{slot}"), (cube as u8).to_string()));
+        }
+        d
     }
 
     /// Whether map `k` is bound.
@@ -250,6 +305,7 @@ impl VariantKey {
             (self.env == mode::ENV_REFLECT, "reflect"),
             (self.env == mode::ENV_REFRACT, "refract"),
             (self.double_sided, "double-sided"),
+            (self.has_shadows(), "shadows"),
         ];
         for (on, name) in flags {
             if on {
@@ -285,6 +341,7 @@ impl VariantKey {
         d.push(("HAS_TANGENTS".into(), b(self.tangents)));
         d.push(("HAS_UV1".into(), b(self.uv1)));
         d.push(("HAS_ENVIRONMENT".into(), b(self.has_environment)));
+        d.extend(self.shadow_defines());
         if self.shading == Shading::Uber {
             d.push(("UBER".into(), String::new()));
             return d;

@@ -70,11 +70,11 @@ pub fn many_objects() -> crate::Result<Scene> {
             pos.z = 30.0 + hash01(i as u32 + 7) * 10.0; // behind the camera: culled
         }
         let rot = Quat::from_euler(glam::EulerRot::XYZ, hash01(i as u32 * 3) * 3.0, hash01(i as u32 * 5) * 3.0, 0.0);
-        objects.push(Object {
-            mesh: meshes[(i * 7 + i / 5) % meshes.len()].clone(),
-            material: (i * 5 + i / 3) % MATERIALS,
-            transform: Mat4::from_rotation_translation(rot, pos),
-        });
+        objects.push(Object::new(
+            meshes[(i * 7 + i / 5) % meshes.len()].clone(),
+            (i * 5 + i / 3) % MATERIALS,
+            Mat4::from_rotation_translation(rot, pos),
+        ));
     }
     Ok(Scene {
         name: "many-objects".into(),
@@ -83,6 +83,7 @@ pub fn many_objects() -> crate::Result<Scene> {
             direction: Vec3::new(0.3, -0.5, -0.8),
             diffuse: Vec3::splat(0.9),
             specular: Vec3::ONE,
+            shadow: None,
         }],
         ambient_light: Vec3::splat(0.15),
         background: Vec3::new(0.02, 0.025, 0.035),

@@ -232,6 +232,94 @@ impl Mesh {
     }
 }
 
+/// How a light's shadow map is filtered (a variant-key field: only the filters a scene uses
+/// are compiled).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum ShadowFilter {
+    /// One lookup through the hardware compare sampler: 2×2 bilinear PCF.
+    Hardware,
+    /// `size × size` hardware lookups one texel apart (3, 5 or 7), each against the receiver
+    /// plane's own depth there.
+    #[default]
+    Pcf3,
+    /// 5×5 lookups.
+    Pcf5,
+    /// 7×7 lookups.
+    Pcf7,
+    /// 16 lookups on a Poisson disk of radius 2.5 texels, rotated per pixel.
+    Poisson,
+}
+
+impl ShadowFilter {
+    /// Every filter with its scene-file name.
+    pub const ALL: [(ShadowFilter, &'static str); 5] = [
+        (ShadowFilter::Hardware, "hardware"),
+        (ShadowFilter::Pcf3, "pcf3"),
+        (ShadowFilter::Pcf5, "pcf5"),
+        (ShadowFilter::Pcf7, "pcf7"),
+        (ShadowFilter::Poisson, "poisson"),
+    ];
+
+    /// The scene-file name.
+    pub fn name(self) -> &'static str {
+        Self::ALL.iter().find(|(f, _)| *f == self).map_or("?", |(_, n)| n)
+    }
+
+    /// Parses a scene-file name.
+    pub fn parse(s: &str) -> crate::Result<Self> {
+        Self::ALL.iter().find(|(_, n)| *n == s).map(|(f, _)| *f).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|(_, n)| *n).collect();
+            crate::Error::invalid("shadow filter", format!("`{s}`; expected one of {}", names.join(", ")))
+        })
+    }
+}
+
+/// A light's shadow map: what it is rendered and filtered with. Biases are in shadow-map
+/// texels, so they mean the same at every map size, cascade and distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shadow {
+    /// Texels per side of each map (each cascade, each cube face): 16..=8192.
+    pub size: u32,
+    /// How lookups are filtered.
+    pub filter: ShadowFilter,
+    /// Slope-scaled depth bias: the receiver moves this many texels' worth of its own depth
+    /// slope toward the light (≥ √2 keeps a 2×2 lookup on a plane clear of acne at every
+    /// angle; the shadow's edge moves by about as many texels).
+    pub bias_texels: f32,
+    /// The lookup point moves this many texels along the surface normal.
+    pub normal_offset_texels: f32,
+    /// Cascades of a directional light's map (1..=4), split by a practical log/linear blend
+    /// of the view range; 1 for spot and point lights.
+    pub cascades: u32,
+}
+
+impl Default for Shadow {
+    fn default() -> Self {
+        Self { size: 2048, filter: ShadowFilter::default(), bias_texels: 1.5, normal_offset_texels: 1.0, cascades: 1 }
+    }
+}
+
+impl Shadow {
+    fn validate(&self, i: usize, directional: bool) -> crate::Result<()> {
+        let bad = |m: String| Err(crate::Error::invalid("light", format!("light {i}: shadow {m}")));
+        if !(16..=8192).contains(&self.size) {
+            return bad(format!("size {} must be in 16..=8192", self.size));
+        }
+        let finite = self.bias_texels.is_finite() && self.normal_offset_texels.is_finite();
+        if !finite || !(0.0..=64.0).contains(&self.bias_texels) || !(0.0..=64.0).contains(&self.normal_offset_texels) {
+            return bad("bias_texels and normal_offset_texels must be in [0, 64]".into());
+        }
+        let max = if directional { 4 } else { 1 };
+        if !(1..=max).contains(&self.cascades) {
+            return bad(format!(
+                "cascades {} must be in 1..={max} (cascades are for directional lights)",
+                self.cascades
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// A light source. Colours are linear RGB radiance already multiplied by intensity.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
@@ -243,6 +331,8 @@ pub enum Light {
         diffuse: Vec3,
         /// `L_s`, the specular radiance.
         specular: Vec3,
+        /// Its shadow map, when it casts shadows.
+        shadow: Option<Shadow>,
     },
     /// A point light with the classic attenuation `1 / (k_c + k_l·d + k_q·d²)`.
     Point {
@@ -254,6 +344,8 @@ pub enum Light {
         specular: Vec3,
         /// `(k_c, k_l, k_q)`.
         attenuation: Vec3,
+        /// Its shadow map (a cube), when it casts shadows.
+        shadow: Option<Shadow>,
     },
     /// A spot light: a point light limited to a cone, fading smoothly from `inner` to
     /// `outer` (half-angles, radians).
@@ -272,10 +364,29 @@ pub enum Light {
         inner: f32,
         /// Half-angle beyond which the light is zero.
         outer: f32,
+        /// Its shadow map, when it casts shadows.
+        shadow: Option<Shadow>,
     },
 }
 
 impl Light {
+    /// Its shadow settings, when it casts shadows.
+    pub fn shadow(&self) -> Option<&Shadow> {
+        match self {
+            Light::Directional { shadow, .. } | Light::Point { shadow, .. } | Light::Spot { shadow, .. } => {
+                shadow.as_ref()
+            }
+        }
+    }
+
+    /// The same light casting shadows with `shadow` (or not, with `None`).
+    pub fn with_shadow(mut self, s: Option<Shadow>) -> Self {
+        match &mut self {
+            Light::Directional { shadow, .. } | Light::Point { shadow, .. } | Light::Spot { shadow, .. } => *shadow = s,
+        }
+        self
+    }
+
     /// 0 directional, 1 point, 2 spot: the order lights are packed in the frame uniforms.
     pub fn kind_index(&self) -> usize {
         match self {
@@ -288,16 +399,16 @@ impl Light {
     fn validate(&self, i: usize) -> crate::Result<()> {
         let bad = |m: &str| Err(crate::Error::invalid("light", format!("light {i}: {m}")));
         let finite = match *self {
-            Light::Directional { direction, diffuse, specular } => {
+            Light::Directional { direction, diffuse, specular, .. } => {
                 if direction.length_squared() == 0.0 {
                     return bad("direction is zero");
                 }
                 direction.is_finite() && diffuse.is_finite() && specular.is_finite()
             }
-            Light::Point { position, diffuse, specular, attenuation } => {
+            Light::Point { position, diffuse, specular, attenuation, .. } => {
                 position.is_finite() && diffuse.is_finite() && specular.is_finite() && attenuation.is_finite()
             }
-            Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer } => {
+            Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer, .. } => {
                 if !(0.0..=outer).contains(&inner) || outer >= std::f32::consts::FRAC_PI_2 {
                     return bad("spot angles need 0 <= inner <= outer < 90 degrees");
                 }
@@ -318,6 +429,9 @@ impl Light {
             if attenuation.min_element() < 0.0 || attenuation.max_element() <= 0.0 {
                 return bad("attenuation (k_c, k_l, k_q) must be >= 0 and not all zero");
             }
+        }
+        if let Some(s) = self.shadow() {
+            s.validate(i, self.kind_index() == 0)?;
         }
         Ok(())
     }
@@ -374,6 +488,17 @@ pub struct Object {
     pub material: usize,
     /// Object → world.
     pub transform: Mat4,
+    /// Drawn into the shadow maps of the lights that cast shadows.
+    pub casts_shadows: bool,
+    /// Darkened by those shadows (a sky dome or a light's own bulb would say no).
+    pub receives_shadows: bool,
+}
+
+impl Object {
+    /// `mesh` with `material` at `transform`, casting and receiving shadows.
+    pub fn new(mesh: Arc<Mesh>, material: usize, transform: Mat4) -> Self {
+        Self { mesh, material, transform, casts_shadows: true, receives_shadows: true }
+    }
 }
 
 /// Everything needed to render one image.

@@ -213,7 +213,7 @@ impl<'a> Encoder<'a> {
                 "not a depth attachment"
             );
             vk::RenderingAttachmentInfo::default()
-                .image_view(d.image.view())
+                .image_view(d.image.attachment_view(d.layer))
                 .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
                 .load_op(conv::load_op(d.clear.is_some()))
                 .store_op(conv::store_op(d.store))
@@ -258,6 +258,8 @@ pub(crate) struct ColorAttachment<'a> {
 pub(crate) struct DepthAttachment<'a> {
     /// The image (in `DepthTarget`).
     pub image: &'a Image,
+    /// The array layer rendered (a cascade, a cube face; 0 for a plain image).
+    pub layer: u32,
     /// Clear to this first (reversed Z: 0 is infinitely far), or keep what is there.
     pub clear: Option<f32>,
     /// Keep the result after the pass (only when something reads it later).
@@ -361,6 +363,23 @@ impl<'a> RenderPass<'_, 'a> {
         };
         self.index = Some(indices);
         self.checked = None;
+    }
+
+    /// Sets the bound pipeline's push constants (from offset 0).
+    ///
+    /// # Panics
+    /// Without a bound pipeline, or if its layout has no push-constant range that holds
+    /// `bytes`.
+    pub fn push_constants(&mut self, bytes: &[u8]) {
+        let p = self.pipeline.expect("bind a pipeline before its push constants");
+        let (stages, size) = p.layout().push_range().expect("the pipeline's layout has no push constants");
+        assert!(
+            bytes.len() as u32 <= size && bytes.len() % 4 == 0,
+            "{} push-constant bytes for a range of {size}",
+            bytes.len()
+        );
+        // SAFETY: recording; the range was checked against the layout.
+        unsafe { self.enc.device().cmd_push_constants(self.enc.cmd, p.layout().raw(), stages, 0, bytes) };
     }
 
     /// Sets which winding is the front face (mirrored transforms flip it).

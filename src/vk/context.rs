@@ -52,7 +52,7 @@ impl ContextDesc {
 /// A Vulkan object waiting for the GPU to finish with it.
 pub(super) enum Garbage {
     Buffer(vk::Buffer, Allocation),
-    Image(vk::Image, vk::ImageView, Allocation),
+    Image(vk::Image, Vec<vk::ImageView>, Allocation),
     Sampler(vk::Sampler),
     SetLayout(vk::DescriptorSetLayout),
     DescriptorPool(vk::DescriptorPool),
@@ -117,8 +117,10 @@ impl Shared {
                     d.destroy_buffer(b, None);
                     self.free(a);
                 }
-                Garbage::Image(i, v, a) => {
-                    d.destroy_image_view(v, None);
+                Garbage::Image(i, views, a) => {
+                    for v in views {
+                        d.destroy_image_view(v, None);
+                    }
                     d.destroy_image(i, None);
                     self.free(a);
                 }

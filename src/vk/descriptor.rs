@@ -31,11 +31,14 @@ pub(crate) struct SamplerDesc {
     pub mipmaps: bool,
     /// Anisotropy in 1..=16 (1 = off); clamped to the device limit.
     pub anisotropy: u32,
+    /// A depth-compare sampler (shadow maps): returns `reference <= depth` (filtered), and
+    /// 1 outside the map (an opaque white border: nothing there casts a shadow).
+    pub compare: bool,
 }
 
 impl Default for SamplerDesc {
     fn default() -> Self {
-        Self { address: vk::SamplerAddressMode::REPEAT, linear: true, mipmaps: true, anisotropy: 1 }
+        Self { address: vk::SamplerAddressMode::REPEAT, linear: true, mipmaps: true, anisotropy: 1, compare: false }
     }
 }
 
@@ -209,7 +212,13 @@ impl Context {
             .max_anisotropy(aniso)
             .min_lod(0.0)
             .max_lod(if desc.mipmaps { vk::LOD_CLAMP_NONE } else { 0.0 })
-            .border_color(vk::BorderColor::FLOAT_OPAQUE_BLACK);
+            .compare_enable(desc.compare)
+            .compare_op(vk::CompareOp::LESS_OR_EQUAL)
+            .border_color(if desc.compare {
+                vk::BorderColor::FLOAT_OPAQUE_WHITE
+            } else {
+                vk::BorderColor::FLOAT_OPAQUE_BLACK
+            });
         // SAFETY: valid create info; anisotropy only enabled when the feature was enabled
         // (the limit is 1 otherwise).
         let raw = unsafe { self.device().create_sampler(&info, None) }.map_err(vk_err("vkCreateSampler"))?;

@@ -32,6 +32,13 @@ pub struct DeviceInfo {
     pub max_sampler_anisotropy: f32,
     /// Required alignment of `bufferRowLength`-derived row pitch for copies.
     pub optimal_row_pitch_alignment: u64,
+    /// Tessellation shaders are available (displacement mapping needs them).
+    pub tessellation: bool,
+    /// The largest tessellation level (0 without tessellation).
+    pub max_tessellation_level: u32,
+    /// Depth clamping is available (directional shadow passes clamp casters in front of the
+    /// map's near plane instead of clipping them).
+    pub depth_clamp: bool,
 }
 
 /// A chosen physical device with its graphics queue family.
@@ -76,7 +83,8 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
         raw.get_physical_device_queue_family_properties(pd)
     };
     let p = props2.properties;
-    let anisotropy = f2.features.sampler_anisotropy == vk::TRUE;
+    let core = f2.features;
+    let anisotropy = core.sampler_anisotropy == vk::TRUE;
     let name = p.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     if p.api_version < vk::API_VERSION_1_3 {
         return Err(format!("{name}: Vulkan {} < 1.3", version_string(p.api_version)));
@@ -104,6 +112,13 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
         max_image_dimension_2d: p.limits.max_image_dimension2_d,
         max_sampler_anisotropy: if anisotropy { p.limits.max_sampler_anisotropy } else { 1.0 },
         optimal_row_pitch_alignment: p.limits.optimal_buffer_copy_row_pitch_alignment.max(1),
+        tessellation: core.tessellation_shader == vk::TRUE,
+        max_tessellation_level: if core.tessellation_shader == vk::TRUE {
+            p.limits.max_tessellation_generation_level
+        } else {
+            0
+        },
+        depth_clamp: core.depth_clamp == vk::TRUE,
     };
     Ok(Chosen {
         physical: pd,
@@ -149,7 +164,10 @@ pub(super) fn create_device(instance: &Instance, chosen: &Chosen) -> Result<(ash
     let priorities = [1.0];
     let queues =
         [vk::DeviceQueueCreateInfo::default().queue_family_index(chosen.queue_family).queue_priorities(&priorities)];
-    let features = vk::PhysicalDeviceFeatures::default().sampler_anisotropy(chosen.anisotropy);
+    let features = vk::PhysicalDeviceFeatures::default()
+        .sampler_anisotropy(chosen.anisotropy)
+        .tessellation_shader(chosen.info.tessellation)
+        .depth_clamp(chosen.info.depth_clamp);
     let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
         .dynamic_rendering(true)
         .synchronization2(true)

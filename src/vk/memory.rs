@@ -142,16 +142,23 @@ pub(crate) struct ImageDesc {
     pub layers: u32,
     /// Viewed as a cube map (six layers).
     pub cube: bool,
+    /// Viewed as a 2D array even with one layer.
+    pub array: bool,
 }
 
 impl ImageDesc {
     /// A single-level 2D image.
     pub fn new_2d(format: vk::Format, extent: [u32; 2], usage: vk::ImageUsageFlags) -> Self {
-        Self { format, extent, mip_levels: 1, usage, layers: 1, cube: false }
+        Self { format, extent, mip_levels: 1, usage, layers: 1, cube: false, array: false }
+    }
+    /// A single-level 2D array of `layers` layers (viewed as an array even with one layer, so
+    /// a shader declares one sampler type whatever the count).
+    pub fn new_2d_array(format: vk::Format, extent: [u32; 2], layers: u32, usage: vk::ImageUsageFlags) -> Self {
+        Self { format, extent, mip_levels: 1, usage, layers: layers.max(1), cube: false, array: true }
     }
     /// A single-level cube map (six square layers, viewed as a cube).
     pub fn new_cube(format: vk::Format, size: u32, usage: vk::ImageUsageFlags) -> Self {
-        Self { format, extent: [size, size], mip_levels: 1, usage, layers: 6, cube: true }
+        Self { format, extent: [size, size], mip_levels: 1, usage, layers: 6, cube: true, array: false }
     }
     /// Sets the mip count.
     pub fn mip_levels(mut self, n: u32) -> Self {
@@ -171,11 +178,14 @@ impl ImageDesc {
     }
 }
 
-/// The shared part of an image: handle, view and memory.
+/// The shared part of an image: handle, views and memory.
 pub(super) struct ImageInner {
     shared: Arc<Shared>,
     pub(super) raw: vk::Image,
     pub(super) view: vk::ImageView,
+    /// One 2D view per layer, for attachments of layered images (a pass renders one layer:
+    /// a cascade, a cube face); empty otherwise.
+    pub(super) layer_views: Vec<vk::ImageView>,
     pub(super) desc: ImageDesc,
     allocation: Option<Allocation>,
 }
@@ -183,7 +193,9 @@ pub(super) struct ImageInner {
 impl Drop for ImageInner {
     fn drop(&mut self) {
         if let Some(a) = self.allocation.take() {
-            self.shared.retire(Garbage::Image(self.raw, self.view, a));
+            let mut views = vec![self.view];
+            views.append(&mut self.layer_views);
+            self.shared.retire(Garbage::Image(self.raw, views, a));
         }
     }
 }
@@ -211,6 +223,16 @@ impl Image {
 
     pub(super) fn view(&self) -> vk::ImageView {
         self.inner.view
+    }
+
+    /// The view an attachment of layer `layer` renders through.
+    ///
+    /// # Panics
+    /// If the layer does not exist.
+    pub(super) fn attachment_view(&self, layer: u32) -> vk::ImageView {
+        let layers = self.inner.desc.layers;
+        assert!(layer < layers, "layer {layer} of an image of {layers}");
+        if layers == 1 { self.inner.view } else { self.inner.layer_views[layer as usize] }
     }
 
     pub(super) fn keep_alive(&self) -> Arc<ImageInner> {
@@ -315,13 +337,14 @@ impl Context {
             shared: self.shared.clone(),
             raw,
             view: vk::ImageView::null(),
+            layer_views: Vec::new(),
             desc: desc.clone(),
             allocation: Some(allocation),
         };
         bound.map_err(vk_err("vkBindImageMemory"))?;
         let view_type = match (desc.cube, desc.layers) {
             (true, _) => vk::ImageViewType::CUBE,
-            (false, 1) => vk::ImageViewType::TYPE_2D,
+            (false, 1) if !desc.array => vk::ImageViewType::TYPE_2D,
             (false, _) => vk::ImageViewType::TYPE_2D_ARRAY,
         };
         let view_info = vk::ImageViewCreateInfo::default()
@@ -332,6 +355,21 @@ impl Context {
         // SAFETY: the image is bound and the range is within it. A null view is ignored when
         // `inner` is retired after a failure here.
         inner.view = unsafe { d.create_image_view(&view_info, None) }.map_err(vk_err("vkCreateImageView"))?;
+        let attachment = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
+        if desc.layers > 1 && desc.usage.intersects(attachment) {
+            for layer in 0..desc.layers {
+                let range = vk::ImageSubresourceRange { base_array_layer: layer, layer_count: 1, ..desc.full_range() };
+                let info = vk::ImageViewCreateInfo::default()
+                    .image(raw)
+                    .view_type(vk::ImageViewType::TYPE_2D)
+                    .format(desc.format)
+                    .subresource_range(range);
+                // SAFETY: as above; views made so far are retired with `inner` on failure.
+                let v = unsafe { d.create_image_view(&info, None) }.map_err(vk_err("vkCreateImageView"))?;
+                self.set_name(v, &format!("{name} layer {layer}"));
+                inner.layer_views.push(v);
+            }
+        }
         self.set_name(raw, name);
         self.set_name(inner.view, &format!("{name} view"));
         Ok(Image { inner: Arc::new(inner) })

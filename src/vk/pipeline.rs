@@ -62,6 +62,10 @@ pub(crate) struct RasterState {
     pub depth_compare: vk::CompareOp,
     /// "Over" blending on every colour attachment: `src·α + dst·(1 − α)`.
     pub blend: bool,
+    /// Clamp depth to [0, 1] instead of clipping at the near and far planes (shadow passes:
+    /// a caster between the light and the map's near plane still writes depth 0). Ignored
+    /// where the device lacks the feature.
+    pub depth_clamp: bool,
 }
 
 /// What to create a graphics pipeline with.
@@ -70,8 +74,11 @@ pub(crate) struct GraphicsPipelineDesc<'a> {
     pub name: &'a str,
     /// Vertex shader SPIR-V.
     pub vertex: &'a [u32],
-    /// Fragment shader SPIR-V.
-    pub fragment: &'a [u32],
+    /// Fragment shader SPIR-V; none for a depth-only pass.
+    pub fragment: Option<&'a [u32]>,
+    /// Tessellation control and evaluation shader SPIR-V: the pipeline then draws triangle
+    /// patches (3 control points).
+    pub tessellation: Option<(&'a [u32], &'a [u32])>,
     /// Streams the vertex shader reads.
     pub streams: &'a [VertexStream],
     /// Formats of the colour attachments, in location order.
@@ -88,6 +95,8 @@ struct PipelineLayoutInner {
     shared: Arc<Shared>,
     raw: vk::PipelineLayout,
     sets: Vec<vk::DescriptorSetLayout>,
+    /// The push-constant range: stages and bytes.
+    push: Option<(vk::ShaderStageFlags, u32)>,
     /// Held so the set-layout handles above stay unique while sets are checked against them.
     _set_layouts: Vec<SetLayout>,
 }
@@ -98,7 +107,8 @@ impl Drop for PipelineLayoutInner {
     }
 }
 
-/// A pipeline layout: set layouts by set number (no push constants). Clones share it.
+/// A pipeline layout: set layouts by set number, and at most one push-constant range (at
+/// offset 0). Clones share it.
 #[derive(Clone)]
 pub(crate) struct PipelineLayout {
     inner: Arc<PipelineLayoutInner>,
@@ -117,6 +127,11 @@ impl PipelineLayout {
     /// Number of sets.
     pub(super) fn set_count(&self) -> u32 {
         self.inner.sets.len() as u32
+    }
+
+    /// The push-constant range, if any.
+    pub(super) fn push_range(&self) -> Option<(vk::ShaderStageFlags, u32)> {
+        self.inner.push
     }
 }
 
@@ -236,8 +251,24 @@ impl Context {
 
     /// Creates a pipeline layout from set layouts (set `i` = `sets[i]`).
     pub fn create_pipeline_layout(&self, name: &str, sets: &[&SetLayout]) -> Result<PipelineLayout> {
+        self.create_pipeline_layout_with_push(name, sets, None)
+    }
+
+    /// Creates a pipeline layout from set layouts and a push-constant range of `bytes` bytes
+    /// read by `stages` (at most 128 bytes: the minimum every device offers).
+    pub fn create_pipeline_layout_with_push(
+        &self,
+        name: &str,
+        sets: &[&SetLayout],
+        push: Option<(vk::ShaderStageFlags, u32)>,
+    ) -> Result<PipelineLayout> {
         let raws: Vec<_> = sets.iter().map(|s| s.raw()).collect();
-        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&raws);
+        if let Some((_, bytes)) = push {
+            assert!(bytes > 0 && bytes <= 128 && bytes % 4 == 0, "push-constant range of {bytes} bytes");
+        }
+        let ranges: Vec<_> =
+            push.iter().map(|&(stages, size)| vk::PushConstantRange { stage_flags: stages, offset: 0, size }).collect();
+        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&raws).push_constant_ranges(&ranges);
         // SAFETY: the set layouts are live.
         let raw =
             unsafe { self.device().create_pipeline_layout(&info, None) }.map_err(vk_err("vkCreatePipelineLayout"))?;
@@ -246,6 +277,7 @@ impl Context {
             shared: self.shared.clone(),
             raw,
             sets: raws,
+            push,
             _set_layouts: sets.iter().map(|s| (*s).clone()).collect(),
         };
         Ok(PipelineLayout { inner: Arc::new(inner) })
@@ -253,18 +285,20 @@ impl Context {
 
     /// Creates a graphics pipeline for dynamic rendering with reversed-Z depth testing.
     pub fn create_graphics_pipeline(&self, cache: &PipelineCache, desc: &GraphicsPipelineDesc<'_>) -> Result<Pipeline> {
-        let vs = self.shader_module(&format!("{} vs", desc.name), desc.vertex)?;
-        let fs = self.shader_module(&format!("{} fs", desc.name), desc.fragment)?;
-        let stages = [
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::VERTEX)
-                .module(vs.raw)
-                .name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(fs.raw)
-                .name(c"main"),
-        ];
+        let mut modules =
+            vec![(vk::ShaderStageFlags::VERTEX, self.shader_module(&format!("{} vs", desc.name), desc.vertex)?)];
+        if let Some((tcs, tes)) = desc.tessellation {
+            let (c, e) = (vk::ShaderStageFlags::TESSELLATION_CONTROL, vk::ShaderStageFlags::TESSELLATION_EVALUATION);
+            modules.push((c, self.shader_module(&format!("{} tcs", desc.name), tcs)?));
+            modules.push((e, self.shader_module(&format!("{} tes", desc.name), tes)?));
+        }
+        if let Some(fs) = desc.fragment {
+            modules.push((vk::ShaderStageFlags::FRAGMENT, self.shader_module(&format!("{} fs", desc.name), fs)?));
+        }
+        let stages: Vec<_> = modules
+            .iter()
+            .map(|(stage, m)| vk::PipelineShaderStageCreateInfo::default().stage(*stage).module(m.raw).name(c"main"))
+            .collect();
         let mut bindings: Vec<vk::VertexInputBindingDescription> = Vec::new();
         let mut attributes = Vec::new();
         for st in desc.streams {
@@ -299,14 +333,20 @@ impl Context {
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);
-        let assembly =
-            vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let topology = if desc.tessellation.is_some() {
+            vk::PrimitiveTopology::PATCH_LIST
+        } else {
+            vk::PrimitiveTopology::TRIANGLE_LIST
+        };
+        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(topology);
+        let tessellation = vk::PipelineTessellationStateCreateInfo::default().patch_control_points(3);
         let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
         let r = desc.raster;
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(r.cull)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .depth_clamp_enable(r.depth_clamp && self.info().depth_clamp)
             .line_width(1.0);
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
@@ -330,7 +370,13 @@ impl Context {
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(desc.color_formats)
             .depth_attachment_format(desc.depth_format);
-        let info = vk::GraphicsPipelineCreateInfo::default()
+        if desc.tessellation.is_some() && !self.info().tessellation {
+            return Err(Error::invalid(
+                "pipeline",
+                format!("`{}` needs tessellation shaders, which the device lacks", desc.name),
+            ));
+        }
+        let mut info = vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)
             .vertex_input_state(&vertex_input)
             .input_assembly_state(&assembly)
@@ -342,6 +388,9 @@ impl Context {
             .dynamic_state(&dynamic)
             .layout(desc.layout.raw())
             .push_next(&mut rendering);
+        if desc.tessellation.is_some() {
+            info = info.tessellation_state(&tessellation);
+        }
         cache.used.store(true, std::sync::atomic::Ordering::Relaxed);
         // SAFETY: every referenced struct lives across the call; modules and layout are live.
         let raw = unsafe { self.device().create_graphics_pipelines(cache.raw, &[info], None) }

@@ -32,11 +32,11 @@ pub(super) fn base_scene(name: &str, camera: Camera) -> Scene {
 
 /// A white-specular directional light travelling along `direction`.
 pub(super) fn sun(direction: Vec3, diffuse: Vec3) -> Light {
-    Light::Directional { direction: direction.normalize(), diffuse, specular: Vec3::ONE }
+    Light::Directional { direction: direction.normalize(), diffuse, specular: Vec3::ONE, shadow: None }
 }
 
 pub(super) fn point(position: Vec3, diffuse: Vec3, specular: Vec3, attenuation: Vec3) -> Light {
-    Light::Point { position, diffuse, specular, attenuation }
+    Light::Point { position, diffuse, specular, attenuation, shadow: None }
 }
 
 pub(super) fn add_material(scene: &mut Scene, m: Material) -> usize {
@@ -45,7 +45,7 @@ pub(super) fn add_material(scene: &mut Scene, m: Material) -> usize {
 }
 
 pub(super) fn add_object(scene: &mut Scene, mesh: Mesh, material: usize, transform: Mat4) {
-    scene.objects.push(Object { mesh: Arc::new(mesh), material, transform });
+    scene.objects.push(Object::new(Arc::new(mesh), material, transform));
 }
 
 pub(super) fn tex(t: Texture) -> Arc<Texture> {

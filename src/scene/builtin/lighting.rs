@@ -226,7 +226,7 @@ pub(super) fn ambient() -> crate::Result<Scene> {
     let right_corner = translate(1.2, 0.0, 0.0) * Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
     for (corner, materials) in [(left_corner, &occluded), (right_corner, &plain)] {
         for ((mesh, offset), &material) in meshes.iter().zip(offsets).zip(materials.iter()) {
-            scene.objects.push(crate::scene::Object { mesh: mesh.clone(), material, transform: corner * offset });
+            scene.objects.push(crate::scene::Object::new(mesh.clone(), material, corner * offset));
         }
     }
     Ok(scene)

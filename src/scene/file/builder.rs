@@ -184,10 +184,10 @@ impl Builder<'_> {
         let attenuation = Vec3::from_array(l.attenuation.unwrap_or([1.0, 0.0, 0.05]));
         let light = match l.kind {
             LightKind::Directional => {
-                Light::Directional { direction: need("direction", l.direction)?, diffuse, specular }
+                Light::Directional { direction: need("direction", l.direction)?, diffuse, specular, shadow: None }
             }
             LightKind::Point => {
-                Light::Point { position: need("position", l.position)?, diffuse, specular, attenuation }
+                Light::Point { position: need("position", l.position)?, diffuse, specular, attenuation, shadow: None }
             }
             LightKind::Spot => {
                 let angle = |key: &str, v: Option<f32>| {
@@ -201,6 +201,7 @@ impl Builder<'_> {
                     attenuation,
                     inner: angle("inner_deg", l.inner_deg)?,
                     outer: angle("outer_deg", l.outer_deg)?,
+                    shadow: None,
                 }
             }
         };
@@ -385,7 +386,7 @@ impl Builder<'_> {
             };
             let mesh =
                 self.prepare(&mesh, projector, o.uv_repeat, &materials[material]).map_err(|e| fail(e.to_string()))?;
-            objects.push(Object { mesh, material, transform });
+            objects.push(Object::new(mesh, material, transform));
         }
         Ok(())
     }

@@ -156,7 +156,7 @@ pub fn scene_from_obj(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
                 m.mesh.clone()
             }
         };
-        objects.push(Object { mesh: Arc::new(mesh), material: m.material, transform: Mat4::IDENTITY });
+        objects.push(Object::new(Arc::new(mesh), m.material, Mat4::IDENTITY));
     }
     let ObjScene { materials, environment, .. } = obj;
     let scene = Scene {
@@ -166,6 +166,7 @@ pub fn scene_from_obj(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
             direction: Vec3::new(1.0, -1.0, -1.0).normalize(),
             diffuse: Vec3::ONE,
             specular: Vec3::ONE,
+            shadow: None,
         }],
         ambient_light: Vec3::splat(0.1),
         background: Vec3::new(0.02, 0.025, 0.035),

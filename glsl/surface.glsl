@@ -1,0 +1,38 @@
+// What the main pass and the shadow pass both read of a surface: where each map is sampled,
+// and the opacity. Included after the stage declares its v_uv (and v_uv1 with HAS_UV1).
+
+// The uv map `kind` is sampled at. A map on uv set 0 with the identity transform (bit
+// `kind` of PLAIN_UV_MASK, a constant of the variant) reads v_uv as it is; `kind` is a
+// constant at every call, so the test folds away.
+vec2 uv_for(int kind) {
+#ifndef UBER
+    if ((PLAIN_UV_MASK & (1u << kind)) != 0u) {
+        return v_uv;
+    }
+#endif
+#if HAS_UV1
+    return map_uv(kind, v_uv, v_uv1);
+#else
+    return map_uv(kind, v_uv, v_uv);
+#endif
+}
+
+// Opacity: the factor x the diffuse texel's alpha x the alpha map; `albedo` gets the diffuse
+// texel's colour (white without a diffuse map).
+float surface_opacity(out vec3 albedo) {
+    float opacity = material.diffuse_color.a;
+    albedo = vec3(1.0);
+#if HAS_DIFFUSE_MAP
+    if (enabled(MAP_DIFFUSE)) {
+        vec4 t = texture(diffuse_map, uv_for(MAP_DIFFUSE));
+        albedo = t.rgb;
+        opacity *= t.a;
+    }
+#endif
+#if HAS_ALPHA_MAP
+    if (enabled(MAP_ALPHA)) {
+        opacity *= texture(alpha_map, uv_for(MAP_ALPHA)).r;
+    }
+#endif
+    return opacity;
+}
