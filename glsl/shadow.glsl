@@ -97,16 +97,28 @@ vec2 shadow_receiver_slope(mat4 m, vec3 q, vec3 n, float w, vec3 s, float size) 
 }
 
 // One hardware lookup (a 2x2 bilinear compare) at map position uv of a layer, against ref.
-float shadow_tap(sampler2DArrayShadow map, float layer, vec2 uv, float ref) {
+// (range is for cubes.)
+float shadow_tap(sampler2DArrayShadow map, float layer, vec2 uv, float ref, vec2 range) {
     // Explicit zero gradients: lookups happen in non-uniform control flow (cascades), and the
     // map has one level.
     return textureGrad(map, vec4(uv, layer, ref), vec2(0.0), vec2(0.0));
 }
 
-// The same on face `face` of a cube: face coordinates back to a direction.
-float shadow_tap(samplerCubeShadow map, float face, vec2 uv, float ref) {
+// The same on face `face` of a cube: face coordinates back to a direction. A tap of a wide
+// kernel near a face's edge reads the neighbouring face, whose depths are measured along
+// another axis: ref (depth along this face's axis) is re-expressed along the axis the tap
+// lands on. range = (near, far) of the faces' projections.
+float shadow_tap(samplerCubeShadow map, float face, vec2 uv, float ref, vec2 range) {
     int f = int(face);
     vec3 d = CUBE_FACE_AXIS[f] + CUBE_FACE_S[f] * (2.0 * uv.x - 1.0) + CUBE_FACE_T[f] * (2.0 * uv.y - 1.0);
+    vec3 a = abs(d);
+    float major = max(a.x, max(a.y, a.z));
+    if (major > 1.0) {
+        // depth = far / (far - near) * (1 - near / z): z along this face's axis, scaled by major.
+        float k = range.y / (range.y - range.x);
+        float z = range.x / max(1.0 - ref / k, 1e-6);
+        ref = k * (1.0 - range.x / (z * major));
+    }
     return textureGrad(map, vec4(d, ref), vec3(0.0), vec3(0.0));
 }
 
@@ -127,26 +139,26 @@ const vec2 POISSON_DISK[16] = vec2[](
 // The filter kernels, once for each map type (the sampler type is part of a GLSL function's
 // signature): s = (u, v, depth) of the lookup point, g the receiver slope per texel.
 #define SHADOW_FILTER_FUNCTION(SAMPLER)                                                           \
-    float shadow_filter(SAMPLER map, int filter, float layer, vec3 s, vec2 g, float bias, float size) { \
-        if (filter == SHADOW_HARDWARE) {                                                          \
-            return shadow_tap(map, layer, s.xy, s.z - bias);                                      \
+    float shadow_filter(SAMPLER map, int kernel, float layer, vec3 s, vec2 g, float bias, float size, vec2 range) { \
+        if (kernel == SHADOW_HARDWARE) {                                                          \
+            return shadow_tap(map, layer, s.xy, s.z - bias, range);                               \
         }                                                                                         \
-        if (filter == SHADOW_POISSON) {                                                           \
+        if (kernel == SHADOW_POISSON) {                                                           \
             float a = 6.2831853 * shadow_noise();                                                 \
             mat2 r = mat2(cos(a), sin(a), -sin(a), cos(a));                                       \
             float sum = 0.0;                                                                      \
             for (int k = 0; k < 16; ++k) {                                                        \
                 vec2 o = r * POISSON_DISK[k] * 2.5;                                               \
-                sum += shadow_tap(map, layer, s.xy + o / size, s.z + dot(g, o) - bias);           \
+                sum += shadow_tap(map, layer, s.xy + o / size, s.z + dot(g, o) - bias, range);    \
             }                                                                                     \
             return sum / 16.0;                                                                    \
         }                                                                                         \
-        int k = filter == SHADOW_PCF3 ? 1 : (filter == SHADOW_PCF5 ? 2 : 3);                      \
+        int k = kernel == SHADOW_PCF3 ? 1 : (kernel == SHADOW_PCF5 ? 2 : 3);                      \
         float sum = 0.0;                                                                          \
         for (int j = -k; j <= k; ++j) {                                                           \
             for (int i = -k; i <= k; ++i) {                                                       \
                 vec2 o = vec2(i, j);                                                              \
-                sum += shadow_tap(map, layer, s.xy + o / size, s.z + dot(g, o) - bias);           \
+                sum += shadow_tap(map, layer, s.xy + o / size, s.z + dot(g, o) - bias, range);    \
             }                                                                                     \
         }                                                                                         \
         return sum / float((2 * k + 1) * (2 * k + 1));                                            \
@@ -157,14 +169,15 @@ SHADOW_FILTER_FUNCTION(samplerCubeShadow)
 
 // Layer `layer` of a slot's map at eye-space point p with geometric normal n.
 #define SHADOW_LAYER_FUNCTION(SAMPLER)                                                            \
-    float shadow_layer(SAMPLER map, int slot, int layer, int filter, vec3 p, vec3 n) {            \
+    float shadow_layer(SAMPLER map, int slot, int layer, int kernel, vec3 p, vec3 n) {            \
         mat4 m = frame.shadows[slot].view_proj[layer];                                            \
         vec4 params = frame.shadows[slot].params;                                                 \
         float w = frame.shadows[slot].texel[min(layer, 3)] * (m * vec4(p, 1.0)).w;                \
         vec3 q = p + n * (params.y * w);                                                          \
         vec3 s = shadow_project(m, q);                                                            \
         vec2 g = shadow_receiver_slope(m, q, n, w, s, params.z);                                  \
-        return shadow_filter(map, filter, float(layer), s, g, params.x * (abs(g.x) + abs(g.y)), params.z); \
+        return shadow_filter(map, kernel, float(layer), s, g, params.x * (abs(g.x) + abs(g.y)), params.z, \
+                             frame.shadows[slot].splits.xy);                                      \
     }
 
 SHADOW_LAYER_FUNCTION(sampler2DArrayShadow)
@@ -172,7 +185,7 @@ SHADOW_LAYER_FUNCTION(samplerCubeShadow)
 
 // A directional light's cascades (or a spot light's one layer): the cascade the view depth
 // falls in, blended into the next over the last tenth of its range so seams do not show.
-float shadow_2d(sampler2DArrayShadow map, int slot, int filter, vec3 p, vec3 n, float depth) {
+float shadow_2d(sampler2DArrayShadow map, int slot, int kernel, vec3 p, vec3 n, float depth) {
     int layers = int(frame.shadows[slot].params.w);
     int c = 0;
     while (c < layers - 1 && depth > frame.shadows[slot].splits[c]) {
@@ -181,13 +194,13 @@ float shadow_2d(sampler2DArrayShadow map, int slot, int filter, vec3 p, vec3 n, 
     if (depth > frame.shadows[slot].splits[c]) {
         return 1.0;   // beyond the last cascade: nothing receives shadows there
     }
-    float v = shadow_layer(map, slot, c, filter, p, n);
+    float v = shadow_layer(map, slot, c, kernel, p, n);
     if (c < layers - 1) {
         float end = frame.shadows[slot].splits[c];
         float band = 0.1 * (end - (c > 0 ? frame.shadows[slot].splits[c - 1] : 0.0));
         float t = (depth - (end - band)) / band;
         if (t > 0.0) {
-            v = mix(v, shadow_layer(map, slot, c + 1, filter, p, n), t);
+            v = mix(v, shadow_layer(map, slot, c + 1, kernel, p, n), t);
         }
     }
     return v;
@@ -205,8 +218,8 @@ int shadow_face(vec3 d) {
     return d.z >= 0.0 ? 4 : 5;
 }
 
-float shadow_cube(samplerCubeShadow map, int slot, int filter, vec3 p, vec3 n) {
-    return shadow_layer(map, slot, shadow_face(p - frame.lights[slot].position.xyz), filter, p, n);
+float shadow_cube(samplerCubeShadow map, int slot, int kernel, vec3 p, vec3 n) {
+    return shadow_layer(map, slot, shadow_face(p - frame.lights[slot].position.xyz), kernel, p, n);
 }
 
 // v_i for light slot i (1 for lights that cast no shadows). p: eye-space position, n: unit

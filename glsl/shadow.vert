@@ -4,6 +4,7 @@
 // shadow.frag, which discards where they are see-through.
 
 #include "bindings.glsl"
+#define OBJECTS_MODEL_ONLY
 #include "objects.glsl"
 
 layout(location = LOCATION_POSITION) in vec3 in_position;

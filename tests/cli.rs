@@ -59,6 +59,9 @@ fn render_writes_png_and_stats_with_the_contract_keys() {
         "validation_errors",
         "validation_warnings",
         "passes",
+        "pass_ms",
+        "shadow_maps_rendered",
+        "shadow_maps_reused",
         "variants",
         "nonfinite_pixels",
     ] {
@@ -202,4 +205,35 @@ fn obj_without_uvs_warns_in_the_stats_and_uv_projector_fixes_it() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.starts_with("error: ") && stderr.contains("striped") && !stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn shadow_flags_turn_shadows_on_and_are_checked() {
+    let (png, json) = (tmp("shadow.png"), tmp("shadow.json"));
+    let out = lamina()
+        .args(["render", "--builtin", "lecture", "--width", "96", "--height", "72", "--frames", "2"])
+        .args(["--shadow-size", "512", "--shadow-filter", "poisson", "--out"])
+        .arg(&png)
+        .arg("--stats")
+        .arg(&json)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && !gpu_required() && stderr.contains("no Vulkan") {
+        eprintln!("SKIPPED: {stderr}");
+        return;
+    }
+    assert!(out.status.success(), "{stderr}");
+    let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(stats["validation_errors"], 0);
+    assert_eq!((stats["shadow_maps_rendered"].as_u64(), stats["shadow_maps_reused"].as_u64()), (Some(1), Some(1)));
+    assert!(stats["pass_ms"]["shadow L0 cascade 0"].as_f64().unwrap() > 0.0, "{}", stats["pass_ms"]);
+    assert!(stats["variants"].as_array().unwrap().iter().all(|v| v.as_str().unwrap().contains("shadows")));
+
+    for (flag, value, says) in [("--shadow-filter", "pcf4", "pcf4"), ("--shadow-size", "9", "size 9")] {
+        let out = lamina().args(["render", "--builtin", "lecture", flag, value, "--out"]).arg(&png).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains(says) && !stderr.contains("panicked"), "{stderr}");
+    }
 }

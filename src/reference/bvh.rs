@@ -93,7 +93,7 @@ impl Bvh {
                         continue;
                     }
                     for &i in &self.order[*first..first + count] {
-                        if let Some(h) = intersect_tri(&tris[i], i, origin, dir, t_min) {
+                        if let Some(h) = intersect_tri(&tris[i], i, origin, dir, t_min, false) {
                             if best.is_none_or(|b| h.t < b.t) {
                                 best = Some(h);
                             }
@@ -110,15 +110,57 @@ impl Bvh {
         }
         best
     }
+
+    /// Whether any triangle (from either side) that `accept`s its hit lies along the ray
+    /// between `t_min` and `t_max`; stops at the first.
+    pub(crate) fn any_hit(
+        &self,
+        tris: &[Tri],
+        origin: DVec3,
+        dir: DVec3,
+        t_min: f64,
+        t_max: f64,
+        accept: &mut dyn FnMut(&Hit) -> bool,
+    ) -> bool {
+        let inv = dir.recip();
+        let mut stack = Vec::with_capacity(64);
+        if !self.nodes.is_empty() {
+            stack.push(0);
+        }
+        while let Some(n) = stack.pop() {
+            match &self.nodes[n] {
+                Node::Leaf { bounds, first, count } => {
+                    if !bounds.hit(origin, inv, t_max) {
+                        continue;
+                    }
+                    for &i in &self.order[*first..first + count] {
+                        if let Some(h) = intersect_tri(&tris[i], i, origin, dir, t_min, true) {
+                            if h.t < t_max && accept(&h) {
+                                return true;
+                            }
+                        }
+                    }
+                }
+                Node::Inner { bounds, left, right } => {
+                    if bounds.hit(origin, inv, t_max) {
+                        stack.push(*left);
+                        stack.push(*right);
+                    }
+                }
+            }
+        }
+        false
+    }
 }
 
-/// Möller–Trumbore; back faces only for double-sided materials (the GPU culls the rest).
-fn intersect_tri(tri: &Tri, index: usize, origin: DVec3, dir: DVec3, t_min: f64) -> Option<Hit> {
+/// Möller–Trumbore; back faces only for double-sided materials (the GPU culls the rest) or
+/// when `both_sides` (shadow rays: the shadow pass culls nothing).
+fn intersect_tri(tri: &Tri, index: usize, origin: DVec3, dir: DVec3, t_min: f64, both_sides: bool) -> Option<Hit> {
     let e1 = tri.p[1] - tri.p[0];
     let e2 = tri.p[2] - tri.p[0];
     let p = dir.cross(e2);
     let det = e1.dot(p);
-    if det <= 1e-14 && !(tri.double_sided && det < -1e-14) {
+    if det <= 1e-14 && !((tri.double_sided || both_sides) && det < -1e-14) {
         return None; // back-facing or parallel
     }
     let s = origin - tri.p[0];

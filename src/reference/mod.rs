@@ -5,6 +5,12 @@
 //! exact ray–triangle intersection (Möller–Trumbore) over a bounding-volume hierarchy, and
 //! the lecture's equation is evaluated in f64 with textures sampled bilinearly at level 0.
 //! Because it ray-casts, attribute interpolation is perspective-correct by construction.
+//!
+//! Shadows are exact: for every light that casts shadows, a ray from the surface point to the
+//! light (to infinity for a directional light) is tested against every triangle of every
+//! object that casts shadows, from both sides (the shadow pass culls nothing), and an
+//! alpha-masked caster lets the ray through where its alpha test fails. The map's resolution,
+//! bias and filter are the GPU's approximations of this visibility; the reference has none.
 
 mod bvh;
 
@@ -38,6 +44,10 @@ pub(crate) struct Tri {
     material: usize,
     normal_matrix: DMat3,
     double_sided: bool,
+    /// The object casts shadows (occludes shadow rays).
+    casts: bool,
+    /// The object receives shadows (its shading traces shadow rays).
+    receives: bool,
 }
 
 /// Where a ray hit: triangle index, barycentrics (of vertices 1 and 2), distance.
@@ -79,6 +89,8 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
                 material: o.material,
                 normal_matrix: nm,
                 double_sided: scene.materials[o.material].double_sided,
+                casts: o.casts_shadows,
+                receives: o.receives_shadows,
             });
         }
     }
@@ -207,15 +219,13 @@ fn light_at(light: &Light, x: DVec3) -> (DVec3, f64, DVec3, DVec3) {
 }
 
 /// The shading equation at one surface point, in f64:
-/// `k_e + Σ_i g_i [L_d k_d max(0, n·l) + L_s k_s spec^α] + k_a L_a + k_d L_map`, with
-/// `L_map` the light map's baked incident light. Returns linear RGB and the opacity.
-pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint) -> (DVec3, f64) {
+/// `k_e + Σ_i v_i g_i [L_d k_d max(0, n·l) + L_s k_s spec^α] + k_a L_a + k_d L_map`, with
+/// `L_map` the light map's baked incident light and `v_i = visibility(i, l)` light `i`'s
+/// visibility (1 unshadowed, 0 in shadow). Returns linear RGB and the opacity.
+pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint, visibility: &dyn Fn(usize, DVec3) -> f64) -> (DVec3, f64) {
     let diffuse_texel = lookup(m, MapKind::Diffuse, p).unwrap_or(DVec4::ONE);
     let albedo = diffuse_texel.truncate();
-    let mut opacity = m.opacity as f64 * diffuse_texel.w;
-    if let Some(a) = lookup(m, MapKind::Alpha, p) {
-        opacity *= a.x;
-    }
+    let opacity = surface_opacity(m, p);
     let n = shading_normal(m, p);
     let v = (scene.camera.eye.as_dvec3() - p.position).normalize();
     let kd = m.diffuse_color.as_dvec3() * albedo;
@@ -224,8 +234,12 @@ pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint) -> (DVec3, f64) {
     let alpha = lookup(m, MapKind::Gloss, p).map_or(m.shininess as f64, |t| (11.0 * t.x).exp2());
     let ke = m.emission_color.as_dvec3() * lookup(m, MapKind::Emission, p).map_or(DVec3::ONE, |t| t.truncate());
     let (mut diffuse, mut spec) = (DVec3::ZERO, DVec3::ZERO);
-    for light in &scene.lights {
+    for (i, light) in scene.lights.iter().enumerate() {
         let (l, g, ld, ls) = light_at(light, p.position);
+        if g == 0.0 || n.dot(l) <= 0.0 {
+            continue; // no light arrives: no shadow ray needed
+        }
+        let g = g * visibility(i, l);
         diffuse += g * ld * kd * n.dot(l).max(0.0);
         spec += g * ls * ks * specular(m.specular_model, n, l, v, alpha);
     }
@@ -251,7 +265,7 @@ pub fn unsupported(scene: &Scene) -> Option<String> {
     })
 }
 
-fn shade_hit(scene: &Scene, tris: &[Tri], hit: &Hit, origin: DVec3, dir: DVec3) -> (DVec3, f64) {
+fn shade_hit(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, hit: &Hit, origin: DVec3, dir: DVec3) -> (DVec3, f64) {
     let tri = &tris[hit.tri];
     let w = [1.0 - hit.b1 - hit.b2, hit.b1, hit.b2];
     let mix3 = |a: &[DVec3; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
@@ -270,7 +284,54 @@ fn shade_hit(scene: &Scene, tris: &[Tri], hit: &Hit, origin: DVec3, dir: DVec3) 
         uv1: mix2(&tri.uv1),
         normal_matrix: tri.normal_matrix,
     };
-    shade(scene, m, &p)
+    let visibility = |i: usize, l: DVec3| {
+        let light = &scene.lights[i];
+        if !tri.receives || light.shadow().is_none() {
+            return 1.0;
+        }
+        // Leave the surface on the light's side of its plane, a relative 1e-9 off it.
+        let ng = (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]).normalize();
+        let ng = if ng.dot(l) < 0.0 { -ng } else { ng };
+        let scale = 1.0 + p.position.abs().max_element();
+        let from = p.position + ng * (scale * 1e-9);
+        let reach = match *light {
+            Light::Directional { .. } => f64::INFINITY,
+            Light::Point { position, .. } | Light::Spot { position, .. } => position.as_dvec3().distance(from),
+        };
+        if occluded(scene, tris, bvh, from, l, reach, scale * 1e-9) { 0.0 } else { 1.0 }
+    };
+    shade(scene, m, &p, &visibility)
+}
+
+/// Whether a shadow ray from `from` along unit `l` meets a caster before `reach`: any
+/// triangle of an object that casts shadows, from either side, whose alpha test passes.
+fn occluded(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, from: DVec3, l: DVec3, reach: f64, t_min: f64) -> bool {
+    bvh.any_hit(tris, from, l, t_min, reach, &mut |hit: &Hit| {
+        let tri = &tris[hit.tri];
+        if !tri.casts {
+            return false;
+        }
+        let m = &scene.materials[tri.material];
+        let AlphaMode::Mask { cutoff } = m.alpha_mode else { return true };
+        let w = [1.0 - hit.b1 - hit.b2, hit.b1, hit.b2];
+        let mix2 = |a: &[DVec2; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
+        let p = SurfacePoint {
+            position: from + l * hit.t,
+            normal: tri.n[0],
+            tangent: tri.t[0],
+            uv0: mix2(&tri.uv),
+            uv1: mix2(&tri.uv1),
+            normal_matrix: tri.normal_matrix,
+        };
+        surface_opacity(m, &p) >= cutoff as f64
+    })
+}
+
+/// A material's opacity at a point: the factor times the diffuse map's alpha times the alpha
+/// map (what the alpha test compares with its cutoff).
+fn surface_opacity(m: &Material, p: &SurfacePoint) -> f64 {
+    let diffuse_alpha = lookup(m, MapKind::Diffuse, p).map_or(1.0, |t| t.w);
+    m.opacity as f64 * diffuse_alpha * lookup(m, MapKind::Alpha, p).map_or(1.0, |a| a.x)
 }
 
 /// The colour seen along a ray: the nearest hit whose alpha test passes (masked-out
@@ -278,7 +339,7 @@ fn shade_hit(scene: &Scene, tris: &[Tri], hit: &Hit, origin: DVec3, dir: DVec3) 
 fn trace(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, origin: DVec3, dir: DVec3, mut t_min: f64) -> Option<DVec3> {
     for _ in 0..64 {
         let hit = bvh.intersect(tris, origin, dir, t_min)?;
-        let (color, opacity) = shade_hit(scene, tris, &hit, origin, dir);
+        let (color, opacity) = shade_hit(scene, tris, bvh, &hit, origin, dir);
         match scene.materials[tris[hit.tri].material].alpha_mode {
             AlphaMode::Mask { cutoff } if opacity < cutoff as f64 => t_min = hit.t * (1.0 + 1e-9) + 1e-9,
             _ => return Some(color),

@@ -68,6 +68,9 @@ pub(crate) struct ShadowView {
     pub layer: u32,
     /// Eye space → the layer's clip space (what the shaders use).
     pub view_proj: Mat4,
+    /// World → the layer's clip space: what the map's contents depend on (a camera move
+    /// changes `view_proj`, not the depths).
+    pub world: Mat4,
     /// World-space culling planes of the layer's volume (`plane · (p, 1) ≥ 0` inside).
     pub planes: [Vec4; 6],
     /// The pass's label for timings, e.g. `shadow L0 cascade 1`.
@@ -79,7 +82,8 @@ pub(crate) struct ShadowView {
 pub(crate) struct SlotUniform {
     /// Per layer: eye space → clip.
     pub view_proj: [Mat4; 6],
-    /// Directional: the view depth where each cascade ends; others: effectively infinite.
+    /// Directional: the view depth where each cascade ends; spot: effectively infinite; point:
+    /// the faces' near and far distances.
     pub splits: [f32; 4],
     /// Per layer (the first 4): world size of one texel per unit of clip w.
     pub texel: [f32; 4],
@@ -246,7 +250,13 @@ pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
         let mut push = |layer: u32, world: DMat4, label: String, u: &mut SlotUniform| {
             let eye_rel = (world * to_eye).as_mat4();
             u.view_proj[layer as usize] = eye_rel;
-            views.push(ShadowView { layer, view_proj: eye_rel, planes: planes(&world.as_mat4()), label });
+            views.push(ShadowView {
+                layer,
+                view_proj: eye_rel,
+                world: world.as_mat4(),
+                planes: planes(&world.as_mat4()),
+                label,
+            });
         };
         let cube = matches!(light, Light::Point { .. });
         match light {
@@ -306,6 +316,8 @@ pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
                 }
                 u.texel = [(2.0 / size) as f32; 4];
                 u.params[3] = 6.0;
+                // The faces' depth range, for re-expressing a tap's depth on a neighbour face.
+                u.splits = [near as f32, far as f32, f32::MAX, f32::MAX];
             }
         }
         fits.push(SlotFit { slot, cube, shadow, views, uniform: u });
@@ -382,7 +394,7 @@ pub(crate) fn content_key(scene: &Scene, list: &DrawList, fit: &SlotFit, batches
     let mut h = std::collections::hash_map::DefaultHasher::new();
     fit.shadow.size.hash(&mut h);
     for v in &fit.views {
-        v.view_proj.to_cols_array().map(f32::to_bits).hash(&mut h);
+        v.world.to_cols_array().map(f32::to_bits).hash(&mut h);
     }
     for b in batches.iter().flatten() {
         (b.masked, b.mesh, b.count).hash(&mut h);
@@ -430,10 +442,7 @@ pub(crate) fn caster_streams(masked: Option<&super::variant::VariantKey>) -> Vec
         None => super::variant::VariantKey::uber(false).streams(),
     };
     let keep = |l: u32| {
-        l == stream::POSITION
-            || l == stream::MODEL
-            || l == stream::NORMAL_MATRIX
-            || (masked.is_some() && (l == stream::UV || l == stream::UV1))
+        l == stream::POSITION || l == stream::MODEL || (masked.is_some() && (l == stream::UV || l == stream::UV1))
     };
     all.into_iter().filter(|s| keep(s.location)).collect()
 }

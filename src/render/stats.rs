@@ -46,7 +46,7 @@ pub struct RenderStats {
     /// Median GPU time of each pass over the timed frames (timestamps around each pass), ms,
     /// keyed by pass label (`shadow:L<light>[:face|cascade]`, `main`, `sky`).
     pub pass_ms: std::collections::BTreeMap<String, f64>,
-    /// Shadow maps rendered over all frames (one per face or cascade).
+    /// Shadow maps rendered over all frames (one per light: all its faces or cascades).
     pub shadow_maps_rendered: u32,
     /// Shadow maps not rendered because neither their light nor a caster changed since the
     /// contents were made.

@@ -416,6 +416,7 @@ mod tests {
                 s.environment = None;
                 s.sky = false;
                 s.materials.iter_mut().for_each(|m| m.environment = None);
+                s.lights = s.lights.iter().map(|l| l.with_shadow(None)).collect();
                 s
             })
             .unwrap()
@@ -426,7 +427,8 @@ mod tests {
         let k = VariantKey::for_material(&Material::default(), &empty_scene(), Shading::Specialized);
         assert!(!k.streams().iter().any(|s| s.location == stream::TANGENT || s.location == stream::UV1));
         assert_eq!(k.material_bindings().len(), 1);
-        assert!(k.defines().iter().filter(|(d, _)| d.starts_with("HAS_")).all(|(_, v)| v == "0"));
+        let on: Vec<_> = k.defines().into_iter().filter(|(d, v)| d.starts_with("HAS_") && v != "0").collect();
+        assert!(on.is_empty(), "{on:?}");
     }
 
     #[test]

@@ -300,7 +300,8 @@ impl Default for Shadow {
 }
 
 impl Shadow {
-    fn validate(&self, i: usize, directional: bool) -> crate::Result<()> {
+    /// Checks the ranges; `i` names the light in the error.
+    pub fn validate(&self, i: usize, directional: bool) -> crate::Result<()> {
         let bad = |m: String| Err(crate::Error::invalid("light", format!("light {i}: shadow {m}")));
         if !(16..=8192).contains(&self.size) {
             return bad(format!("size {} must be in 16..=8192", self.size));

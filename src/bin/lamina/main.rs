@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use lamina::scene::obj::{MissingTextures, ObjOptions};
 use lamina::scene::projector::ProjectorKind;
-use lamina::scene::{Scene, builtin, file};
+use lamina::scene::{Light, Scene, Shadow, ShadowFilter, builtin, file};
 use lamina::{Error, RenderOptions, Renderer, RendererConfig, Shading};
 
 #[derive(Parser)]
@@ -43,6 +43,13 @@ pub(crate) struct SceneArgs {
     /// model's bounds (for models without `vt`).
     #[arg(long, value_parser = ["planar", "spherical", "cylindrical", "box"])]
     uv_projector: Option<String>,
+    /// Shadow-map texels per side for every shadow-casting light (16..=8192). When no light
+    /// casts shadows, this (or `--shadow-filter`) makes every light cast them.
+    #[arg(long)]
+    shadow_size: Option<u32>,
+    /// Shadow filter for every shadow-casting light: hardware, pcf3, pcf5, pcf7 or poisson.
+    #[arg(long)]
+    shadow_filter: Option<String>,
 }
 
 impl SceneArgs {
@@ -63,11 +70,31 @@ impl SceneArgs {
                 "applies to `--scene FILE.obj`; in a scene file, set `uv_projector` on the object",
             ));
         }
-        match &self.scene {
-            Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) => file::scene_from_obj(p, &opts),
-            Some(p) => file::load_scene(p, &opts),
-            None => builtin::build(&self.builtin),
+        let mut scene = match &self.scene {
+            Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) => file::scene_from_obj(p, &opts)?,
+            Some(p) => file::load_scene(p, &opts)?,
+            None => builtin::build(&self.builtin)?,
+        };
+        self.override_shadows(&mut scene)?;
+        Ok(scene)
+    }
+
+    /// Applies `--shadow-size` and `--shadow-filter`.
+    fn override_shadows(&self, scene: &mut Scene) -> lamina::Result<()> {
+        if self.shadow_size.is_none() && self.shadow_filter.is_none() {
+            return Ok(());
         }
+        let filter = self.shadow_filter.as_deref().map(ShadowFilter::parse).transpose()?;
+        let all = scene.lights.iter().all(|l| l.shadow().is_none());
+        for (i, light) in scene.lights.iter_mut().enumerate() {
+            let Some(mut s) = light.shadow().copied().or(all.then(Shadow::default)) else { continue };
+            s.size = self.shadow_size.unwrap_or(s.size);
+            s.filter = filter.unwrap_or(s.filter);
+            s.validate(i, matches!(light, Light::Directional { .. }))
+                .map_err(|e| Error::invalid("--shadow-size", e.to_string()))?;
+            *light = light.with_shadow(Some(s));
+        }
+        Ok(())
     }
 }
 

@@ -8,7 +8,8 @@
 //! Besides the default `showcase`, which combines most maps, there is one *teaching scene*
 //! per technique — `lecture` (the lecture's bump-shader set-up), `diffuse`, `ambient`, `emission`, `specular`, `gloss`, `normal-tangent`,
 //! `normal-object`, `bump`, `alpha-mask`, `alpha-blend`, `lightmap`, `envmap-reflect`,
-//! `envmap-refract`, the four `uv-*` projector scenes and `wrap-modes` — each with a
+//! `envmap-refract`, the four `uv-*` projector scenes, `wrap-modes` and the five `shadow-*`
+//! scenes (directional, spot, point, alpha-tested casters, cascades) — each with a
 //! one-line description of what to look at ([`list`]).
 //!
 //! # What a renderer needs for them
@@ -31,6 +32,7 @@ mod lighting;
 mod maps;
 mod meshes;
 mod normals;
+mod shadows;
 mod showcase;
 mod uv;
 
@@ -38,6 +40,7 @@ use alpha::{alpha_blend, alpha_mask};
 use lighting::{ambient, envmap_reflect, envmap_refract, lightmap};
 use maps::{diffuse, emission, gloss, specular};
 use normals::{bump, lecture, normal_object, normal_tangent};
+use shadows::{shadow_alpha, shadow_cascades, shadow_directional, shadow_point, shadow_spot};
 use showcase::showcase;
 use uv::{uv_box, uv_cylindrical, uv_planar, uv_spherical, wrap_modes};
 
@@ -226,6 +229,42 @@ static BUILTINS: &[Builtin] = &[
         0.005,
     ),
     Builtin::new(
+        "shadow-directional",
+        "a sun's shadow map (orthographic, fitted to the receivers, texel-snapped, PCF 3×3): a cube, a \
+         sphere and a leaning slab shadow the tiled floor and each other; shadows touch their casters, \
+         no acne on the slab's grazing face",
+        shadow_directional,
+        0.01,
+    ),
+    Builtin::new(
+        "shadow-spot",
+        "a spot light's perspective shadow map (rotated Poisson disk): three pillars and a ball throw \
+         shadows that fan outward inside the cone",
+        shadow_spot,
+        0.01,
+    ),
+    Builtin::new(
+        "shadow-point",
+        "a point light's cube shadow map (six faces, PCF 5×5) in a room corner: six small cubes around \
+         the lamp, one per face, throw shadows onto the floor and both walls",
+        shadow_point,
+        0.01,
+    ),
+    Builtin::new(
+        "shadow-alpha",
+        "alpha-tested casters: a chain-link fence and a leaf cast shadows cut out hole by hole by their \
+         alpha, beside a solid panel's plain shadow",
+        shadow_alpha,
+        0.01,
+    ),
+    Builtin::new(
+        "shadow-cascades",
+        "a colonnade under a low sun with three shadow cascades: sharp pillar shadows near the camera, \
+         complete ones far away, no visible seam along the floor",
+        shadow_cascades,
+        0.01,
+    ),
+    Builtin::new(
         "many-objects",
         "benchmark: 1,536 small objects (512 behind the camera), 4 shared meshes, 24 materials; \
          sorting and instancing collapse 1,024 visible objects into a few dozen draws",
@@ -312,8 +351,10 @@ mod tests {
     #[test]
     fn every_scene_frames_its_objects_at_4_3() {
         let mut cut = Vec::new();
-        // many-objects puts a third of its objects behind the camera on purpose (culling).
-        for scene in all_scenes().into_iter().filter(|s| s.name != "many-objects") {
+        // many-objects puts a third of its objects behind the camera on purpose (culling);
+        // shadow-cascades' colonnade runs past the camera and beyond the frame (its shadows
+        // come from casters the camera does not see).
+        for scene in all_scenes().into_iter().filter(|s| s.name != "many-objects" && s.name != "shadow-cascades") {
             let view = scene.camera.view();
             let clip = scene.camera.projection(4.0 / 3.0) * view;
             for (i, o) in scene.objects.iter().enumerate() {

@@ -22,7 +22,9 @@ pub(super) fn showcase() -> crate::Result<Scene> {
     let wall = shapes::quad("brick wall", 6.0, 4.0, Vec2::new(3.0, 2.0)).with_tangents()?;
     let sphere = shapes::uv_sphere("dimpled sphere", 1.0, 64, 32).with_tangents()?;
     let mut scene = base_scene("showcase", camera(Vec3::new(0.0, 0.6, 6.5), Vec3::ZERO));
-    scene.lights.push(sun(-procedural::sky_sun_direction(), Vec3::new(1.0, 0.97, 0.9)));
+    // The sun casts shadows (the sphere's falls on the wall), through the default map.
+    let shadow = Some(crate::scene::Shadow::default());
+    scene.lights.push(sun(-procedural::sky_sun_direction(), Vec3::new(1.0, 0.97, 0.9)).with_shadow(shadow));
     scene.ambient_light = Vec3::splat(0.08);
     scene.environment = Some(Arc::new(procedural::sky_cube(128)?));
     scene.sky = true;

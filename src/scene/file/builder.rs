@@ -23,7 +23,7 @@ use crate::scene::projector::Projector;
 use crate::scene::warnings::Warnings;
 use crate::scene::{
     AlphaMode, BumpMode, Camera, ColorSpace, EnvironmentMode, Filter, Light, MAX_LIGHTS, MapKind, Material, Mesh,
-    Object, Scene, SpecularModel, Texture, TextureMap, UvTransform, Wrap, shapes,
+    Object, Scene, Shadow, ShadowFilter, SpecularModel, Texture, TextureMap, UvTransform, Wrap, shapes,
 };
 
 /// An OBJ file loaded for the scene, and where its materials start in the scene's list.
@@ -205,6 +205,26 @@ impl Builder<'_> {
                 }
             }
         };
+        let shadow = match (l.casts_shadows, &l.shadow) {
+            (Some(false), Some(_)) => return Err(fail("`shadow` is given but `casts_shadows = false`".into())),
+            (Some(false), None) | (None, None) => None,
+            (_, Some(d)) => {
+                let mut s = Shadow::default();
+                s.size = d.size.unwrap_or(s.size);
+                if let Some(f) = &d.filter {
+                    s.filter = ShadowFilter::parse(f).map_err(|e| fail(e.to_string()))?;
+                }
+                s.bias_texels = d.bias_texels.unwrap_or(s.bias_texels);
+                s.normal_offset_texels = d.normal_offset_texels.unwrap_or(s.normal_offset_texels);
+                s.cascades = d.cascades.unwrap_or(s.cascades);
+                Some(s)
+            }
+            (Some(true), None) => Some(Shadow::default()),
+        };
+        let light = light.with_shadow(shadow);
+        if let Some(s) = light.shadow() {
+            s.validate(i, l.kind == LightKind::Directional).map_err(|e| fail(e.to_string()))?;
+        }
         Ok(light)
     }
 
@@ -386,7 +406,10 @@ impl Builder<'_> {
             };
             let mesh =
                 self.prepare(&mesh, projector, o.uv_repeat, &materials[material]).map_err(|e| fail(e.to_string()))?;
-            objects.push(Object::new(mesh, material, transform));
+            let mut object = Object::new(mesh, material, transform);
+            object.casts_shadows = o.casts_shadows.unwrap_or(true);
+            object.receives_shadows = o.receives_shadows.unwrap_or(true);
+            objects.push(object);
         }
         Ok(())
     }

@@ -33,6 +33,12 @@
 //! attenuation = [1, 0, 0.05]         # point and spot: k_c, k_l, k_q (this default)
 //! inner_deg = 20                     # spot: full-intensity half-angle (required)
 //! outer_deg = 30                     # spot: cut-off half-angle (required)
+//! casts_shadows = true               # default false: a shadow map with the defaults below
+//! shadow = { size = 2048, filter = "pcf3", bias_texels = 1.5, normal_offset_texels = 1.0, cascades = 1 }
+//! #   (implies casts_shadows; every key optional, these are the defaults). filter: "hardware"
+//! #   (one 2×2 compare lookup), "pcf3"/"pcf5"/"pcf7" (N×N lookups), "poisson" (16 rotated
+//! #   taps); biases in shadow-map texels; cascades 1..=4, directional lights only.
+//! #   Point lights render a cube (six faces), spot lights one perspective map.
 //!
 //! [environment]                      # a cube map: reflected, refracted, and the sky
 //! faces = ["px.png", "nx.png", "py.png", "ny.png", "pz.png", "nz.png"]  # +X −X +Y −Y +Z −Z
@@ -56,6 +62,8 @@
 //! #   top); box: center (default 0), size
 //! material = "brick"                 # [materials.NAME], or for a mesh one of its MTL's;
 //!                                    # default: the OBJ's own materials / a default one
+//! casts_shadows = true               # default true: drawn into shadow maps
+//! receives_shadows = true            # default true: shadowed by them
 //!
 //! [materials.brick]
 //! diffuse = [1, 1, 1]                # k_d, k_a, k_s, k_e factors (linear RGB)

@@ -62,6 +62,19 @@ pub(super) struct LightDef {
     pub(super) attenuation: Option<[f32; 3]>,
     pub(super) inner_deg: Option<f32>,
     pub(super) outer_deg: Option<f32>,
+    pub(super) casts_shadows: Option<bool>,
+    pub(super) shadow: Option<ShadowDef>,
+}
+
+/// `shadow = { ... }` on a light: every key optional, defaults from [`crate::scene::Shadow`].
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ShadowDef {
+    pub(super) size: Option<u32>,
+    pub(super) filter: Option<String>,
+    pub(super) bias_texels: Option<f32>,
+    pub(super) normal_offset_texels: Option<f32>,
+    pub(super) cascades: Option<u32>,
 }
 
 #[derive(Deserialize)]
@@ -102,6 +115,8 @@ pub(super) struct ObjectDef {
     pub(super) scale: Option<Splat<3>>,
     pub(super) uv_projector: Option<ProjectorDef>,
     pub(super) material: Option<String>,
+    pub(super) casts_shadows: Option<bool>,
+    pub(super) receives_shadows: Option<bool>,
 }
 
 fn zero3() -> [f32; 3] {

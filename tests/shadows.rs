@@ -1,0 +1,345 @@
+//! Shadow mapping against exact visibility: the f64 reference's shadow rays, an unshadowed
+//! render (no acne at any light angle, filter or map size), the contact point of a caster
+//! (bounded peter-panning), all six faces of a point light's cube, and the passes a frame
+//! records (none without a shadow-casting light; a static map is reused).
+
+mod common;
+
+use std::sync::Arc;
+
+use glam::{Mat4, Vec2, Vec3};
+use lamina::scene::{Camera, Light, Material, Object, Scene, Shadow, ShadowFilter, builtin, shapes};
+use lamina::{RenderOptions, Shading, metrics, reference};
+
+/// The built-in scene with every map removed: what is left to differ from the reference is
+/// visibility (texture filtering is the accuracy issue's, not the shadows').
+fn untextured(name: &str) -> Scene {
+    let mut s = builtin::build(name).unwrap();
+    for m in &mut s.materials {
+        m.maps = Default::default();
+    }
+    s
+}
+
+fn flip_vs_reference(r: &mut lamina::Renderer, scene: &Scene, w: u32, h: u32) -> f32 {
+    let gpu = common::render_checked(r, scene, w, h);
+    let truth = reference::render(scene, w, h, 1).unwrap();
+    metrics::compare(&truth.rgba8, &gpu.rgba8, w, h).unwrap().flip_mean
+}
+
+#[test]
+fn shadows_match_the_references_exact_shadow_rays() {
+    let Some(mut r) = common::renderer("shadows-reference") else { return };
+    for name in ["shadow-directional", "shadow-spot", "shadow-point"] {
+        let scene = untextured(name);
+        let with = flip_vs_reference(&mut r, &scene, 256, 192);
+        // The same comparison without shadows on either side: what the shadows add.
+        let mut unshadowed = scene.clone();
+        unshadowed.lights = unshadowed.lights.iter().map(|l| l.with_shadow(None)).collect();
+        let without = flip_vs_reference(&mut r, &unshadowed, 256, 192);
+        eprintln!("{name}: FLIP vs reference {with:.4} (unshadowed {without:.4})");
+        assert!(with <= 0.02, "{name}: FLIP {with} vs the reference's shadow rays");
+        // And the shadows are really there: without them the image is far from the reference's.
+        let wrong = metrics::compare(
+            &reference::render(&scene, 256, 192, 1).unwrap().rgba8,
+            &common::render_checked(&mut r, &unshadowed, 256, 192).rgba8,
+            256,
+            192,
+        )
+        .unwrap()
+        .flip_mean;
+        assert!(
+            wrong > 2.0 * with.max(0.005),
+            "{name}: an unshadowed render is as close ({wrong}) as the shadowed one"
+        );
+    }
+}
+
+/// A grey plane facing +Z, lit by a sun at `elevation` above it, seen head-on.
+fn lit_plane(elevation_deg: f32, shadow: Option<Shadow>) -> Scene {
+    let e = elevation_deg.to_radians();
+    Scene {
+        name: format!("plane at {elevation_deg}°"),
+        camera: Camera { eye: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.9, near: 0.1 },
+        lights: vec![Light::Directional {
+            direction: -Vec3::new(e.cos() * 0.6, e.cos() * 0.8, e.sin()),
+            diffuse: Vec3::splat(3.0),
+            specular: Vec3::ZERO,
+            shadow,
+        }],
+        ambient_light: Vec3::ZERO,
+        background: Vec3::ZERO,
+        materials: vec![Material { diffuse_color: Vec3::splat(0.8), ..Material::named("grey") }],
+        objects: vec![Object::new(Arc::new(shapes::quad("plane", 4.0, 4.0, Vec2::ONE)), 0, Mat4::IDENTITY)],
+        environment: None,
+        sky: false,
+        anisotropy: 1,
+        warnings: Vec::new(),
+    }
+}
+
+#[test]
+fn no_acne_at_any_light_angle_filter_or_size() {
+    let Some(mut r) = common::renderer("shadows-acne") else { return };
+    let (w, h) = (96, 72);
+    for elevation in [5.0, 15.0, 25.0, 35.0, 45.0, 55.0, 65.0, 75.0, 85.0] {
+        let plain = common::render_checked(&mut r, &lit_plane(elevation, None), w, h);
+        for (filter, name) in ShadowFilter::ALL {
+            for size in [256, 2048] {
+                let s = Shadow { size, filter, ..Shadow::default() };
+                let shadowed = common::render_checked(&mut r, &lit_plane(elevation, Some(s)), w, h);
+                assert_eq!(shadowed.stats.shadow_maps_rendered, 1);
+                let worst = plain.rgba8.iter().zip(&shadowed.rgba8).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+                assert!(worst <= 1, "acne at {elevation}° with {name} at {size}²: a pixel {worst} levels darker");
+            }
+        }
+    }
+}
+
+#[test]
+fn shadows_start_at_the_contact_point() {
+    // A thin wall standing on the floor along x, the sun behind it at 30° elevation: its
+    // shadow on the floor must begin at the wall's foot. Seen from straight above, so each
+    // image row is a fixed floor distance; the gap between foot and shadow is measured where
+    // the reference (exact rays) has shadow and the render does not.
+    let Some(mut r) = common::renderer("shadows-contact") else { return };
+    let (w, h) = (256, 256);
+    let fov = 0.8f32;
+    let height = 6.0;
+    for size in [512, 2048] {
+        let shadow = Shadow { size, ..Shadow::default() };
+        let e = 30f32.to_radians();
+        let mut scene = lit_plane(45.0, None);
+        scene.camera =
+            Camera { eye: Vec3::new(0.0, height, 0.0), target: Vec3::ZERO, up: Vec3::NEG_Z, fov_y: fov, near: 0.1 };
+        scene.lights[0] = Light::Directional {
+            direction: Vec3::new(0.0, -e.sin(), e.cos()),
+            diffuse: Vec3::splat(2.0),
+            specular: Vec3::ZERO,
+            shadow: Some(shadow),
+        };
+        let floor = Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+        scene.objects = vec![
+            Object::new(Arc::new(shapes::quad("floor", 4.0, 4.0, Vec2::ONE)), 0, floor),
+            Object::new(
+                Arc::new(shapes::cube("wall", 1.0)),
+                0,
+                Mat4::from_translation(Vec3::new(0.0, 0.4, -0.5)) * Mat4::from_scale(Vec3::new(2.0, 0.8, 0.05)),
+            ),
+        ];
+        let gpu = common::render_checked(&mut r, &scene, w, h);
+        let truth = reference::render(&scene, w, h, 1).unwrap();
+        let world_per_px = 2.0 * height * (fov / 2.0).tan() / h as f32;
+        // The map covers the receivers' bounding sphere (radius ≤ 2√2 · 2^(1/8)).
+        let texel = 2.0 * 2.0 * 2f32.sqrt() * 2f32.powf(0.125) / size as f32;
+        let lum = |img: &[u8], x: u32, y: u32| img[((y * w + x) * 4) as usize];
+        let mut worst_gap = 0u32;
+        for x in (w / 2 - 40)..(w / 2 + 40) {
+            // Rows below the wall's foot (toward +z, the shadow side), from the foot down.
+            let foot = (h as f32 / 2.0 + (-0.5 + 0.025) / world_per_px).ceil() as u32 + 1;
+            let shadowed = |img: &[u8], y: u32| lum(img, x, y) < 100;
+            let gap = (foot..h).take_while(|&y| shadowed(&truth.rgba8, y) && !shadowed(&gpu.rgba8, y)).count();
+            worst_gap = worst_gap.max(gap as u32);
+        }
+        let gap_texels = worst_gap as f32 * world_per_px / texel;
+        eprintln!("contact at {size}²: gap {worst_gap} px = {gap_texels:.2} texels");
+        assert!(gap_texels <= 2.0, "peter-panning at {size}²: {gap_texels} texels between foot and shadow");
+    }
+}
+
+#[test]
+fn a_point_lights_six_faces_all_shadow_right() {
+    // A lamp in the middle of a closed room with a small cube on each axis: each wall shows
+    // one cube's shadow. Two views from opposite corners see all six walls.
+    let Some(mut r) = common::renderer("shadows-point") else { return };
+    let shadow = Shadow { size: 512, filter: ShadowFilter::Pcf3, ..Shadow::default() };
+    let mut scene = lit_plane(45.0, None);
+    scene.lights = vec![Light::Point {
+        position: Vec3::ZERO,
+        diffuse: Vec3::splat(4.0),
+        specular: Vec3::ZERO,
+        attenuation: Vec3::new(1.0, 0.0, 0.1),
+        shadow: Some(shadow),
+    }];
+    scene.objects.clear();
+    let faces = [
+        Mat4::from_rotation_y(-std::f32::consts::FRAC_PI_2),
+        Mat4::from_rotation_y(std::f32::consts::FRAC_PI_2),
+        Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),
+        Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2),
+        Mat4::from_rotation_y(std::f32::consts::PI),
+        Mat4::IDENTITY,
+    ];
+    // Wall k faces the centre from axis k (quads face +Z before rotation).
+    let axes = [Vec3::X, Vec3::NEG_X, Vec3::Y, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_Z];
+    for (axis, turn) in axes.into_iter().zip(faces) {
+        let wall = Mat4::from_translation(axis * 2.0) * turn;
+        scene.objects.push(Object::new(Arc::new(shapes::quad("wall", 4.0, 4.0, Vec2::ONE)), 0, wall));
+        let cube = Mat4::from_translation(axis * 0.8 + Vec3::splat(0.05)) * Mat4::from_rotation_y(0.3);
+        scene.objects.push(Object::new(Arc::new(shapes::cube("cube", 0.3)), 0, cube));
+    }
+    for eye in [Vec3::new(1.7, 1.7, 1.7), Vec3::new(-1.7, -1.7, -1.7)] {
+        let mut view = scene.clone();
+        view.camera = Camera { eye, target: Vec3::ZERO, up: Vec3::Y, fov_y: 1.6, near: 0.05 };
+        view.camera.up = if eye.x > 0.0 { Vec3::Y } else { Vec3::NEG_Y };
+        let flip = flip_vs_reference(&mut r, &view, 192, 192);
+        eprintln!("point light seen from {eye}: FLIP vs reference {flip:.4}");
+        assert!(flip <= 0.03, "point-light shadows from {eye}: FLIP {flip}");
+    }
+}
+
+#[test]
+fn passes_are_skipped_and_static_maps_reused() {
+    let Some(mut r) = common::renderer("shadows-passes") else { return };
+    // No shadow-casting light: no shadow pass at all.
+    let plain = common::render_checked(&mut r, &builtin::build("lecture").unwrap(), 64, 48);
+    assert!(!plain.stats.passes.iter().any(|p| p.starts_with("shadow")), "{:?}", plain.stats.passes);
+    assert_eq!((plain.stats.shadow_maps_rendered, plain.stats.shadow_maps_reused), (0, 0));
+
+    // A static scene over four frames: one map pass, three reuses, timed per pass.
+    let scene = builtin::build("shadow-spot").unwrap();
+    let opts = RenderOptions::new(64, 48).frames(4);
+    let mut prepared = r.prepare(scene.clone(), Shading::Specialized).unwrap();
+    let first = r.render_prepared(&mut prepared, &opts).unwrap();
+    assert_eq!((first.stats.shadow_maps_rendered, first.stats.shadow_maps_reused), (1, 3));
+    assert!(first.stats.pass_ms.contains_key("shadow L0") && first.stats.pass_ms.contains_key("main"));
+    // Rendered again unchanged: the map is still valid.
+    let again = r.render_prepared(&mut prepared, &opts).unwrap();
+    assert_eq!((again.stats.shadow_maps_rendered, again.stats.shadow_maps_reused), (0, 4));
+    assert_eq!(again.rgba8, first.rgba8);
+    // A spot light's map does not depend on the camera...
+    let mut cam = scene.camera;
+    cam.eye += Vec3::new(0.3, 0.0, 0.0);
+    prepared.set_camera(cam).unwrap();
+    let moved = r.render_prepared(&mut prepared, &opts).unwrap();
+    assert_eq!(moved.stats.shadow_maps_rendered, 0, "camera moved, light and casters did not");
+    // ...but a moving caster re-renders it, once.
+    prepared.set_transform(2, Mat4::from_translation(Vec3::new(-1.2, 0.75, -0.2))).unwrap();
+    let caster = r.render_prepared(&mut prepared, &opts).unwrap();
+    assert_eq!((caster.stats.shadow_maps_rendered, caster.stats.shadow_maps_reused), (1, 3));
+    common::assert_clean(&r);
+    drop(prepared);
+    // (Dropped resources are freed behind the frames that used them: the next render
+    // collects them.)
+    r.render_offscreen(&builtin::build("lecture").unwrap(), &RenderOptions::new(8, 8)).unwrap();
+    assert_eq!(r.allocation_report(), (0, 0));
+}
+
+#[test]
+fn non_casters_and_non_receivers_are_honoured() {
+    let Some(mut r) = common::renderer("shadows-flags") else { return };
+    let scene = untextured("shadow-directional");
+    let base = common::render_checked(&mut r, &scene, 128, 96);
+    // Nothing casts: the image is the unshadowed one.
+    let mut none_cast = scene.clone();
+    none_cast.objects.iter_mut().for_each(|o| o.casts_shadows = false);
+    let mut unshadowed = scene.clone();
+    unshadowed.lights = unshadowed.lights.iter().map(|l| l.with_shadow(None)).collect();
+    let plain = common::render_checked(&mut r, &unshadowed, 128, 96);
+    assert_eq!(common::render_checked(&mut r, &none_cast, 128, 96).rgba8, plain.rgba8);
+    // Nothing receives: unshadowed as well.
+    let mut none_receive = scene.clone();
+    none_receive.objects.iter_mut().for_each(|o| o.receives_shadows = false);
+    assert_eq!(common::render_checked(&mut r, &none_receive, 128, 96).rgba8, plain.rgba8);
+    assert_ne!(base.rgba8, plain.rgba8, "the scene has shadows to lose");
+    // And the reference agrees with both flags.
+    for s in [&none_cast, &none_receive] {
+        let truth = reference::render(s, 128, 96, 1).unwrap();
+        let unshadowed_truth = reference::render(&unshadowed, 128, 96, 1).unwrap();
+        assert_eq!(truth.rgba8, unshadowed_truth.rgba8);
+    }
+}
+
+fn load(test: &str, text: &str) -> lamina::Result<Scene> {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("shadows").join(test);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    lamina::scene::file::load_scene(&path, &Default::default())
+}
+
+const OBJECTS: &str = r#"
+[[objects]]
+shape = "quad"
+size = 4
+rotate_deg = [-90, 0, 0]
+receives_shadows = true
+
+[[objects]]
+shape = "cube"
+size = 1
+translate = [0, 0.5, 0]
+casts_shadows = false
+receives_shadows = false
+"#;
+
+#[test]
+fn scene_files_say_who_casts_and_how() {
+    let s = load(
+        "keys",
+        &format!(
+            r#"
+[[lights]]
+type = "directional"
+direction = [0.3, -1, -0.2]
+shadow = {{ size = 1024, filter = "pcf5", bias_texels = 2.0, cascades = 3 }}
+
+[[lights]]
+type = "point"
+position = [0, 3, 0]
+casts_shadows = true
+
+[[lights]]
+type = "spot"
+position = [0, 3, 0]
+direction = [0, -1, 0]
+inner_deg = 20
+outer_deg = 30
+{OBJECTS}"#
+        ),
+    )
+    .unwrap();
+    let want = Shadow { size: 1024, filter: ShadowFilter::Pcf5, bias_texels: 2.0, cascades: 3, ..Shadow::default() };
+    assert_eq!(s.lights[0].shadow(), Some(&want));
+    assert_eq!(s.lights[1].shadow(), Some(&Shadow::default()), "casts_shadows alone: the defaults");
+    assert_eq!(s.lights[2].shadow(), None, "lights cast no shadows unless asked");
+    assert!(s.objects[0].casts_shadows && s.objects[0].receives_shadows);
+    assert!(!s.objects[1].casts_shadows && !s.objects[1].receives_shadows);
+
+    for (light, why) in [
+        (
+            r#"type = "directional"
+direction = [0, -1, 0]
+shadow = { filter = "pcf9" }"#,
+            "pcf9",
+        ),
+        (
+            r#"type = "point"
+position = [0, 3, 0]
+shadow = { cascades = 2 }"#,
+            "cascades 2",
+        ),
+        (
+            r#"type = "directional"
+direction = [0, -1, 0]
+shadow = { size = 8 }"#,
+            "size 8",
+        ),
+        (
+            r#"type = "directional"
+direction = [0, -1, 0]
+casts_shadows = false
+shadow = { size = 512 }"#,
+            "casts_shadows = false",
+        ),
+        (
+            r#"type = "directional"
+direction = [0, -1, 0]
+shadow = { sise = 512 }"#,
+            "sise",
+        ),
+    ] {
+        let e = load("bad", &format!("[[lights]]\n{light}\n{OBJECTS}")).unwrap_err().to_string();
+        assert!(e.contains("scene.toml") && e.contains(why), "{why}: {e}");
+    }
+}
