@@ -1,10 +1,20 @@
 // Shadow-map lookups: the visibility v_i of a light at a surface point, in [0, 1].
 //
-// Each light that casts shadows has a depth map in set 2 at the binding of its packed slot:
-// directional lights a 2D array (one layer per cascade), spot lights a 2D array of one layer,
-// point lights a cube. frame.shadows[slot] holds each layer's projection (eye space -> clip,
+// Each light that casts shadows has a depth map in set 2 at the binding of its packed slot, a
+// 2D array: directional lights one layer per cascade, spot lights one layer, point lights six
+// (the faces of a cube, each rendered with a field of view a few texels wider than 90 degrees,
+// so a kernel near a face's edge stays inside the face: no cube sampler, no seams). frame.shadows[slot] holds each layer's projection (eye space -> clip,
 // depth 0 at the map's near plane), the cascades' split depths, the world size of a texel and
-// the biases. SHADOW_FILTER_<slot> (a variant constant) is the filter, or SHADOW_NONE.
+// the biases. SHADOW_FILTER_<slot> (a variant constant) is the filter, or SHADOW_NONE, and
+// SHADOW_LAYERS_<slot> the map's layer count (cascades; 1 for a spot light, 6 for a cube).
+//
+// Cost notes (measured on lavapipe, 1024x768): the uniform arrays are only ever indexed by
+// constants -- a per-pixel index (the cascade, the cube face) into a uniform array compiles to a
+// per-lane gather, which cost more than the 3x3 kernel itself -- so a layer's values are
+// picked by a constant-bound loop of selects; and taps use texture(), not textureGrad(): the
+// map has one level and the same filter for minification and magnification, so the implicit
+// LOD (undefined in non-uniform control flow) cannot change the result, and explicit
+// gradients take the driver's slower per-pixel path (about 1 ms per tap here).
 //
 // Bias, in texels, so it holds at every map size, cascade and distance:
 //   1. normal offset: the lookup point moves normal_offset texels along the geometric normal;
@@ -18,60 +28,28 @@
 #define SHADOW_MAP_SET 2
 
 #if SHADOW_FILTER_0 != SHADOW_NONE
-#if SHADOW_CUBE_0
-layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_0_BINDING) uniform samplerCubeShadow shadow_map_0;
-#else
 layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_0_BINDING) uniform sampler2DArrayShadow shadow_map_0;
 #endif
-#endif
 #if SHADOW_FILTER_1 != SHADOW_NONE
-#if SHADOW_CUBE_1
-layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_1_BINDING) uniform samplerCubeShadow shadow_map_1;
-#else
 layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_1_BINDING) uniform sampler2DArrayShadow shadow_map_1;
 #endif
-#endif
 #if SHADOW_FILTER_2 != SHADOW_NONE
-#if SHADOW_CUBE_2
-layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_2_BINDING) uniform samplerCubeShadow shadow_map_2;
-#else
 layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_2_BINDING) uniform sampler2DArrayShadow shadow_map_2;
 #endif
-#endif
 #if SHADOW_FILTER_3 != SHADOW_NONE
-#if SHADOW_CUBE_3
-layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_3_BINDING) uniform samplerCubeShadow shadow_map_3;
-#else
 layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_3_BINDING) uniform sampler2DArrayShadow shadow_map_3;
 #endif
-#endif
 #if SHADOW_FILTER_4 != SHADOW_NONE
-#if SHADOW_CUBE_4
-layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_4_BINDING) uniform samplerCubeShadow shadow_map_4;
-#else
 layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_4_BINDING) uniform sampler2DArrayShadow shadow_map_4;
 #endif
-#endif
 #if SHADOW_FILTER_5 != SHADOW_NONE
-#if SHADOW_CUBE_5
-layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_5_BINDING) uniform samplerCubeShadow shadow_map_5;
-#else
 layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_5_BINDING) uniform sampler2DArrayShadow shadow_map_5;
 #endif
-#endif
 #if SHADOW_FILTER_6 != SHADOW_NONE
-#if SHADOW_CUBE_6
-layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_6_BINDING) uniform samplerCubeShadow shadow_map_6;
-#else
 layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_6_BINDING) uniform sampler2DArrayShadow shadow_map_6;
 #endif
-#endif
 #if SHADOW_FILTER_7 != SHADOW_NONE
-#if SHADOW_CUBE_7
-layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_7_BINDING) uniform samplerCubeShadow shadow_map_7;
-#else
 layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_7_BINDING) uniform sampler2DArrayShadow shadow_map_7;
-#endif
 #endif
 
 // Eye-space p through a layer's projection: (u, v) in the map (v = 0 at its top row, as the
@@ -97,29 +75,8 @@ vec2 shadow_receiver_slope(mat4 m, vec3 q, vec3 n, float w, vec3 s, float size) 
 }
 
 // One hardware lookup (a 2x2 bilinear compare) at map position uv of a layer, against ref.
-// (range is for cubes.)
-float shadow_tap(sampler2DArrayShadow map, float layer, vec2 uv, float ref, vec2 range) {
-    // Explicit zero gradients: lookups happen in non-uniform control flow (cascades), and the
-    // map has one level.
-    return textureGrad(map, vec4(uv, layer, ref), vec2(0.0), vec2(0.0));
-}
-
-// The same on face `face` of a cube: face coordinates back to a direction. A tap of a wide
-// kernel near a face's edge reads the neighbouring face, whose depths are measured along
-// another axis: ref (depth along this face's axis) is re-expressed along the axis the tap
-// lands on. range = (near, far) of the faces' projections.
-float shadow_tap(samplerCubeShadow map, float face, vec2 uv, float ref, vec2 range) {
-    int f = int(face);
-    vec3 d = CUBE_FACE_AXIS[f] + CUBE_FACE_S[f] * (2.0 * uv.x - 1.0) + CUBE_FACE_T[f] * (2.0 * uv.y - 1.0);
-    vec3 a = abs(d);
-    float major = max(a.x, max(a.y, a.z));
-    if (major > 1.0) {
-        // depth = far / (far - near) * (1 - near / z): z along this face's axis, scaled by major.
-        float k = range.y / (range.y - range.x);
-        float z = range.x / max(1.0 - ref / k, 1e-6);
-        ref = k * (1.0 - range.x / (z * major));
-    }
-    return textureGrad(map, vec4(d, ref), vec3(0.0), vec3(0.0));
+float shadow_tap(sampler2DArrayShadow map, float layer, vec2 uv, float ref) {
+    return texture(map, vec4(uv, layer, ref));
 }
 
 // Interleaved gradient noise (Jimenez 2014): a per-pixel angle for the Poisson disk, a
@@ -136,90 +93,127 @@ const vec2 POISSON_DISK[16] = vec2[](
     vec2(-0.24188840, 0.99706507), vec2(-0.81409955, 0.91437590), vec2(0.19984126, 0.78641367),
     vec2(0.14383161, -0.14100790));
 
-// The filter kernels, once for each map type (the sampler type is part of a GLSL function's
-// signature): s = (u, v, depth) of the lookup point, g the receiver slope per texel.
-#define SHADOW_FILTER_FUNCTION(SAMPLER)                                                           \
-    float shadow_filter(SAMPLER map, int kernel, float layer, vec3 s, vec2 g, float bias, float size, vec2 range) { \
-        if (kernel == SHADOW_HARDWARE) {                                                          \
-            return shadow_tap(map, layer, s.xy, s.z - bias, range);                               \
-        }                                                                                         \
-        if (kernel == SHADOW_POISSON) {                                                           \
-            float a = 6.2831853 * shadow_noise();                                                 \
-            mat2 r = mat2(cos(a), sin(a), -sin(a), cos(a));                                       \
-            float sum = 0.0;                                                                      \
-            for (int k = 0; k < 16; ++k) {                                                        \
-                vec2 o = r * POISSON_DISK[k] * 2.5;                                               \
-                sum += shadow_tap(map, layer, s.xy + o / size, s.z + dot(g, o) - bias, range);    \
-            }                                                                                     \
-            return sum / 16.0;                                                                    \
-        }                                                                                         \
-        int k = kernel == SHADOW_PCF3 ? 1 : (kernel == SHADOW_PCF5 ? 2 : 3);                      \
-        float sum = 0.0;                                                                          \
-        for (int j = -k; j <= k; ++j) {                                                           \
-            for (int i = -k; i <= k; ++i) {                                                       \
-                vec2 o = vec2(i, j);                                                              \
-                sum += shadow_tap(map, layer, s.xy + o / size, s.z + dot(g, o) - bias, range);    \
-            }                                                                                     \
-        }                                                                                         \
-        return sum / float((2 * k + 1) * (2 * k + 1));                                            \
+// The light's kernel at s = (u, v, depth) of the lookup point, g the receiver slope per texel.
+float shadow_filter(sampler2DArrayShadow map, int kernel, float layer, vec3 s, vec2 g, float bias, float size) {
+    if (kernel == SHADOW_HARDWARE) {
+        return shadow_tap(map, layer, s.xy, s.z - bias);
     }
-
-SHADOW_FILTER_FUNCTION(sampler2DArrayShadow)
-SHADOW_FILTER_FUNCTION(samplerCubeShadow)
-
-// Layer `layer` of a slot's map at eye-space point p with geometric normal n.
-#define SHADOW_LAYER_FUNCTION(SAMPLER)                                                            \
-    float shadow_layer(SAMPLER map, int slot, int layer, int kernel, vec3 p, vec3 n) {            \
-        mat4 m = frame.shadows[slot].view_proj[layer];                                            \
-        vec4 params = frame.shadows[slot].params;                                                 \
-        float w = frame.shadows[slot].texel[min(layer, 3)] * (m * vec4(p, 1.0)).w;                \
-        vec3 q = p + n * (params.y * w);                                                          \
-        vec3 s = shadow_project(m, q);                                                            \
-        vec2 g = shadow_receiver_slope(m, q, n, w, s, params.z);                                  \
-        return shadow_filter(map, kernel, float(layer), s, g, params.x * (abs(g.x) + abs(g.y)), params.z, \
-                             frame.shadows[slot].splits.xy);                                      \
+    if (kernel == SHADOW_POISSON) {
+        float a = 6.2831853 * shadow_noise();
+        mat2 r = mat2(cos(a), sin(a), -sin(a), cos(a));
+        float sum = 0.0;
+        for (int k = 0; k < 16; ++k) {
+            vec2 o = r * POISSON_DISK[k] * 2.5;
+            sum += shadow_tap(map, layer, s.xy + o / size, s.z + dot(g, o) - bias);
+        }
+        return sum / 16.0;
     }
+    // N x N taps one texel apart, each against the receiver plane's own depth there.
+    int k = kernel == SHADOW_PCF3 ? 1 : (kernel == SHADOW_PCF5 ? 2 : 3);
+    float sum = 0.0;
+    for (int j = -k; j <= k; ++j) {
+        for (int i = -k; i <= k; ++i) {
+            vec2 o = vec2(i, j);
+            sum += shadow_tap(map, layer, s.xy + o / size, s.z + dot(g, o) - bias);
+        }
+    }
+    return sum / float((2 * k + 1) * (2 * k + 1));
+}
 
-SHADOW_LAYER_FUNCTION(sampler2DArrayShadow)
-SHADOW_LAYER_FUNCTION(samplerCubeShadow)
+// Layer `layer` (of `layers`, a constant) of a slot's projections, by constant indices only.
+mat4 shadow_view_proj(int slot, int layer, int layers) {
+    mat4 m = frame.shadows[slot].view_proj[0];
+    for (int c = 1; c < layers; ++c) {
+        if (c == layer) {
+            m = frame.shadows[slot].view_proj[c];
+        }
+    }
+    return m;
+}
+
+// A texel's world size per unit of clip w in layer `layer`.
+float shadow_texel(int slot, int layer) {
+    vec4 t = frame.shadows[slot].texel;
+    return layer == 1 ? t.y : (layer == 2 ? t.z : (layer == 3 ? t.w : t.x));
+}
+
+// Layer `layer` of a slot's map, whose projection is m, at eye-space point p with geometric
+// normal n; texel: a texel's world size per unit of clip w.
+float shadow_lookup(sampler2DArrayShadow map, int slot, int layer, mat4 m, float texel, int kernel, vec3 p, vec3 n) {
+    vec4 params = frame.shadows[slot].params;
+    float w = texel * (m * vec4(p, 1.0)).w;
+    vec3 q = p + n * (params.y * w);
+    vec3 s = shadow_project(m, q);
+    vec2 g = shadow_receiver_slope(m, q, n, w, s, params.z);
+    return shadow_filter(map, kernel, float(layer), s, g, params.x * (abs(g.x) + abs(g.y)), params.z);
+}
+
+float shadow_layer(sampler2DArrayShadow map, int slot, int layer, int layers, int kernel, vec3 p, vec3 n) {
+    mat4 m = shadow_view_proj(slot, layer, layers);
+    return shadow_lookup(map, slot, layer, m, shadow_texel(slot, layer), kernel, p, n);
+}
 
 // A directional light's cascades (or a spot light's one layer): the cascade the view depth
 // falls in, blended into the next over the last tenth of its range so seams do not show.
-float shadow_2d(sampler2DArrayShadow map, int slot, int kernel, vec3 p, vec3 n, float depth) {
-    int layers = int(frame.shadows[slot].params.w);
+float shadow_2d(sampler2DArrayShadow map, int slot, int layers, int kernel, vec3 p, vec3 n, float depth) {
+    vec4 splits = frame.shadows[slot].splits;
     int c = 0;
-    while (c < layers - 1 && depth > frame.shadows[slot].splits[c]) {
-        ++c;
+    // The cascade: how many splits lie before depth (a constant-bound loop, no indexing).
+    float end = splits.x, start = 0.0;
+    for (int k = 1; k < layers; ++k) {
+        if (depth > end) {
+            c = k;
+            start = end;
+            end = k == 1 ? splits.y : (k == 2 ? splits.z : splits.w);
+        }
     }
-    if (depth > frame.shadows[slot].splits[c]) {
+    if (depth > end) {
         return 1.0;   // beyond the last cascade: nothing receives shadows there
     }
-    float v = shadow_layer(map, slot, c, kernel, p, n);
-    if (c < layers - 1) {
-        float end = frame.shadows[slot].splits[c];
-        float band = 0.1 * (end - (c > 0 ? frame.shadows[slot].splits[c - 1] : 0.0));
+    float v = shadow_layer(map, slot, c, layers, kernel, p, n);
+    if (layers > 1 && c < layers - 1) {
+        float band = 0.1 * (end - start);
         float t = (depth - (end - band)) / band;
         if (t > 0.0) {
-            v = mix(v, shadow_layer(map, slot, c + 1, kernel, p, n), t);
+            v = mix(v, shadow_layer(map, slot, c + 1, layers, kernel, p, n), t);
         }
     }
     return v;
 }
 
-// A point light's cube: the face the (offset) point lies in.
-int shadow_face(vec3 d) {
+// A point light's cube. The face is the major axis of the direction from the light (as a cube
+// map chooses), and its projection is rebuilt here from the face's axes and the slot's depth
+// constants (splits = a, b, tan(fov/2): depth = a + b / z along the axis) rather than picked
+// from the six matrices, which would take a per-pixel index (or 6 x 16 selects).
+float shadow_cube(sampler2DArrayShadow map, int slot, int kernel, vec3 p, vec3 n) {
+    vec3 light = frame.lights[slot].position.xyz;
+    vec3 d = p - light;
     vec3 a = abs(d);
+    // Axis, s and t directions of the face, in Vulkan's cube-map table.
+    int face;
+    vec3 axis, s_dir, t_dir;
     if (a.x >= a.y && a.x >= a.z) {
-        return d.x >= 0.0 ? 0 : 1;
+        face = d.x >= 0.0 ? 0 : 1;
+        axis = vec3(sign(d.x), 0.0, 0.0);
+        s_dir = vec3(0.0, 0.0, -axis.x);
+        t_dir = vec3(0.0, -1.0, 0.0);
+    } else if (a.y >= a.z) {
+        face = d.y >= 0.0 ? 2 : 3;
+        axis = vec3(0.0, sign(d.y), 0.0);
+        s_dir = vec3(1.0, 0.0, 0.0);
+        t_dir = vec3(0.0, 0.0, axis.y);
+    } else {
+        face = d.z >= 0.0 ? 4 : 5;
+        axis = vec3(0.0, 0.0, sign(d.z));
+        s_dir = vec3(axis.z, 0.0, 0.0);
+        t_dir = vec3(0.0, -1.0, 0.0);
     }
-    if (a.y >= a.z) {
-        return d.y >= 0.0 ? 2 : 3;
-    }
-    return d.z >= 0.0 ? 4 : 5;
-}
-
-float shadow_cube(samplerCubeShadow map, int slot, int kernel, vec3 p, vec3 n) {
-    return shadow_layer(map, slot, shadow_face(p - frame.lights[slot].position.xyz), kernel, p, n);
+    vec4 k = frame.shadows[slot].splits;
+    vec3 sh = s_dir / k.z, th = t_dir / k.z;
+    // Rows (s / half, -t / half, a * axis, axis), each translated by -light; GLSL is column-major.
+    mat4 m = transpose(mat4(vec4(sh, -dot(sh, light)), vec4(-th, dot(th, light)),
+                            vec4(axis * k.x, k.y - k.x * dot(axis, light)), vec4(axis, -dot(axis, light))));
+    return shadow_lookup(map, slot, face, m, frame.shadows[slot].texel.x, kernel, p, n);
 }
 
 // v_i for light slot i (1 for lights that cast no shadows). p: eye-space position, n: unit
@@ -230,7 +224,7 @@ float shadow_visibility(int i, vec3 p, vec3 n, float depth) {
 #if SHADOW_CUBE_0
         return shadow_cube(shadow_map_0, 0, SHADOW_FILTER_0, p, n);
 #else
-        return shadow_2d(shadow_map_0, 0, SHADOW_FILTER_0, p, n, depth);
+        return shadow_2d(shadow_map_0, 0, SHADOW_LAYERS_0, SHADOW_FILTER_0, p, n, depth);
 #endif
     }
 #endif
@@ -239,7 +233,7 @@ float shadow_visibility(int i, vec3 p, vec3 n, float depth) {
 #if SHADOW_CUBE_1
         return shadow_cube(shadow_map_1, 1, SHADOW_FILTER_1, p, n);
 #else
-        return shadow_2d(shadow_map_1, 1, SHADOW_FILTER_1, p, n, depth);
+        return shadow_2d(shadow_map_1, 1, SHADOW_LAYERS_1, SHADOW_FILTER_1, p, n, depth);
 #endif
     }
 #endif
@@ -248,7 +242,7 @@ float shadow_visibility(int i, vec3 p, vec3 n, float depth) {
 #if SHADOW_CUBE_2
         return shadow_cube(shadow_map_2, 2, SHADOW_FILTER_2, p, n);
 #else
-        return shadow_2d(shadow_map_2, 2, SHADOW_FILTER_2, p, n, depth);
+        return shadow_2d(shadow_map_2, 2, SHADOW_LAYERS_2, SHADOW_FILTER_2, p, n, depth);
 #endif
     }
 #endif
@@ -257,7 +251,7 @@ float shadow_visibility(int i, vec3 p, vec3 n, float depth) {
 #if SHADOW_CUBE_3
         return shadow_cube(shadow_map_3, 3, SHADOW_FILTER_3, p, n);
 #else
-        return shadow_2d(shadow_map_3, 3, SHADOW_FILTER_3, p, n, depth);
+        return shadow_2d(shadow_map_3, 3, SHADOW_LAYERS_3, SHADOW_FILTER_3, p, n, depth);
 #endif
     }
 #endif
@@ -266,7 +260,7 @@ float shadow_visibility(int i, vec3 p, vec3 n, float depth) {
 #if SHADOW_CUBE_4
         return shadow_cube(shadow_map_4, 4, SHADOW_FILTER_4, p, n);
 #else
-        return shadow_2d(shadow_map_4, 4, SHADOW_FILTER_4, p, n, depth);
+        return shadow_2d(shadow_map_4, 4, SHADOW_LAYERS_4, SHADOW_FILTER_4, p, n, depth);
 #endif
     }
 #endif
@@ -275,7 +269,7 @@ float shadow_visibility(int i, vec3 p, vec3 n, float depth) {
 #if SHADOW_CUBE_5
         return shadow_cube(shadow_map_5, 5, SHADOW_FILTER_5, p, n);
 #else
-        return shadow_2d(shadow_map_5, 5, SHADOW_FILTER_5, p, n, depth);
+        return shadow_2d(shadow_map_5, 5, SHADOW_LAYERS_5, SHADOW_FILTER_5, p, n, depth);
 #endif
     }
 #endif
@@ -284,7 +278,7 @@ float shadow_visibility(int i, vec3 p, vec3 n, float depth) {
 #if SHADOW_CUBE_6
         return shadow_cube(shadow_map_6, 6, SHADOW_FILTER_6, p, n);
 #else
-        return shadow_2d(shadow_map_6, 6, SHADOW_FILTER_6, p, n, depth);
+        return shadow_2d(shadow_map_6, 6, SHADOW_LAYERS_6, SHADOW_FILTER_6, p, n, depth);
 #endif
     }
 #endif
@@ -293,7 +287,7 @@ float shadow_visibility(int i, vec3 p, vec3 n, float depth) {
 #if SHADOW_CUBE_7
         return shadow_cube(shadow_map_7, 7, SHADOW_FILTER_7, p, n);
 #else
-        return shadow_2d(shadow_map_7, 7, SHADOW_FILTER_7, p, n, depth);
+        return shadow_2d(shadow_map_7, 7, SHADOW_LAYERS_7, SHADOW_FILTER_7, p, n, depth);
 #endif
     }
 #endif

@@ -34,7 +34,7 @@ pub(crate) mod set1 {
 pub(crate) mod set2 {
     /// The shadow map of the light in packed slot `slot` (directional, then point, then
     /// spot lights, as in the frame uniforms): a 2D array (cascades; one layer for a spot)
-    /// or a cube (point).
+    /// or six cube faces (point).
     pub const fn shadow_map(slot: usize) -> u32 {
         slot as u32
     }
@@ -43,7 +43,7 @@ pub(crate) mod set2 {
 /// The cube-map face conventions (Vulkan's table of major axes): face `f` is seen along
 /// `AXIS[f]`; a direction `d` lands at `s = (d·S[f] / d·AXIS[f] + 1) / 2`, `t = (d·T[f] /
 /// d·AXIS[f] + 1) / 2`. Point-light shadow passes render each face through a matrix built
-/// from these, and the shader turns face coordinates back into directions with them.
+/// from these (the shader reads the faces as layers, through those matrices).
 pub(crate) mod cube {
     use glam::Vec3;
     /// Major axis of each face, in Vulkan's order +X, −X, +Y, −Y, +Z, −Z.
@@ -203,12 +203,6 @@ pub(crate) fn glsl() -> String {
     for (name, v) in mode_bits::ALL {
         define(name, v.to_string());
     }
-    let vecs = |v: &[glam::Vec3; 6]| {
-        v.iter().map(|a| format!("vec3({:.1}, {:.1}, {:.1})", a.x, a.y, a.z)).collect::<Vec<_>>().join(", ")
-    };
-    let _ = writeln!(s, "const vec3 CUBE_FACE_AXIS[6] = vec3[]({});", vecs(&cube::AXIS));
-    let _ = writeln!(s, "const vec3 CUBE_FACE_S[6] = vec3[]({});", vecs(&cube::S));
-    let _ = writeln!(s, "const vec3 CUBE_FACE_T[6] = vec3[]({});", vecs(&cube::T));
     s
 }
 

@@ -38,11 +38,14 @@ pub struct DrawOptions {
     pub instancing: bool,
     /// Skip objects outside the view frustum.
     pub cull: bool,
+    /// Skip a shadow map's passes when it already holds what the frame needs (off: every
+    /// frame renders every map, as a scene whose casters move every frame would).
+    pub reuse_shadow_maps: bool,
 }
 
 impl Default for DrawOptions {
     fn default() -> Self {
-        Self { sort: true, instancing: true, cull: true }
+        Self { sort: true, instancing: true, cull: true, reuse_shadow_maps: true }
     }
 }
 

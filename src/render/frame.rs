@@ -184,7 +184,7 @@ impl Renderer {
             let mut render = vec![false; inputs.plan.fits.len()];
             if let Some(m) = maps.as_deref_mut() {
                 for (k, key) in inputs.plan.keys.iter().enumerate() {
-                    render[k] = m.contents[k] != Some(*key);
+                    render[k] = !opts.draw.reuse_shadow_maps || m.contents[k] != Some(*key);
                     m.contents[k] = Some(*key);
                     if render[k] { shadow_maps.0 += 1 } else { shadow_maps.1 += 1 }
                 }

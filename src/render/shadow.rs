@@ -83,7 +83,7 @@ pub(crate) struct SlotUniform {
     /// Per layer: eye space → clip.
     pub view_proj: [Mat4; 6],
     /// Directional: the view depth where each cascade ends; spot: effectively infinite; point:
-    /// the faces' near and far distances.
+    /// the faces' depth constants `a`, `b` (`depth = a + b / z`) and `tan(fov / 2)`.
     pub splits: [f32; 4],
     /// Per layer (the first 4): world size of one texel per unit of clip w.
     pub texel: [f32; 4],
@@ -200,12 +200,26 @@ fn from_rows(r: [DVec4; 4]) -> DMat4 {
 
 /// Face `f` of a point light's cube at `pos`: world → clip with `s = (x/w + 1)/2` along
 /// `cube::S[f]`, `t = (1 − y/w)/2` along `cube::T[f]` (the pass's flipped viewport writes row
-/// `t`), depth 0 at `near` and 1 at `far` along the face's axis.
-pub(crate) fn cube_face(pos: DVec3, f: usize, near: f64, far: f64) -> DMat4 {
+/// `t`), depth 0 at `near` and 1 at `far` along the face's axis. `half` is the tangent of half
+/// the field of view: 1 is the exact 90° face; more adds a guard band around it.
+pub(crate) fn cube_face(pos: DVec3, f: usize, near: f64, far: f64, half: f64) -> DMat4 {
     let (m, s, t) = (cube::AXIS[f].as_dvec3(), cube::S[f].as_dvec3(), cube::T[f].as_dvec3());
     let a = far / (far - near);
     let b = -far * near / (far - near);
-    from_rows([s.extend(0.0), (-t).extend(0.0), (m * a).extend(b), m.extend(0.0)]) * DMat4::from_translation(-pos)
+    let rows = [(s / half).extend(0.0), (-t / half).extend(0.0), (m * a).extend(b), m.extend(0.0)];
+    from_rows(rows) * DMat4::from_translation(-pos)
+}
+
+/// Texels of guard band around each cube face: more than the widest kernel (pcf7's 3 texels,
+/// the Poisson disk's 2.5, plus the bilinear footprint and the normal offset), so no tap of a
+/// point on the face reads past the face's rendered area.
+const CUBE_GUARD_TEXELS: f64 = 6.0;
+
+/// The tangent of half a cube face's field of view for a map of `size` texels: the 90° face
+/// plus the guard band (at most a quarter of the map on tiny maps).
+pub(crate) fn cube_half_extent(size: f64) -> f64 {
+    let guard = CUBE_GUARD_TEXELS.min(size / 8.0);
+    1.0 / (1.0 - 2.0 * guard / size)
 }
 
 /// The nearest and farthest distance from `pos` of the spheres (`near` at least a
@@ -311,13 +325,15 @@ pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
             Light::Point { position, .. } => {
                 let pos = position.as_dvec3();
                 let (near, far) = depth_range(pos, &all);
+                let half = cube_half_extent(size);
                 for (f, face) in FACE_NAMES.iter().enumerate() {
-                    push(f as u32, cube_face(pos, f, near, far), format!("shadow L{slot} face {face}"), &mut u);
+                    let m = cube_face(pos, f, near, far, half);
+                    push(f as u32, m, format!("shadow L{slot} face {face}"), &mut u);
                 }
-                u.texel = [(2.0 / size) as f32; 4];
+                u.texel = [(2.0 * half / size) as f32; 4];
                 u.params[3] = 6.0;
-                // The faces' depth range, for re-expressing a tap's depth on a neighbour face.
-                u.splits = [near as f32, far as f32, f32::MAX, f32::MAX];
+                // What the shader rebuilds a face's projection from (see `cube_face`).
+                u.splits = [(far / (far - near)) as f32, (-far * near / (far - near)) as f32, half as f32, 0.0];
             }
         }
         fits.push(SlotFit { slot, cube, shadow, views, uniform: u });
@@ -492,11 +508,8 @@ impl ShadowMaps {
         let usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED;
         let mut images = Vec::with_capacity(fits.len());
         for f in fits {
-            let desc = if f.cube {
-                ImageDesc::new_cube(SHADOW_FORMAT, f.shadow.size, usage)
-            } else {
-                ImageDesc::new_2d_array(SHADOW_FORMAT, [f.shadow.size; 2], f.layers(), usage)
-            };
+            // Cube faces too are layers of a 2D array (see `cube_half_extent`).
+            let desc = ImageDesc::new_2d_array(SHADOW_FORMAT, [f.shadow.size; 2], f.layers(), usage);
             images.push(ctx.create_image(&format!("shadow map L{}", f.slot), &desc)?);
         }
         let writes =
@@ -555,7 +568,7 @@ mod tests {
         // A direction must land, through face f's matrix, where the cube-map rules put it.
         let pos = DVec3::new(0.5, -1.0, 2.0);
         for f in 0..6 {
-            let m = cube_face(pos, f, 0.1, 10.0);
+            let m = cube_face(pos, f, 0.1, 10.0, 1.0);
             let (axis, s_dir, t_dir) = (cube::AXIS[f].as_dvec3(), cube::S[f].as_dvec3(), cube::T[f].as_dvec3());
             let d = axis * 3.0 + s_dir * 0.6 - t_dir * 1.2;
             let c = m * (pos + d).extend(1.0);

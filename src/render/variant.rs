@@ -12,7 +12,7 @@ use ash::vk;
 use super::constants::{mode, set1};
 use super::uniforms::OBJECT_TRANSFORM_SIZE;
 use crate::scene::{
-    AlphaMode, BumpMode, EnvironmentMode, MAX_LIGHTS, MapKind, Material, Scene, ShadowFilter, SpecularModel,
+    AlphaMode, BumpMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, Scene, ShadowFilter, SpecularModel,
     UvTransform,
 };
 use crate::vk::descriptor::{Binding, BindingKind};
@@ -88,8 +88,11 @@ pub struct VariantKey {
     pub lights: [u8; 3],
     /// No back-face culling (pipeline state).
     pub double_sided: bool,
-    /// Per packed light slot: its shadow filter (`mode::SHADOW_*`), `SHADOW_NONE` for lights
-    /// without a shadow map. Only the filters used are compiled.
+    /// Per packed light slot: its shadow filter (`mode::SHADOW_*`, low 4 bits) and its map's
+    /// layer count less one (high 4 bits: cascades, 1 for a spot light, 6 for a cube);
+    /// `SHADOW_NONE` (0) for lights without a shadow map. Only the filters used are compiled,
+    /// and the layer count is a constant so the shader indexes its matrices statically (a
+    /// per-pixel index into a uniform array is a per-lane gather on lavapipe).
     pub shadows: [u8; MAX_LIGHTS],
 }
 
@@ -107,8 +110,13 @@ pub(crate) fn shadow_mode(f: ShadowFilter) -> u8 {
 /// The shadow filter of each packed light slot (`SHADOW_NONE` where a light casts none).
 pub(crate) fn shadow_modes(scene: &Scene) -> [u8; MAX_LIGHTS] {
     let mut out = [mode::SHADOW_NONE; MAX_LIGHTS];
-    for (slot, _, shadow) in super::shadow::casting_slots(scene) {
-        out[slot] = shadow_mode(shadow.filter);
+    for (slot, light, shadow) in super::shadow::casting_slots(scene) {
+        let layers = match light {
+            Light::Directional { .. } => shadow.cascades.clamp(1, 4) as u8,
+            Light::Spot { .. } => 1,
+            Light::Point { .. } => 6,
+        };
+        out[slot] = shadow_mode(shadow.filter) | (layers - 1) << 4;
     }
     out
 }
@@ -263,7 +271,8 @@ impl VariantKey {
         let mut d = vec![("HAS_SHADOWS".to_string(), (self.has_shadows() as u8).to_string())];
         let (dl, pl) = (self.lights[0] as usize, self.lights[1] as usize);
         for (slot, f) in self.shadows.iter().enumerate() {
-            d.push((format!("SHADOW_FILTER_{slot}"), f.to_string()));
+            d.push((format!("SHADOW_FILTER_{slot}"), (f & 15).to_string()));
+            d.push((format!("SHADOW_LAYERS_{slot}"), ((f >> 4) + 1).to_string()));
             let cube = (dl..dl + pl).contains(&slot);
             d.push((format!("SHADOW_CUBE_{slot}"), (cube as u8).to_string()));
         }

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 
 use lamina::metrics::median;
-use lamina::scene::{MapKind, Scene, builtin};
+use lamina::scene::{Light, MapKind, Scene, ShadowFilter, builtin};
 use lamina::{DrawOptions, Error, Frame, RenderOptions, Renderer, RendererConfig, Shading};
 use serde::Serialize;
 
@@ -22,7 +22,9 @@ pub(crate) struct BenchArgs {
     scene: SceneArgs,
     /// KNOB=V1,V2,…  Knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
     /// (on|off), size (WxH), without (none|diffuse-map|specular-map|normal-map|specular|lights:
-    /// the cost of each feature of the general path), uv (plain|transformed).
+    /// the cost of each feature of the general path), uv (plain|transformed), shadow-size (texels),
+    /// shadow-filter (none|hardware|pcf3|pcf5|pcf7|poisson) (both render every map every
+    /// frame, to time the passes), shadow-reuse (on|off).
     #[arg(long)]
     sweep: Option<String>,
     /// Specialised vs uber-shader vs floor, for every built-in scene (or --scenes).
@@ -63,6 +65,10 @@ struct SweepRow {
     cpu_ratio: f64,
     record_ms: f64,
     draws: u32,
+    /// Median GPU ms of the shadow passes of a frame that renders them (0 without).
+    shadow_ms: f64,
+    /// Median GPU ms of the main pass.
+    main_ms: f64,
 }
 
 #[derive(Serialize)]
@@ -114,6 +120,30 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
         "sort" => o.draw.sort = on_off(knob, v)?,
         "instancing" => o.draw.instancing = on_off(knob, v)?,
         "cull" => o.draw.cull = on_off(knob, v)?,
+        "shadow-reuse" => o.draw.reuse_shadow_maps = on_off(knob, v)?,
+        "shadow-size" | "shadow-filter" => {
+            // Every frame renders its maps, so the passes are measured (not reused).
+            o.draw.reuse_shadow_maps = false;
+            let mut any = false;
+            for (i, light) in scene.lights.iter_mut().enumerate() {
+                let Some(mut s) = light.shadow().copied() else { continue };
+                any = true;
+                if knob == "shadow-size" {
+                    s.size =
+                        v.parse().map_err(|_| Error::invalid("sweep", format!("shadow-size={v}: not a number")))?;
+                } else if v == "none" {
+                    *light = light.with_shadow(None);
+                    continue;
+                } else {
+                    s.filter = ShadowFilter::parse(v)?;
+                }
+                s.validate(i, matches!(light, Light::Directional { .. }))?;
+                *light = light.with_shadow(Some(s));
+            }
+            if !any {
+                return Err(Error::invalid("sweep", format!("{knob}: the scene has no shadow-casting light")));
+            }
+        }
         "size" => {
             let (w, h) = v
                 .split_once('x')
@@ -155,7 +185,10 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
         _ => {
             return Err(Error::invalid(
                 "sweep",
-                format!("unknown knob `{knob}`; known: shading, sort, instancing, cull, size, without, uv"),
+                format!(
+                    "unknown knob `{knob}`; known: shading, sort, instancing, cull, size, without, uv, \
+                     shadow-size, shadow-filter (or none), shadow-reuse"
+                ),
             ));
         }
     }
@@ -178,6 +211,8 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
     let mut cpu = vec![Vec::new(); values.len()];
     let mut draws = vec![0; values.len()];
     let mut record = vec![Vec::new(); values.len()];
+    let mut shadow = vec![Vec::new(); values.len()];
+    let mut main = vec![Vec::new(); values.len()];
     for _ in 0..args.rounds.max(1) {
         for (i, (o, scene)) in cases.iter().enumerate() {
             let f = measure(r, scene, o)?;
@@ -185,6 +220,9 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
             cpu[i].push(f.stats.cpu_ms);
             record[i].push(f.stats.record_ms);
             draws[i] = f.stats.draws;
+            let passes = &f.stats.pass_ms;
+            shadow[i].push(passes.iter().filter(|(k, _)| k.starts_with("shadow")).map(|(_, v)| v).sum::<f64>());
+            main[i].push(passes.get("main").copied().unwrap_or(0.0));
         }
     }
     let (g0, c0) = (median(&gpu[0]), median(&cpu[0]));
@@ -201,18 +239,28 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
                 cpu_ratio: c / c0,
                 record_ms: median(&record[i]),
                 draws: draws[i],
+                shadow_ms: median(&shadow[i]),
+                main_ms: median(&main[i]),
             }
         })
         .collect();
     println!("{} at {}x{}, {knob} sweep, device {}", scene.name, args.width, args.height, r.device_info().name);
     println!(
-        "{:<14} {:>9} {:>9} {:>8} {:>8} {:>10} {:>7}",
-        knob, "gpu_ms", "cpu_ms", "gpu/1st", "cpu/1st", "record_ms", "draws"
+        "{:<14} {:>9} {:>9} {:>8} {:>8} {:>10} {:>7} {:>9} {:>9}",
+        knob, "gpu_ms", "cpu_ms", "gpu/1st", "cpu/1st", "record_ms", "draws", "shadow_ms", "main_ms"
     );
     for row in &rows {
         println!(
-            "{:<14} {:>9.2} {:>9.2} {:>8.3} {:>8.3} {:>10.3} {:>7}",
-            row.value, row.gpu_ms, row.cpu_ms, row.gpu_ratio, row.cpu_ratio, row.record_ms, row.draws
+            "{:<14} {:>9.2} {:>9.2} {:>8.3} {:>8.3} {:>10.3} {:>7} {:>9.2} {:>9.2}",
+            row.value,
+            row.gpu_ms,
+            row.cpu_ms,
+            row.gpu_ratio,
+            row.cpu_ratio,
+            row.record_ms,
+            row.draws,
+            row.shadow_ms,
+            row.main_ms
         );
     }
     if let Some(p) = &args.plot {
