@@ -100,7 +100,7 @@ fn sorting_and_instancing_collapse_many_objects_into_few_draws_and_cull_the_hidd
     let off = r
         .render_offscreen(
             &scene,
-            &RenderOptions::new(128, 96).draw(DrawOptions { sort: false, instancing: false, cull: true }),
+            &RenderOptions::new(128, 96).draw(DrawOptions { sort: false, instancing: false, ..DrawOptions::default() }),
         )
         .unwrap();
     common::assert_clean(&r);
