@@ -61,7 +61,8 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
     vec4 specular_color;  // rgb: k_s factor, a: shininess (alpha without a gloss map)
     vec4 ambient_color;   // rgb: k_a factor, a: index of refraction
     vec4 emission_color;  // rgb: k_e factor, a: alpha cutoff
-    vec4 params;          // x: bump scale, y: environment strength
+    vec4 params;          // x: bump scale, y: environment strength, z + w * texel: height
+    vec4 parallax;        // x: depth scale (uv units), y, z: min and max layers, w: refine steps
     uvec4 flags;          // x: map bits, y: modes (see UBER below)
     UvTransform uv[MAP_COUNT];
 } material;
@@ -75,6 +76,9 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
 #define ENV_MODE int((material.flags.y >> MODE_ENV_SHIFT) & 3u)
 #define NORMAL_GREEN_DOWN ((material.flags.y & (1u << MODE_GREEN_DOWN_BIT)) != 0u)
 #define NORMAL_TWO_CHANNEL ((material.flags.y & (1u << MODE_TWO_CHANNEL_BIT)) != 0u)
+#define PARALLAX_MODE int((material.flags.y >> MODE_PARALLAX_SHIFT) & 7u)
+#define PARALLAX_SHADOW ((material.flags.y & (1u << MODE_PARALLAX_SHADOW_BIT)) != 0u)
+#define PARALLAX_CLIP ((material.flags.y & (1u << MODE_PARALLAX_CLIP_BIT)) != 0u)
 #define NUM_DIRECTIONAL int(frame.light_counts.x)
 #define NUM_POINT int(frame.light_counts.y)
 #define NUM_SPOT int(frame.light_counts.z)

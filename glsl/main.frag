@@ -54,6 +54,13 @@ layout(location = 8) flat in float v_receives_shadows;   // 1: the object receiv
 
 #include "surface.glsl"
 
+// Parallax mapping needs the height map and the tangent frame; PARALLAX_MODE says whether
+// this material uses it (a constant, or the uber-shader's per-material flag).
+#define PARALLAX_ON (HAS_BUMP_MAP && HAS_TANGENTS)
+#if PARALLAX_ON
+#include "parallax.glsl"
+#endif
+
 // The shading normal: geometric, then the tangent-space or the object-space map (validation
 // allows one of the two), then the bump map as detail on top (MTL files often carry both
 // `norm` and `bump`); all in the front face's frame.
@@ -77,7 +84,10 @@ vec3 shading_normal(vec3 n) {
     }
 #endif
 #if HAS_BUMP_MAP
-    if (enabled(MAP_BUMP)) {
+    // With parallax and a normal map, the height map only moves the lookup: the normal map
+    // alone gives the normal (no relief twice). Without a normal map it gives both.
+    bool height_for_parallax_only = PARALLAX_MODE != PARALLAX_NONE && HAS_NORMAL_MAP == 1 && enabled(MAP_NORMAL);
+    if (enabled(MAP_BUMP) && !height_for_parallax_only) {
         float k = material.params.x;
         if (BUMP_MODE == BUMP_SURFACE_GRADIENT) {
             n = bump_surface_gradient(bump_map, uv_for(MAP_BUMP), k, v_world, n);
@@ -114,6 +124,30 @@ vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
 
 void main() {
     vec3 n = normalize(v_normal);
+    surface_uv0 = v_uv;
+    bool clipped = false;      // parallax left the uv square [0, 1]^2 (PARALLAX_CLIP)
+    float parallax_d = 0.0;    // the hit's depth below the surface, uv units
+#if PARALLAX_ON
+    // Parallax: move the base uv to where the view ray meets the height field. Derivatives
+    // and the frame are taken here, in uniform control flow.
+    vec3 p_t = normalize(v_tangent.xyz);
+    vec3 p_b = bitangent(n, p_t, v_tangent.w);
+    vec2 p_dx = dFdx(parallax_map_uv(v_uv));
+    vec2 p_dy = dFdy(parallax_map_uv(v_uv));
+    bool parallax = PARALLAX_MODE != PARALLAX_NONE && enabled(MAP_BUMP) && gl_FrontFacing;
+    if (parallax) {
+        vec3 to_eye = normalize(-v_world);
+        vec3 v_ts = vec3(dot(to_eye, p_t), dot(to_eye, p_b), dot(to_eye, n));
+        vec3 hit = parallax_hit(v_uv, v_ts, PARALLAX_MODE, p_dx, p_dy);
+        surface_uv0 = hit.xy;
+        parallax_d = hit.z;
+        clipped = PARALLAX_CLIP && (any(lessThan(hit.xy, vec2(0.0))) || any(greaterThan(hit.xy, vec2(1.0))));
+    }
+#define PARALLAX_LIGHT(l) (parallax && PARALLAX_SHADOW \
+    ? parallax_self_shadow(surface_uv0, parallax_d, vec3(dot(l, p_t), dot(l, p_b), dot(l, n)), p_dx, p_dy) : 1.0)
+#else
+#define PARALLAX_LIGHT(l) 1.0
+#endif
 #if HAS_SHADOWS
     // Taken here, in uniform control flow: the triangle's own plane (the shadow lookups'
     // normal offset and receiver plane), facing the side the interpolated normal is on.
@@ -127,7 +161,7 @@ void main() {
     float opacity = surface_opacity(albedo);
     // The alpha test is decided here but carried out last: derivatives (implicit mip selection,
     // the surface-gradient bump) need every pixel of a 2x2 quad alive until they are taken.
-    bool masked_out = ALPHA_MODE == ALPHA_MASK && opacity < material.emission_color.a;
+    bool masked_out = (ALPHA_MODE == ALPHA_MASK && opacity < material.emission_color.a) || clipped;
 
     n = shading_normal(n);
 #if DOUBLE_SIDED
@@ -170,7 +204,7 @@ void main() {
     for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
         Light light = frame.lights[i];
         vec3 l = -light.direction.xyz;
-        float vis = VISIBILITY(i);
+        float vis = VISIBILITY(i) * PARALLAX_LIGHT(l);
         diffuse += vis * lambert(n, l, kd, light.diffuse.rgb);
         specular += vis * specular_term(n, l, v, ks, alpha, light.specular.rgb);
     }
@@ -183,7 +217,7 @@ void main() {
         if (i >= NUM_DIRECTIONAL + NUM_POINT) {
             g *= spot_cone(light.direction.xyz, l, light.cone.xy);
         }
-        g *= VISIBILITY(i);
+        g *= VISIBILITY(i) * PARALLAX_LIGHT(l);
         diffuse += g * lambert(n, l, kd, light.diffuse.rgb);
         specular += g * specular_term(n, l, v, ks, alpha, light.specular.rgb);
     }
@@ -208,5 +242,10 @@ void main() {
         discard;
     }
     float out_alpha = ALPHA_MODE == ALPHA_BLEND ? opacity : 1.0;
+#if DEBUG_PARALLAX_UV
+    // Test hook (RenderOptions::debug_parallax_uv): the base uv the maps were read at and the
+    // parallax hit's depth, for comparison with the exact ray–height-field hit.
+    color = vec3(surface_uv0, parallax_d);
+#endif
     write_output(vec4(color, out_alpha));
 }

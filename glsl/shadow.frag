@@ -14,6 +14,7 @@ layout(location = 4) in vec2 v_uv1;
 #include "surface.glsl"
 
 void main() {
+    surface_uv0 = v_uv;
     vec3 albedo;
     if (surface_opacity(albedo) < material.emission_color.a) {
         discard;

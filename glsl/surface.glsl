@@ -1,19 +1,23 @@
 // What the main pass and the shadow pass both read of a surface: where each map is sampled,
 // and the opacity. Included after the stage declares its v_uv (and v_uv1 with HAS_UV1).
 
+// The base uv (set 0) every map on uv set 0 starts from: v_uv, or where parallax mapping
+// found the view ray's hit (main.frag sets it before any map is read).
+vec2 surface_uv0;
+
 // The uv map `kind` is sampled at. A map on uv set 0 with the identity transform (bit
-// `kind` of PLAIN_UV_MASK, a constant of the variant) reads v_uv as it is; `kind` is a
-// constant at every call, so the test folds away.
+// `kind` of PLAIN_UV_MASK, a constant of the variant) reads the base uv as it is; `kind` is
+// a constant at every call, so the test folds away.
 vec2 uv_for(int kind) {
 #ifndef UBER
     if ((PLAIN_UV_MASK & (1u << kind)) != 0u) {
-        return v_uv;
+        return surface_uv0;
     }
 #endif
 #if HAS_UV1
-    return map_uv(kind, v_uv, v_uv1);
+    return map_uv(kind, surface_uv0, v_uv1);
 #else
-    return map_uv(kind, v_uv, v_uv);
+    return map_uv(kind, surface_uv0, surface_uv0);
 #endif
 }
 

@@ -699,3 +699,79 @@ fn scene_without_camera_frames_its_objects() {
     assert!(scene.camera.target.abs_diff_eq(Vec3::new(5.0, 0.0, 0.0), 1e-5));
     assert!(scene.lights.is_empty());
 }
+
+#[test]
+fn parallax_and_depth_maps_load_from_scene_and_mtl_files() {
+    let dir = temp_dir("parallax_keys");
+    png(&dir, "height.png", [128, 128, 128, 255]);
+    png(&dir, "normal.png", [128, 128, 255, 255]);
+    let scene = write(
+        &dir,
+        "s.toml",
+        r#"
+[materials.wall]
+parallax = { mode = "relief", scale = 0.08, min_layers = 4, max_layers = 64, refine = 8, self_shadow = true, clip = true }
+[materials.wall.maps.bump]
+file = "height.png"
+depth = true
+[materials.wall.maps.normal]
+file = "normal.png"
+[materials.plain]
+parallax = {}
+[materials.plain.maps.bump]
+file = "height.png"
+
+[[objects]]
+shape = "quad"
+material = "wall"
+[[objects]]
+shape = "quad"
+material = "plain"
+"#,
+    );
+    let s = load_scene(&scene, &opts()).unwrap();
+    let wall = material(&s.materials, "wall");
+    let want = lamina::scene::Parallax {
+        mode: lamina::scene::ParallaxMode::Relief,
+        scale: 0.08,
+        min_layers: 4,
+        max_layers: 64,
+        refine: 8,
+        self_shadow: true,
+        clip: true,
+    };
+    assert_eq!(wall.parallax, Some(want));
+    assert!(wall.map(MapKind::Bump).unwrap().depth);
+    let plain = material(&s.materials, "plain");
+    assert_eq!(plain.parallax, Some(lamina::scene::Parallax::default()));
+    assert!(!plain.map(MapKind::Bump).unwrap().depth);
+
+    for (bad, says) in [
+        ("parallax = { mode = \"deep\" }\n[materials.m.maps.bump]\nfile = \"height.png\"", "deep"),
+        ("parallax = { scale = 2.0 }\n[materials.m.maps.bump]\nfile = \"height.png\"", "scale 2"),
+        ("parallax = { min_layers = 40, max_layers = 8 }\n[materials.m.maps.bump]\nfile = \"height.png\"", "layers"),
+        ("parallax = {}", "needs a height (bump) map"),
+        ("[materials.m.maps.normal]\nfile = \"normal.png\"\ndepth = true", "`depth` applies to the bump"),
+    ] {
+        let path = write(
+            &dir,
+            "bad.toml",
+            &format!("[materials.m]\n{bad}\n[[objects]]\nshape = \"quad\"\nmaterial = \"m\"\n"),
+        );
+        let e = err(load_scene(&path, &opts()));
+        assert!(e.contains("bad.toml") && e.contains(says), "{says}: {e}");
+    }
+
+    // MTL: `bump -depth on` marks a depth map; `-depth` elsewhere is an error naming the line.
+    write(&dir, "d.mtl", "newmtl d\nbump -depth on height.png\n");
+    let obj = write(
+        &dir,
+        "d.obj",
+        "mtllib d.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl d\nf 1/1 2/2 3/3\n",
+    );
+    let s = load_obj(&obj, &opts()).unwrap();
+    assert!(material(&s.materials, "d").map(MapKind::Bump).unwrap().depth);
+    write(&dir, "d.mtl", "newmtl d\nmap_Kd -depth on height.png\n");
+    let e = err(load_obj(&obj, &opts()));
+    assert!(e.contains("d.mtl:2") && e.contains("-depth"), "{e}");
+}

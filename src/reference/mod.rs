@@ -13,6 +13,7 @@
 //! bias and filter are the GPU's approximations of this visibility; the reference has none.
 
 mod bvh;
+pub mod parallax;
 
 use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
 
@@ -249,11 +250,13 @@ pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint, visibility: &dyn Fn(
 }
 
 /// Why the reference cannot evaluate `scene`, if it cannot (it covers the local shading
-/// model; bump mapping, environment maps and blending are the GPU's alone for now).
+/// model and parallax; bump mapping — a height map giving the normal —, environment maps and
+/// blending are the GPU's alone for now).
 pub fn unsupported(scene: &Scene) -> Option<String> {
     scene.materials.iter().find_map(|m| {
-        let why = if m.map(MapKind::Bump).is_some() {
-            "bump maps"
+        let height_only_moves_the_lookup = m.parallax().is_some() && m.map(MapKind::Normal).is_some();
+        let why = if m.map(MapKind::Bump).is_some() && !height_only_moves_the_lookup {
+            "bump maps (a height map that gives the normal)"
         } else if m.environment.is_some() {
             "environment reflection or refraction"
         } else if m.alpha_mode == AlphaMode::Blend {
@@ -264,6 +267,10 @@ pub fn unsupported(scene: &Scene) -> Option<String> {
         Some(format!("the reference does not evaluate {why} (material `{}`)", m.name))
     })
 }
+
+/// A parallax hit kept for self-shadowing: the depth field, the tangent frame (T, B, N) and
+/// the hit's depth.
+type Relief<'a> = (Box<dyn Fn(DVec2) -> f64 + 'a>, [DVec3; 3], f64);
 
 fn shade_hit(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, hit: &Hit, origin: DVec3, dir: DVec3) -> (DVec3, f64) {
     let tri = &tris[hit.tri];
@@ -276,7 +283,7 @@ fn shade_hit(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, hit: &Hit, origin: DVe
     if m.double_sided && normal.dot(dir) > 0.0 {
         normal = -normal;
     }
-    let p = SurfacePoint {
+    let mut p = SurfacePoint {
         position: origin + dir * hit.t,
         normal,
         tangent,
@@ -284,7 +291,35 @@ fn shade_hit(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, hit: &Hit, origin: DVe
         uv1: mix2(&tri.uv1),
         normal_matrix: tri.normal_matrix,
     };
+    // Parallax (front faces, as on the GPU): the exact hit of the view ray and the height field
+    // moves every uv-set-0 lookup; its depth is kept for self-shadowing.
+    let front = normal.dot(dir) < 0.0;
+    let mut relief: Option<Relief<'_>> = None;
+    if let (Some(px), Some(height_map), true) = (m.parallax(), m.map(MapKind::Bump), front) {
+        let scale = f64::from(px.scale);
+        let (h0, h1) = if height_map.depth { (1.0, -1.0) } else { (0.0, 1.0) };
+        let t = height_map.transform;
+        let depth = move |uv: DVec2| {
+            let uv = uv * t.scale.as_dvec2() + t.offset.as_dvec2();
+            scale * (1.0 - (h0 + h1 * sample_map(height_map, uv).x))
+        };
+        let n = normal.normalize();
+        let tt = tangent.truncate().normalize();
+        let b = tangent.w * n.cross(tt);
+        let to_ts = move |w: DVec3| DVec3::new(w.dot(tt), w.dot(b), w.dot(n));
+        let (uv, d) = parallax::hit(&depth, p.uv0, to_ts(-dir), scale);
+        p.uv0 = uv;
+        if px.self_shadow {
+            relief = Some((Box::new(depth), [tt, b, n], d));
+        }
+    }
     let visibility = |i: usize, l: DVec3| {
+        if let Some((depth, [t, b, n], d)) = &relief {
+            let l_ts = DVec3::new(l.dot(*t), l.dot(*b), l.dot(*n));
+            if parallax::shadowed(depth.as_ref(), p.uv0, *d, l_ts) {
+                return 0.0;
+            }
+        }
         let light = &scene.lights[i];
         if !tri.receives || light.shadow().is_none() {
             return 1.0;

@@ -120,8 +120,18 @@ pub(crate) mod mode {
     pub const SHADOW_PCF7: u8 = 4;
     /// A rotated 16-tap Poisson disk.
     pub const SHADOW_POISSON: u8 = 5;
+    /// No parallax.
+    pub const PARALLAX_NONE: u8 = 0;
+    /// Offset mapping with offset limiting.
+    pub const PARALLAX_OFFSET: u8 = 1;
+    /// Steep parallax (layered march).
+    pub const PARALLAX_STEEP: u8 = 2;
+    /// Parallax occlusion mapping (march + secant refinement).
+    pub const PARALLAX_OCCLUSION: u8 = 3;
+    /// Relief mapping (march + binary refinement).
+    pub const PARALLAX_RELIEF: u8 = 4;
     /// Every mode value with its GLSL name.
-    pub const ALL: [(&str, u8); 16] = [
+    pub const ALL: [(&str, u8); 21] = [
         ("BUMP_TEXEL", BUMP_TEXEL),
         ("BUMP_SURFACE_GRADIENT", BUMP_SURFACE_GRADIENT),
         ("SPECULAR_PHONG", SPECULAR_PHONG),
@@ -138,6 +148,11 @@ pub(crate) mod mode {
         ("SHADOW_PCF5", SHADOW_PCF5),
         ("SHADOW_PCF7", SHADOW_PCF7),
         ("SHADOW_POISSON", SHADOW_POISSON),
+        ("PARALLAX_NONE", PARALLAX_NONE),
+        ("PARALLAX_OFFSET", PARALLAX_OFFSET),
+        ("PARALLAX_STEEP", PARALLAX_STEEP),
+        ("PARALLAX_OCCLUSION", PARALLAX_OCCLUSION),
+        ("PARALLAX_RELIEF", PARALLAX_RELIEF),
     ];
 }
 
@@ -155,14 +170,23 @@ pub(crate) mod mode_bits {
     pub const GREEN_DOWN_BIT: u32 = 8;
     /// Two-channel normal map, 1 bit.
     pub const TWO_CHANNEL_BIT: u32 = 9;
+    /// Parallax mode, 3 bits.
+    pub const PARALLAX_SHIFT: u32 = 10;
+    /// Parallax self-shadowing, 1 bit.
+    pub const PARALLAX_SHADOW_BIT: u32 = 13;
+    /// Parallax uv clipping, 1 bit.
+    pub const PARALLAX_CLIP_BIT: u32 = 14;
     /// Every field with its GLSL name.
-    pub const ALL: [(&str, u32); 6] = [
+    pub const ALL: [(&str, u32); 9] = [
         ("MODE_BUMP_SHIFT", BUMP_SHIFT),
         ("MODE_SPECULAR_SHIFT", SPECULAR_SHIFT),
         ("MODE_ALPHA_SHIFT", ALPHA_SHIFT),
         ("MODE_ENV_SHIFT", ENV_SHIFT),
         ("MODE_GREEN_DOWN_BIT", GREEN_DOWN_BIT),
         ("MODE_TWO_CHANNEL_BIT", TWO_CHANNEL_BIT),
+        ("MODE_PARALLAX_SHIFT", PARALLAX_SHIFT),
+        ("MODE_PARALLAX_SHADOW_BIT", PARALLAX_SHADOW_BIT),
+        ("MODE_PARALLAX_CLIP_BIT", PARALLAX_CLIP_BIT),
     ];
 }
 

@@ -191,7 +191,8 @@ impl Renderer {
             }
             let t_record = thread_cpu_ms();
             let last = i + 1 == total;
-            let outputs = Outputs { linear: last, inject_nan: opts.debug_inject_nan };
+            let outputs =
+                Outputs { linear: last, inject_nan: opts.debug_inject_nan, parallax_uv: opts.debug_parallax_uv };
             let mut enc = Encoder::new(&self.ctx, "frame")?;
             let labels = self.record_frame(&mut enc, f, inputs, maps.as_deref(), &render, outputs);
             if last {

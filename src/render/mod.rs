@@ -90,6 +90,11 @@ pub struct RenderOptions {
     /// Test hook: every fragment in the 4 leftmost pixel columns writes NaN, so a test can
     /// prove that `nonfinite_pixels` counts what the shaders produce.
     pub debug_inject_nan: bool,
+    /// Test hook: the colour of every general-path fragment is the base uv its maps were
+    /// read at (after parallax) and the parallax hit's depth below the surface, written
+    /// exactly to the float image (`Frame::linear`), to measure parallax against the exact
+    /// ray–height-field hit.
+    pub debug_parallax_uv: bool,
 }
 
 impl RenderOptions {
@@ -103,6 +108,7 @@ impl RenderOptions {
             shading: Shading::Specialized,
             draw: DrawOptions::default(),
             debug_inject_nan: false,
+            debug_parallax_uv: false,
         }
     }
     /// Sets the timed frame count.
@@ -283,9 +289,9 @@ impl Renderer {
         let view_proj = scene.camera.projection(aspect) * scene.camera.view();
         let list = draws::build(scene, &prepared.gpu, &view_proj, opts.draw);
         // Timed frames write the colour target only; the frame read back also the float copy.
-        let nan = opts.debug_inject_nan;
-        let read_back = Outputs { linear: true, inject_nan: nan };
-        let timed = Outputs { linear: false, inject_nan: nan };
+        let (nan, parallax_uv) = (opts.debug_inject_nan, opts.debug_parallax_uv);
+        let read_back = Outputs { linear: true, inject_nan: nan, parallax_uv };
+        let timed = Outputs { linear: false, inject_nan: nan, parallax_uv };
         let outputs: &[Outputs] = if opts.frames + opts.warmup > 1 { &[timed, read_back] } else { &[read_back] };
         self.prepare_pipelines(scene, &prepared.gpu, &list, outputs)?;
         let phases = stats::Phases {

@@ -13,6 +13,7 @@ pub static EMBEDDED: &[(&str, &str)] = &[
     ("environment.glsl", include_str!("../../glsl/environment.glsl")),
     ("output.glsl", include_str!("../../glsl/output.glsl")),
     ("surface.glsl", include_str!("../../glsl/surface.glsl")),
+    ("parallax.glsl", include_str!("../../glsl/parallax.glsl")),
     ("shadow.glsl", include_str!("../../glsl/shadow.glsl")),
     ("shadow.vert", include_str!("../../glsl/shadow.vert")),
     ("shadow.frag", include_str!("../../glsl/shadow.frag")),

@@ -26,6 +26,8 @@ pub(crate) struct Outputs {
     pub linear: bool,
     /// `RenderOptions::debug_inject_nan`: fragments of the 4 leftmost pixel columns write NaN.
     pub inject_nan: bool,
+    /// `RenderOptions::debug_parallax_uv`: the colour is the parallax hit (uv, depth).
+    pub parallax_uv: bool,
 }
 
 impl Outputs {
@@ -34,11 +36,13 @@ impl Outputs {
         if self.linear { &[COLOR_FORMAT, LINEAR_FORMAT] } else { &[COLOR_FORMAT] }
     }
 
-    /// The `LINEAR_OUTPUT` and `DEBUG_INJECT_NAN` defines of `output.glsl`.
-    pub fn defines(self) -> [(String, String); 2] {
+    /// The `LINEAR_OUTPUT`, `DEBUG_INJECT_NAN` (`output.glsl`) and `DEBUG_PARALLAX_UV`
+    /// (`main.frag`) defines.
+    pub fn defines(self) -> [(String, String); 3] {
         [
             ("LINEAR_OUTPUT".into(), (self.linear as u8).to_string()),
             ("DEBUG_INJECT_NAN".into(), (self.inject_nan as u8).to_string()),
+            ("DEBUG_PARALLAX_UV".into(), (self.parallax_uv as u8).to_string()),
         ]
     }
 }

@@ -24,7 +24,7 @@ const LIGHT_SIZE: usize = 6 * 16;
 pub const FRAME_UNIFORMS_SIZE: usize =
     2 * 64 + 2 * 16 + MAX_LIGHTS * LIGHT_SIZE + 16 + MAX_LIGHTS * super::shadow::SLOT_UNIFORM_SIZE;
 /// Size of `MaterialUniforms`: 6 vec4 + one 2-vec4 uv transform per map kind.
-pub const MATERIAL_UNIFORMS_SIZE: usize = 6 * 16 + MapKind::COUNT * 32;
+pub const MATERIAL_UNIFORMS_SIZE: usize = 7 * 16 + MapKind::COUNT * 32;
 /// Size of one element of the per-instance object stream: 2 column-major mat4 (model, and
 /// normal matrix with the mirror sign in [3][3]).
 pub const OBJECT_TRANSFORM_SIZE: usize = 2 * 64;
@@ -124,6 +124,9 @@ pub fn mode_bits(m: &Material) -> u32 {
         | u32::from(env_mode(m)) << mode_bits::ENV_SHIFT
         | u32::from(m.normal_green_down) << mode_bits::GREEN_DOWN_BIT
         | u32::from(m.normal_two_channel) << mode_bits::TWO_CHANNEL_BIT
+        | u32::from(super::variant::parallax_mode(m)) << mode_bits::PARALLAX_SHIFT
+        | u32::from(m.parallax().is_some_and(|p| p.self_shadow)) << mode_bits::PARALLAX_SHADOW_BIT
+        | u32::from(m.parallax().is_some_and(|p| p.clip)) << mode_bits::PARALLAX_CLIP_BIT
 }
 
 /// `MaterialUniforms` for `m`.
@@ -136,7 +139,13 @@ pub fn material_uniforms(m: &Material) -> Vec<u8> {
     let map_bits = MapKind::ALL.iter().filter(|k| m.map(**k).is_some()).fold(0u32, |b, k| b | 1 << *k as u32);
     let mut w = Words::default();
     w.v4(m.diffuse_color, m.opacity).v4(m.specular_color, m.shininess).v4(m.ambient_color, m.ior);
-    w.v4(m.emission_color, cutoff).f(&[m.bump_scale, strength, 0.0, 0.0]);
+    // A depth map (bright = deep) is a height map read as 1 − texel: height = z + w · texel,
+    // and its slopes (the bump term) change sign.
+    let depth = m.map(MapKind::Bump).is_some_and(|b| b.depth);
+    let (h0, h1) = if depth { (1.0, -1.0) } else { (0.0, 1.0) };
+    w.v4(m.emission_color, cutoff).f(&[m.bump_scale * h1, strength, h0, h1]);
+    let p = m.parallax().copied().unwrap_or_default();
+    w.f(&[p.scale, p.min_layers as f32, p.max_layers as f32, p.refine as f32]);
     w.u(&[map_bits, mode_bits(m), 0, 0]);
     for k in MapKind::ALL {
         let (t, set) = m.map(k).map_or((Default::default(), 0), |map| (map.transform, map.uv_set));

@@ -12,8 +12,8 @@ use ash::vk;
 use super::constants::{mode, set1};
 use super::uniforms::OBJECT_TRANSFORM_SIZE;
 use crate::scene::{
-    AlphaMode, BumpMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, Scene, ShadowFilter, SpecularModel,
-    UvTransform,
+    AlphaMode, BumpMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, ParallaxMode, Scene, ShadowFilter,
+    SpecularModel, UvTransform,
 };
 use crate::vk::descriptor::{Binding, BindingKind};
 use crate::vk::pipeline::VertexStream;
@@ -88,6 +88,12 @@ pub struct VariantKey {
     pub lights: [u8; 3],
     /// No back-face culling (pipeline state).
     pub double_sided: bool,
+    /// Parallax mode (`mode::PARALLAX_*`; `PARALLAX_NONE` without).
+    pub parallax: u8,
+    /// Parallax self-shadowing.
+    pub parallax_shadow: bool,
+    /// Parallax uv clipping (discard outside [0, 1]²).
+    pub parallax_clip: bool,
     /// Per packed light slot: its shadow filter (`mode::SHADOW_*`, low 4 bits) and its map's
     /// layer count less one (high 4 bits: cascades, 1 for a spot light, 6 for a cube);
     /// `SHADOW_NONE` (0) for lights without a shadow map. Only the filters used are compiled,
@@ -125,6 +131,17 @@ pub(crate) fn shadow_modes(scene: &Scene) -> [u8; MAX_LIGHTS] {
 pub(crate) fn unit_factors(m: &Material) -> u8 {
     let one = |c: glam::Vec3| c == glam::Vec3::ONE;
     u8::from(one(m.diffuse_color)) | u8::from(one(m.specular_color)) << 1 | u8::from(one(m.ambient_color)) << 2
+}
+
+/// The parallax mode value of `m` (see [`mode`]).
+pub(crate) fn parallax_mode(m: &Material) -> u8 {
+    match m.parallax().map(|p| p.mode) {
+        None => mode::PARALLAX_NONE,
+        Some(ParallaxMode::Offset) => mode::PARALLAX_OFFSET,
+        Some(ParallaxMode::Steep) => mode::PARALLAX_STEEP,
+        Some(ParallaxMode::Occlusion) => mode::PARALLAX_OCCLUSION,
+        Some(ParallaxMode::Relief) => mode::PARALLAX_RELIEF,
+    }
 }
 
 /// The bump mode value of `m` (see [`mode`]).
@@ -227,6 +244,9 @@ impl VariantKey {
             has_environment: full && has_environment && m.environment.is_some(),
             lights: if full { light_counts(scene) } else { [0; 3] },
             double_sided: m.double_sided,
+            parallax: if full { parallax_mode(m) } else { mode::PARALLAX_NONE },
+            parallax_shadow: full && m.parallax().is_some_and(|p| p.self_shadow),
+            parallax_clip: full && m.parallax().is_some_and(|p| p.clip),
             shadows: if full { shadow_modes(scene) } else { [mode::SHADOW_NONE; MAX_LIGHTS] },
         }
     }
@@ -251,6 +271,9 @@ impl VariantKey {
             has_environment,
             lights: [0; 3],
             double_sided: false,
+            parallax: 0,
+            parallax_shadow: false,
+            parallax_clip: false,
             shadows: [mode::SHADOW_NONE; MAX_LIGHTS],
         }
     }
@@ -315,6 +338,12 @@ impl VariantKey {
             (self.env == mode::ENV_REFRACT, "refract"),
             (self.double_sided, "double-sided"),
             (self.has_shadows(), "shadows"),
+            (self.parallax == mode::PARALLAX_OFFSET, "parallax-offset"),
+            (self.parallax == mode::PARALLAX_STEEP, "parallax-steep"),
+            (self.parallax == mode::PARALLAX_OCCLUSION, "parallax-occlusion"),
+            (self.parallax == mode::PARALLAX_RELIEF, "parallax-relief"),
+            (self.parallax_shadow, "self-shadow"),
+            (self.parallax_clip, "uv-clip"),
         ];
         for (on, name) in flags {
             if on {
@@ -361,6 +390,9 @@ impl VariantKey {
         d.push(("SPECULAR_MODEL".into(), self.specular.to_string()));
         d.push(("ALPHA_MODE".into(), self.alpha.to_string()));
         d.push(("ENV_MODE".into(), self.env.to_string()));
+        d.push(("PARALLAX_MODE".into(), self.parallax.to_string()));
+        d.push(("PARALLAX_SHADOW".into(), self.parallax_shadow.to_string()));
+        d.push(("PARALLAX_CLIP".into(), self.parallax_clip.to_string()));
         let [dl, pl, sl] = self.lights;
         d.push(("NUM_DIRECTIONAL".into(), dl.to_string()));
         d.push(("NUM_POINT".into(), pl.to_string()));

@@ -171,12 +171,22 @@ pub struct TextureMap {
     pub transform: UvTransform,
     /// Which uv set to read: 0, or 1 (light maps default to 1).
     pub uv_set: u8,
+    /// For a height (bump) map: the texels are depths (bright = deep, the convention of most
+    /// published parallax textures) rather than heights (bright = high, the default).
+    pub depth: bool,
 }
 
 impl TextureMap {
     /// A map with default sampling (repeat, mipmapped, identity transform, uv set 0).
     pub fn new(texture: Arc<Texture>) -> Self {
-        Self { texture, wrap: Wrap::Repeat, filter: Filter::Mipmapped, transform: UvTransform::default(), uv_set: 0 }
+        Self {
+            texture,
+            wrap: Wrap::Repeat,
+            filter: Filter::Mipmapped,
+            transform: UvTransform::default(),
+            uv_set: 0,
+            depth: false,
+        }
     }
 
     /// Sets the wrap mode.
@@ -224,6 +234,104 @@ pub enum BumpMode {
     /// Screen-space derivatives of position and height (Mikkelsen's surface gradient): no
     /// tangents needed.
     SurfaceGradient,
+}
+
+/// How the parallax step finds where the view ray meets the height field.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum ParallaxMode {
+    /// One lookup: the uv moves by the height at the entry point along the view direction's
+    /// tangent-plane part, not divided by its normal part ("offset limiting", Welsh 2004), so
+    /// the offset stays bounded at grazing angles.
+    Offset,
+    /// Steep parallax: march down in layers, take the first layer below the surface.
+    Steep,
+    /// Parallax occlusion mapping: the march, then secant (regula falsi) refinement of the
+    /// crossing between the last two layers.
+    #[default]
+    Occlusion,
+    /// Relief mapping: the march, then binary-search refinement of the crossing.
+    Relief,
+}
+
+impl ParallaxMode {
+    /// Every mode with its scene-file name.
+    pub const ALL: [(ParallaxMode, &'static str); 4] = [
+        (ParallaxMode::Offset, "offset"),
+        (ParallaxMode::Steep, "steep"),
+        (ParallaxMode::Occlusion, "occlusion"),
+        (ParallaxMode::Relief, "relief"),
+    ];
+
+    /// The scene-file name.
+    pub fn name(self) -> &'static str {
+        Self::ALL.iter().find(|(m, _)| *m == self).map_or("?", |(_, n)| n)
+    }
+
+    /// Parses a scene-file name.
+    pub fn parse(s: &str) -> crate::Result<Self> {
+        Self::ALL.iter().find(|(_, n)| *n == s).map(|(m, _)| *m).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|(_, n)| *n).collect();
+            crate::Error::invalid("parallax mode", format!("`{s}`; expected one of {}", names.join(", ")))
+        })
+    }
+}
+
+/// Parallax mapping from the material's height (bump) map: the lookup uv of every map on uv
+/// set 0 moves to where the view ray meets the height field below the surface.
+///
+/// The height field lives in the surface's tangent frame with uv as its horizontal units: a
+/// texel of height `h` lies `scale · (1 − h)` below the surface (`scale · h` for a depth map),
+/// so `scale` is the deepest point's depth in uv units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Parallax {
+    /// How the hit is found.
+    pub mode: ParallaxMode,
+    /// Depth of the deepest point, in uv units (0 < scale ≤ 0.5).
+    pub scale: f32,
+    /// Layers of the march seen head-on ...
+    pub min_layers: u32,
+    /// ... and at grazing angles (the count blends with the view angle's cosine); 1..=256.
+    pub max_layers: u32,
+    /// Refinement steps after the march (secant for occlusion, bisection for relief); 0..=16.
+    pub refine: u32,
+    /// Soft self-shadowing: each light is occluded by the height field between the hit and it.
+    pub self_shadow: bool,
+    /// Discard fragments whose displaced uv leaves [0, 1]² (silhouettes of parallax quads whose
+    /// uvs span [0, 1]; tile through the map's uv transform).
+    pub clip: bool,
+}
+
+impl Default for Parallax {
+    fn default() -> Self {
+        Self {
+            mode: ParallaxMode::Occlusion,
+            scale: 0.05,
+            min_layers: 8,
+            max_layers: 32,
+            refine: 5,
+            self_shadow: false,
+            clip: false,
+        }
+    }
+}
+
+impl Parallax {
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.scale.is_finite() && self.scale > 0.0 && self.scale <= 0.5) {
+            return Err(format!("parallax scale {} must be in (0, 0.5]", self.scale));
+        }
+        if !(1..=256).contains(&self.min_layers) || !(self.min_layers..=256).contains(&self.max_layers) {
+            return Err(format!(
+                "parallax layers {}..{} must satisfy 1 <= min_layers <= max_layers <= 256",
+                self.min_layers, self.max_layers
+            ));
+        }
+        if self.refine > 16 {
+            return Err(format!("parallax refine {} must be at most 16", self.refine));
+        }
+        Ok(())
+    }
 }
 
 /// How opacity is used.
@@ -295,6 +403,8 @@ pub struct Material {
     pub environment: Option<EnvironmentMode>,
     /// Render both faces (no back-face culling).
     pub double_sided: bool,
+    /// Parallax mapping from the height (bump) map, if any.
+    pub parallax: Option<Parallax>,
 }
 
 impl Default for Material {
@@ -317,6 +427,7 @@ impl Default for Material {
             bump_scale: 1.0,
             environment: None,
             double_sided: false,
+            parallax: None,
         }
     }
 }
@@ -344,11 +455,17 @@ impl Material {
         self
     }
 
-    /// Whether shading needs per-vertex tangents: a tangent-space normal map, or a bump map
-    /// in texel-difference mode.
+    /// Whether shading needs per-vertex tangents: a tangent-space normal map, a bump map in
+    /// texel-difference mode, or parallax (the view ray is marched in the tangent frame).
     pub fn needs_tangents(&self) -> bool {
         self.map(MapKind::Normal).is_some()
             || (self.map(MapKind::Bump).is_some() && self.bump_mode == BumpMode::TexelDifferences)
+            || self.parallax.is_some()
+    }
+
+    /// The parallax settings when they apply (a height map is present).
+    pub fn parallax(&self) -> Option<&Parallax> {
+        self.parallax.as_ref().filter(|_| self.map(MapKind::Bump).is_some())
     }
 
     /// Whether any map reads uv set 1.
@@ -385,8 +502,15 @@ impl Material {
         }
         // The tangent frame follows uv set 0's axes, so a map read in that frame must not be
         // rotated, mirrored or read through uv set 1 — its slopes would point the wrong way.
+        if let Some(p) = &self.parallax {
+            if self.map(MapKind::Bump).is_none() {
+                return bad("parallax needs a height (bump) map".into());
+            }
+            p.validate().or_else(bad)?;
+        }
         for kind in [MapKind::Normal, MapKind::Bump] {
-            let frame_bound = kind == MapKind::Normal || self.bump_mode == BumpMode::TexelDifferences;
+            let frame_bound =
+                kind == MapKind::Normal || self.bump_mode == BumpMode::TexelDifferences || self.parallax.is_some();
             if let Some(m) = self.map(kind).filter(|_| frame_bound) {
                 let t = m.transform;
                 if m.uv_set != 0 || t.rotation != 0.0 || t.scale.min_element() <= 0.0 {

@@ -40,7 +40,7 @@ use alpha::{alpha_blend, alpha_mask};
 use lighting::{ambient, envmap_reflect, envmap_refract, lightmap};
 use maps::{diffuse, emission, gloss, specular};
 use normals::{bump, lecture, normal_object, normal_tangent};
-use shadows::{shadow_alpha, shadow_cascades, shadow_directional, shadow_point, shadow_spot};
+use shadows::{parallax, shadow_alpha, shadow_cascades, shadow_directional, shadow_point, shadow_spot};
 use showcase::showcase;
 use uv::{uv_box, uv_cylindrical, uv_planar, uv_spherical, wrap_modes};
 
@@ -262,6 +262,14 @@ static BUILTINS: &[Builtin] = &[
         "a colonnade under a low sun with three shadow cascades: sharp pillar shadows near the camera, \
          complete ones far away, no visible seam along the floor",
         shadow_cascades,
+        0.01,
+    ),
+    Builtin::new(
+        "parallax",
+        "parallax mapping on one brick wall seen at a grazing angle, a mode per quadrant: offset (top \
+         left: bricks slide but do not occlude), steep (top right: layered steps), occlusion and relief \
+         (bottom: bricks hide the mortar behind them, with soft self-shadows)",
+        parallax,
         0.01,
     ),
     Builtin::new(

@@ -1,12 +1,17 @@
-//! Teaching scenes for shadow mapping, one per light type and one each for alpha-tested
-//! casters and cascades. Every one has a floor that receives the shadows, casters that stand
+//! The visibility scenes: shadow mapping (one per light type and one each for alpha-tested
+//! casters and cascades) and parallax mapping (`parallax`).
+//!
+//! The shadow scenes: Every one has a floor that receives the shadows, casters that stand
 //! on it (so the contact, where peter-panning would show, is in view) and surfaces facing the
 //! light at grazing angles (where acne would show).
 
 use glam::{Mat4, Vec2, Vec3};
 
 use super::helpers::{add_material, add_object, base_scene, camera, point, sun, tex, tilt, translate};
-use crate::scene::{AlphaMode, Light, MapKind, Material, Scene, Shadow, ShadowFilter, procedural, shapes};
+use crate::scene::{
+    AlphaMode, Light, MapKind, Material, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter, TextureMap, procedural,
+    shapes,
+};
 
 /// A tiled floor quad lying in y = `y`, `size` across.
 fn floor(scene: &mut Scene, size: f32, repeat: f32, y: f32) -> crate::Result<()> {
@@ -190,6 +195,44 @@ pub(super) fn shadow_cascades() -> crate::Result<Scene> {
                 translate(side * 2.0, 1.5, 4.0 - row as f32 * 4.0) * Mat4::from_scale(Vec3::new(0.5, 3.0, 0.5));
             add_object(&mut scene, shapes::cube(&format!("pillar {row}{side}"), 1.0), stone, pillar);
         }
+    }
+    Ok(scene)
+}
+
+/// One brick wall in four quadrants, one parallax mode each, seen at a grazing angle under a
+/// low sun: offset (top left), steep (top right), occlusion (bottom left) and relief (bottom
+/// right), the last two with soft self-shadowing. The height map moves the lookup; the normal
+/// map derived from it gives the normal.
+pub(super) fn parallax() -> crate::Result<Scene> {
+    const SIZE: u32 = 512;
+    let mut scene = base_scene("parallax", camera(Vec3::new(-5.2, 0.3, 4.4), Vec3::new(0.2, 0.0, 0.0)));
+    scene.ambient_light = Vec3::splat(0.1);
+    scene.lights.push(sun(Vec3::new(0.8, -0.45, -0.4), Vec3::new(1.0, 0.96, 0.9)));
+    let height = procedural::brick_height(SIZE, SIZE);
+    let height_map = tex(procedural::height_texture("brick height", &height, SIZE, SIZE)?);
+    let normal = tex(procedural::normal_map_from_height("brick normal", &height, SIZE, SIZE, 5.0)?);
+    let diffuse = tex(procedural::brick_diffuse(SIZE, SIZE)?);
+    let tiles = crate::scene::UvTransform { scale: Vec2::splat(2.0), ..Default::default() };
+    let modes = [ParallaxMode::Offset, ParallaxMode::Steep, ParallaxMode::Occlusion, ParallaxMode::Relief];
+    for (i, mode) in modes.into_iter().enumerate() {
+        let mut m = Material {
+            diffuse_color: Vec3::ONE,
+            specular_color: Vec3::splat(0.15),
+            shininess: 24.0,
+            parallax: Some(Parallax {
+                mode,
+                self_shadow: matches!(mode, ParallaxMode::Occlusion | ParallaxMode::Relief),
+                ..Parallax::default()
+            }),
+            ..Material::named(format!("brick ({})", mode.name()))
+        };
+        for (kind, t) in [(MapKind::Diffuse, &diffuse), (MapKind::Normal, &normal), (MapKind::Bump, &height_map)] {
+            m.set_map(kind, Some(TextureMap::new(t.clone()).transform(tiles)));
+        }
+        let material = add_material(&mut scene, m);
+        let (x, y) = ((i % 2) as f32 * 2.0 - 1.0, 1.0 - (i / 2) as f32 * 2.0);
+        let quad = shapes::quad(&format!("quadrant {}", mode.name()), 2.0, 2.0, Vec2::ONE).with_tangents()?;
+        add_object(&mut scene, quad, material, translate(x, y, 0.0));
     }
     Ok(scene)
 }

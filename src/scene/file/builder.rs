@@ -23,7 +23,8 @@ use crate::scene::projector::Projector;
 use crate::scene::warnings::Warnings;
 use crate::scene::{
     AlphaMode, BumpMode, Camera, ColorSpace, EnvironmentMode, Filter, Light, MAX_LIGHTS, MapKind, Material, Mesh,
-    Object, Scene, Shadow, ShadowFilter, SpecularModel, Texture, TextureMap, UvTransform, Wrap, shapes,
+    Object, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter, SpecularModel, Texture, TextureMap, UvTransform, Wrap,
+    shapes,
 };
 
 /// An OBJ file loaded for the scene, and where its materials start in the scene's list.
@@ -294,6 +295,19 @@ impl Builder<'_> {
             let tm = self.map(name, kind, map)?;
             m.set_map(kind, Some(tm));
         }
+        if let Some(p) = &d.parallax {
+            let mut out = Parallax::default();
+            if let Some(mode) = &p.mode {
+                out.mode = ParallaxMode::parse(mode).map_err(|e| self.at(spanned.span(), e.to_string()))?;
+            }
+            out.scale = p.scale.unwrap_or(out.scale);
+            out.min_layers = p.min_layers.unwrap_or(out.min_layers);
+            out.max_layers = p.max_layers.unwrap_or(out.max_layers.max(out.min_layers));
+            out.refine = p.refine.unwrap_or(out.refine);
+            out.self_shadow = p.self_shadow.unwrap_or(out.self_shadow);
+            out.clip = p.clip.unwrap_or(out.clip);
+            m.parallax = Some(out);
+        }
         m.validate().map_err(|e| self.at(spanned.span(), e))?;
         Ok(m)
     }
@@ -334,11 +348,17 @@ impl Builder<'_> {
             Some(FilterDef::Anisotropic) => Filter::Anisotropic,
         };
         let default_set = if kind == MapKind::LightMap { 1 } else { 0 };
-        Ok(TextureMap::new(texture)
+        if d.depth.is_some() && kind != MapKind::Bump {
+            let msg = format!("material `{material}`, {} map: `depth` applies to the bump (height) map", kind.name());
+            return Err(self.at(spanned.span(), msg));
+        }
+        let mut map = TextureMap::new(texture)
             .wrap(wrap)
             .filter(filter)
             .transform(transform)
-            .uv_set(d.uv_set.unwrap_or(default_set)))
+            .uv_set(d.uv_set.unwrap_or(default_set));
+        map.depth = d.depth.unwrap_or(false);
+        Ok(map)
     }
 
     /// Adds the objects of one `[[objects]]` entry (one per OBJ sub-mesh).

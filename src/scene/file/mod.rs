@@ -81,6 +81,13 @@
 //! bump_scale = 1.0
 //! environment = { reflect = 0.5 }    # or { refract = 0.8 }
 //! double_sided = false
+//! parallax = { mode = "occlusion", scale = 0.05, min_layers = 8, max_layers = 32, refine = 5,
+//!              self_shadow = false, clip = false }
+//! #   needs a bump map (the height field); every key optional, these are the defaults. mode:
+//! #   "offset", "steep", "occlusion", "relief"; scale: the deepest point's depth in uv units;
+//! #   refine: secant (occlusion) or bisection (relief) steps; clip: discard where the
+//! #   displaced uv leaves [0, 1]² (silhouettes). With a normal map too, the height map only
+//! #   moves the lookup and the normal map gives the normal.
 //!
 //! [materials.brick.maps.diffuse]     # diffuse ambient specular gloss emission normal
 //! file = "brick.png"                 #   object_normal bump alpha light
@@ -90,6 +97,7 @@
 //! offset = [0, 0]                    #   uv space (v = 0 at the image top)
 //! rotate_deg = 0
 //! uv_set = 0                         # light maps default to 1
+//! depth = false                      # bump map only: texels are depths (bright = deep)
 //! ```
 //!
 //! Colour maps (diffuse, ambient, specular, emission) are read as sRGB, data maps as linear,

@@ -213,6 +213,7 @@ pub(super) struct MaterialDef {
     pub(super) bump_scale: Option<f32>,
     pub(super) environment: Option<EnvModeDef>,
     pub(super) double_sided: Option<bool>,
+    pub(super) parallax: Option<ParallaxDef>,
     #[serde(default)]
     pub(super) maps: MapsDef,
 }
@@ -279,6 +280,21 @@ pub(super) struct MapDef {
     pub(super) offset: Option<[f32; 2]>,
     pub(super) rotate_deg: Option<f32>,
     pub(super) uv_set: Option<u8>,
+    pub(super) depth: Option<bool>,
+}
+
+/// `parallax = { ... }` on a material: every key optional, defaults from
+/// [`crate::scene::Parallax`].
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ParallaxDef {
+    pub(super) mode: Option<String>,
+    pub(super) scale: Option<f32>,
+    pub(super) min_layers: Option<u32>,
+    pub(super) max_layers: Option<u32>,
+    pub(super) refine: Option<u32>,
+    pub(super) self_shadow: Option<bool>,
+    pub(super) clip: Option<bool>,
 }
 
 /// A number (every component the same) or an array of `N` numbers.

@@ -233,9 +233,12 @@ struct MapSpec {
     clamp: bool,
     bump_multiplier: Option<f32>,
     kind: Option<String>,
+    /// `-depth on` (a lamina extension): the height map holds depths (bright = deep).
+    depth: bool,
 }
 
-/// Parses `[options] file name`: `-s`, `-o`, `-clamp`, `-bm`, `-type` are used, the rest of
+/// Parses `[options] file name`: `-s`, `-o`, `-clamp`, `-bm`, `-type` and lamina's `-depth
+/// on|off` (a height map of depths, bright = deep, for `bump` and `disp`) are used, the rest of
 /// the known options skipped with their arguments, an unknown option is an error.
 fn map_spec(line: &str, args: &[(usize, &str)]) -> Result<MapSpec, String> {
     let mut spec = MapSpec {
@@ -245,6 +248,7 @@ fn map_spec(line: &str, args: &[(usize, &str)]) -> Result<MapSpec, String> {
         clamp: false,
         bump_multiplier: None,
         kind: None,
+        depth: false,
     };
     let mut i = 0;
     // At least one word stays for the file name; numbers are taken up to `max`.
@@ -277,11 +281,13 @@ fn map_spec(line: &str, args: &[(usize, &str)]) -> Result<MapSpec, String> {
                     _ => {}
                 }
             }
-            "-clamp" | "-blendu" | "-blendv" | "-cc" => {
+            "-clamp" | "-blendu" | "-blendv" | "-cc" | "-depth" => {
                 let on = word(i, opt, &["on", "off"])? == "on";
                 i += 1;
-                if opt == "-clamp" {
-                    spec.clamp = on;
+                match opt {
+                    "-clamp" => spec.clamp = on,
+                    "-depth" => spec.depth = on,
+                    _ => {}
                 }
             }
             "-bm" | "-boost" => {
@@ -490,9 +496,13 @@ impl MtlParser<'_> {
             offset: Vec2::new(spec.offset.x, 1.0 - spec.scale.y - spec.offset.y),
             rotation: 0.0,
         };
-        let map = TextureMap::new(texture)
+        if spec.depth && kind != MapKind::Bump {
+            return Err(Parse::Msg(format!("`-depth` applies to `bump` and `disp`, not `{key}`")));
+        }
+        let mut map = TextureMap::new(texture)
             .wrap(if spec.clamp { Wrap::ClampToEdge } else { Wrap::Repeat })
             .transform(transform);
+        map.depth = spec.depth;
         let Some(cur) = self.current.as_mut() else { return Ok(()) };
         if kind == MapKind::Bump {
             let from_disp = key == "disp";
