@@ -44,6 +44,7 @@ layout(set = 0, binding = FRAME_UNIFORMS_BINDING, std140) uniform FrameUniforms 
     uvec4 light_counts;  // directional, point, spot (packed in that order in `lights`)
     Light lights[MAX_LIGHTS];
     vec4 view_forward;   // xyz: the camera's forward axis (unit), for picking cascades
+    vec4 viewport;       // xy: the target's size in pixels (tessellation levels)
     ShadowSlot shadows[MAX_LIGHTS];   // by light slot; read only for lights that cast shadows
 } frame;
 
@@ -63,6 +64,7 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
     vec4 emission_color;  // rgb: k_e factor, a: alpha cutoff
     vec4 params;          // x: bump scale, y: environment strength, z + w * texel: height
     vec4 parallax;        // x: depth scale (uv units), y, z: min and max layers, w: refine steps
+    vec4 displacement;    // x: depth scale (object units), y: max level, z: target edge, pixels
     uvec4 flags;          // x: map bits, y: modes (see UBER below)
     UvTransform uv[MAP_COUNT];
 } material;

@@ -84,9 +84,11 @@ vec3 shading_normal(vec3 n) {
     }
 #endif
 #if HAS_BUMP_MAP
-    // With parallax and a normal map, the height map only moves the lookup: the normal map
-    // alone gives the normal (no relief twice). Without a normal map it gives both.
-    bool height_for_parallax_only = PARALLAX_MODE != PARALLAX_NONE && HAS_NORMAL_MAP == 1 && enabled(MAP_NORMAL);
+    // With parallax (or displacement) and a normal map, the height map only moves the lookup
+    // (the surface): the normal map alone gives the normal (no relief twice). Without a normal
+    // map it gives both.
+    bool height_for_parallax_only =
+        (PARALLAX_MODE != PARALLAX_NONE || HAS_DISPLACEMENT == 1) && HAS_NORMAL_MAP == 1 && enabled(MAP_NORMAL);
     if (enabled(MAP_BUMP) && !height_for_parallax_only) {
         float k = material.params.x;
         if (BUMP_MODE == BUMP_SURFACE_GRADIENT) {

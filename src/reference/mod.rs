@@ -255,7 +255,9 @@ pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint, visibility: &dyn Fn(
 pub fn unsupported(scene: &Scene) -> Option<String> {
     scene.materials.iter().find_map(|m| {
         let height_only_moves_the_lookup = m.parallax().is_some() && m.map(MapKind::Normal).is_some();
-        let why = if m.map(MapKind::Bump).is_some() && !height_only_moves_the_lookup {
+        let why = if m.displacement().is_some() {
+            "displacement mapping"
+        } else if m.map(MapKind::Bump).is_some() && !height_only_moves_the_lookup {
             "bump maps (a height map that gives the normal)"
         } else if m.environment.is_some() {
             "environment reflection or refraction"

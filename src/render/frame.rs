@@ -173,13 +173,12 @@ impl Renderer {
         let mut gpu_times = Vec::with_capacity(opts.frames as usize);
         let mut passes = Vec::new();
         let mut shadow_maps = (0, 0);
-        let aspect = opts.width as f32 / opts.height as f32;
         let slots = shadow::slot_uniforms(&inputs.plan.fits);
         for i in 0..total {
             let t0 = Instant::now();
             let f = &mut ring.frames[i as usize % FRAMES_IN_FLIGHT];
             gpu_times.extend(retire_frame(&self.ctx, f)?);
-            update_uniforms(f, inputs.scene, inputs.list, aspect, &slots)?;
+            update_uniforms(f, inputs.scene, inputs.list, [opts.width, opts.height], &slots)?;
             // Which maps this frame renders: those not already holding what the plan wants.
             let mut render = vec![false; inputs.plan.fits.len()];
             if let Some(m) = maps.as_deref_mut() {
@@ -408,10 +407,10 @@ fn update_uniforms(
     f: &mut FrameResources,
     scene: &Scene,
     list: &DrawList,
-    aspect: f32,
+    extent: [u32; 2],
     shadows: &[SlotUniform; MAX_LIGHTS],
 ) -> Result<()> {
-    f.uniforms.write(0, &uniforms::frame_uniforms(scene, aspect, shadows))?;
+    f.uniforms.write(0, &uniforms::frame_uniforms(scene, extent, shadows))?;
     let eye = uniforms::eye(scene);
     // Staged in a buffer the frame keeps, so a frame allocates nothing here.
     f.scratch.clear();

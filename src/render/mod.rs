@@ -176,9 +176,13 @@ pub(crate) fn ms_since(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
 
-/// Set 0, once per frame: the frame uniforms, the object transforms, the environment.
-fn frame_bindings() -> [Binding; 2] {
-    let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+/// Set 0, once per frame: the frame uniforms, the object transforms, the environment. With
+/// `tessellation` (the device has it) the uniforms are visible to its stages too (displacement).
+fn frame_bindings(tessellation: bool) -> [Binding; 2] {
+    let mut stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+    if tessellation {
+        stages |= vk::ShaderStageFlags::TESSELLATION_CONTROL | vk::ShaderStageFlags::TESSELLATION_EVALUATION;
+    }
     [
         Binding { binding: set0::FRAME_UNIFORMS, kind: BindingKind::Uniform, stages },
         Binding { binding: set0::ENVIRONMENT, kind: BindingKind::Texture, stages: vk::ShaderStageFlags::FRAGMENT },
@@ -193,7 +197,7 @@ impl Renderer {
         let cache_dir = config.cache_dir.clone().or_else(crate::cache::default_cache_dir);
         let shaders = ShaderCompiler::new(shaders::source(), cache_dir.as_ref().map(|d| d.join("spirv")))?;
         let pipeline_cache = PipelineCache::new(&ctx, cache_dir.map(|d| d.join("pipelines.bin")))?;
-        let frame_layout = ctx.create_set_layout("set 0 layout (frame)", &frame_bindings())?;
+        let frame_layout = ctx.create_set_layout("set 0 layout (frame)", &frame_bindings(ctx.info().tessellation))?;
         let mut renderer = Self {
             shaders,
             pipeline_cache,

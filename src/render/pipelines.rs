@@ -81,8 +81,10 @@ impl Renderer {
             }
             let key = VariantKey::for_material(m, scene, shading);
             if !self.material_layouts.contains_key(&key.maps) {
-                let layout =
-                    self.ctx.create_set_layout(&format!("set 1 layout ({})", key.name()), &key.material_bindings())?;
+                let layout = self.ctx.create_set_layout(
+                    &format!("set 1 layout ({})", key.name()),
+                    &key.material_bindings(self.ctx.info().tessellation),
+                )?;
                 self.material_layouts.insert(key.maps, layout);
             }
             for map in m.maps.iter().flatten() {
@@ -128,6 +130,7 @@ impl Renderer {
         // Only the fragment stage knows about the outputs: one vertex module serves both.
         let fs_defines: Vec<_> = defines.iter().cloned().chain(outputs.defines()).collect();
         let fs = self.shaders.compile(&ShaderDesc { file: fs_file, defines: &fs_defines })?;
+        let tess = self.tessellation(key, &defines, false)?;
         let shadow_layout = if key.has_shadows() { Some(self.shadow_layout(key.shadow_mask())?) } else { None };
         let mut sets = vec![&self.frame_layout, &self.material_layouts[&key.maps]];
         sets.extend(shadow_layout.as_ref());
@@ -137,7 +140,27 @@ impl Renderer {
         let raster =
             RasterState { cull, depth_write: !blend, depth_compare: vk::CompareOp::GREATER, blend, depth_clamp: false };
         let targets = (outputs.formats(), target::DEPTH_FORMAT);
-        self.build(&key.name(), &vs, Some(&fs), &layout, &key.streams(), raster, targets)
+        let stages = Stages { vs: &vs, tess: tess.as_ref().map(|(c, e)| (c.as_slice(), e.as_slice())), fs: Some(&fs) };
+        self.build(&key.name(), stages, &layout, &key.streams(), raster, targets)
+    }
+
+    /// The tessellation stages of a displaced variant (none for the others), for the main
+    /// pass or the shadow pass.
+    fn tessellation(
+        &mut self,
+        key: &VariantKey,
+        defines: &[(String, String)],
+        shadow_pass: bool,
+    ) -> Result<Option<(Spirv, Spirv)>> {
+        let Some((tcs, tes)) = key.tessellation_stages() else { return Ok(None) };
+        let mut d = defines.to_vec();
+        d.retain(|(k, _)| k != "SHADOW_MASKED");
+        d.push(("SHADOW_PASS".into(), (shadow_pass as u8).to_string()));
+        let masked = shadow_pass && key.alpha == super::constants::mode::ALPHA_MASK;
+        d.push(("SHADOW_MASKED".into(), (masked as u8).to_string()));
+        let c = self.shaders.compile(&ShaderDesc { file: tcs, defines: &d })?;
+        let e = self.shaders.compile(&ShaderDesc { file: tes, defines: &d })?;
+        Ok(Some((c, e)))
     }
 
     /// The set-2 layout binding the shadow maps of the light slots in `mask`, created once.
@@ -167,8 +190,13 @@ impl Renderer {
         Ok(())
     }
 
-    /// The shadow pipeline of opaque casters (`None`) or of alpha-tested casters of a variant.
+    /// The shadow pipeline of opaque casters (`None`) or of the casters of a variant whose
+    /// material matters to the pass: alpha-tested (the fragment shader discards) or displaced
+    /// (the tessellation stages move the surface as in the main pass).
     fn create_shadow_pipeline(&mut self, masked: Option<VariantKey>) -> Result<Pipeline> {
+        if let Some(key) = masked.filter(|k| k.displacement) {
+            return self.create_displaced_shadow_pipeline(key);
+        }
         let mut defines = match masked {
             Some(key) => key.defines(),
             None => {
@@ -206,15 +234,42 @@ impl Renderer {
             blend: false,
             depth_clamp: true,
         };
-        self.build(
-            &name,
-            &vs,
-            fs.as_ref().map(|v| v.as_slice()),
-            &layout,
-            &streams,
-            raster,
-            (&[], shadow::SHADOW_FORMAT),
-        )
+        let stages = Stages { vs: &vs, tess: None, fs: fs.as_ref().map(|v| v.as_slice()) };
+        self.build(&name, stages, &layout, &streams, raster, (&[], shadow::SHADOW_FORMAT))
+    }
+
+    /// The shadow pipeline of a displaced variant: the main vertex shader and the same
+    /// tessellation (levels from the camera, so the casting surface is the one seen), the
+    /// evaluation stage projecting into the layer (push constant); alpha-tested casters also
+    /// discard.
+    fn create_displaced_shadow_pipeline(&mut self, key: VariantKey) -> Result<Pipeline> {
+        let masked = key.alpha == super::constants::mode::ALPHA_MASK;
+        let mut defines = key.defines();
+        let vs = self.shaders.compile(&ShaderDesc { file: "main.vert", defines: &defines })?;
+        let tess = self.tessellation(&key, &defines, true)?;
+        defines.push(("SHADOW_MASKED".into(), (masked as u8).to_string()));
+        let fs = if masked {
+            Some(self.shaders.compile(&ShaderDesc { file: "shadow.frag", defines: &defines })?)
+        } else {
+            None
+        };
+        let sets = [&self.frame_layout, &self.material_layouts[&key.maps]];
+        let name = format!("shadow {}", key.name());
+        let push = Some((vk::ShaderStageFlags::TESSELLATION_EVALUATION, 64));
+        let layout = self.ctx.create_pipeline_layout_with_push(&format!("layout {name}"), &sets, push)?;
+        let raster = RasterState {
+            cull: vk::CullModeFlags::NONE,
+            depth_write: true,
+            depth_compare: vk::CompareOp::LESS,
+            blend: false,
+            depth_clamp: true,
+        };
+        let stages = Stages {
+            vs: &vs,
+            tess: tess.as_ref().map(|(c, e)| (c.as_slice(), e.as_slice())),
+            fs: fs.as_ref().map(|v| v.as_slice()),
+        };
+        self.build(&name, stages, &layout, &key.streams(), raster, (&[], shadow::SHADOW_FORMAT))
     }
 
     fn create_sky_pipeline(&mut self, outputs: Outputs) -> Result<Pipeline> {
@@ -236,15 +291,14 @@ impl Renderer {
             blend: false,
             depth_clamp: false,
         };
-        self.build("sky", &vs, Some(&fs), &layout, &[], raster, (outputs.formats(), target::DEPTH_FORMAT))
+        let stages = Stages { vs: &vs, tess: None, fs: Some(&fs) };
+        self.build("sky", stages, &layout, &[], raster, (outputs.formats(), target::DEPTH_FORMAT))
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn build(
         &mut self,
         name: &str,
-        vs: &[u32],
-        fs: Option<&[u32]>,
+        stages: Stages<'_>,
         layout: &PipelineLayout,
         streams: &[VertexStream],
         raster: RasterState,
@@ -254,9 +308,9 @@ impl Renderer {
             &self.pipeline_cache,
             &GraphicsPipelineDesc {
                 name,
-                vertex: vs,
-                fragment: fs,
-                tessellation: None,
+                vertex: stages.vs,
+                fragment: stages.fs,
+                tessellation: stages.tess,
                 streams,
                 color_formats,
                 depth_format,
@@ -267,4 +321,14 @@ impl Renderer {
         self.pipelines_created += 1;
         Ok(pipeline)
     }
+}
+
+/// Compiled SPIR-V words, shared with the compiler's cache.
+type Spirv = std::sync::Arc<Vec<u32>>;
+
+/// A pipeline's SPIR-V: vertex, tessellation (control, evaluation) and fragment stages.
+struct Stages<'a> {
+    vs: &'a [u32],
+    tess: Option<(&'a [u32], &'a [u32])>,
+    fs: Option<&'a [u32]>,
 }

@@ -14,6 +14,8 @@ pub static EMBEDDED: &[(&str, &str)] = &[
     ("output.glsl", include_str!("../../glsl/output.glsl")),
     ("surface.glsl", include_str!("../../glsl/surface.glsl")),
     ("parallax.glsl", include_str!("../../glsl/parallax.glsl")),
+    ("displace.tesc", include_str!("../../glsl/displace.tesc")),
+    ("displace.tese", include_str!("../../glsl/displace.tese")),
     ("shadow.glsl", include_str!("../../glsl/shadow.glsl")),
     ("shadow.vert", include_str!("../../glsl/shadow.vert")),
     ("shadow.frag", include_str!("../../glsl/shadow.frag")),

@@ -367,7 +367,8 @@ pub(crate) fn slot_uniforms(fits: &[SlotFit]) -> [SlotUniform; MAX_LIGHTS] {
 /// one mesh, opaque or alpha-tested with `masked`'s material.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct ShadowBatch {
-    /// The material whose opacity the pass tests (alpha-masked casters), or none.
+    /// The material the pass reads (alpha-masked casters: opacity; displaced ones: the height
+    /// map), or none.
     pub masked: Option<usize>,
     /// Mesh index.
     pub mesh: usize,
@@ -392,7 +393,8 @@ pub(crate) fn view_batches(
         if !o.casts_shadows || !touches(&view.planes, &spheres[i]) {
             continue;
         }
-        let masked = matches!(scene.materials[o.material].alpha_mode, crate::scene::AlphaMode::Mask { .. })
+        let m = &scene.materials[o.material];
+        let masked = (matches!(m.alpha_mode, crate::scene::AlphaMode::Mask { .. }) || m.displacement().is_some())
             .then_some(o.material);
         let mesh = gpu.object_mesh[i];
         let slot = slot as u32;

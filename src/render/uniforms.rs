@@ -19,12 +19,12 @@ use crate::scene::{AlphaMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Mater
 
 /// Bytes of one `Light` (6 vec4).
 const LIGHT_SIZE: usize = 6 * 16;
-/// Size of `FrameUniforms`: 2 mat4 + 2 vec4 + MAX_LIGHTS lights + the view axis + one shadow
-/// slot per light.
+/// Size of `FrameUniforms`: 2 mat4 + 2 vec4 + MAX_LIGHTS lights + the view axis + the viewport
+/// + one shadow slot per light.
 pub const FRAME_UNIFORMS_SIZE: usize =
-    2 * 64 + 2 * 16 + MAX_LIGHTS * LIGHT_SIZE + 16 + MAX_LIGHTS * super::shadow::SLOT_UNIFORM_SIZE;
-/// Size of `MaterialUniforms`: 6 vec4 + one 2-vec4 uv transform per map kind.
-pub const MATERIAL_UNIFORMS_SIZE: usize = 7 * 16 + MapKind::COUNT * 32;
+    2 * 64 + 2 * 16 + MAX_LIGHTS * LIGHT_SIZE + 2 * 16 + MAX_LIGHTS * super::shadow::SLOT_UNIFORM_SIZE;
+/// Size of `MaterialUniforms`: 8 vec4 + one 2-vec4 uv transform per map kind.
+pub const MATERIAL_UNIFORMS_SIZE: usize = 8 * 16 + MapKind::COUNT * 32;
 /// Size of one element of the per-instance object stream: 2 column-major mat4 (model, and
 /// normal matrix with the mirror sign in [3][3]).
 pub const OBJECT_TRANSFORM_SIZE: usize = 2 * 64;
@@ -88,9 +88,10 @@ fn view_rotation(scene: &Scene) -> Mat4 {
     Mat4::from_mat3(Mat3::from_mat4(view.as_mat4()))
 }
 
-/// `FrameUniforms` for `scene` seen at `aspect`, with its lights' shadow maps `shadows` (by
-/// packed slot).
-pub(crate) fn frame_uniforms(scene: &Scene, aspect: f32, shadows: &[SlotUniform; MAX_LIGHTS]) -> Vec<u8> {
+/// `FrameUniforms` for `scene` seen on a target of `extent` pixels, with its lights' shadow
+/// maps `shadows` (by packed slot).
+pub(crate) fn frame_uniforms(scene: &Scene, extent: [u32; 2], shadows: &[SlotUniform; MAX_LIGHTS]) -> Vec<u8> {
+    let aspect = extent[0] as f32 / extent[1] as f32;
     let view_proj = scene.camera.projection(aspect) * view_rotation(scene);
     let mut w = Words::default();
     w.mat(&view_proj).mat(&view_proj.inverse());
@@ -109,6 +110,7 @@ pub(crate) fn frame_uniforms(scene: &Scene, aspect: f32, shadows: &[SlotUniform;
     }
     let c = &scene.camera;
     w.v4((c.target - c.eye).normalize_or(Vec3::NEG_Z), 0.0);
+    w.f(&[extent[0] as f32, extent[1] as f32, 0.0, 0.0]);
     for s in shadows {
         s.write(&mut w.0);
     }
@@ -146,6 +148,8 @@ pub fn material_uniforms(m: &Material) -> Vec<u8> {
     w.v4(m.emission_color, cutoff).f(&[m.bump_scale * h1, strength, h0, h1]);
     let p = m.parallax().copied().unwrap_or_default();
     w.f(&[p.scale, p.min_layers as f32, p.max_layers as f32, p.refine as f32]);
+    let d = m.displacement().copied().unwrap_or_default();
+    w.f(&[d.scale, d.max_level as f32, d.edge_px, 0.0]);
     w.u(&[map_bits, mode_bits(m), 0, 0]);
     for k in MapKind::ALL {
         let (t, set) = m.map(k).map_or((Default::default(), 0), |map| (map.transform, map.uv_set));
@@ -181,7 +185,7 @@ mod tests {
     fn block_sizes_match_the_glsl_layout() {
         let scene = crate::scene::builtin::build("showcase").unwrap();
         let slots = [SlotUniform::default(); MAX_LIGHTS];
-        assert_eq!(frame_uniforms(&scene, 1.0, &slots).len(), FRAME_UNIFORMS_SIZE);
+        assert_eq!(frame_uniforms(&scene, [64, 64], &slots).len(), FRAME_UNIFORMS_SIZE);
         assert_eq!(material_uniforms(&Material::default()).len(), MATERIAL_UNIFORMS_SIZE);
         let mut t = Vec::new();
         push_object_transform(&mut t, &Mat4::IDENTITY, DVec3::ZERO, true);

@@ -94,6 +94,9 @@ pub struct VariantKey {
     pub parallax_shadow: bool,
     /// Parallax uv clipping (discard outside [0, 1]²).
     pub parallax_clip: bool,
+    /// Displacement mapping: the pipeline has the tessellation stages (pipeline state, so
+    /// the uber-shader keys it too).
+    pub displacement: bool,
     /// Per packed light slot: its shadow filter (`mode::SHADOW_*`, low 4 bits) and its map's
     /// layer count less one (high 4 bits: cascades, 1 for a spot light, 6 for a cube);
     /// `SHADOW_NONE` (0) for lights without a shadow map. Only the filters used are compiled,
@@ -206,7 +209,15 @@ impl VariantKey {
             // a sampler type: with shadows, the counts are part of the key.
             let shadows = shadow_modes(scene);
             let lights = if shadows.iter().any(|&f| f != mode::SHADOW_NONE) { light_counts(scene) } else { [0; 3] };
-            return Self { alpha, double_sided: m.double_sided, shadows, lights, ..Self::uber(has_environment) };
+            let displacement = m.displacement().is_some();
+            return Self {
+                alpha,
+                double_sided: m.double_sided,
+                shadows,
+                lights,
+                displacement,
+                ..Self::uber(has_environment)
+            };
         }
         let mut maps = 0u16;
         for k in MapKind::ALL {
@@ -247,6 +258,7 @@ impl VariantKey {
             parallax: if full { parallax_mode(m) } else { mode::PARALLAX_NONE },
             parallax_shadow: full && m.parallax().is_some_and(|p| p.self_shadow),
             parallax_clip: full && m.parallax().is_some_and(|p| p.clip),
+            displacement: full && m.displacement().is_some(),
             shadows: if full { shadow_modes(scene) } else { [mode::SHADOW_NONE; MAX_LIGHTS] },
         }
     }
@@ -274,6 +286,7 @@ impl VariantKey {
             parallax: 0,
             parallax_shadow: false,
             parallax_clip: false,
+            displacement: false,
             shadows: [mode::SHADOW_NONE; MAX_LIGHTS],
         }
     }
@@ -344,6 +357,7 @@ impl VariantKey {
             (self.parallax == mode::PARALLAX_RELIEF, "parallax-relief"),
             (self.parallax_shadow, "self-shadow"),
             (self.parallax_clip, "uv-clip"),
+            (self.displacement, "displaced"),
         ];
         for (on, name) in flags {
             if on {
@@ -357,6 +371,11 @@ impl VariantKey {
     }
 
     /// The stage files of this variant.
+    /// The tessellation stages (control, evaluation) of a displaced variant.
+    pub fn tessellation_stages(&self) -> Option<(&'static str, &'static str)> {
+        self.displacement.then_some(("displace.tesc", "displace.tese"))
+    }
+
     pub fn stages(&self) -> (&'static str, &'static str) {
         match self.shading {
             Shading::Lecture => ("lecture_bump.vert", "lecture_bump.frag"),
@@ -379,6 +398,7 @@ impl VariantKey {
         d.push(("HAS_TANGENTS".into(), b(self.tangents)));
         d.push(("HAS_UV1".into(), b(self.uv1)));
         d.push(("HAS_ENVIRONMENT".into(), b(self.has_environment)));
+        d.push(("HAS_DISPLACEMENT".into(), b(self.displacement)));
         d.extend(self.shadow_defines());
         if self.shading == Shading::Uber {
             d.push(("UBER".into(), String::new()));
@@ -432,10 +452,20 @@ impl VariantKey {
     }
 
     /// Set-1 bindings: the material UBO plus one sampler per map present (binding = kind + 1).
-    pub(crate) fn material_bindings(&self) -> Vec<Binding> {
+    /// With `tessellation` (the device has it) the UBO and the height map are visible to the
+    /// tessellation stages too (displacement reads them there). The layout is keyed by the
+    /// maps alone, so displaced and plain variants with the same maps share it.
+    pub(crate) fn material_bindings(&self, tessellation: bool) -> Vec<Binding> {
         let stages = vk::ShaderStageFlags::FRAGMENT;
-        let mut b = vec![Binding { binding: set1::MATERIAL_UNIFORMS, kind: BindingKind::Uniform, stages }];
+        let tess = if tessellation {
+            vk::ShaderStageFlags::TESSELLATION_CONTROL | vk::ShaderStageFlags::TESSELLATION_EVALUATION
+        } else {
+            vk::ShaderStageFlags::empty()
+        };
+        let mut b =
+            vec![Binding { binding: set1::MATERIAL_UNIFORMS, kind: BindingKind::Uniform, stages: stages | tess }];
         for k in MapKind::ALL.into_iter().filter(|k| self.has(*k)) {
+            let stages = if k == MapKind::Bump { stages | tess } else { stages };
             b.push(Binding { binding: set1::map(k), kind: BindingKind::Texture, stages });
         }
         b
@@ -467,7 +497,7 @@ mod tests {
     fn plain_material_needs_no_tangent_stream_and_no_map_bindings() {
         let k = VariantKey::for_material(&Material::default(), &empty_scene(), Shading::Specialized);
         assert!(!k.streams().iter().any(|s| s.location == stream::TANGENT || s.location == stream::UV1));
-        assert_eq!(k.material_bindings().len(), 1);
+        assert_eq!(k.material_bindings(false).len(), 1);
         let on: Vec<_> = k.defines().into_iter().filter(|(d, v)| d.starts_with("HAS_") && v != "0").collect();
         assert!(on.is_empty(), "{on:?}");
     }
@@ -478,6 +508,6 @@ mod tests {
         let a = VariantKey::for_material(&Material::default(), &s, Shading::Uber);
         let b = VariantKey::for_material(&s.materials[0], &s, Shading::Uber);
         assert_eq!(a, b);
-        assert_eq!(a.material_bindings().len(), 1 + MapKind::COUNT);
+        assert_eq!(a.material_bindings(false).len(), 1 + MapKind::COUNT);
     }
 }

@@ -334,6 +334,46 @@ impl Parallax {
     }
 }
 
+/// Displacement mapping: the mesh is tessellated on the GPU and every generated vertex moves
+/// along its normal by the height (bump) map, so the silhouette changes too.
+///
+/// The same height-field model as [`Parallax`]: the mesh surface is the top (height 1) and a
+/// texel of height `h` lies `scale · (1 − h)` below it (`scale · h` for a depth map), here in
+/// object-space units along the normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Displacement {
+    /// Depth of the deepest point, object-space units along the normal.
+    pub scale: f32,
+    /// The largest tessellation level (1..=64; the device's limit caps it further).
+    pub max_level: u32,
+    /// Target length of a tessellated edge on screen, pixels: each edge's level is its
+    /// projected length over this (so distant patches stay coarse), from its two end points
+    /// alone (so the two triangles sharing an edge agree: no cracks).
+    pub edge_px: f32,
+}
+
+impl Default for Displacement {
+    fn default() -> Self {
+        Self { scale: 0.05, max_level: 32, edge_px: 8.0 }
+    }
+}
+
+impl Displacement {
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.scale.is_finite() && self.scale.abs() <= 1e3) {
+            return Err(format!("displacement scale {} must be finite", self.scale));
+        }
+        if !(1..=64).contains(&self.max_level) {
+            return Err(format!("displacement max_level {} must be in 1..=64", self.max_level));
+        }
+        if !(self.edge_px.is_finite() && self.edge_px >= 1.0) {
+            return Err(format!("displacement edge_px {} must be at least 1", self.edge_px));
+        }
+        Ok(())
+    }
+}
+
 /// How opacity is used.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum AlphaMode {
@@ -405,6 +445,8 @@ pub struct Material {
     pub double_sided: bool,
     /// Parallax mapping from the height (bump) map, if any.
     pub parallax: Option<Parallax>,
+    /// Displacement mapping (tessellation) from the height (bump) map, if any.
+    pub displacement: Option<Displacement>,
 }
 
 impl Default for Material {
@@ -428,6 +470,7 @@ impl Default for Material {
             environment: None,
             double_sided: false,
             parallax: None,
+            displacement: None,
         }
     }
 }
@@ -461,6 +504,11 @@ impl Material {
         self.map(MapKind::Normal).is_some()
             || (self.map(MapKind::Bump).is_some() && self.bump_mode == BumpMode::TexelDifferences)
             || self.parallax.is_some()
+    }
+
+    /// The displacement settings when they apply (a height map is present).
+    pub fn displacement(&self) -> Option<&Displacement> {
+        self.displacement.as_ref().filter(|_| self.map(MapKind::Bump).is_some())
     }
 
     /// The parallax settings when they apply (a height map is present).
@@ -507,6 +555,12 @@ impl Material {
                 return bad("parallax needs a height (bump) map".into());
             }
             p.validate().or_else(bad)?;
+        }
+        if let Some(d) = &self.displacement {
+            if self.map(MapKind::Bump).is_none() {
+                return bad("displacement needs a height (bump) map".into());
+            }
+            d.validate().or_else(bad)?;
         }
         for kind in [MapKind::Normal, MapKind::Bump] {
             let frame_bound =

@@ -22,8 +22,8 @@ use std::sync::Arc;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
 pub use material::{
-    AlphaMode, BumpMode, EnvironmentMode, Filter, MapKind, Material, Parallax, ParallaxMode, SpecularModel, TextureMap,
-    UvTransform, Wrap,
+    AlphaMode, BumpMode, Displacement, EnvironmentMode, Filter, MapKind, Material, Parallax, ParallaxMode,
+    SpecularModel, TextureMap, UvTransform, Wrap,
 };
 
 /// How the texel bytes of a [`Texture`] are to be interpreted.

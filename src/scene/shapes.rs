@@ -29,6 +29,31 @@ pub fn quad(name: &str, width: f32, height: f32, uv_repeat: Vec2) -> Mesh {
     mesh
 }
 
+/// [`quad`] split into `cells.x` × `cells.y` cells (shared vertices): the base mesh a
+/// displacement map tessellates further — the finer the base, the closer its silhouette can
+/// follow the height field within the device's tessellation limit.
+pub fn grid(name: &str, width: f32, height: f32, uv_repeat: Vec2, cells: [u32; 2]) -> Mesh {
+    let [nx, ny] = cells.map(|c| c.max(1));
+    let mut mesh = Mesh { name: name.into(), ..Default::default() };
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let (s, t) = (i as f32 / nx as f32, j as f32 / ny as f32);
+            mesh.positions.push(Vec3::new((s - 0.5) * width, (0.5 - t) * height, 0.0));
+            mesh.normals.push(Vec3::Z);
+            mesh.uvs.push(Vec2::new(s, t) * uv_repeat);
+        }
+    }
+    let at = |i: u32, j: u32| j * (nx + 1) + i;
+    for j in 0..ny {
+        for i in 0..nx {
+            // Top-left, bottom-left, bottom-right; top-left, bottom-right, top-right (as quad).
+            let (tl, tr, bl, br) = (at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1));
+            mesh.indices.extend([tl, bl, br, tl, br, tr]);
+        }
+    }
+    mesh
+}
+
 /// An axis-aligned cube of edge `size` centred at the origin: 24 vertices (4 per face, so
 /// each face has its own normal) and uvs 0..1 on every face, upright seen from outside
 /// (the top and bottom faces have −Z respectively +Z as their "up").

@@ -114,7 +114,9 @@ fn stage_of(file: &str) -> Result<shaderc::ShaderKind> {
         Some("vert") => Ok(shaderc::ShaderKind::Vertex),
         Some("frag") => Ok(shaderc::ShaderKind::Fragment),
         Some("comp") => Ok(shaderc::ShaderKind::Compute),
-        _ => Err(Error::input(file, "unknown shader stage (expected .vert, .frag or .comp)")),
+        Some("tesc") => Ok(shaderc::ShaderKind::TessControl),
+        Some("tese") => Ok(shaderc::ShaderKind::TessEvaluation),
+        _ => Err(Error::input(file, "unknown shader stage (expected .vert, .tesc, .tese, .frag or .comp)")),
     }
 }
 

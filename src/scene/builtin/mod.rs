@@ -40,7 +40,7 @@ use alpha::{alpha_blend, alpha_mask};
 use lighting::{ambient, envmap_reflect, envmap_refract, lightmap};
 use maps::{diffuse, emission, gloss, specular};
 use normals::{bump, lecture, normal_object, normal_tangent};
-use shadows::{parallax, shadow_alpha, shadow_cascades, shadow_directional, shadow_point, shadow_spot};
+use shadows::{displacement, parallax, shadow_alpha, shadow_cascades, shadow_directional, shadow_point, shadow_spot};
 use showcase::showcase;
 use uv::{uv_box, uv_cylindrical, uv_planar, uv_spherical, wrap_modes};
 
@@ -270,6 +270,13 @@ static BUILTINS: &[Builtin] = &[
          left: bricks slide but do not occlude), steep (top right: layered steps), occlusion and relief \
          (bottom: bricks hide the mortar behind them, with soft self-shadows)",
         parallax,
+        0.01,
+    ),
+    Builtin::new(
+        "displacement",
+        "one brick wall three times, seen at a grazing angle: normal map (top), parallax occlusion \
+         (middle), tessellated displacement (bottom); only displacement crenellates the silhouette",
+        displacement,
         0.01,
     ),
     Builtin::new(

@@ -236,3 +236,54 @@ pub(super) fn parallax() -> crate::Result<Scene> {
     }
     Ok(scene)
 }
+
+/// The same brick wall three times, stacked, seen at a grazing angle under a low sun: a normal
+/// map alone (top), parallax occlusion (middle) and tessellated displacement (bottom). Only
+/// displacement changes the silhouette: its top and bottom edges are crenellated by the
+/// bricks, whose shadows (the sun's map renders the displaced surface too) fall on the mortar.
+pub(super) fn displacement() -> crate::Result<Scene> {
+    const SIZE: u32 = 512;
+    let mut cam = camera(Vec3::new(5.6, 0.4, 3.0), Vec3::new(0.5, 0.0, 0.0));
+    cam.fov_y = 50f32.to_radians();
+    let mut scene = base_scene("displacement", cam);
+    scene.ambient_light = Vec3::splat(0.1);
+    let shadow = Shadow { size: 2048, ..Shadow::default() };
+    scene.lights.push(sun(Vec3::new(0.55, -0.6, -0.58), Vec3::new(1.0, 0.96, 0.9)).with_shadow(Some(shadow)));
+    let height = procedural::brick_height(SIZE, SIZE);
+    let height_map = tex(procedural::height_texture("brick height", &height, SIZE, SIZE)?);
+    let normal = tex(procedural::normal_map_from_height("brick normal", &height, SIZE, SIZE, 5.0)?);
+    let diffuse = tex(procedural::brick_diffuse(SIZE, SIZE)?);
+    // One texture repeat per world unit, so depths in uv units (parallax) and in object units
+    // (displacement) are the same 0.06.
+    let (w, h, depth) = (4.0, 1.1, 0.06);
+    let base = Material {
+        diffuse_color: Vec3::ONE,
+        specular_color: Vec3::splat(0.15),
+        shininess: 24.0,
+        ..Material::named("brick")
+    };
+    let variants = [
+        Material { name: "brick (normal map)".into(), ..base.clone() },
+        Material {
+            name: "brick (parallax occlusion)".into(),
+            parallax: Some(Parallax { scale: depth, ..Parallax::default() }),
+            ..base.clone()
+        },
+        Material {
+            name: "brick (displacement)".into(),
+            displacement: Some(crate::scene::Displacement { scale: depth, ..Default::default() }),
+            ..base
+        },
+    ];
+    for (i, mut m) in variants.into_iter().enumerate() {
+        m.set_map(MapKind::Diffuse, Some(TextureMap::new(diffuse.clone())));
+        m.set_map(MapKind::Normal, Some(TextureMap::new(normal.clone())));
+        if i > 0 {
+            m.set_map(MapKind::Bump, Some(TextureMap::new(height_map.clone())));
+        }
+        let material = add_material(&mut scene, m);
+        let wall = shapes::grid(&format!("wall {i}"), w, h, Vec2::new(w, h), [32, 8]).with_tangents()?;
+        add_object(&mut scene, wall, material, translate(0.0, 1.3 - i as f32 * 1.3, 0.0));
+    }
+    Ok(scene)
+}

@@ -22,9 +22,9 @@ use crate::scene::obj::{self, MissingTextures, ObjOptions, ObjScene};
 use crate::scene::projector::Projector;
 use crate::scene::warnings::Warnings;
 use crate::scene::{
-    AlphaMode, BumpMode, Camera, ColorSpace, EnvironmentMode, Filter, Light, MAX_LIGHTS, MapKind, Material, Mesh,
-    Object, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter, SpecularModel, Texture, TextureMap, UvTransform, Wrap,
-    shapes,
+    AlphaMode, BumpMode, Camera, ColorSpace, Displacement, EnvironmentMode, Filter, Light, MAX_LIGHTS, MapKind,
+    Material, Mesh, Object, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter, SpecularModel, Texture, TextureMap,
+    UvTransform, Wrap, shapes,
 };
 
 /// An OBJ file loaded for the scene, and where its materials start in the scene's list.
@@ -307,6 +307,14 @@ impl Builder<'_> {
             out.self_shadow = p.self_shadow.unwrap_or(out.self_shadow);
             out.clip = p.clip.unwrap_or(out.clip);
             m.parallax = Some(out);
+        }
+        if let Some(d) = &d.displacement {
+            let base = Displacement::default();
+            m.displacement = Some(Displacement {
+                scale: d.scale.unwrap_or(base.scale),
+                max_level: d.max_level.unwrap_or(base.max_level),
+                edge_px: d.edge_px.unwrap_or(base.edge_px),
+            });
         }
         m.validate().map_err(|e| self.at(spanned.span(), e))?;
         Ok(m)

@@ -88,6 +88,9 @@
 //! #   refine: secant (occlusion) or bisection (relief) steps; clip: discard where the
 //! #   displaced uv leaves [0, 1]² (silhouettes). With a normal map too, the height map only
 //! #   moves the lookup and the normal map gives the normal.
+//! displacement = { scale = 0.05, max_level = 32, edge_px = 8 }
+//! #   needs a bump map: the mesh is tessellated (each edge into about edge_px-pixel pieces,
+//! #   at most max_level) and moved along its normal by scale · (h − 1) object units.
 //!
 //! [materials.brick.maps.diffuse]     # diffuse ambient specular gloss emission normal
 //! file = "brick.png"                 #   object_normal bump alpha light

@@ -214,6 +214,7 @@ pub(super) struct MaterialDef {
     pub(super) environment: Option<EnvModeDef>,
     pub(super) double_sided: Option<bool>,
     pub(super) parallax: Option<ParallaxDef>,
+    pub(super) displacement: Option<DisplacementDef>,
     #[serde(default)]
     pub(super) maps: MapsDef,
 }
@@ -281,6 +282,16 @@ pub(super) struct MapDef {
     pub(super) rotate_deg: Option<f32>,
     pub(super) uv_set: Option<u8>,
     pub(super) depth: Option<bool>,
+}
+
+/// `displacement = { ... }` on a material: every key optional, defaults from
+/// [`crate::scene::Displacement`].
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct DisplacementDef {
+    pub(super) scale: Option<f32>,
+    pub(super) max_level: Option<u32>,
+    pub(super) edge_px: Option<f32>,
 }
 
 /// `parallax = { ... }` on a material: every key optional, defaults from
