@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 
 use lamina::metrics::median;
-use lamina::scene::{Light, MapKind, Scene, ShadowFilter, builtin};
+use lamina::scene::{Displacement, Light, MapKind, Parallax, ParallaxMode, Scene, ShadowFilter, builtin};
 use lamina::{DrawOptions, Error, Frame, RenderOptions, Renderer, RendererConfig, Shading};
 use serde::Serialize;
 
@@ -24,7 +24,9 @@ pub(crate) struct BenchArgs {
     /// (on|off), size (WxH), without (none|diffuse-map|specular-map|normal-map|specular|lights:
     /// the cost of each feature of the general path), uv (plain|transformed), shadow-size (texels),
     /// shadow-filter (none|hardware|pcf3|pcf5|pcf7|poisson) (both render every map every
-    /// frame, to time the passes), shadow-reuse (on|off).
+    /// frame, to time the passes), shadow-reuse (on|off), parallax-mode
+    /// (none|offset|steep|occlusion|relief), relief (normal|parallax|displacement: how every
+    /// material with a height map shows its relief).
     #[arg(long)]
     sweep: Option<String>,
     /// Specialised vs uber-shader vs floor, for every built-in scene (or --scenes).
@@ -144,6 +146,34 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
                 return Err(Error::invalid("sweep", format!("{knob}: the scene has no shadow-casting light")));
             }
         }
+        "parallax-mode" => {
+            // Every parallax material switches to the mode (none: parallax off).
+            let mode = if v == "none" { None } else { Some(ParallaxMode::parse(v)?) };
+            let mut any = false;
+            for m in scene.materials.iter_mut().filter(|m| m.parallax.is_some()) {
+                any = true;
+                m.parallax = mode.map(|mode| Parallax { mode, ..m.parallax.unwrap_or_default() });
+            }
+            if !any {
+                return Err(Error::invalid("sweep", "parallax-mode: the scene has no parallax material"));
+            }
+        }
+        "relief" => {
+            // Every material with a height map shows its relief through a normal map alone,
+            // parallax occlusion, or displacement (the same depth in both).
+            for m in scene.materials.iter_mut().filter(|m| m.map(MapKind::Bump).is_some()) {
+                let depth = m.parallax.map(|p| p.scale).or(m.displacement.map(|d| d.scale)).unwrap_or(0.05);
+                (m.parallax, m.displacement) = match v {
+                    "normal" => (None, None),
+                    "parallax" => (Some(Parallax { scale: depth, ..Parallax::default() }), None),
+                    "displacement" => (None, Some(Displacement { scale: depth, ..Displacement::default() })),
+                    _ => return Err(Error::invalid("sweep", format!("relief={v}; expected normal, parallax or displacement"))),
+                };
+                if v == "normal" && m.map(MapKind::Normal).is_some() {
+                    m.set_map(MapKind::Bump, None);
+                }
+            }
+        }
         "size" => {
             let (w, h) = v
                 .split_once('x')
@@ -187,7 +217,7 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
                 "sweep",
                 format!(
                     "unknown knob `{knob}`; known: shading, sort, instancing, cull, size, without, uv, \
-                     shadow-size, shadow-filter (or none), shadow-reuse"
+                     shadow-size, shadow-filter (or none), shadow-reuse, parallax-mode, relief"
                 ),
             ));
         }
