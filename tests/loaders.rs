@@ -720,6 +720,10 @@ file = "normal.png"
 parallax = {}
 [materials.plain.maps.bump]
 file = "height.png"
+[materials.raised]
+displacement = { scale = 0.2, max_level = 16, edge_px = 4 }
+[materials.raised.maps.bump]
+file = "height.png"
 
 [[objects]]
 shape = "quad"
@@ -745,12 +749,17 @@ material = "plain"
     let plain = material(&s.materials, "plain");
     assert_eq!(plain.parallax, Some(lamina::scene::Parallax::default()));
     assert!(!plain.map(MapKind::Bump).unwrap().depth);
+    let raised = material(&s.materials, "raised");
+    assert_eq!(raised.displacement, Some(lamina::scene::Displacement { scale: 0.2, max_level: 16, edge_px: 4.0 }));
 
     for (bad, says) in [
         ("parallax = { mode = \"deep\" }\n[materials.m.maps.bump]\nfile = \"height.png\"", "deep"),
         ("parallax = { scale = 2.0 }\n[materials.m.maps.bump]\nfile = \"height.png\"", "scale 2"),
         ("parallax = { min_layers = 40, max_layers = 8 }\n[materials.m.maps.bump]\nfile = \"height.png\"", "layers"),
         ("parallax = {}", "needs a height (bump) map"),
+        ("displacement = { max_level = 65 }\n[materials.m.maps.bump]\nfile = \"height.png\"", "max_level 65"),
+        ("displacement = { edge_px = 0.5 }\n[materials.m.maps.bump]\nfile = \"height.png\"", "edge_px 0.5"),
+        ("displacement = {}", "displacement needs a height (bump) map"),
         ("[materials.m.maps.normal]\nfile = \"normal.png\"\ndepth = true", "`depth` applies to the bump"),
     ] {
         let path = write(

@@ -167,7 +167,12 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
                     "normal" => (None, None),
                     "parallax" => (Some(Parallax { scale: depth, ..Parallax::default() }), None),
                     "displacement" => (None, Some(Displacement { scale: depth, ..Displacement::default() })),
-                    _ => return Err(Error::invalid("sweep", format!("relief={v}; expected normal, parallax or displacement"))),
+                    _ => {
+                        return Err(Error::invalid(
+                            "sweep",
+                            format!("relief={v}; expected normal, parallax or displacement"),
+                        ));
+                    }
                 };
                 if v == "normal" && m.map(MapKind::Normal).is_some() {
                     m.set_map(MapKind::Bump, None);
