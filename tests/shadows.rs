@@ -11,11 +11,13 @@ use glam::{Mat4, Vec2, Vec3};
 use lamina::scene::{Camera, Light, Material, Object, Scene, Shadow, ShadowFilter, builtin, shapes};
 use lamina::{RenderOptions, Shading, metrics, reference};
 
-/// The built-in scene with every map removed: what is left to differ from the reference is
-/// visibility (texture filtering is the accuracy issue's, not the shadows').
+/// The built-in scene with the maps of its opaque materials removed: what is left to differ
+/// from the reference is visibility (texture filtering is the accuracy issue's, not the
+/// shadows').
 fn untextured(name: &str) -> Scene {
     let mut s = builtin::build(name).unwrap();
-    for m in &mut s.materials {
+    // (Alpha-tested materials keep theirs: their alpha cuts the shadow.)
+    for m in s.materials.iter_mut().filter(|m| !matches!(m.alpha_mode, lamina::scene::AlphaMode::Mask { .. })) {
         m.maps = Default::default();
     }
     s
@@ -30,7 +32,7 @@ fn flip_vs_reference(r: &mut lamina::Renderer, scene: &Scene, w: u32, h: u32) ->
 #[test]
 fn shadows_match_the_references_exact_shadow_rays() {
     let Some(mut r) = common::renderer("shadows-reference") else { return };
-    for name in ["shadow-directional", "shadow-spot", "shadow-point"] {
+    for name in ["shadow-directional", "shadow-spot", "shadow-point", "shadow-alpha"] {
         let scene = untextured(name);
         let with = flip_vs_reference(&mut r, &scene, 256, 192);
         // The same comparison without shadows on either side: what the shadows add.
