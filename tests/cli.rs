@@ -62,6 +62,7 @@ fn render_writes_png_and_stats_with_the_contract_keys() {
         "pass_ms",
         "shadow_maps_rendered",
         "shadow_maps_reused",
+        "shadow_casters_drawn",
         "variants",
         "nonfinite_pixels",
     ] {

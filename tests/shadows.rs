@@ -228,6 +228,26 @@ fn passes_are_skipped_and_static_maps_reused() {
 }
 
 #[test]
+fn casters_outside_a_layers_volume_are_not_drawn_into_it() {
+    let Some(mut r) = common::renderer("shadows-culling") else { return };
+    // The spot light's frustum holds the floor, three pillars and the ball: five casters.
+    let scene = builtin::build("shadow-spot").unwrap();
+    let base = common::render_checked(&mut r, &scene, 64, 48).stats.shadow_casters_drawn;
+    assert_eq!(base, 5);
+    // A cube behind the light (outside its cone) and one inside it: only the latter is drawn.
+    let mut more = scene.clone();
+    let cube = Arc::new(shapes::cube("cube", 0.3));
+    more.objects.push(Object::new(cube.clone(), 1, Mat4::from_translation(Vec3::new(0.0, 4.5, 4.5))));
+    more.objects.push(Object::new(cube, 1, Mat4::from_translation(Vec3::new(0.3, 0.15, 0.6))));
+    assert_eq!(common::render_checked(&mut r, &more, 64, 48).stats.shadow_casters_drawn, base + 1);
+    // A point light's six faces: each caster is drawn into the faces it touches only.
+    let point = builtin::build("shadow-point").unwrap();
+    let drawn = common::render_checked(&mut r, &point, 64, 48).stats.shadow_casters_drawn;
+    let n = point.objects.len() as u32;
+    assert!(drawn > n && drawn < 6 * n, "{drawn} draws for {n} casters over six faces");
+}
+
+#[test]
 fn non_casters_and_non_receivers_are_honoured() {
     let Some(mut r) = common::renderer("shadows-flags") else { return };
     let scene = untextured("shadow-directional");

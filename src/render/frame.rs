@@ -125,6 +125,8 @@ pub(crate) struct FramesOut {
     pub pass_times: Vec<Vec<(String, f64)>>,
     /// Shadow maps rendered and reused (not rendered: unchanged), over all frames.
     pub shadow_maps: (u32, u32),
+    /// Casters drawn into the maps when they are rendered, summed over their layers.
+    pub shadow_casters: u32,
 }
 
 /// A finished frame's GPU time and the time of each of its passes.
@@ -224,7 +226,7 @@ impl Renderer {
         }
         let (gpu_ms, pass_times): (Vec<f64>, Vec<_>) = gpu_times.into_iter().unzip();
         let times = gpu_ms.into_iter().zip(cpu).map(|(g, (c, r))| (g, c, r)).collect();
-        Ok(FramesOut { times, passes, pass_times, shadow_maps })
+        Ok(FramesOut { times, passes, pass_times, shadow_maps, shadow_casters: 0 })
     }
 
     /// Records one frame: the shadow passes of the maps in `render`, then the target's main

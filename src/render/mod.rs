@@ -320,7 +320,8 @@ impl Renderer {
         let (target, readback) = prepared.target.as_ref().expect("just made");
         let gpu_bytes = self.ctx.allocation_report().0;
         let inputs = frame::FrameInputs { scene, gpu: &prepared.gpu, list: &list, plan: &plan, target, readback };
-        let out = self.run_frames(&inputs, &mut prepared.ring, prepared.shadows.as_mut(), opts)?;
+        let mut out = self.run_frames(&inputs, &mut prepared.ring, prepared.shadows.as_mut(), opts)?;
+        out.shadow_casters = plan.batches.iter().flatten().flatten().map(|b| b.count).sum();
         let (rgba8, linear) = readback.read()?;
         let stats = self.collect_stats(scene, &prepared.gpu, &list, opts, &out, &linear, gpu_bytes, phases);
         Ok(Frame { width: opts.width, height: opts.height, rgba8, linear, stats })
@@ -354,6 +355,7 @@ impl Renderer {
             passes: &out.passes,
             pass_times: &out.pass_times,
             shadow_maps: out.shadow_maps,
+            shadow_casters: out.shadow_casters,
             linear,
             shaders: &self.shaders,
             pipelines_created: self.pipelines_created,

@@ -51,6 +51,9 @@ pub struct RenderStats {
     /// Shadow maps not rendered because neither their light nor a caster changed since the
     /// contents were made.
     pub shadow_maps_reused: u32,
+    /// Objects a full render of the shadow maps draws, summed over every layer (a caster
+    /// outside a layer's volume is not drawn into it).
+    pub shadow_casters_drawn: u32,
     /// How many frames the CPU may run ahead of the GPU.
     pub frames_in_flight: u32,
     /// Variant keys used by this scene.
@@ -111,6 +114,7 @@ pub(crate) struct Inputs<'a> {
     pub passes: &'a [String],
     pub pass_times: &'a [Vec<(String, f64)>],
     pub shadow_maps: (u32, u32),
+    pub shadow_casters: u32,
     pub linear: &'a [f32],
     pub shaders: &'a ShaderCompiler,
     pub pipelines_created: u32,
@@ -187,6 +191,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         pass_ms: pass_medians(i.pass_times),
         shadow_maps_rendered: i.shadow_maps.0,
         shadow_maps_reused: i.shadow_maps.1,
+        shadow_casters_drawn: i.shadow_casters,
         frames_in_flight: FRAMES_IN_FLIGHT as u32,
         variants: variants(i.gpu, i.list),
         nonfinite_pixels: nonfinite,
