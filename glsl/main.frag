@@ -125,12 +125,7 @@ vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
 }
 
 void main() {
-    // The interpolated normal, unit; where a mesh has zero-length normals (normalize would
-    // give NaN), the triangle's own plane, facing the eye, stands in.
-    float n_len2 = dot(v_normal, v_normal);
-    vec3 n_plane = normalize(cross(dFdx(v_world), dFdy(v_world)));
-    n_plane = dot(n_plane, v_world) > 0.0 ? -n_plane : n_plane;
-    vec3 n = n_len2 > 1e-30 ? v_normal * inversesqrt(n_len2) : n_plane;
+    vec3 n = normalize(v_normal);
     surface_uv0 = v_uv;
     bool clipped = false;      // parallax left the uv square [0, 1]^2 (PARALLAX_CLIP)
     float parallax_d = 0.0;    // the hit's depth below the surface, uv units
@@ -158,7 +153,8 @@ void main() {
 #if HAS_SHADOWS
     // Taken here, in uniform control flow: the triangle's own plane (the shadow lookups'
     // normal offset and receiver plane), facing the side the interpolated normal is on.
-    vec3 n_geom = dot(n_plane, n) < 0.0 ? -n_plane : n_plane;
+    vec3 n_geom = normalize(cross(dFdx(v_world), dFdy(v_world)));
+    n_geom = dot(n_geom, v_normal) < 0.0 ? -n_geom : n_geom;
     float view_depth = dot(v_world, frame.view_forward.xyz);
 #endif
 

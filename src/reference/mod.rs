@@ -72,6 +72,7 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
         let mirror = m3.determinant() < 0.0;
         let order: [usize; 3] = if mirror { [0, 2, 1] } else { [0, 1, 2] };
         let w_sign = if mirror { -1.0 } else { 1.0 };
+        let normals = mesh.shading_normals();
         for f in mesh.indices.chunks_exact(3) {
             let v = |k: usize| f[order[k]] as usize;
             let tangent = |k: usize| {
@@ -83,7 +84,7 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
             };
             tris.push(Tri {
                 p: [0, 1, 2].map(|k| m.transform_point3(mesh.positions[v(k)].as_dvec3())),
-                n: [0, 1, 2].map(|k| nm * mesh.normals[v(k)].as_dvec3()),
+                n: [0, 1, 2].map(|k| nm * normals[v(k)].as_dvec3()),
                 uv: [0, 1, 2].map(|k| mesh.uvs[v(k)].as_dvec2()),
                 uv1: [0, 1, 2].map(|k| mesh.uvs1.get(v(k)).unwrap_or(&mesh.uvs[v(k)]).as_dvec2()),
                 t: [0, 1, 2].map(tangent),

@@ -272,7 +272,7 @@ fn upload_mesh(up: &mut Uploader<'_>, mesh: &Arc<Mesh>, tangents: bool, uv1: boo
     let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
     let mut streams: [Option<Buffer>; 5] = Default::default();
     streams[stream::POSITION as usize] = Some(up.buffer(&name("positions"), vertex, bytes(&mesh.positions))?);
-    streams[stream::NORMAL as usize] = Some(up.buffer(&name("normals"), vertex, bytes(&mesh.normals))?);
+    streams[stream::NORMAL as usize] = Some(up.buffer(&name("normals"), vertex, bytes(&mesh.shading_normals()))?);
     streams[stream::UV as usize] = Some(up.buffer(&name("uvs"), vertex, bytes(&mesh.uvs))?);
     if tangents {
         // The uber-shader reads tangents from every mesh; a mesh without them gets +u, w = +1.

@@ -225,6 +225,32 @@ impl Mesh {
         Ok(())
     }
 
+    /// The normals shading uses: the mesh's own, except that a zero-length one (which no
+    /// normalisation can turn into a direction) is replaced by the area-weighted normal of the
+    /// triangles around its vertex (or +Z where those have no area either). Borrowed when
+    /// there is nothing to replace, as for every well-formed mesh.
+    pub fn shading_normals(&self) -> std::borrow::Cow<'_, [Vec3]> {
+        let bad = |n: &Vec3| n.length_squared() < 1e-24;
+        if !self.normals.iter().any(bad) {
+            return std::borrow::Cow::Borrowed(&self.normals);
+        }
+        let mut sum = vec![Vec3::ZERO; self.positions.len()];
+        for t in self.indices.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| i as usize);
+            let area_normal = (self.positions[b] - self.positions[a]).cross(self.positions[c] - self.positions[a]);
+            for v in [a, b, c] {
+                sum[v] += area_normal;
+            }
+        }
+        let fixed = self
+            .normals
+            .iter()
+            .zip(sum)
+            .map(|(n, s)| if bad(n) { s.try_normalize().unwrap_or(Vec3::Z) } else { *n })
+            .collect();
+        std::borrow::Cow::Owned(fixed)
+    }
+
     /// Object-space axis-aligned bounds `(min, max)`.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         self.positions
