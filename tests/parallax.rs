@@ -76,23 +76,24 @@ fn errors(r: &mut lamina::Renderer, mode: ParallaxMode, angle_deg: f64) -> Vec<f
     let inv_view = cam.view().as_dmat4().inverse();
     let tan_half = (f64::from(cam.fov_y) / 2.0).tan();
     let eye = cam.eye.as_dvec3();
-    let mut out = Vec::new();
-    for y in 0..W {
-        for x in 0..W {
-            let ndc = DVec2::new(2.0 * (x as f64 + 0.5) / W as f64 - 1.0, 1.0 - 2.0 * (y as f64 + 0.5) / W as f64);
-            let dir = inv_view.transform_vector3(DVec3::new(ndc.x * tan_half, ndc.y * tan_half, -1.0)).normalize();
-            let t = -eye.z / dir.z;
-            let p = eye + dir * t;
-            let uv0 = DVec2::new(p.x + 0.5, 0.5 - p.y);
-            if t <= 0.0 || uv0.min_element() < 0.1 || uv0.max_element() > 0.9 {
-                continue;
-            }
-            let (want, _) = parallax::hit(&depth, uv0, -dir, f64::from(SCALE));
-            let i = ((y * W + x) * 4) as usize;
-            let got = DVec2::new(f64::from(frame.linear[i]), f64::from(frame.linear[i + 1]));
-            out.push((got - want).length() * f64::from(SIZE));
+    // Pixels in parallel (the exact hit is a fine march per pixel).
+    use rayon::prelude::*;
+    let per_pixel = |(x, y): (u32, u32)| -> Option<f64> {
+        let ndc = DVec2::new(2.0 * (x as f64 + 0.5) / W as f64 - 1.0, 1.0 - 2.0 * (y as f64 + 0.5) / W as f64);
+        let dir = inv_view.transform_vector3(DVec3::new(ndc.x * tan_half, ndc.y * tan_half, -1.0)).normalize();
+        let t = -eye.z / dir.z;
+        let p = eye + dir * t;
+        let uv0 = DVec2::new(p.x + 0.5, 0.5 - p.y);
+        if t <= 0.0 || uv0.min_element() < 0.1 || uv0.max_element() > 0.9 {
+            return None;
         }
-    }
+        let (want, _) = parallax::hit(&depth, uv0, -dir, f64::from(SCALE));
+        let i = ((y * W + x) * 4) as usize;
+        let got = DVec2::new(f64::from(frame.linear[i]), f64::from(frame.linear[i + 1]));
+        Some((got - want).length() * f64::from(SIZE))
+    };
+    let pixels: Vec<(u32, u32)> = (0..W).flat_map(|y| (0..W).map(move |x| (x, y))).collect();
+    let out: Vec<f64> = pixels.into_par_iter().filter_map(per_pixel).collect();
     assert!(out.len() > 200, "{mode:?} at {angle_deg}°: only {} pixels cover the quad", out.len());
     out
 }

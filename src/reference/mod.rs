@@ -405,21 +405,24 @@ pub fn render(scene: &Scene, width: u32, height: u32, spp: u32) -> Result<Refere
     let grid = (spp.max(1) as f64).sqrt().floor().max(1.0) as u32;
     let origin = cam.eye.as_dvec3();
     let background = scene.background.as_dvec3();
-    let mut linear = Vec::with_capacity((width * height) as usize);
-    for y in 0..height {
-        for x in 0..width {
-            let mut sum = DVec3::ZERO;
-            for s in 0..grid * grid {
-                let sx = x as f64 + (f64::from(s % grid) + 0.5) / grid as f64;
-                let sy = y as f64 + (f64::from(s / grid) + 0.5) / grid as f64;
-                let ndc = DVec2::new(2.0 * sx / width as f64 - 1.0, 1.0 - 2.0 * sy / height as f64);
-                let view_dir = DVec3::new(ndc.x * tan_half * aspect, ndc.y * tan_half, -1.0);
-                let dir = inv_view.transform_vector3(view_dir).normalize();
-                sum += trace(scene, &tris, &bvh, origin, dir, cam.near as f64).unwrap_or(background);
-            }
-            linear.push(sum / f64::from(grid * grid));
+    // Rows in parallel: every pixel is independent, and the result does not depend on the
+    // thread count (each pixel's samples are summed in one fixed order).
+    use rayon::prelude::*;
+    let pixel = |x: u32, y: u32| {
+        let mut sum = DVec3::ZERO;
+        for s in 0..grid * grid {
+            let sx = x as f64 + (f64::from(s % grid) + 0.5) / grid as f64;
+            let sy = y as f64 + (f64::from(s / grid) + 0.5) / grid as f64;
+            let ndc = DVec2::new(2.0 * sx / width as f64 - 1.0, 1.0 - 2.0 * sy / height as f64);
+            let view_dir = DVec3::new(ndc.x * tan_half * aspect, ndc.y * tan_half, -1.0);
+            let dir = inv_view.transform_vector3(view_dir).normalize();
+            sum += trace(scene, &tris, &bvh, origin, dir, cam.near as f64).unwrap_or(background);
         }
-    }
+        sum / f64::from(grid * grid)
+    };
+    let rows: Vec<Vec<DVec3>> =
+        (0..height).into_par_iter().map(|y| (0..width).map(|x| pixel(x, y)).collect()).collect();
+    let linear: Vec<DVec3> = rows.into_iter().flatten().collect();
     let rgba8 = linear.iter().flat_map(|c| [encode_srgb8(c.x), encode_srgb8(c.y), encode_srgb8(c.z), 255]).collect();
     Ok(ReferenceImage { width, height, linear, rgba8 })
 }
