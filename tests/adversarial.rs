@@ -36,7 +36,13 @@ fn scene(objects: Vec<(Mesh, Material, Mat4)>, camera: Camera, lights: Vec<Light
 }
 
 fn front_camera() -> Camera {
-    Camera { eye: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.8, near: 0.1 }
+    Camera {
+        eye: Vec3::new(0.0, 0.0, 3.0).as_dvec3(),
+        target: Vec3::ZERO.as_dvec3(),
+        up: Vec3::Y,
+        fov_y: 0.8,
+        near: 0.1,
+    }
 }
 
 fn sun(direction: Vec3) -> Light {
@@ -116,7 +122,13 @@ fn degenerate_and_tiny_triangles_render_cleanly() {
     );
     assert_eq!(f.rgba8, plain.rgba8, "degenerate triangles changed the image");
     // A sphere 1e-4 across, seen from 3e-4 away, against the reference.
-    let tiny = Camera { eye: Vec3::new(0.0, 0.0, 3e-4), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.8, near: 1e-5 };
+    let tiny = Camera {
+        eye: Vec3::new(0.0, 0.0, 3e-4).as_dvec3(),
+        target: Vec3::ZERO.as_dvec3(),
+        up: Vec3::Y,
+        fov_y: 0.8,
+        near: 1e-5,
+    };
     let s = scene(vec![(shapes::uv_sphere("tiny", 5e-5, 48, 24), shiny(), Mat4::IDENTITY)], tiny, lights);
     let gpu = common::render_checked(&mut r, &s, W, H);
     let truth = reference::render(&s, W, H, 1).unwrap();
@@ -130,7 +142,13 @@ fn a_depth_range_of_a_million_never_z_fights() {
     // near one red, never let the far (blue) one through, from 1e-2 to 1e4 units away.
     let Some(mut r) = common::renderer("adversarial-depth") else { return };
     for d in [1e-2f32, 1.0, 1e2, 1e4] {
-        let camera = Camera { eye: Vec3::ZERO, target: Vec3::NEG_Z, up: Vec3::Y, fov_y: 0.8, near: 1e-2 * 1e-2 };
+        let camera = Camera {
+            eye: Vec3::ZERO.as_dvec3(),
+            target: Vec3::NEG_Z.as_dvec3(),
+            up: Vec3::Y,
+            fov_y: 0.8,
+            near: 1e-2 * 1e-2,
+        };
         let colour = |c: Vec3| Material { diffuse_color: Vec3::ZERO, emission_color: c, ..Material::named("c") };
         let size = d * 2.0;
         let s = scene(
@@ -186,7 +204,7 @@ fn lights_and_cameras_in_impossible_places() {
     // of a double-sided one), also with the light at the eye (l = v).
     let sphere = || shapes::uv_sphere("s", 1.0, 32, 16);
     let inside = Light::Point {
-        position: Vec3::ZERO,
+        position: Vec3::ZERO.as_dvec3(),
         diffuse: Vec3::ONE,
         specular: Vec3::ONE,
         attenuation: Vec3::new(1.0, 0.0, 0.0),
@@ -199,8 +217,8 @@ fn lights_and_cameras_in_impossible_places() {
         H,
     );
     let eye_inside = Camera {
-        eye: Vec3::new(0.1, 0.2, 0.3),
-        target: Vec3::new(0.0, 0.0, -1.0),
+        eye: Vec3::new(0.1, 0.2, 0.3).as_dvec3(),
+        target: Vec3::new(0.0, 0.0, -1.0).as_dvec3(),
         up: Vec3::Y,
         fov_y: 1.2,
         near: 0.01,

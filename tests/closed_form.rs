@@ -47,7 +47,7 @@ impl Setup {
     fn scene(&self, mesh: Mesh) -> Scene {
         Scene {
             name: "closed-form quad".into(),
-            camera: Camera { eye: EYE.as_vec3(), target: Vec3::ZERO, up: Vec3::Y, fov_y: FOV as f32, near: 0.1 },
+            camera: Camera { eye: EYE, target: DVec3::ZERO, up: Vec3::Y, fov_y: FOV as f32, near: 0.1 },
             lights: vec![Light::Directional {
                 direction: self.light,
                 diffuse: Vec3::new(0.9, 0.8, 0.7),
@@ -211,7 +211,7 @@ fn mirrored_uvs_give_mirror_symmetric_lighting() {
         ambient: Vec3::splat(0.05),
     };
     let mut scene = setup.scene(mirrored_quad().with_tangents().unwrap());
-    scene.camera.eye = Vec3::new(0.0, 0.0, 3.0);
+    scene.camera.eye = DVec3::new(0.0, 0.0, 3.0);
     for shading in PATHS {
         let frame = common::render_checked_with(&mut r, &scene, &RenderOptions::new(128, 64).shading(shading));
         assert_mirror_symmetric(&frame);

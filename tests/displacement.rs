@@ -70,8 +70,8 @@ fn the_silhouette_follows_the_height_profile_within_a_pixel() {
     let Some(mut r) = common::renderer("displacement-silhouette") else { return };
     let (w, h) = (320u32, 160u32);
     let camera = Camera {
-        eye: Vec3::new(0.0, 1.5, 40.0),
-        target: Vec3::new(0.0, -0.05, -0.5),
+        eye: Vec3::new(0.0, 1.5, 40.0).as_dvec3(),
+        target: Vec3::new(0.0, -0.05, -0.5).as_dvec3(),
         up: Vec3::Y,
         fov_y: 2.0 * (0.4f32 / 40.0).atan(),
         near: 1.0,
@@ -119,7 +119,13 @@ fn shared_edges_do_not_crack() {
     // pixel well inside its outline is covered.
     let Some(mut r) = common::renderer("displacement-cracks") else { return };
     let (w, h) = (256u32, 256u32);
-    let camera = Camera { eye: Vec3::new(0.9, 0.6, 1.1), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.9, near: 0.05 };
+    let camera = Camera {
+        eye: Vec3::new(0.9, 0.6, 1.1).as_dvec3(),
+        target: Vec3::ZERO.as_dvec3(),
+        up: Vec3::Y,
+        fov_y: 0.9,
+        near: 0.05,
+    };
     let bumps = |u: f64, v: f64| 0.5 + 0.25 * (9.0 * u).sin() * (7.0 * v).cos() + 0.25 * (23.0 * (u + v)).sin();
     let s = scene(height_map(bumps), Mat4::IDENTITY, camera, [6, 5]);
     let frame = common::render_checked(&mut r, &s, w, h);

@@ -530,7 +530,10 @@ fn scene_file_round_trip() {
     assert_eq!(scene.name, "round trip");
     assert_eq!((scene.ambient_light, scene.background), (Vec3::new(0.1, 0.2, 0.3), Vec3::new(0.01, 0.02, 0.03)));
     let c = scene.camera;
-    assert_eq!((c.eye, c.target, c.up, c.near), (Vec3::new(0.0, 1.0, 5.0), Vec3::new(0.0, 0.5, 0.0), Vec3::Y, 0.05));
+    assert_eq!(
+        (c.eye.as_vec3(), c.target.as_vec3(), c.up, c.near),
+        (Vec3::new(0.0, 1.0, 5.0), Vec3::new(0.0, 0.5, 0.0), Vec3::Y, 0.05)
+    );
     assert!((c.fov_y - 60f32.to_radians()).abs() < 1e-6);
     assert_eq!((scene.anisotropy, scene.sky), (8, true));
     assert_eq!(scene.environment.as_ref().unwrap().layers, 6);
@@ -548,7 +551,7 @@ fn scene_file_round_trip() {
     assert_eq!(
         scene.lights[1],
         Light::Point {
-            position: Vec3::new(1.0, 2.0, 3.0),
+            position: Vec3::new(1.0, 2.0, 3.0).as_dvec3(),
             diffuse: Vec3::splat(0.5),
             specular: Vec3::splat(0.25),
             attenuation: Vec3::new(1.0, 0.1, 0.01),
@@ -567,13 +570,13 @@ fn scene_file_round_trip() {
     let expected = Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0))
         * Mat4::from_rotation_x(90f32.to_radians())
         * Mat4::from_scale(Vec3::splat(2.0));
-    assert!(o[0].transform.abs_diff_eq(expected, 1e-6));
+    assert!(o[0].transform.as_mat4().abs_diff_eq(expected, 1e-6));
     assert!(!o[1].mesh.tangents.is_empty(), "the normal-mapped MTL material got tangents");
 
     let quad = &o[2];
     assert_eq!(quad.mesh.bounds(), (Vec3::new(-2.0, -1.0, 0.0), Vec3::new(2.0, 1.0, 0.0)));
     assert_eq!(quad.mesh.uvs.iter().fold(Vec2::ZERO, |a, b| a.max(*b)), Vec2::new(3.0, 2.0), "uv_repeat");
-    assert!(quad.transform.abs_diff_eq(Mat4::from_scale(Vec3::new(1.0, 2.0, 3.0)), 1e-6));
+    assert!(quad.transform.as_mat4().abs_diff_eq(Mat4::from_scale(Vec3::new(1.0, 2.0, 3.0)), 1e-6));
     assert!(!quad.mesh.tangents.is_empty(), "brick has a normal map");
     let brick = &scene.materials[quad.material];
     assert_eq!(brick.name, "brick");
@@ -675,7 +678,7 @@ fn scene_from_obj_frames_the_bounds() {
     assert!(matches!(scene.lights[..], [Light::Directional { .. }]));
     let c = scene.camera;
     assert!((c.fov_y - 45f32.to_radians()).abs() < 1e-6);
-    assert!(c.target.abs_diff_eq(Vec3::new(12.0, 21.0, 30.5), 1e-5));
+    assert!(c.target.as_vec3().abs_diff_eq(Vec3::new(12.0, 21.0, 30.5), 1e-5));
     assert!(c.eye.z > c.target.z && c.eye.y > c.target.y, "from the front, above");
     let clip = c.projection(1.0) * c.view();
     for i in 0..8 {
@@ -696,7 +699,7 @@ fn scene_without_camera_frames_its_objects() {
     let dir = temp_dir("no_camera");
     let scene = load_scene(&write(&dir, "s.toml", "[[objects]]\nshape = \"sphere\"\ntranslate = [5, 0, 0]\n"), &opts())
         .unwrap();
-    assert!(scene.camera.target.abs_diff_eq(Vec3::new(5.0, 0.0, 0.0), 1e-5));
+    assert!(scene.camera.target.as_vec3().abs_diff_eq(Vec3::new(5.0, 0.0, 0.0), 1e-5));
     assert!(scene.lights.is_empty());
 }
 

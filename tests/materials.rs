@@ -19,7 +19,13 @@ const H: u32 = 72;
 fn scene(material: Material, mesh: Mesh, lights: Vec<Light>) -> Scene {
     Scene {
         name: "material test".into(),
-        camera: Camera { eye: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.8, near: 0.1 },
+        camera: Camera {
+            eye: Vec3::new(0.0, 0.0, 3.0).as_dvec3(),
+            target: Vec3::ZERO.as_dvec3(),
+            up: Vec3::Y,
+            fov_y: 0.8,
+            near: 0.1,
+        },
         lights,
         ambient_light: Vec3::splat(0.1),
         background: Vec3::ZERO,
@@ -97,7 +103,7 @@ fn zero_specular_map_removes_the_highlight_exactly() {
     assert!(max_diff(&with_highlight, &matte) > 20, "the test scene must have a visible highlight");
 }
 
-/// Expected sRGB bytes at the quad's centre pixel for a head-on light and eye: n = v = l =
+/// Expected sRGB bytes at the quad's centre pixel for a head-on light and eye: n.as_dvec3() = v = l =
 /// +z, so Phong and Blinn-Phong both give L_s k_s · 1^α and the exponent only matters off
 /// centre; off centre we compare with the closed form for α = 2^(11 g).
 #[test]
@@ -162,8 +168,8 @@ fn object_space_map_equals_the_equivalent_tangent_space_map() {
         vec![sun(Vec3::new(0.2, -0.5, -1.0))],
     );
     let mut b = scene(base.with_map(MapKind::ObjectNormal, solid(texel, ColorSpace::Linear)), quad(), a.lights.clone());
-    a.objects[0].transform = rotation;
-    b.objects[0].transform = rotation;
+    a.objects[0].transform = rotation.as_dmat4();
+    b.objects[0].transform = rotation.as_dmat4();
     let (fa, fb) = (render(&mut r, &a), render(&mut r, &b));
     assert!(max_diff(&fa, &fb) <= 1, "tangent vs object space differ by {}", max_diff(&fa, &fb));
     assert!(fb.stats.vertex_streams.iter().all(|s| !s.starts_with("tangent")), "object-space maps need no tangents");
@@ -285,14 +291,14 @@ fn gpu_matches_the_cpu_reference_for_local_shading_with_every_light_type() {
     let lights = vec![
         sun(Vec3::new(0.3, -0.5, -0.8)),
         Light::Point {
-            position: Vec3::new(-0.8, 0.6, 1.0),
+            position: Vec3::new(-0.8, 0.6, 1.0).as_dvec3(),
             diffuse: Vec3::new(0.8, 0.4, 0.2),
             specular: Vec3::splat(0.5),
             attenuation: Vec3::new(1.0, 0.1, 0.3),
             shadow: None,
         },
         Light::Spot {
-            position: Vec3::new(0.6, -0.6, 1.5),
+            position: Vec3::new(0.6, -0.6, 1.5).as_dvec3(),
             direction: Vec3::new(-0.3, 0.3, -1.0),
             diffuse: Vec3::new(0.2, 0.5, 0.9),
             specular: Vec3::splat(0.5),
@@ -330,7 +336,7 @@ fn srgb_mipmaps_average_in_linear_light() {
     };
     m.set_map(MapKind::Emission, Some(TextureMap::new(tex).filter(Filter::Mipmapped)));
     let mut s = scene(m, quad(), vec![]);
-    s.camera.eye = Vec3::new(0.0, 0.0, 40.0); // the 2×2 quad covers about 6×6 pixels
+    s.camera.eye = glam::DVec3::new(0.0, 0.0, 40.0); // the 2×2 quad covers about 6×6 pixels
     let f = render(&mut r, &s);
     let centre = common::pixel(&f, W / 2, H / 2);
     for c in centre {
@@ -351,7 +357,7 @@ fn mirrored_objects_render_right_side_out_and_match_the_reference() {
         shapes::uv_sphere("sphere", 1.0, 64, 32).with_tangents().unwrap(),
         vec![sun(Vec3::new(0.5, -0.4, -0.8))],
     );
-    s.objects[0].transform = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)) * Mat4::from_rotation_y(0.4);
+    s.objects[0].transform = (Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)) * Mat4::from_rotation_y(0.4)).as_dmat4();
     let gpu = r.render_offscreen(&s, &RenderOptions::new(160, 120)).unwrap();
     common::assert_clean(&r);
     let cpu = lamina::reference::render(&s, 160, 120, 1).unwrap();

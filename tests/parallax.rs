@@ -45,7 +45,7 @@ fn scene(mode: ParallaxMode, angle_deg: f64) -> Scene {
     let quad = shapes::quad("quad", 1.0, 1.0, Vec2::ONE).with_tangents().unwrap();
     Scene {
         name: format!("parallax {} at {angle_deg}°", mode.name()),
-        camera: Camera { eye: eye.as_vec3(), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.7, near: 0.05 },
+        camera: Camera { eye, target: glam::DVec3::ZERO, up: Vec3::Y, fov_y: 0.7, near: 0.05 },
         lights: vec![Light::Directional {
             direction: Vec3::NEG_Z,
             diffuse: Vec3::ONE,
@@ -73,9 +73,9 @@ fn errors(r: &mut lamina::Renderer, mode: ParallaxMode, angle_deg: f64) -> Vec<f
     let map = height_map();
     let depth = |uv: DVec2| f64::from(SCALE) * (1.0 - sample_map(&map, uv).x);
     let cam = &s.camera;
-    let inv_view = cam.view().as_dmat4().inverse();
+    let inv_view = cam.view_f64().inverse();
     let tan_half = (f64::from(cam.fov_y) / 2.0).tan();
-    let eye = cam.eye.as_dvec3();
+    let eye = cam.eye;
     // Pixels in parallel (the exact hit is a fine march per pixel).
     use rayon::prelude::*;
     let per_pixel = |(x, y): (u32, u32)| -> Option<f64> {

@@ -33,12 +33,12 @@ fn updates_of_a_prepared_scene_render_like_a_fresh_scene() {
 
     // Camera, transform, lights: no upload, the same image as a fresh render.
     let mut fresh = scene.clone();
-    fresh.camera.eye = Vec3::new(1.0, 0.8, 5.5);
+    fresh.camera.eye = glam::DVec3::new(1.0, 0.8, 5.5);
     prepared.set_camera(fresh.camera).unwrap();
-    fresh.objects[1].transform = Mat4::from_translation(Vec3::new(-0.8, -0.4, 1.2));
-    prepared.set_transform(1, fresh.objects[1].transform).unwrap();
+    fresh.objects[1].transform = Mat4::from_translation(Vec3::new(-0.8, -0.4, 1.2)).as_dmat4();
+    prepared.set_transform_f64(1, fresh.objects[1].transform).unwrap();
     fresh.lights.push(Light::Point {
-        position: Vec3::new(0.0, 1.5, 2.5),
+        position: Vec3::new(0.0, 1.5, 2.5).as_dvec3(),
         diffuse: Vec3::new(0.6, 0.3, 0.2),
         specular: Vec3::splat(0.5),
         attenuation: Vec3::new(1.0, 0.0, 0.1),
@@ -52,7 +52,7 @@ fn updates_of_a_prepared_scene_render_like_a_fresh_scene() {
 
     // A second copy of a resident mesh: still no upload. A new mesh: uploaded, once.
     let copy = Object {
-        transform: Mat4::from_translation(Vec3::new(-1.9, 0.9, 0.6)) * Mat4::from_scale(Vec3::splat(0.4)),
+        transform: (Mat4::from_translation(Vec3::new(-1.9, 0.9, 0.6)) * Mat4::from_scale(Vec3::splat(0.4))).as_dmat4(),
         ..fresh.objects[1].clone()
     };
     fresh.objects.push(copy.clone());

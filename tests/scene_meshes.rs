@@ -188,8 +188,8 @@ fn normal_mapped_quad_sphere_and_cube_load_as_three_meshes() {
 fn each_object_rendered_alone_matches_its_pixels_in_the_whole_scene() {
     let Some(mut r) = common::renderer("scene_meshes") else { return };
     let (_, mut scene) = quad_sphere_cube();
-    scene.camera.eye = Vec3::new(3.0, 0.0, 9.0);
-    scene.camera.target = Vec3::new(3.0, 0.0, 0.0);
+    scene.camera.eye = glam::DVec3::new(3.0, 0.0, 9.0);
+    scene.camera.target = glam::DVec3::new(3.0, 0.0, 0.0);
     let (w, h) = (240, 90);
     let whole = common::render_checked(&mut r, &scene, w, h);
     assert!(whole.stats.vertex_streams.contains(&"positionx3".to_string()), "{:?}", whole.stats.vertex_streams);

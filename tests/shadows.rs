@@ -62,7 +62,13 @@ fn lit_plane(elevation_deg: f32, shadow: Option<Shadow>) -> Scene {
     let e = elevation_deg.to_radians();
     Scene {
         name: format!("plane at {elevation_deg}°"),
-        camera: Camera { eye: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.9, near: 0.1 },
+        camera: Camera {
+            eye: Vec3::new(0.0, 0.0, 3.0).as_dvec3(),
+            target: Vec3::ZERO.as_dvec3(),
+            up: Vec3::Y,
+            fov_y: 0.9,
+            near: 0.1,
+        },
         lights: vec![Light::Directional {
             direction: -Vec3::new(e.cos() * 0.6, e.cos() * 0.8, e.sin()),
             diffuse: Vec3::splat(3.0),
@@ -112,8 +118,13 @@ fn shadows_start_at_the_contact_point() {
         let shadow = Shadow { size, ..Shadow::default() };
         let e = 30f32.to_radians();
         let mut scene = lit_plane(45.0, None);
-        scene.camera =
-            Camera { eye: Vec3::new(0.0, height, 0.0), target: Vec3::ZERO, up: Vec3::NEG_Z, fov_y: fov, near: 0.1 };
+        scene.camera = Camera {
+            eye: Vec3::new(0.0, height, 0.0).as_dvec3(),
+            target: Vec3::ZERO.as_dvec3(),
+            up: Vec3::NEG_Z,
+            fov_y: fov,
+            near: 0.1,
+        };
         scene.lights[0] = Light::Directional {
             direction: Vec3::new(0.0, -e.sin(), e.cos()),
             diffuse: Vec3::splat(2.0),
@@ -157,7 +168,7 @@ fn a_point_lights_six_faces_all_shadow_right() {
     let shadow = Shadow { size: 512, filter: ShadowFilter::Pcf3, ..Shadow::default() };
     let mut scene = lit_plane(45.0, None);
     scene.lights = vec![Light::Point {
-        position: Vec3::ZERO,
+        position: Vec3::ZERO.as_dvec3(),
         diffuse: Vec3::splat(4.0),
         specular: Vec3::ZERO,
         attenuation: Vec3::new(1.0, 0.0, 0.1),
@@ -182,7 +193,7 @@ fn a_point_lights_six_faces_all_shadow_right() {
     }
     for eye in [Vec3::new(1.7, 1.7, 1.7), Vec3::new(-1.7, -1.7, -1.7)] {
         let mut view = scene.clone();
-        view.camera = Camera { eye, target: Vec3::ZERO, up: Vec3::Y, fov_y: 1.6, near: 0.05 };
+        view.camera = Camera { fov_y: 1.6, near: 0.05, ..Camera::looking_at(eye, Vec3::ZERO) };
         view.camera.up = if eye.x > 0.0 { Vec3::Y } else { Vec3::NEG_Y };
         let flip = flip_vs_reference(&mut r, &view, 192, 192);
         eprintln!("point light seen from {eye}: FLIP vs reference {flip:.4}");
@@ -211,7 +222,7 @@ fn passes_are_skipped_and_static_maps_reused() {
     assert_eq!(again.rgba8, first.rgba8);
     // A spot light's map does not depend on the camera...
     let mut cam = scene.camera;
-    cam.eye += Vec3::new(0.3, 0.0, 0.0);
+    cam.eye += glam::DVec3::new(0.3, 0.0, 0.0);
     prepared.set_camera(cam).unwrap();
     let moved = r.render_prepared(&mut prepared, &opts).unwrap();
     assert_eq!(moved.stats.shadow_maps_rendered, 0, "camera moved, light and casters did not");

@@ -63,7 +63,7 @@ pub(crate) struct Hit {
 fn world_triangles(scene: &Scene) -> Vec<Tri> {
     let mut tris = Vec::new();
     for o in &scene.objects {
-        let m = o.transform.as_dmat4();
+        let m = o.transform;
         let nm = DMat3::from_mat4(m).inverse().transpose();
         let m3 = DMat3::from_mat4(m);
         let mesh = &o.mesh;
@@ -205,11 +205,11 @@ fn light_at(light: &Light, x: DVec3) -> (DVec3, f64, DVec3, DVec3) {
             (-direction.as_dvec3().normalize(), 1.0, diffuse.as_dvec3(), specular.as_dvec3())
         }
         Light::Point { position, diffuse, specular, attenuation, .. } => {
-            let d = position.as_dvec3() - x;
+            let d = position - x;
             (d.normalize(), att(attenuation, d.length()), diffuse.as_dvec3(), specular.as_dvec3())
         }
         Light::Spot { position, direction, diffuse, specular, attenuation, inner, outer, .. } => {
-            let d = position.as_dvec3() - x;
+            let d = position - x;
             let l = d.normalize();
             let c = (-l).dot(direction.as_dvec3().normalize());
             let (ci, co) = ((inner as f64).cos(), (outer as f64).cos());
@@ -229,7 +229,7 @@ pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint, visibility: &dyn Fn(
     let albedo = diffuse_texel.truncate();
     let opacity = surface_opacity(m, p);
     let n = shading_normal(m, p);
-    let v = (scene.camera.eye.as_dvec3() - p.position).normalize();
+    let v = (scene.camera.eye - p.position).normalize();
     let kd = m.diffuse_color.as_dvec3() * albedo;
     let ka = m.ambient_color.as_dvec3() * lookup(m, MapKind::Ambient, p).map_or(albedo, |t| t.truncate());
     let ks = m.specular_color.as_dvec3() * lookup(m, MapKind::Specular, p).map_or(DVec3::ONE, |t| t.truncate());
@@ -334,7 +334,7 @@ fn shade_hit(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, hit: &Hit, origin: DVe
         let from = p.position + ng * (scale * 1e-9);
         let reach = match *light {
             Light::Directional { .. } => f64::INFINITY,
-            Light::Point { position, .. } | Light::Spot { position, .. } => position.as_dvec3().distance(from),
+            Light::Point { position, .. } | Light::Spot { position, .. } => position.distance(from),
         };
         if occluded(scene, tris, bvh, from, l, reach, scale * 1e-9) { 0.0 } else { 1.0 }
     };
@@ -399,11 +399,11 @@ pub fn render(scene: &Scene, width: u32, height: u32, spp: u32) -> Result<Refere
     let tris = world_triangles(scene);
     let bvh = bvh::Bvh::build(&tris);
     let cam = &scene.camera;
-    let inv_view: DMat4 = cam.view().as_dmat4().inverse();
+    let inv_view: DMat4 = cam.view_f64().inverse();
     let aspect = width as f64 / height as f64;
     let tan_half = (cam.fov_y as f64 / 2.0).tan();
     let grid = (spp.max(1) as f64).sqrt().floor().max(1.0) as u32;
-    let origin = cam.eye.as_dvec3();
+    let origin = cam.eye;
     let background = scene.background.as_dvec3();
     // Rows in parallel: every pixel is independent, and the result does not depend on the
     // thread count (each pixel's samples are summed in one fixed order).

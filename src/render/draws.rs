@@ -90,14 +90,16 @@ fn visible(planes: &[Vec4; 5], center: Vec3, radius: f32) -> bool {
 pub(crate) fn object_spheres(scene: &Scene, gpu: &GpuScene) -> Vec<Sphere> {
     let sphere = |(i, o): (usize, &crate::scene::Object)| {
         let mesh = &gpu.meshes[gpu.object_mesh[i]];
-        let m = o.transform.as_dmat4();
+        let m = o.transform;
         let scale = m.x_axis.truncate().length().max(m.y_axis.truncate().length()).max(m.z_axis.truncate().length());
         Sphere { center: m.transform_point3(mesh.center.as_dvec3()), radius: f64::from(mesh.radius) * scale }
     };
     scene.objects.iter().enumerate().map(sphere).collect()
 }
 
-/// Builds the frame's draw list for `scene` seen through `view_proj`.
+/// Builds the frame's draw list for `scene` seen through `view_proj`, which maps eye-relative
+/// positions (world minus the eye, in f64 before the cast) to clip space: culling keeps its
+/// precision far from the origin.
 pub fn build(scene: &Scene, gpu: &GpuScene, view_proj: &Mat4, opts: DrawOptions) -> DrawList {
     let planes = frustum_planes(view_proj);
     let eye = scene.camera.eye;
@@ -107,13 +109,13 @@ pub fn build(scene: &Scene, gpu: &GpuScene, view_proj: &Mat4, opts: DrawOptions)
     let mut blended = Vec::new();
     let mut culled = 0;
     for (i, o) in scene.objects.iter().enumerate() {
-        let (center, radius) = (spheres[i].center.as_vec3(), spheres[i].radius as f32);
+        let (center, radius) = ((spheres[i].center - eye).as_vec3(), spheres[i].radius as f32);
         if opts.cull && !visible(&planes, center, radius) {
             culled += 1;
             continue;
         }
         seen[i] = true;
-        let entry = (i, center.distance_squared(eye));
+        let entry = (i, center.length_squared());
         if gpu.materials[o.material].key.blends() {
             blended.push(entry);
         } else {
@@ -162,11 +164,8 @@ mod tests {
     #[test]
     fn frustum_keeps_what_is_in_front_and_drops_what_is_behind() {
         let cam = crate::scene::Camera {
-            eye: Vec3::new(0.0, 0.0, 5.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
             fov_y: 0.8,
-            near: 0.1,
+            ..crate::scene::Camera::looking_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO)
         };
         let vp = cam.projection(1.0) * cam.view();
         let planes = frustum_planes(&vp);

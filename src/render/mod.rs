@@ -290,7 +290,7 @@ impl Renderer {
         let shader_ms_before = self.shaders.stats.time_ms();
         let scene = &prepared.scene;
         let aspect = opts.width as f32 / opts.height as f32;
-        let view_proj = scene.camera.projection(aspect) * scene.camera.view();
+        let view_proj = scene.camera.projection(aspect) * uniforms::view_rotation(scene);
         let list = draws::build(scene, &prepared.gpu, &view_proj, opts.draw);
         // Timed frames write the colour target only; the frame read back also the float copy.
         let (nan, parallax_uv) = (opts.debug_inject_nan, opts.debug_parallax_uv);

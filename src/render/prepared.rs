@@ -11,7 +11,7 @@
 
 use std::time::Instant;
 
-use glam::Mat4;
+use glam::{DMat4, Mat4};
 
 use super::frame::FrameRing;
 use super::gpu_scene::GpuScene;
@@ -73,8 +73,14 @@ impl PreparedScene {
         Ok(())
     }
 
-    /// Moves object `index`.
+    /// Moves object `index` (f32: see [`PreparedScene::set_transform_f64`] far from the
+    /// origin).
     pub fn set_transform(&mut self, index: usize, transform: Mat4) -> Result<()> {
+        self.set_transform_f64(index, transform.as_dmat4())
+    }
+
+    /// Moves object `index`, with an f64 transform.
+    pub fn set_transform_f64(&mut self, index: usize, transform: DMat4) -> Result<()> {
         let n = self.scene.objects.len();
         let o = self.scene.objects.get_mut(index).ok_or_else(|| Error::invalid("object", format!("{index} of {n}")))?;
         if !transform.is_finite() || transform.determinant().abs() < 1e-12 {

@@ -243,7 +243,7 @@ pub(crate) struct FitInputs<'a> {
 /// Fits the map of every shadow-casting light to the frame.
 pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
     let scene = i.scene;
-    let eye = scene.camera.eye.as_dvec3();
+    let eye = scene.camera.eye;
     let to_eye = DMat4::from_translation(eye);
     let receivers: Vec<Sphere> = (0..scene.objects.len())
         .filter(|&k| i.visible[k] && scene.objects[k].receives_shadows)
@@ -277,7 +277,7 @@ pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
             Light::Directional { direction, .. } => {
                 let rot = light_rotation(direction.as_dvec3());
                 let cam = &scene.camera;
-                let forward = (cam.target - cam.eye).as_dvec3().normalize();
+                let forward = (cam.target - cam.eye).normalize();
                 let tan_half = (f64::from(cam.fov_y) / 2.0).tan();
                 let tan_diag = tan_half * (1.0 + f64::from(i.aspect).powi(2)).sqrt();
                 let near = f64::from(cam.near);
@@ -312,7 +312,7 @@ pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
                 u.params[3] = n as f32;
             }
             Light::Spot { position, direction, outer, .. } => {
-                let pos = position.as_dvec3();
+                let pos = position;
                 let fov = (2.0 * f64::from(outer) + 2f64.to_radians()).min(170f64.to_radians());
                 let (near, far) = depth_range(pos, &all);
                 let dir = direction.as_dvec3().normalize();
@@ -323,7 +323,7 @@ pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
                 u.texel[0] = (2.0 * (fov / 2.0).tan() / size) as f32;
             }
             Light::Point { position, .. } => {
-                let pos = position.as_dvec3();
+                let pos = position;
                 let (near, far) = depth_range(pos, &all);
                 let half = cube_half_extent(size);
                 for (f, face) in FACE_NAMES.iter().enumerate() {
@@ -419,7 +419,7 @@ pub(crate) fn content_key(scene: &Scene, list: &DrawList, fit: &SlotFit, batches
         for &i in &list.order[b.first as usize..(b.first + b.count) as usize] {
             let o = &scene.objects[i];
             i.hash(&mut h);
-            o.transform.to_cols_array().map(f32::to_bits).hash(&mut h);
+            o.transform.to_cols_array().map(f64::to_bits).hash(&mut h);
             (std::sync::Arc::as_ptr(&o.mesh) as usize).hash(&mut h);
         }
     }
@@ -590,7 +590,7 @@ mod tests {
         let floor = std::sync::Arc::new(crate::scene::shapes::quad("floor", 20.0, 20.0, glam::Vec2::ONE));
         let mut scene = Scene {
             name: "snap".into(),
-            camera: Camera { eye: Vec3::new(0.0, 3.0, 8.0), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.8, near: 0.1 },
+            camera: Camera { fov_y: 0.8, ..Camera::looking_at(Vec3::new(0.0, 3.0, 8.0), Vec3::ZERO) },
             lights: vec![
                 Light::Directional {
                     direction: Vec3::new(0.3, -1.0, -0.4),
@@ -614,7 +614,7 @@ mod tests {
             let fits = fit(&FitInputs { scene, aspect: 1.5, spheres: &spheres, visible: &[true] });
             let f = &fits[0];
             // Where a fixed world point lands, in texels: its fraction must not change.
-            let p = DVec3::new(1.234, 0.0, -2.345) - scene.camera.eye.as_dvec3();
+            let p = DVec3::new(1.234, 0.0, -2.345) - scene.camera.eye;
             f.views
                 .iter()
                 .map(|v| {
@@ -625,7 +625,7 @@ mod tests {
                 .collect::<Vec<_>>()
         };
         let before = texel_phase(&scene);
-        for step in [0.013f32, 0.027, 0.05] {
+        for step in [0.013f64, 0.027, 0.05] {
             scene.camera.eye.x += step;
             scene.camera.target.x += step;
             let after = texel_phase(&scene);

@@ -59,7 +59,7 @@ pub fn packed_lights(scene: &Scene) -> Vec<Light> {
 
 fn light_words(w: &mut Words, light: &Light, eye: DVec3) {
     let zero = Vec3::ZERO;
-    let relative = |p: Vec3| (p.as_dvec3() - eye).as_vec3();
+    let relative = |p: DVec3| (p - eye).as_vec3();
     let (position, direction, diffuse, specular, att, cone) = match *light {
         Light::Directional { direction, diffuse, specular, .. } => {
             (zero, direction.normalize_or_zero(), diffuse, specular, Vec3::X, [1.0, 1.0])
@@ -78,14 +78,12 @@ fn light_words(w: &mut Words, light: &Light, eye: DVec3) {
 
 /// The eye, in f64: the origin of the space the GPU sees.
 pub fn eye(scene: &Scene) -> DVec3 {
-    scene.camera.eye.as_dvec3()
+    scene.camera.eye
 }
 
 /// The view rotation (the view matrix without its translation): eye-relative → view space.
-fn view_rotation(scene: &Scene) -> Mat4 {
-    let c = &scene.camera;
-    let view = DMat4::look_at_rh(c.eye.as_dvec3(), c.target.as_dvec3(), c.up.as_dvec3());
-    Mat4::from_mat3(Mat3::from_mat4(view.as_mat4()))
+pub(crate) fn view_rotation(scene: &Scene) -> Mat4 {
+    Mat4::from_mat3(Mat3::from_mat4(scene.camera.view_f64().as_mat4()))
 }
 
 /// `FrameUniforms` for `scene` seen on a target of `extent` pixels, with its lights' shadow
@@ -109,7 +107,7 @@ pub(crate) fn frame_uniforms(scene: &Scene, extent: [u32; 2], shadows: &[SlotUni
         }
     }
     let c = &scene.camera;
-    w.v4((c.target - c.eye).normalize_or(Vec3::NEG_Z), 0.0);
+    w.v4(c.forward(), 0.0);
     w.f(&[extent[0] as f32, extent[1] as f32, 0.0, 0.0]);
     for s in shadows {
         s.write(&mut w.0);
@@ -166,9 +164,9 @@ pub fn material_uniforms(m: &Material) -> Vec<u8> {
 /// non-uniform scale — whose last element is the mirror sign (−1 when the transform has a
 /// negative determinant, flipping the tangent frame's handedness) and whose `[3][0]` is 1
 /// when the object receives shadows.
-pub fn push_object_transform(out: &mut Vec<u8>, model: &Mat4, eye: DVec3, receives_shadows: bool) {
-    let relative = (DMat4::from_translation(-eye) * model.as_dmat4()).as_mat4();
-    let m3 = Mat3::from_mat4(*model);
+pub fn push_object_transform(out: &mut Vec<u8>, model: &DMat4, eye: DVec3, receives_shadows: bool) {
+    let relative = (DMat4::from_translation(-eye) * *model).as_mat4();
+    let m3 = Mat3::from_mat4(model.as_mat4());
     let mut normal = Mat4::from_mat3(m3.inverse().transpose());
     normal.w_axis.w = if m3.determinant() < 0.0 { -1.0 } else { 1.0 };
     normal.w_axis.x = if receives_shadows { 1.0 } else { 0.0 };
@@ -188,7 +186,7 @@ mod tests {
         assert_eq!(frame_uniforms(&scene, [64, 64], &slots).len(), FRAME_UNIFORMS_SIZE);
         assert_eq!(material_uniforms(&Material::default()).len(), MATERIAL_UNIFORMS_SIZE);
         let mut t = Vec::new();
-        push_object_transform(&mut t, &Mat4::IDENTITY, DVec3::ZERO, true);
+        push_object_transform(&mut t, &DMat4::IDENTITY, DVec3::ZERO, true);
         assert_eq!(t.len(), OBJECT_TRANSFORM_SIZE);
     }
 }

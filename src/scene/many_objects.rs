@@ -78,7 +78,7 @@ pub fn many_objects() -> crate::Result<Scene> {
     }
     Ok(Scene {
         name: "many-objects".into(),
-        camera: Camera { eye: Vec3::new(0.0, 0.0, 22.0), target: Vec3::ZERO, up: Vec3::Y, fov_y: 1.2, near: 0.1 },
+        camera: Camera { fov_y: 1.2, ..Camera::looking_at(Vec3::new(0.0, 0.0, 22.0), Vec3::ZERO) },
         lights: vec![Light::Directional {
             direction: Vec3::new(0.3, -0.5, -0.8),
             diffuse: Vec3::splat(0.9),

@@ -19,7 +19,7 @@ pub mod warnings;
 
 use std::sync::Arc;
 
-use glam::{Mat4, Vec2, Vec3, Vec4};
+use glam::{DMat4, DVec3, Mat4, Vec2, Vec3, Vec4};
 
 pub use material::{
     AlphaMode, BumpMode, Displacement, EnvironmentMode, Filter, MapKind, Material, Parallax, ParallaxMode,
@@ -364,8 +364,8 @@ pub enum Light {
     },
     /// A point light with the classic attenuation `1 / (k_c + k_l·d + k_q·d²)`.
     Point {
-        /// World-space position.
-        position: Vec3,
+        /// World-space position (f64).
+        position: DVec3,
         /// `L_d`.
         diffuse: Vec3,
         /// `L_s`.
@@ -378,8 +378,8 @@ pub enum Light {
     /// A spot light: a point light limited to a cone, fading smoothly from `inner` to
     /// `outer` (half-angles, radians).
     Spot {
-        /// World-space position.
-        position: Vec3,
+        /// World-space position (f64).
+        position: DVec3,
         /// Direction of the cone's axis.
         direction: Vec3,
         /// `L_d`.
@@ -468,10 +468,11 @@ impl Light {
 /// A perspective camera looking from `eye` at `target`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
-    /// World-space position.
-    pub eye: Vec3,
-    /// World-space point looked at.
-    pub target: Vec3,
+    /// World-space position, f64: worlds far from the origin keep their precision (the GPU
+    /// sees everything relative to the eye).
+    pub eye: DVec3,
+    /// World-space point looked at (f64).
+    pub target: DVec3,
     /// World-space up hint.
     pub up: Vec3,
     /// Vertical field of view, radians.
@@ -481,9 +482,25 @@ pub struct Camera {
 }
 
 impl Camera {
-    /// World → view matrix (right-handed, camera looks down −Z).
+    /// A camera at `eye` looking at `target` (f32 positions), 45° vertical field of view,
+    /// +Y up, near plane 0.1.
+    pub fn looking_at(eye: Vec3, target: Vec3) -> Self {
+        Self { eye: eye.as_dvec3(), target: target.as_dvec3(), up: Vec3::Y, fov_y: 45f32.to_radians(), near: 0.1 }
+    }
+
+    /// World → view matrix (right-handed, camera looks down −Z), in f64.
+    pub fn view_f64(&self) -> DMat4 {
+        DMat4::look_at_rh(self.eye, self.target, self.up.as_dvec3())
+    }
+
+    /// World → view matrix in f32 (for work that tolerates f32 world coordinates).
     pub fn view(&self) -> Mat4 {
-        Mat4::look_at_rh(self.eye, self.target, self.up)
+        self.view_f64().as_mat4()
+    }
+
+    /// The unit view direction.
+    pub fn forward(&self) -> Vec3 {
+        (self.target - self.eye).normalize_or(DVec3::NEG_Z).as_vec3()
     }
 
     /// What is wrong with this camera, if anything: a degenerate view (eye = target, up along
@@ -491,7 +508,7 @@ impl Camera {
     pub fn fault(&self) -> Option<&'static str> {
         let finite = self.eye.is_finite() && self.target.is_finite() && self.up.is_finite();
         let view = self.target - self.eye;
-        if !finite || view.length_squared() == 0.0 || view.cross(self.up).length_squared() == 0.0 {
+        if !finite || view.length_squared() == 0.0 || view.cross(self.up.as_dvec3()).length_squared() == 0.0 {
             return Some("camera: eye, target and up must be finite, eye ≠ target, up not along the view");
         }
         if !(self.fov_y > 0.0 && self.fov_y < std::f32::consts::PI && self.near > 0.0 && self.near.is_finite()) {
@@ -514,8 +531,9 @@ pub struct Object {
     pub mesh: Arc<Mesh>,
     /// Index into [`Scene::materials`].
     pub material: usize,
-    /// Object → world.
-    pub transform: Mat4,
+    /// Object → world, f64: a translation of 10⁶ + 0.3 stays exact (the GPU gets the
+    /// transform relative to the eye, composed in f64).
+    pub transform: DMat4,
     /// Drawn into the shadow maps of the lights that cast shadows.
     pub casts_shadows: bool,
     /// Darkened by those shadows (a sky dome or a light's own bulb would say no).
@@ -523,8 +541,14 @@ pub struct Object {
 }
 
 impl Object {
-    /// `mesh` with `material` at `transform`, casting and receiving shadows.
+    /// `mesh` with `material` at `transform` (f32: see [`Object::new_f64`] for positions far
+    /// from the origin), casting and receiving shadows.
     pub fn new(mesh: Arc<Mesh>, material: usize, transform: Mat4) -> Self {
+        Self::new_f64(mesh, material, transform.as_dmat4())
+    }
+
+    /// [`Object::new`] with an f64 transform.
+    pub fn new_f64(mesh: Arc<Mesh>, material: usize, transform: DMat4) -> Self {
         Self { mesh, material, transform, casts_shadows: true, receives_shadows: true }
     }
 }

@@ -9,7 +9,7 @@ use crate::scene::{Camera, Light, Material, Mesh, Object, Scene, Texture};
 
 /// A 45° camera with +Y up.
 pub(super) fn camera(eye: Vec3, target: Vec3) -> Camera {
-    Camera { eye, target, up: Vec3::Y, fov_y: 45f32.to_radians(), near: 0.1 }
+    Camera::looking_at(eye, target)
 }
 
 /// A scene with a camera and nothing else: dim ambient, a dark blue-gray background, no
@@ -36,7 +36,7 @@ pub(super) fn sun(direction: Vec3, diffuse: Vec3) -> Light {
 }
 
 pub(super) fn point(position: Vec3, diffuse: Vec3, specular: Vec3, attenuation: Vec3) -> Light {
-    Light::Point { position, diffuse, specular, attenuation, shadow: None }
+    Light::Point { position: position.as_dvec3(), diffuse, specular, attenuation, shadow: None }
 }
 
 pub(super) fn add_material(scene: &mut Scene, m: Material) -> usize {

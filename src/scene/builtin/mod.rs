@@ -374,13 +374,17 @@ mod tests {
             let clip = scene.camera.projection(4.0 / 3.0) * view;
             for (i, o) in scene.objects.iter().enumerate() {
                 let (lo, hi) = o.mesh.bounds();
-                let centre = o.transform.transform_point3((lo + hi) * 0.5);
+                let centre = o.transform.as_mat4().transform_point3((lo + hi) * 0.5);
                 assert!(view.transform_point3(centre).z < -scene.camera.near, "{} object {i} is behind", scene.name);
                 let p = clip.project_point3(centre);
                 assert!(p.x.abs() < 1.0 && p.y.abs() < 1.0, "{} object {i} centre at {p}", scene.name);
                 let backdrop = (hi - lo).max_element() > 4.5;
                 if scene.name != "lightmap" && !backdrop {
-                    let ndc = o.mesh.positions.iter().map(|v| clip.project_point3(o.transform.transform_point3(*v)));
+                    let ndc = o
+                        .mesh
+                        .positions
+                        .iter()
+                        .map(|v| clip.project_point3(o.transform.as_mat4().transform_point3(*v)));
                     let extent = ndc.fold(Vec2::ZERO, |e, p| e.max(p.truncate().abs()));
                     if extent.max_element() > 0.98 {
                         cut.push(format!("{} `{}` reaches {extent}", scene.name, o.mesh.name));

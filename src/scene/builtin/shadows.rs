@@ -66,7 +66,7 @@ pub(super) fn shadow_spot() -> crate::Result<Scene> {
     scene.ambient_light = Vec3::splat(0.05);
     let shadow = Shadow { size: 1024, filter: ShadowFilter::Poisson, ..Shadow::default() };
     scene.lights.push(Light::Spot {
-        position: Vec3::new(0.0, 4.0, 2.5),
+        position: glam::DVec3::new(0.0, 4.0, 2.5),
         direction: Vec3::new(0.0, -1.0, -0.9),
         diffuse: Vec3::new(1.6, 1.5, 1.3),
         specular: Vec3::ONE,

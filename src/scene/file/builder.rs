@@ -8,7 +8,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use glam::{Mat4, Vec2, Vec3};
+use glam::{DMat4, DVec3, Mat4, Vec2, Vec3};
 use toml::Spanned;
 
 use super::schema::{
@@ -140,8 +140,8 @@ impl Builder<'_> {
     fn camera(&self, c: &Spanned<CameraDef>) -> crate::Result<Camera> {
         let d = c.get_ref();
         let cam = Camera {
-            eye: Vec3::from_array(d.eye),
-            target: Vec3::from_array(d.target),
+            eye: DVec3::from_array(d.eye),
+            target: DVec3::from_array(d.target),
             up: Vec3::from_array(d.up.unwrap_or([0.0, 1.0, 0.0])),
             fov_y: d.fov_deg.unwrap_or(45.0).to_radians(),
             near: d.near.unwrap_or(0.1),
@@ -179,6 +179,9 @@ impl Builder<'_> {
         let need = |key: &str, v: Option<[f32; 3]>| {
             v.map(Vec3::from_array).ok_or_else(|| fail(format!("{kind} light needs `{key}`")))
         };
+        let need64 = |key: &str, v: Option<[f64; 3]>| {
+            v.map(DVec3::from_array).ok_or_else(|| fail(format!("{kind} light needs `{key}`")))
+        };
         let radiance = Vec3::from_array(l.color.unwrap_or([1.0; 3])) * l.intensity.unwrap_or(1.0);
         let diffuse = l.diffuse.map_or(radiance, Vec3::from_array);
         let specular = l.specular.map_or(radiance, Vec3::from_array);
@@ -188,14 +191,14 @@ impl Builder<'_> {
                 Light::Directional { direction: need("direction", l.direction)?, diffuse, specular, shadow: None }
             }
             LightKind::Point => {
-                Light::Point { position: need("position", l.position)?, diffuse, specular, attenuation, shadow: None }
+                Light::Point { position: need64("position", l.position)?, diffuse, specular, attenuation, shadow: None }
             }
             LightKind::Spot => {
                 let angle = |key: &str, v: Option<f32>| {
                     v.map(f32::to_radians).ok_or_else(|| fail(format!("a spot light needs `{key}`")))
                 };
                 Light::Spot {
-                    position: need("position", l.position)?,
+                    position: need64("position", l.position)?,
                     direction: need("direction", l.direction)?,
                     diffuse,
                     specular,
@@ -434,7 +437,7 @@ impl Builder<'_> {
             };
             let mesh =
                 self.prepare(&mesh, projector, o.uv_repeat, &materials[material]).map_err(|e| fail(e.to_string()))?;
-            let mut object = Object::new(mesh, material, transform);
+            let mut object = Object::new_f64(mesh, material, transform);
             object.casts_shadows = o.casts_shadows.unwrap_or(true);
             object.receives_shadows = o.receives_shadows.unwrap_or(true);
             objects.push(object);
@@ -570,18 +573,17 @@ fn unknown_material(name: &str, named: &HashMap<String, usize>, mtl: Option<&Has
 }
 
 /// `T · Rz · Ry · Rx · S`: rotation about X first, then Y, then Z.
-fn transform(o: &ObjectDef) -> Result<Mat4, String> {
-    let t = Vec3::from_array(o.translate.unwrap_or([0.0; 3]));
+/// T · R · S, with the translation in f64 (positions far from the origin stay exact).
+fn transform(o: &ObjectDef) -> Result<DMat4, String> {
+    let t = DVec3::from_array(o.translate.unwrap_or([0.0; 3]));
     let [rx, ry, rz] = o.rotate_deg.unwrap_or([0.0; 3]).map(f32::to_radians);
     let s = Vec3::from_array(o.scale.map_or([1.0; 3], |s| s.0));
     if s.cmpeq(Vec3::ZERO).any() {
         return Err(format!("scale {s} has a zero component"));
     }
-    let m = Mat4::from_translation(t)
-        * Mat4::from_rotation_z(rz)
-        * Mat4::from_rotation_y(ry)
-        * Mat4::from_rotation_x(rx)
-        * Mat4::from_scale(s);
+    let m = DMat4::from_translation(t)
+        * (Mat4::from_rotation_z(rz) * Mat4::from_rotation_y(ry) * Mat4::from_rotation_x(rx) * Mat4::from_scale(s))
+            .as_dmat4();
     if !m.is_finite() {
         return Err("translate, rotate_deg and scale must be finite".into());
     }

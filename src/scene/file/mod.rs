@@ -213,7 +213,7 @@ pub fn framing_camera(lo: Vec3, hi: Vec3) -> Camera {
     }
     let distance = radius / (fov_y * 0.5).sin();
     let eye = center + Vec3::new(0.0, 0.4, 1.0).normalize() * distance;
-    Camera { eye, target: center, up: Vec3::Y, fov_y, near: (distance - radius) * 0.1 }
+    Camera { fov_y, near: (distance - radius) * 0.1, ..Camera::looking_at(eye, center) }
 }
 
 const DEFAULT_ANISOTROPY: u32 = 16;
@@ -246,11 +246,11 @@ fn framing_camera_for(objects: &[Object]) -> Camera {
             let (a, b) = o.mesh.bounds();
             (0..8)
                 .map(|c| {
-                    o.transform.transform_point3(Vec3::select(
-                        glam::BVec3::new(c & 1 != 0, c & 2 != 0, c & 4 != 0),
-                        b,
-                        a,
-                    ))
+                    o.transform
+                        .transform_point3(
+                            Vec3::select(glam::BVec3::new(c & 1 != 0, c & 2 != 0, c & 4 != 0), b, a).as_dvec3(),
+                        )
+                        .as_vec3()
                 })
                 .fold(EMPTY_BOUNDS, |acc, p| union(acc, (p, p)))
         })

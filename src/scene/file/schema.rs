@@ -33,8 +33,8 @@ pub(super) struct SceneDef {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct CameraDef {
-    pub(super) eye: [f32; 3],
-    pub(super) target: [f32; 3],
+    pub(super) eye: [f64; 3],
+    pub(super) target: [f64; 3],
     pub(super) up: Option<[f32; 3]>,
     pub(super) fov_deg: Option<f32>,
     pub(super) near: Option<f32>,
@@ -54,7 +54,7 @@ pub(super) struct LightDef {
     #[serde(rename = "type")]
     pub(super) kind: LightKind,
     pub(super) direction: Option<[f32; 3]>,
-    pub(super) position: Option<[f32; 3]>,
+    pub(super) position: Option<[f64; 3]>,
     pub(super) color: Option<[f32; 3]>,
     pub(super) intensity: Option<f32>,
     pub(super) diffuse: Option<[f32; 3]>,
@@ -110,7 +110,7 @@ pub(super) struct ObjectDef {
     pub(super) segments: Option<u32>,
     pub(super) rings: Option<u32>,
     pub(super) uv_repeat: Option<[f32; 2]>,
-    pub(super) translate: Option<[f32; 3]>,
+    pub(super) translate: Option<[f64; 3]>,
     pub(super) rotate_deg: Option<[f32; 3]>,
     pub(super) scale: Option<Splat<3>>,
     pub(super) uv_projector: Option<ProjectorDef>,
