@@ -787,3 +787,21 @@ material = "plain"
     let e = err(load_obj(&obj, &opts()));
     assert!(e.contains("d.mtl:2") && e.contains("-depth"), "{e}");
 }
+
+#[test]
+fn scene_file_positions_are_f64() {
+    // 10⁶ + 0.3 is not an f32; the scene keeps it exactly (the GPU sees it relative to the eye).
+    let dir = temp_dir("f64_positions");
+    let path = write(
+        &dir,
+        "far.toml",
+        "[camera]\neye = [1000000.3, 2.0, 1000005.3]\ntarget = [1000000.3, 0.0, 1000000.3]\n\
+         [[lights]]\ntype = \"point\"\nposition = [1000001.7, 3.0, 1000000.3]\n\
+         [[objects]]\nshape = \"sphere\"\ntranslate = [1000000.3, 0.0, 1000000.3]\n",
+    );
+    let s = load_scene(&path, &opts()).unwrap();
+    assert_eq!(s.camera.eye, glam::DVec3::new(1000000.3, 2.0, 1000005.3));
+    assert_eq!(s.objects[0].transform.w_axis.truncate(), glam::DVec3::new(1000000.3, 0.0, 1000000.3));
+    let Light::Point { position, .. } = s.lights[0] else { panic!("not a point light") };
+    assert_eq!(position, glam::DVec3::new(1000001.7, 3.0, 1000000.3));
+}
