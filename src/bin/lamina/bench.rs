@@ -256,7 +256,8 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
             record[i].push(f.stats.record_ms);
             draws[i] = f.stats.draws;
             let passes = &f.stats.pass_ms;
-            shadow[i].push(passes.iter().filter(|(k, _)| k.starts_with("shadow")).map(|(_, v)| v).sum::<f64>());
+            // (+ 0.0: an empty f64 sum is −0.0.)
+            shadow[i].push(passes.iter().filter(|(k, _)| k.starts_with("shadow")).map(|(_, v)| v).sum::<f64>() + 0.0);
             main[i].push(passes.get("main").copied().unwrap_or(0.0));
         }
     }
