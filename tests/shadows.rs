@@ -106,7 +106,7 @@ fn no_acne_at_any_light_angle_filter_or_size() {
 
 #[test]
 fn shadows_start_at_the_contact_point() {
-    // A thin wall standing on the floor along x, the sun behind it at 30° elevation: its
+    // A box (a thin wall) standing on the floor along x, the sun behind it at 30° and 45°: its
     // shadow on the floor must begin at the wall's foot. Seen from straight above, so each
     // image row is a fixed floor distance; the gap between foot and shadow is measured where
     // the reference (exact rays) has shadow and the render does not.
@@ -114,9 +114,9 @@ fn shadows_start_at_the_contact_point() {
     let (w, h) = (256, 256);
     let fov = 0.8f32;
     let height = 6.0;
-    for size in [512, 2048] {
+    for (size, elevation) in [(512, 30.0f32), (2048, 30.0), (512, 45.0), (2048, 45.0)] {
         let shadow = Shadow { size, ..Shadow::default() };
-        let e = 30f32.to_radians();
+        let e = elevation.to_radians();
         let mut scene = lit_plane(45.0, None);
         scene.camera = Camera {
             eye: Vec3::new(0.0, height, 0.0).as_dvec3(),
@@ -155,8 +155,11 @@ fn shadows_start_at_the_contact_point() {
             worst_gap = worst_gap.max(gap as u32);
         }
         let gap_texels = worst_gap as f32 * world_per_px / texel;
-        eprintln!("contact at {size}²: gap {worst_gap} px = {gap_texels:.2} texels");
-        assert!(gap_texels <= 2.0, "peter-panning at {size}²: {gap_texels} texels between foot and shadow");
+        eprintln!("contact at {size}², {elevation}°: gap {worst_gap} px = {gap_texels:.2} texels");
+        assert!(
+            gap_texels <= 2.0,
+            "peter-panning at {size}², {elevation}°: {gap_texels} texels between foot and shadow"
+        );
     }
 }
 
