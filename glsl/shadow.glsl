@@ -170,13 +170,26 @@ float shadow_2d(sampler2DArrayShadow map, int slot, int layers, int kernel, vec3
     if (depth > end) {
         return 1.0;   // beyond the last cascade: nothing receives shadows there
     }
-    float v = shadow_layer(map, slot, c, layers, kernel, p, n);
+    // In the last tenth of a cascade, blend into the next.
+    float t = 0.0;
     if (layers > 1 && c < layers - 1) {
         float band = 0.1 * (end - start);
-        float t = (depth - (end - band)) / band;
-        if (t > 0.0) {
-            v = mix(v, shadow_layer(map, slot, c + 1, layers, kernel, p, n), t);
+        t = clamp((depth - (end - band)) / band, 0.0, 1.0);
+    }
+    if (kernel == SHADOW_PCF7 || kernel == SHADOW_POISSON) {
+        // The big kernels: one call site in a loop whose trip count (1 or 2) is not a
+        // constant, so their unrolled code exists once, not twice (on lavapipe 7x7 PCF over
+        // three cascades: 192 -> 106 ms; the small kernels are faster inlined twice).
+        int count = t > 0.0 ? 2 : 1;
+        float v = 0.0;
+        for (int k = 0; k < count; ++k) {
+            v += (k == 0 ? 1.0 - t : t) * shadow_layer(map, slot, c + k, layers, kernel, p, n);
         }
+        return v;
+    }
+    float v = shadow_layer(map, slot, c, layers, kernel, p, n);
+    if (t > 0.0) {
+        v = mix(v, shadow_layer(map, slot, c + 1, layers, kernel, p, n), t);
     }
     return v;
 }
