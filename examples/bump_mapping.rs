@@ -38,5 +38,10 @@ fn main() -> lamina::Result<()> {
     println!("vertex streams: {:?} vs {:?}", a.stats.vertex_streams, b.stats.vertex_streams);
     println!("gpu_ms: {:.2} (normal maps) vs {:.2} (none)", a.stats.gpu_ms, b.stats.gpu_ms);
     println!("FLIP mean between them: {:.4}; images in {}", c.flip_mean, out.display());
+    // With LAMINA_VALIDATION=1 the validation layer checks every Vulkan call: fail on anything it found.
+    let v = renderer.validation();
+    if v.errors() + v.warnings() > 0 {
+        return Err(lamina::Error::invalid("validation", format!("{} errors, {} warnings", v.errors(), v.warnings())));
+    }
     Ok(())
 }

@@ -48,5 +48,10 @@ fn main() -> lamina::Result<()> {
     }
     metrics::save_png(&out.join("relief.png"), w, h, &row)?;
     println!("relief.png in {}: normal map | parallax occlusion | displacement", out.display());
+    // With LAMINA_VALIDATION=1 the validation layer checks every Vulkan call: fail on anything it found.
+    let v = renderer.validation();
+    if v.errors() + v.warnings() > 0 {
+        return Err(lamina::Error::invalid("validation", format!("{} errors, {} warnings", v.errors(), v.warnings())));
+    }
     Ok(())
 }

@@ -76,6 +76,11 @@ fn main() -> lamina::Result<()> {
     let (w, h, row) = side_by_side(&refs);
     metrics::save_png(&out.join("shadow-filters.png"), w, h, &row)?;
     println!("images in {}", out.display());
+    // With LAMINA_VALIDATION=1 the validation layer checks every Vulkan call: fail on anything it found.
+    let v = renderer.validation();
+    if v.errors() + v.warnings() > 0 {
+        return Err(lamina::Error::invalid("validation", format!("{} errors, {} warnings", v.errors(), v.warnings())));
+    }
     Ok(())
 }
 
