@@ -8,8 +8,9 @@
 //! Besides the default `showcase`, which combines most maps, there is one *teaching scene*
 //! per technique — `lecture` (the lecture's bump-shader set-up), `diffuse`, `ambient`, `emission`, `specular`, `gloss`, `normal-tangent`,
 //! `normal-object`, `bump`, `alpha-mask`, `alpha-blend`, `lightmap`, `envmap-reflect`,
-//! `envmap-refract`, the four `uv-*` projector scenes, `wrap-modes` and the five `shadow-*`
-//! scenes (directional, spot, point, alpha-tested casters, cascades) — each with a
+//! `envmap-refract`, the four `uv-*` projector scenes, `wrap-modes`, the five `shadow-*`
+//! scenes (directional, spot, point, alpha-tested casters, cascades), `parallax` (the four
+//! modes on one wall) and `displacement` (normal map vs parallax occlusion vs displacement) — each with a
 //! one-line description of what to look at ([`list`]).
 //!
 //! # What a renderer needs for them
