@@ -32,7 +32,8 @@ struct Light {
 // space with depth in [0, 1] (standard Z: near 0).
 struct ShadowSlot {
     mat4 view_proj[6];
-    vec4 splits;         // directional: the view depth where cascade c ends
+    vec4 splits;         // directional: the view depth where cascade c ends; spot: unused (max);
+                         // point: the faces' depth constants a, b (depth = a + b / z), tan(fov / 2)
     vec4 texel;          // per layer: world size of one texel per unit of clip w
     vec4 params;         // x: bias (texels), y: normal offset (texels), z: size, w: layers
 };

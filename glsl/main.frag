@@ -132,21 +132,22 @@ void main() {
 #if PARALLAX_ON
     // Parallax: move the base uv to where the view ray meets the height field. Derivatives
     // and the frame are taken here, in uniform control flow.
+    vec3 p_n = n;   // the frame's normal: n itself is perturbed by the normal map later
     vec3 p_t = normalize(v_tangent.xyz);
-    vec3 p_b = bitangent(n, p_t, v_tangent.w);
+    vec3 p_b = bitangent(p_n, p_t, v_tangent.w);
     vec2 p_dx = dFdx(parallax_map_uv(v_uv));
     vec2 p_dy = dFdy(parallax_map_uv(v_uv));
     bool parallax = PARALLAX_MODE != PARALLAX_NONE && enabled(MAP_BUMP) && gl_FrontFacing;
     if (parallax) {
         vec3 to_eye = normalize(-v_world);
-        vec3 v_ts = vec3(dot(to_eye, p_t), dot(to_eye, p_b), dot(to_eye, n));
+        vec3 v_ts = vec3(dot(to_eye, p_t), dot(to_eye, p_b), dot(to_eye, p_n));
         vec3 hit = parallax_hit(v_uv, v_ts, PARALLAX_MODE, p_dx, p_dy);
         surface_uv0 = hit.xy;
         parallax_d = hit.z;
         clipped = PARALLAX_CLIP && (any(lessThan(hit.xy, vec2(0.0))) || any(greaterThan(hit.xy, vec2(1.0))));
     }
 #define PARALLAX_LIGHT(l) (parallax && PARALLAX_SHADOW \
-    ? parallax_self_shadow(surface_uv0, parallax_d, vec3(dot(l, p_t), dot(l, p_b), dot(l, n)), p_dx, p_dy) : 1.0)
+    ? parallax_self_shadow(surface_uv0, parallax_d, vec3(dot(l, p_t), dot(l, p_b), dot(l, p_n)), p_dx, p_dy) : 1.0)
 #else
 #define PARALLAX_LIGHT(l) 1.0
 #endif

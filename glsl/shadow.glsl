@@ -3,7 +3,8 @@
 // Each light that casts shadows has a depth map in set 2 at the binding of its packed slot, a
 // 2D array: directional lights one layer per cascade, spot lights one layer, point lights six
 // (the faces of a cube, each rendered with a field of view a few texels wider than 90 degrees,
-// so a kernel near a face's edge stays inside the face: no cube sampler, no seams). frame.shadows[slot] holds each layer's projection (eye space -> clip,
+// so a kernel near a face's edge stays inside the face: no cube sampler, no seams).
+// frame.shadows[slot] holds each layer's projection (eye space -> clip,
 // depth 0 at the map's near plane), the cascades' split depths, the world size of a texel and
 // the biases. SHADOW_FILTER_<slot> (a variant constant) is the filter, or SHADOW_NONE, and
 // SHADOW_LAYERS_<slot> the map's layer count (cascades; 1 for a spot light, 6 for a cube).

@@ -262,6 +262,36 @@ fn casters_outside_a_layers_volume_are_not_drawn_into_it() {
 }
 
 #[test]
+fn maps_with_displaced_casters_follow_the_camera() {
+    // A displaced caster's surface is tessellated for the camera's view, so a spot map holding
+    // one is rendered again when the camera moves (a plain caster's is not: see above).
+    let Some(mut r) = common::renderer("shadows-displaced") else { return };
+    let mut scene = builtin::build("displacement").unwrap();
+    scene.lights = vec![Light::Spot {
+        position: glam::DVec3::new(3.0, 2.0, 3.0),
+        direction: Vec3::new(-1.0, -0.6, -1.0),
+        diffuse: Vec3::ONE,
+        specular: Vec3::ONE,
+        attenuation: Vec3::new(1.0, 0.0, 0.0),
+        inner: 0.6,
+        outer: 0.8,
+        shadow: Some(Shadow::default()),
+    }];
+    let opts = RenderOptions::new(64, 48).frames(2);
+    let mut prepared = r.prepare(scene.clone(), Shading::Specialized).unwrap();
+    assert_eq!(r.render_prepared(&mut prepared, &opts).unwrap().stats.shadow_maps_rendered, 1);
+    assert_eq!(r.render_prepared(&mut prepared, &opts).unwrap().stats.shadow_maps_rendered, 0, "nothing moved");
+    let mut cam = scene.camera;
+    cam.eye += glam::DVec3::new(0.4, 0.0, 0.0);
+    prepared.set_camera(cam).unwrap();
+    assert_eq!(r.render_prepared(&mut prepared, &opts).unwrap().stats.shadow_maps_rendered, 1, "the camera moved");
+    common::assert_clean(&r);
+    drop(prepared);
+    r.render_offscreen(&builtin::build("lecture").unwrap(), &RenderOptions::new(8, 8)).unwrap();
+    assert_eq!(r.allocation_report(), (0, 0));
+}
+
+#[test]
 fn non_casters_and_non_receivers_are_honoured() {
     let Some(mut r) = common::renderer("shadows-flags") else { return };
     let scene = untextured("shadow-directional");

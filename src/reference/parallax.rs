@@ -17,8 +17,8 @@ pub fn hit(depth: &dyn Fn(DVec2) -> f64, uv0: DVec2, v: DVec3, scale: f64) -> (D
     let p = DVec2::new(-v.x, v.y) / v.z.max(0.02);
     let f = |d: f64| d - depth(uv0 + d * p);
     const STEPS: u32 = 4096;
-    let (mut d0, mut f0) = (0.0, f(0.0));
-    if f0 >= 0.0 {
+    let mut d0 = 0.0;
+    if f(0.0) >= 0.0 {
         return (uv0, 0.0);
     }
     for k in 1..=STEPS {
@@ -33,9 +33,8 @@ pub fn hit(depth: &dyn Fn(DVec2) -> f64, uv0: DVec2, v: DVec3, scale: f64) -> (D
             let d = 0.5 * (lo + hi);
             return (uv0 + d * p, d);
         }
-        (d0, f0) = (d1, f1);
+        d0 = d1;
     }
-    let _ = f0;
     (uv0 + scale * p, scale)
 }
 

@@ -43,7 +43,7 @@ pub(crate) mod set2 {
 /// The cube-map face conventions (Vulkan's table of major axes): face `f` is seen along
 /// `AXIS[f]`; a direction `d` lands at `s = (d·S[f] / d·AXIS[f] + 1) / 2`, `t = (d·T[f] /
 /// d·AXIS[f] + 1) / 2`. Point-light shadow passes render each face through a matrix built
-/// from these (the shader reads the faces as layers, through those matrices).
+/// from these; the shader rebuilds a face's projection from the same axes (`shadow_cube`).
 pub(crate) mod cube {
     use glam::Vec3;
     /// Major axis of each face, in Vulkan's order +X, −X, +Y, −Y, +Z, −Z.

@@ -308,7 +308,7 @@ impl Renderer {
         if prepared.target.as_ref().is_none_or(|(t, _)| t.extent() != extent) {
             prepared.target = Some((OffscreenTarget::new(&self.ctx, extent)?, Readback::new(&self.ctx, extent)?));
         }
-        let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, aspect);
+        let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, [opts.width, opts.height]);
         self.prepare_shadow_pipelines(&prepared.gpu, &plan)?;
         if plan.fits.is_empty() {
             prepared.shadows = None;

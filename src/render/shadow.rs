@@ -13,7 +13,7 @@
 //!   shimmer. The box reaches back toward the light to every caster above it, and the pass
 //!   clamps depth, so a caster outside the box still shadows.
 //! * **Spot** lights get one perspective map covering the cone.
-//! * **Point** lights get a cube: six 90° faces built from the cube-map conventions of
+//! * **Point** lights get a cube: six faces (90° plus a guard band) built from the cube-map conventions of
 //!   [`super::constants::cube`], so a lookup direction lands on the texel the face rendered.
 //!
 //! Spot and point maps span from the nearest to the farthest object around the light.
@@ -210,15 +210,25 @@ pub(crate) fn cube_face(pos: DVec3, f: usize, near: f64, far: f64, half: f64) ->
     from_rows(rows) * DMat4::from_translation(-pos)
 }
 
-/// Texels of guard band around each cube face: more than the widest kernel (pcf7's 3 texels,
-/// the Poisson disk's 2.5, plus the bilinear footprint and the normal offset), so no tap of a
-/// point on the face reads past the face's rendered area.
-const CUBE_GUARD_TEXELS: f64 = 6.0;
+/// Texels of guard band around each cube face for `shadow`: the kernel's reach (pcf7's 3
+/// texels, the Poisson disk's 2.5), the bilinear footprint, the normal offset and one texel of
+/// margin, so no tap of a point on the face reads past the face's rendered area.
+fn cube_guard_texels(shadow: &crate::scene::Shadow) -> f64 {
+    use crate::scene::ShadowFilter;
+    let kernel = match shadow.filter {
+        ShadowFilter::Hardware => 0.0,
+        ShadowFilter::Pcf3 => 1.0,
+        ShadowFilter::Pcf5 => 2.0,
+        ShadowFilter::Pcf7 => 3.0,
+        ShadowFilter::Poisson => 2.5,
+    };
+    kernel + 1.0 + f64::from(shadow.normal_offset_texels) + 1.0
+}
 
-/// The tangent of half a cube face's field of view for a map of `size` texels: the 90° face
-/// plus the guard band (at most a quarter of the map on tiny maps).
-pub(crate) fn cube_half_extent(size: f64) -> f64 {
-    let guard = CUBE_GUARD_TEXELS.min(size / 8.0);
+/// The tangent of half a cube face's field of view for a map of `size` texels with `guard`
+/// texels of guard band: the 90° face plus the band (at most a quarter of the map).
+pub(crate) fn cube_half_extent(size: f64, guard: f64) -> f64 {
+    let guard = guard.min(size / 4.0);
     1.0 / (1.0 - 2.0 * guard / size)
 }
 
@@ -286,7 +296,13 @@ pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
                 let splits = cascade_splits(near, far, n);
                 let union = bounding_sphere(&receivers);
                 for (c, &d1) in splits.iter().enumerate() {
-                    let d0 = if c == 0 { near } else { splits[c - 1] };
+                    // Cascade c also covers the last tenth of cascade c - 1, where the shader
+                    // blends the two (shadow.glsl's band).
+                    let d0 = match c {
+                        0 => near,
+                        1 => 0.9 * splits[0],
+                        _ => splits[c - 1] - 0.1 * (splits[c - 1] - splits[c - 2]),
+                    };
                     let mut s = slice_sphere(eye, forward, tan_diag, d0, d1);
                     if n == 1 && union.is_some_and(|r| r.radius < s.radius) {
                         s = union.expect("checked");
@@ -325,7 +341,7 @@ pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
             Light::Point { position, .. } => {
                 let pos = position;
                 let (near, far) = depth_range(pos, &all);
-                let half = cube_half_extent(size);
+                let half = cube_half_extent(size, cube_guard_texels(&shadow));
                 for (f, face) in FACE_NAMES.iter().enumerate() {
                     let m = cube_face(pos, f, near, far, half);
                     push(f as u32, m, format!("shadow L{slot} face {face}"), &mut u);
@@ -408,9 +424,27 @@ pub(crate) fn view_batches(
 
 /// What a map holds: its projections and, per view, the casters drawn (object, transform,
 /// mesh). Equal keys mean re-rendering would write the same depths.
-pub(crate) fn content_key(scene: &Scene, list: &DrawList, fit: &SlotFit, batches: &[Vec<ShadowBatch>]) -> u64 {
+///
+/// A displaced caster's surface depends on the camera too (its tessellation levels come from
+/// the camera's view of it), so with one among the casters the camera and the target size
+/// are part of the key.
+pub(crate) fn content_key(
+    scene: &Scene,
+    list: &DrawList,
+    fit: &SlotFit,
+    batches: &[Vec<ShadowBatch>],
+    extent: [u32; 2],
+) -> u64 {
     let mut h = std::collections::hash_map::DefaultHasher::new();
     fit.shadow.size.hash(&mut h);
+    let displaced =
+        batches.iter().flatten().any(|b| b.masked.is_some_and(|m| scene.materials[m].displacement().is_some()));
+    if displaced {
+        let c = &scene.camera;
+        c.eye.to_array().map(f64::to_bits).hash(&mut h);
+        c.target.to_array().map(f64::to_bits).hash(&mut h);
+        (c.up.to_array().map(f32::to_bits), c.fov_y.to_bits(), c.near.to_bits(), extent).hash(&mut h);
+    }
     for v in &fit.views {
         v.world.to_cols_array().map(f32::to_bits).hash(&mut h);
     }
@@ -440,13 +474,14 @@ pub(crate) struct ShadowPlan {
 impl ShadowPlan {
     /// Fits every shadow-casting light of `scene` to the camera (at `aspect`) and lists the
     /// casters of each view.
-    pub fn new(scene: &Scene, gpu: &GpuScene, list: &DrawList, aspect: f32) -> Self {
+    pub fn new(scene: &Scene, gpu: &GpuScene, list: &DrawList, extent: [u32; 2]) -> Self {
+        let aspect = extent[0] as f32 / extent[1] as f32;
         let fits = fit(&FitInputs { scene, aspect, spheres: &list.spheres, visible: &list.visible });
         let batches: Vec<Vec<Vec<ShadowBatch>>> = fits
             .iter()
             .map(|f| f.views.iter().map(|v| view_batches(scene, gpu, list, &list.spheres, v)).collect())
             .collect();
-        let keys = fits.iter().zip(&batches).map(|(f, b)| content_key(scene, list, f, b)).collect();
+        let keys = fits.iter().zip(&batches).map(|(f, b)| content_key(scene, list, f, b, extent)).collect();
         Self { fits, batches, keys }
     }
 }

@@ -557,8 +557,11 @@ impl Material {
             p.validate().or_else(bad)?;
         }
         if let Some(d) = &self.displacement {
-            if self.map(MapKind::Bump).is_none() {
-                return bad("displacement needs a height (bump) map".into());
+            match self.map(MapKind::Bump) {
+                None => return bad("displacement needs a height (bump) map".into()),
+                // The tessellation stage reads the height at uv set 0.
+                Some(m) if m.uv_set != 0 => return bad("displacement reads its height map through uv set 0".into()),
+                Some(_) => {}
             }
             d.validate().or_else(bad)?;
         }

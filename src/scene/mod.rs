@@ -310,8 +310,8 @@ pub struct Shadow {
     /// How lookups are filtered.
     pub filter: ShadowFilter,
     /// Slope-scaled depth bias: the receiver moves this many texels' worth of its own depth
-    /// slope toward the light (≥ √2 keeps a 2×2 lookup on a plane clear of acne at every
-    /// angle; the shadow's edge moves by about as many texels).
+    /// slope (`|∂z/∂u| + |∂z/∂v|` per texel) toward the light (≥ 1 keeps a 2×2 lookup on a
+    /// plane clear of acne at every angle; the shadow's edge moves by about as many texels).
     pub bias_texels: f32,
     /// The lookup point moves this many texels along the surface normal.
     pub normal_offset_texels: f32,

@@ -1,5 +1,5 @@
 //! The visibility scenes: shadow mapping (one per light type and one each for alpha-tested
-//! casters and cascades) and parallax mapping (`parallax`).
+//! casters and cascades), parallax mapping (`parallax`) and displacement (`displacement`).
 //!
 //! The shadow scenes: Every one has a floor that receives the shadows, casters that stand
 //! on it (so the contact, where peter-panning would show, is in view) and surfaces facing the
