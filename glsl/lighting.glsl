@@ -19,11 +19,16 @@ vec3 phong_specular(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
 
 // Blinn-Phong specular, as in the equation:
 //     L_s * k_s * max(0, h·n)^alpha,   h = normalize(l + v)
+// One more guard: l = -v (the light exactly behind the surface point as seen from the eye,
+// which a normal map can make pass the n·l test) has no half vector: no highlight, where
+// normalize(0) would give NaN.
 vec3 blinn_phong_specular(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
-    if (dot(n, l) <= 0.0) {
+    vec3 h = l + v;
+    float h2 = dot(h, h);
+    if (dot(n, l) <= 0.0 || h2 < 1e-12) {
         return vec3(0.0);
     }
-    vec3 h = normalize(l + v);
+    h *= inversesqrt(h2);
     return Ls * ks * pow(max(dot(h, n), 0.0), alpha);
 }
 

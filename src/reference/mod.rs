@@ -192,7 +192,8 @@ fn specular(model: SpecularModel, n: DVec3, l: DVec3, v: DVec3, alpha: f64) -> f
     }
     let c = match model {
         SpecularModel::Phong => (2.0 * ndl * n - l).dot(v),
-        SpecularModel::BlinnPhong => (l + v).normalize().dot(n),
+        // l = −v has no half vector: no highlight (as the shader).
+        SpecularModel::BlinnPhong => (l + v).try_normalize().map_or(0.0, |h| h.dot(n)),
     };
     c.max(0.0).powf(alpha)
 }
