@@ -7,9 +7,7 @@ mod common;
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3};
-use lamina::scene::{
-    Camera, Displacement, Filter, Light, MapKind, Material, Object, Scene, TextureMap, procedural, shapes,
-};
+use lamina::scene::{Camera, Displacement, Light, MapKind, Material, Object, Scene, TextureMap, shapes};
 
 const TEX: u32 = 512;
 const DEPTH: f32 = 0.1;
@@ -20,14 +18,7 @@ fn profile(u: f64) -> f64 {
 }
 
 fn height_map(f: impl Fn(f64, f64) -> f64) -> TextureMap {
-    let n = TEX as usize;
-    let mut h = Vec::with_capacity(n * n);
-    for y in 0..n {
-        for x in 0..n {
-            h.push(f((x as f64 + 0.5) / n as f64, (y as f64 + 0.5) / n as f64) as f32);
-        }
-    }
-    TextureMap::new(Arc::new(procedural::height_texture("height", &h, TEX, TEX).unwrap())).filter(Filter::Linear)
+    common::height_map(TEX, f)
 }
 
 /// An emissive white sheet with a displacement map, on black.

@@ -9,9 +9,7 @@ use std::sync::Arc;
 
 use glam::{DVec2, DVec3, Mat4, Vec2, Vec3};
 use lamina::reference::{parallax, sample_map};
-use lamina::scene::{
-    Camera, Filter, Light, MapKind, Material, Object, Parallax, ParallaxMode, Scene, TextureMap, procedural, shapes,
-};
+use lamina::scene::{Camera, Light, MapKind, Material, Object, Parallax, ParallaxMode, Scene, TextureMap, shapes};
 use lamina::{RenderOptions, metrics};
 
 const SIZE: u32 = 512;
@@ -19,17 +17,8 @@ const W: u32 = 160;
 const SCALE: f32 = 0.05;
 
 fn height_map() -> TextureMap {
-    let n = SIZE as usize;
-    let mut h = Vec::with_capacity(n * n);
-    for y in 0..n {
-        for x in 0..n {
-            let (u, v) = ((x as f64 + 0.5) / n as f64, (y as f64 + 0.5) / n as f64);
-            let pi8 = 8.0 * std::f64::consts::PI;
-            h.push((0.5 + 0.5 * (pi8 * u).sin() * (pi8 * v).sin()) as f32);
-        }
-    }
-    // Level 0, bilinear: the surface the reference intersects is exactly the one sampled.
-    TextureMap::new(Arc::new(procedural::height_texture("sines", &h, SIZE, SIZE).unwrap())).filter(Filter::Linear)
+    let pi8 = 8.0 * std::f64::consts::PI;
+    common::height_map(SIZE, |u, v| 0.5 + 0.5 * (pi8 * u).sin() * (pi8 * v).sin())
 }
 
 /// A unit quad facing +Z (u along +X, v down along −Y), seen from `angle_deg` off its

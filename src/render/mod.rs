@@ -317,7 +317,9 @@ impl Renderer {
             let sampler = &self.samplers[&shadow::SHADOW_SAMPLER];
             prepared.shadows = Some(shadow::ShadowMaps::new(&self.ctx, &plan.fits, &layout, sampler)?);
         }
-        let (target, readback) = prepared.target.as_ref().expect("just made");
+        let Some((target, readback)) = prepared.target.as_ref() else {
+            return Err(Error::invalid("render", "the offscreen target was not created"));
+        };
         let gpu_bytes = self.ctx.allocation_report().0;
         let inputs = frame::FrameInputs { scene, gpu: &prepared.gpu, list: &list, plan: &plan, target, readback };
         let mut out = self.run_frames(&inputs, &mut prepared.ring, prepared.shadows.as_mut(), opts)?;

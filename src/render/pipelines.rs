@@ -225,17 +225,8 @@ impl Renderer {
         let push = Some((vk::ShaderStageFlags::VERTEX, 64));
         let layout = self.ctx.create_pipeline_layout_with_push(&format!("layout {name}"), &sets, push)?;
         let streams = shadow::caster_streams(masked.as_ref());
-        // No culling (open meshes cast from both sides), standard depth (cleared to 1), and
-        // depth clamping: a caster between the light and the map's near plane still writes 0.
-        let raster = RasterState {
-            cull: vk::CullModeFlags::NONE,
-            depth_write: true,
-            depth_compare: vk::CompareOp::LESS,
-            blend: false,
-            depth_clamp: true,
-        };
         let stages = Stages { vs: &vs, tess: None, fs: fs.as_ref().map(|v| v.as_slice()) };
-        self.build(&name, stages, &layout, &streams, raster, (&[], shadow::SHADOW_FORMAT))
+        self.build(&name, stages, &layout, &streams, SHADOW_RASTER, (&[], shadow::SHADOW_FORMAT))
     }
 
     /// The shadow pipeline of a displaced variant: the main vertex shader and the same
@@ -257,19 +248,12 @@ impl Renderer {
         let name = format!("shadow {}", key.name());
         let push = Some((vk::ShaderStageFlags::TESSELLATION_EVALUATION, 64));
         let layout = self.ctx.create_pipeline_layout_with_push(&format!("layout {name}"), &sets, push)?;
-        let raster = RasterState {
-            cull: vk::CullModeFlags::NONE,
-            depth_write: true,
-            depth_compare: vk::CompareOp::LESS,
-            blend: false,
-            depth_clamp: true,
-        };
         let stages = Stages {
             vs: &vs,
             tess: tess.as_ref().map(|(c, e)| (c.as_slice(), e.as_slice())),
             fs: fs.as_ref().map(|v| v.as_slice()),
         };
-        self.build(&name, stages, &layout, &key.streams(), raster, (&[], shadow::SHADOW_FORMAT))
+        self.build(&name, stages, &layout, &key.streams(), SHADOW_RASTER, (&[], shadow::SHADOW_FORMAT))
     }
 
     fn create_sky_pipeline(&mut self, outputs: Outputs) -> Result<Pipeline> {
@@ -322,6 +306,17 @@ impl Renderer {
         Ok(pipeline)
     }
 }
+
+/// Every shadow pass's state: no culling (open meshes cast from both sides), standard depth
+/// (cleared to 1), and depth clamping (a caster between the light and the map's near plane
+/// still writes 0).
+const SHADOW_RASTER: RasterState = RasterState {
+    cull: vk::CullModeFlags::NONE,
+    depth_write: true,
+    depth_compare: vk::CompareOp::LESS,
+    blend: false,
+    depth_clamp: true,
+};
 
 /// Compiled SPIR-V words, shared with the compiler's cache.
 type Spirv = std::sync::Arc<Vec<u32>>;

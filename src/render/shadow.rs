@@ -304,8 +304,9 @@ pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
                         _ => splits[c - 1] - 0.1 * (splits[c - 1] - splits[c - 2]),
                     };
                     let mut s = slice_sphere(eye, forward, tan_diag, d0, d1);
-                    if n == 1 && union.is_some_and(|r| r.radius < s.radius) {
-                        s = union.expect("checked");
+                    // One cascade: the receivers' own bounding sphere, when it is the smaller.
+                    if let Some(u) = union.filter(|u| n == 1 && u.radius < s.radius) {
+                        s = u;
                     }
                     let r = quantize_radius(s.radius);
                     let texel = 2.0 * r / size;
@@ -552,7 +553,10 @@ impl ShadowMaps {
         let writes =
             fits.iter().zip(&images).map(|(f, img)| (set2::shadow_map(f.slot), Resource::Texture(img, sampler)));
         let desc = SetDesc { name: "set 2 (shadow maps)".into(), layout, writes: writes.collect() };
-        let set = ctx.create_sets("shadow maps", std::slice::from_ref(&desc))?.pop().expect("one set");
+        let set = ctx
+            .create_sets("shadow maps", std::slice::from_ref(&desc))?
+            .pop()
+            .ok_or_else(|| crate::Error::invalid("shadow maps", "no descriptor set was created"))?;
         Ok(Self { signature: signature(fits), images, set, contents: vec![None; fits.len()] })
     }
 }

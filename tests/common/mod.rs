@@ -137,3 +137,17 @@ pub fn check_golden(name: &str, frame: &Frame, max_flip_mean: f32) {
         );
     }
 }
+
+/// A `size`² height map of `h(u, v)` sampled at texel centres, read at level 0 with bilinear
+/// filtering (the surface the reference intersects is exactly the one the GPU samples).
+pub fn height_map(size: u32, h: impl Fn(f64, f64) -> f64) -> lamina::scene::TextureMap {
+    let n = size as usize;
+    let mut texels = Vec::with_capacity(n * n);
+    for y in 0..n {
+        for x in 0..n {
+            texels.push(h((x as f64 + 0.5) / n as f64, (y as f64 + 0.5) / n as f64) as f32);
+        }
+    }
+    let texture = lamina::scene::procedural::height_texture("height", &texels, size, size).unwrap();
+    lamina::scene::TextureMap::new(std::sync::Arc::new(texture)).filter(lamina::scene::Filter::Linear)
+}

@@ -17,18 +17,7 @@ pub(super) fn alpha_mask() -> crate::Result<Scene> {
         Material { diffuse_color: Vec3::ONE, ..Material::named("wall") }
             .with_map(MapKind::Diffuse, tex(procedural::brick_diffuse(256, 256)?)),
     );
-    let fence = add_material(
-        &mut scene,
-        Material {
-            diffuse_color: Vec3::new(0.6, 0.62, 0.65),
-            specular_color: Vec3::splat(0.5),
-            shininess: 30.0,
-            alpha_mode: AlphaMode::Mask { cutoff: 0.5 },
-            double_sided: true,
-            ..Material::named("chain-link fence")
-        }
-        .with_map(MapKind::Alpha, tex(procedural::fence_alpha(128)?)),
-    );
+    let fence = add_material(&mut scene, chain_link_fence()?);
     let leaf = add_material(
         &mut scene,
         Material {
@@ -50,6 +39,20 @@ pub(super) fn alpha_mask() -> crate::Result<Scene> {
         add_object(&mut scene, shapes::quad(&format!("leaf {i}"), 1.3, 1.3, Vec2::ONE), leaf, place);
     }
     Ok(scene)
+}
+
+/// The chain-link fence: alpha-tested (an alpha map), double-sided, metallic grey. Also a
+/// shadow caster in `shadow-alpha`.
+pub(super) fn chain_link_fence() -> crate::Result<Material> {
+    Ok(Material {
+        diffuse_color: Vec3::new(0.6, 0.62, 0.65),
+        specular_color: Vec3::splat(0.5),
+        shininess: 30.0,
+        alpha_mode: AlphaMode::Mask { cutoff: 0.5 },
+        double_sided: true,
+        ..Material::named("chain-link fence")
+    }
+    .with_map(MapKind::Alpha, tex(procedural::fence_alpha(128)?)))
 }
 
 /// Three coloured panes, 50 % opaque, staggered in depth and overlapping on screen, in front

@@ -143,18 +143,7 @@ pub(super) fn shadow_alpha() -> crate::Result<Scene> {
     // A plain wall, so the cut-out shadows read clearly.
     let wall = paint(&mut scene, "plaster", Vec3::new(0.85, 0.82, 0.76));
     add_object(&mut scene, shapes::quad("wall", 10.0, 5.0, Vec2::new(4.0, 2.0)), wall, translate(0.0, 2.5, -2.5));
-    let fence = add_material(
-        &mut scene,
-        Material {
-            diffuse_color: Vec3::new(0.6, 0.62, 0.65),
-            specular_color: Vec3::splat(0.5),
-            shininess: 30.0,
-            alpha_mode: AlphaMode::Mask { cutoff: 0.5 },
-            double_sided: true,
-            ..Material::named("chain-link fence")
-        }
-        .with_map(MapKind::Alpha, tex(procedural::fence_alpha(128)?)),
-    );
+    let fence = add_material(&mut scene, super::alpha::chain_link_fence()?);
     add_object(&mut scene, shapes::quad("fence", 2.4, 1.8, Vec2::new(4.0, 3.0)), fence, translate(-1.0, 1.3, -0.6));
     let leaf = add_material(
         &mut scene,
