@@ -6,6 +6,12 @@ vec3 lambert(vec3 n, vec3 l, vec3 kd, vec3 Ld) {
     return Ld * kd * max(dot(n, l), 0.0);
 }
 
+// The highlight's falloff  max(0, c)^alpha. GLSL leaves pow(0, y <= 0) undefined: alpha = 0
+// (a material may say shininess 0) takes the limit along alpha -> 0, a constant 1.
+float spec_power(float c, float alpha) {
+    return alpha > 0.0 ? pow(max(c, 0.0), alpha) : 1.0;
+}
+
 // Phong specular, as in the lecture's fragment shader:
 //     L_s * k_s * max(0, r·v)^alpha,   r = reflect(-l, n)
 // One guard: no highlight when the light is behind the surface (n·l <= 0).
@@ -14,7 +20,7 @@ vec3 phong_specular(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
         return vec3(0.0);
     }
     vec3 r = reflect(-l, n);
-    return Ls * ks * pow(max(dot(r, v), 0.0), alpha);
+    return Ls * ks * spec_power(dot(r, v), alpha);
 }
 
 // Blinn-Phong specular, as in the equation:
@@ -29,7 +35,7 @@ vec3 blinn_phong_specular(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls)
         return vec3(0.0);
     }
     h *= inversesqrt(h2);
-    return Ls * ks * pow(max(dot(h, n), 0.0), alpha);
+    return Ls * ks * spec_power(dot(h, n), alpha);
 }
 
 // Ambient:  L_a * k_a

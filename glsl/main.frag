@@ -80,7 +80,7 @@ vec3 shading_normal(vec3 n) {
 #if HAS_OBJECT_NORMAL_MAP
     if (enabled(MAP_OBJECT_NORMAL)) {
         vec3 n_obj = decode_normal(texture(object_normal_map, uv_for(MAP_OBJECT_NORMAL)).rgb);
-        n = normalize(v_normal_matrix * n_obj);
+        n = safe_normalize(v_normal_matrix * n_obj, n);   // a texel with no direction keeps n
     }
 #endif
 #if HAS_BUMP_MAP
@@ -96,7 +96,7 @@ vec3 shading_normal(vec3 n) {
         }
 #if HAS_TANGENTS
         if (BUMP_MODE == BUMP_TEXEL) {
-            vec3 t = normalize(v_tangent.xyz);
+            vec3 t = safe_normalize(v_tangent.xyz, vec3(0.0));
             vec3 b = bitangent(n, t, v_tangent.w);
             n = tangent_to_world(bump_texel_differences(bump_map, uv_for(MAP_BUMP), k), t, b, n);
         }
@@ -125,7 +125,8 @@ vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
 }
 
 void main() {
-    vec3 n = normalize(v_normal);
+    // The interpolated normal; where it vanishes (opposite vertex normals meeting), facing the eye.
+    vec3 n = safe_normalize(v_normal, vec3(0.0, 0.0, 1.0));
     surface_uv0 = v_uv;
     bool clipped = false;      // parallax left the uv square [0, 1]^2 (PARALLAX_CLIP)
     float parallax_d = 0.0;    // the hit's depth below the surface, uv units
@@ -133,7 +134,7 @@ void main() {
     // Parallax: move the base uv to where the view ray meets the height field. Derivatives
     // and the frame are taken here, in uniform control flow.
     vec3 p_n = n;   // the frame's normal: n itself is perturbed by the normal map later
-    vec3 p_t = normalize(v_tangent.xyz);
+    vec3 p_t = safe_normalize(v_tangent.xyz, vec3(0.0));   // none: no sideways shift
     vec3 p_b = bitangent(p_n, p_t, v_tangent.w);
     vec2 p_dx = dFdx(parallax_map_uv(v_uv));
     vec2 p_dy = dFdy(parallax_map_uv(v_uv));
@@ -141,20 +142,20 @@ void main() {
     if (parallax) {
         vec3 to_eye = normalize(-v_world);
         vec3 v_ts = vec3(dot(to_eye, p_t), dot(to_eye, p_b), dot(to_eye, p_n));
-        vec3 hit = parallax_hit(v_uv, v_ts, PARALLAX_MODE, p_dx, p_dy);
+        vec3 hit = parallax_hit(v_uv, v_ts, PARALLAX_MODE, material.parallax, p_dx, p_dy);
         surface_uv0 = hit.xy;
         parallax_d = hit.z;
         clipped = PARALLAX_CLIP && (any(lessThan(hit.xy, vec2(0.0))) || any(greaterThan(hit.xy, vec2(1.0))));
     }
 #define PARALLAX_LIGHT(l) (parallax && PARALLAX_SHADOW \
-    ? parallax_self_shadow(surface_uv0, parallax_d, vec3(dot(l, p_t), dot(l, p_b), dot(l, p_n)), p_dx, p_dy) : 1.0)
+    ? parallax_self_shadow(surface_uv0, parallax_d, vec3(dot(l, p_t), dot(l, p_b), dot(l, p_n)), material.parallax, p_dx, p_dy) : 1.0)
 #else
 #define PARALLAX_LIGHT(l) 1.0
 #endif
 #if HAS_SHADOWS
     // Taken here, in uniform control flow: the triangle's own plane (the shadow lookups'
     // normal offset and receiver plane), facing the side the interpolated normal is on.
-    vec3 n_geom = normalize(cross(dFdx(v_world), dFdy(v_world)));
+    vec3 n_geom = safe_normalize(cross(dFdx(v_world), dFdy(v_world)), n);
     n_geom = dot(n_geom, v_normal) < 0.0 ? -n_geom : n_geom;
     float view_depth = dot(v_world, frame.view_forward.xyz);
 #endif

@@ -6,6 +6,16 @@
 // exactly as the MikkTSpace standard says (no re-orthogonalisation). B points image-up, so
 // maps are "green up" (OpenGL-style); DirectX-style maps set green_down.
 
+// normalize(v) where v has a direction in f32, `fallback` where it has none. normalize(0) is
+// NaN, and a vector with |v| <= 1e-18 has a squared length that is denormal or 0 (a device
+// may flush it), so those get the fallback the caller states: the unperturbed normal, say.
+// Interpolated vectors reach 0 in practice: opposite vertex normals or tangents meeting
+// across a seam, a filtered normal map between opposite texels.
+vec3 safe_normalize(vec3 v, vec3 fallback) {
+    float l2 = dot(v, v);
+    return l2 > 1e-36 ? v * inversesqrt(l2) : fallback;
+}
+
 // Moves a world-space vector into tangent space: the lecture's
 //     x_ts = (x·T, x·B, x·N)
 // i.e. multiplication by the transpose of the TBN matrix.
@@ -20,9 +30,11 @@ vec3 bitangent(vec3 n, vec3 t, float w) {
 
 // Decodes a normal-map texel into a unit normal:
 //     n = 2 * texel - 1
-// The texel must come from a UNORM view: an sRGB view would decode 0.5 to 0.214.
+// The texel must come from a UNORM view: an sRGB view would decode 0.5 to 0.214. A texel
+// with no direction (the exact middle, which filtering between opposite texels or a 16-bit
+// map can give) decodes to 0: the caller falls back to its unperturbed normal.
 vec3 decode_normal(vec3 texel) {
-    return normalize(2.0 * texel - 1.0);
+    return safe_normalize(2.0 * texel - 1.0, vec3(0.0));
 }
 
 // The conventions that bite real users: DirectX maps store -y ("green down"); two-channel
@@ -40,6 +52,9 @@ vec3 decode_normal_map(vec3 texel, bool green_down, bool two_channel) {
 }
 
 // Tangent space -> world:  n' = x·T + y·B + z·N
+// Where that has no direction (a zero tangent-space normal, or T and B zero, as across a
+// mirrored seam's midpoint, with z = 0) the surface keeps N; where N has none either, the
+// eye-space +z (facing the viewer).
 vec3 tangent_to_world(vec3 n_ts, vec3 t, vec3 b, vec3 n) {
-    return normalize(n_ts.x * t + n_ts.y * b + n_ts.z * n);
+    return safe_normalize(n_ts.x * t + n_ts.y * b + n_ts.z * n, safe_normalize(n, vec3(0.0, 0.0, 1.0)));
 }

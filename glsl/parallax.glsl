@@ -18,7 +18,12 @@
 // Every height lookup uses the gradients of the entry uv, taken once before the march
 // (textureGrad): inside the loop the derivatives are undefined (non-uniform control flow) and
 // would jump where neighbouring pixels hit different layers.
+//
+// params: the material's (scale, max_layers, min_layers, refinement steps). With MATHS_ONLY
+// (the harness `stress.comp`) the includer defines parallax_depth instead: an analytic
+// height field in place of the map.
 
+#ifndef MATHS_ONLY
 // Where the height map is sampled for base uv `uv` (its own uv transform; rotation and
 // mirroring are refused by validation, so directions in base uv stay directions).
 vec2 parallax_map_uv(vec2 uv) {
@@ -36,12 +41,13 @@ float parallax_depth(vec2 uv, vec2 dx, vec2 dy) {
     float h = material.params.z + material.params.w * texel;
     return material.parallax.x * (1.0 - h);
 }
+#endif
 
 // The hit for the view direction v (tangent frame, unit, toward the eye) entering at uv0:
 // the displaced uv (xy) and its depth below the surface (z). dx, dy: the height map's uv
 // gradients at uv0.
-vec3 parallax_hit(vec2 uv0, vec3 v, int mode, vec2 dx, vec2 dy) {
-    float scale = material.parallax.x;
+vec3 parallax_hit(vec2 uv0, vec3 v, int mode, vec4 params, vec2 dx, vec2 dy) {
+    float scale = params.x;
     // Below ~1.1 degrees from the tangent plane the ray is cut off there (P stays finite).
     float vz = max(v.z, 0.02);
     if (mode == PARALLAX_OFFSET) {
@@ -49,7 +55,7 @@ vec3 parallax_hit(vec2 uv0, vec3 v, int mode, vec2 dx, vec2 dy) {
         return vec3(uv0 + d * vec2(-v.x, v.y), d);
     }
     vec2 p = vec2(-v.x, v.y) / vz;
-    float layers = mix(material.parallax.z, material.parallax.y, vz);
+    float layers = mix(params.z, params.y, vz);
     float step = scale / layers;
     // March: (d0, f0) the last point above the surface, (d1, f1) the first one below, with
     // f = d - D(uv(d)) (negative above the surface).
@@ -66,7 +72,7 @@ vec3 parallax_hit(vec2 uv0, vec3 v, int mode, vec2 dx, vec2 dy) {
     }
     float d = d1;
     if (f0 < 0.0 && f1 >= 0.0 && mode != PARALLAX_STEEP) {
-        int steps = int(material.parallax.w);
+        int steps = int(params.w);
         for (int k = 0; k < steps; ++k) {
             // Regula falsi (occlusion) or bisection (relief) inside the bracket [d0, d1].
             float t = mode == PARALLAX_OCCLUSION ? f0 / (f0 - f1) : 0.5;
@@ -91,18 +97,18 @@ vec3 parallax_hit(vec2 uv0, vec3 v, int mode, vec2 dx, vec2 dy) {
 // the light is sampled at n points; a sample whose surface lies above the ray occludes by how
 // far above, weighted down the farther it is from the hit (a penumbra that widens with
 // distance), and the largest occlusion wins (Tatarchuk 2006).
-float parallax_self_shadow(vec2 uv, float d, vec3 l, vec2 dx, vec2 dy) {
+float parallax_self_shadow(vec2 uv, float d, vec3 l, vec4 params, vec2 dx, vec2 dy) {
     if (l.z <= 0.0 || d <= 0.0) {
         return 1.0;   // the light is below the surface (n.l handles it) or the hit is on top
     }
     vec2 q = vec2(l.x, -l.y) / max(l.z, 0.02);
-    int n = int(mix(material.parallax.z, material.parallax.y, l.z));
+    int n = int(mix(params.z, params.y, l.z));
     float occlusion = 0.0;
     for (int k = 1; k <= n; ++k) {
         float s = d * float(k) / float(n);
         // How far the surface there rises above the ray (ray depth minus surface depth).
         float above = (d - s) - parallax_depth(uv + s * q, dx, dy);
-        occlusion = max(occlusion, above / material.parallax.x * (1.0 - float(k) / float(n)));
+        occlusion = max(occlusion, above / params.x * (1.0 - float(k) / float(n)));
     }
     return 1.0 - clamp(4.0 * occlusion, 0.0, 1.0);
 }

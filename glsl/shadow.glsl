@@ -26,6 +26,65 @@
 //      on a plane is (|g.x| + |g.y|), so bias >= 1 keeps a planar receiver clear at any angle,
 //      and the shadow's edge moves by about bias texels (bounded peter-panning).
 
+// Eye-space p through a layer's projection: (u, v) in the map (v = 0 at its top row, as the
+// pass's flipped viewport wrote it) and the depth.
+vec3 shadow_project(mat4 m, vec3 p) {
+    vec4 c = m * vec4(p, 1.0);
+    return vec3(0.5 + 0.5 * c.x / c.w, 0.5 - 0.5 * c.y / c.w, c.z / c.w);
+}
+
+// How shadow_project moves from the point whose clip position is c to that point plus d:
+//     delta(x/w) = (dx w - x dw) / (w (w + dw)),   (dx, dy, dz, dw) = m (d, 0)
+// from the clip-space difference, which involves no translation, rather than as the
+// difference of two projections: those are rounded at the size of s and of m's translation
+// (tens of units), and a texel step of a large map is a few ulps of that (found by the
+// stress harness: at 8192 texels, 50 units from the eye, a receiver slope 40x too steep).
+vec3 shadow_project_delta(mat4 m, vec4 c, vec3 d) {
+    vec4 dc = m * vec4(d, 0.0);
+    vec3 r = (dc.xyz * c.w - c.xyz * dc.w) / (c.w * (c.w + dc.w));
+    return vec3(0.5 * r.x, -0.5 * r.y, r.z);
+}
+
+// The receiver plane through q (clip position c, normal n) in map space: the depth change per
+// texel step in u and in v, from two more points of the plane one texel (w, world units) away.
+vec2 shadow_receiver_slope(mat4 m, vec4 c, vec3 n, float w, float size) {
+    vec3 t = normalize(cross(n, abs(n.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0)));
+    vec3 b = cross(n, t);
+    vec3 s1 = shadow_project_delta(m, c, t * w);
+    vec3 s2 = shadow_project_delta(m, c, b * w);
+    float det = s1.x * s2.y - s2.x * s1.y;
+    if (abs(det) <= 1e-4 * length(s1.xy) * length(s2.xy)) {
+        // The plane is edge-on to the light: no slope to speak of, and n·l is ~0 anyway.
+        return vec2(0.0);
+    }
+    return vec2(s1.z * s2.y - s2.z * s1.y, s1.x * s2.z - s2.x * s1.z) / (det * size);
+}
+
+// The receiver at eye-space point p (unit geometric normal n) in a layer whose projection is
+// m (texel: a texel's world size per unit of clip w; params: the slot's (bias, normal offset,
+// map size)): the lookup point s = (u, v, depth) after the normal offset, the receiver
+// plane's depth slope per texel g, and the bias toward the light that the reference depth
+// gets, bias x (|g.x| + |g.y|). False where p lies on or behind the light's plane (clip
+// w <= 1e-6: a spot light's cone is 0 there, and a cube face's w, its major axis, is
+// positive): the map holds nothing about it, and the projection would divide by ~0.
+bool shadow_receiver(mat4 m, float texel, vec4 params, vec3 p, vec3 n, out vec3 s, out vec2 g, out float bias) {
+    float clip_w = (m * vec4(p, 1.0)).w;
+    s = vec3(0.0);
+    g = vec2(0.0);
+    bias = 0.0;
+    if (!(clip_w > 1e-6)) {
+        return false;
+    }
+    float w = texel * clip_w;
+    vec4 c = m * vec4(p + n * (params.y * w), 1.0);
+    s = vec3(0.5 + 0.5 * c.x / c.w, 0.5 - 0.5 * c.y / c.w, c.z / c.w);
+    g = shadow_receiver_slope(m, c, n, w, params.z);
+    bias = params.x * (abs(g.x) + abs(g.y));
+    return true;
+}
+
+// Everything below samples the maps (left out with MATHS_ONLY: the harness `stress.comp`).
+#ifndef MATHS_ONLY
 #define SHADOW_MAP_SET 2
 
 #if SHADOW_FILTER_0 != SHADOW_NONE
@@ -52,28 +111,6 @@ layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_6_BINDING) uniform sampler2DAr
 #if SHADOW_FILTER_7 != SHADOW_NONE
 layout(set = SHADOW_MAP_SET, binding = SHADOW_MAP_7_BINDING) uniform sampler2DArrayShadow shadow_map_7;
 #endif
-
-// Eye-space p through a layer's projection: (u, v) in the map (v = 0 at its top row, as the
-// pass's flipped viewport wrote it) and the depth.
-vec3 shadow_project(mat4 m, vec3 p) {
-    vec4 c = m * vec4(p, 1.0);
-    return vec3(0.5 + 0.5 * c.x / c.w, 0.5 - 0.5 * c.y / c.w, c.z / c.w);
-}
-
-// The receiver plane through q (normal n) in map space: the depth change per texel step in u
-// and in v, from two more points of the plane one texel (w, world units) away.
-vec2 shadow_receiver_slope(mat4 m, vec3 q, vec3 n, float w, vec3 s, float size) {
-    vec3 t = normalize(cross(n, abs(n.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0)));
-    vec3 b = cross(n, t);
-    vec3 s1 = shadow_project(m, q + t * w) - s;
-    vec3 s2 = shadow_project(m, q + b * w) - s;
-    float det = s1.x * s2.y - s2.x * s1.y;
-    if (abs(det) <= 1e-4 * length(s1.xy) * length(s2.xy)) {
-        // The plane is edge-on to the light: no slope to speak of, and n·l is ~0 anyway.
-        return vec2(0.0);
-    }
-    return vec2(s1.z * s2.y - s2.z * s1.y, s1.x * s2.z - s2.x * s1.z) / (det * size);
-}
 
 // One hardware lookup (a 2x2 bilinear compare) at map position uv of a layer, against ref.
 float shadow_tap(sampler2DArrayShadow map, float layer, vec2 uv, float ref) {
@@ -142,11 +179,13 @@ float shadow_texel(int slot, int layer) {
 // normal n; texel: a texel's world size per unit of clip w.
 float shadow_lookup(sampler2DArrayShadow map, int slot, int layer, mat4 m, float texel, int kernel, vec3 p, vec3 n) {
     vec4 params = frame.shadows[slot].params;
-    float w = texel * (m * vec4(p, 1.0)).w;
-    vec3 q = p + n * (params.y * w);
-    vec3 s = shadow_project(m, q);
-    vec2 g = shadow_receiver_slope(m, q, n, w, s, params.z);
-    return shadow_filter(map, kernel, float(layer), s, g, params.x * (abs(g.x) + abs(g.y)), params.z);
+    vec3 s;
+    vec2 g;
+    float bias;
+    if (!shadow_receiver(m, texel, params, p, n, s, g, bias)) {
+        return 1.0;
+    }
+    return shadow_filter(map, kernel, float(layer), s, g, bias, params.z);
 }
 
 float shadow_layer(sampler2DArrayShadow map, int slot, int layer, int layers, int kernel, vec3 p, vec3 n) {
@@ -307,3 +346,4 @@ float shadow_visibility(int i, vec3 p, vec3 n, float depth) {
 #endif
     return 1.0;
 }
+#endif

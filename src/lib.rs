@@ -32,6 +32,7 @@ pub mod metrics;
 pub mod reference;
 mod render;
 pub mod scene;
+pub mod stress;
 pub(crate) mod vk;
 
 pub use cache::default_cache_dir;

@@ -8,56 +8,12 @@ mod common;
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3};
-use lamina::scene::{Camera, Light, MapKind, Material, Mesh, Object, Scene, builtin, procedural, shapes};
+use lamina::scene::{Camera, Light, Material, builtin, shapes};
+use lamina::stress::scenes::{front_camera, normal_mapped, scene_of, shiny, sun};
 use lamina::{RenderOptions, metrics, reference};
 
 const W: u32 = 96;
 const H: u32 = 72;
-
-fn scene(objects: Vec<(Mesh, Material, Mat4)>, camera: Camera, lights: Vec<Light>) -> Scene {
-    let mut s = Scene {
-        name: "adversarial".into(),
-        camera,
-        lights,
-        ambient_light: Vec3::splat(0.1),
-        background: Vec3::new(0.0, 0.0, 0.3),
-        materials: Vec::new(),
-        objects: Vec::new(),
-        environment: None,
-        sky: false,
-        anisotropy: 1,
-        warnings: Vec::new(),
-    };
-    for (mesh, material, t) in objects {
-        s.materials.push(material);
-        s.objects.push(Object::new(Arc::new(mesh), s.materials.len() - 1, t));
-    }
-    s
-}
-
-fn front_camera() -> Camera {
-    Camera {
-        eye: Vec3::new(0.0, 0.0, 3.0).as_dvec3(),
-        target: Vec3::ZERO.as_dvec3(),
-        up: Vec3::Y,
-        fov_y: 0.8,
-        near: 0.1,
-    }
-}
-
-fn sun(direction: Vec3) -> Light {
-    Light::Directional { direction, diffuse: Vec3::ONE, specular: Vec3::ONE, shadow: None }
-}
-
-fn shiny() -> Material {
-    Material { specular_color: Vec3::splat(0.5), shininess: 64.0, ..Material::named("shiny") }
-}
-
-fn normal_mapped() -> Material {
-    let h = procedural::tile_height(64, 64);
-    let n = procedural::normal_map_from_height("n", &h, 64, 64, 4.0).unwrap();
-    shiny().with_map(MapKind::Normal, Arc::new(n))
-}
 
 fn max_diff(a: &[u8], b: &[u8]) -> u8 {
     a.iter().zip(b).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0)
@@ -73,8 +29,9 @@ fn degenerate_frames_and_normals_stay_finite() {
     let mut mirrored = shapes::quad("mirrored", 2.0, 2.0, Vec2::ONE);
     mirrored.uvs.iter_mut().for_each(|uv| uv.x = 1.0 - uv.x);
     for mesh in [flat_uv, mirrored] {
-        let s = scene(
-            vec![(mesh.with_tangents().unwrap(), normal_mapped(), Mat4::IDENTITY)],
+        let s = scene_of(
+            "adversarial",
+            vec![(mesh.with_tangents().unwrap(), normal_mapped().unwrap(), Mat4::IDENTITY)],
             front_camera(),
             lights.clone(),
         );
@@ -82,8 +39,12 @@ fn degenerate_frames_and_normals_stay_finite() {
     }
     // Non-unit normals shade exactly as unit ones (the shaders normalise); zero-length
     // normals fall back to the triangle's own plane, which for a flat quad is the same.
-    let unit =
-        scene(vec![(shapes::quad("q", 2.0, 2.0, Vec2::ONE), shiny(), Mat4::IDENTITY)], front_camera(), lights.clone());
+    let unit = scene_of(
+        "adversarial",
+        vec![(shapes::quad("q", 2.0, 2.0, Vec2::ONE), shiny(), Mat4::IDENTITY)],
+        front_camera(),
+        lights.clone(),
+    );
     let base = common::render_checked(&mut r, &unit, W, H);
     for scale in [3.0, 1e-3, 0.0] {
         let mut s = unit.clone();
@@ -110,13 +71,13 @@ fn degenerate_and_tiny_triangles_render_cleanly() {
     degenerate.indices.extend([0, n, 1]); // collinear: on the top edge
     let plain = common::render_checked(
         &mut r,
-        &scene(vec![(quad, shiny(), Mat4::IDENTITY)], front_camera(), lights.clone()),
+        &scene_of("adversarial", vec![(quad, shiny(), Mat4::IDENTITY)], front_camera(), lights.clone()),
         W,
         H,
     );
     let f = common::render_checked(
         &mut r,
-        &scene(vec![(degenerate, shiny(), Mat4::IDENTITY)], front_camera(), lights.clone()),
+        &scene_of("adversarial", vec![(degenerate, shiny(), Mat4::IDENTITY)], front_camera(), lights.clone()),
         W,
         H,
     );
@@ -129,7 +90,8 @@ fn degenerate_and_tiny_triangles_render_cleanly() {
         fov_y: 0.8,
         near: 1e-5,
     };
-    let s = scene(vec![(shapes::uv_sphere("tiny", 5e-5, 48, 24), shiny(), Mat4::IDENTITY)], tiny, lights);
+    let s =
+        scene_of("adversarial", vec![(shapes::uv_sphere("tiny", 5e-5, 48, 24), shiny(), Mat4::IDENTITY)], tiny, lights);
     let gpu = common::render_checked(&mut r, &s, W, H);
     let truth = reference::render(&s, W, H, 1).unwrap();
     let flip = metrics::compare(&truth.rgba8, &gpu.rgba8, W, H).unwrap().flip_mean;
@@ -151,7 +113,8 @@ fn a_depth_range_of_a_million_never_z_fights() {
         };
         let colour = |c: Vec3| Material { diffuse_color: Vec3::ZERO, emission_color: c, ..Material::named("c") };
         let size = d * 2.0;
-        let s = scene(
+        let s = scene_of(
+            "adversarial",
             vec![
                 (
                     shapes::quad("near", size, size, Vec2::ONE),
@@ -179,21 +142,25 @@ fn lights_and_cameras_in_impossible_places() {
     let quad = || shapes::quad("q", 2.0, 2.0, Vec2::ONE);
     // A light exactly tangent to the surface (n·l = 0) and one at 89.99°: ambient (plus a
     // vanishing term) only, no highlight.
-    let ambient_only =
-        common::render_checked(&mut r, &scene(vec![(quad(), shiny(), Mat4::IDENTITY)], front_camera(), vec![]), W, H);
+    let ambient_only = common::render_checked(
+        &mut r,
+        &scene_of("adversarial", vec![(quad(), shiny(), Mat4::IDENTITY)], front_camera(), vec![]),
+        W,
+        H,
+    );
     for elevation in [0.0f32, 0.01f32.to_radians()] {
         let l = sun(-Vec3::new(elevation.cos(), 0.0, elevation.sin()));
         let mapped = quad().with_tangents().unwrap();
         let f = common::render_checked(
             &mut r,
-            &scene(vec![(mapped, normal_mapped(), Mat4::IDENTITY)], front_camera(), vec![l]),
+            &scene_of("adversarial", vec![(mapped, normal_mapped().unwrap(), Mat4::IDENTITY)], front_camera(), vec![l]),
             W,
             H,
         );
         assert_eq!(f.stats.nonfinite_pixels, 0);
         let g = common::render_checked(
             &mut r,
-            &scene(vec![(quad(), shiny(), Mat4::IDENTITY)], front_camera(), vec![l]),
+            &scene_of("adversarial", vec![(quad(), shiny(), Mat4::IDENTITY)], front_camera(), vec![l]),
             W,
             H,
         );
@@ -212,7 +179,7 @@ fn lights_and_cameras_in_impossible_places() {
     };
     common::render_checked(
         &mut r,
-        &scene(vec![(sphere(), shiny(), Mat4::IDENTITY)], front_camera(), vec![inside]),
+        &scene_of("adversarial", vec![(sphere(), shiny(), Mat4::IDENTITY)], front_camera(), vec![inside]),
         W,
         H,
     );
@@ -232,7 +199,12 @@ fn lights_and_cameras_in_impossible_places() {
     };
     let two_sided = Material { double_sided: true, ..shiny() };
     for m in [shiny(), two_sided] {
-        common::render_checked(&mut r, &scene(vec![(sphere(), m, Mat4::IDENTITY)], eye_inside, vec![at_eye]), W, H);
+        common::render_checked(
+            &mut r,
+            &scene_of("adversarial", vec![(sphere(), m, Mat4::IDENTITY)], eye_inside, vec![at_eye]),
+            W,
+            H,
+        );
     }
 }
 

@@ -40,6 +40,14 @@ pub(crate) mod set2 {
     }
 }
 
+/// The numerical-stability harness's one set (`stress.comp`): binding numbers.
+pub(crate) mod stress {
+    /// The input records (storage, read).
+    pub const INPUTS: u32 = 0;
+    /// The results (storage, written).
+    pub const OUTPUTS: u32 = 1;
+}
+
 /// The cube-map face conventions (Vulkan's table of major axes): face `f` is seen along
 /// `AXIS[f]`; a direction `d` lands at `s = (d·S[f] / d·AXIS[f] + 1) / 2`, `t = (d·T[f] /
 /// d·AXIS[f] + 1) / 2`. Point-light shadow passes render each face through a matrix built
@@ -212,6 +220,8 @@ pub(crate) fn glsl() -> String {
     define("FRAME_UNIFORMS_BINDING", set0::FRAME_UNIFORMS.to_string());
     define("ENVIRONMENT_BINDING", set0::ENVIRONMENT.to_string());
     define("MATERIAL_UNIFORMS_BINDING", set1::MATERIAL_UNIFORMS.to_string());
+    define("STRESS_INPUTS_BINDING", stress::INPUTS.to_string());
+    define("STRESS_OUTPUTS_BINDING", stress::OUTPUTS.to_string());
     for k in MapKind::ALL {
         define(&format!("{}_MAP_BINDING", map_stem(k)), set1::map(k).to_string());
     }

@@ -27,6 +27,7 @@ pub static EMBEDDED: &[(&str, &str)] = &[
     ("sky.vert", include_str!("../../glsl/sky.vert")),
     ("sky.frag", include_str!("../../glsl/sky.frag")),
     ("floor.frag", include_str!("../../glsl/floor.frag")),
+    ("stress.comp", include_str!("../../glsl/stress.comp")),
 ];
 
 /// The embedded files, or `LAMINA_GLSL_DIR` when set; with either, the generated

@@ -27,7 +27,7 @@ use super::context::{CommandBuffers, SubmissionIndex};
 use super::conv::{self, ImageUse};
 use super::descriptor::DescriptorSet;
 use super::memory::{Buffer, Image, IndexBuffer};
-use super::pipeline::Pipeline;
+use super::pipeline::{ComputePipeline, Pipeline};
 use super::query::QueryPool;
 use crate::error::Result;
 
@@ -138,6 +138,52 @@ impl<'a> Encoder<'a> {
         unsafe {
             self.device().cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().memory_barriers(&barrier))
         };
+    }
+
+    /// Dispatches `groups` workgroups of `pipeline` with `sets` bound as sets 0, 1, … and
+    /// `push` as its push constants (from offset 0).
+    ///
+    /// # Panics
+    /// If `sets` are not exactly the pipeline layout's sets, in order, or `push` does not fit
+    /// its push-constant range.
+    pub fn dispatch(
+        &mut self,
+        pipeline: &'a ComputePipeline,
+        sets: &[&'a DescriptorSet],
+        push: &[u8],
+        groups: [u32; 3],
+    ) {
+        let layout = pipeline.layout();
+        assert_eq!(sets.len() as u32, layout.set_count(), "a dispatch binds every set of its layout");
+        for (i, set) in sets.iter().enumerate() {
+            assert_eq!(layout.set_layout(i as u32), Some(set.layout()), "set {i} does not match the pipeline's layout");
+        }
+        let raws: Vec<_> = sets.iter().map(|s| s.raw()).collect();
+        let d = self.device();
+        // SAFETY: recording outside a render pass; the pipeline and sets are alive for 'a and
+        // the sets match the layout (checked above).
+        unsafe {
+            d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw());
+            if !raws.is_empty() {
+                d.cmd_bind_descriptor_sets(self.cmd, vk::PipelineBindPoint::COMPUTE, layout.raw(), 0, &raws, &[]);
+            }
+        }
+        match layout.push_range() {
+            Some((stages, size)) => {
+                assert!(
+                    push.len() as u32 <= size && push.len() % 4 == 0,
+                    "{} push-constant bytes for {size}",
+                    push.len()
+                );
+                if !push.is_empty() {
+                    // SAFETY: recording; the range was checked against the layout.
+                    unsafe { d.cmd_push_constants(self.cmd, layout.raw(), stages, 0, push) };
+                }
+            }
+            None => assert!(push.is_empty(), "the pipeline's layout has no push constants"),
+        }
+        // SAFETY: the state the pipeline reads is bound above.
+        unsafe { d.cmd_dispatch(self.cmd, groups[0], groups[1], groups[2]) };
     }
 
     /// Copies level 0, layer 0 of `image` (in `TransferSrc`) into `buffer` at `row_pitch`

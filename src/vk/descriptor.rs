@@ -66,6 +66,8 @@ pub(crate) enum BindingKind {
     Uniform,
     /// A combined image sampler.
     Texture,
+    /// A storage buffer (std430 block), read or written by compute shaders.
+    Storage,
 }
 
 /// One binding of a set layout.
@@ -110,6 +112,8 @@ pub(crate) enum Resource<'a> {
     Uniform(&'a Buffer),
     /// An image (all its levels, in `SHADER_READ_ONLY_OPTIMAL` when sampled) and a sampler.
     Texture(&'a Image, &'a Sampler),
+    /// The whole of a storage buffer.
+    Storage(&'a Buffer),
 }
 
 /// Something a set keeps alive.
@@ -164,6 +168,7 @@ fn descriptor_type(kind: BindingKind) -> vk::DescriptorType {
     match kind {
         BindingKind::Uniform => vk::DescriptorType::UNIFORM_BUFFER,
         BindingKind::Texture => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+        BindingKind::Storage => vk::DescriptorType::STORAGE_BUFFER,
     }
 }
 
@@ -186,6 +191,9 @@ fn check_set(desc: &SetDesc<'_>) -> Result<()> {
             }
             (BindingKind::Texture, Resource::Texture(img, _)) => {
                 img.desc().usage.contains(vk::ImageUsageFlags::SAMPLED)
+            }
+            (BindingKind::Storage, Resource::Storage(buf)) => {
+                buf.usage().contains(vk::BufferUsageFlags::STORAGE_BUFFER)
             }
             _ => false,
         };
@@ -252,11 +260,11 @@ impl Context {
         for s in sets {
             check_set(s)?;
         }
-        let mut counts = [0u32; 2];
+        let mut counts = [0u32; 3];
         for b in sets.iter().flat_map(|s| &s.layout.inner.bindings) {
             counts[b.kind as usize] += 1;
         }
-        let kinds = [BindingKind::Uniform, BindingKind::Texture];
+        let kinds = [BindingKind::Uniform, BindingKind::Texture, BindingKind::Storage];
         let sizes: Vec<_> = kinds
             .iter()
             .zip(counts)
@@ -293,7 +301,7 @@ impl Context {
         let mut held = Vec::with_capacity(desc.writes.len() + 1);
         for (_, r) in &desc.writes {
             match r {
-                Resource::Uniform(b) => {
+                Resource::Uniform(b) | Resource::Storage(b) => {
                     buffer_infos.push([vk::DescriptorBufferInfo::default().buffer(b.raw()).range(vk::WHOLE_SIZE)]);
                     held.push(Held::Buffer(b.keep_alive()));
                 }
@@ -316,6 +324,9 @@ impl Context {
                 match r {
                     Resource::Uniform(_) => w
                         .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                        .buffer_info(bi.next().expect("one info per buffer")),
+                    Resource::Storage(_) => w
+                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
                         .buffer_info(bi.next().expect("one info per buffer")),
                     Resource::Texture(..) => w
                         .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)

@@ -399,3 +399,51 @@ impl Context {
         Ok(Pipeline { shared: self.shared.clone(), raw, layout: desc.layout.clone(), streams: desc.streams.to_vec() })
     }
 }
+
+/// A compute pipeline and its layout.
+pub(crate) struct ComputePipeline {
+    shared: Arc<Shared>,
+    raw: vk::Pipeline,
+    layout: PipelineLayout,
+}
+
+impl Drop for ComputePipeline {
+    fn drop(&mut self) {
+        self.shared.retire(Garbage::Pipeline(self.raw));
+    }
+}
+
+impl ComputePipeline {
+    pub(super) fn raw(&self) -> vk::Pipeline {
+        self.raw
+    }
+
+    /// Its layout.
+    pub(super) fn layout(&self) -> &PipelineLayout {
+        &self.layout
+    }
+}
+
+impl Context {
+    /// Creates a compute pipeline from one compute shader (entry point `main`).
+    pub fn create_compute_pipeline(
+        &self,
+        cache: &PipelineCache,
+        name: &str,
+        spirv: &[u32],
+        layout: &PipelineLayout,
+    ) -> Result<ComputePipeline> {
+        let module = self.shader_module(&format!("{name} cs"), spirv)?;
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(module.raw)
+            .name(c"main");
+        let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout.raw());
+        cache.used.store(true, std::sync::atomic::Ordering::Relaxed);
+        // SAFETY: the module and layout are live across the call.
+        let raw = unsafe { self.device().create_compute_pipelines(cache.raw, &[info], None) }
+            .map_err(|(_, r)| Error::Vk { call: "vkCreateComputePipelines", result: r })?[0];
+        self.set_name(raw, name);
+        Ok(ComputePipeline { shared: self.shared.clone(), raw, layout: layout.clone() })
+    }
+}

@@ -142,6 +142,23 @@ enum Command {
     },
     /// Benchmarks: a knob sweep on one scene, or specialised vs uber-shader vs floor.
     Bench(bench::BenchArgs),
+    /// Numerical stability: every shading function on the GPU against its f64 twin, and the
+    /// adversarial scenes; prints the table and fails if anything is non-finite or out of
+    /// its bound.
+    Stress {
+        /// Inputs per shading function.
+        #[arg(long, default_value_t = lamina::stress::DEFAULT_INPUTS)]
+        inputs: usize,
+        /// Only the shading functions (no scenes).
+        #[arg(long, conflicts_with = "scenes_only")]
+        functions_only: bool,
+        /// Only the adversarial scenes.
+        #[arg(long)]
+        scenes_only: bool,
+        /// Also write the table as JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
 }
 
 #[derive(clap::Args)]
@@ -223,7 +240,45 @@ fn run(cli: Cli) -> lamina::Result<()> {
             Ok(())
         }
         Some(Command::Bench(args)) => bench::run(&config, &args),
+        Some(Command::Stress { inputs, functions_only, scenes_only, json }) => {
+            stress(&config, inputs, !scenes_only, !functions_only, json.as_deref())
+        }
     }
+}
+
+fn stress(
+    config: &RendererConfig,
+    inputs: usize,
+    functions: bool,
+    scenes: bool,
+    json: Option<&Path>,
+) -> lamina::Result<()> {
+    let mut renderer = Renderer::new(config)?;
+    let d = renderer.device_info();
+    println!(
+        "device: {} ({}), validation {}",
+        d.name,
+        d.driver,
+        if renderer.validation_enabled() { "on" } else { "off" }
+    );
+    let start = std::time::Instant::now();
+    // The scenes are built first: one that cannot be built fails before the long part.
+    let scene_list = if scenes { lamina::stress::scenes::all()? } else { Vec::new() };
+    let mut rows = Vec::new();
+    if functions {
+        rows.extend(lamina::stress::shading_functions(&mut renderer, inputs)?);
+    }
+    rows.extend(lamina::stress::scenes::run(&mut renderer, &scene_list)?);
+    print!("{}", lamina::stress::format_table(&rows));
+    let failed = rows.iter().filter(|r| !r.passed()).count();
+    println!("{} rows, {failed} failed, {:.1} s", rows.len(), start.elapsed().as_secs_f64());
+    if let Some(path) = json {
+        write_json(path, &rows)?;
+    }
+    if failed > 0 {
+        return Err(Error::invalid("stress", format!("{failed} of {} rows failed", rows.len())));
+    }
+    Ok(())
 }
 
 /// `lamina` with no subcommand means `lamina render` with every default.
