@@ -125,8 +125,9 @@ vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
 }
 
 void main() {
-    // The interpolated normal; where it vanishes (opposite vertex normals meeting), facing the eye.
-    vec3 n = safe_normalize(v_normal, vec3(0.0, 0.0, 1.0));
+    // The interpolated normal; where it vanishes (opposite vertex normals meeting), facing the
+    // eye (v_world is world-aligned with the eye at the origin).
+    vec3 n = safe_normalize(v_normal, normalize(-v_world));
     surface_uv0 = v_uv;
     bool clipped = false;      // parallax left the uv square [0, 1]^2 (PARALLAX_CLIP)
     float parallax_d = 0.0;    // the hit's depth below the surface, uv units

@@ -53,8 +53,8 @@ vec3 decode_normal_map(vec3 texel, bool green_down, bool two_channel) {
 
 // Tangent space -> world:  n' = x·T + y·B + z·N
 // Where that has no direction (a zero tangent-space normal, or T and B zero, as across a
-// mirrored seam's midpoint, with z = 0) the surface keeps N; where N has none either, the
-// eye-space +z (facing the viewer).
+// mirrored seam's midpoint, with z = 0) the surface keeps N; where N has none either (only a
+// degenerate mesh gets there), +z: some direction, and finite.
 vec3 tangent_to_world(vec3 n_ts, vec3 t, vec3 b, vec3 n) {
     return safe_normalize(n_ts.x * t + n_ts.y * b + n_ts.z * n, safe_normalize(n, vec3(0.0, 0.0, 1.0)));
 }
