@@ -39,7 +39,7 @@ pub use cache::default_cache_dir;
 pub use error::{Error, Result};
 pub use render::stats::Phases;
 pub use render::{
-    DrawOptions, FRAMES_IN_FLIGHT, Frame, MAX_FRAMES, PreparedScene, RenderOptions, RenderStats, Renderer,
-    RendererConfig, Shading,
+    DrawOptions, FRAMES_IN_FLIGHT, Frame, MAX_FRAMES, PreparedScene, Presented, RenderOptions, RenderStats, Renderer,
+    RendererConfig, Screenshot, Shading, WindowTarget,
 };
-pub use vk::{DeviceInfo, ValidationCounters};
+pub use vk::{DeviceInfo, PresentMode, PresentWindow, ValidationCounters};

@@ -30,6 +30,7 @@ use crate::vk::descriptor::{DescriptorSet, Resource, SetDesc};
 use crate::vk::memory::{Buffer, BufferDesc};
 use crate::vk::pipeline::Pipeline;
 use crate::vk::query::QueryPool;
+use crate::vk::swapchain::Acquired;
 use crate::vk::{Context, SubmissionIndex};
 
 /// How many frames the CPU may be ahead of the GPU.
@@ -58,6 +59,9 @@ pub(crate) struct FrameRing {
     frames: Vec<FrameResources>,
     /// Objects the transform buffers have room for.
     capacity: usize,
+    /// The slot the next frame uses (kept across renders: presented frames are one per call
+    /// and still alternate).
+    next: usize,
 }
 
 impl FrameRing {
@@ -102,7 +106,18 @@ impl FrameRing {
                 scratch: Vec::new(),
             });
         }
-        Ok(Self { frames, capacity })
+        Ok(Self { frames, capacity, next: 0 })
+    }
+
+    /// The slot the next frame will use.
+    pub fn next_slot(&self) -> usize {
+        self.next
+    }
+
+    /// Waits for the submission that last used slot `slot` (before its acquire semaphore
+    /// is reused), keeping its GPU times for the next frame's stats.
+    pub fn retire_slot(&mut self, ctx: &Context, slot: usize) -> Result<Option<FrameGpu>> {
+        retire_frame(ctx, &mut self.frames[slot])
     }
 
     /// Objects the transform buffers have room for.
@@ -130,7 +145,7 @@ pub(crate) struct FramesOut {
 }
 
 /// A finished frame's GPU time and the time of each of its passes.
-type FrameGpu = (f64, Vec<(String, f64)>);
+pub(crate) type FrameGpu = (f64, Vec<(String, f64)>);
 
 /// Waits for the frame that last used `f`, and returns its GPU times if it was timed.
 fn retire_frame(ctx: &Context, f: &mut FrameResources) -> Result<Option<FrameGpu>> {
@@ -156,7 +171,16 @@ pub(crate) struct FrameInputs<'a> {
     pub list: &'a DrawList,
     pub plan: &'a ShadowPlan,
     pub target: &'a OffscreenTarget,
-    pub readback: &'a Readback,
+    pub destination: Destination<'a>,
+}
+
+/// Where the last frame's pixels go.
+pub(crate) enum Destination<'a> {
+    /// Copied to host memory; every frame is waited for before `run_frames` returns.
+    Readback(&'a Readback),
+    /// Blitted to an acquired swapchain image (and, with a buffer, copied into it for a
+    /// screenshot); the frame is left in flight.
+    Present(&'a Acquired, Option<&'a Buffer>),
 }
 
 impl Renderer {
@@ -178,7 +202,9 @@ impl Renderer {
         let slots = shadow::slot_uniforms(&inputs.plan.fits);
         for i in 0..total {
             let t0 = Instant::now();
-            let f = &mut ring.frames[i as usize % FRAMES_IN_FLIGHT];
+            let slot = ring.next;
+            ring.next = (slot + 1) % FRAMES_IN_FLIGHT;
+            let f = &mut ring.frames[slot];
             gpu_times.extend(retire_frame(&self.ctx, f)?);
             update_uniforms(f, inputs.scene, inputs.list, [opts.width, opts.height], &slots)?;
             // Which maps this frame renders: those not already holding what the plan wants.
@@ -192,17 +218,27 @@ impl Renderer {
             }
             let t_record = thread_cpu_ms();
             let last = i + 1 == total;
-            let outputs =
-                Outputs { linear: last, inject_nan: opts.debug_inject_nan, parallax_uv: opts.debug_parallax_uv };
+            // The float copy only where it is read back.
+            let linear = last && matches!(inputs.destination, Destination::Readback(_));
+            let outputs = Outputs { linear, inject_nan: opts.debug_inject_nan, parallax_uv: opts.debug_parallax_uv };
             let mut enc = Encoder::new(&self.ctx, "frame")?;
             let labels = self.record_frame(&mut enc, f, inputs, maps.as_deref(), &render, outputs);
+            let mut waits = Vec::new();
+            let mut signals = Vec::new();
             if last {
-                // Step 6: readback, recorded after the timed work.
-                inputs.readback.record(&mut enc, inputs.target);
+                // Step 6: readback or presentation, recorded after the timed work.
+                match inputs.destination {
+                    Destination::Readback(readback) => readback.record(&mut enc, inputs.target),
+                    Destination::Present(acquired, screenshot) => {
+                        enc.present_blit(inputs.target.color(), acquired.image, acquired.extent, screenshot);
+                        waits.push((acquired.ready, vk::PipelineStageFlags2::ALL_TRANSFER));
+                        signals.push(acquired.rendered);
+                    }
+                }
             }
             let record_ms = thread_cpu_ms() - t_record;
             // submit_frame
-            f.in_flight = Some((enc.submit()?, i >= opts.warmup));
+            f.in_flight = Some((enc.submit_with(&waits, &signals)?, i >= opts.warmup));
             // The passes of every frame, in order of first appearance.
             let mut names: Vec<String> =
                 labels.iter().map(|l| if l.starts_with("shadow") { "shadow".into() } else { l.clone() }).collect();
@@ -221,8 +257,10 @@ impl Renderer {
             let created = self.created_at();
             self.first_frame_ms.get_or_insert_with(|| ms_since(created));
         }
-        for f in &mut ring.frames {
-            gpu_times.extend(retire_frame(&self.ctx, f)?);
+        if let Destination::Readback(_) = inputs.destination {
+            for f in &mut ring.frames {
+                gpu_times.extend(retire_frame(&self.ctx, f)?);
+            }
         }
         let (gpu_ms, pass_times): (Vec<f64>, Vec<_>) = gpu_times.into_iter().unzip();
         let times = gpu_ms.into_iter().zip(cpu).map(|(g, (c, r))| (g, c, r)).collect();

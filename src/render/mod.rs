@@ -28,6 +28,7 @@ pub(crate) mod frame;
 pub(crate) mod gpu_scene;
 pub(crate) mod pipelines;
 pub(crate) mod prepared;
+pub(crate) mod present;
 pub(crate) mod shaders;
 pub(crate) mod shadow;
 pub(crate) mod stats;
@@ -57,6 +58,7 @@ use crate::vk::{Context, ContextDesc, DeviceInfo, ValidationCounters};
 pub use draws::DrawOptions;
 pub use frame::FRAMES_IN_FLIGHT;
 pub use prepared::PreparedScene;
+pub use present::{Presented, Screenshot, WindowTarget};
 pub use stats::RenderStats;
 pub use variant::Shading;
 
@@ -70,6 +72,9 @@ pub struct RendererConfig {
     /// Folder for the SPIR-V and pipeline caches; `None`: the default (see
     /// [`crate::default_cache_dir`]).
     pub cache_dir: Option<PathBuf>,
+    /// Enable the surface and swapchain extensions, for
+    /// [`Renderer::create_window_target`]. Off, lamina needs no window system at all.
+    pub presentation: bool,
 }
 
 /// Per-render options.
@@ -193,7 +198,11 @@ impl Renderer {
     /// Creates the Vulkan context and the caches.
     pub fn new(config: &RendererConfig) -> Result<Self> {
         let created_at = Instant::now();
-        let ctx = Context::new(&ContextDesc { validation: config.validation, device: config.device.clone() })?;
+        let ctx = Context::new(&ContextDesc {
+            validation: config.validation,
+            device: config.device.clone(),
+            presentation: config.presentation,
+        })?;
         let cache_dir = config.cache_dir.clone().or_else(crate::cache::default_cache_dir);
         let shaders = ShaderCompiler::new(shaders::source(), cache_dir.as_ref().map(|d| d.join("spirv")))?;
         let pipeline_cache = PipelineCache::new(&ctx, cache_dir.map(|d| d.join("pipelines.bin")))?;
@@ -288,27 +297,51 @@ impl Renderer {
         self.refresh_variants(prepared)?;
         let t1 = Instant::now();
         let shader_ms_before = self.shaders.stats.time_ms();
-        let scene = &prepared.scene;
-        let aspect = opts.width as f32 / opts.height as f32;
-        let view_proj = scene.camera.projection(aspect) * uniforms::view_rotation(scene);
-        let list = draws::build(scene, &prepared.gpu, &view_proj, opts.draw);
         // Timed frames write the colour target only; the frame read back also the float copy.
         let (nan, parallax_uv) = (opts.debug_inject_nan, opts.debug_parallax_uv);
         let read_back = Outputs { linear: true, inject_nan: nan, parallax_uv };
         let timed = Outputs { linear: false, inject_nan: nan, parallax_uv };
         let outputs: &[Outputs] = if opts.frames + opts.warmup > 1 { &[timed, read_back] } else { &[read_back] };
-        self.prepare_pipelines(scene, &prepared.gpu, &list, outputs)?;
+        let (list, plan) = self.prepare_frame(prepared, [opts.width, opts.height], opts.draw, outputs)?;
         let phases = stats::Phases {
             setup_ms: self.setup_ms,
             upload_ms: prepared.upload_ms,
             pipelines_ms: ms_since(t1),
             shaders_ms: self.shaders.stats.time_ms() - shader_ms_before,
         };
-        let extent = [opts.width, opts.height];
+        let scene = &prepared.scene;
+        let Some((target, readback)) = prepared.target.as_ref() else {
+            return Err(Error::invalid("render", "the offscreen target was not created"));
+        };
+        let gpu_bytes = self.ctx.allocation_report().0;
+        let destination = frame::Destination::Readback(readback);
+        let inputs = frame::FrameInputs { scene, gpu: &prepared.gpu, list: &list, plan: &plan, target, destination };
+        let mut out = self.run_frames(&inputs, &mut prepared.ring, prepared.shadows.as_mut(), opts)?;
+        out.shadow_casters = plan.batches.iter().flatten().flatten().map(|b| b.count).sum();
+        let (rgba8, linear) = readback.read()?;
+        let stats = self.collect_stats(scene, &prepared.gpu, &list, opts, &out, &linear, gpu_bytes, phases);
+        Ok(Frame { width: opts.width, height: opts.height, rgba8, linear, stats })
+    }
+
+    /// What every frame of a prepared scene needs before recording, offscreen or presented:
+    /// the draw list for the camera, pipelines for `outputs`, the offscreen target at
+    /// `extent` (kept while the size stays), the shadow plan and its maps.
+    pub(crate) fn prepare_frame(
+        &mut self,
+        prepared: &mut PreparedScene,
+        extent: [u32; 2],
+        draw: DrawOptions,
+        outputs: &[Outputs],
+    ) -> Result<(draws::DrawList, shadow::ShadowPlan)> {
+        let scene = &prepared.scene;
+        let aspect = extent[0] as f32 / extent[1] as f32;
+        let view_proj = scene.camera.projection(aspect) * uniforms::view_rotation(scene);
+        let list = draws::build(scene, &prepared.gpu, &view_proj, draw);
+        self.prepare_pipelines(scene, &prepared.gpu, &list, outputs)?;
         if prepared.target.as_ref().is_none_or(|(t, _)| t.extent() != extent) {
             prepared.target = Some((OffscreenTarget::new(&self.ctx, extent)?, Readback::new(&self.ctx, extent)?));
         }
-        let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, [opts.width, opts.height]);
+        let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, extent);
         self.prepare_shadow_pipelines(&prepared.gpu, &plan)?;
         if plan.fits.is_empty() {
             prepared.shadows = None;
@@ -317,16 +350,7 @@ impl Renderer {
             let sampler = &self.samplers[&shadow::SHADOW_SAMPLER];
             prepared.shadows = Some(shadow::ShadowMaps::new(&self.ctx, &plan.fits, &layout, sampler)?);
         }
-        let Some((target, readback)) = prepared.target.as_ref() else {
-            return Err(Error::invalid("render", "the offscreen target was not created"));
-        };
-        let gpu_bytes = self.ctx.allocation_report().0;
-        let inputs = frame::FrameInputs { scene, gpu: &prepared.gpu, list: &list, plan: &plan, target, readback };
-        let mut out = self.run_frames(&inputs, &mut prepared.ring, prepared.shadows.as_mut(), opts)?;
-        out.shadow_casters = plan.batches.iter().flatten().flatten().map(|b| b.count).sum();
-        let (rgba8, linear) = readback.read()?;
-        let stats = self.collect_stats(scene, &prepared.gpu, &list, opts, &out, &linear, gpu_bytes, phases);
-        Ok(Frame { width: opts.width, height: opts.height, rgba8, linear, stats })
+        Ok((list, plan))
     }
 
     /// Step 2: validates nothing more (the scene was validated) and uploads it.

@@ -71,6 +71,11 @@ impl OffscreenTarget {
         self.color.extent()
     }
 
+    /// The sRGB colour attachment (what is read back, or blitted to a window).
+    pub fn color(&self) -> &Image {
+        &self.color
+    }
+
     /// Records the transitions into attachment layouts of what `outputs` writes, discarding
     /// the contents — after the previous frame's attachment writes and, when it was read
     /// back, its copies.

@@ -111,6 +111,86 @@ impl<'a> Encoder<'a> {
         unsafe { self.device().cmd_pipeline_barrier2(self.cmd, &dep) };
     }
 
+    /// Copies `source` (the frame's colour target, last written as a colour attachment) into
+    /// the acquired swapchain image `dst` and hands that to presentation; with `screenshot`,
+    /// the presented pixels are also copied into it (tightly packed, 4 bytes a texel, in the
+    /// swapchain's format) and made host-visible. The submission must wait on the acquire
+    /// semaphore at `ALL_TRANSFER`, the stage the first barrier below starts from, so the
+    /// image's layout transition happens after the presentation engine released it.
+    pub fn present_blit(
+        &mut self,
+        source: &'a Image,
+        dst: vk::Image,
+        extent: [u32; 2],
+        screenshot: Option<&'a Buffer>,
+    ) {
+        use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
+        self.transition(source, ImageUse::ColorTarget, ImageUse::TransferSrc);
+        let range =
+            vk::ImageSubresourceRange::default().aspect_mask(vk::ImageAspectFlags::COLOR).level_count(1).layer_count(1);
+        let barrier = |old, new, src: (S, A), dst_scope: (S, A)| {
+            vk::ImageMemoryBarrier2::default()
+                .image(dst)
+                .subresource_range(range)
+                .old_layout(old)
+                .new_layout(new)
+                .src_stage_mask(src.0)
+                .src_access_mask(src.1)
+                .dst_stage_mask(dst_scope.0)
+                .dst_access_mask(dst_scope.1)
+        };
+        let transfer_write = (S::ALL_TRANSFER, A::TRANSFER_WRITE);
+        let to_dst = [barrier(L::UNDEFINED, L::TRANSFER_DST_OPTIMAL, (S::ALL_TRANSFER, A::NONE), transfer_write)];
+        // SAFETY: recording outside a render pass; `dst` is an acquired image of a live
+        // swapchain and `source` is alive (borrowed until submission).
+        unsafe {
+            let d = self.device();
+            d.cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().image_memory_barriers(&to_dst));
+            let [w, h] = extent.map(|v| v as i32);
+            let corners = [vk::Offset3D::default(), vk::Offset3D { x: w, y: h, z: 1 }];
+            let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
+            let region = vk::ImageBlit::default()
+                .src_subresource(layers)
+                .src_offsets(corners)
+                .dst_subresource(layers)
+                .dst_offsets(corners);
+            d.cmd_blit_image(
+                self.cmd,
+                source.raw(),
+                L::TRANSFER_SRC_OPTIMAL,
+                dst,
+                L::TRANSFER_DST_OPTIMAL,
+                &[region],
+                vk::Filter::NEAREST,
+            );
+            let present = (S::NONE, A::NONE);
+            if let Some(buffer) = screenshot {
+                let to_src = [barrier(
+                    L::TRANSFER_DST_OPTIMAL,
+                    L::TRANSFER_SRC_OPTIMAL,
+                    transfer_write,
+                    (S::ALL_TRANSFER, A::TRANSFER_READ),
+                )];
+                d.cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().image_memory_barriers(&to_src));
+                let copy = vk::BufferImageCopy::default().image_subresource(layers).image_extent(vk::Extent3D {
+                    width: extent[0],
+                    height: extent[1],
+                    depth: 1,
+                });
+                d.cmd_copy_image_to_buffer(self.cmd, dst, L::TRANSFER_SRC_OPTIMAL, buffer.raw(), &[copy]);
+                let to_present =
+                    [barrier(L::TRANSFER_SRC_OPTIMAL, L::PRESENT_SRC_KHR, (S::ALL_TRANSFER, A::NONE), present)];
+                d.cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().image_memory_barriers(&to_present));
+            } else {
+                let to_present = [barrier(L::TRANSFER_DST_OPTIMAL, L::PRESENT_SRC_KHR, transfer_write, present)];
+                d.cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().image_memory_barriers(&to_present));
+            }
+        }
+        if screenshot.is_some() {
+            self.memory_barrier((S::COPY, A::TRANSFER_WRITE), (S::HOST, A::HOST_READ));
+        }
+    }
+
     /// Moves `image` from `from` to `to`, keeping its contents.
     pub fn transition(&mut self, image: &'a Image, from: ImageUse, to: ImageUse) {
         self.barrier_range(image.raw(), image.desc().full_range(), &[from], to, true);

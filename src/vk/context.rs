@@ -34,6 +34,8 @@ pub(crate) struct ContextDesc {
     pub validation: Option<bool>,
     /// Substring of the device name to pick; `None`: `LAMINA_DEVICE`, else the best device.
     pub device: Option<String>,
+    /// Enable the surface and swapchain extensions, so windows can be presented to.
+    pub presentation: bool,
 }
 
 impl ContextDesc {
@@ -78,6 +80,8 @@ pub(super) struct Shared {
     pub(super) device: ash::Device,
     pub(super) instance: Instance,
     pub(super) physical: vk::PhysicalDevice,
+    /// The graphics queue's family (presentation support is checked per surface).
+    pub(super) queue_family: u32,
     queue: Mutex<vk::Queue>,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug_utils: Option<ash::ext::debug_utils::Device>,
@@ -194,10 +198,10 @@ impl Context {
     /// Creates the instance, picks a device and creates it with the allocator, the command
     /// pool and the timeline semaphore.
     pub fn new(desc: &ContextDesc) -> Result<Self> {
-        let instance = Instance::new(desc.resolve_validation(), &[])?;
+        let instance = Instance::new(desc.resolve_validation(), desc.presentation)?;
         let wanted = desc.device.clone().or_else(|| std::env::var("LAMINA_DEVICE").ok());
         let chosen = device::choose(&instance, wanted.as_deref())?;
-        let (device, queue) = device::create_device(&instance, &chosen)?;
+        let (device, queue) = device::create_device(&instance, &chosen, desc.presentation)?;
         let debug_utils = instance.debug_utils().then(|| ash::ext::debug_utils::Device::new(&instance.raw, &device));
         let parts = Self::create_parts(&instance, &device, &chosen);
         let (allocator, pool, timeline) = match parts {
@@ -212,6 +216,7 @@ impl Context {
             device,
             instance,
             physical: chosen.physical,
+            queue_family: chosen.queue_family,
             queue: Mutex::new(queue),
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             debug_utils,
@@ -260,6 +265,23 @@ impl Context {
                 Err(Error::Vk { call: "vkCreateSemaphore", result: r })
             }
         }
+    }
+
+    /// Whether the surface and swapchain extensions are enabled.
+    pub fn presentation_enabled(&self) -> bool {
+        self.shared.instance.presentation_enabled()
+    }
+
+    /// Presents through the graphics queue (under its lock).
+    pub(super) fn queue_present(
+        &self,
+        loader: &ash::khr::swapchain::Device,
+        info: &vk::PresentInfoKHR<'_>,
+    ) -> ash::prelude::VkResult<bool> {
+        let queue = lock(&self.shared.queue);
+        // SAFETY: the queue is externally synchronised by its lock; the caller's info points at
+        // live semaphores and swapchains.
+        unsafe { loader.queue_present(*queue, info) }
     }
 
     /// A number identifying this device among the live ones.
@@ -328,6 +350,18 @@ impl Context {
         let info = vk::SemaphoreWaitInfo::default().semaphores(&semaphores).values(&values);
         // SAFETY: the value was signalled by a successful submission (see `submit`).
         unsafe { self.shared.device.wait_semaphores(&info, u64::MAX) }.map_err(vk_err("vkWaitSemaphores"))?;
+        self.maintain()
+    }
+
+    /// `vkDeviceWaitIdle` (under the queue's lock): unlike [`wait_idle`](Self::wait_idle),
+    /// which waits for lamina's own submissions, this also covers presentation's semaphore
+    /// waits — what a swapchain must be sure of before destroying its semaphores.
+    pub fn device_wait_idle(&self) -> Result<()> {
+        {
+            let _queue = lock(&self.shared.queue);
+            // SAFETY: every queue of the device (there is one) is held by the lock above.
+            unsafe { self.shared.device.device_wait_idle() }.map_err(vk_err("vkDeviceWaitIdle"))?;
+        }
         self.maintain()
     }
 

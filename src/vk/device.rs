@@ -160,7 +160,8 @@ pub(super) fn choose(instance: &Instance, wanted: Option<&str>) -> Result<Chosen
 }
 
 /// Creates the logical device with one graphics queue and the features lamina uses.
-pub(super) fn create_device(instance: &Instance, chosen: &Chosen) -> Result<(ash::Device, vk::Queue)> {
+/// With `swapchain`, VK_KHR_swapchain is enabled (an error naming the device if it lacks it).
+pub(super) fn create_device(instance: &Instance, chosen: &Chosen, swapchain: bool) -> Result<(ash::Device, vk::Queue)> {
     let priorities = [1.0];
     let queues =
         [vk::DeviceQueueCreateInfo::default().queue_family_index(chosen.queue_family).queue_priorities(&priorities)];
@@ -173,7 +174,19 @@ pub(super) fn create_device(instance: &Instance, chosen: &Chosen) -> Result<(ash
         .synchronization2(true)
         .maintenance4(chosen.maintenance4);
     let mut f12 = vk::PhysicalDeviceVulkan12Features::default().timeline_semaphore(true);
+    let mut extensions = Vec::new();
+    if swapchain {
+        // SAFETY: plain enumeration on a physical device of this instance.
+        let available = unsafe { instance.raw.enumerate_device_extension_properties(chosen.physical) }
+            .map_err(vk_err("vkEnumerateDeviceExtensionProperties"))?;
+        let name = ash::khr::swapchain::NAME;
+        if !available.iter().any(|e| e.extension_name_as_c_str().is_ok_and(|n| n == name)) {
+            return Err(Error::invalid("presentation", format!("{} offers no VK_KHR_swapchain", chosen.info.name)));
+        }
+        extensions.push(name.as_ptr());
+    }
     let info = vk::DeviceCreateInfo::default()
+        .enabled_extension_names(&extensions)
         .queue_create_infos(&queues)
         .enabled_features(&features)
         .push_next(&mut f13)

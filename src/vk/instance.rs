@@ -84,13 +84,14 @@ unsafe extern "system" fn debug_callback(
 
 /// Owns the loader entry, the instance and (when validation is on) the messenger.
 pub(crate) struct Instance {
-    /// Never read, but owning it keeps `libvulkan.so.1` loaded for the instance's lifetime.
-    #[allow(dead_code)]
-    entry: ash::Entry,
+    /// Owning it keeps `libvulkan.so.1` loaded for the instance's lifetime; surfaces are
+    /// created through it.
+    pub(super) entry: ash::Entry,
     pub(super) raw: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     counters: Arc<ValidationCounters>,
     validation: bool,
+    presentation: bool,
 }
 
 fn messenger_info(counters: &Arc<ValidationCounters>) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
@@ -108,7 +109,10 @@ fn messenger_info(counters: &Arc<ValidationCounters>) -> vk::DebugUtilsMessenger
 impl Instance {
     /// Creates a Vulkan 1.3 instance. With `validation`, the Khronos layer is enabled with
     /// synchronization validation, and its absence is an error naming the Debian package.
-    pub(super) fn new(validation: bool, extra_extensions: &[*const std::ffi::c_char]) -> Result<Self> {
+    /// With `presentation`, VK_KHR_surface and every platform surface extension the loader
+    /// offers (Xlib, XCB, Wayland, Win32, Metal) are enabled, so a surface can be made for
+    /// whatever window the caller brings.
+    pub(super) fn new(validation: bool, presentation: bool) -> Result<Self> {
         // SAFETY: loading the system loader library; no Vulkan calls happen before it succeeds.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| Error::Loader(e.to_string()))?;
         if validation && !layer_present(&entry)? {
@@ -119,7 +123,10 @@ impl Instance {
             .application_name(c"lamina")
             .engine_name(c"lamina")
             .api_version(vk::API_VERSION_1_3);
-        let mut extensions: Vec<*const std::ffi::c_char> = extra_extensions.to_vec();
+        let mut extensions: Vec<*const std::ffi::c_char> = Vec::new();
+        if presentation {
+            extensions.extend(surface_extensions(&entry)?.iter().map(|e| e.as_ptr()));
+        }
         let mut layers = Vec::new();
         if validation {
             extensions.push(ash::ext::debug_utils::NAME.as_ptr());
@@ -157,7 +164,7 @@ impl Instance {
         } else {
             None
         };
-        Ok(Self { entry, raw, debug, counters, validation })
+        Ok(Self { entry, raw, debug, counters, validation, presentation })
     }
 
     /// Whether the validation layer is active.
@@ -170,10 +177,37 @@ impl Instance {
         &self.counters
     }
 
+    /// Whether the surface extensions are enabled.
+    pub(super) fn presentation_enabled(&self) -> bool {
+        self.presentation
+    }
+
     /// Whether debug-utils (object names) is available.
     pub(super) fn debug_utils(&self) -> bool {
         self.debug.is_some()
     }
+}
+
+/// VK_KHR_surface and the platform surface extensions the loader offers; an error when it
+/// offers no VK_KHR_surface at all.
+fn surface_extensions(entry: &ash::Entry) -> Result<Vec<&'static CStr>> {
+    // SAFETY: plain enumeration call on a loaded entry.
+    let available = unsafe { entry.enumerate_instance_extension_properties(None) }
+        .map_err(vk_err("vkEnumerateInstanceExtensionProperties"))?;
+    let offered = |name: &CStr| available.iter().any(|e| e.extension_name_as_c_str().is_ok_and(|n| n == name));
+    if !offered(ash::khr::surface::NAME) {
+        return Err(Error::invalid("presentation", "the Vulkan loader offers no VK_KHR_surface"));
+    }
+    let platforms = [
+        ash::khr::xlib_surface::NAME,
+        ash::khr::xcb_surface::NAME,
+        ash::khr::wayland_surface::NAME,
+        ash::khr::win32_surface::NAME,
+        ash::ext::metal_surface::NAME,
+    ];
+    let mut out = vec![ash::khr::surface::NAME];
+    out.extend(platforms.into_iter().filter(|n| offered(n)));
+    Ok(out)
 }
 
 /// The message for a machine with a loader but no driver at all.

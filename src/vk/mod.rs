@@ -15,6 +15,7 @@
 //! | [`upload`] | staging uploads in one submission, mip chains by blits |
 //! | [`query`] | timestamp queries |
 //! | [`shader`] | GLSL → SPIR-V with shaderc, cached in memory and on disk |
+//! | [`swapchain`] | a surface for a caller's window, its swapchain, acquire and present |
 //! | [`conv`] | translations to Vulkan enums and flags |
 //!
 //! The raw `ash::Device` and command buffers never leave this module: `render/` creates
@@ -32,11 +33,13 @@ pub(crate) mod memory;
 pub(crate) mod pipeline;
 pub(crate) mod query;
 pub(crate) mod shader;
+pub(crate) mod swapchain;
 pub(crate) mod upload;
 
 pub(crate) use context::{Context, ContextDesc, SubmissionIndex};
 pub use device::DeviceInfo;
 pub use instance::ValidationCounters;
+pub use swapchain::{PresentMode, PresentWindow};
 
 #[cfg(test)]
 mod tests {
@@ -47,7 +50,7 @@ mod tests {
     /// counters (shared) can still be read afterwards.
     #[test]
     fn a_leaked_vulkan_object_is_reported_at_teardown() {
-        let ctx = match Context::new(&ContextDesc { validation: Some(true), device: None }) {
+        let ctx = match Context::new(&ContextDesc { validation: Some(true), device: None, presentation: false }) {
             Ok(c) => c,
             Err(e @ (crate::Error::NoDevice(_) | crate::Error::Loader(_) | crate::Error::ValidationLayerMissing))
                 if std::env::var("LAMINA_REQUIRE_GPU").as_deref() != Ok("1") =>

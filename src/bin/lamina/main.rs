@@ -2,6 +2,7 @@
 //! options and stats keys tests and benchmarks rely on are listed in `docs/ARCHITECTURE.md`).
 
 mod bench;
+mod view;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -142,6 +143,9 @@ enum Command {
     },
     /// Benchmarks: a knob sweep on one scene, or specialised vs uber-shader vs floor.
     Bench(bench::BenchArgs),
+    /// Open a window and show the scene: orbit (left drag), pan (right drag), zoom (wheel),
+    /// M cycles the shading, P writes a screenshot.
+    View(view::ViewArgs),
     /// Numerical stability: every shading function on the GPU against its f64 twin, and the
     /// adversarial scenes; prints the table and fails if anything is non-finite or out of
     /// its bound.
@@ -240,6 +244,7 @@ fn run(cli: Cli) -> lamina::Result<()> {
             Ok(())
         }
         Some(Command::Bench(args)) => bench::run(&config, &args),
+        Some(Command::View(args)) => view::run(&config, args),
         Some(Command::Stress { inputs, functions_only, scenes_only, json }) => {
             stress(&config, inputs, !scenes_only, !functions_only, json.as_deref())
         }

@@ -1,0 +1,411 @@
+//! `lamina view`: the scene in a window (winit), presented through the library's
+//! `WindowTarget` exactly as an engine would use it: the viewer owns the window and the event
+//! loop, lamina owns the surface and the swapchain.
+//!
+//! Mouse: left drag orbits around the camera's target, right (or middle) drag pans, the
+//! wheel zooms. Keys: `M` cycles the shading (specialised, uber, lecture), `P` writes a
+//! screenshot PNG of the presented frame, `Escape` quits. The title shows the frame time,
+//! the shading and the variants in use.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use glam::DVec3;
+use lamina::{Error, PreparedScene, PresentMode, Presented, Renderer, RendererConfig, Shading, WindowTarget};
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::window::{Window, WindowId};
+
+use crate::SceneArgs;
+
+/// `lamina view` options.
+#[derive(clap::Args)]
+pub(crate) struct ViewArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Window width in pixels.
+    #[arg(long, default_value_t = 1280)]
+    width: u32,
+    /// Window height in pixels.
+    #[arg(long, default_value_t = 720)]
+    height: u32,
+    /// Present this many frames, then exit (for tests and measurements).
+    #[arg(long)]
+    frames: Option<u64>,
+    /// Write frame statistics (and validation counts) as JSON here on exit.
+    #[arg(long)]
+    stats: Option<PathBuf>,
+    /// Write the last presented frame as PNG here on exit.
+    #[arg(long)]
+    screenshot: Option<PathBuf>,
+    /// Present mode: fifo (default), mailbox or immediate (FIFO where not offered).
+    #[arg(long, default_value = "fifo", value_parser = ["fifo", "mailbox", "immediate"])]
+    present_mode: String,
+    /// Shading: specialized, uber or lecture.
+    #[arg(long, default_value = "specialized")]
+    shading: String,
+    /// Test hook: at the middle frame of `--frames`, ask the window for this size (WxH;
+    /// 0x0 minimises it).
+    #[arg(long, hide = true)]
+    resize_to: Option<String>,
+}
+
+/// Orbit-camera state around the scene camera's target.
+struct Orbit {
+    target: DVec3,
+    distance: f64,
+    yaw: f64,
+    pitch: f64,
+}
+
+impl Orbit {
+    fn from_camera(eye: DVec3, target: DVec3) -> Self {
+        let d = eye - target;
+        let distance = d.length().max(1e-6);
+        Self { target, distance, yaw: d.x.atan2(d.z), pitch: (d.y / distance).clamp(-1.0, 1.0).asin() }
+    }
+
+    fn eye(&self) -> DVec3 {
+        let (sy, cy) = self.yaw.sin_cos();
+        let (sp, cp) = self.pitch.sin_cos();
+        self.target + self.distance * DVec3::new(sy * cp, sp, cy * cp)
+    }
+
+    /// Moves the target in the view plane by (dx, dy) pixels of a `height`-pixel view.
+    fn pan(&mut self, dx: f64, dy: f64, height: f64, fov_y: f64) {
+        let forward = (self.target - self.eye()).normalize();
+        let right = forward.cross(DVec3::Y).normalize_or(DVec3::X);
+        let up = right.cross(forward);
+        let per_pixel = 2.0 * self.distance * (fov_y * 0.5).tan() / height.max(1.0);
+        self.target += (-dx * right + dy * up) * per_pixel;
+    }
+}
+
+struct App {
+    args: ViewArgs,
+    renderer: Option<Renderer>,
+    prepared: Option<PreparedScene>,
+    target: Option<WindowTarget>,
+    window: Option<Arc<Window>>,
+    orbit: Orbit,
+    drag: Option<(MouseButton, f64, f64)>,
+    cursor: (f64, f64),
+    shading: Shading,
+    frames: Vec<(f64, Option<f64>)>,
+    skipped: u64,
+    started: Instant,
+    title_at: Instant,
+    status: String,
+    screenshots: u32,
+    error: Option<Error>,
+}
+
+fn present_mode(s: &str) -> PresentMode {
+    match s {
+        "mailbox" => PresentMode::Mailbox,
+        "immediate" => PresentMode::Immediate,
+        _ => PresentMode::Fifo,
+    }
+}
+
+impl App {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: Error) {
+        self.error.get_or_insert(e);
+        event_loop.exit();
+    }
+
+    fn start(&mut self, event_loop: &ActiveEventLoop) -> lamina::Result<()> {
+        let attrs = Window::default_attributes()
+            .with_title("lamina view")
+            .with_inner_size(PhysicalSize::new(self.args.width, self.args.height));
+        let window = Arc::new(
+            event_loop.create_window(attrs).map_err(|e| Error::invalid("window", format!("cannot open one: {e}")))?,
+        );
+        let (Some(renderer), Some(_)) = (self.renderer.as_mut(), self.prepared.as_ref()) else {
+            return Err(Error::invalid("view", "no renderer"));
+        };
+        let size = window.inner_size();
+        let target = renderer.create_window_target(
+            window.clone(),
+            [size.width, size.height],
+            present_mode(&self.args.present_mode),
+        )?;
+        self.target = Some(target);
+        self.window = Some(window.clone());
+        window.request_redraw();
+        Ok(())
+    }
+
+    fn redraw(&mut self) -> lamina::Result<bool> {
+        let (Some(renderer), Some(prepared), Some(target)) =
+            (self.renderer.as_mut(), self.prepared.as_mut(), self.target.as_mut())
+        else {
+            return Ok(true);
+        };
+        let mut camera = prepared.scene().camera;
+        camera.eye = self.orbit.eye();
+        camera.target = self.orbit.target;
+        prepared.set_camera(camera)?;
+        let last = self.args.frames.is_some_and(|n| target.frames_presented() + 1 >= n);
+        if last && self.args.screenshot.is_some() {
+            target.request_screenshot();
+        }
+        match renderer.present(prepared, target)? {
+            Presented::Frame { cpu_ms, gpu_ms, .. } => self.frames.push((cpu_ms, gpu_ms)),
+            Presented::Skipped => {
+                // Minimised: nothing to draw; do not spin.
+                self.skipped += 1;
+                std::thread::sleep(std::time::Duration::from_millis(10));
+            }
+        }
+        if let Some(shot) = target.take_screenshot() {
+            let path = match &self.args.screenshot {
+                Some(p) if last => p.clone(),
+                _ => {
+                    self.screenshots += 1;
+                    PathBuf::from(format!("lamina-view-{}.png", self.screenshots))
+                }
+            };
+            lamina::metrics::save_png(&path, shot.width, shot.height, &shot.rgba8)?;
+            self.status = format!("wrote {}", path.display());
+        }
+        let presented = target.frames_presented();
+        if let (Some(n), Some(size)) = (self.args.frames, self.args.resize_to.as_deref()) {
+            let done = presented + self.skipped;
+            if size == "0x0" && done == n * 3 / 4 {
+                // Restored: the window's own size again.
+                if let Some(window) = &self.window {
+                    window.set_minimized(false);
+                    let s = window.inner_size();
+                    target.resize(s.width, s.height);
+                }
+            }
+            if done == n / 2 {
+                let (w, h) = size.split_once('x').ok_or_else(|| Error::invalid("--resize-to", "expected WxH"))?;
+                let parse = |v: &str| v.parse::<u32>().map_err(|_| Error::invalid("--resize-to", "expected WxH"));
+                let (w, h) = (parse(w)?, parse(h)?);
+                if let Some(window) = &self.window {
+                    if w == 0 || h == 0 {
+                        // Minimised: what a window system reports as a zero size (an X
+                        // window keeps its geometry, so the size is passed on as well).
+                        window.set_minimized(true);
+                        target.resize(0, 0);
+                    } else {
+                        let _ = window.request_inner_size(PhysicalSize::new(w, h));
+                    }
+                }
+            }
+        }
+        if self.title_at.elapsed().as_secs_f64() > 0.25 {
+            self.title_at = Instant::now();
+            self.update_title();
+        }
+        // Done after `--frames` presented frames (a minimised window presents none: count
+        // its skipped frames too, so a test of a zero-size window ends).
+        Ok(self.args.frames.is_some_and(|n| presented + self.skipped >= n))
+    }
+
+    fn update_title(&self) {
+        let (Some(window), Some(prepared), Some(target)) = (&self.window, &self.prepared, &self.target) else { return };
+        let recent: Vec<f64> = self.frames.iter().rev().take(30).map(|f| f.0).collect();
+        let cpu = recent.iter().sum::<f64>() / recent.len().max(1) as f64;
+        let gpu = self.frames.iter().rev().take(30).filter_map(|f| f.1).fold((0.0, 0), |(s, n), g| (s + g, n + 1));
+        let gpu = if gpu.1 > 0 { format!(", GPU {:.1} ms", gpu.0 / gpu.1 as f64) } else { String::new() };
+        let [w, h] = target.extent();
+        let variants = prepared.scene().materials.len();
+        window.set_title(&format!(
+            "lamina view: {} | {:.1} ms/frame{gpu} | {:?} shading, {variants} materials | {w}x{h} {} | M shading, P screenshot {}",
+            prepared.scene().name,
+            cpu,
+            self.shading,
+            target.format_name(),
+            self.status
+        ));
+    }
+
+    /// `M`: re-prepares the scene for the next shading family; one the scene cannot use (the
+    /// lecture shader refuses what it cannot draw) is skipped with a note in the title.
+    fn cycle_shading(&mut self) -> lamina::Result<()> {
+        let (Some(renderer), Some(prepared)) = (self.renderer.as_mut(), self.prepared.as_ref()) else { return Ok(()) };
+        let order = [Shading::Specialized, Shading::Uber, Shading::Lecture];
+        let at = order.iter().position(|s| *s == self.shading).unwrap_or(0);
+        for k in 1..order.len() {
+            let next = order[(at + k) % order.len()];
+            match renderer.prepare(prepared.scene().clone(), next) {
+                Ok(p) => {
+                    self.prepared = Some(p);
+                    self.shading = next;
+                    self.status.clear();
+                    return Ok(());
+                }
+                Err(e) => self.status = format!("{next:?} refused: {e}"),
+            }
+        }
+        Ok(())
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_none() {
+            if let Err(e) = self.start(event_loop) {
+                self.fail(event_loop, e);
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                if let Some(t) = self.target.as_mut() {
+                    t.resize(size.width, size.height);
+                }
+            }
+            WindowEvent::RedrawRequested => match self.redraw() {
+                Ok(true) => event_loop.exit(),
+                Ok(false) => {
+                    if let Some(w) = &self.window {
+                        w.request_redraw();
+                    }
+                }
+                Err(e) => self.fail(event_loop, e),
+            },
+            WindowEvent::MouseInput { state, button, .. } => {
+                self.drag = (state == ElementState::Pressed).then_some((button, self.cursor.0, self.cursor.1));
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                self.cursor = (position.x, position.y);
+                if let Some((button, x0, y0)) = self.drag {
+                    let (dx, dy) = (position.x - x0, position.y - y0);
+                    let height = self.target.as_ref().map_or(1.0, |t| f64::from(t.extent()[1]));
+                    let fov = self.prepared.as_ref().map_or(0.8, |p| f64::from(p.scene().camera.fov_y));
+                    if button == MouseButton::Left {
+                        self.orbit.yaw -= dx * 0.01;
+                        self.orbit.pitch = (self.orbit.pitch + dy * 0.01).clamp(-1.5, 1.5);
+                    } else {
+                        self.orbit.pan(dx, dy, height, fov);
+                    }
+                    self.drag = Some((button, position.x, position.y));
+                }
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => f64::from(y),
+                    MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
+                };
+                self.orbit.distance = (self.orbit.distance * 0.9f64.powf(lines)).max(1e-4);
+            }
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                match event.physical_key {
+                    PhysicalKey::Code(KeyCode::Escape) => event_loop.exit(),
+                    PhysicalKey::Code(KeyCode::KeyP) => {
+                        if let Some(t) = self.target.as_mut() {
+                            t.request_screenshot();
+                        }
+                    }
+                    PhysicalKey::Code(KeyCode::KeyM) => {
+                        if let Err(e) = self.cycle_shading() {
+                            self.fail(event_loop, e);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Runs the viewer until the window closes (or `--frames` frames were presented).
+pub(crate) fn run(config: &RendererConfig, args: ViewArgs) -> lamina::Result<()> {
+    let shading = Shading::parse(&args.shading)?;
+    let scene = args.scene.load()?;
+    let config = RendererConfig { presentation: true, ..config.clone() };
+    let mut renderer = Renderer::new(&config)?;
+    let prepared = renderer.prepare(scene, shading)?;
+    let camera = prepared.scene().camera;
+    let orbit = Orbit::from_camera(camera.eye, camera.target);
+    let event_loop = EventLoop::new().map_err(|e| Error::invalid("window", format!("no window system: {e}")))?;
+    event_loop.set_control_flow(ControlFlow::Poll);
+    let mut app = App {
+        args,
+        renderer: Some(renderer),
+        prepared: Some(prepared),
+        target: None,
+        window: None,
+        orbit,
+        drag: None,
+        cursor: (0.0, 0.0),
+        shading,
+        frames: Vec::new(),
+        skipped: 0,
+        started: Instant::now(),
+        title_at: Instant::now(),
+        status: String::new(),
+        screenshots: 0,
+        error: None,
+    };
+    let run = event_loop.run_app(&mut app).map_err(|e| Error::invalid("window", format!("event loop: {e}")));
+    let wall_s = app.started.elapsed().as_secs_f64();
+    // Teardown in dependency order: the swapchain and surface, the scene, then the device
+    // (whose validation counters are read after, so teardown messages count too).
+    let generation = app.target.as_ref().map_or(0, WindowTarget::swapchain_generation);
+    let extent = app.target.as_ref().map_or([0, 0], WindowTarget::extent);
+    let mode = app.target.as_ref().map(WindowTarget::present_mode);
+    let format = app.target.as_ref().map(WindowTarget::format_name);
+    let presented = app.target.as_ref().map_or(0, WindowTarget::frames_presented);
+    drop(app.target.take());
+    drop(app.prepared.take());
+    let Some(renderer) = app.renderer.take() else { return Err(Error::invalid("view", "no renderer")) };
+    let counters = renderer.validation().clone();
+    let enabled = renderer.validation_enabled();
+    let device = renderer.device_info().name.clone();
+    drop(renderer);
+    if let Some(e) = app.error.take() {
+        return Err(e);
+    }
+    run?;
+    let cpu: Vec<f64> = app.frames.iter().map(|f| f.0).collect();
+    let gpu: Vec<f64> = app.frames.iter().filter_map(|f| f.1).collect();
+    let median = |v: &[f64]| lamina::metrics::median(v);
+    let fps = if wall_s > 0.0 { presented as f64 / wall_s } else { 0.0 };
+    let stats = serde_json::json!({
+        "device": device,
+        "frames_presented": presented,
+        "frames_skipped": app.skipped,
+        "wall_s": wall_s,
+        "presented_fps": fps,
+        "cpu_ms_median": median(&cpu),
+        "gpu_ms_median": median(&gpu),
+        "extent": extent,
+        "swapchain_generation": generation,
+        "present_mode": mode.map(|m| format!("{m:?}")),
+        "format": format,
+        "validation_enabled": enabled,
+        "validation_errors": counters.errors(),
+        "validation_warnings": counters.warnings(),
+    });
+    println!(
+        "presented {presented} frames ({} skipped) in {wall_s:.2} s: {fps:.1} frames/s, CPU {:.2} ms, GPU {:.2} ms (medians); validation_errors: {}, validation_enabled: {enabled}",
+        app.skipped,
+        median(&cpu),
+        median(&gpu),
+        counters.errors()
+    );
+    if let Some(path) = &app.args.stats {
+        crate::write_json(path, &stats)?;
+    }
+    if counters.errors() > 0 || counters.warnings() > 0 {
+        let first = counters.messages().into_iter().next().unwrap_or_default();
+        return Err(Error::invalid(
+            "view",
+            format!("{} validation errors and {} warnings; first: {first}", counters.errors(), counters.warnings()),
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,145 @@
+//! Presentation to a real window under Xvfb (`xvfb-run`, a virtual X server; lavapipe
+//! presents to it): `lamina view --frames N` with the validation layer on, a resize mid-run,
+//! a zero-size window, and the presented pixels against the offscreen render of the same view.
+//!
+//! Without `xvfb-run` the tests skip (and fail with `LAMINA_REQUIRE_GPU=1`, as `scripts/test`
+//! runs them: its set-up installs `xvfb` and `xauth`).
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("window");
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+/// `lamina ARGS` under a fresh virtual X server, validation on; `None` (a skip) without
+/// `xvfb-run` unless a device is required.
+fn under_xvfb(args: &[&str]) -> Option<Output> {
+    under_xvfb_exe(env!("CARGO_BIN_EXE_lamina"), args)
+}
+
+/// `exe ARGS` under a fresh virtual X server (see [`under_xvfb`]).
+fn under_xvfb_exe(exe: &str, args: &[&str]) -> Option<Output> {
+    if Command::new("xvfb-run").arg("--help").output().is_err() {
+        assert!(
+            std::env::var("LAMINA_REQUIRE_GPU").as_deref() != Ok("1"),
+            "xvfb-run is missing (Debian: xvfb and xauth); the window tests need it"
+        );
+        eprintln!("SKIPPED window test: no xvfb-run");
+        return None;
+    }
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1920x1080x24"])
+        .arg(exe)
+        .args(args)
+        .env("LAMINA_VALIDATION", "1")
+        .env("RUST_LOG", "error")
+        .env("LAMINA_CACHE_DIR", tmp("cache"))
+        .output()
+        .unwrap();
+    Some(out)
+}
+
+fn stats(path: &PathBuf) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn check(out: &Output) {
+    assert!(
+        out.status.success(),
+        "lamina view failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn view_presents_sixty_frames_of_showcase_without_a_validation_message() {
+    let json = tmp("showcase.json");
+    let Some(out) = under_xvfb(&["view", "--builtin", "showcase", "--frames", "60", "--stats", json.to_str().unwrap()])
+    else {
+        return;
+    };
+    check(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("validation_errors: 0") && text.contains("validation_enabled: true"), "{text}");
+    let s = stats(&json);
+    assert_eq!(s["frames_presented"], 60, "{s}");
+    assert_eq!(s["validation_errors"], 0, "{s}");
+    assert_eq!(s["validation_warnings"], 0, "{s}");
+    assert_eq!(s["validation_enabled"], true, "{s}");
+    assert_eq!(s["extent"], serde_json::json!([1280, 720]), "{s}");
+}
+
+#[test]
+fn a_resize_mid_run_recreates_the_swapchain_cleanly() {
+    let json = tmp("resize.json");
+    let args = ["view", "--builtin", "normal-tangent", "--width", "320", "--height", "240", "--frames", "40"];
+    let Some(out) = under_xvfb(&[&args[..], &["--resize-to", "400x300", "--stats", json.to_str().unwrap()]].concat())
+    else {
+        return;
+    };
+    check(&out);
+    let s = stats(&json);
+    assert_eq!(s["validation_errors"], 0, "{s}");
+    assert_eq!(s["validation_warnings"], 0, "{s}");
+    assert_eq!(s["extent"], serde_json::json!([400, 300]), "the window did not resize: {s}");
+    assert!(s["swapchain_generation"].as_u64().unwrap() >= 2, "the swapchain was not recreated: {s}");
+}
+
+#[test]
+fn a_window_resized_to_nothing_skips_frames_and_does_not_fail() {
+    let json = tmp("zero.json");
+    let args = ["view", "--builtin", "diffuse", "--width", "160", "--height", "120", "--frames", "20"];
+    let Some(out) = under_xvfb(&[&args[..], &["--resize-to", "0x0", "--stats", json.to_str().unwrap()]].concat())
+    else {
+        return;
+    };
+    check(&out);
+    let s = stats(&json);
+    assert_eq!(s["validation_errors"], 0, "{s}");
+    assert_eq!(s["validation_warnings"], 0, "{s}");
+    // Minimised at frame 10, restored at frame 15: the frames between are skipped, and the
+    // swapchain is recreated for the restored size.
+    let (presented, skipped) = (s["frames_presented"].as_u64().unwrap(), s["frames_skipped"].as_u64().unwrap());
+    assert!(skipped >= 4 && presented >= 10 && presented + skipped == 20, "{s}");
+    assert!(s["swapchain_generation"].as_u64().unwrap() >= 2, "{s}");
+    assert_eq!(s["extent"], serde_json::json!([160, 120]), "{s}");
+}
+
+#[test]
+fn the_presented_frame_matches_the_offscreen_render_of_the_same_view() {
+    let (shot, offscreen) = (tmp("presented.png"), tmp("offscreen.png"));
+    let size = ["--width", "320", "--height", "240"];
+    let view =
+        [&["view", "--builtin", "bump", "--frames", "3", "--screenshot", shot.to_str().unwrap()][..], &size].concat();
+    let Some(out) = under_xvfb(&view) else { return };
+    check(&out);
+    let render = Command::new(env!("CARGO_BIN_EXE_lamina"))
+        .args([&["render", "--builtin", "bump", "--out", offscreen.to_str().unwrap()][..], &size].concat())
+        .env("LAMINA_VALIDATION", "1")
+        .output()
+        .unwrap();
+    assert!(render.status.success(), "{}", String::from_utf8_lossy(&render.stderr));
+    let a = image::open(&offscreen).unwrap().to_rgba8();
+    let b = image::open(&shot).unwrap().to_rgba8();
+    assert_eq!(a.dimensions(), b.dimensions());
+    let c = lamina::metrics::compare(a.as_raw(), b.as_raw(), a.width(), a.height()).unwrap();
+    eprintln!("presented vs offscreen: FLIP {:.5}, PSNR {:.1} dB", c.flip_mean, c.psnr_db);
+    assert!(c.flip_mean <= 0.01, "presented frame differs: FLIP {}", c.flip_mean);
+}
+
+#[test]
+fn the_engine_integration_example_presents_into_its_own_window() {
+    // `cargo test` builds the examples next to the test binaries.
+    let exe = std::env::current_exe().unwrap();
+    let examples = exe.parent().and_then(|deps| deps.parent()).unwrap().join("examples");
+    let example = examples.join(format!("engine_window{}", std::env::consts::EXE_SUFFIX));
+    assert!(example.exists(), "{} was not built: run the whole `cargo test`", example.display());
+    let Some(out) = under_xvfb_exe(example.to_str().unwrap(), &["--frames", "30"]) else { return };
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("presented 30 frames; validation errors 0, warnings 0"), "{text}");
+}
