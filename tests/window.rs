@@ -143,3 +143,28 @@ fn the_engine_integration_example_presents_into_its_own_window() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("presented 30 frames; validation errors 0, warnings 0"), "{text}");
 }
+
+#[test]
+fn switching_a_map_off_changes_the_presented_frame_and_nothing_else_breaks() {
+    let size = ["--width", "240", "--height", "180", "--frames", "3"];
+    let shot = |name: &str, off: &[&str]| {
+        let png = tmp(name);
+        let args =
+            [&["view", "--builtin", "normal-tangent", "--screenshot", png.to_str().unwrap()][..], &size, off].concat();
+        under_xvfb(&args).map(|out| {
+            check(&out);
+            image::open(&png).unwrap().to_rgba8()
+        })
+    };
+    let Some(all) = shot("maps-all.png", &[]) else { return };
+    let Some(no_normal) = shot("maps-no-normal.png", &["--off", "normal"]) else { return };
+    let Some(no_diffuse) = shot("maps-no-diffuse.png", &["--off", "diffuse,normal"]) else { return };
+    let flip = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        lamina::metrics::compare(a.as_raw(), b.as_raw(), a.width(), a.height()).unwrap().flip_mean
+    };
+    // The normal map's relief is gone (the tiles' bevels), and then the tile colours too.
+    assert!(flip(&all, &no_normal) > 0.01, "switching the normal map off changed nothing");
+    assert!(flip(&no_normal, &no_diffuse) > 0.01, "switching the diffuse map off changed nothing");
+    let bad = under_xvfb(&["view", "--builtin", "diffuse", "--frames", "1", "--off", "glow"]).unwrap();
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("unknown `glow`"));
+}

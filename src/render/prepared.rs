@@ -47,6 +47,14 @@ impl PreparedScene {
         &self.scene
     }
 
+    /// The shader variants its materials use, by name (as the stats' `variants` list them).
+    pub fn variants(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.keys.iter().map(VariantKey::name).collect();
+        names.sort();
+        names.dedup();
+        names
+    }
+
     /// The shader family it was prepared for.
     pub fn shading(&self) -> Shading {
         self.shading

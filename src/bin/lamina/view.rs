@@ -3,15 +3,20 @@
 //! loop, lamina owns the surface and the swapchain.
 //!
 //! Mouse: left drag orbits around the camera's target, right (or middle) drag pans, the
-//! wheel zooms. Keys: `M` cycles the shading (specialised, uber, lecture), `P` writes a
-//! screenshot PNG of the presented frame, `Escape` quits. The title shows the frame time,
-//! the shading and the variants in use.
+//! wheel zooms. Keys: the number keys switch one map of every material off and on (1
+//! diffuse, 2 ambient, 3 specular, 4 gloss, 5 emission, 6 normal — tangent and object
+//! space, 7 bump — with parallax and displacement, 8 alpha, 9 light map, 0 environment),
+//! `S` the shadows, so a student sees exactly what each map adds; `M` cycles the shading
+//! (specialised, uber, lecture); `P` writes a screenshot PNG of the presented frame;
+//! `Escape` quits. The title shows the frame time, the shading, the variants in use and
+//! what is switched off.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
 use glam::DVec3;
+use lamina::scene::{MapKind, Scene};
 use lamina::{Error, PreparedScene, PresentMode, Presented, Renderer, RendererConfig, Shading, WindowTarget};
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
@@ -48,6 +53,11 @@ pub(crate) struct ViewArgs {
     /// Shading: specialized, uber or lecture.
     #[arg(long, default_value = "specialized")]
     shading: String,
+    /// Start with these techniques switched off (comma-separated: diffuse, ambient, specular,
+    /// gloss, emission, normal, bump, alpha, light map, environment, shadows); the keys
+    /// switch them back.
+    #[arg(long, value_delimiter = ',')]
+    off: Vec<String>,
     /// Test hook: at the middle frame of `--frames`, ask the window for this size (WxH;
     /// 0x0 minimises it).
     #[arg(long, hide = true)]
@@ -85,8 +95,54 @@ impl Orbit {
     }
 }
 
+/// What a number key switches: its label and the maps it removes.
+const TOGGLES: [(&str, &[MapKind]); 10] = [
+    ("environment", &[]),
+    ("diffuse", &[MapKind::Diffuse]),
+    ("ambient", &[MapKind::Ambient]),
+    ("specular", &[MapKind::Specular]),
+    ("gloss", &[MapKind::Gloss]),
+    ("emission", &[MapKind::Emission]),
+    ("normal", &[MapKind::Normal, MapKind::ObjectNormal]),
+    ("bump", &[MapKind::Bump]),
+    ("alpha", &[MapKind::Alpha]),
+    ("light map", &[MapKind::LightMap]),
+];
+
+/// The scene with the switched-off techniques removed (`off[k]` for key k; `shadows` off
+/// removes every light's shadow map).
+fn with_toggles(original: &Scene, off: &[bool; 10], shadows: bool) -> Scene {
+    let mut scene = original.clone();
+    for m in &mut scene.materials {
+        for (k, (_, kinds)) in TOGGLES.iter().enumerate() {
+            if !off[k] {
+                continue;
+            }
+            for kind in *kinds {
+                m.set_map(*kind, None);
+            }
+        }
+        if off[7] {
+            // Parallax and displacement read the height map: off with it.
+            m.parallax = None;
+            m.displacement = None;
+        }
+        if off[0] {
+            m.environment = None;
+        }
+    }
+    if !shadows {
+        scene.lights = scene.lights.iter().map(|l| l.with_shadow(None)).collect();
+    }
+    scene
+}
+
 struct App {
     args: ViewArgs,
+    /// The scene as loaded; the prepared one is it minus what is switched off.
+    original: Scene,
+    off: [bool; 10],
+    shadows: bool,
     renderer: Option<Renderer>,
     prepared: Option<PreparedScene>,
     target: Option<WindowTarget>,
@@ -216,36 +272,69 @@ impl App {
         let gpu = self.frames.iter().rev().take(30).filter_map(|f| f.1).fold((0.0, 0), |(s, n), g| (s + g, n + 1));
         let gpu = if gpu.1 > 0 { format!(", GPU {:.1} ms", gpu.0 / gpu.1 as f64) } else { String::new() };
         let [w, h] = target.extent();
-        let variants = prepared.scene().materials.len();
+        let variants = prepared.variants().join(" ");
+        let mut off: Vec<&str> = TOGGLES.iter().zip(&self.off).filter(|(_, o)| **o).map(|(t, _)| t.0).collect();
+        if !self.shadows {
+            off.push("shadows");
+        }
+        let off = if off.is_empty() { String::new() } else { format!(" | off: {}", off.join(", ")) };
         window.set_title(&format!(
-            "lamina view: {} | {:.1} ms/frame{gpu} | {:?} shading, {variants} materials | {w}x{h} {} | M shading, P screenshot {}",
+            "lamina view: {} | {:.1} ms/frame{gpu} | {:?}: {variants}{off} | {w}x{h} | 0-9 maps, S shadows, M shading, P screenshot {}",
             prepared.scene().name,
             cpu,
             self.shading,
-            target.format_name(),
             self.status
         ));
     }
 
-    /// `M`: re-prepares the scene for the next shading family; one the scene cannot use (the
-    /// lecture shader refuses what it cannot draw) is skipped with a note in the title.
-    fn cycle_shading(&mut self) -> lamina::Result<()> {
-        let (Some(renderer), Some(prepared)) = (self.renderer.as_mut(), self.prepared.as_ref()) else { return Ok(()) };
+    /// Re-prepares the scene for `shading` with the current switches (textures come from the
+    /// disk caches, pipelines from the pipeline cache: a short hitch). `false` (with the
+    /// reason in the title) where the scene cannot be drawn that way — the lecture shader
+    /// refuses what it cannot draw.
+    fn rebuild(&mut self, shading: Shading) -> bool {
+        let Some(renderer) = self.renderer.as_mut() else { return false };
+        let mut scene = with_toggles(&self.original, &self.off, self.shadows);
+        if let Some(p) = &self.prepared {
+            scene.camera = p.scene().camera;
+        }
+        match renderer.prepare(scene, shading) {
+            Ok(p) => {
+                self.prepared = Some(p);
+                self.shading = shading;
+                self.status.clear();
+                true
+            }
+            Err(e) => {
+                self.status = format!("{shading:?} refused: {e}");
+                false
+            }
+        }
+    }
+
+    /// `M`: the next shading family the scene can use.
+    fn cycle_shading(&mut self) {
         let order = [Shading::Specialized, Shading::Uber, Shading::Lecture];
         let at = order.iter().position(|s| *s == self.shading).unwrap_or(0);
         for k in 1..order.len() {
-            let next = order[(at + k) % order.len()];
-            match renderer.prepare(prepared.scene().clone(), next) {
-                Ok(p) => {
-                    self.prepared = Some(p);
-                    self.shading = next;
-                    self.status.clear();
-                    return Ok(());
-                }
-                Err(e) => self.status = format!("{next:?} refused: {e}"),
+            if self.rebuild(order[(at + k) % order.len()]) {
+                return;
             }
         }
-        Ok(())
+    }
+
+    /// A number key or `S`: one technique off or on again.
+    fn toggle(&mut self, key: Option<usize>) {
+        match key {
+            Some(k) => self.off[k] = !self.off[k],
+            None => self.shadows = !self.shadows,
+        }
+        if !self.rebuild(self.shading) {
+            // Not drawable this way (the lecture shader needs its maps): undo.
+            match key {
+                Some(k) => self.off[k] = !self.off[k],
+                None => self.shadows = !self.shadows,
+            }
+        }
     }
 }
 
@@ -308,9 +397,23 @@ impl ApplicationHandler for App {
                             t.request_screenshot();
                         }
                     }
-                    PhysicalKey::Code(KeyCode::KeyM) => {
-                        if let Err(e) = self.cycle_shading() {
-                            self.fail(event_loop, e);
+                    PhysicalKey::Code(KeyCode::KeyM) => self.cycle_shading(),
+                    PhysicalKey::Code(KeyCode::KeyS) => self.toggle(None),
+                    PhysicalKey::Code(code) => {
+                        let digits = [
+                            KeyCode::Digit0,
+                            KeyCode::Digit1,
+                            KeyCode::Digit2,
+                            KeyCode::Digit3,
+                            KeyCode::Digit4,
+                            KeyCode::Digit5,
+                            KeyCode::Digit6,
+                            KeyCode::Digit7,
+                            KeyCode::Digit8,
+                            KeyCode::Digit9,
+                        ];
+                        if let Some(k) = digits.iter().position(|d| *d == code) {
+                            self.toggle(Some(k));
                         }
                     }
                     _ => {}
@@ -327,13 +430,29 @@ pub(crate) fn run(config: &RendererConfig, args: ViewArgs) -> lamina::Result<()>
     let scene = args.scene.load()?;
     let config = RendererConfig { presentation: true, ..config.clone() };
     let mut renderer = Renderer::new(&config)?;
-    let prepared = renderer.prepare(scene, shading)?;
+    let mut off = [false; 10];
+    let mut shadows = true;
+    for name in &args.off {
+        match TOGGLES.iter().position(|(t, _)| t == name) {
+            Some(k) => off[k] = true,
+            None if name == "shadows" => shadows = false,
+            None => {
+                let known: Vec<&str> = TOGGLES.iter().map(|t| t.0).chain(["shadows"]).collect();
+                return Err(Error::invalid("--off", format!("unknown `{name}`; one of {}", known.join(", "))));
+            }
+        }
+    }
+    let original = scene.clone();
+    let prepared = renderer.prepare(with_toggles(&original, &off, shadows), shading)?;
     let camera = prepared.scene().camera;
     let orbit = Orbit::from_camera(camera.eye, camera.target);
     let event_loop = EventLoop::new().map_err(|e| Error::invalid("window", format!("no window system: {e}")))?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let mut app = App {
         args,
+        original,
+        off,
+        shadows,
         renderer: Some(renderer),
         prepared: Some(prepared),
         target: None,
