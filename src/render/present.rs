@@ -171,6 +171,31 @@ impl Renderer {
     }
 }
 
+impl Renderer {
+    /// Recompiles every pipeline `prepared` draws from the current shader source (with
+    /// `LAMINA_GLSL_DIR` set: the files as they are now on disk) — live editing. On a
+    /// compile error the pipelines in use stay and the error (file, line, message) is
+    /// returned, so a viewer can show it and keep running.
+    pub fn reload_shaders(&mut self, prepared: &mut PreparedScene) -> Result<()> {
+        let old = (
+            std::mem::take(&mut self.pipelines),
+            std::mem::take(&mut self.sky),
+            std::mem::take(&mut self.shadow_pipelines),
+        );
+        let extent = prepared.target.as_ref().map_or([1, 1], |(t, _)| t.extent());
+        let outputs = [Outputs { linear: false, inject_nan: false, parallax_uv: false }];
+        match self.prepare_frame(prepared, extent, DrawOptions::default(), &outputs) {
+            Ok(_) => Ok(()),
+            Err(e) => {
+                // What was built before the error is dropped (retired safely); the old set
+                // comes back whole.
+                (self.pipelines, self.sky, self.shadow_pipelines) = old;
+                Err(e)
+            }
+        }
+    }
+}
+
 /// Waits for the screenshot frame and converts the swapchain's pixels to RGBA8.
 fn read_screenshot(r: &Renderer, window: &WindowTarget, extent: [u32; 2]) -> Result<Screenshot> {
     r.ctx.wait_idle()?;

@@ -9,7 +9,8 @@
 //! `S` the shadows, so a student sees exactly what each map adds; `M` cycles the shading
 //! (specialised, uber, lecture); `P` writes a screenshot PNG of the presented frame;
 //! `Escape` quits. The title shows the frame time, the shading, the variants in use and
-//! what is switched off.
+//! what is switched off. With `LAMINA_GLSL_DIR` set, saving a shader file recompiles the
+//! pipelines live; a compile error is shown in the title and the window stays open.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -157,7 +158,15 @@ struct App {
     title_at: Instant,
     status: String,
     screenshots: u32,
+    /// With `LAMINA_GLSL_DIR`: the folder and the newest modification time seen in it.
+    glsl: Option<(PathBuf, Option<std::time::SystemTime>)>,
+    glsl_checked: Instant,
     error: Option<Error>,
+}
+
+/// The newest modification time of the files in `dir`.
+fn newest(dir: &std::path::Path) -> Option<std::time::SystemTime> {
+    std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok()?.metadata().ok()?.modified().ok()).max()
 }
 
 fn present_mode(s: &str) -> PresentMode {
@@ -196,7 +205,29 @@ impl App {
         Ok(())
     }
 
+    /// With `LAMINA_GLSL_DIR` set: twice a second, if a shader file changed, recompile the
+    /// pipelines in use; a compile error goes to the title and the old pipelines stay.
+    fn watch_shaders(&mut self) {
+        if self.glsl_checked.elapsed().as_secs_f64() < 0.5 {
+            return;
+        }
+        self.glsl_checked = Instant::now();
+        let Some((dir, seen)) = &mut self.glsl else { return };
+        let now = newest(dir);
+        if now == *seen {
+            return;
+        }
+        *seen = now;
+        let (Some(renderer), Some(prepared)) = (self.renderer.as_mut(), self.prepared.as_mut()) else { return };
+        self.status = match renderer.reload_shaders(prepared) {
+            Ok(()) => "shaders reloaded".into(),
+            Err(e) => format!("shader error: {}", e.to_string().lines().take(2).collect::<Vec<_>>().join(" ")),
+        };
+        self.title_at = Instant::now() - std::time::Duration::from_secs(1);
+    }
+
     fn redraw(&mut self) -> lamina::Result<bool> {
+        self.watch_shaders();
         let (Some(renderer), Some(prepared), Some(target)) =
             (self.renderer.as_mut(), self.prepared.as_mut(), self.target.as_mut())
         else {
@@ -467,6 +498,12 @@ pub(crate) fn run(config: &RendererConfig, args: ViewArgs) -> lamina::Result<()>
         title_at: Instant::now(),
         status: String::new(),
         screenshots: 0,
+        glsl: std::env::var_os("LAMINA_GLSL_DIR").map(|d| {
+            let d = PathBuf::from(d);
+            let t = newest(&d);
+            (d, t)
+        }),
+        glsl_checked: Instant::now(),
         error: None,
     };
     let run = event_loop.run_app(&mut app).map_err(|e| Error::invalid("window", format!("event loop: {e}")));
