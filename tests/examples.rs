@@ -18,6 +18,18 @@ fn the_examples_render_their_pictures() {
         ("bump_mapping", &["bump-on.png", "bump-off.png", "bump-flip.png"][..]),
         ("shadows", &["shadows-on-off.png", "shadow-filters.png"][..]),
         ("relief", &["relief.png"][..]),
+        ("diffuse", &["diffuse.png"][..]),
+        ("ambient", &["ambient.png"][..]),
+        ("specular", &["specular.png"][..]),
+        ("gloss", &["gloss.png"][..]),
+        ("emission", &["emission.png"][..]),
+        ("normal_maps", &["normal_maps.png"][..]),
+        ("alpha", &["alpha.png"][..]),
+        ("light_map", &["light_map.png"][..]),
+        ("environment", &["environment.png"][..]),
+        ("uv_projectors", &["uv_projectors.png"][..]),
+        ("wrap_modes", &["wrap_modes.png"][..]),
+        ("lecture_shader", &["lecture_shader.png"][..]),
     ] {
         let exe = example(name);
         assert!(exe.exists(), "{} was not built: run the whole `cargo test`, which builds the examples", exe.display());

@@ -168,3 +168,13 @@ fn switching_a_map_off_changes_the_presented_frame_and_nothing_else_breaks() {
     let bad = under_xvfb(&["view", "--builtin", "diffuse", "--frames", "1", "--off", "glow"]).unwrap();
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("unknown `glow`"));
 }
+
+#[test]
+fn a_technique_example_opens_its_window_with_window() {
+    let exe = std::env::current_exe().unwrap();
+    let examples = exe.parent().and_then(|deps| deps.parent()).unwrap().join("examples");
+    let example = examples.join(format!("diffuse{}", std::env::consts::EXE_SUFFIX));
+    assert!(example.exists(), "{} was not built: run the whole `cargo test`", example.display());
+    let Some(out) = under_xvfb_exe(example.to_str().unwrap(), &["--window", "--frames", "6"]) else { return };
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
