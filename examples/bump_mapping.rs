@@ -7,8 +7,10 @@
 //! bevels and the sphere's dimples can be seen to come from the normal maps alone.
 //!
 //! ```text
-//! cargo run --example bump_mapping -- [OUT_DIR]
+//! cargo run --example bump_mapping -- [OUT_DIR | --window]
 //! ```
+
+mod common;
 
 use std::path::PathBuf;
 
@@ -26,6 +28,12 @@ fn main() -> lamina::Result<()> {
         m.set_map(MapKind::Normal, None); // the variant without HAS_NORMAL_MAP: no tangent stream either
     }
 
+    if std::env::args().any(|a| a == "--window") {
+        let on = common::Panel { shading: Shading::Lecture, ..common::Panel::new("normal maps", bumped) };
+        let off = common::Panel { shading: Shading::Lecture, ..common::Panel::new("no normal maps", flat) };
+        drop(renderer);
+        return common::run("bump_mapping", vec![on, off]);
+    }
     let a = renderer.render_offscreen(&bumped, &opts)?;
     let b = renderer.render_offscreen(&flat, &opts)?;
     metrics::save_png(&out.join("bump-on.png"), a.width, a.height, &a.rgba8)?;

@@ -10,8 +10,10 @@
 //! and prints what each costs.
 //!
 //! ```text
-//! cargo run --release --example relief -- [OUT_DIR]
+//! cargo run --release --example relief -- [OUT_DIR | --window]
 //! ```
+
+mod common;
 
 use std::path::PathBuf;
 
@@ -24,8 +26,8 @@ fn main() -> lamina::Result<()> {
     let opts = RenderOptions::new(320, 360).frames(3);
     let base = builtin::build("displacement")?;
     let depth = 0.06;
-    let mut images = Vec::new();
-    for technique in ["normal map", "parallax occlusion", "displacement"] {
+    let techniques = ["normal map", "parallax occlusion", "displacement"];
+    let scene_for = |technique: &str| {
         let mut s = base.clone();
         for m in s.materials.iter_mut() {
             let height = base.materials.iter().find_map(|b| b.map(MapKind::Bump).cloned());
@@ -34,6 +36,15 @@ fn main() -> lamina::Result<()> {
             m.displacement =
                 (technique == "displacement").then(|| Displacement { scale: depth, ..Displacement::default() });
         }
+        s
+    };
+    if std::env::args().any(|a| a == "--window") {
+        drop(renderer);
+        return common::run("relief", techniques.iter().map(|t| common::Panel::new(t, scene_for(t))).collect());
+    }
+    let mut images = Vec::new();
+    for technique in techniques {
+        let s = scene_for(technique);
         let f = renderer.render_offscreen(&s, &opts)?;
         println!("{technique:>18}: main pass {:.2} ms ({:?})", f.stats.pass_ms["main"], f.stats.variants);
         images.push(f);

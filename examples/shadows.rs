@@ -13,8 +13,10 @@
 //! each pass.
 //!
 //! ```text
-//! cargo run --release --example shadows -- [OUT_DIR]
+//! cargo run --release --example shadows -- [OUT_DIR | --window]
 //! ```
+
+mod common;
 
 use std::path::PathBuf;
 
@@ -36,6 +38,16 @@ fn side_by_side(frames: &[&Frame]) -> (u32, u32, Vec<u8>) {
 }
 
 fn main() -> lamina::Result<()> {
+    if std::env::args().any(|a| a == "--window") {
+        // The window shows the two scenes; Space switches between them.
+        let on = builtin::build("shadow-directional")?;
+        let mut off = on.clone();
+        off.lights = off.lights.iter().map(|l| l.with_shadow(None)).collect();
+        return common::run(
+            "shadows",
+            vec![common::Panel::new("shadow map", on), common::Panel::new("no shadows", off)],
+        );
+    }
     let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "target/examples".into()));
     let mut renderer = Renderer::new(&RendererConfig::default())?;
     let opts = RenderOptions::new(480, 360).frames(3);
