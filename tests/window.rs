@@ -55,58 +55,59 @@ fn check(out: &Output) {
     );
 }
 
-#[test]
-fn view_presents_sixty_frames_of_showcase_without_a_validation_message() {
-    let json = tmp("showcase.json");
-    let Some(out) = under_xvfb(&["view", "--builtin", "showcase", "--frames", "60", "--stats", json.to_str().unwrap()])
-    else {
-        return;
-    };
+/// `lamina view ARGS --stats FILE` under Xvfb: it must succeed with no validation message;
+/// its stdout and stats. `None`: skipped (no `xvfb-run`).
+fn view(name: &str, args: &[&str]) -> Option<(String, serde_json::Value)> {
+    let json = tmp(&format!("{name}.json"));
+    let out = under_xvfb(&[&["view"][..], args, &["--stats", json.to_str().unwrap()]].concat())?;
     check(&out);
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("validation_errors: 0") && text.contains("validation_enabled: true"), "{text}");
     let s = stats(&json);
-    assert_eq!(s["frames_presented"], 60, "{s}");
     assert_eq!(s["validation_errors"], 0, "{s}");
     assert_eq!(s["validation_warnings"], 0, "{s}");
     assert_eq!(s["validation_enabled"], true, "{s}");
+    Some((String::from_utf8_lossy(&out.stdout).into_owned(), s))
+}
+
+#[test]
+fn view_presents_sixty_frames_of_showcase_without_a_validation_message() {
+    let Some((text, s)) = view("showcase", &["--builtin", "showcase", "--frames", "60"]) else { return };
+    assert!(text.contains("validation_errors: 0") && text.contains("validation_enabled: true"), "{text}");
+    assert_eq!(s["frames_presented"], 60, "{s}");
     assert_eq!(s["extent"], serde_json::json!([1280, 720]), "{s}");
+    assert_eq!(s["present_mode"], "Fifo", "FIFO is the default: {s}");
+    assert!(s["format"].as_str().unwrap().ends_with("_SRGB"), "an sRGB swapchain where offered: {s}");
 }
 
 #[test]
 fn a_resize_mid_run_recreates_the_swapchain_cleanly() {
-    let json = tmp("resize.json");
-    let args = ["view", "--builtin", "normal-tangent", "--width", "320", "--height", "240", "--frames", "40"];
-    let Some(out) = under_xvfb(&[&args[..], &["--resize-to", "400x300", "--stats", json.to_str().unwrap()]].concat())
-    else {
-        return;
-    };
-    check(&out);
-    let s = stats(&json);
-    assert_eq!(s["validation_errors"], 0, "{s}");
-    assert_eq!(s["validation_warnings"], 0, "{s}");
+    let args = ["--builtin", "normal-tangent", "--width", "320", "--height", "240", "--frames", "40"];
+    let Some((_, s)) = view("resize", &[&args[..], &["--resize-to", "400x300"]].concat()) else { return };
     assert_eq!(s["extent"], serde_json::json!([400, 300]), "the window did not resize: {s}");
     assert!(s["swapchain_generation"].as_u64().unwrap() >= 2, "the swapchain was not recreated: {s}");
 }
 
 #[test]
 fn a_window_resized_to_nothing_skips_frames_and_does_not_fail() {
-    let json = tmp("zero.json");
-    let args = ["view", "--builtin", "diffuse", "--width", "160", "--height", "120", "--frames", "20"];
-    let Some(out) = under_xvfb(&[&args[..], &["--resize-to", "0x0", "--stats", json.to_str().unwrap()]].concat())
-    else {
-        return;
-    };
-    check(&out);
-    let s = stats(&json);
-    assert_eq!(s["validation_errors"], 0, "{s}");
-    assert_eq!(s["validation_warnings"], 0, "{s}");
+    let args = ["--builtin", "diffuse", "--width", "160", "--height", "120", "--frames", "20"];
+    let Some((_, s)) = view("zero", &[&args[..], &["--resize-to", "0x0"]].concat()) else { return };
     // Minimised at frame 10, restored at frame 15: the frames between are skipped, and the
     // swapchain is recreated for the restored size.
     let (presented, skipped) = (s["frames_presented"].as_u64().unwrap(), s["frames_skipped"].as_u64().unwrap());
     assert!(skipped >= 4 && presented >= 10 && presented + skipped == 20, "{s}");
     assert!(s["swapchain_generation"].as_u64().unwrap() >= 2, "{s}");
     assert_eq!(s["extent"], serde_json::json!([160, 120]), "{s}");
+}
+
+#[test]
+fn mailbox_and_immediate_are_used_where_offered_and_fall_back_to_fifo() {
+    for (mode, name) in [("mailbox", "Mailbox"), ("immediate", "Immediate")] {
+        let args =
+            ["--builtin", "diffuse", "--width", "160", "--height", "120", "--frames", "5", "--present-mode", mode];
+        let Some((_, s)) = view(mode, &args) else { return };
+        assert_eq!(s["frames_presented"], 5, "{s}");
+        let used = s["present_mode"].as_str().unwrap();
+        assert!(used == name || used == "Fifo", "asked for {mode}, got {used}");
+    }
 }
 
 #[test]

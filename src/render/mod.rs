@@ -310,7 +310,11 @@ impl Renderer {
             shaders_ms: self.shaders.stats.time_ms() - shader_ms_before,
         };
         let scene = &prepared.scene;
-        let Some((target, readback)) = prepared.target.as_ref() else {
+        let extent = [opts.width, opts.height];
+        if prepared.readback.as_ref().is_none_or(|r| r.extent() != extent) {
+            prepared.readback = Some(Readback::new(&self.ctx, extent)?);
+        }
+        let (Some(target), Some(readback)) = (prepared.target.as_ref(), prepared.readback.as_ref()) else {
             return Err(Error::invalid("render", "the offscreen target was not created"));
         };
         let gpu_bytes = self.ctx.allocation_report().0;
@@ -338,8 +342,8 @@ impl Renderer {
         let view_proj = scene.camera.projection(aspect) * uniforms::view_rotation(scene);
         let list = draws::build(scene, &prepared.gpu, &view_proj, draw);
         self.prepare_pipelines(scene, &prepared.gpu, &list, outputs)?;
-        if prepared.target.as_ref().is_none_or(|(t, _)| t.extent() != extent) {
-            prepared.target = Some((OffscreenTarget::new(&self.ctx, extent)?, Readback::new(&self.ctx, extent)?));
+        if prepared.target.as_ref().is_none_or(|t| t.extent() != extent) {
+            prepared.target = Some(OffscreenTarget::new(&self.ctx, extent)?);
         }
         let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, extent);
         self.prepare_shadow_pipelines(&prepared.gpu, &plan)?;

@@ -30,8 +30,11 @@ pub struct PreparedScene {
     pub(crate) keys: Vec<VariantKey>,
     pub(crate) gpu: GpuScene,
     pub(crate) ring: FrameRing,
-    /// The offscreen target and readback of the last size rendered.
-    pub(crate) target: Option<(OffscreenTarget, Readback)>,
+    /// The offscreen target of the last size rendered.
+    pub(crate) target: Option<OffscreenTarget>,
+    /// Host copies of the target, made by the first render that reads back at this size
+    /// (presented frames need none).
+    pub(crate) readback: Option<Readback>,
     /// The shadow maps of the lights that cast shadows, kept (with what each holds) so an
     /// unchanged map is not rendered again.
     pub(crate) shadows: Option<ShadowMaps>,
@@ -126,6 +129,7 @@ impl Renderer {
             gpu,
             ring,
             target: None,
+            readback: None,
             shadows: None,
             upload_ms: ms_since(t0),
             renderer_id: self.id(),
@@ -137,14 +141,13 @@ impl Renderer {
     /// needed. Returns the new object's index.
     pub fn add_object(&mut self, prepared: &mut PreparedScene, object: Object) -> Result<usize> {
         self.check_owner(prepared)?;
-        let material = object.material;
+        let (material, object_mesh) = (object.material, object.mesh.clone());
         prepared.scene.objects.push(object);
         if let Err(e) = prepared.scene.validate() {
             prepared.scene.objects.pop();
             return Err(e);
         }
-        let o = prepared.scene.objects.last().expect("just pushed");
-        let mesh = prepared.gpu.mesh_for(&self.ctx, &o.mesh.clone(), prepared.keys[material]);
+        let mesh = prepared.gpu.mesh_for(&self.ctx, &object_mesh, prepared.keys[material]);
         let mesh = match mesh {
             Ok(m) => m,
             Err(e) => {

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::frame::{Destination, FrameInputs};
-use super::target::Outputs;
+use super::target::{OffscreenTarget, Outputs};
 use super::{DrawOptions, PreparedScene, RenderOptions, Renderer, ms_since};
 use crate::error::{Error, Result};
 use crate::vk::memory::{Buffer, BufferDesc};
@@ -147,7 +147,7 @@ impl Renderer {
             let desc = BufferDesc::gpu_to_cpu(bytes, vk::BufferUsageFlags::TRANSFER_DST);
             window.screenshot = Some((self.ctx.create_buffer("screenshot", &desc)?, extent));
         }
-        let Some((target, _)) = prepared.target.as_ref() else {
+        let Some(target) = prepared.target.as_ref() else {
             return Err(Error::invalid("present", "the offscreen target was not created"));
         };
         let buffer = if shot { window.screenshot.as_ref().map(|(b, _)| b) } else { None };
@@ -182,7 +182,7 @@ impl Renderer {
             std::mem::take(&mut self.sky),
             std::mem::take(&mut self.shadow_pipelines),
         );
-        let extent = prepared.target.as_ref().map_or([1, 1], |(t, _)| t.extent());
+        let extent = prepared.target.as_ref().map_or([1, 1], OffscreenTarget::extent);
         let outputs = [Outputs { linear: false, inject_nan: false, parallax_uv: false }];
         match self.prepare_frame(prepared, extent, DrawOptions::default(), &outputs) {
             Ok(_) => Ok(()),

@@ -144,6 +144,11 @@ impl Readback {
         Ok(Self { color, linear, color_pitch, linear_pitch, extent })
     }
 
+    /// The target size these buffers hold.
+    pub fn extent(&self) -> [u32; 2] {
+        self.extent
+    }
+
     /// Records: attachments → transfer source, copy both images, make the writes
     /// host-visible.
     pub fn record<'a>(&'a self, enc: &mut Encoder<'a>, target: &'a OffscreenTarget) {

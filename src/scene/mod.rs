@@ -587,6 +587,25 @@ pub struct Scene {
 pub const MAX_LIGHTS: usize = 8;
 
 impl Scene {
+    /// A scene with `camera` and nothing else: no lights, no ambient light, a black
+    /// background, no materials, objects or environment; anisotropy off. Builders start
+    /// here and fill in what they need.
+    pub fn new(name: impl Into<String>, camera: Camera) -> Self {
+        Scene {
+            name: name.into(),
+            camera,
+            lights: Vec::new(),
+            ambient_light: Vec3::ZERO,
+            background: Vec3::ZERO,
+            materials: Vec::new(),
+            objects: Vec::new(),
+            environment: None,
+            sky: false,
+            anisotropy: 1,
+            warnings: Vec::new(),
+        }
+    }
+
     /// For each material, whether some object draws with it.
     pub fn drawn_materials(&self) -> Vec<bool> {
         let mut drawn = vec![false; self.materials.len()];

@@ -43,17 +43,10 @@ pub struct StressScene {
 /// and a blue background.
 pub fn scene_of(name: &str, objects: Vec<(Mesh, Material, Mat4)>, camera: Camera, lights: Vec<Light>) -> Scene {
     let mut s = Scene {
-        name: name.into(),
-        camera,
         lights,
         ambient_light: Vec3::splat(0.1),
         background: Vec3::new(0.0, 0.0, 0.3),
-        materials: Vec::new(),
-        objects: Vec::new(),
-        environment: None,
-        sky: false,
-        anisotropy: 1,
-        warnings: Vec::new(),
+        ..Scene::new(name, camera)
     };
     for (mesh, material, t) in objects {
         s.materials.push(material);
@@ -107,15 +100,14 @@ pub fn large_world(offset: DVec3) -> Result<Scene> {
     let at = |p: DVec3| DMat4::from_translation(offset + p);
     let floor = shapes::quad("floor", 6.0, 6.0, Vec2::splat(3.0));
     let lie = at(DVec3::new(0.0, -1.0, 0.0)) * DMat4::from_rotation_x(-std::f64::consts::FRAC_PI_2);
+    let camera = Camera {
+        eye: offset + DVec3::new(0.5, 1.0, 4.0),
+        target: offset + DVec3::new(0.0, -0.3, 0.0),
+        up: Vec3::Y,
+        fov_y: 0.8,
+        near: 0.05,
+    };
     Ok(Scene {
-        name: format!("offset {offset}"),
-        camera: Camera {
-            eye: offset + DVec3::new(0.5, 1.0, 4.0),
-            target: offset + DVec3::new(0.0, -0.3, 0.0),
-            up: Vec3::Y,
-            fov_y: 0.8,
-            near: 0.05,
-        },
         lights: vec![
             Light::Point {
                 position: offset + DVec3::new(-2.0, 2.5, 2.0),
@@ -132,16 +124,12 @@ pub fn large_world(offset: DVec3) -> Result<Scene> {
             },
         ],
         ambient_light: Vec3::splat(0.05),
-        background: Vec3::ZERO,
         materials: vec![sphere_m, floor_m],
         objects: vec![
             Object::new_f64(Arc::new(shapes::uv_sphere("s", 1.0, 64, 32).with_tangents()?), 0, at(DVec3::ZERO)),
             Object::new_f64(Arc::new(floor), 1, lie),
         ],
-        environment: None,
-        sky: false,
-        anisotropy: 1,
-        warnings: Vec::new(),
+        ..Scene::new(format!("offset {offset}"), camera)
     })
 }
 

@@ -296,41 +296,44 @@ impl Context {
 
     /// Writes every binding of a freshly allocated set.
     fn write_set(&self, set: vk::DescriptorSet, desc: &SetDesc<'_>, pool: Arc<PoolInner>) -> DescriptorSet {
-        let mut buffer_infos = Vec::new();
-        let mut image_infos = Vec::new();
+        // One info per write, built first: the writes point into this vector.
+        enum Info {
+            Buffer([vk::DescriptorBufferInfo; 1], vk::DescriptorType),
+            Image([vk::DescriptorImageInfo; 1]),
+        }
         let mut held = Vec::with_capacity(desc.writes.len() + 1);
-        for (_, r) in &desc.writes {
-            match r {
+        let infos: Vec<Info> = desc
+            .writes
+            .iter()
+            .map(|(_, r)| match r {
                 Resource::Uniform(b) | Resource::Storage(b) => {
-                    buffer_infos.push([vk::DescriptorBufferInfo::default().buffer(b.raw()).range(vk::WHOLE_SIZE)]);
                     held.push(Held::Buffer(b.keep_alive()));
+                    let kind = if matches!(r, Resource::Storage(_)) {
+                        vk::DescriptorType::STORAGE_BUFFER
+                    } else {
+                        vk::DescriptorType::UNIFORM_BUFFER
+                    };
+                    Info::Buffer([vk::DescriptorBufferInfo::default().buffer(b.raw()).range(vk::WHOLE_SIZE)], kind)
                 }
                 Resource::Texture(img, sampler) => {
-                    image_infos.push([vk::DescriptorImageInfo::default()
-                        .image_view(img.view())
-                        .sampler(sampler.inner.raw)
-                        .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)]);
                     held.push(Held::Image(img.keep_alive()));
                     held.push(Held::Sampler(sampler.inner.clone()));
+                    Info::Image([vk::DescriptorImageInfo::default()
+                        .image_view(img.view())
+                        .sampler(sampler.inner.raw)
+                        .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)])
                 }
-            }
-        }
-        let (mut bi, mut ii) = (buffer_infos.iter(), image_infos.iter());
+            })
+            .collect();
         let writes: Vec<_> = desc
             .writes
             .iter()
-            .map(|(binding, r)| {
+            .zip(&infos)
+            .map(|((binding, _), info)| {
                 let w = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(*binding);
-                match r {
-                    Resource::Uniform(_) => w
-                        .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
-                        .buffer_info(bi.next().expect("one info per buffer")),
-                    Resource::Storage(_) => w
-                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                        .buffer_info(bi.next().expect("one info per buffer")),
-                    Resource::Texture(..) => w
-                        .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-                        .image_info(ii.next().expect("one info per image")),
+                match info {
+                    Info::Buffer(b, kind) => w.descriptor_type(*kind).buffer_info(b),
+                    Info::Image(i) => w.descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER).image_info(i),
                 }
             })
             .collect();

@@ -15,19 +15,7 @@ pub(super) fn camera(eye: Vec3, target: Vec3) -> Camera {
 /// A scene with a camera and nothing else: dim ambient, a dark blue-gray background, no
 /// environment, no anisotropy.
 pub(super) fn base_scene(name: &str, camera: Camera) -> Scene {
-    Scene {
-        name: name.into(),
-        camera,
-        lights: Vec::new(),
-        ambient_light: Vec3::splat(0.06),
-        background: Vec3::new(0.02, 0.025, 0.035),
-        materials: Vec::new(),
-        objects: Vec::new(),
-        environment: None,
-        sky: false,
-        anisotropy: 1,
-        warnings: Vec::new(),
-    }
+    Scene { ambient_light: Vec3::splat(0.06), background: Vec3::new(0.02, 0.025, 0.035), ..Scene::new(name, camera) }
 }
 
 /// A white-specular directional light travelling along `direction`.
