@@ -30,6 +30,7 @@ fn the_examples_render_their_pictures() {
         ("uv_projectors", &["uv_projectors.png"][..]),
         ("wrap_modes", &["wrap_modes.png"][..]),
         ("lecture_shader", &["lecture_shader.png"][..]),
+        ("baking", &["baking.png"][..]),
     ] {
         let exe = example(name);
         assert!(exe.exists(), "{} was not built: run the whole `cargo test`, which builds the examples", exe.display());

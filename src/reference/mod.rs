@@ -12,7 +12,7 @@
 //! alpha-masked caster lets the ray through where its alpha test fails. The map's resolution,
 //! bias and filter are the GPU's approximations of this visibility; the reference has none.
 
-mod bvh;
+pub(crate) mod bvh;
 pub mod parallax;
 
 use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
@@ -54,10 +54,10 @@ pub(crate) struct Tri {
 /// Where a ray hit: triangle index, barycentrics (of vertices 1 and 2), distance.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Hit {
-    tri: usize,
-    b1: f64,
-    b2: f64,
-    t: f64,
+    pub(crate) tri: usize,
+    pub(crate) b1: f64,
+    pub(crate) b2: f64,
+    pub(crate) t: f64,
 }
 
 fn world_triangles(scene: &Scene) -> Vec<Tri> {
@@ -398,7 +398,7 @@ pub fn render(scene: &Scene, width: u32, height: u32, spp: u32) -> Result<Refere
         return Err(Error::invalid("size", format!("{width}x{height}; allowed 1..=16384")));
     }
     let tris = world_triangles(scene);
-    let bvh = bvh::Bvh::build(&tris);
+    let bvh = bvh::Bvh::build(tris.as_slice());
     let cam = &scene.camera;
     let inv_view: DMat4 = cam.view_f64().inverse();
     let aspect = width as f64 / height as f64;

@@ -8,6 +8,10 @@
 //! linear and may exceed 1 — squeezing them into bytes would clip the highlights an HDR
 //! environment exists for. A PNG or JPEG asked for as [`ColorSpace::Float`] is converted to
 //! floats *as stored* (bytes / 255, no sRGB decoding): Float means "linear data".
+//! A 16-bit PNG asked for as [`ColorSpace::Linear`] (a baked normal or height map) becomes a
+//! float texture too, `value / 65535` exactly: squeezing it into bytes would throw away the
+//! precision it was written for. A 16-bit sRGB image (a photograph) is scaled to 8 bits, like
+//! the sRGB formats it is sampled through.
 //!
 //! The caller passes the colour space because the file cannot tell: a PNG normal map and a PNG
 //! photograph look the same on disk, but decoding the normal map as sRGB would bend every
@@ -40,8 +44,9 @@ const FACE_NAMES: [&str; 6] = ["+X", "-X", "+Y", "-Y", "+Z", "-Z"];
 /// Loads a PNG, JPEG or OpenEXR file as a 2D texture.
 ///
 /// EXR files, and any file when `color_space` is [`ColorSpace::Float`], become float
-/// textures (see the module docs); everything else becomes RGBA8 in `color_space`. Grey,
-/// grey-alpha and RGB images are expanded to RGBA (alpha 1), 16-bit channels are scaled to 8.
+/// textures (see the module docs), and so do 16-bit images asked for as linear data;
+/// everything else becomes RGBA8 in `color_space`. Grey, grey-alpha and RGB images are
+/// expanded to RGBA (alpha 1); 16-bit sRGB channels are scaled to 8.
 ///
 /// Errors: `PATH: cannot open texture: …` for a file that cannot be opened,
 /// `PATH: cannot decode texture: …` for a corrupt or unsupported one, and
@@ -71,7 +76,14 @@ fn texture_from_image(
 ) -> crate::Result<Texture> {
     let name = path.display().to_string();
     let (width, height) = (image.width(), image.height());
-    if is_exr || color_space == ColorSpace::Float {
+    let sixteen_bit = matches!(
+        image,
+        DynamicImage::ImageLuma16(_)
+            | DynamicImage::ImageLumaA16(_)
+            | DynamicImage::ImageRgb16(_)
+            | DynamicImage::ImageRgba16(_)
+    );
+    if is_exr || color_space == ColorSpace::Float || (sixteen_bit && color_space == ColorSpace::Linear) {
         let rgba = image.into_rgba32f().into_raw();
         if rgba.iter().any(|v| !v.is_finite()) {
             return Err(Error::input(path, "texture holds a non-finite value (NaN or infinity)"));
@@ -298,6 +310,24 @@ mod tests {
         image::GrayImage::from_fn(2, 2, |x, _| image::Luma([x as u8 * 200])).save(&path).unwrap();
         let t = load_texture(&path, ColorSpace::Linear).unwrap();
         assert_eq!(t.texel(1, 0), [200, 200, 200, 255]);
+    }
+
+    #[test]
+    fn sixteen_bit_data_keeps_its_precision() {
+        let path = temp_dir("sixteen").join("n16.png");
+        let img = image::ImageBuffer::<image::Rgb<u16>, _>::from_fn(3, 1, |x, _| {
+            image::Rgb([x as u16 * 20000 + 1, 32768, 65535])
+        });
+        img.save(&path).unwrap();
+        let t = load_texture(&path, ColorSpace::Linear).unwrap();
+        assert_eq!(t.color_space, ColorSpace::Float);
+        for x in 0..3 {
+            assert_eq!((t.rgba32f[4 * x] as f64 * 65535.0).round() as u32, x as u32 * 20000 + 1);
+            assert!((t.rgba32f[4 * x + 1] as f64 - 32768.0 / 65535.0).abs() < 1e-7);
+            assert_eq!(t.rgba32f[4 * x + 3], 1.0);
+        }
+        // As colour it is sampled through an 8-bit sRGB format.
+        assert_eq!(load_texture(&path, ColorSpace::Srgb).unwrap().color_space, ColorSpace::Srgb);
     }
 
     #[test]

@@ -88,13 +88,13 @@ impl MapKind {
         }
     }
 
-    /// The colour spaces this kind accepts: colour maps are sRGB, data maps UNORM; light maps
-    /// may also be float.
+    /// The colour spaces this kind accepts: colour maps are sRGB, data maps UNORM or float
+    /// (a 16-bit map loads as float, to keep its precision); light maps sRGB or float.
     pub fn accepts(self, cs: ColorSpace) -> bool {
         match self {
             MapKind::Diffuse | MapKind::Ambient | MapKind::Specular | MapKind::Emission => cs == ColorSpace::Srgb,
             MapKind::LightMap => cs != ColorSpace::Linear,
-            _ => cs == ColorSpace::Linear,
+            _ => cs != ColorSpace::Srgb,
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The `lamina` command-line tool: a thin client of the library's public API (the commands,
 //! options and stats keys tests and benchmarks rely on are listed in `docs/ARCHITECTURE.md`).
 
+mod bake;
 mod bench;
 mod view;
 
@@ -141,6 +142,9 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         spp: u32,
     },
+    /// Simplify a dense mesh and bake its detail (tangent- and object-space normals, height,
+    /// ambient occlusion) into maps for the light mesh; `--demo` runs the lecture's comparison.
+    Bake(Box<bake::BakeArgs>),
     /// Benchmarks: a knob sweep on one scene, or specialised vs uber-shader vs floor.
     Bench(bench::BenchArgs),
     /// Open a window and show the scene: orbit (left drag), pan (right drag), zoom (wheel),
@@ -244,6 +248,7 @@ fn run(cli: Cli) -> lamina::Result<()> {
             Ok(())
         }
         Some(Command::Bench(args)) => bench::run(&config, &args),
+        Some(Command::Bake(args)) => bake::run(&config, *args),
         Some(Command::View(args)) => view::run(&config, args),
         Some(Command::Stress { inputs, functions_only, scenes_only, json }) => {
             stress(&config, inputs, !scenes_only, !functions_only, json.as_deref())
