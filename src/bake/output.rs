@@ -19,7 +19,7 @@ use super::{
     AngleError, BakeOptions, BakeReport, BakedMaps, atlas, bake_maps, decode_tangent_space, encode_tangent_space,
     shader_frame, simplify, tangent_map_error,
 };
-use crate::scene::obj::{MissingTextures, ObjOptions, load_obj};
+use crate::scene::obj::{ObjOptions, load_obj};
 use crate::scene::{ColorSpace, MapKind, Mesh, Texture};
 use crate::{Error, Result};
 
@@ -156,10 +156,12 @@ pub fn bake_to_dir(job: &BakeJob) -> Result<BakeOutput> {
     let t = Instant::now();
     let obj = job.out.join(LOW_OBJ);
     write_obj(&obj, &low)?;
-    write_mtl(&job.out.join(LOW_MTL))?;
-    // The maps do not exist yet: this first read gets a checker for the normal map, and only
-    // its geometry and tangents are used.
-    let low = load_low(&obj, &ObjOptions { missing_textures: MissingTextures::Checker, ..Default::default() })?.0;
+    // The maps do not exist yet: read the mesh back under a material without them, and give
+    // it the tangents the loader gives a normal-mapped mesh (the read at the end, with the
+    // maps, checks that it did).
+    write_mtl(&job.out.join(LOW_MTL), false)?;
+    let low = load_low(&obj, &ObjOptions { strict: true, ..Default::default() })?.0.with_tangents()?;
+    write_mtl(&job.out.join(LOW_MTL), true)?;
     step("write and reload obj", t);
 
     let t = Instant::now();
@@ -240,12 +242,15 @@ fn write_obj(path: &Path, mesh: &Mesh) -> Result<()> {
     std::fs::write(path, s).map_err(|e| Error::io(path, e))
 }
 
-fn write_mtl(path: &Path) -> Result<()> {
-    let s = format!(
+fn write_mtl(path: &Path, with_map: bool) -> Result<()> {
+    let mut s = format!(
         "# lamina bake: the light mesh's material. The other maps ({OBJECT_NORMAL_MAP}, {HEIGHT_MAP},\n\
          # {AO_MAP}) lie beside it for scene files; bake.json gives the height map's range.\n\
-         newmtl baked\nKa 1 1 1\nKd 0.8 0.8 0.8\nKs 0.1 0.1 0.1\nNs 32\nnorm {NORMAL_MAP}\n"
+         newmtl baked\nKa 1 1 1\nKd 0.8 0.8 0.8\nKs 0.1 0.1 0.1\nNs 32\n"
     );
+    if with_map {
+        s += &format!("norm {NORMAL_MAP}\n");
+    }
     std::fs::write(path, s).map_err(|e| Error::io(path, e))
 }
 
