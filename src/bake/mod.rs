@@ -226,7 +226,7 @@ pub fn decode_tangent_space(frame: DMat3, ts: DVec3) -> DVec3 {
 pub fn encode_tangent_space(frame: DMat3, n: DVec3) -> DVec3 {
     let det = frame.determinant();
     let scale = frame.x_axis.length() * frame.y_axis.length() * frame.z_axis.length();
-    if !(det.abs() > 1e-9 * scale) {
+    if det.is_nan() || det.abs() <= 1e-9 * scale {
         return DVec3::Z;
     }
     (frame.inverse() * n).try_normalize().unwrap_or(DVec3::Z)

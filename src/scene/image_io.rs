@@ -212,7 +212,7 @@ fn cut<T: Copy>(texels: &[T], width: u32, x0: u32, y0: u32, size: u32, rotate: b
 /// still be looked at.
 pub fn checker(name: &str, color_space: ColorSpace) -> Texture {
     const N: u32 = 8;
-    let magenta = |x: u32, y: u32| (x + y) % 2 == 0;
+    let magenta = |x: u32, y: u32| (x + y).is_multiple_of(2);
     let name = format!("checker for {name}");
     let mut texture = Texture::solid(name, [0, 0, 0, 255], color_space);
     texture.width = N;

@@ -210,7 +210,7 @@ impl Mesh {
         if !self.uvs1.is_empty() && self.uvs1.len() != n {
             return fail(format!("{n} positions but {} second-set uvs", self.uvs1.len()));
         }
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return fail(format!("{} indices is not a multiple of 3", self.indices.len()));
         }
         if let Some(i) = self.indices.iter().find(|&&i| i as usize >= n) {

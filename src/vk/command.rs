@@ -251,7 +251,7 @@ impl<'a> Encoder<'a> {
         match layout.push_range() {
             Some((stages, size)) => {
                 assert!(
-                    push.len() as u32 <= size && push.len() % 4 == 0,
+                    push.len() as u32 <= size && push.len().is_multiple_of(4),
                     "{} push-constant bytes for {size}",
                     push.len()
                 );
@@ -273,7 +273,7 @@ impl<'a> Encoder<'a> {
     /// If the buffer is too small or the pitch is not a whole number of texels.
     pub fn copy_image_to_buffer(&mut self, image: &'a Image, buffer: &'a Buffer, row_pitch: u64, texel_bytes: u64) {
         let [w, h] = image.extent();
-        assert!(row_pitch % texel_bytes == 0 && row_pitch >= u64::from(w) * texel_bytes, "bad row pitch {row_pitch}");
+        assert!(row_pitch.is_multiple_of(texel_bytes) && row_pitch >= u64::from(w) * texel_bytes, "bad row pitch {row_pitch}");
         assert!(buffer.size() >= row_pitch * u64::from(h), "readback buffer too small for {w}x{h}");
         assert!(buffer.usage().contains(vk::BufferUsageFlags::TRANSFER_DST), "readback buffer lacks TRANSFER_DST");
         let region = [vk::BufferImageCopy::default()
@@ -500,7 +500,7 @@ impl<'a> RenderPass<'_, 'a> {
         let p = self.pipeline.expect("bind a pipeline before its push constants");
         let (stages, size) = p.layout().push_range().expect("the pipeline's layout has no push constants");
         assert!(
-            bytes.len() as u32 <= size && bytes.len() % 4 == 0,
+            bytes.len() as u32 <= size && bytes.len().is_multiple_of(4),
             "{} push-constant bytes for a range of {size}",
             bytes.len()
         );

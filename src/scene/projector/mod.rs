@@ -574,7 +574,7 @@ fn check_input(mesh: &Mesh) -> crate::Result<()> {
     if n == 0 || mesh.indices.is_empty() {
         return fail("has no triangles".into());
     }
-    if mesh.indices.len() % 3 != 0 {
+    if !mesh.indices.len().is_multiple_of(3) {
         return fail(format!("{} indices is not a multiple of 3", mesh.indices.len()));
     }
     if let Some(i) = mesh.indices.iter().find(|&&i| i as usize >= n) {
