@@ -110,6 +110,33 @@ mod tests {
     }
 
     #[test]
+    fn uv_seams_and_open_borders_survive() {
+        // A uv sphere's seam (u = 0 and u = 1 on one meridian): a collapse across it would
+        // leave a triangle whose uvs span most of the texture.
+        let sphere = crate::scene::shapes::uv_sphere("seamed", 1.0, 64, 32);
+        let s = simplify(&sphere, 300).unwrap().mesh;
+        assert!(s.triangle_count() <= 300);
+        for t in s.indices.chunks_exact(3) {
+            let u: Vec<f32> = t.iter().map(|&i| s.uvs[i as usize].x).collect();
+            let span = u.iter().cloned().fold(f32::MIN, f32::max) - u.iter().cloned().fold(f32::MAX, f32::min);
+            assert!(span < 0.5, "a triangle spans the seam: u {u:?}");
+        }
+        // An open grid keeps every vertex of its border where it was.
+        let grid = crate::scene::shapes::grid("open", 2.0, 2.0, Vec2::ONE, [24, 24]);
+        let border: Vec<Vec3> =
+            grid.positions.iter().copied().filter(|p| p.x.abs() == 1.0 || p.y.abs() == 1.0).collect();
+        let mut bumpy = grid.clone();
+        for p in &mut bumpy.positions {
+            p.z = 0.05 * (5.0 * p.x).sin() * (4.0 * p.y).cos();
+        }
+        let s = simplify(&bumpy, 200).unwrap().mesh;
+        assert!(s.triangle_count() <= 200);
+        for b in border {
+            assert!(s.positions.iter().any(|p| p.x == b.x && p.y == b.y), "border vertex {b} was collapsed");
+        }
+    }
+
+    #[test]
     fn zero_target_is_an_error() {
         let dense = dense_mesh("s", DenseShape::NoisySphere { amplitude: 0.0 }, 4);
         assert!(simplify(&dense, 0).is_err());

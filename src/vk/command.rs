@@ -273,7 +273,10 @@ impl<'a> Encoder<'a> {
     /// If the buffer is too small or the pitch is not a whole number of texels.
     pub fn copy_image_to_buffer(&mut self, image: &'a Image, buffer: &'a Buffer, row_pitch: u64, texel_bytes: u64) {
         let [w, h] = image.extent();
-        assert!(row_pitch.is_multiple_of(texel_bytes) && row_pitch >= u64::from(w) * texel_bytes, "bad row pitch {row_pitch}");
+        assert!(
+            row_pitch.is_multiple_of(texel_bytes) && row_pitch >= u64::from(w) * texel_bytes,
+            "bad row pitch {row_pitch}"
+        );
         assert!(buffer.size() >= row_pitch * u64::from(h), "readback buffer too small for {w}x{h}");
         assert!(buffer.usage().contains(vk::BufferUsageFlags::TRANSFER_DST), "readback buffer lacks TRANSFER_DST");
         let region = [vk::BufferImageCopy::default()
