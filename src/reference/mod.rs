@@ -13,6 +13,7 @@
 //! bias and filter are the GPU's approximations of this visibility; the reference has none.
 
 pub(crate) mod bvh;
+pub mod mips;
 pub mod parallax;
 
 use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
@@ -134,8 +135,19 @@ pub fn sample_map(map: &TextureMap, uv: DVec2) -> DVec4 {
     top.lerp(bottom, fy)
 }
 
+/// The texture footprint of a pixel, as the GPU's implicit derivatives give it: the uv
+/// differences to the next pixel right and down, taken once per 2×2 quad of pixels (from its
+/// top-left pixel, on the plane of the triangle being shaded), for uv sets 0 and 1.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Footprint {
+    /// `(∂uv₀/∂x, ∂uv₀/∂y)`.
+    pub uv0: [DVec2; 2],
+    /// `(∂uv₁/∂x, ∂uv₁/∂y)`.
+    pub uv1: [DVec2; 2],
+}
+
 /// What the reference needs at a surface point.
-pub struct SurfacePoint {
+pub struct SurfacePoint<'a> {
     /// World position.
     pub position: DVec3,
     /// Interpolated world normal (not necessarily unit).
@@ -148,15 +160,29 @@ pub struct SurfacePoint {
     pub uv1: DVec2,
     /// Object → world normal matrix (for object-space normal maps).
     pub normal_matrix: DMat3,
+    /// The pixel's texture footprint and the mip chains to select from (`Mode::Match`);
+    /// `None`: every map is read at level 0.
+    pub footprint: Option<(Footprint, &'a mips::Mips)>,
 }
 
 fn lookup(m: &Material, kind: MapKind, p: &SurfacePoint) -> Option<DVec4> {
     m.map(kind).map(|map| {
         let uv = if map.uv_set == 1 { p.uv1 } else { p.uv0 };
         let t = map.transform;
-        let s = uv * t.scale.as_dvec2();
         let (sin, cos) = (t.rotation as f64).sin_cos();
-        sample_map(map, DVec2::new(cos * s.x - sin * s.y, sin * s.x + cos * s.y) + t.offset.as_dvec2())
+        // uv' = R · (uv · scale) + offset, and its derivatives R · (∂uv · scale).
+        let linear = |d: DVec2| {
+            let s = d * t.scale.as_dvec2();
+            DVec2::new(cos * s.x - sin * s.y, sin * s.x + cos * s.y)
+        };
+        let uv = linear(uv) + t.offset.as_dvec2();
+        match p.footprint {
+            Some((f, mips)) if matches!(map.filter, Filter::Mipmapped | Filter::Anisotropic) => {
+                let d = if map.uv_set == 1 { f.uv1 } else { f.uv0 };
+                mips.sample(map, uv, [linear(d[0]), linear(d[1])])
+            }
+            _ => sample_map(map, uv),
+        }
     })
 }
 
@@ -276,7 +302,51 @@ pub fn unsupported(scene: &Scene) -> Option<String> {
 /// the hit's depth.
 type Relief<'a> = (Box<dyn Fn(DVec2) -> f64 + 'a>, [DVec3; 3], f64);
 
-fn shade_hit(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, hit: &Hit, origin: DVec3, dir: DVec3) -> (DVec3, f64) {
+/// What `Mode::Match` adds to a primary ray: the rays through the centres of its quad's
+/// top-left pixel and of that pixel's neighbours right and below, and the mip chains.
+#[derive(Clone, Copy)]
+struct QuadRays<'a> {
+    rays: [DVec3; 3],
+    mips: &'a mips::Mips,
+}
+
+/// The footprint on `tri`'s plane of the quad's three rays from `origin` (`None` where a ray
+/// runs parallel to the plane).
+fn footprint(tri: &Tri, origin: DVec3, quad: &QuadRays) -> Option<Footprint> {
+    let e1 = tri.p[1] - tri.p[0];
+    let e2 = tri.p[2] - tri.p[0];
+    let n = e1.cross(e2);
+    let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+    let det = d11 * d22 - d12 * d12;
+    if det.abs() < 1e-300 {
+        return None;
+    }
+    let at = |dir: DVec3| -> Option<(DVec2, DVec2)> {
+        let along = n.dot(dir);
+        if along.abs() < 1e-300 {
+            return None;
+        }
+        let q = origin + dir * (n.dot(tri.p[0] - origin) / along) - tri.p[0];
+        let (q1, q2) = (q.dot(e1), q.dot(e2));
+        let b1 = (d22 * q1 - d12 * q2) / det;
+        let b2 = (d11 * q2 - d12 * q1) / det;
+        let w = [1.0 - b1 - b2, b1, b2];
+        let mix = |a: &[DVec2; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
+        Some((mix(&tri.uv), mix(&tri.uv1)))
+    };
+    let (c, r, d) = (at(quad.rays[0])?, at(quad.rays[1])?, at(quad.rays[2])?);
+    Some(Footprint { uv0: [r.0 - c.0, d.0 - c.0], uv1: [r.1 - c.1, d.1 - c.1] })
+}
+
+fn shade_hit(
+    scene: &Scene,
+    tris: &[Tri],
+    bvh: &bvh::Bvh,
+    hit: &Hit,
+    origin: DVec3,
+    dir: DVec3,
+    quad: Option<&QuadRays>,
+) -> (DVec3, f64) {
     let tri = &tris[hit.tri];
     let w = [1.0 - hit.b1 - hit.b2, hit.b1, hit.b2];
     let mix3 = |a: &[DVec3; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
@@ -294,6 +364,7 @@ fn shade_hit(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, hit: &Hit, origin: DVe
         uv0: mix2(&tri.uv),
         uv1: mix2(&tri.uv1),
         normal_matrix: tri.normal_matrix,
+        footprint: quad.and_then(|q| Some((footprint(tri, origin, q)?, q.mips))),
     };
     // Parallax (front faces, as on the GPU): the exact hit of the view ray and the height field
     // moves every uv-set-0 lookup; its depth is kept for self-shadowing.
@@ -361,6 +432,7 @@ fn occluded(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, from: DVec3, l: DVec3, 
             uv0: mix2(&tri.uv),
             uv1: mix2(&tri.uv1),
             normal_matrix: tri.normal_matrix,
+            footprint: None,
         };
         surface_opacity(m, &p) >= cutoff as f64
     })
@@ -375,10 +447,18 @@ fn surface_opacity(m: &Material, p: &SurfacePoint) -> f64 {
 
 /// The colour seen along a ray: the nearest hit whose alpha test passes (masked-out
 /// fragments let the ray continue, as `discard` does on the GPU).
-fn trace(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, origin: DVec3, dir: DVec3, mut t_min: f64) -> Option<DVec3> {
+fn trace(
+    scene: &Scene,
+    tris: &[Tri],
+    bvh: &bvh::Bvh,
+    origin: DVec3,
+    dir: DVec3,
+    mut t_min: f64,
+    quad: Option<&QuadRays>,
+) -> Option<DVec3> {
     for _ in 0..64 {
         let hit = bvh.intersect(tris, origin, dir, t_min)?;
-        let (color, opacity) = shade_hit(scene, tris, bvh, &hit, origin, dir);
+        let (color, opacity) = shade_hit(scene, tris, bvh, &hit, origin, dir, quad);
         match scene.materials[tris[hit.tri].material].alpha_mode {
             AlphaMode::Mask { cutoff } if opacity < cutoff as f64 => t_min = hit.t * (1.0 + 1e-9) + 1e-9,
             _ => return Some(color),
@@ -387,9 +467,42 @@ fn trace(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, origin: DVec3, dir: DVec3,
     None
 }
 
+/// Which reference to render.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// The GPU's algorithm in f64, to isolate precision: one ray through each pixel centre,
+    /// and mipmapped maps read with the GPU's level of detail — uv derivatives per 2×2 quad
+    /// from its top-left pixel (as llvmpipe takes them), `ρ = max(|∂uv/∂x|, |∂uv/∂y|)` in
+    /// texels of level 0, `λ = log₂ ρ`, trilinear between the levels of the same mip chain
+    /// the GPU samples ([`crate::scene::mipmap::chain`]). Anisotropic filtering is
+    /// implementation-defined: those maps are read trilinearly here.
+    Match,
+    /// Ground truth: a stratified grid of samples per pixel, every map at level 0 (no filter
+    /// footprint, no mips), exact geometry and shadow rays.
+    Truth,
+}
+
+impl Mode {
+    /// `match` or `truth`.
+    pub fn parse(s: &str) -> Result<Mode> {
+        match s {
+            "match" => Ok(Mode::Match),
+            "truth" => Ok(Mode::Truth),
+            _ => Err(Error::invalid("reference mode", format!("`{s}`: expected match or truth"))),
+        }
+    }
+}
+
 /// Renders `scene` at `width`×`height` with `spp` samples per pixel (rounded down to a
-/// square number, at least 1), matching the GPU camera (same view, fov and aspect).
+/// square number, at least 1), matching the GPU camera (same view, fov and aspect): the
+/// [`Mode::Truth`] reference.
 pub fn render(scene: &Scene, width: u32, height: u32, spp: u32) -> Result<ReferenceImage> {
+    render_mode(scene, width, height, Mode::Truth, spp)
+}
+
+/// Renders the reference of `mode` (`spp` applies to [`Mode::Truth`]; [`Mode::Match`] takes
+/// one sample at each pixel centre, as the GPU does without MSAA).
+pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32) -> Result<ReferenceImage> {
     scene.validate()?;
     if let Some(why) = unsupported(scene) {
         return Err(Error::invalid("reference", why));
@@ -403,21 +516,28 @@ pub fn render(scene: &Scene, width: u32, height: u32, spp: u32) -> Result<Refere
     let inv_view: DMat4 = cam.view_f64().inverse();
     let aspect = width as f64 / height as f64;
     let tan_half = (cam.fov_y as f64 / 2.0).tan();
-    let grid = (spp.max(1) as f64).sqrt().floor().max(1.0) as u32;
+    let grid = if mode == Mode::Match { 1 } else { (spp.max(1) as f64).sqrt().floor().max(1.0) as u32 };
+    let mips = (mode == Mode::Match).then(|| mips::Mips::of(scene));
     let origin = cam.eye;
     let background = scene.background.as_dvec3();
+    let ray = |sx: f64, sy: f64| {
+        let ndc = DVec2::new(2.0 * sx / width as f64 - 1.0, 1.0 - 2.0 * sy / height as f64);
+        let view_dir = DVec3::new(ndc.x * tan_half * aspect, ndc.y * tan_half, -1.0);
+        inv_view.transform_vector3(view_dir).normalize()
+    };
     // Rows in parallel: every pixel is independent, and the result does not depend on the
     // thread count (each pixel's samples are summed in one fixed order).
     use rayon::prelude::*;
     let pixel = |x: u32, y: u32| {
+        let quad = mips.as_ref().map(|mips| {
+            let (x0, y0) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
+            QuadRays { rays: [ray(x0, y0), ray(x0 + 1.0, y0), ray(x0, y0 + 1.0)], mips }
+        });
         let mut sum = DVec3::ZERO;
         for s in 0..grid * grid {
             let sx = x as f64 + (f64::from(s % grid) + 0.5) / grid as f64;
             let sy = y as f64 + (f64::from(s / grid) + 0.5) / grid as f64;
-            let ndc = DVec2::new(2.0 * sx / width as f64 - 1.0, 1.0 - 2.0 * sy / height as f64);
-            let view_dir = DVec3::new(ndc.x * tan_half * aspect, ndc.y * tan_half, -1.0);
-            let dir = inv_view.transform_vector3(view_dir).normalize();
-            sum += trace(scene, &tris, &bvh, origin, dir, cam.near as f64).unwrap_or(background);
+            sum += trace(scene, &tris, &bvh, origin, ray(sx, sy), cam.near as f64, quad.as_ref()).unwrap_or(background);
         }
         sum / f64::from(grid * grid)
     };

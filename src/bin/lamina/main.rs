@@ -138,8 +138,12 @@ enum Command {
         /// Output PNG.
         #[arg(long)]
         out: PathBuf,
-        /// Samples per pixel (a square grid).
-        #[arg(long, default_value_t = 1)]
+        /// `match`: the GPU's algorithm in f64 (one sample per pixel, the GPU's mip selection),
+        /// to isolate precision; `truth`: stratified supersampling of the unfiltered maps.
+        #[arg(long, default_value = "truth", value_parser = ["match", "truth"])]
+        mode: String,
+        /// Samples per pixel for `--mode truth` (a square grid).
+        #[arg(long, default_value_t = 64)]
         spp: u32,
     },
     /// Simplify a dense mesh and bake its detail (tangent- and object-space normals, height,
@@ -240,9 +244,10 @@ fn run(cli: Cli) -> lamina::Result<()> {
         }
         Some(Command::Info { json }) => info(&config, json),
         Some(Command::Compare { a, b, json, diff }) => compare(&a, &b, json, diff.as_deref()),
-        Some(Command::Reference { scene, width, height, out, spp }) => {
+        Some(Command::Reference { scene, width, height, out, mode, spp }) => {
             let scene = scene.load()?;
-            let img = lamina::reference::render(&scene, width, height, spp)?;
+            let mode = lamina::reference::Mode::parse(&mode)?;
+            let img = lamina::reference::render_mode(&scene, width, height, mode, spp)?;
             lamina::metrics::save_png(&out, width, height, &img.rgba8)?;
             println!("{}", out.display());
             Ok(())

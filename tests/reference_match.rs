@@ -1,0 +1,27 @@
+//! The `match` reference isolates precision: the GPU against the f64 evaluation of its own
+//! algorithm (mip selection per 2×2 quad, trilinear over the same chains) differs by little
+//! more than the 8-bit output, where the level-0 reference differed by the mip level chosen.
+
+mod common;
+
+use lamina::reference::{Mode, render_mode};
+use lamina::scene::builtin;
+
+#[test]
+fn the_gpu_matches_the_match_reference_on_mipmapped_scenes() {
+    let Some(mut r) = common::renderer("reference_match") else { return };
+    let (w, h) = (256, 192);
+    for (name, min_psnr) in [("diffuse", 50.0), ("normal-tangent", 50.0), ("uv-box", 48.0), ("lecture", 50.0)] {
+        let scene = builtin::build(name).unwrap();
+        let gpu = common::render_checked(&mut r, &scene, w, h);
+        let matched = render_mode(&scene, w, h, Mode::Match, 1).unwrap();
+        let c = lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, w, h).unwrap();
+        assert!(c.psnr_db >= min_psnr && c.flip_mean <= 0.01, "{name}: {c:?}");
+        if name == "diffuse" {
+            // The mortar lines at level 0 instead of the selected level: what `match` removed.
+            let level0 = render_mode(&scene, w, h, Mode::Truth, 1).unwrap();
+            let old = lamina::metrics::compare(&level0.rgba8, &gpu.rgba8, w, h).unwrap();
+            assert!(old.psnr_db + 10.0 < c.psnr_db, "{name}: level 0 {old:?} vs match {c:?}");
+        }
+    }
+}
