@@ -53,7 +53,7 @@ impl Mips {
         let size = DVec2::new(tex.width as f64, tex.height as f64);
         let rho = (d[0] * size).length().max((d[1] * size).length());
         let lambda = rho.log2();
-        if !(lambda > 0.0) || levels.is_empty() {
+        if lambda.is_nan() || lambda <= 0.0 || levels.is_empty() {
             return sample_map(map, uv);
         }
         let lambda = lambda.min(levels.len() as f64);
