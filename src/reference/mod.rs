@@ -20,7 +20,9 @@ use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
 
 use crate::error::{Error, Result};
 use crate::metrics::encode_srgb8;
-use crate::scene::{AlphaMode, Filter, Light, MapKind, Material, Scene, SpecularModel, TextureMap, Wrap};
+use crate::scene::{
+    AlphaMode, BumpMode, EnvironmentMode, Filter, Light, MapKind, Material, Scene, SpecularModel, TextureMap, Wrap,
+};
 
 /// A reference image: linear RGB per pixel and its sRGB8 encoding.
 #[derive(Clone, Debug)]
@@ -135,15 +137,20 @@ pub fn sample_map(map: &TextureMap, uv: DVec2) -> DVec4 {
     top.lerp(bottom, fy)
 }
 
-/// The texture footprint of a pixel, as the GPU's implicit derivatives give it: the uv
-/// differences to the next pixel right and down, taken once per 2×2 quad of pixels (from its
-/// top-left pixel, on the plane of the triangle being shaded), for uv sets 0 and 1.
+/// The footprint of a pixel, as the GPU's implicit derivatives give it: the differences to
+/// the next pixel right and down, taken once per 2×2 quad of pixels (from its top-left pixel,
+/// on the plane of the triangle being shaded). [`Mode::Truth`] takes the same differences over
+/// a 1/64-pixel step at each sample (their limit: the exact derivatives).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Footprint {
     /// `(∂uv₀/∂x, ∂uv₀/∂y)`.
     pub uv0: [DVec2; 2],
     /// `(∂uv₁/∂x, ∂uv₁/∂y)`.
     pub uv1: [DVec2; 2],
+    /// `(∂p/∂x, ∂p/∂y)`, world positions.
+    pub position: [DVec3; 2],
+    /// uv₀ at the three points the differences are taken between (origin, right, below).
+    pub uv0_at: [DVec2; 3],
 }
 
 /// What the reference needs at a surface point.
@@ -160,14 +167,19 @@ pub struct SurfacePoint<'a> {
     pub uv1: DVec2,
     /// Object → world normal matrix (for object-space normal maps).
     pub normal_matrix: DMat3,
-    /// The pixel's texture footprint and the mip chains to select from (`Mode::Match`);
-    /// `None`: every map is read at level 0.
-    pub footprint: Option<(Footprint, &'a mips::Mips)>,
+    /// The pixel's footprint, and the mip chains to select from by it (`Mode::Match`; without
+    /// them every map is read at level 0).
+    pub footprint: Option<(Footprint, Option<&'a mips::Mips>)>,
 }
 
 fn lookup(m: &Material, kind: MapKind, p: &SurfacePoint) -> Option<DVec4> {
-    m.map(kind).map(|map| {
-        let uv = if map.uv_set == 1 { p.uv1 } else { p.uv0 };
+    m.map(kind).map(|map| sample_at(map, if map.uv_set == 1 { p.uv1 } else { p.uv0 }, p))
+}
+
+/// `map` at (untransformed) `uv`: through its uv transform, with the footprint's level of
+/// detail where there are mip chains, else at level 0.
+fn sample_at(map: &TextureMap, uv: DVec2, p: &SurfacePoint) -> DVec4 {
+    {
         let t = map.transform;
         let (sin, cos) = (t.rotation as f64).sin_cos();
         // uv' = R · (uv · scale) + offset, and its derivatives R · (∂uv · scale).
@@ -177,13 +189,75 @@ fn lookup(m: &Material, kind: MapKind, p: &SurfacePoint) -> Option<DVec4> {
         };
         let uv = linear(uv) + t.offset.as_dvec2();
         match p.footprint {
-            Some((f, mips)) if matches!(map.filter, Filter::Mipmapped | Filter::Anisotropic) => {
+            Some((f, Some(mips))) if matches!(map.filter, Filter::Mipmapped | Filter::Anisotropic) => {
                 let d = if map.uv_set == 1 { f.uv1 } else { f.uv0 };
                 mips.sample(map, uv, [linear(d[0]), linear(d[1])])
             }
             _ => sample_map(map, uv),
         }
-    })
+    }
+}
+
+/// The bump map's perturbation of `n` (main.frag's `shading_normal`, after the normal maps),
+/// where the material has one and it is not there for parallax alone.
+fn bump_normal(m: &Material, p: &SurfacePoint, n: DVec3) -> DVec3 {
+    let Some(map) = m.map(MapKind::Bump) else { return n };
+    let height_for_parallax_only =
+        (m.parallax().is_some() || m.displacement().is_some()) && m.map(MapKind::Normal).is_some();
+    if height_for_parallax_only {
+        return n;
+    }
+    let k = m.bump_scale as f64;
+    let size = DVec2::new(map.texture.width as f64, map.texture.height as f64);
+    match m.bump_mode {
+        BumpMode::TexelDifferences => {
+            // Central differences one texel either side, at level 0 (bump_texel_differences),
+            // of the transformed uv; in the frame T = normalize(T_interp), B = w·cross(n, T).
+            let t = map.transform;
+            let (sin, cos) = (t.rotation as f64).sin_cos();
+            let s = p.uv0 * t.scale.as_dvec2();
+            let uv = DVec2::new(cos * s.x - sin * s.y, sin * s.x + cos * s.y) + t.offset.as_dvec2();
+            let h = |d: DVec2| sample_map(map, uv + d).x;
+            let step = size.recip();
+            let (du, dv) = match p.footprint {
+                // Truth: the exact derivative of the (bilinear) height field, two texels' worth.
+                Some((_, None)) => {
+                    let e = 1e-3;
+                    (
+                        2.0 * (h(DVec2::new(e * step.x, 0.0)) - h(DVec2::new(-e * step.x, 0.0))) / (2.0 * e),
+                        2.0 * (h(DVec2::new(0.0, e * step.y)) - h(DVec2::new(0.0, -e * step.y))) / (2.0 * e),
+                    )
+                }
+                _ => (
+                    h(DVec2::new(step.x, 0.0)) - h(DVec2::new(-step.x, 0.0)),
+                    h(DVec2::new(0.0, step.y)) - h(DVec2::new(0.0, -step.y)),
+                ),
+            };
+            let ts = DVec3::new(-k * 0.5 * du, k * 0.5 * dv, 1.0).normalize();
+            let Some(t) = p.tangent.truncate().try_normalize() else { return n };
+            let b = p.tangent.w * n.cross(t);
+            (ts.x * t + ts.y * b + ts.z * n).try_normalize().unwrap_or(n)
+        }
+        BumpMode::SurfaceGradient => {
+            // Mikkelsen's surface gradient from the footprint's differences of position, uv and
+            // height (bump_surface_gradient / surface_gradient_normal).
+            let Some((f, _)) = p.footprint else { return n };
+            let h = f.uv0_at.map(|uv| sample_at(map, uv, p).x);
+            let (mut s, mut t) = (f.position[0], f.position[1]);
+            let largest = s.abs().max(t.abs()).max_element();
+            if !(largest > 0.0) {
+                return n;
+            }
+            s /= largest;
+            t /= largest;
+            let texels_per_pixel = ((f.uv0[0] * size).length() + (f.uv0[1] * size).length()).max(1e-8);
+            let world_per_texel = (s.length() + t.length()) / texels_per_pixel;
+            let (r1, r2) = (t.cross(n), n.cross(s));
+            let det = s.dot(r1);
+            let grad = det.signum() * k * world_per_texel * ((h[1] - h[0]) * r1 + (h[2] - h[0]) * r2);
+            (det.abs() * n - grad).try_normalize().unwrap_or(n)
+        }
+    }
 }
 
 /// The shading normal: tangent-space map (`n' = x·T + y·B + z·N`, `B = w·cross(N, T)`), or
@@ -201,12 +275,12 @@ fn shading_normal(m: &Material, p: &SurfacePoint) -> DVec3 {
         // MikkTSpace exactly: the interpolated N and T as they are, one normalisation at the end.
         let (big_n, t) = (p.normal, p.tangent.truncate());
         let b = p.tangent.w * big_n.cross(t);
-        return (ts.x * t + ts.y * b + ts.z * big_n).normalize();
+        return bump_normal(m, p, (ts.x * t + ts.y * b + ts.z * big_n).normalize());
     }
     if let Some(texel) = lookup(m, MapKind::ObjectNormal, p) {
-        return (p.normal_matrix * (2.0 * texel.truncate() - DVec3::ONE).normalize()).normalize();
+        return bump_normal(m, p, (p.normal_matrix * (2.0 * texel.truncate() - DVec3::ONE).normalize()).normalize());
     }
-    n
+    bump_normal(m, p, n)
 }
 
 /// The specular lobe: Phong `max(0, r·v)^α` or Blinn-Phong `max(0, h·n)^α`, zero when the
@@ -274,7 +348,64 @@ pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint, visibility: &dyn Fn(
     }
     let ambient = scene.ambient_light.as_dvec3() * ka;
     let baked = lookup(m, MapKind::LightMap, p).map_or(DVec3::ZERO, |l| kd * l.truncate());
-    (ke + ambient + diffuse + spec + baked, opacity)
+    let color = ke + ambient + diffuse + spec + baked;
+    let Some(env) = scene.environment.as_deref().filter(|_| m.environment.is_some()) else { return (color, opacity) };
+    // Schlick's Fresnel with F0 from the index of refraction (environment.glsl).
+    let ior = m.ior as f64;
+    let f0 = ((ior - 1.0) / (ior + 1.0)).powi(2);
+    let f = f0 + (1.0 - f0) * (1.0 - n.dot(v).clamp(0.0, 1.0)).powi(5);
+    let r = 2.0 * n.dot(v) * n - v;
+    let color = match m.environment {
+        Some(EnvironmentMode::Reflect { strength }) => color + strength as f64 * f * sample_cube(env, r),
+        Some(EnvironmentMode::Refract { strength }) => {
+            // GLSL's refract(−v, n, 1/ior); under total internal reflection it returns zero, a
+            // direction no cube lookup defines: the reference takes the reflection there.
+            let eta = 1.0 / ior;
+            let c = n.dot(v);
+            let k = 1.0 - eta * eta * (1.0 - c * c);
+            let t = if k < 0.0 { r } else { -eta * v + (eta * c - k.sqrt()) * n };
+            let seen = f * sample_cube(env, r) + (1.0 - f) * sample_cube(env, t);
+            color.lerp(seen, strength as f64)
+        }
+        None => color,
+    };
+    (color, opacity)
+}
+
+/// The environment cube along `dir`, bilinear at level 0 within the face the Vulkan
+/// specification selects (the major axis; `s = (s_c/|m_a| + 1)/2`, `t = (t_c/|m_a| + 1)/2`
+/// from its table), edges clamped. (The GPU chooses a mip level from the direction's
+/// derivatives and filters across the seams; the reference does neither yet.)
+pub fn sample_cube(tex: &crate::scene::Texture, dir: DVec3) -> DVec3 {
+    let a = dir.abs();
+    let (face, sc, tc, ma) = if a.x >= a.y && a.x >= a.z {
+        if dir.x > 0.0 { (0, -dir.z, -dir.y, a.x) } else { (1, dir.z, -dir.y, a.x) }
+    } else if a.y >= a.z {
+        if dir.y > 0.0 { (2, dir.x, dir.z, a.y) } else { (3, dir.x, -dir.z, a.y) }
+    } else if dir.z > 0.0 {
+        (4, dir.x, -dir.y, a.z)
+    } else {
+        (5, -dir.x, -dir.y, a.z)
+    };
+    if !(ma > 0.0) {
+        return DVec3::ZERO;
+    }
+    let size = tex.width as i64;
+    let layer = |x: i64, y: i64| {
+        let (x, y) = (x.clamp(0, size - 1) as usize, y.clamp(0, size - 1) as usize);
+        let i = ((face as usize * size as usize + y) * size as usize + x) * 4;
+        let c = |k: usize| match tex.color_space {
+            crate::scene::ColorSpace::Float => tex.rgba32f[i + k] as f64,
+            crate::scene::ColorSpace::Linear => tex.rgba8[i + k] as f64 / 255.0,
+            crate::scene::ColorSpace::Srgb => crate::metrics::srgb_to_linear(tex.rgba8[i + k] as f64 / 255.0),
+        };
+        DVec3::new(c(0), c(1), c(2))
+    };
+    let (x, y) = ((0.5 * (sc / ma + 1.0)) * size as f64 - 0.5, (0.5 * (tc / ma + 1.0)) * size as f64 - 0.5);
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let (x0, y0) = (x0 as i64, y0 as i64);
+    layer(x0, y0).lerp(layer(x0 + 1, y0), fx).lerp(layer(x0, y0 + 1).lerp(layer(x0 + 1, y0 + 1), fx), fy)
 }
 
 /// Why the reference cannot evaluate `scene`, if it cannot (it covers the local shading
@@ -282,13 +413,8 @@ pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint, visibility: &dyn Fn(
 /// blending are the GPU's alone for now).
 pub fn unsupported(scene: &Scene) -> Option<String> {
     scene.materials.iter().find_map(|m| {
-        let height_only_moves_the_lookup = m.parallax().is_some() && m.map(MapKind::Normal).is_some();
         let why = if m.displacement().is_some() {
             "displacement mapping"
-        } else if m.map(MapKind::Bump).is_some() && !height_only_moves_the_lookup {
-            "bump maps (a height map that gives the normal)"
-        } else if m.environment.is_some() {
-            "environment reflection or refraction"
         } else if m.alpha_mode == AlphaMode::Blend {
             "alpha blending"
         } else {
@@ -307,7 +433,7 @@ type Relief<'a> = (Box<dyn Fn(DVec2) -> f64 + 'a>, [DVec3; 3], f64);
 #[derive(Clone, Copy)]
 struct QuadRays<'a> {
     rays: [DVec3; 3],
-    mips: &'a mips::Mips,
+    mips: Option<&'a mips::Mips>,
 }
 
 /// The footprint on `tri`'s plane of the quad's three rays from `origin` (`None` where a ray
@@ -321,7 +447,7 @@ fn footprint(tri: &Tri, origin: DVec3, quad: &QuadRays) -> Option<Footprint> {
     if det.abs() < 1e-300 {
         return None;
     }
-    let at = |dir: DVec3| -> Option<(DVec2, DVec2)> {
+    let at = |dir: DVec3| -> Option<(DVec2, DVec2, DVec3)> {
         let along = n.dot(dir);
         if along.abs() < 1e-300 {
             return None;
@@ -332,10 +458,15 @@ fn footprint(tri: &Tri, origin: DVec3, quad: &QuadRays) -> Option<Footprint> {
         let b2 = (d11 * q2 - d12 * q1) / det;
         let w = [1.0 - b1 - b2, b1, b2];
         let mix = |a: &[DVec2; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
-        Some((mix(&tri.uv), mix(&tri.uv1)))
+        Some((mix(&tri.uv), mix(&tri.uv1), q + tri.p[0]))
     };
     let (c, r, d) = (at(quad.rays[0])?, at(quad.rays[1])?, at(quad.rays[2])?);
-    Some(Footprint { uv0: [r.0 - c.0, d.0 - c.0], uv1: [r.1 - c.1, d.1 - c.1] })
+    Some(Footprint {
+        uv0: [r.0 - c.0, d.0 - c.0],
+        uv1: [r.1 - c.1, d.1 - c.1],
+        position: [r.2 - c.2, d.2 - c.2],
+        uv0_at: [c.0, r.0, d.0],
+    })
 }
 
 fn shade_hit(
@@ -518,6 +649,8 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
     let tan_half = (cam.fov_y as f64 / 2.0).tan();
     let grid = if mode == Mode::Match { 1 } else { (spp.max(1) as f64).sqrt().floor().max(1.0) as u32 };
     let mips = (mode == Mode::Match).then(|| mips::Mips::of(scene));
+    // Truth needs a footprint only for the surface-gradient bump (the exact derivatives).
+    let derivatives = scene.materials.iter().any(|m| m.map(MapKind::Bump).is_some());
     let origin = cam.eye;
     let background = scene.background.as_dvec3();
     let ray = |sx: f64, sy: f64| {
@@ -531,13 +664,24 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
     let pixel = |x: u32, y: u32| {
         let quad = mips.as_ref().map(|mips| {
             let (x0, y0) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
-            QuadRays { rays: [ray(x0, y0), ray(x0 + 1.0, y0), ray(x0, y0 + 1.0)], mips }
+            QuadRays { rays: [ray(x0, y0), ray(x0 + 1.0, y0), ray(x0, y0 + 1.0)], mips: Some(mips) }
         });
         let mut sum = DVec3::ZERO;
         for s in 0..grid * grid {
             let sx = x as f64 + (f64::from(s % grid) + 0.5) / grid as f64;
             let sy = y as f64 + (f64::from(s / grid) + 0.5) / grid as f64;
-            sum += trace(scene, &tris, &bvh, origin, ray(sx, sy), cam.near as f64, quad.as_ref()).unwrap_or(background);
+            let dir = ray(sx, sy);
+            const STEP: f64 = 1.0 / 64.0;
+            let micro = (quad.is_none() && derivatives)
+                .then(|| QuadRays { rays: [dir, ray(sx + STEP, sy), ray(sx, sy + STEP)], mips: None });
+            let quad = quad.as_ref().or(micro.as_ref());
+            sum += trace(scene, &tris, &bvh, origin, dir, cam.near as f64, quad).unwrap_or_else(|| {
+                // The sky pass: the environment along the view ray, where nothing was hit.
+                match (&scene.environment, scene.sky) {
+                    (Some(env), true) => sample_cube(env, dir),
+                    _ => background,
+                }
+            });
         }
         sum / f64::from(grid * grid)
     };
