@@ -245,7 +245,7 @@ fn bump_normal(m: &Material, p: &SurfacePoint, n: DVec3) -> DVec3 {
             let h = f.uv0_at.map(|uv| sample_at(map, uv, p).x);
             let (mut s, mut t) = (f.position[0], f.position[1]);
             let largest = s.abs().max(t.abs()).max_element();
-            if !(largest > 0.0) {
+            if largest.is_nan() || largest <= 0.0 {
                 return n;
             }
             s /= largest;
@@ -387,7 +387,7 @@ pub fn sample_cube(tex: &crate::scene::Texture, dir: DVec3) -> DVec3 {
     } else {
         (5, -dir.x, -dir.y, a.z)
     };
-    if !(ma > 0.0) {
+    if ma.is_nan() || ma <= 0.0 {
         return DVec3::ZERO;
     }
     let size = tex.width as i64;
