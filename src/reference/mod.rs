@@ -415,8 +415,6 @@ pub fn unsupported(scene: &Scene) -> Option<String> {
     scene.materials.iter().find_map(|m| {
         let why = if m.displacement().is_some() {
             "displacement mapping"
-        } else if m.alpha_mode == AlphaMode::Blend {
-            "alpha blending"
         } else {
             return None;
         };
@@ -577,7 +575,10 @@ fn surface_opacity(m: &Material, p: &SurfacePoint) -> f64 {
 }
 
 /// The colour seen along a ray: the nearest hit whose alpha test passes (masked-out
-/// fragments let the ray continue, as `discard` does on the GPU).
+/// fragments let the ray continue, as `discard` does on the GPU); a blended surface is laid
+/// over what the ray sees behind it, `α·c + (1 − α)·behind` in linear light (the GPU's blend
+/// of back-to-front sorted objects over the opaque image; where nothing is behind, the sky or
+/// the background).
 fn trace(
     scene: &Scene,
     tris: &[Tri],
@@ -587,15 +588,41 @@ fn trace(
     mut t_min: f64,
     quad: Option<&QuadRays>,
 ) -> Option<DVec3> {
+    // Blended layers in front of the final surface: (colour, opacity), nearest first.
+    let mut layers: Vec<(DVec3, f64)> = Vec::new();
+    let mut behind = None;
     for _ in 0..64 {
-        let hit = bvh.intersect(tris, origin, dir, t_min)?;
+        let Some(hit) = bvh.intersect(tris, origin, dir, t_min) else { break };
         let (color, opacity) = shade_hit(scene, tris, bvh, &hit, origin, dir, quad);
+        let next = hit.t * (1.0 + 1e-9) + 1e-9;
         match scene.materials[tris[hit.tri].material].alpha_mode {
-            AlphaMode::Mask { cutoff } if opacity < cutoff as f64 => t_min = hit.t * (1.0 + 1e-9) + 1e-9,
-            _ => return Some(color),
+            AlphaMode::Mask { cutoff } if opacity < cutoff as f64 => t_min = next,
+            AlphaMode::Blend => {
+                layers.push((color, opacity.clamp(0.0, 1.0)));
+                t_min = next;
+            }
+            _ => {
+                behind = Some(color);
+                break;
+            }
         }
     }
-    None
+    if layers.is_empty() {
+        return behind;
+    }
+    let mut c = behind.unwrap_or_else(|| sky(scene, dir));
+    for (color, alpha) in layers.into_iter().rev() {
+        c = color * alpha + c * (1.0 - alpha);
+    }
+    Some(c)
+}
+
+/// What a ray that hits nothing sees: the environment (the sky pass) or the background.
+fn sky(scene: &Scene, dir: DVec3) -> DVec3 {
+    match (&scene.environment, scene.sky) {
+        (Some(env), true) => sample_cube(env, dir),
+        _ => scene.background.as_dvec3(),
+    }
 }
 
 /// Which reference to render.
@@ -652,7 +679,6 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
     // Truth needs a footprint only for the surface-gradient bump (the exact derivatives).
     let derivatives = scene.materials.iter().any(|m| m.map(MapKind::Bump).is_some());
     let origin = cam.eye;
-    let background = scene.background.as_dvec3();
     let ray = |sx: f64, sy: f64| {
         let ndc = DVec2::new(2.0 * sx / width as f64 - 1.0, 1.0 - 2.0 * sy / height as f64);
         let view_dir = DVec3::new(ndc.x * tan_half * aspect, ndc.y * tan_half, -1.0);
@@ -675,18 +701,26 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
             let micro = (quad.is_none() && derivatives)
                 .then(|| QuadRays { rays: [dir, ray(sx + STEP, sy), ray(sx, sy + STEP)], mips: None });
             let quad = quad.as_ref().or(micro.as_ref());
-            sum += trace(scene, &tris, &bvh, origin, dir, cam.near as f64, quad).unwrap_or_else(|| {
-                // The sky pass: the environment along the view ray, where nothing was hit.
-                match (&scene.environment, scene.sky) {
-                    (Some(env), true) => sample_cube(env, dir),
-                    _ => background,
-                }
-            });
+            sum += trace(scene, &tris, &bvh, origin, dir, cam.near as f64, quad).unwrap_or_else(|| sky(scene, dir));
         }
         sum / f64::from(grid * grid)
     };
-    let rows: Vec<Vec<DVec3>> =
-        (0..height).into_par_iter().map(|y| (0..width).map(|x| pixel(x, y)).collect()).collect();
+    // A progress bar on a terminal for long renders (a million rays or more).
+    let long = u64::from(width) * u64::from(height) * u64::from(grid * grid) >= 1 << 20;
+    let bar = if long { indicatif::ProgressBar::new(u64::from(height)) } else { indicatif::ProgressBar::hidden() };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("reference {bar:40} {pos}/{len} rows, {eta} left")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let rows: Vec<Vec<DVec3>> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            let row = (0..width).map(|x| pixel(x, y)).collect();
+            bar.inc(1);
+            row
+        })
+        .collect();
+    bar.finish_and_clear();
     let linear: Vec<DVec3> = rows.into_iter().flatten().collect();
     let rgba8 = linear.iter().flat_map(|c| [encode_srgb8(c.x), encode_srgb8(c.y), encode_srgb8(c.z), 255]).collect();
     Ok(ReferenceImage { width, height, linear, rgba8 })
