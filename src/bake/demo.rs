@@ -18,7 +18,7 @@ use super::output::{BakeJob, BakeOutput, Bits, NORMAL_MAP, bake_to_dir};
 use crate::metrics::{flip_map, save_png};
 use crate::scene::image_io::load_texture;
 use crate::scene::{Camera, ColorSpace, Light, MapKind, Material, Mesh, Object, Scene};
-use crate::{Error, RenderOptions, Renderer, Result};
+use crate::{Error, PreparedScene, RenderOptions, Renderer, Result, Shading};
 
 /// The demo's settings.
 #[derive(Clone, Debug)]
@@ -83,6 +83,8 @@ pub struct DemoReport {
     pub bake: BakeOutput,
     /// Wall time to make the dense mesh, ms.
     pub dense_ms: f64,
+    /// Wall time to upload the three meshes once and render them under the three lights, ms.
+    pub render_ms: f64,
     /// The displacement amplitude of the dense mesh.
     pub amplitude: f64,
     /// One row per light direction.
@@ -111,19 +113,21 @@ pub fn run(opts: &DemoOptions, renderer: &mut Renderer) -> Result<DemoReport> {
     };
     let bake = bake_to_dir(&job)?;
     let normal_map = Arc::new(load_texture(&opts.out.join(NORMAL_MAP), ColorSpace::Linear)?);
-    let dense = Arc::new(dense);
-    let low = Arc::new(bake.low.clone());
     let size = opts.image;
+    let t = Instant::now();
+    // Uploaded once (the dense mesh is a million triangles); only the light moves.
+    let low = Arc::new(bake.low.clone());
+    let mut dense = renderer.prepare(demo_scene(Arc::new(dense), None, LIGHTS[0]), Shading::Specialized)?;
+    let mut flat = renderer.prepare(demo_scene(low.clone(), None, LIGHTS[0]), Shading::Specialized)?;
+    let mut baked = renderer.prepare(demo_scene(low, Some(normal_map), LIGHTS[0]), Shading::Specialized)?;
     let mut lights = Vec::new();
     let mut panels = Vec::new();
     for (li, &direction) in LIGHTS.iter().enumerate() {
-        let render = |renderer: &mut Renderer, mesh: &Arc<Mesh>, map: bool| -> Result<Vec<u8>> {
-            let scene = demo_scene(mesh.clone(), map.then(|| normal_map.clone()), direction);
-            Ok(renderer.render_offscreen(&scene, &RenderOptions::new(size, size))?.rgba8)
+        let mut render = |p: &mut PreparedScene| -> Result<Vec<u8>> {
+            p.set_lights(vec![sun(direction)])?;
+            Ok(renderer.render_prepared(p, &RenderOptions::new(size, size))?.rgba8)
         };
-        let reference = render(renderer, &dense, false)?;
-        let flat = render(renderer, &low, false)?;
-        let baked = render(renderer, &low, true)?;
+        let (reference, flat, baked) = (render(&mut dense)?, render(&mut flat)?, render(&mut baked)?);
         // The corner pixel is background in every render (the mesh is framed well inside).
         let covered = |img: &[u8]| -> Vec<bool> { img.chunks_exact(4).map(|p| p[..3] != img[..3]).collect() };
         let (cd, cl) = (covered(&reference), covered(&baked));
@@ -169,6 +173,7 @@ pub fn run(opts: &DemoOptions, renderer: &mut Renderer) -> Result<DemoReport> {
             panels = vec![reference, flat, baked];
         }
     }
+    let render_ms = t.elapsed().as_secs_f64() * 1e3;
     let picture = opts.out.join("comparison.png");
     save_side_by_side(&picture, size, &panels)?;
     let validation = renderer.validation();
@@ -178,13 +183,14 @@ pub fn run(opts: &DemoOptions, renderer: &mut Renderer) -> Result<DemoReport> {
             format!("{} errors, {} warnings", validation.errors(), validation.warnings()),
         ));
     }
-    let report = DemoReport { bake, dense_ms, amplitude: opts.shape.amplitude(), lights, picture };
+    let report = DemoReport { bake, dense_ms, render_ms, amplitude: opts.shape.amplitude(), lights, picture };
     let json = serde_json::json!({
         "dense_triangles": report.bake.high_triangles,
         "low_triangles": report.bake.low_triangles,
         "amplitude": report.amplitude,
         "ao_rays": report.bake.report.ao_rays,
         "dense_ms": report.dense_ms,
+        "render_ms": report.render_ms,
         "bake_ms": report.bake.timings.iter().map(|(_, ms)| ms).sum::<f64>(),
         "image": size,
         "lights": report.lights,
@@ -200,12 +206,7 @@ fn demo_scene(mesh: Arc<Mesh>, normal_map: Option<Arc<crate::scene::Texture>>, l
     let mut scene = Scene::new("bake demo", Camera::looking_at(Vec3::new(0.0, 0.45, 2.85), Vec3::ZERO));
     scene.background = BACKGROUND;
     scene.ambient_light = Vec3::splat(0.06);
-    scene.lights.push(Light::Directional {
-        direction: light.normalize(),
-        diffuse: Vec3::ONE,
-        specular: Vec3::ONE,
-        shadow: None,
-    });
+    scene.lights.push(sun(light));
     let mut material = Material {
         diffuse_color: Vec3::splat(0.8),
         specular_color: Vec3::splat(0.12),
@@ -218,6 +219,11 @@ fn demo_scene(mesh: Arc<Mesh>, normal_map: Option<Arc<crate::scene::Texture>>, l
     scene.materials.push(material);
     scene.objects.push(Object::new(mesh, 0, Mat4::IDENTITY));
     scene
+}
+
+/// A white directional light travelling along `direction`.
+fn sun(direction: Vec3) -> Light {
+    Light::Directional { direction: direction.normalize(), diffuse: Vec3::ONE, specular: Vec3::ONE, shadow: None }
 }
 
 /// The panels side by side, 6 px apart, on the demo's background.

@@ -183,5 +183,9 @@ fn print_demo(d: &DemoReport) {
             l.silhouette_pixels
         );
     }
-    println!("{} (left to right: dense, simplified, simplified + baked normal map)", d.picture.display());
+    println!(
+        "{} (left to right: dense, simplified, simplified + baked normal map); uploading and rendering the nine images took {:.2} s",
+        d.picture.display(),
+        d.render_ms / 1e3
+    );
 }
