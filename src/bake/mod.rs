@@ -215,6 +215,16 @@ pub fn shader_frame(mesh: &Mesh, tri: usize, b: DVec3) -> DMat3 {
     DMat3::from_cols(t, t4.w * n.cross(t), n)
 }
 
+/// `mesh` with its tangent frames: borrowed when it has them, else with MikkTSpace's (as the
+/// loader gives a normal-mapped mesh; the triangle order, and so every [`TexelSample`], stays).
+fn with_frame(mesh: &Mesh) -> Result<std::borrow::Cow<'_, Mesh>> {
+    if mesh.tangents.is_empty() {
+        Ok(std::borrow::Cow::Owned(mesh.clone().with_tangents()?))
+    } else {
+        Ok(std::borrow::Cow::Borrowed(mesh))
+    }
+}
+
 /// Decodes a tangent-space vector as the fragment shader does: `normalize(x·T + y·B + z·N)`.
 pub fn decode_tangent_space(frame: DMat3, ts: DVec3) -> DVec3 {
     (frame * ts).try_normalize().unwrap_or(frame.z_axis.normalize_or_zero())
@@ -371,13 +381,7 @@ pub fn bake_maps(high: &Mesh, low: &Mesh, opts: &BakeOptions) -> Result<(BakedMa
     if !(16..=16384).contains(&opts.resolution) {
         return Err(Error::invalid("bake", format!("resolution {} is outside 16..=16384", opts.resolution)));
     }
-    let with_tangents;
-    let low = if low.tangents.is_empty() {
-        with_tangents = low.clone().with_tangents()?;
-        &with_tangents
-    } else {
-        low
-    };
+    let low = &*with_frame(low)?;
     let t0 = std::time::Instant::now();
     let cage = match opts.cage {
         Some(c) if c.is_finite() && c > 0.0 => c,
@@ -593,13 +597,7 @@ pub fn tangent_map_error(low: &Mesh, maps: &BakedMaps, tangent_map: &[Vec3]) -> 
     if tangent_map.len() != maps.tangent_normal.len() {
         return Err(Error::invalid("bake", "the map to check is not the size of the bake"));
     }
-    let with_tangents;
-    let low = if low.tangents.is_empty() {
-        with_tangents = low.clone().with_tangents()?;
-        &with_tangents
-    } else {
-        low
-    };
+    let low = &*with_frame(low)?;
     let angles = maps
         .samples
         .par_iter()

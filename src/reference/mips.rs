@@ -59,7 +59,8 @@ impl Mips {
         let lambda = lambda.min(levels.len() as f64);
         let lo = lambda.floor() as usize;
         let frac = lambda - lo as f64;
-        let at = |level: usize| if level == 0 { sample_map(map, uv) } else { bilinear(&levels[level - 1], map, uv) };
+        let at =
+            |level: usize| if level == 0 { sample_map(map, uv) } else { level_bilinear(&levels[level - 1], map, uv) };
         if frac == 0.0 || lo == levels.len() { at(lo) } else { at(lo).lerp(at(lo + 1), frac) }
     }
 }
@@ -100,19 +101,14 @@ fn decode_chain(tex: &Texture) -> Vec<Level> {
         .collect()
 }
 
-/// Bilinear at one level, texel centres at half-integers, the map's wrap mode at the level's
-/// size; the border is opaque black.
-fn bilinear(level: &Level, map: &TextureMap, uv: DVec2) -> DVec4 {
+/// Bilinear at one level, the map's wrap mode at the level's size; the border is opaque black.
+fn level_bilinear(level: &Level, map: &TextureMap, uv: DVec2) -> DVec4 {
     let (w, h) = (level.width as i64, level.height as i64);
     let at = |x: i64, y: i64| match (wrap_coord(x, w, map.wrap), wrap_coord(y, h, map.wrap)) {
         (Some(x), Some(y)) => DVec4::from_array(level.texels[(y * w + x) as usize].map(f64::from)),
         _ => DVec4::new(0.0, 0.0, 0.0, 1.0),
     };
-    let (x, y) = (uv.x * w as f64 - 0.5, uv.y * h as f64 - 0.5);
-    let (x0, y0) = (x.floor(), y.floor());
-    let (fx, fy) = (x - x0, y - y0);
-    let (x0, y0) = (x0 as i64, y0 as i64);
-    at(x0, y0).lerp(at(x0 + 1, y0), fx).lerp(at(x0, y0 + 1).lerp(at(x0 + 1, y0 + 1), fx), fy)
+    super::bilinear(uv, w, h, at)
 }
 
 #[cfg(test)]

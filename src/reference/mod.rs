@@ -123,12 +123,17 @@ pub fn sample_map(map: &TextureMap, uv: DVec2) -> DVec4 {
         (Some(x), Some(y)) => DVec4::from_array(tex.texel_linear(x, y)),
         _ => DVec4::new(0.0, 0.0, 0.0, 1.0),
     };
-    let x = uv.x * w as f64;
-    let y = uv.y * h as f64;
     if map.filter == Filter::Nearest {
-        return at(x.floor() as i64, y.floor() as i64);
+        return at((uv.x * w as f64).floor() as i64, (uv.y * h as f64).floor() as i64);
     }
-    let (x, y) = (x - 0.5, y - 0.5);
+    bilinear(uv, w, h, at)
+}
+
+/// The bilinear filter of a `w`×`h` image at normalised `uv` (texel centres at
+/// half-integers); `at(x, y)` gives a texel at integer coordinates, wrapped or clamped as
+/// the caller's addressing says.
+pub(crate) fn bilinear(uv: DVec2, w: i64, h: i64, at: impl Fn(i64, i64) -> DVec4) -> DVec4 {
+    let (x, y) = (uv.x * w as f64 - 0.5, uv.y * h as f64 - 0.5);
     let (x0, y0) = (x.floor(), y.floor());
     let (fx, fy) = (x - x0, y - y0);
     let (x0, y0) = (x0 as i64, y0 as i64);
@@ -392,20 +397,9 @@ pub fn sample_cube(tex: &crate::scene::Texture, dir: DVec3) -> DVec3 {
     }
     let size = tex.width as i64;
     let layer = |x: i64, y: i64| {
-        let (x, y) = (x.clamp(0, size - 1) as usize, y.clamp(0, size - 1) as usize);
-        let i = ((face as usize * size as usize + y) * size as usize + x) * 4;
-        let c = |k: usize| match tex.color_space {
-            crate::scene::ColorSpace::Float => tex.rgba32f[i + k] as f64,
-            crate::scene::ColorSpace::Linear => tex.rgba8[i + k] as f64 / 255.0,
-            crate::scene::ColorSpace::Srgb => crate::metrics::srgb_to_linear(tex.rgba8[i + k] as f64 / 255.0),
-        };
-        DVec3::new(c(0), c(1), c(2))
+        DVec4::from_array(tex.layer_texel_linear(face, x.clamp(0, size - 1) as usize, y.clamp(0, size - 1) as usize))
     };
-    let (x, y) = ((0.5 * (sc / ma + 1.0)) * size as f64 - 0.5, (0.5 * (tc / ma + 1.0)) * size as f64 - 0.5);
-    let (x0, y0) = (x.floor(), y.floor());
-    let (fx, fy) = (x - x0, y - y0);
-    let (x0, y0) = (x0 as i64, y0 as i64);
-    layer(x0, y0).lerp(layer(x0 + 1, y0), fx).lerp(layer(x0, y0 + 1).lerp(layer(x0 + 1, y0 + 1), fx), fy)
+    bilinear(DVec2::new(0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)), size, size, layer).truncate()
 }
 
 /// Why the reference cannot evaluate `scene`, if it cannot (it covers the local shading

@@ -147,7 +147,13 @@ impl Texture {
     pub fn texel_linear(&self, x: i64, y: i64) -> [f64; 4] {
         let x = x.rem_euclid(self.width as i64) as usize;
         let y = y.rem_euclid(self.height as i64) as usize;
-        let i = (y * self.width as usize + x) * 4;
+        self.layer_texel_linear(0, x, y)
+    }
+
+    /// The texel of `layer` (a cube's face) at in-range integer coordinates, decoded to
+    /// linear RGBA.
+    pub fn layer_texel_linear(&self, layer: u32, x: usize, y: usize) -> [f64; 4] {
+        let i = ((layer as usize * self.height as usize + y) * self.width as usize + x) * 4;
         match self.color_space {
             ColorSpace::Float => std::array::from_fn(|c| self.rgba32f[i + c] as f64),
             ColorSpace::Linear => std::array::from_fn(|c| self.rgba8[i + c] as f64 / 255.0),
