@@ -166,7 +166,21 @@ void main() {
     float opacity = surface_opacity(albedo);
     // The alpha test is decided here but carried out last: derivatives (implicit mip selection,
     // the surface-gradient bump) need every pixel of a 2x2 quad alive until they are taken.
+#if ALPHA_TO_COVERAGE
+    // Multisampled target: the test becomes coverage. The opacity's distance to the cutoff
+    // in pixels (over its screen-space derivative), a one-pixel ramp centred on the cutoff,
+    // is the fraction of the pixel's samples the fragment covers, so the mask's edge is
+    // antialiased like a silhouette instead of a staircase. The hardware turns alpha into a
+    // sample mask (alpha-to-one then stores 1).
+    float opacity_width = fwidth(opacity);
+    float coverage = ALPHA_MODE == ALPHA_MASK
+        ? clamp((opacity - material.emission_color.a) / max(opacity_width, 1e-4) + 0.5, 0.0, 1.0)
+        : 1.0;
+    bool masked_out = clipped;
+#else
+    float coverage = 1.0;
     bool masked_out = (ALPHA_MODE == ALPHA_MASK && opacity < material.emission_color.a) || clipped;
+#endif
 
     n = shading_normal(n);
 #if DOUBLE_SIDED
@@ -246,7 +260,7 @@ void main() {
     if (masked_out) {
         discard;
     }
-    float out_alpha = ALPHA_MODE == ALPHA_BLEND ? opacity : 1.0;
+    float out_alpha = ALPHA_MODE == ALPHA_BLEND ? opacity : coverage;
 #if DEBUG_PARALLAX_UV
     // Test hook (RenderOptions::debug_parallax_uv): the base uv the maps were read at and the
     // parallax hit's depth, for comparison with the exact ray–height-field hit.

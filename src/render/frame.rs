@@ -220,7 +220,12 @@ impl Renderer {
             let last = i + 1 == total;
             // The float copy only where it is read back.
             let linear = last && matches!(inputs.destination, Destination::Readback(_));
-            let outputs = Outputs { linear, inject_nan: opts.debug_inject_nan, parallax_uv: opts.debug_parallax_uv };
+            let outputs = Outputs {
+                linear,
+                inject_nan: opts.debug_inject_nan,
+                parallax_uv: opts.debug_parallax_uv,
+                samples: inputs.target.samples(),
+            };
             let mut enc = Encoder::new(&self.ctx, "frame")?;
             let labels = self.record_frame(&mut enc, f, inputs, maps.as_deref(), &render, outputs);
             let mut waits = Vec::new();

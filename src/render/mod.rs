@@ -100,6 +100,10 @@ pub struct RenderOptions {
     /// exactly to the float image (`Frame::linear`), to measure parallax against the exact
     /// ray–height-field hit.
     pub debug_parallax_uv: bool,
+    /// Samples per pixel (MSAA): 1 (off) or a count the device offers
+    /// (`DeviceInfo::msaa_samples`; lavapipe 1 and 4). Multisampled, alpha-masked
+    /// materials use alpha-to-coverage instead of a hard test.
+    pub msaa: u32,
 }
 
 impl RenderOptions {
@@ -114,7 +118,13 @@ impl RenderOptions {
             draw: DrawOptions::default(),
             debug_inject_nan: false,
             debug_parallax_uv: false,
+            msaa: 1,
         }
+    }
+    /// Sets the samples per pixel.
+    pub fn msaa(mut self, samples: u32) -> Self {
+        self.msaa = samples;
+        self
     }
     /// Sets the timed frame count.
     pub fn frames(mut self, n: u32) -> Self {
@@ -281,7 +291,18 @@ impl Renderer {
             );
             return Err(Error::invalid("frames", msg));
         }
-        Ok(())
+        self.check_msaa(opts.msaa)
+    }
+
+    /// An error unless the device offers `samples` samples per pixel.
+    pub(crate) fn check_msaa(&self, samples: u32) -> Result<()> {
+        let offered = &self.ctx.info().msaa_samples;
+        if offered.contains(&samples) {
+            return Ok(());
+        }
+        let list: Vec<String> = offered.iter().map(u32::to_string).collect();
+        let msg = format!("{samples} samples per pixel; {} offers {}", self.ctx.info().name, list.join(", "));
+        Err(Error::invalid("msaa", msg))
     }
 
     /// Renders a prepared scene as it stands: `opts.warmup` untimed and `opts.frames` timed
@@ -299,8 +320,9 @@ impl Renderer {
         let shader_ms_before = self.shaders.stats.time_ms();
         // Timed frames write the colour target only; the frame read back also the float copy.
         let (nan, parallax_uv) = (opts.debug_inject_nan, opts.debug_parallax_uv);
-        let read_back = Outputs { linear: true, inject_nan: nan, parallax_uv };
-        let timed = Outputs { linear: false, inject_nan: nan, parallax_uv };
+        let samples = opts.msaa;
+        let read_back = Outputs { linear: true, inject_nan: nan, parallax_uv, samples };
+        let timed = Outputs { linear: false, inject_nan: nan, parallax_uv, samples };
         let outputs: &[Outputs] = if opts.frames + opts.warmup > 1 { &[timed, read_back] } else { &[read_back] };
         let (list, plan) = self.prepare_frame(prepared, [opts.width, opts.height], opts.draw, outputs)?;
         let phases = stats::Phases {
@@ -329,7 +351,7 @@ impl Renderer {
 
     /// What every frame of a prepared scene needs before recording, offscreen or presented:
     /// the draw list for the camera, pipelines for `outputs`, the offscreen target at
-    /// `extent` (kept while the size stays), the shadow plan and its maps.
+    /// `extent` with their sample count (kept while both stay), the shadow plan and its maps.
     pub(crate) fn prepare_frame(
         &mut self,
         prepared: &mut PreparedScene,
@@ -342,8 +364,9 @@ impl Renderer {
         let view_proj = scene.camera.projection(aspect) * uniforms::view_rotation(scene);
         let list = draws::build(scene, &prepared.gpu, &view_proj, draw);
         self.prepare_pipelines(scene, &prepared.gpu, &list, outputs)?;
-        if prepared.target.as_ref().is_none_or(|t| t.extent() != extent) {
-            prepared.target = Some(OffscreenTarget::new(&self.ctx, extent)?);
+        let samples = outputs.first().map_or(1, |o| o.samples);
+        if prepared.target.as_ref().is_none_or(|t| t.extent() != extent || t.samples() != samples) {
+            prepared.target = Some(OffscreenTarget::new(&self.ctx, extent, samples)?);
         }
         let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, extent);
         self.prepare_shadow_pipelines(&prepared.gpu, &plan)?;

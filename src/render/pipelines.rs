@@ -137,8 +137,17 @@ impl Renderer {
         let layout = self.ctx.create_pipeline_layout(&format!("layout {}", key.name()), &sets)?;
         let cull = if key.double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
         let blend = key.blends();
-        let raster =
-            RasterState { cull, depth_write: !blend, depth_compare: vk::CompareOp::GREATER, blend, depth_clamp: false };
+        // Alpha-to-coverage on every unblended pipeline of a multisampled target: masked
+        // fragments turn their alpha test into coverage, opaque ones write alpha 1 (all samples).
+        let raster = RasterState {
+            cull,
+            depth_write: !blend,
+            depth_compare: vk::CompareOp::GREATER,
+            blend,
+            depth_clamp: false,
+            samples: outputs.samples,
+            alpha_to_coverage: !blend,
+        };
         let targets = (outputs.formats(), target::DEPTH_FORMAT);
         let stages = Stages { vs: &vs, tess: tess.as_ref().map(|(c, e)| (c.as_slice(), e.as_slice())), fs: Some(&fs) };
         self.build(&key.name(), stages, &layout, &key.streams(), raster, targets)
@@ -274,6 +283,8 @@ impl Renderer {
             depth_compare: vk::CompareOp::GREATER_OR_EQUAL,
             blend: false,
             depth_clamp: false,
+            samples: outputs.samples,
+            alpha_to_coverage: false,
         };
         let stages = Stages { vs: &vs, tess: None, fs: Some(&fs) };
         self.build("sky", stages, &layout, &[], raster, (outputs.formats(), target::DEPTH_FORMAT))
@@ -316,6 +327,8 @@ const SHADOW_RASTER: RasterState = RasterState {
     depth_compare: vk::CompareOp::LESS,
     blend: false,
     depth_clamp: true,
+    samples: 1,
+    alpha_to_coverage: false,
 };
 
 /// Compiled SPIR-V words, shared with the compiler's cache.

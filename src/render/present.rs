@@ -29,6 +29,8 @@ pub struct WindowTarget {
     want_screenshot: bool,
     last_screenshot: Option<Screenshot>,
     presented: u64,
+    /// Samples per pixel of the frames presented (1 = no MSAA).
+    msaa: u32,
 }
 
 /// The pixels of one presented frame.
@@ -96,6 +98,11 @@ impl WindowTarget {
         self.presented
     }
 
+    /// Samples per pixel of the presented frames.
+    pub fn msaa(&self) -> u32 {
+        self.msaa
+    }
+
     /// Asks for the pixels of the next presented frame ([`take_screenshot`](Self::take_screenshot)).
     pub fn request_screenshot(&mut self) {
         self.want_screenshot = true;
@@ -123,7 +130,22 @@ impl Renderer {
         if !self.ctx.format_supports(source, blit) {
             return Err(Error::invalid("presentation", format!("{source:?} cannot be blitted from on this device")));
         }
-        Ok(WindowTarget { swapchain, screenshot: None, want_screenshot: false, last_screenshot: None, presented: 0 })
+        Ok(WindowTarget {
+            swapchain,
+            screenshot: None,
+            want_screenshot: false,
+            last_screenshot: None,
+            presented: 0,
+            msaa: 1,
+        })
+    }
+
+    /// Presents the window's later frames with `samples` samples per pixel (MSAA), or an
+    /// error naming the counts the device offers.
+    pub fn set_msaa(&self, window: &mut WindowTarget, samples: u32) -> Result<()> {
+        self.check_msaa(samples)?;
+        window.msaa = samples;
+        Ok(())
     }
 
     /// Renders one frame of `prepared` at the window's size and presents it (see the module
@@ -139,7 +161,7 @@ impl Renderer {
             return Ok(Presented::Skipped);
         };
         let extent = acquired.extent;
-        let outputs = [Outputs { linear: false, inject_nan: false, parallax_uv: false }];
+        let outputs = [Outputs { linear: false, inject_nan: false, parallax_uv: false, samples: window.msaa }];
         let (list, plan) = self.prepare_frame(prepared, extent, DrawOptions::default(), &outputs)?;
         let shot = window.want_screenshot;
         if shot && window.screenshot.as_ref().is_none_or(|(_, e)| *e != extent) {
@@ -183,7 +205,8 @@ impl Renderer {
             std::mem::take(&mut self.shadow_pipelines),
         );
         let extent = prepared.target.as_ref().map_or([1, 1], OffscreenTarget::extent);
-        let outputs = [Outputs { linear: false, inject_nan: false, parallax_uv: false }];
+        let samples = prepared.target.as_ref().map_or(1, OffscreenTarget::samples);
+        let outputs = [Outputs { linear: false, inject_nan: false, parallax_uv: false, samples }];
         match self.prepare_frame(prepared, extent, DrawOptions::default(), &outputs) {
             Ok(_) => Ok(()),
             Err(e) => {

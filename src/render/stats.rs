@@ -26,6 +26,8 @@ pub struct RenderStats {
     pub height: u32,
     /// Frames rendered.
     pub frames: u32,
+    /// Samples per pixel (MSAA; 1 = off).
+    pub msaa: u32,
     /// Median GPU time per frame (timestamp queries), ms.
     pub gpu_ms: f64,
     /// Median CPU time per frame (waiting for the frame's resources, update, record,
@@ -180,6 +182,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         width: i.opts.width,
         height: i.opts.height,
         frames: i.opts.frames,
+        msaa: i.opts.msaa,
         gpu_ms: median(&gpu_all),
         cpu_ms: median(&cpu_all),
         record_ms: median(&record_all),

@@ -1,7 +1,10 @@
 //! The offscreen target: an sRGB colour image (what PNGs show), a float colour image (exact
 //! linear values, for non-finite counting and EXR — written only by the frame that is read
 //! back), and a reversed-Z depth image that is never stored; plus the readback that copies
-//! both colour images to host memory.
+//! both colour images to host memory. With MSAA the pass draws into multisampled colour
+//! images (transient: never stored) and depth, and resolves (averages) the colour samples
+//! into the two single-sample images at the end of the pass, so everything after the pass —
+//! readback, EXR, the blit to a window — is the same at every sample count.
 
 use ash::vk;
 
@@ -28,6 +31,8 @@ pub(crate) struct Outputs {
     pub inject_nan: bool,
     /// `RenderOptions::debug_parallax_uv`: the colour is the parallax hit (uv, depth).
     pub parallax_uv: bool,
+    /// Samples per pixel (`RenderOptions::msaa`): 1, or a count the device offers.
+    pub samples: u32,
 }
 
 impl Outputs {
@@ -36,39 +41,57 @@ impl Outputs {
         if self.linear { &[COLOR_FORMAT, LINEAR_FORMAT] } else { &[COLOR_FORMAT] }
     }
 
-    /// The `LINEAR_OUTPUT`, `DEBUG_INJECT_NAN` (`output.glsl`) and `DEBUG_PARALLAX_UV`
-    /// (`main.frag`) defines.
-    pub fn defines(self) -> [(String, String); 3] {
+    /// The `LINEAR_OUTPUT`, `DEBUG_INJECT_NAN` (`output.glsl`), `DEBUG_PARALLAX_UV` and
+    /// `ALPHA_TO_COVERAGE` (`main.frag`: multisampled, masked materials turn their alpha
+    /// test into coverage instead of discarding) defines.
+    pub fn defines(self) -> [(String, String); 4] {
         [
             ("LINEAR_OUTPUT".into(), (self.linear as u8).to_string()),
             ("DEBUG_INJECT_NAN".into(), (self.inject_nan as u8).to_string()),
             ("DEBUG_PARALLAX_UV".into(), (self.parallax_uv as u8).to_string()),
+            ("ALPHA_TO_COVERAGE".into(), ((self.samples > 1) as u8).to_string()),
         ]
     }
 }
 
-/// The three attachments of an offscreen render.
+/// The attachments of an offscreen render.
 pub(crate) struct OffscreenTarget {
     color: Image,
     linear: Image,
     depth: Image,
+    /// With MSAA: the multisampled sRGB and float images the pass draws into, resolved into
+    /// `color` and `linear`.
+    multisampled: Option<(Image, Image)>,
 }
 
 impl OffscreenTarget {
-    /// Creates the attachments at `extent`.
-    pub fn new(ctx: &Context, extent: [u32; 2]) -> Result<Self> {
+    /// Creates the attachments at `extent` with `samples` samples per pixel.
+    pub fn new(ctx: &Context, extent: [u32; 2], samples: u32) -> Result<Self> {
         let attach = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
         let color = ctx.create_image("offscreen color (sRGB)", &ImageDesc::new_2d(COLOR_FORMAT, extent, attach))?;
         let linear =
             ctx.create_image("offscreen color (linear f32)", &ImageDesc::new_2d(LINEAR_FORMAT, extent, attach))?;
         let depth_usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
-        let depth = ctx.create_image("offscreen depth", &ImageDesc::new_2d(DEPTH_FORMAT, extent, depth_usage))?;
-        Ok(Self { color, linear, depth })
+        let depth_desc = ImageDesc::new_2d(DEPTH_FORMAT, extent, depth_usage).samples(samples);
+        let depth = ctx.create_image("offscreen depth", &depth_desc)?;
+        let multisampled = if samples > 1 {
+            let transient = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT;
+            let ms = |name, format| ctx.create_image(name, &ImageDesc::new_2d(format, extent, transient).samples(samples));
+            Some((ms("offscreen color (sRGB, multisampled)", COLOR_FORMAT)?, ms("offscreen color (linear f32, multisampled)", LINEAR_FORMAT)?))
+        } else {
+            None
+        };
+        Ok(Self { color, linear, depth, multisampled })
     }
 
     /// Size in pixels.
     pub fn extent(&self) -> [u32; 2] {
         self.color.extent()
+    }
+
+    /// Samples per pixel.
+    pub fn samples(&self) -> u32 {
+        self.depth.desc().samples
     }
 
     /// The sRGB colour attachment (what is read back, or blitted to a window).
@@ -85,11 +108,18 @@ impl OffscreenTarget {
         if outputs.linear {
             enc.discard_into(&self.linear, &previous, ImageUse::ColorTarget);
         }
+        if let Some((color, linear)) = &self.multisampled {
+            enc.discard_into(color, &[ImageUse::ColorTarget], ImageUse::ColorTarget);
+            if outputs.linear {
+                enc.discard_into(linear, &[ImageUse::ColorTarget], ImageUse::ColorTarget);
+            }
+        }
         enc.discard_into(&self.depth, &[ImageUse::DepthTarget], ImageUse::DepthTarget);
     }
 
     /// The render pass writing `outputs`: colour cleared to `clear`, depth to 0 (reversed Z)
-    /// and not stored (nothing reads it after the pass).
+    /// and not stored (nothing reads it after the pass); multisampled colour is resolved and
+    /// not stored either.
     pub fn pass<'a, 'd>(
         &'a self,
         outputs: Outputs,
@@ -97,9 +127,14 @@ impl OffscreenTarget {
         colors: &'d mut Vec<ColorAttachment<'a>>,
     ) -> RenderPassDesc<'a, 'd> {
         colors.clear();
-        colors.push(ColorAttachment { image: &self.color, clear: Some(clear), store: true });
+        let attach = |single: &'a Image, multi: Option<&'a Image>| match multi {
+            Some(ms) => ColorAttachment { image: ms, clear: Some(clear), store: false, resolve: Some(single) },
+            None => ColorAttachment { image: single, clear: Some(clear), store: true, resolve: None },
+        };
+        let ms = self.multisampled.as_ref();
+        colors.push(attach(&self.color, ms.map(|m| &m.0)));
         if outputs.linear {
-            colors.push(ColorAttachment { image: &self.linear, clear: Some(clear), store: true });
+            colors.push(attach(&self.linear, ms.map(|m| &m.1)));
         }
         RenderPassDesc {
             label: "main pass",

@@ -327,12 +327,24 @@ impl<'a> Encoder<'a> {
                     c.image.desc().usage.contains(vk::ImageUsageFlags::COLOR_ATTACHMENT),
                     "not a colour attachment"
                 );
-                vk::RenderingAttachmentInfo::default()
+                let info = vk::RenderingAttachmentInfo::default()
                     .image_view(c.image.view())
                     .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                     .load_op(conv::load_op(c.clear.is_some()))
                     .store_op(conv::store_op(c.store))
-                    .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: c.clear.unwrap_or([0.0; 4]) } })
+                    .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: c.clear.unwrap_or([0.0; 4]) } });
+                match c.resolve {
+                    Some(r) => {
+                        assert!(c.image.desc().samples > 1 && r.desc().samples == 1, "resolve from multisampled to single");
+                        assert_eq!(r.extent(), [w, h], "resolve target of `{}` differs in size", desc.label);
+                        // The average of the samples, written at the end of the pass (in the
+                        // colour-attachment-output stage, as a colour write).
+                        info.resolve_mode(vk::ResolveModeFlags::AVERAGE)
+                            .resolve_image_view(r.view())
+                            .resolve_image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                    }
+                    None => info,
+                }
             })
             .collect();
         let depth_info = desc.depth.as_ref().map(|d| {
@@ -381,6 +393,9 @@ pub(crate) struct ColorAttachment<'a> {
     pub clear: Option<[f32; 4]>,
     /// Keep the result after the pass.
     pub store: bool,
+    /// A multisampled image's single-sample resolve target (in `ColorTarget`), which gets
+    /// the average of each pixel's samples.
+    pub resolve: Option<&'a Image>,
 }
 
 /// The depth attachment of a render pass.

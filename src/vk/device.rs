@@ -39,6 +39,12 @@ pub struct DeviceInfo {
     /// Depth clamping is available (directional shadow passes clamp casters in front of the
     /// map's near plane instead of clipping them).
     pub depth_clamp: bool,
+    /// Sample counts a render target with lamina's colour and depth formats may have, in
+    /// ascending order (always starting with 1; lavapipe offers 1 and 4).
+    pub msaa_samples: Vec<u32>,
+    /// `alphaToOne` is available: alpha-to-coverage then stores alpha 1, so a masked edge
+    /// is antialiased by coverage alone and the stored image stays opaque.
+    pub alpha_to_one: bool,
 }
 
 /// A chosen physical device with its graphics queue family.
@@ -119,6 +125,11 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
             0
         },
         depth_clamp: core.depth_clamp == vk::TRUE,
+        msaa_samples: {
+            let counts = p.limits.framebuffer_color_sample_counts & p.limits.framebuffer_depth_sample_counts;
+            (0..7).map(|b| 1u32 << b).filter(|&n| counts.contains(vk::SampleCountFlags::from_raw(n))).collect()
+        },
+        alpha_to_one: core.alpha_to_one == vk::TRUE,
     };
     Ok(Chosen {
         physical: pd,
@@ -168,7 +179,8 @@ pub(super) fn create_device(instance: &Instance, chosen: &Chosen, swapchain: boo
     let features = vk::PhysicalDeviceFeatures::default()
         .sampler_anisotropy(chosen.anisotropy)
         .tessellation_shader(chosen.info.tessellation)
-        .depth_clamp(chosen.info.depth_clamp);
+        .depth_clamp(chosen.info.depth_clamp)
+        .alpha_to_one(chosen.info.alpha_to_one);
     let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
         .dynamic_rendering(true)
         .synchronization2(true)

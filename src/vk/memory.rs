@@ -144,21 +144,28 @@ pub(crate) struct ImageDesc {
     pub cube: bool,
     /// Viewed as a 2D array even with one layer.
     pub array: bool,
+    /// Samples per texel (1, or a multisampled attachment's count).
+    pub samples: u32,
 }
 
 impl ImageDesc {
     /// A single-level 2D image.
     pub fn new_2d(format: vk::Format, extent: [u32; 2], usage: vk::ImageUsageFlags) -> Self {
-        Self { format, extent, mip_levels: 1, usage, layers: 1, cube: false, array: false }
+        Self { format, extent, mip_levels: 1, usage, layers: 1, cube: false, array: false, samples: 1 }
     }
     /// A single-level 2D array of `layers` layers (viewed as an array even with one layer, so
     /// a shader declares one sampler type whatever the count).
     pub fn new_2d_array(format: vk::Format, extent: [u32; 2], layers: u32, usage: vk::ImageUsageFlags) -> Self {
-        Self { format, extent, mip_levels: 1, usage, layers: layers.max(1), cube: false, array: true }
+        Self { format, extent, mip_levels: 1, usage, layers: layers.max(1), cube: false, array: true, samples: 1 }
     }
     /// A single-level cube map (six square layers, viewed as a cube).
     pub fn new_cube(format: vk::Format, size: u32, usage: vk::ImageUsageFlags) -> Self {
-        Self { format, extent: [size, size], mip_levels: 1, usage, layers: 6, cube: true, array: false }
+        Self { format, extent: [size, size], mip_levels: 1, usage, layers: 6, cube: true, array: false, samples: 1 }
+    }
+    /// Sets the sample count (a multisampled attachment: one level, one layer).
+    pub fn samples(mut self, n: u32) -> Self {
+        self.samples = n.max(1);
+        self
     }
     /// Sets the mip count.
     pub fn mip_levels(mut self, n: u32) -> Self {
@@ -314,7 +321,7 @@ impl Context {
             .mip_levels(desc.mip_levels)
             .array_layers(desc.layers)
             .flags(if desc.cube { vk::ImageCreateFlags::CUBE_COMPATIBLE } else { vk::ImageCreateFlags::empty() })
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(vk::SampleCountFlags::from_raw(desc.samples.max(1)))
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
             .initial_layout(vk::ImageLayout::UNDEFINED);

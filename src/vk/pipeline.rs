@@ -66,6 +66,12 @@ pub(crate) struct RasterState {
     /// a caster between the light and the map's near plane still writes depth 0). Ignored
     /// where the device lacks the feature.
     pub depth_clamp: bool,
+    /// Rasterisation samples: the attachments' sample count.
+    pub samples: u32,
+    /// Alpha-to-coverage: location 0's alpha decides which samples a fragment covers (with
+    /// alpha-to-one where the device has it, so the stored alpha stays 1). Only for
+    /// multisampled, unblended pipelines.
+    pub alpha_to_coverage: bool,
 }
 
 /// What to create a graphics pipeline with.
@@ -348,8 +354,11 @@ impl Context {
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .depth_clamp_enable(r.depth_clamp && self.info().depth_clamp)
             .line_width(1.0);
-        let multisample =
-            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let a2c = r.alpha_to_coverage && r.samples > 1 && !r.blend;
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(vk::SampleCountFlags::from_raw(r.samples.max(1)))
+            .alpha_to_coverage_enable(a2c)
+            .alpha_to_one_enable(a2c && self.info().alpha_to_one);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
             .depth_write_enable(r.depth_write)

@@ -204,6 +204,10 @@ struct RenderArgs {
     /// Write the linear float image as OpenEXR here.
     #[arg(long)]
     float_out: Option<PathBuf>,
+    /// Samples per pixel (MSAA): 1, or a count the device offers (lavapipe: 4). Alpha-masked
+    /// materials then use alpha-to-coverage.
+    #[arg(long, default_value_t = 1)]
+    msaa: u32,
     /// Test hook: the 4 leftmost pixel columns write NaN (to see `nonfinite_pixels` count).
     #[arg(long, hide = true)]
     debug_inject_nan: bool,
@@ -312,7 +316,8 @@ fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
         (scene, device.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
     });
     let (scene, mut renderer) = (scene?, renderer?);
-    let mut opts = RenderOptions::new(args.width, args.height).frames(args.frames).warmup(args.warmup).shading(shading);
+    let mut opts =
+        RenderOptions::new(args.width, args.height).frames(args.frames).warmup(args.warmup).shading(shading).msaa(args.msaa);
     opts.debug_inject_nan = args.debug_inject_nan;
     let frame = renderer.render_offscreen(&scene, &opts)?;
     lamina::metrics::save_png(&args.out, frame.width, frame.height, &frame.rgba8)?;

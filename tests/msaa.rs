@@ -1,0 +1,196 @@
+//! Multisampling against closed forms: with 4 samples a pixel on a silhouette, or on the
+//! edge of an alpha-tested material (alpha-to-coverage), holds the fraction of its area the
+//! surface covers, within what 4 samples can resolve — and markedly closer to that exact
+//! fraction than one sample a pixel. The exact fraction is integrated here, independently of
+//! the renderer, on a 32 × 32 grid per pixel.
+
+mod common;
+
+use std::sync::Arc;
+
+use glam::{Mat4, Vec2, Vec3};
+use lamina::scene::{
+    AlphaMode, Camera, ColorSpace, Filter, MapKind, Material, Mesh, Object, Scene, Texture, TextureMap, Wrap, shapes,
+};
+use lamina::{Frame, RenderOptions};
+
+const W: u32 = 96;
+const H: u32 = 72;
+/// The camera looks down −Z from z = 3 with this vertical field of view at a quad in z = 0,
+/// which the projection maps to the image by a similarity: `PX_PER_UNIT` pixels a unit.
+const FOV_Y: f32 = 0.8;
+const EYE_Z: f32 = 3.0;
+
+fn px_per_unit() -> f64 {
+    (H as f64 / 2.0) / (EYE_Z as f64 * (FOV_Y as f64 / 2.0).tan())
+}
+
+/// An unlit white (emission-only) quad of `side` units, turned by `angle` about the view
+/// axis, on black: every pixel's linear value is the covered fraction of its area.
+fn scene(material: Material, side: f32, angle: f32) -> Scene {
+    let mesh: Mesh = shapes::quad("quad", side, side, Vec2::ONE).with_tangents().unwrap();
+    let mut s = Scene::new(
+        "msaa test",
+        Camera {
+            eye: Vec3::new(0.0, 0.0, EYE_Z).as_dvec3(),
+            target: Vec3::ZERO.as_dvec3(),
+            up: Vec3::Y,
+            fov_y: FOV_Y,
+            near: 0.1,
+        },
+    );
+    s.materials = vec![material];
+    s.objects = vec![Object::new(Arc::new(mesh), 0, Mat4::from_rotation_z(angle))];
+    s
+}
+
+fn white() -> Material {
+    Material {
+        diffuse_color: Vec3::ZERO,
+        ambient_color: Vec3::ZERO,
+        specular_color: Vec3::ZERO,
+        emission_color: Vec3::ONE,
+        ..Material::named("white")
+    }
+}
+
+/// Each pixel's exact covered fraction of `inside(x, y)` (object-space point of the quad's
+/// plane, after undoing the rotation), by a 32 × 32 midpoint rule.
+fn exact_coverage(angle: f64, inside: impl Fn(f64, f64) -> bool) -> Vec<f64> {
+    let s = px_per_unit();
+    let (sin, cos) = angle.sin_cos();
+    let n = 32;
+    let mut out = Vec::with_capacity((W * H) as usize);
+    for py in 0..H {
+        for px in 0..W {
+            let mut hits = 0;
+            for j in 0..n {
+                for i in 0..n {
+                    // Image coordinates (y down) to the world plane (y up), then into the
+                    // quad's frame (rotation by −angle).
+                    let x = (px as f64 + (i as f64 + 0.5) / n as f64 - W as f64 / 2.0) / s;
+                    let y = (H as f64 / 2.0 - (py as f64 + (j as f64 + 0.5) / n as f64)) / s;
+                    let (u, v) = (cos * x + sin * y, -sin * x + cos * y);
+                    hits += inside(u, v) as u32;
+                }
+            }
+            out.push(hits as f64 / (n * n) as f64);
+        }
+    }
+    out
+}
+
+/// Mean and largest absolute difference between the rendered red channel (linear) and the
+/// exact coverage, over pixels that are neither fully inside nor fully outside.
+fn edge_error(frame: &Frame, exact: &[f64]) -> (f64, f64, usize) {
+    let (mut sum, mut max, mut n) = (0.0, 0.0f64, 0);
+    for (i, &e) in exact.iter().enumerate() {
+        if e > 0.0 && e < 1.0 {
+            let got = frame.linear[i * 4] as f64;
+            let d = (got - e).abs();
+            sum += d;
+            max = max.max(d);
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f64, max, n)
+}
+
+fn render(r: &mut lamina::Renderer, s: &Scene, msaa: u32) -> Frame {
+    common::render_checked_with(r, s, &RenderOptions::new(W, H).msaa(msaa))
+}
+
+#[test]
+fn four_samples_resolve_a_silhouette_to_its_covered_area() {
+    let Some(mut r) = common::renderer("msaa") else { return };
+    let (side, angle) = (1.5f32, 0.3f32);
+    let s = scene(white(), side, angle);
+    let half = side as f64 / 2.0;
+    let exact = exact_coverage(angle as f64, |u, v| u.abs() < half && v.abs() < half);
+    let one = render(&mut r, &s, 1);
+    let four = render(&mut r, &s, 4);
+    assert_eq!(four.stats.msaa, 4);
+    let (mean1, max1, n) = edge_error(&one, &exact);
+    let (mean4, max4, _) = edge_error(&four, &exact);
+    eprintln!("edge error: 1 sample mean {mean1:.3}, 4 samples mean {mean4:.3} max {max4:.3}");
+    assert!(n > 100, "the edge crosses {n} pixels");
+    // One sample a pixel: each edge pixel is 0 or 1, a mean error near 1/4. Four samples
+    // quantise to quarters: within 1/8 on average, never off by more than half.
+    assert!(mean1 > 0.15, "1 sample: mean edge error {mean1:.3} (max {max1:.3})");
+    assert!(mean4 < 0.1 && mean4 < 0.5 * mean1, "4 samples: mean edge error {mean4:.3} against {mean1:.3}");
+    assert!(max4 <= 0.5, "4 samples: largest edge error {max4:.3}");
+    // The interior and the background are unchanged by multisampling.
+    for (i, &e) in exact.iter().enumerate() {
+        if e == 0.0 || e == 1.0 {
+            assert!((four.linear[i * 4] as f64 - e).abs() < 1e-5, "pixel {i}: {} vs {e}", four.linear[i * 4]);
+        }
+    }
+}
+
+#[test]
+fn alpha_to_coverage_antialiases_the_edge_of_an_alpha_test() {
+    let Some(mut r) = common::renderer_sharing_cache("msaa-a2c", "msaa") else { return };
+    // The alpha map is a linear ramp along a tilted direction, read bilinearly at level 0: the
+    // opacity is an affine function of the position, and the cutoff 0.5 cuts the quad along a
+    // straight line through its centre.
+    let size = 64u32;
+    let dir = Vec2::new(0.8, 0.6);
+    let ramp = |u: f64, v: f64| 0.5 + 0.9 * (dir.x as f64 * (u - 0.5) + dir.y as f64 * (v - 0.5));
+    let mut texels = Vec::new();
+    for y in 0..size {
+        for x in 0..size {
+            // Texel centres; row 0 is v = 0 (the image's top).
+            let (u, v) = ((x as f64 + 0.5) / size as f64, (y as f64 + 0.5) / size as f64);
+            let a = (ramp(u, v).clamp(0.0, 1.0) * 255.0).round() as u8;
+            texels.extend([a, a, a, 255]);
+        }
+    }
+    let texture = Arc::new(Texture::new("ramp", size, size, texels, ColorSpace::Linear).unwrap());
+    let mut m = white();
+    m.alpha_mode = AlphaMode::Mask { cutoff: 0.5 };
+    m.set_map(MapKind::Alpha, Some(TextureMap::new(texture).filter(Filter::Linear).wrap(Wrap::ClampToEdge)));
+    let (side, angle) = (1.8f32, 0.0f32);
+    let s = scene(m, side, angle);
+    let half = side as f64 / 2.0;
+    // Quad point (x, y) in units → texture coordinates (the quad's uv is (x/side + 1/2,
+    // 1/2 − y/side): v grows downwards); the fragment survives where the ramp reaches the
+    // cutoff.
+    let exact = exact_coverage(angle as f64, |x, y| {
+        x.abs() < half && y.abs() < half && ramp(x / side as f64 + 0.5, 0.5 - y / side as f64) >= 0.5
+    });
+    let one = render(&mut r, &s, 1);
+    let four = render(&mut r, &s, 4);
+    let (mean1, _, n) = edge_error(&one, &exact);
+    let (mean4, max4, _) = edge_error(&four, &exact);
+    eprintln!("edge error: 1 sample mean {mean1:.3}, 4 samples mean {mean4:.3} max {max4:.3}");
+    assert!(n > 60, "the edges cross {n} pixels");
+    assert!(mean4 < 0.12 && mean4 < 0.6 * mean1, "alpha-to-coverage: mean edge error {mean4:.3} against {mean1:.3} without");
+    assert!(max4 <= 0.5, "alpha-to-coverage: largest edge error {max4:.3}");
+    // Alpha-to-one: the stored image stays opaque where the fragment covered samples.
+    assert!(four.rgba8.chunks_exact(4).all(|p| p[3] == 255), "alpha was stored below 1");
+}
+
+#[test]
+fn sample_counts_the_device_lacks_are_errors_naming_the_offered_ones() {
+    let Some(mut r) = common::renderer_sharing_cache("msaa-bad", "msaa") else { return };
+    let offered = r.device_info().msaa_samples.clone();
+    assert_eq!(offered.first(), Some(&1), "{offered:?}");
+    let s = scene(white(), 1.0, 0.0);
+    for bad in [0, 3, 128] {
+        let e = r.render_offscreen(&s, &RenderOptions::new(W, H).msaa(bad)).unwrap_err().to_string();
+        assert!(e.contains("msaa") && e.contains(&format!("{bad} samples")), "{e}");
+        assert!(offered.iter().all(|n| e.contains(&n.to_string())), "{e}");
+    }
+    common::assert_clean(&r);
+}
+
+#[test]
+fn non_finite_values_are_still_counted_through_the_resolve() {
+    let Some(mut r) = common::renderer_sharing_cache("msaa-nan", "msaa") else { return };
+    let s = scene(white(), 4.0, 0.0);
+    let mut opts = RenderOptions::new(W, H).msaa(4);
+    opts.debug_inject_nan = true;
+    let f = r.render_offscreen(&s, &opts).unwrap();
+    common::assert_clean(&r);
+    assert_eq!(f.stats.nonfinite_pixels, 4 * H as u64, "the 4 leftmost columns are NaN");
+}
