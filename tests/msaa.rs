@@ -164,7 +164,10 @@ fn alpha_to_coverage_antialiases_the_edge_of_an_alpha_test() {
     let (mean4, max4, _) = edge_error(&four, &exact);
     eprintln!("edge error: 1 sample mean {mean1:.3}, 4 samples mean {mean4:.3} max {max4:.3}");
     assert!(n > 60, "the edges cross {n} pixels");
-    assert!(mean4 < 0.12 && mean4 < 0.6 * mean1, "alpha-to-coverage: mean edge error {mean4:.3} against {mean1:.3} without");
+    assert!(
+        mean4 < 0.12 && mean4 < 0.6 * mean1,
+        "alpha-to-coverage: mean edge error {mean4:.3} against {mean1:.3} without"
+    );
     assert!(max4 <= 0.5, "alpha-to-coverage: largest edge error {max4:.3}");
     // Alpha-to-one: the stored image stays opaque where the fragment covered samples.
     assert!(four.rgba8.chunks_exact(4).all(|p| p[3] == 255), "alpha was stored below 1");

@@ -5,7 +5,7 @@
 mod common;
 
 use lamina::reference::{Mode, render_mode};
-use lamina::scene::builtin;
+use lamina::scene::{Filter, builtin};
 
 #[test]
 fn the_gpu_matches_the_match_reference_on_mipmapped_scenes() {
@@ -32,6 +32,33 @@ fn the_gpu_matches_the_match_reference_on_mipmapped_scenes() {
             let level0 = render_mode(&scene, w, h, Mode::Truth, 1).unwrap();
             let old = lamina::metrics::compare(&level0.rgba8, &gpu.rgba8, w, h).unwrap();
             assert!(old.psnr_db + 10.0 < c.psnr_db, "{name}: level 0 {old:?} vs match {c:?}");
+        }
+    }
+}
+
+#[test]
+fn every_texture_filter_matches_its_f64_twin() {
+    let Some(mut r) = common::renderer_sharing_cache("reference_match_filters", "reference_match") else { return };
+    let (w, h) = (192, 144);
+    let mut images: Vec<Vec<u8>> = Vec::new();
+    for filter in
+        [Filter::Nearest, Filter::Linear, Filter::NearestMipmapNearest, Filter::LinearMipmapNearest, Filter::Mipmapped]
+    {
+        let mut scene = builtin::build("diffuse").unwrap();
+        scene.set_map_filter(filter);
+        let gpu = common::render_checked(&mut r, &scene, w, h);
+        let matched = render_mode(&scene, w, h, Mode::Match, 1).unwrap();
+        let c = lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, w, h).unwrap();
+        // 192×144 measures 56.6 dB (trilinear) to 59.8 dB (the others): the 8-bit output.
+        assert!(c.psnr_db >= 52.0 && c.flip_mean <= 0.01, "{filter:?}: {c:?}");
+        images.push(gpu.rgba8);
+    }
+    // The filters differ from each other far more than from their twins: the test sees
+    // the filter, not just the scene.
+    for (i, a) in images.iter().enumerate() {
+        for b in &images[i + 1..] {
+            let c = lamina::metrics::compare(a, b, w, h).unwrap();
+            assert!(c.psnr_db < 45.0, "two filters render alike: {c:?}");
         }
     }
 }

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use glam::{DVec2, DVec4};
 
 use super::{sample_map, wrap_coord};
-use crate::scene::{ColorSpace, Filter, Scene, Texture, TextureMap, mipmap};
+use crate::scene::{ColorSpace, Scene, Texture, TextureMap, mipmap};
 
 /// One level after level 0, decoded to linear RGBA.
 struct Level {
@@ -37,7 +37,7 @@ impl Mips {
             for kind in crate::scene::MapKind::ALL {
                 let Some(map) = m.map(kind) else { continue };
                 let tex = &map.texture;
-                if !matches!(map.filter, Filter::Mipmapped | Filter::Anisotropic) || tex.is_cube() {
+                if !map.filter.uses_mips() || tex.is_cube() {
                     continue;
                 }
                 chains.entry(key(tex)).or_insert_with(|| decode_chain(tex));
@@ -46,7 +46,9 @@ impl Mips {
         Mips { chains }
     }
 
-    /// `map` at `uv` (transformed) with the footprint `d = (∂uv/∂x, ∂uv/∂y)`, trilinearly.
+    /// `map` at `uv` (transformed) with the footprint `d = (∂uv/∂x, ∂uv/∂y)`: trilinearly,
+    /// or at the nearest level for the `…MipmapNearest` filters (the Vulkan spec's
+    /// `d' = ⌈λ + ½⌉ − 1`), texels nearest or bilinear as the filter says.
     pub fn sample(&self, map: &TextureMap, uv: DVec2, d: [DVec2; 2]) -> DVec4 {
         let tex = &map.texture;
         let Some(levels) = self.chains.get(&key(tex)) else { return sample_map(map, uv) };
@@ -57,10 +59,13 @@ impl Mips {
             return sample_map(map, uv);
         }
         let lambda = lambda.min(levels.len() as f64);
+        let at =
+            |level: usize| if level == 0 { sample_map(map, uv) } else { level_sample(&levels[level - 1], map, uv) };
+        if !map.filter.linear_mips() {
+            return at(((lambda + 0.5).ceil() - 1.0).clamp(0.0, levels.len() as f64) as usize);
+        }
         let lo = lambda.floor() as usize;
         let frac = lambda - lo as f64;
-        let at =
-            |level: usize| if level == 0 { sample_map(map, uv) } else { level_bilinear(&levels[level - 1], map, uv) };
         if frac == 0.0 || lo == levels.len() { at(lo) } else { at(lo).lerp(at(lo + 1), frac) }
     }
 }
@@ -101,13 +106,17 @@ fn decode_chain(tex: &Texture) -> Vec<Level> {
         .collect()
 }
 
-/// Bilinear at one level, the map's wrap mode at the level's size; the border is opaque black.
-fn level_bilinear(level: &Level, map: &TextureMap, uv: DVec2) -> DVec4 {
+/// One level, bilinear or nearest as the map's filter says, with its wrap mode at the
+/// level's size; the border is opaque black.
+fn level_sample(level: &Level, map: &TextureMap, uv: DVec2) -> DVec4 {
     let (w, h) = (level.width as i64, level.height as i64);
     let at = |x: i64, y: i64| match (wrap_coord(x, w, map.wrap), wrap_coord(y, h, map.wrap)) {
         (Some(x), Some(y)) => DVec4::from_array(level.texels[(y * w + x) as usize].map(f64::from)),
         _ => DVec4::new(0.0, 0.0, 0.0, 1.0),
     };
+    if !map.filter.linear_texels() {
+        return at((uv.x * w as f64).floor() as i64, (uv.y * h as f64).floor() as i64);
+    }
     super::bilinear(uv, w, h, at)
 }
 

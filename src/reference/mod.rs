@@ -21,7 +21,7 @@ use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
 use crate::error::{Error, Result};
 use crate::metrics::encode_srgb8;
 use crate::scene::{
-    AlphaMode, BumpMode, EnvironmentMode, Filter, Light, MapKind, Material, Scene, SpecularModel, TextureMap, Wrap,
+    AlphaMode, BumpMode, EnvironmentMode, Light, MapKind, Material, Scene, SpecularModel, TextureMap, Wrap,
 };
 
 /// A reference image: linear RGB per pixel and its sRGB8 encoding.
@@ -123,7 +123,7 @@ pub fn sample_map(map: &TextureMap, uv: DVec2) -> DVec4 {
         (Some(x), Some(y)) => DVec4::from_array(tex.texel_linear(x, y)),
         _ => DVec4::new(0.0, 0.0, 0.0, 1.0),
     };
-    if map.filter == Filter::Nearest {
+    if !map.filter.linear_texels() {
         return at((uv.x * w as f64).floor() as i64, (uv.y * h as f64).floor() as i64);
     }
     bilinear(uv, w, h, at)
@@ -194,7 +194,7 @@ fn sample_at(map: &TextureMap, uv: DVec2, p: &SurfacePoint) -> DVec4 {
         };
         let uv = linear(uv) + t.offset.as_dvec2();
         match p.footprint {
-            Some((f, Some(mips))) if matches!(map.filter, Filter::Mipmapped | Filter::Anisotropic) => {
+            Some((f, Some(mips))) if map.filter.uses_mips() => {
                 let d = if map.uv_set == 1 { f.uv1 } else { f.uv0 };
                 mips.sample(map, uv, [linear(d[0]), linear(d[1])])
             }

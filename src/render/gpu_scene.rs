@@ -80,13 +80,16 @@ pub(crate) fn sampler_desc(map: &TextureMap, anisotropy: u32) -> SamplerDesc {
         Wrap::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
         Wrap::ClampToBorder => vk::SamplerAddressMode::CLAMP_TO_BORDER,
     };
-    let (linear, mipmaps, aniso) = match map.filter {
-        Filter::Nearest => (false, false, 1),
-        Filter::Linear => (true, false, 1),
-        Filter::Mipmapped => (true, true, 1),
-        Filter::Anisotropic => (true, true, anisotropy.max(1)),
-    };
-    SamplerDesc { address, linear, mipmaps, anisotropy: aniso, compare: false }
+    let f = map.filter;
+    let aniso = if f == Filter::Anisotropic { anisotropy.max(1) } else { 1 };
+    SamplerDesc {
+        address,
+        linear: f.linear_texels(),
+        mipmaps: f.uses_mips(),
+        mip_linear: f.linear_mips(),
+        anisotropy: aniso,
+        compare: false,
+    }
 }
 
 /// The sampler of the environment cube and of the uber-shader's neutral texture.
@@ -94,6 +97,7 @@ pub(crate) const CUBE_SAMPLER: SamplerDesc = SamplerDesc {
     address: vk::SamplerAddressMode::CLAMP_TO_EDGE,
     linear: true,
     mipmaps: true,
+    mip_linear: true,
     anisotropy: 1,
     compare: false,
 };
@@ -201,7 +205,7 @@ fn upload_textures(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene) -> Resul
             unique.push(&map.texture);
             false
         });
-        *e |= matches!(map.filter, Filter::Mipmapped | Filter::Anisotropic);
+        *e |= map.filter.uses_mips();
     }
     // The chains of all textures at once, on every core.
     use rayon::prelude::*;

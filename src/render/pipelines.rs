@@ -54,8 +54,8 @@ impl Renderer {
     pub(crate) fn sampler(&mut self, desc: SamplerDesc) -> Result<()> {
         if !self.samplers.contains_key(&desc) {
             let name = format!(
-                "sampler {:?} linear={} mips={} aniso={}",
-                desc.address, desc.linear, desc.mipmaps, desc.anisotropy
+                "sampler {:?} linear={} mips={} mip-linear={} aniso={}",
+                desc.address, desc.linear, desc.mipmaps, desc.mip_linear, desc.anisotropy
             );
             let s = self.ctx.create_sampler(&name, &desc)?;
             self.samplers.insert(desc, s);

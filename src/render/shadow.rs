@@ -48,6 +48,7 @@ pub(crate) const SHADOW_SAMPLER: SamplerDesc = SamplerDesc {
     address: vk::SamplerAddressMode::CLAMP_TO_BORDER,
     linear: true,
     mipmaps: false,
+    mip_linear: false,
     anisotropy: 1,
     compare: true,
 };

@@ -76,8 +76,12 @@ impl OffscreenTarget {
         let depth = ctx.create_image("offscreen depth", &depth_desc)?;
         let multisampled = if samples > 1 {
             let transient = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT;
-            let ms = |name, format| ctx.create_image(name, &ImageDesc::new_2d(format, extent, transient).samples(samples));
-            Some((ms("offscreen color (sRGB, multisampled)", COLOR_FORMAT)?, ms("offscreen color (linear f32, multisampled)", LINEAR_FORMAT)?))
+            let ms =
+                |name, format| ctx.create_image(name, &ImageDesc::new_2d(format, extent, transient).samples(samples));
+            Some((
+                ms("offscreen color (sRGB, multisampled)", COLOR_FORMAT)?,
+                ms("offscreen color (linear f32, multisampled)", LINEAR_FORMAT)?,
+            ))
         } else {
             None
         };

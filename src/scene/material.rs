@@ -125,6 +125,28 @@ pub enum Filter {
     Mipmapped,
     /// Trilinear plus anisotropic filtering up to the scene's anisotropy.
     Anisotropic,
+    /// Nearest texel of the nearest mip level (OpenGL's `NEAREST_MIPMAP_NEAREST`).
+    NearestMipmapNearest,
+    /// Bilinear within the nearest mip level (`LINEAR_MIPMAP_NEAREST`: what an engine's
+    /// "bilinear" setting means — mipmapped, without blending two levels).
+    LinearMipmapNearest,
+}
+
+impl Filter {
+    /// Whether the map reads a mip chain (else level 0 only).
+    pub fn uses_mips(self) -> bool {
+        !matches!(self, Filter::Nearest | Filter::Linear)
+    }
+
+    /// Whether texels within a level are blended bilinearly (else the nearest one).
+    pub fn linear_texels(self) -> bool {
+        !matches!(self, Filter::Nearest | Filter::NearestMipmapNearest)
+    }
+
+    /// Whether two mip levels are blended (trilinear), else the nearest level is read.
+    pub fn linear_mips(self) -> bool {
+        matches!(self, Filter::Mipmapped | Filter::Anisotropic)
+    }
 }
 
 /// A per-map UV transform applied in the shader:

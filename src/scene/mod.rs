@@ -612,6 +612,14 @@ impl Scene {
         }
     }
 
+    /// Samples every map of every material with `filter` (a quality setting applied to a
+    /// whole scene, as a sweep over filters does). Cube maps are unaffected.
+    pub fn set_map_filter(&mut self, filter: Filter) {
+        for map in self.materials.iter_mut().flat_map(|m| m.maps.iter_mut().flatten()) {
+            map.filter = filter;
+        }
+    }
+
     /// For each material, whether some object draws with it.
     pub fn drawn_materials(&self) -> Vec<bool> {
         let mut drawn = vec![false; self.materials.len()];

@@ -332,10 +332,15 @@ impl<'a> Encoder<'a> {
                     .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                     .load_op(conv::load_op(c.clear.is_some()))
                     .store_op(conv::store_op(c.store))
-                    .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: c.clear.unwrap_or([0.0; 4]) } });
+                    .clear_value(vk::ClearValue {
+                        color: vk::ClearColorValue { float32: c.clear.unwrap_or([0.0; 4]) },
+                    });
                 match c.resolve {
                     Some(r) => {
-                        assert!(c.image.desc().samples > 1 && r.desc().samples == 1, "resolve from multisampled to single");
+                        assert!(
+                            c.image.desc().samples > 1 && r.desc().samples == 1,
+                            "resolve from multisampled to single"
+                        );
                         assert_eq!(r.extent(), [w, h], "resolve target of `{}` differs in size", desc.label);
                         // The average of the samples, written at the end of the pass (in the
                         // colour-attachment-output stage, as a colour write).

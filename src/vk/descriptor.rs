@@ -27,8 +27,10 @@ pub(crate) struct SamplerDesc {
     pub address: vk::SamplerAddressMode,
     /// Linear (true) or nearest magnification/minification.
     pub linear: bool,
-    /// Mipmapped (linear between levels) or level 0 only.
+    /// Mipmapped or level 0 only.
     pub mipmaps: bool,
+    /// With mipmaps: blend the two nearest levels (trilinear), else read the nearest one.
+    pub mip_linear: bool,
     /// Anisotropy in 1..=16 (1 = off); clamped to the device limit.
     pub anisotropy: u32,
     /// A depth-compare sampler (shadow maps): returns `reference <= depth` (filtered), and
@@ -38,7 +40,14 @@ pub(crate) struct SamplerDesc {
 
 impl Default for SamplerDesc {
     fn default() -> Self {
-        Self { address: vk::SamplerAddressMode::REPEAT, linear: true, mipmaps: true, anisotropy: 1, compare: false }
+        Self {
+            address: vk::SamplerAddressMode::REPEAT,
+            linear: true,
+            mipmaps: true,
+            mip_linear: true,
+            anisotropy: 1,
+            compare: false,
+        }
     }
 }
 
@@ -212,7 +221,7 @@ impl Context {
         let info = vk::SamplerCreateInfo::default()
             .mag_filter(filter)
             .min_filter(filter)
-            .mipmap_mode(if desc.linear { vk::SamplerMipmapMode::LINEAR } else { vk::SamplerMipmapMode::NEAREST })
+            .mipmap_mode(if desc.mip_linear { vk::SamplerMipmapMode::LINEAR } else { vk::SamplerMipmapMode::NEAREST })
             .address_mode_u(desc.address)
             .address_mode_v(desc.address)
             .address_mode_w(desc.address)

@@ -316,8 +316,11 @@ fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
         (scene, device.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
     });
     let (scene, mut renderer) = (scene?, renderer?);
-    let mut opts =
-        RenderOptions::new(args.width, args.height).frames(args.frames).warmup(args.warmup).shading(shading).msaa(args.msaa);
+    let mut opts = RenderOptions::new(args.width, args.height)
+        .frames(args.frames)
+        .warmup(args.warmup)
+        .shading(shading)
+        .msaa(args.msaa);
     opts.debug_inject_nan = args.debug_inject_nan;
     let frame = renderer.render_offscreen(&scene, &opts)?;
     lamina::metrics::save_png(&args.out, frame.width, frame.height, &frame.rgba8)?;

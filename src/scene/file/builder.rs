@@ -357,6 +357,8 @@ impl Builder<'_> {
             Some(FilterDef::Linear) => Filter::Linear,
             None | Some(FilterDef::Mipmapped) => Filter::Mipmapped,
             Some(FilterDef::Anisotropic) => Filter::Anisotropic,
+            Some(FilterDef::NearestMipmapNearest) => Filter::NearestMipmapNearest,
+            Some(FilterDef::LinearMipmapNearest) => Filter::LinearMipmapNearest,
         };
         let default_set = if kind == MapKind::LightMap { 1 } else { 0 };
         if d.depth.is_some() && kind != MapKind::Bump {

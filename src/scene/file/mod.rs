@@ -95,7 +95,9 @@
 //! [materials.brick.maps.diffuse]     # diffuse ambient specular gloss emission normal
 //! file = "brick.png"                 #   object_normal bump alpha light
 //! wrap = "repeat"                    # mirrored-repeat, clamp-to-edge, clamp-to-border
-//! filter = "mipmapped"               # nearest, linear, anisotropic
+//! filter = "mipmapped"               # nearest, linear, anisotropic (level 0: nearest,
+//!                                    #   linear; nearest level: nearest-mipmap-nearest,
+//!                                    #   linear-mipmap-nearest)
 //! scale = [1, 1]                     # uv' = R(rotate) · (uv · scale) + offset, in lamina's
 //! offset = [0, 0]                    #   uv space (v = 0 at the image top)
 //! rotate_deg = 0

@@ -263,12 +263,14 @@ pub(super) enum WrapDef {
 }
 
 #[derive(Deserialize, Clone, Copy)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub(super) enum FilterDef {
     Nearest,
     Linear,
     Mipmapped,
     Anisotropic,
+    NearestMipmapNearest,
+    LinearMipmapNearest,
 }
 
 #[derive(Deserialize)]
