@@ -2,7 +2,11 @@
 //!
 //! Two modes. `--sweep KNOB=V1,V2,…` renders one scene once per value, round-robin over
 //! `--rounds` rounds (so drift on a noisy machine hits every value alike), and reports each
-//! value's median GPU and CPU time and its ratio to the first value. `--compare-uber` does the
+//! value's median GPU and CPU time and its ratio to the first value. With `--error` each
+//! value's image is also measured against the `truth` reference of the unchanged scene (FLIP
+//! mean and 99th percentile, PSNR), the settings no other one beats on both time and error
+//! form the Pareto front, and `--plot` draws time against error with the front and the
+//! knob's default marked (`plot.rs`). `--compare-uber` does the
 //! same for every built-in scene with three shader families — specialised, uber-shader and
 //! the floor (same geometry and passes, one texture fetch) — and reports uber/specialised and
 //! specialised/floor plus the FLIP difference between the specialised and uber images.
@@ -10,7 +14,7 @@
 use std::path::PathBuf;
 
 use lamina::metrics::median;
-use lamina::scene::{Displacement, Light, MapKind, Parallax, ParallaxMode, Scene, ShadowFilter, builtin};
+use lamina::scene::{Displacement, Filter, Light, MapKind, Parallax, ParallaxMode, Scene, ShadowFilter, builtin};
 use lamina::{DrawOptions, Error, Frame, RenderOptions, Renderer, RendererConfig, Shading};
 use serde::Serialize;
 
@@ -20,7 +24,11 @@ use crate::SceneArgs;
 pub(crate) struct BenchArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// KNOB=V1,V2,…  Knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
+    /// KNOB=V1,V2,…  Quality knobs: msaa (1|4: samples per pixel), filter (nearest|linear|
+    /// nearest-mipmap-nearest|linear-mipmap-nearest|trilinear|anisotropic: every map;
+    /// anisotropic at the scene's anisotropy, 16 where it has none),
+    /// anisotropy (1..16: every mipmapped map, anisotropic), mipmaps (on|off).
+    /// Other knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
     /// (on|off), size (WxH), without (none|diffuse-map|specular-map|normal-map|specular|lights:
     /// the cost of each feature of the general path), uv (plain|transformed), shadow-size (texels),
     /// shadow-filter (none|hardware|pcf3|pcf5|pcf7|poisson) (both render every map every
@@ -53,9 +61,30 @@ pub(crate) struct BenchArgs {
     /// Write the results as JSON here.
     #[arg(long)]
     json: Option<PathBuf>,
-    /// Write a bar chart of GPU time per value (or per scene and family) here.
+    /// Write the sweep's rows as CSV here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Write the sweep's table as Markdown here (time ratio, error, default, front).
+    #[arg(long)]
+    markdown: Option<PathBuf>,
+    /// Write a plot here (PNG): with --error, GPU time against FLIP error with the Pareto
+    /// front and the default marked; else a bar chart of GPU time per value (or per scene
+    /// and family).
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Measure each setting's image against the `truth` reference of the scene (rendered
+    /// once, at the sweep's size).
+    #[arg(long)]
+    error: bool,
+    /// Samples per pixel of the truth reference.
+    #[arg(long, default_value_t = 64)]
+    spp: u32,
+    /// Use this PNG (at the sweep's size) as the truth reference instead of rendering it.
+    #[arg(long)]
+    truth: Option<PathBuf>,
+    /// Save the truth reference the sweep rendered here.
+    #[arg(long)]
+    save_truth: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -71,6 +100,23 @@ struct SweepRow {
     shadow_ms: f64,
     /// Median GPU ms of the main pass.
     main_ms: f64,
+    /// Against the truth reference (with `--error`).
+    #[serde(flatten)]
+    error: Option<ErrorFigures>,
+    /// The knob's default setting.
+    default: bool,
+    /// On the Pareto front of GPU time against FLIP mean and 99th percentile (with
+    /// `--error`): no other setting is at least as fast and as accurate by both, and better
+    /// in one.
+    pareto: Option<bool>,
+}
+
+/// One setting's image against the truth reference.
+#[derive(Serialize, Clone, Copy)]
+pub(crate) struct ErrorFigures {
+    pub flip_mean: f32,
+    pub flip_p99: f32,
+    pub psnr_db: f64,
 }
 
 #[derive(Serialize)]
@@ -118,6 +164,50 @@ fn on_off(knob: &str, v: &str) -> lamina::Result<bool> {
 /// texels — an integer offset under repeat — so only the cost of the transform path differs).
 fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> lamina::Result<(RenderOptions, Scene)> {
     match knob {
+        "msaa" => o.msaa = v.parse().map_err(|_| Error::invalid("sweep", format!("msaa={v}: not a number")))?,
+        "filter" => {
+            let filter = match v {
+                "nearest" => Filter::Nearest,
+                "linear" => Filter::Linear,
+                "nearest-mipmap-nearest" => Filter::NearestMipmapNearest,
+                "linear-mipmap-nearest" | "bilinear" => Filter::LinearMipmapNearest,
+                "trilinear" | "mipmapped" => Filter::Mipmapped,
+                "anisotropic" => Filter::Anisotropic,
+                _ => {
+                    let known =
+                        "nearest, linear, nearest-mipmap-nearest, linear-mipmap-nearest, trilinear, anisotropic";
+                    return Err(Error::invalid("sweep", format!("filter={v}; known: {known}")));
+                }
+            };
+            scene.set_map_filter(filter);
+            if filter == Filter::Anisotropic && scene.anisotropy <= 1 {
+                // The scene's own anisotropy, or the scene files' default where it has none.
+                scene.anisotropy = 16;
+            }
+        }
+        "anisotropy" => {
+            let n: u32 = v.parse().map_err(|_| Error::invalid("sweep", format!("anisotropy={v}: not a number")))?;
+            if !(1..=16).contains(&n) {
+                return Err(Error::invalid("sweep", format!("anisotropy={v}: must be in 1..16")));
+            }
+            // Every map that reads mips filters anisotropically up to n (1: trilinear).
+            scene.anisotropy = n;
+            for map in scene.materials.iter_mut().flat_map(|m| m.maps.iter_mut().flatten()) {
+                if map.filter.uses_mips() {
+                    map.filter = Filter::Anisotropic;
+                }
+            }
+        }
+        "mipmaps" => {
+            if !on_off(knob, v)? {
+                // Level 0 only, with the same filter within the level.
+                for map in scene.materials.iter_mut().flat_map(|m| m.maps.iter_mut().flatten()) {
+                    if map.filter.uses_mips() {
+                        map.filter = if map.filter.linear_texels() { Filter::Linear } else { Filter::Nearest };
+                    }
+                }
+            }
+        }
         "shading" => o.shading = Shading::parse(v)?,
         "sort" => o.draw.sort = on_off(knob, v)?,
         "instancing" => o.draw.instancing = on_off(knob, v)?,
@@ -221,8 +311,9 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             return Err(Error::invalid(
                 "sweep",
                 format!(
-                    "unknown knob `{knob}`; known: shading, sort, instancing, cull, size, without, uv, \
-                     shadow-size, shadow-filter (or none), shadow-reuse, parallax-mode, relief"
+                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, mipmaps, shading, sort, \
+                     instancing, cull, size, without, uv, shadow-size, shadow-filter (or none), \
+                     shadow-reuse, parallax-mode, relief"
                 ),
             ));
         }
@@ -234,13 +325,45 @@ fn measure(r: &mut Renderer, scene: &Scene, opts: &RenderOptions) -> lamina::Res
     r.render_offscreen(scene, opts)
 }
 
+/// Whether `v` is the knob's default: what renders when nobody turns the knob (the library's
+/// defaults: one sample, trilinear, no anisotropy, mipmaps, specialised shaders, every draw
+/// optimisation on).
+fn is_default(knob: &str, v: &str) -> bool {
+    match knob {
+        "msaa" | "anisotropy" => v == "1",
+        "filter" => v == "trilinear" || v == "mipmapped",
+        "mipmaps" | "sort" | "instancing" | "cull" | "shadow-reuse" => matches!(v, "on" | "true" | "1"),
+        "shading" => v.starts_with("spec"),
+        "without" => v == "none",
+        "uv" => v == "plain",
+        _ => false,
+    }
+}
+
+/// For each row of (time, error measures…), whether no other row is at least as fast and as
+/// accurate by every measure, and strictly better in one. The measures are FLIP's mean (the
+/// average error) and its 99th percentile (the worst artefacts: aliasing, mip bands), so a
+/// setting that trades rare, visible faults for a lower mean does not dominate.
+fn pareto(points: &[[f64; 3]]) -> Vec<bool> {
+    let dominates = |a: &[f64; 3], b: &[f64; 3]| a.iter().zip(b).all(|(x, y)| x <= y) && a != b;
+    points.iter().map(|p| !points.iter().any(|q| dominates(q, p))).collect()
+}
+
 fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<()> {
     let (knob, values) =
         sweep.split_once('=').ok_or_else(|| Error::invalid("sweep", format!("`{sweep}`: expected KNOB=V1,V2,…")))?;
     let values: Vec<&str> = values.split(',').filter(|v| !v.is_empty()).collect();
+    if values.is_empty() {
+        return Err(Error::invalid("sweep", format!("`{sweep}`: no values")));
+    }
+    if args.error && knob == "size" {
+        return Err(Error::invalid("sweep", "--error compares images of one size; the size knob changes it"));
+    }
     let base = args.scene.load()?;
     let cases: Vec<(RenderOptions, Scene)> =
         values.iter().map(|v| apply_knob(base_opts(args), base.clone(), knob, v)).collect::<lamina::Result<_>>()?;
+    // The reference first: a bad --truth file fails before minutes of timing.
+    let truth = if args.error { Some(truth_image(&base, args)?) } else { None };
     let scene = &base;
     let mut gpu = vec![Vec::new(); values.len()];
     let mut cpu = vec![Vec::new(); values.len()];
@@ -248,7 +371,14 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
     let mut record = vec![Vec::new(); values.len()];
     let mut shadow = vec![Vec::new(); values.len()];
     let mut main = vec![Vec::new(); values.len()];
-    for _ in 0..args.rounds.max(1) {
+    let mut images: Vec<Option<Vec<u8>>> = vec![None; values.len()];
+    let rounds = args.rounds.max(1);
+    let bar = indicatif::ProgressBar::new(u64::from(rounds) * values.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("sweep {bar:40} {pos}/{len} renders, {eta} left")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    for _ in 0..rounds {
         for (i, (o, scene)) in cases.iter().enumerate() {
             let f = measure(r, scene, o)?;
             gpu[i].push(f.stats.gpu_ms);
@@ -259,14 +389,39 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
             // (+ 0.0: an empty f64 sum is −0.0.)
             shadow[i].push(passes.iter().filter(|(k, _)| k.starts_with("shadow")).map(|(_, v)| v).sum::<f64>() + 0.0);
             main[i].push(passes.get("main").copied().unwrap_or(0.0));
+            images[i] = Some(f.rgba8);
+            bar.inc(1);
         }
     }
-    let (g0, c0) = (median(&gpu[0]), median(&cpu[0]));
+    bar.finish_and_clear();
+    let errors: Vec<Option<ErrorFigures>> = images
+        .iter()
+        .map(|img| match (&truth, img) {
+            (Some(t), Some(img)) => {
+                let c = lamina::metrics::compare(t, img, args.width, args.height)?;
+                Ok(Some(ErrorFigures { flip_mean: c.flip_mean, flip_p99: c.flip_p99, psnr_db: c.psnr_db }))
+            }
+            _ => Ok(None),
+        })
+        .collect::<lamina::Result<_>>()?;
+    let medians: Vec<f64> = gpu.iter().map(|g| median(g)).collect();
+    let front = truth.as_ref().map(|_| {
+        let points: Vec<[f64; 3]> = medians
+            .iter()
+            .zip(&errors)
+            .map(|(t, e)| {
+                let e = e.map_or([f64::MAX; 2], |e| [f64::from(e.flip_mean), f64::from(e.flip_p99)]);
+                [*t, e[0], e[1]]
+            })
+            .collect();
+        pareto(&points)
+    });
+    let (g0, c0) = (medians[0], median(&cpu[0]));
     let rows: Vec<SweepRow> = values
         .iter()
         .enumerate()
         .map(|(i, v)| {
-            let (g, c) = (median(&gpu[i]), median(&cpu[i]));
+            let (g, c) = (medians[i], median(&cpu[i]));
             SweepRow {
                 value: v.to_string(),
                 gpu_ms: g,
@@ -277,18 +432,27 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
                 draws: draws[i],
                 shadow_ms: median(&shadow[i]),
                 main_ms: median(&main[i]),
+                error: errors[i],
+                default: is_default(knob, v),
+                pareto: front.as_ref().map(|f| f[i]),
             }
         })
         .collect();
-    println!("{} at {}x{}, {knob} sweep, device {}", scene.name, args.width, args.height, r.device_info().name);
-    println!(
+    let title =
+        format!("{} at {}x{}, {knob} sweep, device {}", scene.name, args.width, args.height, r.device_info().name);
+    println!("{title}");
+    print!(
         "{:<14} {:>9} {:>9} {:>8} {:>8} {:>10} {:>7} {:>9} {:>9}",
         knob, "gpu_ms", "cpu_ms", "gpu/1st", "cpu/1st", "record_ms", "draws", "shadow_ms", "main_ms"
     );
+    if truth.is_some() {
+        print!(" {:>9} {:>9} {:>8} {:>6}", "flip", "flip_p99", "psnr_db", "front");
+    }
+    println!();
     for row in &rows {
-        println!(
+        print!(
             "{:<14} {:>9.2} {:>9.2} {:>8.3} {:>8.3} {:>10.3} {:>7} {:>9.2} {:>9.2}",
-            row.value,
+            format!("{}{}", row.value, if row.default { "*" } else { "" }),
             row.gpu_ms,
             row.cpu_ms,
             row.gpu_ratio,
@@ -298,14 +462,109 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
             row.shadow_ms,
             row.main_ms
         );
+        if let Some(e) = row.error {
+            let on = if row.pareto == Some(true) { "yes" } else { "no" };
+            print!(" {:>9.5} {:>9.5} {:>8.2} {on:>6}", e.flip_mean, e.flip_p99, e.psnr_db);
+        }
+        println!();
     }
+    println!("(* the default)");
     if let Some(p) = &args.plot {
-        plot(p, &rows.iter().map(|r| vec![r.gpu_ms]).collect::<Vec<_>>())?;
+        if truth.is_some() {
+            let points: Vec<crate::plot::Point> = rows
+                .iter()
+                .filter_map(|r| {
+                    r.error.map(|e| crate::plot::Point {
+                        label: r.value.clone(),
+                        time_ms: r.gpu_ms,
+                        error: [f64::from(e.flip_mean), f64::from(e.flip_p99)],
+                        front: r.pareto == Some(true),
+                        default: r.default,
+                    })
+                })
+                .collect();
+            crate::plot::time_vs_error(p, &title, &points)?;
+        } else {
+            plot(p, &rows.iter().map(|r| vec![r.gpu_ms]).collect::<Vec<_>>())?;
+        }
+    }
+    if let Some(p) = &args.csv {
+        write_csv(p, knob, &rows)?;
+    }
+    if let Some(p) = &args.markdown {
+        write_markdown(p, knob, &title, &rows)?;
     }
     match &args.json {
         Some(p) => crate::write_json(p, &rows),
         None => Ok(()),
     }
+}
+
+/// The truth reference of `scene` at the sweep's size: `--truth` read back, or rendered
+/// (and saved with `--save-truth`).
+fn truth_image(scene: &Scene, args: &BenchArgs) -> lamina::Result<Vec<u8>> {
+    if let Some(path) = &args.truth {
+        let (w, h, rgba8) = lamina::metrics::load_png(path)?;
+        if (w, h) != (args.width, args.height) {
+            let msg = format!("the reference is {w}x{h}, the sweep renders {}x{}", args.width, args.height);
+            return Err(Error::input(path, msg));
+        }
+        return Ok(rgba8);
+    }
+    let truth =
+        lamina::reference::render_mode(scene, args.width, args.height, lamina::reference::Mode::Truth, args.spp)?;
+    if let Some(path) = &args.save_truth {
+        lamina::metrics::save_png(path, args.width, args.height, &truth.rgba8)?;
+    }
+    Ok(truth.rgba8)
+}
+
+fn write_csv(path: &std::path::Path, knob: &str, rows: &[SweepRow]) -> lamina::Result<()> {
+    let mut out = format!(
+        "{knob},gpu_ms,cpu_ms,gpu_ratio,cpu_ratio,record_ms,draws,shadow_ms,main_ms,flip_mean,flip_p99,psnr_db,default,pareto\n"
+    );
+    for r in rows {
+        let (f, p, d) = r.error.map_or((String::new(), String::new(), String::new()), |e| {
+            (format!("{:.6}", e.flip_mean), format!("{:.6}", e.flip_p99), format!("{:.3}", e.psnr_db))
+        });
+        let front = r.pareto.map_or(String::new(), |b| b.to_string());
+        out += &format!(
+            "{},{:.4},{:.4},{:.4},{:.4},{:.4},{},{:.4},{:.4},{f},{p},{d},{},{front}\n",
+            r.value,
+            r.gpu_ms,
+            r.cpu_ms,
+            r.gpu_ratio,
+            r.cpu_ratio,
+            r.record_ms,
+            r.draws,
+            r.shadow_ms,
+            r.main_ms,
+            r.default
+        );
+    }
+    std::fs::write(path, out).map_err(|e| Error::io(path, e))
+}
+
+/// The sweep as a Markdown table: time relative to the default (else the first value) and
+/// the error, the default in bold, the front marked.
+fn write_markdown(path: &std::path::Path, knob: &str, title: &str, rows: &[SweepRow]) -> lamina::Result<()> {
+    let base = rows.iter().find(|r| r.default).unwrap_or(&rows[0]).gpu_ms;
+    let base_name = rows.iter().find(|r| r.default).unwrap_or(&rows[0]).value.clone();
+    let mut out = format!("{title}; GPU time relative to `{base_name}`.\n\n");
+    let with_error = rows.iter().any(|r| r.error.is_some());
+    out += &format!("| {knob} | GPU ms | time ratio |");
+    out += if with_error { " FLIP mean | FLIP p99 | PSNR dB | on the front |\n" } else { "\n" };
+    out += if with_error { "| --- | --- | --- | --- | --- | --- | --- |\n" } else { "| --- | --- | --- |\n" };
+    for r in rows {
+        let name = if r.default { format!("**{}** (default)", r.value) } else { r.value.clone() };
+        out += &format!("| {name} | {:.2} | {:.2} |", r.gpu_ms, r.gpu_ms / base);
+        if let Some(e) = r.error {
+            let front = if r.pareto == Some(true) { "yes" } else { "no" };
+            out += &format!(" {:.4} | {:.4} | {:.1} | {front} |", e.flip_mean, e.flip_p99, e.psnr_db);
+        }
+        out += "\n";
+    }
+    std::fs::write(path, out).map_err(|e| Error::io(path, e))
 }
 
 fn run_compare_uber(r: &mut Renderer, args: &BenchArgs) -> lamina::Result<()> {
@@ -394,4 +653,30 @@ fn plot(path: &std::path::Path, groups: &[Vec<f64>]) -> lamina::Result<()> {
         }
     }
     lamina::metrics::save_png(path, w, h, &img)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_front_keeps_what_nothing_beats_on_time_and_both_errors() {
+        let rows = [
+            [1.0, 0.05, 0.30], // fastest: on the front
+            [2.0, 0.04, 0.20], // on it
+            [2.5, 0.03, 0.25], // lower mean, worse p99 than the next: on it
+            [3.0, 0.04, 0.20], // slower than row 1 with the same errors: off
+            [4.0, 0.05, 0.10], // best p99: on it
+            [5.0, 0.06, 0.40], // beaten by row 0 on everything: off
+        ];
+        assert_eq!(super::pareto(&rows), [true, true, true, false, true, false]);
+        // Equal points do not dominate each other.
+        assert_eq!(super::pareto(&[[1.0, 0.1, 0.1], [1.0, 0.1, 0.1]]), [true, true]);
+    }
+
+    #[test]
+    fn defaults_are_the_library_s() {
+        for (knob, v) in [("msaa", "1"), ("filter", "trilinear"), ("anisotropy", "1"), ("mipmaps", "on")] {
+            assert!(super::is_default(knob, v), "{knob}={v}");
+        }
+        assert!(!super::is_default("msaa", "4") && !super::is_default("filter", "nearest"));
+    }
 }

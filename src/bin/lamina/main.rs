@@ -3,6 +3,7 @@
 
 mod bake;
 mod bench;
+mod plot;
 mod view;
 
 use std::path::{Path, PathBuf};
