@@ -74,7 +74,7 @@ vec3 shading_normal(vec3 n) {
         vec3 t = v_tangent.xyz;
         vec3 b = bitangent(N, t, v_tangent.w);
         vec3 texel = texture(normal_map, uv_for(MAP_NORMAL)).rgb;
-        n = tangent_to_world(decode_normal_map(texel, NORMAL_GREEN_DOWN, NORMAL_TWO_CHANNEL), t, b, N);
+        n = tangent_to_world(decode_normal_map(texel, NORMAL_GREEN_DOWN, NORMAL_ENCODING), t, b, N);
     }
 #endif
 #if HAS_OBJECT_NORMAL_MAP
@@ -265,6 +265,11 @@ void main() {
     // Test hook (RenderOptions::debug_parallax_uv): the base uv the maps were read at and the
     // parallax hit's depth, for comparison with the exact ray–height-field hit.
     color = vec3(surface_uv0, parallax_d);
+#endif
+#if DEBUG_SHADING_NORMAL
+    // Test hook (RenderOptions::debug_shading_normal): the shading normal, eye space.
+    color = n;
+    out_alpha = 1.0;
 #endif
     write_output(vec4(color, out_alpha));
 }

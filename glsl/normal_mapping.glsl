@@ -37,13 +37,25 @@ vec3 decode_normal(vec3 texel) {
     return safe_normalize(2.0 * texel - 1.0, vec3(0.0));
 }
 
-// The conventions that bite real users: DirectX maps store -y ("green down"); two-channel
-// (BC5-style) maps store only x, y and z is rebuilt:  z = sqrt(1 - x^2 - y^2).
+// Octahedral decoding (Cigolle et al. 2014): the square [-1, 1]^2 folded onto the octahedron
+// |x| + |y| + |z| = 1; the corners beyond |x| + |y| = 1 are the lower half. Not normalised.
+vec3 octahedral_decode(vec2 p) {
+    vec3 v = vec3(p, 1.0 - abs(p.x) - abs(p.y));
+    float t = max(-v.z, 0.0);
+    v.xy += vec2(v.x >= 0.0 ? -t : t, v.y >= 0.0 ? -t : t);
+    return v;
+}
+
+// The encodings (scene::normal_encoding): 0 xyz; 1 two-channel (BC5-style) maps store only
+// x, y and z is rebuilt,  z = sqrt(1 - x^2 - y^2);  2 octahedral. And the convention that
+// bites real users: DirectX maps store -y ("green down").
 // Not normalised: tangent_to_world normalises the mapped normal, as MikkTSpace decodes it.
-vec3 decode_normal_map(vec3 texel, bool green_down, bool two_channel) {
+vec3 decode_normal_map(vec3 texel, bool green_down, int encoding) {
     vec3 n = 2.0 * texel - 1.0;
-    if (two_channel) {
+    if (encoding == 1) {
         n.z = sqrt(max(1.0 - dot(n.xy, n.xy), 0.0));
+    } else if (encoding == 2) {
+        n = octahedral_decode(n.xy);
     }
     if (green_down) {
         n.y = -n.y;

@@ -62,7 +62,7 @@ void main() {
         break;
     case F_DECODE_NORMAL_MAP: {
         uint flags = uint(a.w);
-        r0.xyz = decode_normal_map(a.xyz, (flags & 1u) != 0u, (flags & 2u) != 0u);
+        r0.xyz = decode_normal_map(a.xyz, (flags & 1u) != 0u, int(flags >> 1));
         break;
     }
     case F_TANGENT_TO_WORLD:

@@ -26,6 +26,7 @@
 //! ```
 #![warn(unsafe_op_in_unsafe_fn, missing_docs)]
 
+pub mod accuracy;
 pub mod bake;
 pub(crate) mod cache;
 pub mod error;

@@ -585,7 +585,9 @@ fn scene_file_round_trip() {
         (Vec3::new(0.9, 0.8, 0.7), Vec3::splat(0.1), 12.0)
     );
     assert_eq!((brick.specular_model, brick.alpha_mode), (SpecularModel::BlinnPhong, AlphaMode::Mask { cutoff: 0.25 }));
-    assert!(brick.normal_green_down && brick.normal_two_channel && brick.double_sided);
+    assert!(
+        brick.normal_green_down && brick.normal_encoding == lamina::scene::NormalEncoding::Xy && brick.double_sided
+    );
     assert_eq!((brick.bump_mode, brick.bump_scale), (BumpMode::SurfaceGradient, 3.0));
     assert_eq!(brick.environment, Some(EnvironmentMode::Reflect { strength: 0.5 }));
     let d = brick.map(MapKind::Diffuse).unwrap();
@@ -665,6 +667,22 @@ fn semantic_errors_name_the_line() {
     assert!(msg.contains("none.png") && msg.contains("s.toml:"), "{msg}");
     let msg = scene_error("both", "[[objects]]\nshape = \"cube\"\nmesh = \"quad.obj\"\n");
     assert!(msg.contains("exactly one"), "{msg}");
+}
+
+#[test]
+fn normal_format_converts_the_loaded_map_and_bad_formats_name_the_line() {
+    let dir = temp_dir("normal_format");
+    write_all(&dir);
+    let toml = "[[objects]]\nshape = \"quad\"\nmaterial = \"m\"\n\n[materials.m]\nnormal_format = \"oct24\"\n\n\
+                [materials.m.maps.normal]\nfile = \"normal.png\"\n";
+    let scene = load_scene(&write(&dir, "s.toml", toml), &opts()).unwrap();
+    let m = &scene.materials[scene.objects[0].material];
+    assert_eq!(m.normal_encoding, lamina::scene::NormalEncoding::Octahedral);
+    let n = m.map(MapKind::Normal).unwrap();
+    assert_eq!(n.texture.color_space, ColorSpace::Float, "12-bit values in a float texture");
+    assert!(n.texture.name.contains("oct24"), "{}", n.texture.name);
+    let msg = scene_error("bad_normal_format", "[materials.m]\ndiffuse = [1, 1, 1]\nnormal_format = \"oct12\"\n");
+    assert!(msg.contains("s.toml:3") && msg.contains("oct12") && msg.contains("oct24"), "{msg}");
 }
 
 #[test]

@@ -270,10 +270,7 @@ fn bump_normal(m: &Material, p: &SurfacePoint, n: DVec3) -> DVec3 {
 fn shading_normal(m: &Material, p: &SurfacePoint) -> DVec3 {
     let n = p.normal.normalize();
     if let Some(texel) = lookup(m, MapKind::Normal, p) {
-        let mut ts = 2.0 * texel.truncate() - DVec3::ONE;
-        if m.normal_two_channel {
-            ts.z = (1.0 - ts.x * ts.x - ts.y * ts.y).max(0.0).sqrt();
-        }
+        let mut ts = crate::scene::normal_encoding::decode(m.normal_encoding, texel.truncate());
         if m.normal_green_down {
             ts.y = -ts.y;
         }

@@ -184,8 +184,10 @@ pub(crate) mod mode_bits {
     pub const PARALLAX_SHADOW_BIT: u32 = 13;
     /// Parallax uv clipping, 1 bit.
     pub const PARALLAX_CLIP_BIT: u32 = 14;
+    /// Octahedral normal map, 1 bit.
+    pub const OCTAHEDRAL_BIT: u32 = 15;
     /// Every field with its GLSL name.
-    pub const ALL: [(&str, u32); 9] = [
+    pub const ALL: [(&str, u32); 10] = [
         ("MODE_BUMP_SHIFT", BUMP_SHIFT),
         ("MODE_SPECULAR_SHIFT", SPECULAR_SHIFT),
         ("MODE_ALPHA_SHIFT", ALPHA_SHIFT),
@@ -195,6 +197,7 @@ pub(crate) mod mode_bits {
         ("MODE_PARALLAX_SHIFT", PARALLAX_SHIFT),
         ("MODE_PARALLAX_SHADOW_BIT", PARALLAX_SHADOW_BIT),
         ("MODE_PARALLAX_CLIP_BIT", PARALLAX_CLIP_BIT),
+        ("MODE_OCTAHEDRAL_BIT", OCTAHEDRAL_BIT),
     ];
 }
 

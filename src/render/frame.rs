@@ -224,6 +224,7 @@ impl Renderer {
                 linear,
                 inject_nan: opts.debug_inject_nan,
                 parallax_uv: opts.debug_parallax_uv,
+                shading_normal: opts.debug_shading_normal,
                 samples: inputs.target.samples(),
             };
             let mut enc = Encoder::new(&self.ctx, "frame")?;

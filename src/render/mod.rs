@@ -100,6 +100,10 @@ pub struct RenderOptions {
     /// exactly to the float image (`Frame::linear`), to measure parallax against the exact
     /// ray–height-field hit.
     pub debug_parallax_uv: bool,
+    /// Test hook: the colour of every general-path fragment is its shading normal (eye
+    /// space, after every normal, bump and parallax map), written exactly to the float
+    /// image, to measure normal-map encodings on the GPU path.
+    pub debug_shading_normal: bool,
     /// Samples per pixel (MSAA): 1 (off) or a count the device offers
     /// (`DeviceInfo::msaa_samples`; lavapipe 1 and 4). Multisampled, alpha-masked
     /// materials use alpha-to-coverage instead of a hard test.
@@ -118,6 +122,7 @@ impl RenderOptions {
             draw: DrawOptions::default(),
             debug_inject_nan: false,
             debug_parallax_uv: false,
+            debug_shading_normal: false,
             msaa: 1,
         }
     }
@@ -319,10 +324,11 @@ impl Renderer {
         let t1 = Instant::now();
         let shader_ms_before = self.shaders.stats.time_ms();
         // Timed frames write the colour target only; the frame read back also the float copy.
-        let (nan, parallax_uv) = (opts.debug_inject_nan, opts.debug_parallax_uv);
+        let (nan, parallax_uv, shading_normal) =
+            (opts.debug_inject_nan, opts.debug_parallax_uv, opts.debug_shading_normal);
         let samples = opts.msaa;
-        let read_back = Outputs { linear: true, inject_nan: nan, parallax_uv, samples };
-        let timed = Outputs { linear: false, inject_nan: nan, parallax_uv, samples };
+        let read_back = Outputs { linear: true, inject_nan: nan, parallax_uv, shading_normal, samples };
+        let timed = Outputs { linear: false, ..read_back };
         let outputs: &[Outputs] = if opts.frames + opts.warmup > 1 { &[timed, read_back] } else { &[read_back] };
         let (list, plan) = self.prepare_frame(prepared, [opts.width, opts.height], opts.draw, outputs)?;
         let phases = stats::Phases {

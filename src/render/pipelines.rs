@@ -43,7 +43,7 @@ fn lecture_unsupported(m: &Material, scene: &Scene) -> Option<String> {
         || m.alpha_mode != crate::scene::AlphaMode::Opaque
         || m.emission_color != glam::Vec3::ZERO
         || m.normal_green_down
-        || m.normal_two_channel;
+        || m.normal_encoding != crate::scene::NormalEncoding::Xyz;
     extras.then(|| {
         "the lecture shader is Phong-only, opaque, single-sided, without emission or normal-map options".into()
     })

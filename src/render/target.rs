@@ -31,6 +31,8 @@ pub(crate) struct Outputs {
     pub inject_nan: bool,
     /// `RenderOptions::debug_parallax_uv`: the colour is the parallax hit (uv, depth).
     pub parallax_uv: bool,
+    /// `RenderOptions::debug_shading_normal`: the colour is the shading normal.
+    pub shading_normal: bool,
     /// Samples per pixel (`RenderOptions::msaa`): 1, or a count the device offers.
     pub samples: u32,
 }
@@ -41,14 +43,15 @@ impl Outputs {
         if self.linear { &[COLOR_FORMAT, LINEAR_FORMAT] } else { &[COLOR_FORMAT] }
     }
 
-    /// The `LINEAR_OUTPUT`, `DEBUG_INJECT_NAN` (`output.glsl`), `DEBUG_PARALLAX_UV` and
-    /// `ALPHA_TO_COVERAGE` (`main.frag`: multisampled, masked materials turn their alpha
-    /// test into coverage instead of discarding) defines.
-    pub fn defines(self) -> [(String, String); 4] {
+    /// The `LINEAR_OUTPUT`, `DEBUG_INJECT_NAN` (`output.glsl`), `DEBUG_PARALLAX_UV`,
+    /// `DEBUG_SHADING_NORMAL` and `ALPHA_TO_COVERAGE` (`main.frag`: multisampled, masked
+    /// materials turn their alpha test into coverage instead of discarding) defines.
+    pub fn defines(self) -> [(String, String); 5] {
         [
             ("LINEAR_OUTPUT".into(), (self.linear as u8).to_string()),
             ("DEBUG_INJECT_NAN".into(), (self.inject_nan as u8).to_string()),
             ("DEBUG_PARALLAX_UV".into(), (self.parallax_uv as u8).to_string()),
+            ("DEBUG_SHADING_NORMAL".into(), (self.shading_normal as u8).to_string()),
             ("ALPHA_TO_COVERAGE".into(), ((self.samples > 1) as u8).to_string()),
         ]
     }

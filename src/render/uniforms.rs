@@ -15,7 +15,7 @@ use glam::{DMat4, DVec3, Mat3, Mat4, Vec3};
 
 use super::constants::mode_bits;
 use super::shadow::SlotUniform;
-use crate::scene::{AlphaMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, Scene};
+use crate::scene::{AlphaMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, NormalEncoding, Scene};
 
 /// Bytes of one `Light` (6 vec4).
 const LIGHT_SIZE: usize = 6 * 16;
@@ -123,7 +123,8 @@ pub fn mode_bits(m: &Material) -> u32 {
         | u32::from(alpha_mode(m)) << mode_bits::ALPHA_SHIFT
         | u32::from(env_mode(m)) << mode_bits::ENV_SHIFT
         | u32::from(m.normal_green_down) << mode_bits::GREEN_DOWN_BIT
-        | u32::from(m.normal_two_channel) << mode_bits::TWO_CHANNEL_BIT
+        | u32::from(m.normal_encoding == NormalEncoding::Xy) << mode_bits::TWO_CHANNEL_BIT
+        | u32::from(m.normal_encoding == NormalEncoding::Octahedral) << mode_bits::OCTAHEDRAL_BIT
         | u32::from(super::variant::parallax_mode(m)) << mode_bits::PARALLAX_SHIFT
         | u32::from(m.parallax().is_some_and(|p| p.self_shadow)) << mode_bits::PARALLAX_SHADOW_BIT
         | u32::from(m.parallax().is_some_and(|p| p.clip)) << mode_bits::PARALLAX_CLIP_BIT

@@ -72,8 +72,8 @@ pub struct VariantKey {
     pub tangents: bool,
     /// DirectX-style normal map.
     pub green_down: bool,
-    /// Two-channel normal map.
-    pub two_channel: bool,
+    /// Normal-map encoding: 0 xyz, 1 xy with z rebuilt, 2 octahedral (`NORMAL_ENCODING`).
+    pub normal_encoding: u8,
     /// 0 texel differences, 1 surface gradient.
     pub bump_mode: u8,
     /// 0 Phong, 1 Blinn-Phong.
@@ -247,7 +247,15 @@ impl VariantKey {
             uv1: full && m.needs_uv1(),
             tangents: full && m.needs_tangents(),
             green_down: full && m.normal_green_down && m.map(MapKind::Normal).is_some(),
-            two_channel: full && m.normal_two_channel && m.map(MapKind::Normal).is_some(),
+            normal_encoding: if full && m.map(MapKind::Normal).is_some() {
+                match m.normal_encoding {
+                    crate::scene::NormalEncoding::Xyz => 0,
+                    crate::scene::NormalEncoding::Xy => 1,
+                    crate::scene::NormalEncoding::Octahedral => 2,
+                }
+            } else {
+                0
+            },
             bump_mode: if full && m.map(MapKind::Bump).is_some() { bump_mode(m) } else { mode::BUMP_TEXEL },
             specular: if full { specular_mode(m) } else { mode::SPECULAR_PHONG },
             alpha: alpha_mode(m),
@@ -275,7 +283,7 @@ impl VariantKey {
             uv1: true,
             tangents: true,
             green_down: false,
-            two_channel: false,
+            normal_encoding: 0,
             bump_mode: 0,
             specular: 0,
             alpha: 0,
@@ -342,7 +350,8 @@ impl VariantKey {
             (!self.specular_term, "matte"),
             (self.emission, "emissive"),
             (self.green_down, "green-down"),
-            (self.two_channel, "two-channel"),
+            (self.normal_encoding == 1, "two-channel"),
+            (self.normal_encoding == 2, "octahedral"),
             (self.bump_mode == mode::BUMP_SURFACE_GRADIENT, "surface-gradient"),
             (self.specular == mode::SPECULAR_BLINN_PHONG, "blinn-phong"),
             (self.alpha == mode::ALPHA_MASK, "mask"),
@@ -405,7 +414,7 @@ impl VariantKey {
             return d;
         }
         d.push(("NORMAL_GREEN_DOWN".into(), self.green_down.to_string()));
-        d.push(("NORMAL_TWO_CHANNEL".into(), self.two_channel.to_string()));
+        d.push(("NORMAL_ENCODING".into(), self.normal_encoding.to_string()));
         d.push(("BUMP_MODE".into(), self.bump_mode.to_string()));
         d.push(("SPECULAR_MODEL".into(), self.specular.to_string()));
         d.push(("ALPHA_MODE".into(), self.alpha.to_string()));

@@ -23,6 +23,7 @@
 //! | alpha | UNORM | red channel multiplies the opacity ([`AlphaMode`]) |
 //! | light map | sRGB or float | baked incident light `L_map` on uv set 1: adds `k_d × L_map` |
 
+use super::normal_encoding::{NormalEncoding, NormalFormat};
 use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
@@ -454,8 +455,10 @@ pub struct Material {
     pub maps: [Option<TextureMap>; MapKind::COUNT],
     /// The normal map is DirectX-style (green points down): its y is negated.
     pub normal_green_down: bool,
-    /// The normal map stores only x and y; z is reconstructed as `sqrt(1 − x² − y²)`.
-    pub normal_two_channel: bool,
+    /// How the normal map's texels hold the normal: xyz, xy with z rebuilt as
+    /// `sqrt(1 − x² − y²)` (two-channel maps), or octahedral
+    /// ([`normal_encoding`](super::normal_encoding)).
+    pub normal_encoding: NormalEncoding,
     /// How the bump map perturbs the normal.
     pub bump_mode: BumpMode,
     /// Bump strength: height units per texel (MTL `-bm`); 1 means a full 0→1 step across one
@@ -486,7 +489,7 @@ impl Default for Material {
             alpha_mode: AlphaMode::Opaque,
             maps: Default::default(),
             normal_green_down: false,
-            normal_two_channel: false,
+            normal_encoding: NormalEncoding::Xyz,
             bump_mode: BumpMode::TexelDifferences,
             bump_scale: 1.0,
             environment: None,
@@ -512,6 +515,17 @@ impl Material {
     pub fn set_map(&mut self, kind: MapKind, map: Option<TextureMap>) {
         self.maps[kind as usize] =
             map.map(|m| if kind == MapKind::LightMap && m.uv_set == 0 { m.uv_set(1) } else { m });
+    }
+
+    /// Stores the tangent-space normal map in `format` (the loaders' conversion: each texel
+    /// decoded with the current encoding, encoded again and quantised) and decodes it so.
+    /// Without a normal map, nothing changes.
+    pub fn set_normal_format(&mut self, format: NormalFormat) -> crate::Result<()> {
+        let Some(map) = self.map(MapKind::Normal).cloned() else { return Ok(()) };
+        let texture = Arc::new(format.convert(&map.texture, self.normal_encoding)?);
+        self.set_map(MapKind::Normal, Some(TextureMap { texture, ..map }));
+        self.normal_encoding = format.encoding();
+        Ok(())
     }
 
     /// Builder form of [`Material::set_map`] taking just a texture.

@@ -10,6 +10,7 @@ pub mod image_io;
 pub mod many_objects;
 pub mod material;
 pub mod mipmap;
+pub mod normal_encoding;
 pub mod obj;
 pub mod procedural;
 pub mod projector;
@@ -25,6 +26,7 @@ pub use material::{
     AlphaMode, BumpMode, Displacement, EnvironmentMode, Filter, MapKind, Material, Parallax, ParallaxMode,
     SpecularModel, TextureMap, UvTransform, Wrap,
 };
+pub use normal_encoding::{NormalEncoding, NormalFormat};
 
 /// How the texel bytes of a [`Texture`] are to be interpreted.
 ///

@@ -6,6 +6,7 @@
 //! result is up to eight floats (two vec4s). Twins read the record's f32 values as f64, so
 //! the GPU and the twin see exactly the same inputs.
 
+use crate::scene::NormalEncoding;
 use glam::{DVec2, DVec3, DVec4, Mat4, Vec3};
 
 /// Floats in an input record.
@@ -228,11 +229,10 @@ fn decode_normal(x: &[f64; RECORD]) -> Output {
 }
 
 fn decode_normal_map(x: &[f64; RECORD]) -> Output {
+    // Bit 0: green down; bits 1–2: the encoding (xyz, xy, octahedral).
     let flags = x[3] as u32;
-    let mut n = 2.0 * v3(x, 0) - 1.0;
-    if flags & 2 != 0 {
-        n.z = (1.0 - n.x * n.x - n.y * n.y).max(0.0).sqrt();
-    }
+    let encoding = [NormalEncoding::Xyz, NormalEncoding::Xy, NormalEncoding::Octahedral][(flags >> 1) as usize % 3];
+    let mut n = crate::scene::normal_encoding::decode(encoding, v3(x, 0));
     if flags & 1 != 0 {
         n.y = -n.y;
     }
@@ -499,7 +499,7 @@ fn gen_decode(rng: &mut Rng, _: usize) -> Record {
 
 fn gen_decode_map(rng: &mut Rng, i: usize) -> Record {
     let mut r = gen_decode(rng, i);
-    r[3] = (i % 4) as f32;
+    r[3] = (i % 6) as f32;
     r
 }
 
@@ -801,7 +801,7 @@ pub(crate) fn all() -> Vec<Function> {
             at_branch: no_branch,
         },
         Function {
-            name: "decode_normal_map (RGB8 / RG8, green up / down)",
+            name: "decode_normal_map (xyz / xy / octahedral, green up / down)",
             define: "F_DECODE_NORMAL_MAP",
             stride: 1,
             groups: VEC3,

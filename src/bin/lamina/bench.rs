@@ -14,7 +14,9 @@
 use std::path::PathBuf;
 
 use lamina::metrics::median;
-use lamina::scene::{Displacement, Filter, Light, MapKind, Parallax, ParallaxMode, Scene, ShadowFilter, builtin};
+use lamina::scene::{
+    Displacement, Filter, Light, MapKind, NormalFormat, Parallax, ParallaxMode, Scene, ShadowFilter, builtin,
+};
 use lamina::{DrawOptions, Error, Frame, RenderOptions, Renderer, RendererConfig, Shading};
 use serde::Serialize;
 
@@ -27,7 +29,9 @@ pub(crate) struct BenchArgs {
     /// KNOB=V1,V2,…  Quality knobs: msaa (1|4: samples per pixel), filter (nearest|linear|
     /// nearest-mipmap-nearest|linear-mipmap-nearest|trilinear|anisotropic: every map;
     /// anisotropic at the scene's anisotropy, 16 where it has none),
-    /// anisotropy (1..16: every mipmapped map, anisotropic), mipmaps (on|off).
+    /// anisotropy (1..16: every mipmapped map, anisotropic), mipmaps (on|off),
+    /// normal-encoding (rgb8|rg8|rg16|oct16|oct24: every normal map converted; also measures
+    /// each format's angular error on the GPU path).
     /// Other knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
     /// (on|off), size (WxH), without (none|diffuse-map|specular-map|normal-map|specular|lights:
     /// the cost of each feature of the general path), uv (plain|transformed), shadow-size (texels),
@@ -105,10 +109,23 @@ struct SweepRow {
     error: Option<ErrorFigures>,
     /// The knob's default setting.
     default: bool,
+    /// For `normal-encoding`: the format's angular error on the GPU path
+    /// (`lamina::accuracy::normal_encoding_error`) and its analytic bound.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    angle: Option<AngleFigures>,
     /// On the Pareto front of GPU time against FLIP mean and 99th percentile (with
     /// `--error`): no other setting is at least as fast and as accurate by both, and better
     /// in one.
     pareto: Option<bool>,
+}
+
+/// A normal format's decoded normals against the exact ones, degrees.
+#[derive(Serialize, Clone, Copy)]
+struct AngleFigures {
+    max_deg: f64,
+    mean_deg: f64,
+    analytic_max_deg: f64,
+    texel_bits: u32,
 }
 
 /// One setting's image against the truth reference.
@@ -196,6 +213,17 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
                 if map.filter.uses_mips() {
                     map.filter = Filter::Anisotropic;
                 }
+            }
+        }
+        "normal-encoding" => {
+            let format = NormalFormat::parse(v)?;
+            let mut any = false;
+            for m in scene.materials.iter_mut() {
+                any |= m.map(MapKind::Normal).is_some();
+                m.set_normal_format(format)?;
+            }
+            if !any {
+                return Err(Error::invalid("sweep", "normal-encoding: the scene has no tangent-space normal map"));
             }
         }
         "mipmaps" => {
@@ -311,7 +339,7 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             return Err(Error::invalid(
                 "sweep",
                 format!(
-                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, mipmaps, shading, sort, \
+                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, mipmaps, normal-encoding, shading, sort, \
                      instancing, cull, size, without, uv, shadow-size, shadow-filter (or none), \
                      shadow-reuse, parallax-mode, relief"
                 ),
@@ -332,6 +360,7 @@ fn is_default(knob: &str, v: &str) -> bool {
     match knob {
         "msaa" | "anisotropy" => v == "1",
         "filter" => v == "trilinear" || v == "mipmapped",
+        "normal-encoding" => v == "rgb8",
         "mipmaps" | "sort" | "instancing" | "cull" | "shadow-reuse" => matches!(v, "on" | "true" | "1"),
         "shading" => v.starts_with("spec"),
         "without" => v == "none",
@@ -405,6 +434,22 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
         })
         .collect::<lamina::Result<_>>()?;
     let medians: Vec<f64> = gpu.iter().map(|g| median(g)).collect();
+    let angles: Vec<Option<AngleFigures>> = values
+        .iter()
+        .map(|v| {
+            if knob != "normal-encoding" {
+                return Ok(None);
+            }
+            let f = NormalFormat::parse(v)?;
+            let e = lamina::accuracy::normal_encoding_error(r, f)?;
+            Ok(Some(AngleFigures {
+                max_deg: e.max_deg,
+                mean_deg: e.mean_deg,
+                analytic_max_deg: f.analytic_max_error_deg(),
+                texel_bits: f.texel_bits(),
+            }))
+        })
+        .collect::<lamina::Result<_>>()?;
     let front = truth.as_ref().map(|_| {
         let points: Vec<[f64; 3]> = medians
             .iter()
@@ -434,6 +479,7 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
                 main_ms: median(&main[i]),
                 error: errors[i],
                 default: is_default(knob, v),
+                angle: angles[i],
                 pareto: front.as_ref().map(|f| f[i]),
             }
         })
@@ -465,6 +511,9 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
         if let Some(e) = row.error {
             let on = if row.pareto == Some(true) { "yes" } else { "no" };
             print!(" {:>9.5} {:>9.5} {:>8.2} {on:>6}", e.flip_mean, e.flip_p99, e.psnr_db);
+        }
+        if let Some(a) = row.angle {
+            print!("  angle max {:.4}° mean {:.4}° (bound {:.4}°)", a.max_deg, a.mean_deg, a.analytic_max_deg);
         }
         println!();
     }
@@ -552,12 +601,20 @@ fn write_markdown(path: &std::path::Path, knob: &str, title: &str, rows: &[Sweep
     let base_name = rows.iter().find(|r| r.default).unwrap_or(&rows[0]).value.clone();
     let mut out = format!("{title}; GPU time relative to `{base_name}`.\n\n");
     let with_error = rows.iter().any(|r| r.error.is_some());
+    let with_angle = rows.iter().any(|r| r.angle.is_some());
     out += &format!("| {knob} | GPU ms | time ratio |");
+    if with_angle {
+        out += " bits a texel | angle max ° (GPU) | bound ° | angle mean ° |";
+    }
     out += if with_error { " FLIP mean | FLIP p99 | PSNR dB | on the front |\n" } else { "\n" };
-    out += if with_error { "| --- | --- | --- | --- | --- | --- | --- |\n" } else { "| --- | --- | --- |\n" };
+    let columns = 3 + 4 * usize::from(with_error) + 4 * usize::from(with_angle);
+    out += &format!("|{}\n", " --- |".repeat(columns));
     for r in rows {
         let name = if r.default { format!("**{}** (default)", r.value) } else { r.value.clone() };
         out += &format!("| {name} | {:.2} | {:.2} |", r.gpu_ms, r.gpu_ms / base);
+        if let Some(a) = r.angle {
+            out += &format!(" {} | {:.4} | {:.4} | {:.4} |", a.texel_bits, a.max_deg, a.analytic_max_deg, a.mean_deg);
+        }
         if let Some(e) = r.error {
             let front = if r.pareto == Some(true) { "yes" } else { "no" };
             out += &format!(" {:.4} | {:.4} | {:.1} | {front} |", e.flip_mean, e.flip_p99, e.psnr_db);

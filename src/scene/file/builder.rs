@@ -12,8 +12,8 @@ use glam::{DMat4, DVec3, Mat4, Vec2, Vec3};
 use toml::Spanned;
 
 use super::schema::{
-    AlphaDef, BumpDef, CameraDef, EnvModeDef, EnvironmentDef, FilterDef, LightDef, LightKind, MapDef, MaterialDef,
-    ObjectDef, ProjectorDef, SceneDef, ShapeKind, SpecularDef, WrapDef,
+    AlphaDef, BumpDef, CameraDef, EncodingDef, EnvModeDef, EnvironmentDef, FilterDef, LightDef, LightKind, MapDef,
+    MaterialDef, ObjectDef, ProjectorDef, SceneDef, ShapeKind, SpecularDef, WrapDef,
 };
 use super::{DEFAULT_ANISOTROPY, file_name, framing_camera_for, line_col};
 use crate::Error;
@@ -23,8 +23,8 @@ use crate::scene::projector::Projector;
 use crate::scene::warnings::Warnings;
 use crate::scene::{
     AlphaMode, BumpMode, Camera, ColorSpace, Displacement, EnvironmentMode, Filter, Light, MAX_LIGHTS, MapKind,
-    Material, Mesh, Object, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter, SpecularModel, Texture, TextureMap,
-    UvTransform, Wrap, shapes,
+    Material, Mesh, NormalEncoding, NormalFormat, Object, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter,
+    SpecularModel, Texture, TextureMap, UvTransform, Wrap, shapes,
 };
 
 /// An OBJ file loaded for the scene, and where its materials start in the scene's list.
@@ -281,7 +281,11 @@ impl Builder<'_> {
                 Some(AlphaDef::Mask(cutoff)) => AlphaMode::Mask { cutoff },
             },
             normal_green_down: d.normal_green_down.unwrap_or(false),
-            normal_two_channel: d.normal_two_channel.unwrap_or(false),
+            normal_encoding: match (d.normal_encoding, d.normal_two_channel) {
+                (Some(EncodingDef::Octahedral), _) => NormalEncoding::Octahedral,
+                (Some(EncodingDef::Xy), _) | (None, Some(true)) => NormalEncoding::Xy,
+                _ => NormalEncoding::Xyz,
+            },
             bump_mode: match d.bump_mode {
                 Some(BumpDef::SurfaceGradient) => BumpMode::SurfaceGradient,
                 _ => BumpMode::TexelDifferences,
@@ -318,6 +322,11 @@ impl Builder<'_> {
                 max_level: d.max_level.unwrap_or(base.max_level),
                 edge_px: d.edge_px.unwrap_or(base.edge_px),
             });
+        }
+        if let Some(format) = &d.normal_format {
+            // The loader's conversion: the map as loaded, stored in the format asked for.
+            let f = NormalFormat::parse(format.get_ref()).map_err(|e| self.at(format.span(), e.to_string()))?;
+            m.set_normal_format(f).map_err(|e| self.at(format.span(), e.to_string()))?;
         }
         m.validate().map_err(|e| self.at(spanned.span(), e))?;
         Ok(m)

@@ -76,7 +76,10 @@
 //! specular_model = "phong"           # or "blinn-phong"
 //! alpha = "opaque"                   # or "blend", or { mask = 0.5 }
 //! normal_green_down = false
-//! normal_two_channel = false
+//! normal_two_channel = false         # true: the same as normal_encoding = "xy"
+//! normal_encoding = "xyz"            # "xy" (z rebuilt) or "octahedral"
+//! normal_format = "rgb8"             # store the loaded map as rgb8, rg8, rg16, oct16 or
+//!                                    #   oct24 (converted on load; sets normal_encoding)
 //! bump_mode = "texel"                # or "surface-gradient"
 //! bump_scale = 1.0
 //! environment = { reflect = 0.5 }    # or { refract = 0.8 }

@@ -209,6 +209,8 @@ pub(super) struct MaterialDef {
     pub(super) alpha: Option<AlphaDef>,
     pub(super) normal_green_down: Option<bool>,
     pub(super) normal_two_channel: Option<bool>,
+    pub(super) normal_encoding: Option<EncodingDef>,
+    pub(super) normal_format: Option<Spanned<String>>,
     pub(super) bump_mode: Option<BumpDef>,
     pub(super) bump_scale: Option<f32>,
     pub(super) environment: Option<EnvModeDef>,
@@ -260,6 +262,14 @@ pub(super) enum WrapDef {
     MirroredRepeat,
     ClampToEdge,
     ClampToBorder,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+pub(super) enum EncodingDef {
+    Xyz,
+    Xy,
+    Octahedral,
 }
 
 #[derive(Deserialize, Clone, Copy)]
