@@ -594,6 +594,30 @@ impl AngleError {
 /// frame differs by its quantisation only; one of the wrong handedness (green flipped, or the
 /// frame's `w` ignored) by the detail's whole tilt.
 pub fn tangent_map_error(low: &Mesh, maps: &BakedMaps, tangent_map: &[Vec3]) -> Result<AngleError> {
+    tangent_map_error_with(low, maps, tangent_map, DecodeFrame::MikkTSpace)
+}
+
+/// The frame a tangent-space map is decoded in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DecodeFrame {
+    /// MikkTSpace's (and lamina's shaders'): the interpolated `N` and `T` as they are,
+    /// `B = w·cross(N, T)`, one normalisation of the result. The exact inverse of the bake.
+    MikkTSpace,
+    /// What many shaders do instead (and lamina's did): `N` and `T` normalised, `T` made
+    /// perpendicular to `N` (Gram–Schmidt), then `B = w·cross(N, T)`. Between vertices of
+    /// a curved low-poly mesh the interpolated frame is neither unit nor orthogonal, so this
+    /// decode is not the inverse of the bake.
+    Normalized,
+}
+
+/// [`tangent_map_error`] with the map decoded in `frame`: how much a shader that does not
+/// follow MikkTSpace's convention loses on the same map.
+pub fn tangent_map_error_with(
+    low: &Mesh,
+    maps: &BakedMaps,
+    tangent_map: &[Vec3],
+    frame: DecodeFrame,
+) -> Result<AngleError> {
     if tangent_map.len() != maps.tangent_normal.len() {
         return Err(Error::invalid("bake", "the map to check is not the size of the bake"));
     }
@@ -603,8 +627,15 @@ pub fn tangent_map_error(low: &Mesh, maps: &BakedMaps, tangent_map: &[Vec3]) -> 
         .par_iter()
         .filter(|s| s.hit.is_some())
         .map(|s| {
-            let frame = shader_frame(low, s.triangle as usize, s.barycentric);
-            let decoded = decode_tangent_space(frame, tangent_map[s.texel as usize].as_dvec3());
+            let mut tbn = shader_frame(low, s.triangle as usize, s.barycentric);
+            if frame == DecodeFrame::Normalized {
+                // B = w·cross(N, T), so B · cross(N, T) has the sign of w.
+                let w = if tbn.y_axis.dot(tbn.z_axis.cross(tbn.x_axis)) < 0.0 { -1.0 } else { 1.0 };
+                let n = tbn.z_axis.normalize_or_zero();
+                let t = (tbn.x_axis - n * n.dot(tbn.x_axis)).normalize_or_zero();
+                tbn = DMat3::from_cols(t, w * n.cross(t), n);
+            }
+            let decoded = decode_tangent_space(tbn, tangent_map[s.texel as usize].as_dvec3());
             angle_deg(decoded, maps.object_normal[s.texel as usize].as_dvec3())
         })
         .collect();

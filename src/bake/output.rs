@@ -16,8 +16,8 @@ use glam::{DVec3, Vec3};
 use image::{ImageBuffer, Luma, Rgb};
 
 use super::{
-    AngleError, BakeOptions, BakeReport, BakedMaps, atlas, bake_maps, decode_tangent_space, encode_tangent_space,
-    shader_frame, simplify, tangent_map_error,
+    AngleError, BakeOptions, BakeReport, BakedMaps, DecodeFrame, atlas, bake_maps, decode_tangent_space,
+    encode_tangent_space, shader_frame, simplify, tangent_map_error, tangent_map_error_with,
 };
 use crate::scene::obj::{ObjOptions, load_obj};
 use crate::scene::{ColorSpace, MapKind, Mesh, Texture};
@@ -81,6 +81,9 @@ pub struct BakeOutput {
     /// The tangent-space map as written, decoded by the renderer's frame, against the
     /// dense normals.
     pub map_error: AngleError,
+    /// The same map decoded in a normalised, orthogonalised frame instead
+    /// ([`DecodeFrame::Normalized`]): what a shader that does not follow MikkTSpace loses.
+    pub map_error_normalized_frame: AngleError,
     /// The written map read back, decoded and encoded again.
     pub round_trip: RoundTrip,
     /// Wall time of each step, ms.
@@ -189,6 +192,7 @@ pub fn bake_to_dir(job: &BakeJob) -> Result<BakeOutput> {
     let stored = texels_of(&normal_map, job.bits)?;
     let decoded: Vec<Vec3> = stored.iter().map(|&(v, _)| v).collect();
     let map_error = tangent_map_error(&low, &maps, &decoded)?;
+    let map_error_normalized_frame = tangent_map_error_with(&low, &maps, &decoded, DecodeFrame::Normalized)?;
     let round_trip = round_trip(&low, &maps, &stored, job.bits);
     step("check", t);
 
@@ -201,6 +205,7 @@ pub fn bake_to_dir(job: &BakeJob) -> Result<BakeOutput> {
         simplify_error,
         atlas,
         map_error,
+        map_error_normalized_frame,
         round_trip,
         timings,
         obj,
@@ -349,6 +354,7 @@ fn write_report(path: &Path, out: &BakeOutput, job: &BakeJob) -> Result<()> {
         "bake": out.report,
         "height_map": { "file": HEIGHT_MAP, "zero_at": 0.5, "range": out.report.height_range },
         "tangent_map_error_deg": out.map_error,
+        "tangent_map_error_deg_normalized_frame": out.map_error_normalized_frame,
         "round_trip": out.round_trip,
         "timings_ms": out.timings.iter().map(|(k, v)| ((*k).to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
     });

@@ -120,6 +120,15 @@ fn the_renderers_decode_gives_back_the_dense_normals_and_a_wrong_handedness_is_c
         let stored: Vec<Vec3> = maps.tangent_normal.iter().map(|&v| through_8_bits(v).as_vec3()).collect();
         let right = tangent_map_error(&low, &maps, &stored).unwrap();
         assert!(right.mean_deg < 0.3 && right.p99_deg < 0.6, "mirror {mirror}: {right:?}");
+        // The same map decoded in a normalised, orthogonalised frame (not MikkTSpace's): on
+        // this curved 192-triangle sphere the worst texels, where the interpolated N and T
+        // shrink unequally, are off by half as much again as the 8-bit quantisation
+        // (measured: max 0.33° against 0.51°, mean 0.172° against 0.177°).
+        let normalized = tangent_map_error_with(&low, &maps, &stored, DecodeFrame::Normalized).unwrap();
+        assert!(
+            normalized.max_deg > 1.3 * right.max_deg && normalized.mean_deg > right.mean_deg,
+            "mirror {mirror}: MikkTSpace {right:?}, normalised frame {normalized:?}"
+        );
         // The usual handedness mistakes: green flipped, and the sign w ignored.
         let green_flipped: Vec<Vec3> = stored.iter().map(|v| Vec3::new(v.x, -v.y, v.z)).collect();
         let flipped = tangent_map_error(&low, &maps, &green_flipped).unwrap();

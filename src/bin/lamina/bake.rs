@@ -148,6 +148,11 @@ fn print_bake(out: &BakeOutput) {
         "normal map check    decoded by the renderer's frame vs the dense normals: mean {:.3}°, p99 {:.3}°, max {:.3}°",
         out.map_error.mean_deg, out.map_error.p99_deg, out.map_error.max_deg
     );
+    let n = &out.map_error_normalized_frame;
+    println!(
+        "                    decoded in a normalised frame (not MikkTSpace): mean {:.3}°, p99 {:.3}°, max {:.3}°",
+        n.mean_deg, n.p99_deg, n.max_deg
+    );
     println!(
         "round trip          read back, decoded, encoded again: {} of {} texels changed, by at most {} step(s)",
         out.round_trip.changed_texels, out.round_trip.texels, out.round_trip.max_steps
