@@ -79,6 +79,7 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
 #define ENV_MODE int((material.flags.y >> MODE_ENV_SHIFT) & 3u)
 #define NORMAL_GREEN_DOWN ((material.flags.y & (1u << MODE_GREEN_DOWN_BIT)) != 0u)
 #define NORMAL_ENCODING int(((material.flags.y >> MODE_TWO_CHANNEL_BIT) & 1u) | (((material.flags.y >> MODE_OCTAHEDRAL_BIT) & 1u) << 1))
+#define SPECULAR_AA ((material.flags.y & (1u << MODE_SPECULAR_AA_BIT)) != 0u)
 #define PARALLAX_MODE int((material.flags.y >> MODE_PARALLAX_SHIFT) & 7u)
 #define PARALLAX_SHADOW ((material.flags.y & (1u << MODE_PARALLAX_SHADOW_BIT)) != 0u)
 #define PARALLAX_CLIP ((material.flags.y & (1u << MODE_PARALLAX_CLIP_BIT)) != 0u)

@@ -61,6 +61,10 @@ layout(location = 8) flat in float v_receives_shadows;   // 1: the object receiv
 #include "parallax.glsl"
 #endif
 
+// The spread sigma of the normals the normal map's filtered texel averages (its alpha holds
+// 1 - sigma, made with the mip chain: scene::mipmap), for specular anti-aliasing; 0 without.
+float normal_spread = 0.0;
+
 // The shading normal: geometric, then the tangent-space or the object-space map (validation
 // allows one of the two), then the bump map as detail on top (MTL files often carry both
 // `norm` and `bump`); all in the front face's frame.
@@ -73,13 +77,16 @@ vec3 shading_normal(vec3 n) {
         vec3 N = v_normal;
         vec3 t = v_tangent.xyz;
         vec3 b = bitangent(N, t, v_tangent.w);
-        vec3 texel = texture(normal_map, uv_for(MAP_NORMAL)).rgb;
-        n = tangent_to_world(decode_normal_map(texel, NORMAL_GREEN_DOWN, NORMAL_ENCODING), t, b, N);
+        vec4 texel = texture(normal_map, uv_for(MAP_NORMAL));
+        normal_spread = 1.0 - texel.a;
+        n = tangent_to_world(decode_normal_map(texel.rgb, NORMAL_GREEN_DOWN, NORMAL_ENCODING), t, b, N);
     }
 #endif
 #if HAS_OBJECT_NORMAL_MAP
     if (enabled(MAP_OBJECT_NORMAL)) {
-        vec3 n_obj = decode_normal(texture(object_normal_map, uv_for(MAP_OBJECT_NORMAL)).rgb);
+        vec4 texel = texture(object_normal_map, uv_for(MAP_OBJECT_NORMAL));
+        normal_spread = 1.0 - texel.a;
+        vec3 n_obj = decode_normal(texel.rgb);
         n = safe_normalize(v_normal_matrix * n_obj, n);   // a texel with no direction keeps n
     }
 #endif
@@ -209,6 +216,18 @@ void main() {
 #if HAS_GLOSS_MAP
     if (enabled(MAP_GLOSS)) {
         alpha = gloss_to_exponent(texture(gloss_map, uv_for(MAP_GLOSS)).r);
+    }
+#endif
+#if HAS_NORMAL_MAP || HAS_OBJECT_NORMAL_MAP
+    if (SPECULAR_AA) {
+        // Toksvig: normals spread by sigma (sigma^2 = (1 - |m|)/|m|, |m| their mean's length)
+        // widen the lobe to the exponent alpha / (1 + k alpha sigma^2), k = 1 for n.h and 4
+        // for Phong's r.v (its angle is twice the normal's); (1 + alpha')/(1 + alpha) keeps
+        // the unnormalised lobe's integral, so a rough patch dims its highlight as it widens.
+        float k = SPECULAR_MODEL == SPECULAR_PHONG ? 4.0 : 1.0;
+        float aa_alpha = alpha / (1.0 + k * alpha * normal_spread * normal_spread);
+        ks *= (1.0 + aa_alpha) / (1.0 + alpha);
+        alpha = aa_alpha;
     }
 #endif
     vec3 ke = HAS_EMISSION == 1 ? material.emission_color.rgb : vec3(0.0);

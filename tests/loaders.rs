@@ -823,3 +823,20 @@ fn scene_file_positions_are_f64() {
     let Light::Point { position, .. } = s.lights[0] else { panic!("not a point light") };
     assert_eq!(position, glam::DVec3::new(1000001.7, 3.0, 1000000.3));
 }
+
+#[test]
+fn specular_aa_prepares_the_normal_map_and_bad_values_name_the_line() {
+    let dir = temp_dir("specular_aa");
+    write_all(&dir);
+    let toml = "[[objects]]\nshape = \"quad\"\nmaterial = \"m\"\n\n[materials.m]\nspecular = [1, 1, 1]\n\
+                specular_aa = \"toksvig\"\nnormal_format = \"rg8\"\n\n[materials.m.maps.normal]\nfile = \"normal.png\"\n";
+    let scene = load_scene(&write(&dir, "s.toml", toml), &opts()).unwrap();
+    let m = &scene.materials[scene.objects[0].material];
+    assert_eq!(m.specular_aa, lamina::scene::SpecularAa::Toksvig);
+    // Prepared in the encoding the map ends up in, whatever the keys' order.
+    let n = m.map(MapKind::Normal).unwrap();
+    assert_eq!(n.texture.mips, lamina::scene::MipRule::NormalSpread(lamina::scene::NormalEncoding::Xy));
+    assert!(n.texture.rgba8.chunks_exact(4).all(|t| t[3] == 255), "level 0 has no spread");
+    let msg = scene_error("bad_specular_aa", "[materials.m]\ndiffuse = [1, 1, 1]\nspecular_aa = \"lean\"\n");
+    assert!(msg.contains("s.toml:3") && msg.contains("lean") && msg.contains("toksvig"), "{msg}");
+}

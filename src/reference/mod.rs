@@ -266,8 +266,20 @@ fn bump_normal(m: &Material, p: &SurfacePoint, n: DVec3) -> DVec3 {
 }
 
 /// The shading normal: tangent-space map (`n' = x·T + y·B + z·N`, `B = w·cross(N, T)`), or
-/// object-space map (`n' = M_n · n_obj`), else the interpolated normal.
-fn shading_normal(m: &Material, p: &SurfacePoint) -> DVec3 {
+/// object-space map (`n' = M_n · n_obj`), else the interpolated normal; and the spread of
+/// the normals the map's texel averages (its alpha is `1 − σ`, made with the mip chain; 0
+/// without a normal map, and 0 at level 0, which `truth` reads).
+fn shading_normal(m: &Material, p: &SurfacePoint) -> (DVec3, f64) {
+    let aa = m.specular_aa != crate::scene::SpecularAa::Off;
+    let spread = [MapKind::Normal, MapKind::ObjectNormal]
+        .into_iter()
+        .filter(|_| aa)
+        .find_map(|k| lookup(m, k, p))
+        .map_or(0.0, |texel| 1.0 - texel.w);
+    (shading_normal_only(m, p), spread)
+}
+
+fn shading_normal_only(m: &Material, p: &SurfacePoint) -> DVec3 {
     let n = p.normal.normalize();
     if let Some(texel) = lookup(m, MapKind::Normal, p) {
         let mut ts = crate::scene::normal_encoding::decode(m.normal_encoding, texel.truncate());
@@ -298,6 +310,17 @@ fn specular(model: SpecularModel, n: DVec3, l: DVec3, v: DVec3, alpha: f64) -> f
         SpecularModel::BlinnPhong => (l + v).try_normalize().map_or(0.0, |h| h.dot(n)),
     };
     c.max(0.0).powf(alpha)
+}
+
+/// `k_s` and `α` after specular anti-aliasing (main.frag; [`crate::scene::SpecularAa`]):
+/// Toksvig's `α' = α / (1 + k·α·σ²)` and `k_s·(1 + α')/(1 + α)`.
+fn specular_aa(m: &Material, ks: DVec3, alpha: f64, spread: f64) -> (DVec3, f64) {
+    if m.specular_aa != crate::scene::SpecularAa::Toksvig {
+        return (ks, alpha);
+    }
+    let k = if m.specular_model == SpecularModel::Phong { 4.0 } else { 1.0 };
+    let aa = alpha / (1.0 + k * alpha * spread * spread);
+    (ks * (1.0 + aa) / (1.0 + alpha), aa)
 }
 
 /// The direction to `light` from `x`, and its attenuation `g` (distance and spot cone).
@@ -331,12 +354,13 @@ pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint, visibility: &dyn Fn(
     let diffuse_texel = lookup(m, MapKind::Diffuse, p).unwrap_or(DVec4::ONE);
     let albedo = diffuse_texel.truncate();
     let opacity = surface_opacity(m, p);
-    let n = shading_normal(m, p);
+    let (n, spread) = shading_normal(m, p);
     let v = (scene.camera.eye - p.position).normalize();
     let kd = m.diffuse_color.as_dvec3() * albedo;
     let ka = m.ambient_color.as_dvec3() * lookup(m, MapKind::Ambient, p).map_or(albedo, |t| t.truncate());
     let ks = m.specular_color.as_dvec3() * lookup(m, MapKind::Specular, p).map_or(DVec3::ONE, |t| t.truncate());
     let alpha = lookup(m, MapKind::Gloss, p).map_or(m.shininess as f64, |t| (11.0 * t.x).exp2());
+    let (ks, alpha) = specular_aa(m, ks, alpha, spread);
     let ke = m.emission_color.as_dvec3() * lookup(m, MapKind::Emission, p).map_or(DVec3::ONE, |t| t.truncate());
     let (mut diffuse, mut spec) = (DVec3::ZERO, DVec3::ZERO);
     for (i, light) in scene.lights.iter().enumerate() {

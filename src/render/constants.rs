@@ -186,8 +186,10 @@ pub(crate) mod mode_bits {
     pub const PARALLAX_CLIP_BIT: u32 = 14;
     /// Octahedral normal map, 1 bit.
     pub const OCTAHEDRAL_BIT: u32 = 15;
+    /// Specular anti-aliasing (Toksvig), 1 bit.
+    pub const SPECULAR_AA_BIT: u32 = 16;
     /// Every field with its GLSL name.
-    pub const ALL: [(&str, u32); 10] = [
+    pub const ALL: [(&str, u32); 11] = [
         ("MODE_BUMP_SHIFT", BUMP_SHIFT),
         ("MODE_SPECULAR_SHIFT", SPECULAR_SHIFT),
         ("MODE_ALPHA_SHIFT", ALPHA_SHIFT),
@@ -198,6 +200,7 @@ pub(crate) mod mode_bits {
         ("MODE_PARALLAX_SHADOW_BIT", PARALLAX_SHADOW_BIT),
         ("MODE_PARALLAX_CLIP_BIT", PARALLAX_CLIP_BIT),
         ("MODE_OCTAHEDRAL_BIT", OCTAHEDRAL_BIT),
+        ("MODE_SPECULAR_AA_BIT", SPECULAR_AA_BIT),
     ];
 }
 

@@ -125,6 +125,7 @@ pub fn mode_bits(m: &Material) -> u32 {
         | u32::from(m.normal_green_down) << mode_bits::GREEN_DOWN_BIT
         | u32::from(m.normal_encoding == NormalEncoding::Xy) << mode_bits::TWO_CHANNEL_BIT
         | u32::from(m.normal_encoding == NormalEncoding::Octahedral) << mode_bits::OCTAHEDRAL_BIT
+        | u32::from(super::variant::specular_aa(m)) << mode_bits::SPECULAR_AA_BIT
         | u32::from(super::variant::parallax_mode(m)) << mode_bits::PARALLAX_SHIFT
         | u32::from(m.parallax().is_some_and(|p| p.self_shadow)) << mode_bits::PARALLAX_SHADOW_BIT
         | u32::from(m.parallax().is_some_and(|p| p.clip)) << mode_bits::PARALLAX_CLIP_BIT

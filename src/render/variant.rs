@@ -74,6 +74,9 @@ pub struct VariantKey {
     pub green_down: bool,
     /// Normal-map encoding: 0 xyz, 1 xy with z rebuilt, 2 octahedral (`NORMAL_ENCODING`).
     pub normal_encoding: u8,
+    /// Specular anti-aliasing (Toksvig) from the normal map's spread (`SPECULAR_AA`): only
+    /// where it can change something (a normal map and a specular term).
+    pub specular_aa: bool,
     /// 0 texel differences, 1 surface gradient.
     pub bump_mode: u8,
     /// 0 Phong, 1 Blinn-Phong.
@@ -145,6 +148,13 @@ pub(crate) fn parallax_mode(m: &Material) -> u8 {
         Some(ParallaxMode::Occlusion) => mode::PARALLAX_OCCLUSION,
         Some(ParallaxMode::Relief) => mode::PARALLAX_RELIEF,
     }
+}
+
+/// Whether `m` shades with specular anti-aliasing: it is on and a normal map gives a spread
+/// (the specular term is the caller's condition).
+pub(crate) fn specular_aa(m: &Material) -> bool {
+    m.specular_aa == crate::scene::SpecularAa::Toksvig
+        && (m.map(MapKind::Normal).is_some() || m.map(MapKind::ObjectNormal).is_some())
 }
 
 /// The bump mode value of `m` (see [`mode`]).
@@ -256,6 +266,7 @@ impl VariantKey {
             } else {
                 0
             },
+            specular_aa: full && specular_term && specular_aa(m),
             bump_mode: if full && m.map(MapKind::Bump).is_some() { bump_mode(m) } else { mode::BUMP_TEXEL },
             specular: if full { specular_mode(m) } else { mode::SPECULAR_PHONG },
             alpha: alpha_mode(m),
@@ -284,6 +295,7 @@ impl VariantKey {
             tangents: true,
             green_down: false,
             normal_encoding: 0,
+            specular_aa: false,
             bump_mode: 0,
             specular: 0,
             alpha: 0,
@@ -352,6 +364,7 @@ impl VariantKey {
             (self.green_down, "green-down"),
             (self.normal_encoding == 1, "two-channel"),
             (self.normal_encoding == 2, "octahedral"),
+            (self.specular_aa, "toksvig"),
             (self.bump_mode == mode::BUMP_SURFACE_GRADIENT, "surface-gradient"),
             (self.specular == mode::SPECULAR_BLINN_PHONG, "blinn-phong"),
             (self.alpha == mode::ALPHA_MASK, "mask"),
@@ -415,6 +428,7 @@ impl VariantKey {
         }
         d.push(("NORMAL_GREEN_DOWN".into(), self.green_down.to_string()));
         d.push(("NORMAL_ENCODING".into(), self.normal_encoding.to_string()));
+        d.push(("SPECULAR_AA".into(), self.specular_aa.to_string()));
         d.push(("BUMP_MODE".into(), self.bump_mode.to_string()));
         d.push(("SPECULAR_MODEL".into(), self.specular.to_string()));
         d.push(("ALPHA_MODE".into(), self.alpha.to_string()));

@@ -184,6 +184,7 @@ fn cut_face(image: &Texture, (col, row, rotate): Cell, size: u32) -> Texture {
         rgba8,
         rgba32f,
         color_space: image.color_space,
+        mips: image.mips,
     }
 }
 

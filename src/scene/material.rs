@@ -428,6 +428,46 @@ pub enum EnvironmentMode {
     },
 }
 
+/// Specular anti-aliasing: what a mipmapped normal map's filtering does to the highlight.
+///
+/// Far away (or at grazing angles) one pixel covers many texels of a bumpy normal map; the
+/// filtered texel is their *average* normal, and shading with it draws the sharp highlight
+/// of a smooth surface where the true pixel averages many small ones — a highlight that
+/// shimmers and is too bright and too narrow. The spread of the averaged normals is what is
+/// lost.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum SpecularAa {
+    /// Shade with the filtered normal as it is.
+    #[default]
+    Off,
+    /// Toksvig (2005): the averaged normal's length `|m|` gives the spread, `σ² = (1 − |m|)/|m|`,
+    /// and the exponent becomes `α' = α / (1 + k·α·σ²)` (`k` = 1 for Blinn-Phong's `n·h`, 4 for
+    /// Phong's `r·v`, whose angle is twice the normal's), with `k_s` scaled by
+    /// `(1 + α')/(1 + α)` so the unnormalised lobe keeps its integral. The spread is made with
+    /// the mip chain ([`super::MipRule::NormalSpread`]) from the unit level-0 normals and read
+    /// from the map's alpha, so a map seen up close (level 0) shades exactly as without it.
+    Toksvig,
+}
+
+impl SpecularAa {
+    /// `off` or `toksvig` (scene files, `--specular-aa`, sweeps).
+    pub fn parse(s: &str) -> crate::Result<Self> {
+        match s {
+            "off" | "none" => Ok(Self::Off),
+            "toksvig" => Ok(Self::Toksvig),
+            _ => Err(crate::Error::invalid("specular anti-aliasing", format!("`{s}`; known: off, toksvig"))),
+        }
+    }
+
+    /// The name [`SpecularAa::parse`] reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Off => "off",
+            Self::Toksvig => "toksvig",
+        }
+    }
+}
+
 /// A surface's factors and maps (see the module docs for each map's role).
 #[derive(Clone, Debug)]
 pub struct Material {
@@ -459,6 +499,9 @@ pub struct Material {
     /// `sqrt(1 − x² − y²)` (two-channel maps), or octahedral
     /// ([`normal_encoding`](super::normal_encoding)).
     pub normal_encoding: NormalEncoding,
+    /// Specular anti-aliasing for the normal maps; set it with [`Material::set_specular_aa`],
+    /// which prepares the maps' mip chains.
+    pub specular_aa: SpecularAa,
     /// How the bump map perturbs the normal.
     pub bump_mode: BumpMode,
     /// Bump strength: height units per texel (MTL `-bm`); 1 means a full 0→1 step across one
@@ -490,6 +533,7 @@ impl Default for Material {
             maps: Default::default(),
             normal_green_down: false,
             normal_encoding: NormalEncoding::Xyz,
+            specular_aa: SpecularAa::Off,
             bump_mode: BumpMode::TexelDifferences,
             bump_scale: 1.0,
             environment: None,
@@ -511,10 +555,37 @@ impl Material {
         self.maps[kind as usize].as_ref()
     }
 
-    /// Sets (or clears) the map of `kind`; light maps default to uv set 1.
+    /// Sets (or clears) the map of `kind`; light maps default to uv set 1. A normal map set
+    /// while specular anti-aliasing is on is prepared for it.
     pub fn set_map(&mut self, kind: MapKind, map: Option<TextureMap>) {
-        self.maps[kind as usize] =
-            map.map(|m| if kind == MapKind::LightMap && m.uv_set == 0 { m.uv_set(1) } else { m });
+        let map = map.map(|m| if kind == MapKind::LightMap && m.uv_set == 0 { m.uv_set(1) } else { m });
+        self.maps[kind as usize] = map.map(|m| self.prepared_for_specular_aa(kind, m));
+    }
+
+    /// Turns specular anti-aliasing on or off. On, the tangent- and object-space normal maps
+    /// are replaced by copies prepared for it ([`super::Texture::with_normal_spread`]).
+    pub fn set_specular_aa(&mut self, aa: SpecularAa) {
+        self.specular_aa = aa;
+        for kind in [MapKind::Normal, MapKind::ObjectNormal] {
+            let map = self.maps[kind as usize].take();
+            self.set_map(kind, map);
+        }
+    }
+
+    /// The encoding the map of `kind` holds its normals in (object-space maps are xyz).
+    fn normal_map_encoding(&self, kind: MapKind) -> NormalEncoding {
+        if kind == MapKind::Normal { self.normal_encoding } else { NormalEncoding::Xyz }
+    }
+
+    /// `map`, prepared for specular anti-aliasing if it is a normal map and that is on.
+    fn prepared_for_specular_aa(&self, kind: MapKind, map: TextureMap) -> TextureMap {
+        let rule = super::MipRule::NormalSpread(self.normal_map_encoding(kind));
+        let normal = matches!(kind, MapKind::Normal | MapKind::ObjectNormal);
+        if !normal || self.specular_aa == SpecularAa::Off || map.texture.mips == rule {
+            return map;
+        }
+        let texture = Arc::new((*map.texture).clone().with_normal_spread(self.normal_map_encoding(kind)));
+        TextureMap { texture, ..map }
     }
 
     /// Stores the tangent-space normal map in `format` (the loaders' conversion: each texel
@@ -523,8 +594,8 @@ impl Material {
     pub fn set_normal_format(&mut self, format: NormalFormat) -> crate::Result<()> {
         let Some(map) = self.map(MapKind::Normal).cloned() else { return Ok(()) };
         let texture = Arc::new(format.convert(&map.texture, self.normal_encoding)?);
-        self.set_map(MapKind::Normal, Some(TextureMap { texture, ..map }));
         self.normal_encoding = format.encoding();
+        self.set_map(MapKind::Normal, Some(TextureMap { texture, ..map }));
         Ok(())
     }
 
@@ -629,6 +700,17 @@ impl Material {
             }
             if m.uv_set > 1 || !m.transform.is_finite() {
                 return bad(format!("{} map: uv set must be 0 or 1 and the transform finite", kind.name()));
+            }
+            // Specular anti-aliasing reads the spread from the alpha the mip rule makes.
+            let rule = super::MipRule::NormalSpread(self.normal_map_encoding(kind));
+            let normal = matches!(kind, MapKind::Normal | MapKind::ObjectNormal);
+            if normal && self.specular_aa == SpecularAa::Toksvig && m.texture.mips != rule {
+                return bad(format!(
+                    "{} map `{}` is not prepared for specular anti-aliasing in its encoding; set it with \
+                     Material::set_specular_aa",
+                    kind.name(),
+                    m.texture.name
+                ));
             }
         }
         Ok(())

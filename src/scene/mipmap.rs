@@ -17,11 +17,28 @@
 //! (decode sRGB, average, encode — the blit between `_SRGB` images does the same), so a chain
 //! of a black-and-white checker converges to middle grey in *light*, not in code values.
 //!
+//! # Normal maps: the spread of the normals
+//!
+//! Averaging a normal map's texels averages its normals, and where they differ the mean `m`
+//! is shorter than 1: a far-away bumpy surface is a spread of directions, which widens its
+//! highlight (Toksvig 2005). Specular anti-aliasing reads that spread. Taken from the length
+//! of the filtered 8-bit texel itself it would be swamped by quantisation (an 8-bit unit
+//! normal decodes to a length 1 ± 0.7 %, which at a Blinn-Phong exponent of 64 lowers it by
+//! a fifth on a flat map), so a texture with [`MipRule::NormalSpread`] carries it in its
+//! alpha instead, computed here in floating point: level `i`'s `m` is level `i − 1`'s resampled the
+//! same way, starting from the *unit* level-0 normals (decoded in the map's encoding, so it
+//! holds for two-channel and octahedral maps too, whose averaged texels do not decode to
+//! the averaged normal), and alpha is `1 − σ` with Toksvig's `σ² = (1 − |m|)/|m|`, clamped
+//! to [0, 1]. σ rather than σ² keeps the small spreads that matter at high exponents
+//! distinct at 8 bits (σ = 1/255 is σ² = 1.5·10⁻⁵).
+//!
 //! Why on the CPU: a GPU blit chain costs a CPU driver (lavapipe) far more than this loop,
 //! and a chain built once can be kept in the disk cache (see [`crate::default_cache_dir`]),
 //! keyed by the texels it was made from.
 
-use super::{ColorSpace, Texture};
+use glam::DVec3;
+
+use super::{ColorSpace, MipRule, Texture};
 use crate::cache::ContentHash;
 
 /// The number of levels of a full chain for a `w`×`h` image.
@@ -61,10 +78,35 @@ fn build(tex: &Texture) -> Vec<Vec<u8>> {
             }
         })
         .collect();
+    // The mean unit normal of each texel's footprint (normal maps prepared for specular
+    // anti-aliasing), resampled level by level like the texels.
+    let mut normals: Option<Vec<Vec<[f32; 4]>>> = match tex.mips {
+        MipRule::Average => None,
+        MipRule::NormalSpread(encoding) => Some(
+            current
+                .iter()
+                .map(|layer| {
+                    let unit = |t: &[f32; 4]| {
+                        let c = DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64);
+                        super::normal_encoding::decode(encoding, c).try_normalize().unwrap_or(DVec3::ZERO)
+                    };
+                    layer.iter().map(|t| unit(t).as_vec3().extend(0.0).to_array()).collect()
+                })
+                .collect(),
+        ),
+    };
     let mut out = Vec::new();
     for _ in 1..level_count(tex.width, tex.height) {
         let next = [(size[0] / 2).max(1), (size[1] / 2).max(1)];
         current = current.iter().map(|layer| downsample(layer, size, next)).collect();
+        if let Some(normals) = normals.as_mut() {
+            *normals = normals.iter().map(|layer| downsample(layer, size, next)).collect();
+            for (texels, means) in current.iter_mut().zip(normals.iter()) {
+                for (t, m) in texels.iter_mut().zip(means) {
+                    t[3] = 1.0 - spread(glam::Vec3::from_slice(&m[..3]).as_dvec3().length()) as f32;
+                }
+            }
+        }
         size = next;
         let bytes = match tex.color_space {
             ColorSpace::Float => current.iter().flatten().flatten().flat_map(|f| f.to_le_bytes()).collect(),
@@ -73,6 +115,13 @@ fn build(tex: &Texture) -> Vec<Vec<u8>> {
         out.push(bytes);
     }
     out
+}
+
+/// Toksvig's spread σ of normals whose mean has length `m`: `σ² = (1 − m)/m`, clamped to
+/// [0, 1] (σ = 1 already makes any exponent above a few nearly flat; `m = 0`, normals that
+/// cancel, is the largest spread).
+pub fn spread(m: f64) -> f64 {
+    if m <= 0.0 { 1.0 } else { ((1.0 - m) / m).max(0.0).sqrt().min(1.0) }
 }
 
 /// A texel as linear floats (alpha is never sRGB-encoded).
@@ -125,6 +174,7 @@ fn key(tex: &Texture) -> u64 {
     let mut h = ContentHash::default();
     h.add(concat!("lamina ", env!("CARGO_PKG_VERSION"), " mips 1").as_bytes());
     h.add(&[tex.width, tex.height, tex.layers, tex.color_space as u32].map(u32::to_le_bytes).concat());
+    h.add(format!("{:?}", tex.mips).as_bytes());
     h.add(&tex.rgba8).add(bytemuck::cast_slice(&tex.rgba32f));
     h.finish()
 }
@@ -188,6 +238,30 @@ mod tests {
         assert_eq!(levels, vec![vec![188, 188, 188, 255]]);
         let linear = Texture::new("c", 2, 2, t.rgba8.clone(), ColorSpace::Linear).unwrap();
         assert_eq!(build(&linear), vec![vec![128, 128, 128, 255]]);
+    }
+
+    #[test]
+    fn normal_spread_is_toksvigs_sigma_of_the_unit_normals() {
+        // Normals tilted ±θ about y in a 2×2 map: their mean has length cos θ, so one level
+        // below alpha is 1 − σ with σ² = (1 − cos θ)/cos θ; a flat map keeps alpha 1.
+        let theta: f64 = 0.3;
+        let byte = |v: f64| ((v * 0.5 + 0.5) * 255.0).round() as u8;
+        let tilt = |s: f64| [byte(s * theta.sin()), byte(0.0), byte(theta.cos()), 0];
+        let texels = [tilt(1.0), tilt(-1.0), tilt(-1.0), tilt(1.0)].concat();
+        let t = Texture::new("n", 2, 2, texels, ColorSpace::Linear).unwrap();
+        let prepared = t.clone().with_normal_spread(super::super::NormalEncoding::Xyz);
+        assert!(prepared.rgba8.chunks_exact(4).all(|t| t[3] == 255), "level 0 has no spread");
+        let levels = build(&prepared);
+        let sigma = ((1.0 - theta.cos()) / theta.cos()).sqrt();
+        let alpha = levels[0][3] as f64 / 255.0;
+        assert!((alpha - (1.0 - sigma)).abs() <= 1.0 / 255.0, "alpha {alpha}, 1 − σ = {}", 1.0 - sigma);
+        // RGB still averages the texels, as for any linear texture.
+        assert_eq!(levels[0][..3], build(&t)[0][..3]);
+        let flat = Texture::new("f", 4, 4, [128, 128, 255, 7].repeat(16), ColorSpace::Linear).unwrap();
+        let levels = build(&flat.with_normal_spread(super::super::NormalEncoding::Xyz));
+        assert!(levels.iter().flatten().skip(3).step_by(4).all(|a| *a == 255), "a flat map never spreads");
+        assert_eq!(spread(0.0), 1.0);
+        assert_eq!(spread(1.0), 0.0);
     }
 
     #[test]

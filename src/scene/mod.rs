@@ -23,7 +23,7 @@ use std::sync::Arc;
 use glam::{DMat4, DVec3, Mat4, Vec2, Vec3, Vec4};
 
 pub use material::{
-    AlphaMode, BumpMode, Displacement, EnvironmentMode, Filter, MapKind, Material, Parallax, ParallaxMode,
+    AlphaMode, BumpMode, Displacement, EnvironmentMode, Filter, MapKind, Material, Parallax, ParallaxMode, SpecularAa,
     SpecularModel, TextureMap, UvTransform, Wrap,
 };
 pub use normal_encoding::{NormalEncoding, NormalFormat};
@@ -63,6 +63,21 @@ pub struct Texture {
     pub rgba32f: Vec<f32>,
     /// How to decode the texels.
     pub color_space: ColorSpace,
+    /// How its mip levels are made from level 0.
+    pub mips: MipRule,
+}
+
+/// How a texture's mip levels are made from level 0 ([`mipmap`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum MipRule {
+    /// Each level averages the one above (in linear light for sRGB textures).
+    #[default]
+    Average,
+    /// A normal map stored in this encoding, prepared for specular anti-aliasing
+    /// ([`Texture::with_normal_spread`]): RGB averages as [`MipRule::Average`] does, and alpha
+    /// holds `1 − σ`, the spread of the level-0 unit normals each texel covers (module docs
+    /// of [`mipmap`]). Level 0's alpha is 1: a texel has no spread of its own.
+    NormalSpread(NormalEncoding),
 }
 
 impl Texture {
@@ -88,7 +103,7 @@ impl Texture {
         if color_space == ColorSpace::Float {
             return Err(crate::Error::invalid("texture", format!("`{name}`: float textures use Texture::new_float")));
         }
-        Ok(Self { name, width, height, layers: 1, rgba8, rgba32f: Vec::new(), color_space })
+        Ok(Self { name, width, height, layers: 1, rgba8, rgba32f: Vec::new(), color_space, mips: MipRule::Average })
     }
 
     /// A linear float texture (light maps, HDR environments); `rgba` holds 4 floats a texel.
@@ -103,7 +118,16 @@ impl Texture {
         if rgba.iter().any(|v| !v.is_finite()) {
             return Err(crate::Error::invalid("texture", format!("`{name}` holds a non-finite value")));
         }
-        Ok(Self { name, width, height, layers: 1, rgba8: Vec::new(), rgba32f: rgba, color_space: ColorSpace::Float })
+        Ok(Self {
+            name,
+            width,
+            height,
+            layers: 1,
+            rgba8: Vec::new(),
+            rgba32f: rgba,
+            color_space: ColorSpace::Float,
+            mips: MipRule::Average,
+        })
     }
 
     /// A cube map from six square faces of one size and colour space (order +X, −X, +Y, −Y,
@@ -123,7 +147,7 @@ impl Texture {
             rgba8.extend(f.rgba8);
             rgba32f.extend(f.rgba32f);
         }
-        Ok(Self { name, width: w, height: h, layers: 6, rgba8, rgba32f, color_space: cs })
+        Ok(Self { name, width: w, height: h, layers: 6, rgba8, rgba32f, color_space: cs, mips: MipRule::Average })
     }
 
     /// Whether this is a cube map.
@@ -141,7 +165,22 @@ impl Texture {
             rgba8: texel.to_vec(),
             rgba32f: Vec::new(),
             color_space,
+            mips: MipRule::Average,
         }
+    }
+
+    /// This normal map (stored in `encoding`) prepared for specular anti-aliasing: level 0's
+    /// alpha set to 1 and its mip levels made by [`MipRule::NormalSpread`], so the alpha of a
+    /// filtered lookup says how far the normals it averages spread. Already prepared, or a
+    /// cube map (never a normal map): unchanged.
+    pub fn with_normal_spread(mut self, encoding: NormalEncoding) -> Self {
+        if self.mips == MipRule::NormalSpread(encoding) || self.is_cube() {
+            return self;
+        }
+        self.mips = MipRule::NormalSpread(encoding);
+        self.rgba8.chunks_exact_mut(4).for_each(|t| t[3] = 255);
+        self.rgba32f.chunks_exact_mut(4).for_each(|t| t[3] = 1.0);
+        self
     }
 
     /// The texel of layer 0 at integer coordinates (already wrapped into range by the caller,
@@ -612,6 +651,12 @@ impl Scene {
             anisotropy: 1,
             warnings: Vec::new(),
         }
+    }
+
+    /// Turns specular anti-aliasing on or off for every material (a scene-wide quality
+    /// setting, as a sweep sets it).
+    pub fn set_specular_aa(&mut self, aa: SpecularAa) {
+        self.materials.iter_mut().for_each(|m| m.set_specular_aa(aa));
     }
 
     /// Samples every map of every material with `filter` (a quality setting applied to a

@@ -15,7 +15,8 @@ use std::path::PathBuf;
 
 use lamina::metrics::median;
 use lamina::scene::{
-    Displacement, Filter, Light, MapKind, NormalFormat, Parallax, ParallaxMode, Scene, ShadowFilter, builtin,
+    Displacement, Filter, Light, MapKind, NormalFormat, Parallax, ParallaxMode, Scene, ShadowFilter, SpecularAa,
+    builtin,
 };
 use lamina::{DrawOptions, Error, Frame, RenderOptions, Renderer, RendererConfig, Shading};
 use serde::Serialize;
@@ -31,7 +32,7 @@ pub(crate) struct BenchArgs {
     /// anisotropic at the scene's anisotropy, 16 where it has none),
     /// anisotropy (1..16: every mipmapped map, anisotropic), mipmaps (on|off),
     /// normal-encoding (rgb8|rg8|rg16|oct16|oct24: every normal map converted; also measures
-    /// each format's angular error on the GPU path).
+    /// each format's angular error on the GPU path), specular-aa (off|toksvig: every material).
     /// Other knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
     /// (on|off), size (WxH), without (none|diffuse-map|specular-map|normal-map|specular|lights:
     /// the cost of each feature of the general path), uv (plain|transformed), shadow-size (texels),
@@ -226,6 +227,17 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
                 return Err(Error::invalid("sweep", "normal-encoding: the scene has no tangent-space normal map"));
             }
         }
+        "specular-aa" => {
+            let aa = SpecularAa::parse(v)?;
+            if !scene
+                .materials
+                .iter()
+                .any(|m| m.map(MapKind::Normal).is_some() || m.map(MapKind::ObjectNormal).is_some())
+            {
+                return Err(Error::invalid("sweep", "specular-aa: the scene has no normal map"));
+            }
+            scene.set_specular_aa(aa);
+        }
         "mipmaps" => {
             if !on_off(knob, v)? {
                 // Level 0 only, with the same filter within the level.
@@ -339,7 +351,7 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             return Err(Error::invalid(
                 "sweep",
                 format!(
-                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, mipmaps, normal-encoding, shading, sort, \
+                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, mipmaps, normal-encoding, specular-aa, shading, sort, \
                      instancing, cull, size, without, uv, shadow-size, shadow-filter (or none), \
                      shadow-reuse, parallax-mode, relief"
                 ),
@@ -353,18 +365,26 @@ fn measure(r: &mut Renderer, scene: &Scene, opts: &RenderOptions) -> lamina::Res
     r.render_offscreen(scene, opts)
 }
 
-/// Whether `v` is the knob's default: what renders when nobody turns the knob (the library's
-/// defaults: one sample, trilinear, no anisotropy, mipmaps, specialised shaders, every draw
-/// optimisation on).
-fn is_default(knob: &str, v: &str) -> bool {
+/// Whether `v` is the knob's default: what renders when nobody turns the knob. For the
+/// render knobs that is the library's defaults (one sample, trilinear, no anisotropy,
+/// mipmaps, rgb8 normal maps, no specular anti-aliasing, specialised shaders, every draw
+/// optimisation on); for the shadow and parallax knobs, the unchanged `scene`'s own setting
+/// (its first shadowed light's map size and filter, its first parallax material's mode).
+fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
+    let shadow = scene.lights.iter().find_map(|l| l.shadow().copied());
+    let parallax = scene.materials.iter().find_map(|m| m.parallax);
     match knob {
         "msaa" | "anisotropy" => v == "1",
         "filter" => v == "trilinear" || v == "mipmapped",
         "normal-encoding" => v == "rgb8",
+        "specular-aa" => v == "off",
         "mipmaps" | "sort" | "instancing" | "cull" | "shadow-reuse" => matches!(v, "on" | "true" | "1"),
         "shading" => v.starts_with("spec"),
         "without" => v == "none",
         "uv" => v == "plain",
+        "shadow-size" => shadow.is_some_and(|s| s.size.to_string() == v),
+        "shadow-filter" => shadow.is_some_and(|s| s.filter.name() == v),
+        "parallax-mode" => parallax.is_some_and(|p| p.mode.name() == v),
         _ => false,
     }
 }
@@ -478,7 +498,7 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
                 shadow_ms: median(&shadow[i]),
                 main_ms: median(&main[i]),
                 error: errors[i],
-                default: is_default(knob, v),
+                default: is_default(knob, v, scene),
                 angle: angles[i],
                 pareto: front.as_ref().map(|f| f[i]),
             }
@@ -730,10 +750,21 @@ mod tests {
     }
 
     #[test]
-    fn defaults_are_the_library_s() {
-        for (knob, v) in [("msaa", "1"), ("filter", "trilinear"), ("anisotropy", "1"), ("mipmaps", "on")] {
-            assert!(super::is_default(knob, v), "{knob}={v}");
+    fn defaults_are_the_library_s_or_the_scene_s() {
+        let scene = lamina::scene::builtin::build("shadow-directional").unwrap();
+        let knobs =
+            [("msaa", "1"), ("filter", "trilinear"), ("anisotropy", "1"), ("mipmaps", "on"), ("specular-aa", "off")];
+        for (knob, v) in knobs {
+            assert!(super::is_default(knob, v, &scene), "{knob}={v}");
         }
-        assert!(!super::is_default("msaa", "4") && !super::is_default("filter", "nearest"));
+        assert!(!super::is_default("msaa", "4", &scene) && !super::is_default("filter", "nearest", &scene));
+        let s = scene.lights.iter().find_map(|l| l.shadow().copied()).unwrap();
+        assert!(super::is_default("shadow-size", &s.size.to_string(), &scene));
+        assert!(!super::is_default("shadow-size", &(s.size * 2).to_string(), &scene));
+        assert!(super::is_default("shadow-filter", s.filter.name(), &scene));
+        let parallax = lamina::scene::builtin::build("parallax").unwrap();
+        let mode = parallax.materials.iter().find_map(|m| m.parallax).unwrap().mode;
+        assert!(super::is_default("parallax-mode", mode.name(), &parallax));
+        assert!(!super::is_default("parallax-mode", "none", &parallax));
     }
 }

@@ -12,7 +12,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use lamina::scene::obj::{MissingTextures, ObjOptions};
 use lamina::scene::projector::ProjectorKind;
-use lamina::scene::{Light, Scene, Shadow, ShadowFilter, builtin, file};
+use lamina::scene::{Light, Scene, Shadow, ShadowFilter, SpecularAa, builtin, file};
 use lamina::{Error, RenderOptions, Renderer, RendererConfig, Shading};
 
 #[derive(Parser)]
@@ -53,6 +53,10 @@ pub(crate) struct SceneArgs {
     /// Shadow filter for every shadow-casting light: hardware, pcf3, pcf5, pcf7 or poisson.
     #[arg(long)]
     shadow_filter: Option<String>,
+    /// Specular anti-aliasing for every material with a normal map: off or toksvig (the
+    /// spread of the normals a mipmapped texel averages widens the highlight).
+    #[arg(long)]
+    specular_aa: Option<String>,
 }
 
 impl SceneArgs {
@@ -79,6 +83,9 @@ impl SceneArgs {
             None => builtin::build(&self.builtin)?,
         };
         self.override_shadows(&mut scene)?;
+        if let Some(aa) = &self.specular_aa {
+            scene.set_specular_aa(SpecularAa::parse(aa)?);
+        }
         Ok(scene)
     }
 

@@ -7,7 +7,7 @@
 //!
 //! Besides the default `showcase`, which combines most maps, there is one *teaching scene*
 //! per technique — `lecture` (the lecture's bump-shader set-up), `diffuse`, `ambient`, `emission`, `specular`, `gloss`, `normal-tangent`,
-//! `normal-object`, `bump`, `alpha-mask`, `alpha-blend`, `lightmap`, `envmap-reflect`,
+//! `normal-object`, `bump`, `specular-aa`, `alpha-mask`, `alpha-blend`, `lightmap`, `envmap-reflect`,
 //! `envmap-refract`, the four `uv-*` projector scenes, `wrap-modes`, the five `shadow-*`
 //! scenes (directional, spot, point, alpha-tested casters, cascades), `parallax` (the four
 //! modes on one wall) and `displacement` (normal map vs parallax occlusion vs displacement) — each with a
@@ -40,7 +40,7 @@ mod uv;
 use alpha::{alpha_blend, alpha_mask};
 use lighting::{ambient, envmap_reflect, envmap_refract, lightmap};
 use maps::{diffuse, emission, gloss, specular};
-use normals::{bump, lecture, normal_object, normal_tangent};
+use normals::{bump, lecture, normal_object, normal_tangent, specular_aa};
 use shadows::{displacement, parallax, shadow_alpha, shadow_cascades, shadow_directional, shadow_point, shadow_spot};
 use showcase::showcase;
 use uv::{uv_box, uv_cylindrical, uv_planar, uv_spherical, wrap_modes};
@@ -157,6 +157,14 @@ static BUILTINS: &[Builtin] = &[
         "a height map of raised letters, TexelDifferences (left, tangent frame) vs SurfaceGradient \
          (right, screen derivatives): both show raised letters lit from the upper left",
         bump,
+        0.01,
+    ),
+    Builtin::new(
+        "specular-aa",
+        "peened metal to the horizon under two low suns ahead, Toksvig specular anti-aliasing off (left) \
+         and on (right): near, both glitter bump by bump; far, the left's streak narrows into a bright \
+         mirror-like line, the right's keeps the glitter's width as a dimmer glow",
+        specular_aa,
         0.01,
     ),
     Builtin::new(
@@ -369,8 +377,10 @@ mod tests {
         let mut cut = Vec::new();
         // many-objects puts a third of its objects behind the camera on purpose (culling);
         // shadow-cascades' colonnade runs past the camera and beyond the frame (its shadows
-        // come from casters the camera does not see).
-        for scene in all_scenes().into_iter().filter(|s| s.name != "many-objects" && s.name != "shadow-cascades") {
+        // come from casters the camera does not see); specular-aa's floor runs to the horizon
+        // and past both sides of the frame.
+        let framed = |s: &Scene| !["many-objects", "shadow-cascades", "specular-aa"].contains(&s.name.as_str());
+        for scene in all_scenes().into_iter().filter(framed) {
             let view = scene.camera.view();
             let clip = scene.camera.projection(4.0 / 3.0) * view;
             for (i, o) in scene.objects.iter().enumerate() {

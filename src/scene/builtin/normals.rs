@@ -1,12 +1,15 @@
 //! Teaching scenes for surface relief without geometry: `lecture` (the set-up of the
 //! lecture's tangent-space bump shader), `normal-tangent` (a tangent-space normal map),
-//! `normal-object` (an object-space map beside the tangent-space map of the same height) and
-//! `bump` (a height map through both bump modes).
+//! `normal-object` (an object-space map beside the tangent-space map of the same height),
+//! `bump` (a height map through both bump modes) and `specular-aa` (a normal map seen from
+//! near to far, without and with Toksvig's specular anti-aliasing).
 
 use glam::{Vec2, Vec3};
 
 use super::helpers::{add_material, add_object, base_scene, camera, sun, tex, tilt, translate};
-use crate::scene::{BumpMode, MapKind, Material, Scene, TextureMap, UvTransform, procedural, shapes};
+use crate::scene::{
+    BumpMode, MapKind, Material, Scene, SpecularAa, SpecularModel, TextureMap, UvTransform, procedural, shapes,
+};
 
 /// The lecture's own set-up for its tangent-space bump shader (Surface Mapping One): one
 /// directional light, a diffuse map and a tangent-space normal map, Phong. A brick wall,
@@ -148,6 +151,46 @@ pub(super) fn bump() -> crate::Result<Scene> {
         };
         add_object(&mut scene, quad, flat, translate(x, 0.9, 0.0));
         add_object(&mut scene, sphere, round, translate(x, -1.3, 0.0));
+    }
+    Ok(scene)
+}
+
+/// Peened metal to the horizon under two low suns ahead: each highlight runs from near (every
+/// bump a glint) to far, where a pixel covers many bumps and the mipmapped normal map averages
+/// them flat. The left half shades the averaged normal as it is (the streak narrows into a
+/// bright, mirror-like line); the right half has Toksvig's specular anti-aliasing, which keeps
+/// the far highlight as wide and dim as the bumps' spread says — the glow a supersampled
+/// render gives (`lamina reference --mode truth`).
+pub(super) fn specular_aa() -> crate::Result<Scene> {
+    const SIZE: u32 = 256;
+    let mut scene = base_scene("specular-aa", camera(Vec3::new(0.0, 1.1, 6.0), Vec3::new(0.0, 0.2, -8.0)));
+    // Two suns ahead, 14° above the horizon and 17° either side of the view: the floor mirrors
+    // each in a streak running out to the horizon, one on each half.
+    for x in [-0.3, 0.3] {
+        scene.lights.push(sun(Vec3::new(x, -0.25, 1.0), Vec3::new(1.0, 0.93, 0.82) * 0.6));
+    }
+    scene.ambient_light = Vec3::splat(0.05);
+    let height = procedural::peened_height(SIZE, SIZE);
+    let normal = tex(procedural::normal_map_from_height("peened normal", &height, SIZE, SIZE, 3.0)?);
+    let metal = |name: &str, aa: SpecularAa| {
+        let mut m = Material {
+            diffuse_color: Vec3::new(0.06, 0.065, 0.07),
+            specular_color: Vec3::splat(0.9),
+            shininess: 256.0,
+            specular_model: SpecularModel::BlinnPhong,
+            ..Material::named(name)
+        };
+        m.set_specular_aa(aa);
+        m.set_map(MapKind::Normal, Some(TextureMap::new(normal.clone())));
+        m
+    };
+    // Two halves of one floor, 36 × 64 units each (to the frame's edges), the bump tile every 0.25 units.
+    let (w, d) = (36.0, 64.0);
+    for (aa, x) in [(SpecularAa::Off, -w / 2.0), (SpecularAa::Toksvig, w / 2.0)] {
+        let m = add_material(&mut scene, metal(&format!("peened metal, specular AA {}", aa.name()), aa));
+        let floor =
+            shapes::quad(&format!("floor ({})", aa.name()), w, d, Vec2::new(w / 2.0, d / 2.0) * 2.0).with_tangents()?;
+        add_object(&mut scene, floor, m, translate(x, 0.0, 6.0 - d / 2.0) * tilt(0.0, -90.0));
     }
     Ok(scene)
 }

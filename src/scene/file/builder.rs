@@ -24,7 +24,7 @@ use crate::scene::warnings::Warnings;
 use crate::scene::{
     AlphaMode, BumpMode, Camera, ColorSpace, Displacement, EnvironmentMode, Filter, Light, MAX_LIGHTS, MapKind,
     Material, Mesh, NormalEncoding, NormalFormat, Object, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter,
-    SpecularModel, Texture, TextureMap, UvTransform, Wrap, shapes,
+    SpecularAa, SpecularModel, Texture, TextureMap, UvTransform, Wrap, shapes,
 };
 
 /// An OBJ file loaded for the scene, and where its materials start in the scene's list.
@@ -327,6 +327,10 @@ impl Builder<'_> {
             // The loader's conversion: the map as loaded, stored in the format asked for.
             let f = NormalFormat::parse(format.get_ref()).map_err(|e| self.at(format.span(), e.to_string()))?;
             m.set_normal_format(f).map_err(|e| self.at(format.span(), e.to_string()))?;
+        }
+        if let Some(aa) = &d.specular_aa {
+            let aa = SpecularAa::parse(aa.get_ref()).map_err(|e| self.at(aa.span(), e.to_string()))?;
+            m.set_specular_aa(aa);
         }
         m.validate().map_err(|e| self.at(spanned.span(), e))?;
         Ok(m)

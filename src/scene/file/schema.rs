@@ -211,6 +211,7 @@ pub(super) struct MaterialDef {
     pub(super) normal_two_channel: Option<bool>,
     pub(super) normal_encoding: Option<EncodingDef>,
     pub(super) normal_format: Option<Spanned<String>>,
+    pub(super) specular_aa: Option<Spanned<String>>,
     pub(super) bump_mode: Option<BumpDef>,
     pub(super) bump_scale: Option<f32>,
     pub(super) environment: Option<EnvModeDef>,

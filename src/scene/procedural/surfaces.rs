@@ -1,7 +1,7 @@
 //! Tileable surface patterns, each a set of maps that line up because they share one
 //! layout function: running-bond bricks (height, colour, specular), staggered dimples
-//! (height, colour, gloss), glazed tiles in grout (colour, specular, height), and a planet
-//! colour map for the uv sphere.
+//! (height, colour, gloss), glazed tiles in grout (colour, specular, height), peened metal
+//! (height), and a planet colour map for the uv sphere.
 
 use glam::Vec3;
 
@@ -233,6 +233,17 @@ pub fn tile_height(width: u32, height: u32) -> Vec<f32> {
         let face = 0.9 + 0.05 * hash01(tile.id, 0, 63);
         let grout = 0.04 * value_noise(s, t, 64, 64);
         (grout + (face - grout) * bevel).clamp(0.0, 1.0)
+    })
+}
+
+// ─── Peened metal ───────────────────────────────────────────────────────────────────────
+
+/// A tileable field of smooth random bumps in [0, 1] (value noise, periods 8, 16 and 32 over
+/// the tile): a peened metal whose normals spread continuously over the whole surface, with
+/// no flat patches — the kind of normal distribution Toksvig's single widened lobe describes.
+pub fn peened_height(width: u32, height: u32) -> Vec<f32> {
+    map_texels(width, height, |s, t| {
+        0.5 * value_noise(s, t, 8, 71) + 0.3 * value_noise(s, t, 16, 72) + 0.2 * value_noise(s, t, 32, 73)
     })
 }
 
