@@ -5,7 +5,7 @@
 mod common;
 
 use lamina::reference::{Mode, render_mode};
-use lamina::scene::{Filter, builtin};
+use lamina::scene::{Filter, ShadowFilter, builtin};
 
 #[test]
 fn the_gpu_matches_the_match_reference_on_mipmapped_scenes() {
@@ -61,4 +61,51 @@ fn every_texture_filter_matches_its_f64_twin() {
             assert!(c.psnr_db < 45.0, "two filters render alike: {c:?}");
         }
     }
+}
+
+/// `scene` with every shadow map at `size` texels and filtered with `filter` (if given).
+fn with_shadows(mut scene: lamina::scene::Scene, size: u32, filter: Option<ShadowFilter>) -> lamina::scene::Scene {
+    for light in &mut scene.lights {
+        if let Some(mut s) = light.shadow().copied() {
+            s.size = size;
+            s.filter = filter.unwrap_or(s.filter);
+            *light = light.with_shadow(Some(s));
+        }
+    }
+    scene
+}
+
+#[test]
+fn the_gpu_s_shadow_maps_match_their_f64_twin() {
+    // `match` renders the same fitted maps by ray casting and filters them as shadow.glsl
+    // does, so what is left is precision: 192×144 with 512² maps measures 48.7 (cascades) to
+    // 56.4 dB (spot), and 45.4 dB for the fence, whose alpha-tested shadow pass reads the
+    // mip level of its footprint in the map where `match` reads level 0.
+    let Some(mut r) = common::renderer_sharing_cache("reference_match_shadows", "reference_match") else { return };
+    let (w, h) = (192, 144);
+    let compare = |r: &mut lamina::Renderer, gpu_scene: &lamina::scene::Scene, ref_scene: &lamina::scene::Scene| {
+        let gpu = common::render_checked(r, gpu_scene, w, h);
+        let matched = render_mode(ref_scene, w, h, Mode::Match, 1).unwrap();
+        lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, w, h).unwrap()
+    };
+    let filters =
+        [ShadowFilter::Hardware, ShadowFilter::Pcf3, ShadowFilter::Pcf5, ShadowFilter::Pcf7, ShadowFilter::Poisson];
+    for filter in filters {
+        let scene = with_shadows(builtin::build("shadow-directional").unwrap(), 512, Some(filter));
+        let c = compare(&mut r, &scene, &scene);
+        assert!(c.psnr_db >= 50.0 && c.flip_mean <= 0.012, "shadow-directional {filter:?}: {c:?}");
+    }
+    for (name, min_psnr) in
+        [("shadow-spot", 53.0), ("shadow-point", 49.0), ("shadow-cascades", 46.0), ("shadow-alpha", 43.0)]
+    {
+        let scene = with_shadows(builtin::build(name).unwrap(), 512, None);
+        let c = compare(&mut r, &scene, &scene);
+        assert!(c.psnr_db >= min_psnr && c.flip_mean <= 0.02, "{name}: {c:?}");
+    }
+    // The test sees the filter: the GPU's one-lookup shadow against `match`'s 7×7 PCF.
+    let base = builtin::build("shadow-directional").unwrap();
+    let hardware = with_shadows(base.clone(), 512, Some(ShadowFilter::Hardware));
+    let pcf7 = with_shadows(base, 512, Some(ShadowFilter::Pcf7));
+    let c = compare(&mut r, &hardware, &pcf7);
+    assert!(c.psnr_db < 46.0, "two filters match alike: {c:?}");
 }

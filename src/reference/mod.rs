@@ -15,6 +15,7 @@
 pub(crate) mod bvh;
 pub mod mips;
 pub mod parallax;
+mod shadow_maps;
 
 use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
 
@@ -442,11 +443,14 @@ pub fn unsupported(scene: &Scene) -> Option<String> {
 type Relief<'a> = (Box<dyn Fn(DVec2) -> f64 + 'a>, [DVec3; 3], f64);
 
 /// What `Mode::Match` adds to a primary ray: the rays through the centres of its quad's
-/// top-left pixel and of that pixel's neighbours right and below, and the mip chains.
+/// top-left pixel and of that pixel's neighbours right and below, the mip chains, the
+/// shadow maps and the pixel's centre (the Poisson kernel's per-pixel rotation).
 #[derive(Clone, Copy)]
 struct QuadRays<'a> {
     rays: [DVec3; 3],
     mips: Option<&'a mips::Mips>,
+    shadows: Option<&'a shadow_maps::ShadowMaps>,
+    frag: DVec2,
 }
 
 /// The footprint on `tri`'s plane of the quad's three rays from `origin` (`None` where a ray
@@ -542,6 +546,13 @@ fn shade_hit(
         let light = &scene.lights[i];
         if !tri.receives || light.shadow().is_none() {
             return 1.0;
+        }
+        if let Some((maps, frag)) = quad.and_then(|q| Some((q.shadows?, q.frag))) {
+            // `match`: the GPU's shadow map, with the triangle's own plane facing the
+            // interpolated normal's side (main.frag's n_geom).
+            let ng = (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]).normalize_or_zero();
+            let ng = if ng.dot(mix3(&tri.n)) < 0.0 { -ng } else { ng };
+            return maps.visibility(i, p.position, ng, frag);
         }
         // Leave the surface on the light's side of its plane, a relative 1e-9 off it.
         let ng = (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]).normalize();
@@ -691,6 +702,8 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
     let tan_half = (cam.fov_y as f64 / 2.0).tan();
     let grid = if mode == Mode::Match { 1 } else { (spp.max(1) as f64).sqrt().floor().max(1.0) as u32 };
     let mips = (mode == Mode::Match).then(|| mips::Mips::of(scene));
+    let shadow_maps = (mode == Mode::Match && crate::render::shadow::any(scene))
+        .then(|| shadow_maps::ShadowMaps::new(scene, &tris, &bvh, aspect));
     // Truth needs a footprint only for the surface-gradient bump (the exact derivatives).
     let derivatives = scene.materials.iter().any(|m| m.map(MapKind::Bump).is_some());
     let origin = cam.eye;
@@ -705,7 +718,12 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
     let pixel = |x: u32, y: u32| {
         let quad = mips.as_ref().map(|mips| {
             let (x0, y0) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
-            QuadRays { rays: [ray(x0, y0), ray(x0 + 1.0, y0), ray(x0, y0 + 1.0)], mips: Some(mips) }
+            QuadRays {
+                rays: [ray(x0, y0), ray(x0 + 1.0, y0), ray(x0, y0 + 1.0)],
+                mips: Some(mips),
+                shadows: shadow_maps.as_ref(),
+                frag: DVec2::new(x as f64 + 0.5, y as f64 + 0.5),
+            }
         });
         let mut sum = DVec3::ZERO;
         for s in 0..grid * grid {
@@ -713,8 +731,12 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
             let sy = y as f64 + (f64::from(s / grid) + 0.5) / grid as f64;
             let dir = ray(sx, sy);
             const STEP: f64 = 1.0 / 64.0;
-            let micro = (quad.is_none() && derivatives)
-                .then(|| QuadRays { rays: [dir, ray(sx + STEP, sy), ray(sx, sy + STEP)], mips: None });
+            let micro = (quad.is_none() && derivatives).then(|| QuadRays {
+                rays: [dir, ray(sx + STEP, sy), ray(sx, sy + STEP)],
+                mips: None,
+                shadows: None,
+                frag: DVec2::new(sx, sy),
+            });
             let quad = quad.as_ref().or(micro.as_ref());
             sum += trace(scene, &tris, &bvh, origin, dir, cam.near as f64, quad).unwrap_or_else(|| sky(scene, dir));
         }

@@ -82,7 +82,7 @@ pub fn frustum_planes(view_proj: &Mat4) -> [Vec4; 5] {
     [r(3) + r(0), r(3) - r(0), r(3) + r(1), r(3) - r(1), r(3) - r(2)].map(normalize)
 }
 
-fn visible(planes: &[Vec4; 5], center: Vec3, radius: f32) -> bool {
+pub(crate) fn visible(planes: &[Vec4; 5], center: Vec3, radius: f32) -> bool {
     planes.iter().all(|p| p.truncate().dot(center) + p.w >= -radius)
 }
 
