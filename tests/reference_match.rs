@@ -21,6 +21,8 @@ fn the_gpu_matches_the_match_reference_on_mipmapped_scenes() {
         ("lecture", 50.0),
         ("showcase", 40.0),
         ("bump", 38.0),
+        // The GPU's parallax modes in f64 (the four on one wall): 52.9 dB measured.
+        ("parallax", 50.0),
     ] {
         let scene = builtin::build(name).unwrap();
         let gpu = common::render_checked(&mut r, &scene, w, h);

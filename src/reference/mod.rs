@@ -518,41 +518,67 @@ fn shade_hit(
     // moves every uv-set-0 lookup; its depth is kept for self-shadowing.
     let front = normal.dot(dir) < 0.0;
     let mut relief: Option<Relief<'_>> = None;
+    // `match` follows the GPU's parallax mode and its soft self-shadow, reading the height
+    // through the entry uv's footprint (textureGrad); `truth` takes the exact hit and the
+    // exact (hard) self-shadow.
+    let matched = p.footprint.as_ref().and_then(|(f, mips)| Some((*f, (*mips)?)));
+    let parallax_mode = m.parallax().copied();
     if let (Some(px), Some(height_map), true) = (m.parallax(), m.map(MapKind::Bump), front) {
         let scale = f64::from(px.scale);
         let (h0, h1) = if height_map.depth { (1.0, -1.0) } else { (0.0, 1.0) };
         let t = height_map.transform;
+        let grads = matched.map(|(f, mips)| (f.uv0.map(|d| d * t.scale.as_dvec2()), mips));
         let depth = move |uv: DVec2| {
             let uv = uv * t.scale.as_dvec2() + t.offset.as_dvec2();
-            scale * (1.0 - (h0 + h1 * sample_map(height_map, uv).x))
+            let texel = match grads {
+                Some((d, mips)) if height_map.filter.uses_mips() => mips.sample(height_map, uv, d),
+                _ => sample_map(height_map, uv),
+            };
+            scale * (1.0 - (h0 + h1 * texel.x))
         };
         let n = normal.normalize();
         let tt = tangent.truncate().normalize();
         let b = tangent.w * n.cross(tt);
         let to_ts = move |w: DVec3| DVec3::new(w.dot(tt), w.dot(b), w.dot(n));
-        let (uv, d) = parallax::hit(&depth, p.uv0, to_ts(-dir), scale);
+        let (uv, d) = if matched.is_some() {
+            parallax::gpu_hit(&depth, p.uv0, to_ts(-dir), px)
+        } else {
+            parallax::hit(&depth, p.uv0, to_ts(-dir), scale)
+        };
         p.uv0 = uv;
+        // The maps then read the displaced uv with its implicit derivatives, as the GPU takes
+        // them: the quad's differences of the displaced uv at its top-left pixel and the
+        // neighbours right and below (each displaced along its own view ray).
+        if let (Some((mut f, mips)), Some(q)) = (matched, quad) {
+            let at = |k: usize| parallax::gpu_hit(&depth, f.uv0_at[k], to_ts(-q.rays[k]), px).0;
+            let (c, r, b) = (at(0), at(1), at(2));
+            f.uv0 = [r - c, b - c];
+            p.footprint = Some((f, Some(mips)));
+        }
         if px.self_shadow {
             relief = Some((Box::new(depth), [tt, b, n], d));
         }
     }
     let visibility = |i: usize, l: DVec3| {
-        if let Some((depth, [t, b, n], d)) = &relief {
+        let mut v = 1.0;
+        if let (Some((depth, [t, b, n], d)), Some(px)) = (&relief, &parallax_mode) {
             let l_ts = DVec3::new(l.dot(*t), l.dot(*b), l.dot(*n));
-            if parallax::shadowed(depth.as_ref(), p.uv0, *d, l_ts) {
+            if matched.is_some() {
+                v = parallax::gpu_self_shadow(depth.as_ref(), p.uv0, *d, l_ts, px);
+            } else if parallax::shadowed(depth.as_ref(), p.uv0, *d, l_ts) {
                 return 0.0;
             }
         }
         let light = &scene.lights[i];
         if !tri.receives || light.shadow().is_none() {
-            return 1.0;
+            return v;
         }
         if let Some((maps, frag)) = quad.and_then(|q| Some((q.shadows?, q.frag))) {
             // `match`: the GPU's shadow map, with the triangle's own plane facing the
             // interpolated normal's side (main.frag's n_geom).
             let ng = (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]).normalize_or_zero();
             let ng = if ng.dot(mix3(&tri.n)) < 0.0 { -ng } else { ng };
-            return maps.visibility(i, p.position, ng, frag);
+            return v * maps.visibility(i, p.position, ng, frag);
         }
         // Leave the surface on the light's side of its plane, a relative 1e-9 off it.
         let ng = (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]).normalize();
@@ -563,7 +589,7 @@ fn shade_hit(
             Light::Directional { .. } => f64::INFINITY,
             Light::Point { position, .. } | Light::Spot { position, .. } => position.distance(from),
         };
-        if occluded(scene, tris, bvh, from, l, reach, scale * 1e-9) { 0.0 } else { 1.0 }
+        if occluded(scene, tris, bvh, from, l, reach, scale * 1e-9) { 0.0 } else { v }
     };
     shade(scene, m, &p, &visibility)
 }

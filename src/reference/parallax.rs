@@ -6,9 +6,81 @@
 //! tangent-space direction `v` to the eye is at depth `d` at `uv0 + d · (−v.x, v.y) / v.z`;
 //! the hit is the first `d` with `d ≥ D(uv(d))`, found by a fine march (a step of 1/4096 of the
 //! depth range, far finer than a texel along the ray for any view above 1°) and 60 bisection
-//! steps of the bracket — exact to f64 for the sampled (bilinear) surface.
+//! steps of the bracket — exact to f64 for the sampled (bilinear) surface. That is `truth`'s.
+//!
+//! `match` evaluates the GPU's own modes instead ([`gpu_hit`], [`gpu_self_shadow`]:
+//! `parallax.glsl` line by line — offset limiting, the layered march with its view-dependent
+//! layer count, secant or bisection refinement, the soft self-shadow), with the height read
+//! through the entry uv's footprint as the shader's `textureGrad` reads it.
 
 use glam::{DVec2, DVec3};
+
+use crate::scene::{Parallax, ParallaxMode};
+
+/// The GPU's hit (`parallax_hit`) for mode `px.mode`: the uv and the depth.
+pub fn gpu_hit(depth: &dyn Fn(DVec2) -> f64, uv0: DVec2, v: DVec3, px: &Parallax) -> (DVec2, f64) {
+    let scale = f64::from(px.scale);
+    let vz = v.z.max(0.02);
+    if px.mode == ParallaxMode::Offset {
+        let d = depth(uv0);
+        return (uv0 + d * DVec2::new(-v.x, v.y), d);
+    }
+    let p = DVec2::new(-v.x, v.y) / vz;
+    let (min_layers, max_layers) = (f64::from(px.min_layers), f64::from(px.max_layers));
+    let layers = max_layers + (min_layers - max_layers) * vz;
+    let step = scale / layers;
+    let (mut d0, mut d1) = (0.0, 0.0);
+    let mut f0 = -depth(uv0);
+    let mut f1 = f0;
+    for _ in 0..256 {
+        if f1 >= 0.0 {
+            break;
+        }
+        d0 = d1;
+        f0 = f1;
+        d1 = (d1 + step).min(scale);
+        f1 = d1 - depth(uv0 + d1 * p);
+        if d1 >= scale {
+            break;
+        }
+    }
+    let mut d = d1;
+    if f0 < 0.0 && f1 >= 0.0 && px.mode != ParallaxMode::Steep {
+        let occlusion = px.mode == ParallaxMode::Occlusion;
+        for _ in 0..px.refine {
+            let t = if occlusion { f0 / (f0 - f1) } else { 0.5 };
+            let dm = d0 + (d1 - d0) * t;
+            let fm = dm - depth(uv0 + dm * p);
+            if fm < 0.0 {
+                (d0, f0) = (dm, fm);
+            } else {
+                (d1, f1) = (dm, fm);
+            }
+        }
+        d = if occlusion { d0 + (d1 - d0) * (f0 / (f0 - f1).min(-1e-12)) } else { 0.5 * (d0 + d1) };
+    }
+    (uv0 + d * p, d)
+}
+
+/// The GPU's soft self-shadow (`parallax_self_shadow`): the light reaching the hit at `uv`,
+/// depth `d`, along tangent-space `l`, in [0, 1].
+pub fn gpu_self_shadow(depth: &dyn Fn(DVec2) -> f64, uv: DVec2, d: f64, l: DVec3, px: &Parallax) -> f64 {
+    if l.z <= 0.0 || d <= 0.0 {
+        return 1.0;
+    }
+    let q = DVec2::new(l.x, -l.y) / l.z.max(0.02);
+    let (min_layers, max_layers) = (f64::from(px.min_layers), f64::from(px.max_layers));
+    // int(mix(params.z, params.y, l.z)): truncated, as GLSL's int() does.
+    let n = (max_layers + (min_layers - max_layers) * l.z) as i32;
+    let scale = f64::from(px.scale);
+    let mut occlusion: f64 = 0.0;
+    for k in 1..=n {
+        let s = d * f64::from(k) / f64::from(n);
+        let above = (d - s) - depth(uv + s * q);
+        occlusion = occlusion.max(above / scale * (1.0 - f64::from(k) / f64::from(n)));
+    }
+    1.0 - (4.0 * occlusion).clamp(0.0, 1.0)
+}
 
 /// The hit of the ray entering at `uv0` along tangent-space `v` (unit, toward the eye):
 /// the uv there and its depth. `depth(uv)` is `D`, at most `scale`.

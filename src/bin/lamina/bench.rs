@@ -368,11 +368,10 @@ fn measure(r: &mut Renderer, scene: &Scene, opts: &RenderOptions) -> lamina::Res
 /// Whether `v` is the knob's default: what renders when nobody turns the knob. For the
 /// render knobs that is the library's defaults (one sample, trilinear, no anisotropy,
 /// mipmaps, rgb8 normal maps, no specular anti-aliasing, specialised shaders, every draw
-/// optimisation on); for the shadow and parallax knobs, the unchanged `scene`'s own setting
-/// (its first shadowed light's map size and filter, its first parallax material's mode).
+/// optimisation on, parallax occlusion); for the shadow knobs, the unchanged `scene`'s own
+/// setting (its first shadowed light's map size and filter).
 fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
     let shadow = scene.lights.iter().find_map(|l| l.shadow().copied());
-    let parallax = scene.materials.iter().find_map(|m| m.parallax);
     match knob {
         "msaa" | "anisotropy" => v == "1",
         "filter" => v == "trilinear" || v == "mipmapped",
@@ -384,7 +383,7 @@ fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
         "uv" => v == "plain",
         "shadow-size" => shadow.is_some_and(|s| s.size.to_string() == v),
         "shadow-filter" => shadow.is_some_and(|s| s.filter.name() == v),
-        "parallax-mode" => parallax.is_some_and(|p| p.mode.name() == v),
+        "parallax-mode" => v == Parallax::default().mode.name(),
         _ => false,
     }
 }
@@ -763,8 +762,7 @@ mod tests {
         assert!(!super::is_default("shadow-size", &(s.size * 2).to_string(), &scene));
         assert!(super::is_default("shadow-filter", s.filter.name(), &scene));
         let parallax = lamina::scene::builtin::build("parallax").unwrap();
-        let mode = parallax.materials.iter().find_map(|m| m.parallax).unwrap().mode;
-        assert!(super::is_default("parallax-mode", mode.name(), &parallax));
-        assert!(!super::is_default("parallax-mode", "none", &parallax));
+        assert!(super::is_default("parallax-mode", "occlusion", &parallax));
+        assert!(!super::is_default("parallax-mode", "offset", &parallax));
     }
 }
