@@ -54,8 +54,9 @@ pub fn normal_encoding_error(r: &mut Renderer, format: NormalFormat) -> Result<E
     let normals = test_normals((TEXELS * TEXELS) as usize);
     let texture = Arc::new(format.encode("encoding test", TEXELS, TEXELS, &normals)?);
     let mut m = Material { ambient_color: Vec3::ZERO, specular_color: Vec3::ZERO, ..Material::named("normals") };
-    m.set_map(MapKind::Normal, Some(TextureMap::new(texture).filter(Filter::Nearest).wrap(Wrap::ClampToEdge)));
+    // The encoding first: the map is prepared for specular anti-aliasing in it.
     m.normal_encoding = format.encoding();
+    m.set_map(MapKind::Normal, Some(TextureMap::new(texture).filter(Filter::Nearest).wrap(Wrap::ClampToEdge)));
     // The quad fills 80 % of the view's height, 2 units wide, 3 units away.
     let (side, distance) = (2.0f32, 3.0f32);
     let fov_y = 2.0 * (side / 2.0 / 0.8 / distance).atan();

@@ -55,6 +55,7 @@ fn up_close_toksvig_changes_nothing() {
     m.set_map(MapKind::Normal, Some(TextureMap::new(std::sync::Arc::new(normal))));
     let mut off = Scene::new("near", Camera::looking_at(Vec3::new(0.0, 0.0, 2.2), Vec3::ZERO));
     off.materials.push(m);
+    off.set_specular_aa(SpecularAa::Off);
     let quad = shapes::quad("quad", 2.6, 2.0, Vec2::ONE).with_tangents().unwrap();
     off.objects.push(Object::new(std::sync::Arc::new(quad), 0, Mat4::IDENTITY));
     off.lights.push(Light::Directional {
@@ -83,7 +84,11 @@ fn a_normal_map_set_behind_the_materials_back_is_an_error() {
     // The spread lives in the mip chain: a map swapped in by hand without it is refused.
     let mut scene = builtin::build("specular-aa").unwrap();
     let m = scene.materials.iter().position(|m| m.specular_aa == SpecularAa::Toksvig).unwrap();
-    let plain = builtin::build("normal-tangent").unwrap().materials[0].map(MapKind::Normal).unwrap().clone();
+    let source = builtin::build("normal-tangent").unwrap();
+    let mut plain = source.materials[0].map(MapKind::Normal).unwrap().clone();
+    let mut texture = (*plain.texture).clone();
+    texture.mips = lamina::scene::MipRule::Average;
+    plain.texture = std::sync::Arc::new(texture);
     scene.materials[m].maps[MapKind::Normal as usize] = Some(plain);
     let msg = scene.validate().unwrap_err().to_string();
     assert!(msg.contains("set_specular_aa") && msg.contains("normal"), "{msg}");

@@ -239,6 +239,9 @@ pub fn checker_cube(name: &str, color_space: ColorSpace) -> crate::Result<Textur
 pub(crate) struct TextureCache {
     textures: HashMap<(PathBuf, ColorSpace), Arc<Texture>>,
     cubes: HashMap<(Vec<PathBuf>, ColorSpace), Arc<Texture>>,
+    /// Normal maps prepared for specular anti-aliasing, one per file, so the materials that
+    /// share a file share one texture (and one upload).
+    normal_maps: HashMap<PathBuf, Arc<Texture>>,
 }
 
 impl TextureCache {
@@ -251,6 +254,18 @@ impl TextureCache {
         let texture = Arc::new(load_texture(path, color_space)?);
         self.textures.insert(key, texture.clone());
         Ok(texture)
+    }
+
+    /// The texture of a normal map (linear), prepared for specular anti-aliasing
+    /// ([`Texture::with_normal_spread`], xyz encoding), remembered.
+    pub(crate) fn normal_map(&mut self, path: &Path) -> crate::Result<Arc<Texture>> {
+        if let Some(t) = self.normal_maps.get(path) {
+            return Ok(t.clone());
+        }
+        let texture = self.texture(path, ColorSpace::Linear)?;
+        let prepared = Arc::new((*texture).clone().with_normal_spread(super::NormalEncoding::Xyz));
+        self.normal_maps.insert(path.to_path_buf(), prepared.clone());
+        Ok(prepared)
     }
 
     /// [`load_cube`] (six paths) or [`load_cube_cross`] (one path), remembered.

@@ -435,10 +435,13 @@ pub enum EnvironmentMode {
 /// of a smooth surface where the true pixel averages many small ones — a highlight that
 /// shimmers and is too bright and too narrow. The spread of the averaged normals is what is
 /// lost.
+///
+/// On by default: it costs a few arithmetic operations in the variants that have a normal map
+/// and a specular term (nothing elsewhere) and brings minified normal maps closer to the
+/// supersampled truth (`docs/ACCURACY.md`), while a map seen up close shades exactly as without.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum SpecularAa {
     /// Shade with the filtered normal as it is.
-    #[default]
     Off,
     /// Toksvig (2005): the averaged normal's length `|m|` gives the spread, `σ² = (1 − |m|)/|m|`,
     /// and the exponent becomes `α' = α / (1 + k·α·σ²)` (`k` = 1 for Blinn-Phong's `n·h`, 4 for
@@ -446,6 +449,7 @@ pub enum SpecularAa {
     /// `(1 + α')/(1 + α)` so the unnormalised lobe keeps its integral. The spread is made with
     /// the mip chain ([`super::MipRule::NormalSpread`]) from the unit level-0 normals and read
     /// from the map's alpha, so a map seen up close (level 0) shades exactly as without it.
+    #[default]
     Toksvig,
 }
 
@@ -533,7 +537,7 @@ impl Default for Material {
             maps: Default::default(),
             normal_green_down: false,
             normal_encoding: NormalEncoding::Xyz,
-            specular_aa: SpecularAa::Off,
+            specular_aa: SpecularAa::Toksvig,
             bump_mode: BumpMode::TexelDifferences,
             bump_scale: 1.0,
             environment: None,
@@ -584,8 +588,10 @@ impl Material {
         if !normal || self.specular_aa == SpecularAa::Off || map.texture.mips == rule {
             return map;
         }
-        let texture = Arc::new((*map.texture).clone().with_normal_spread(self.normal_map_encoding(kind)));
-        TextureMap { texture, ..map }
+        // In place where this map holds the only reference (a texture just loaded), else a copy.
+        let mut map = map;
+        Arc::make_mut(&mut map.texture).prepare_normal_spread(self.normal_map_encoding(kind));
+        map
     }
 
     /// Stores the tangent-space normal map in `format` (the loaders' conversion: each texel
@@ -706,10 +712,12 @@ impl Material {
             let normal = matches!(kind, MapKind::Normal | MapKind::ObjectNormal);
             if normal && self.specular_aa == SpecularAa::Toksvig && m.texture.mips != rule {
                 return bad(format!(
-                    "{} map `{}` is not prepared for specular anti-aliasing in its encoding; set it with \
-                     Material::set_specular_aa",
+                    "{} map `{}` is not prepared for specular anti-aliasing in the {:?} encoding (its mip \
+                     levels carry the normals' spread): set normal_encoding before the map, or call \
+                     Material::set_specular_aa after changing it",
                     kind.name(),
-                    m.texture.name
+                    m.texture.name,
+                    self.normal_map_encoding(kind)
                 ));
             }
         }

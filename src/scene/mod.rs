@@ -174,13 +174,18 @@ impl Texture {
     /// filtered lookup says how far the normals it averages spread. Already prepared, or a
     /// cube map (never a normal map): unchanged.
     pub fn with_normal_spread(mut self, encoding: NormalEncoding) -> Self {
+        self.prepare_normal_spread(encoding);
+        self
+    }
+
+    /// [`Texture::with_normal_spread`] in place.
+    pub fn prepare_normal_spread(&mut self, encoding: NormalEncoding) {
         if self.mips == MipRule::NormalSpread(encoding) || self.is_cube() {
-            return self;
+            return;
         }
         self.mips = MipRule::NormalSpread(encoding);
         self.rgba8.chunks_exact_mut(4).for_each(|t| t[3] = 255);
         self.rgba32f.chunks_exact_mut(4).for_each(|t| t[3] = 1.0);
-        self
     }
 
     /// The texel of layer 0 at integer coordinates (already wrapped into range by the caller,

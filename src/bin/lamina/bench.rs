@@ -367,7 +367,7 @@ fn measure(r: &mut Renderer, scene: &Scene, opts: &RenderOptions) -> lamina::Res
 
 /// Whether `v` is the knob's default: what renders when nobody turns the knob. For the
 /// render knobs that is the library's defaults (one sample, trilinear, no anisotropy,
-/// mipmaps, rgb8 normal maps, no specular anti-aliasing, specialised shaders, every draw
+/// mipmaps, rgb8 normal maps, Toksvig specular anti-aliasing, specialised shaders, every draw
 /// optimisation on, parallax occlusion); for the shadow knobs, the unchanged `scene`'s own
 /// setting (its first shadowed light's map size and filter).
 fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
@@ -376,7 +376,7 @@ fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
         "msaa" | "anisotropy" => v == "1",
         "filter" => v == "trilinear" || v == "mipmapped",
         "normal-encoding" => v == "rgb8",
-        "specular-aa" => v == "off",
+        "specular-aa" => v == "toksvig",
         "mipmaps" | "sort" | "instancing" | "cull" | "shadow-reuse" => matches!(v, "on" | "true" | "1"),
         "shading" => v.starts_with("spec"),
         "without" => v == "none",
@@ -751,8 +751,13 @@ mod tests {
     #[test]
     fn defaults_are_the_library_s_or_the_scene_s() {
         let scene = lamina::scene::builtin::build("shadow-directional").unwrap();
-        let knobs =
-            [("msaa", "1"), ("filter", "trilinear"), ("anisotropy", "1"), ("mipmaps", "on"), ("specular-aa", "off")];
+        let knobs = [
+            ("msaa", "1"),
+            ("filter", "trilinear"),
+            ("anisotropy", "1"),
+            ("mipmaps", "on"),
+            ("specular-aa", "toksvig"),
+        ];
         for (knob, v) in knobs {
             assert!(super::is_default(knob, v, &scene), "{knob}={v}");
         }

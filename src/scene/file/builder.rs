@@ -345,7 +345,12 @@ impl Builder<'_> {
             _ => ColorSpace::Linear,
         };
         let path = self.path(&d.file);
-        let texture = match self.cache.texture(&path, cs) {
+        let loaded = if matches!(kind, MapKind::Normal | MapKind::ObjectNormal) {
+            self.cache.normal_map(&path)
+        } else {
+            self.cache.texture(&path, cs)
+        };
+        let texture = match loaded {
             Ok(t) => t,
             Err(e) if self.opts.missing_textures == MissingTextures::Checker => {
                 let msg = format!("material `{material}`, {} map: {e}; using a checker", kind.name());

@@ -80,7 +80,7 @@
 //! normal_encoding = "xyz"            # "xy" (z rebuilt) or "octahedral"
 //! normal_format = "rgb8"             # store the loaded map as rgb8, rg8, rg16, oct16 or
 //!                                    #   oct24 (converted on load; sets normal_encoding)
-//! specular_aa = "off"                # "toksvig": the normal maps' spread widens the highlight
+//! specular_aa = "toksvig"            # the normal maps' spread widens the highlight; or "off"
 //! bump_mode = "texel"                # or "surface-gradient"
 //! bump_scale = 1.0
 //! environment = { reflect = 0.5 }    # or { refract = 0.8 }

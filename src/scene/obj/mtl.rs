@@ -482,7 +482,7 @@ impl MtlParser<'_> {
         if spec.kind.is_some() {
             self.warn(line_no, "`-type` only applies to `refl`; ignored")?;
         }
-        let texture = self.texture(line_no, keyword, &spec.file, cs)?;
+        let texture = self.texture(line_no, keyword, &spec.file, cs, kind == MapKind::Normal)?;
         if !kind.accepts(texture.color_space) {
             return Err(Parse::Msg(format!(
                 "`{}` is a float (EXR) image; a {} map must be PNG or JPEG",
@@ -524,10 +524,19 @@ impl MtlParser<'_> {
         if direct.exists() || !file.contains('\\') { direct } else { self.dir.join(file.replace('\\', "/")) }
     }
 
-    /// Loads a map's texture, or substitutes a checker when allowed.
-    fn texture(&mut self, line_no: usize, keyword: &str, file: &str, cs: ColorSpace) -> Result<Arc<Texture>, Parse> {
+    /// Loads a map's texture (a `normal` one prepared for specular anti-aliasing), or
+    /// substitutes a checker when allowed.
+    fn texture(
+        &mut self,
+        line_no: usize,
+        keyword: &str,
+        file: &str,
+        cs: ColorSpace,
+        normal: bool,
+    ) -> Result<Arc<Texture>, Parse> {
         let path = self.texture_path(file);
-        match self.cache.texture(&path, cs) {
+        let loaded = if normal { self.cache.normal_map(&path) } else { self.cache.texture(&path, cs) };
+        match loaded {
             Ok(t) => Ok(t),
             Err(e) if self.opts.missing_textures == MissingTextures::Checker => {
                 self.warn(line_no, format!("`{keyword}` `{file}`: {e}; using a checker"))?;

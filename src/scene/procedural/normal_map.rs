@@ -9,7 +9,7 @@ use glam::Vec3;
 
 use super::common::{check_height_field, unorm8};
 use crate::Error;
-use crate::scene::{ColorSpace, Texture};
+use crate::scene::{ColorSpace, NormalEncoding, Texture};
 
 /// A grayscale view of a height field (`h` in [0, 1], clamped), linear — for inspection
 /// and for renderers that want the height itself (parallax).
@@ -34,7 +34,8 @@ pub fn normal_map_from_height(name: &str, h: &[f32], width: u32, height: u32, st
         return Err(Error::invalid("normal map", msg));
     }
     let rgba = tangent_normals(h, width, height, strength).into_iter().flat_map(encode_normal).collect();
-    Texture::new(name, width, height, rgba, ColorSpace::Linear)
+    // Prepared for specular anti-aliasing (on by default), so the materials sharing it share it.
+    Ok(Texture::new(name, width, height, rgba, ColorSpace::Linear)?.with_normal_spread(NormalEncoding::Xyz))
 }
 
 /// The unit tangent-space normals of a (checked) height field, row-major: central
@@ -96,7 +97,7 @@ pub fn sphere_object_normal_map(
         let [t, b, n] = sphere_frame((x as f32 + 0.5) / width as f32, (y as f32 + 0.5) / height as f32);
         rgba.extend(encode_normal((ts.x * t + ts.y * b + ts.z * n).normalize()));
     }
-    Texture::new(name, width, height, rgba, ColorSpace::Linear)
+    Ok(Texture::new(name, width, height, rgba, ColorSpace::Linear)?.with_normal_spread(NormalEncoding::Xyz))
 }
 
 /// The analytic tangent frame `[T, B, N]` of [`crate::scene::shapes::uv_sphere`] at uv
