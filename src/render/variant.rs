@@ -150,11 +150,12 @@ pub(crate) fn parallax_mode(m: &Material) -> u8 {
     }
 }
 
-/// Whether `m` shades with specular anti-aliasing: it is on and a normal map gives a spread
-/// (the specular term is the caller's condition).
+/// Whether `m` shades with specular anti-aliasing: it is on and a normal map read through its
+/// mip chain gives a spread (a map read at level 0 alone has none: nothing to compute). The
+/// specular term is the caller's condition.
 pub(crate) fn specular_aa(m: &Material) -> bool {
-    m.specular_aa == crate::scene::SpecularAa::Toksvig
-        && (m.map(MapKind::Normal).is_some() || m.map(MapKind::ObjectNormal).is_some())
+    let spread = |k: MapKind| m.map(k).is_some_and(|map| map.filter.uses_mips());
+    m.specular_aa == crate::scene::SpecularAa::Toksvig && (spread(MapKind::Normal) || spread(MapKind::ObjectNormal))
 }
 
 /// The bump mode value of `m` (see [`mode`]).
