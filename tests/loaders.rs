@@ -840,3 +840,20 @@ fn specular_aa_prepares_the_normal_map_and_bad_values_name_the_line() {
     let msg = scene_error("bad_specular_aa", "[materials.m]\ndiffuse = [1, 1, 1]\nspecular_aa = \"lean\"\n");
     assert!(msg.contains("s.toml:3") && msg.contains("lean") && msg.contains("toksvig"), "{msg}");
 }
+
+#[test]
+fn materials_sharing_a_normal_map_file_share_one_prepared_texture() {
+    // Specular anti-aliasing (on by default) needs the map prepared; the loader does it once
+    // per file, so the two materials upload one texture, not a copy each.
+    let dir = temp_dir("shared_normal");
+    write_all(&dir);
+    let toml = "[[objects]]\nshape = \"quad\"\nmaterial = \"a\"\n\n[[objects]]\nshape = \"cube\"\nmaterial = \"b\"\n\n\
+                [materials.a]\nspecular = [1, 1, 1]\n[materials.a.maps.normal]\nfile = \"normal.png\"\n\n\
+                [materials.b]\nspecular = [1, 1, 1]\n[materials.b.maps.normal]\nfile = \"normal.png\"\n";
+    let scene = load_scene(&write(&dir, "s.toml", toml), &opts()).unwrap();
+    let maps: Vec<_> = scene.materials.iter().filter_map(|m| m.map(MapKind::Normal)).collect();
+    assert_eq!(maps.len(), 2);
+    assert!(std::sync::Arc::ptr_eq(&maps[0].texture, &maps[1].texture), "one texture per file");
+    let rule = lamina::scene::MipRule::NormalSpread(lamina::scene::NormalEncoding::Xyz);
+    assert_eq!(maps[0].texture.mips, rule);
+}

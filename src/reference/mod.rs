@@ -271,17 +271,7 @@ fn bump_normal(m: &Material, p: &SurfacePoint, n: DVec3) -> DVec3 {
 /// the normals the map's texel averages (its alpha is `1 − σ`, made with the mip chain; 0
 /// without a normal map, and 0 at level 0, which `truth` reads).
 fn shading_normal(m: &Material, p: &SurfacePoint) -> (DVec3, f64) {
-    let aa = m.specular_aa != crate::scene::SpecularAa::Off;
-    let spread = [MapKind::Normal, MapKind::ObjectNormal]
-        .into_iter()
-        .filter(|_| aa)
-        .find_map(|k| lookup(m, k, p))
-        .map_or(0.0, |texel| 1.0 - texel.w);
-    (shading_normal_only(m, p), spread)
-}
-
-fn shading_normal_only(m: &Material, p: &SurfacePoint) -> DVec3 {
-    let n = p.normal.normalize();
+    let spread = |texel: DVec4| if m.specular_aa == crate::scene::SpecularAa::Off { 0.0 } else { 1.0 - texel.w };
     if let Some(texel) = lookup(m, MapKind::Normal, p) {
         let mut ts = crate::scene::normal_encoding::decode(m.normal_encoding, texel.truncate());
         if m.normal_green_down {
@@ -290,12 +280,13 @@ fn shading_normal_only(m: &Material, p: &SurfacePoint) -> DVec3 {
         // MikkTSpace exactly: the interpolated N and T as they are, one normalisation at the end.
         let (big_n, t) = (p.normal, p.tangent.truncate());
         let b = p.tangent.w * big_n.cross(t);
-        return bump_normal(m, p, (ts.x * t + ts.y * b + ts.z * big_n).normalize());
+        return (bump_normal(m, p, (ts.x * t + ts.y * b + ts.z * big_n).normalize()), spread(texel));
     }
     if let Some(texel) = lookup(m, MapKind::ObjectNormal, p) {
-        return bump_normal(m, p, (p.normal_matrix * (2.0 * texel.truncate() - DVec3::ONE).normalize()).normalize());
+        let n = (p.normal_matrix * (2.0 * texel.truncate() - DVec3::ONE).normalize()).normalize();
+        return (bump_normal(m, p, n), spread(texel));
     }
-    bump_normal(m, p, n)
+    (bump_normal(m, p, p.normal.normalize()), 0.0)
 }
 
 /// The specular lobe: Phong `max(0, r·v)^α` or Blinn-Phong `max(0, h·n)^α`, zero when the
@@ -541,7 +532,7 @@ fn shade_hit(
         let b = tangent.w * n.cross(tt);
         let to_ts = move |w: DVec3| DVec3::new(w.dot(tt), w.dot(b), w.dot(n));
         let (uv, d) = if matched.is_some() {
-            parallax::gpu_hit(&depth, p.uv0, to_ts(-dir), px)
+            parallax::gpu_hit(&depth, p.uv0, to_ts(-dir), &px.into())
         } else {
             parallax::hit(&depth, p.uv0, to_ts(-dir), scale)
         };
@@ -550,7 +541,7 @@ fn shade_hit(
         // them: the quad's differences of the displaced uv at its top-left pixel and the
         // neighbours right and below (each displaced along its own view ray).
         if let (Some((mut f, mips)), Some(q)) = (matched, quad) {
-            let at = |k: usize| parallax::gpu_hit(&depth, f.uv0_at[k], to_ts(-q.rays[k]), px).0;
+            let at = |k: usize| parallax::gpu_hit(&depth, f.uv0_at[k], to_ts(-q.rays[k]), &px.into()).0;
             let (c, r, b) = (at(0), at(1), at(2));
             f.uv0 = [r - c, b - c];
             p.footprint = Some((f, Some(mips)));
@@ -564,7 +555,7 @@ fn shade_hit(
         if let (Some((depth, [t, b, n], d)), Some(px)) = (&relief, &parallax_mode) {
             let l_ts = DVec3::new(l.dot(*t), l.dot(*b), l.dot(*n));
             if matched.is_some() {
-                v = parallax::gpu_self_shadow(depth.as_ref(), p.uv0, *d, l_ts, px);
+                v = parallax::gpu_self_shadow(depth.as_ref(), p.uv0, *d, l_ts, &px.into());
             } else if parallax::shadowed(depth.as_ref(), p.uv0, *d, l_ts) {
                 return 0.0;
             }
@@ -597,26 +588,30 @@ fn shade_hit(
 /// Whether a shadow ray from `from` along unit `l` meets a caster before `reach`: any
 /// triangle of an object that casts shadows, from either side, whose alpha test passes.
 fn occluded(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, from: DVec3, l: DVec3, reach: f64, t_min: f64) -> bool {
-    bvh.any_hit(tris, from, l, t_min, reach, &mut |hit: &Hit| {
-        let tri = &tris[hit.tri];
-        if !tri.casts {
-            return false;
-        }
-        let m = &scene.materials[tri.material];
-        let AlphaMode::Mask { cutoff } = m.alpha_mode else { return true };
-        let w = [1.0 - hit.b1 - hit.b2, hit.b1, hit.b2];
-        let mix2 = |a: &[DVec2; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
-        let p = SurfacePoint {
-            position: from + l * hit.t,
-            normal: tri.n[0],
-            tangent: tri.t[0],
-            uv0: mix2(&tri.uv),
-            uv1: mix2(&tri.uv1),
-            normal_matrix: tri.normal_matrix,
-            footprint: None,
-        };
-        surface_opacity(m, &p) >= cutoff as f64
-    })
+    bvh.any_hit(tris, from, l, t_min, reach, &mut |hit: &Hit| blocks_light(scene, tris, hit, from, l))
+}
+
+/// Whether the surface `hit` along `dir` from `origin` stops light: its object casts shadows
+/// and, if its material is alpha-tested, the test passes there (maps read at level 0).
+fn blocks_light(scene: &Scene, tris: &[Tri], hit: &Hit, origin: DVec3, dir: DVec3) -> bool {
+    let tri = &tris[hit.tri];
+    if !tri.casts {
+        return false;
+    }
+    let m = &scene.materials[tri.material];
+    let AlphaMode::Mask { cutoff } = m.alpha_mode else { return true };
+    let w = [1.0 - hit.b1 - hit.b2, hit.b1, hit.b2];
+    let mix2 = |a: &[DVec2; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
+    let p = SurfacePoint {
+        position: origin + dir * hit.t,
+        normal: tri.n[0],
+        tangent: tri.t[0],
+        uv0: mix2(&tri.uv),
+        uv1: mix2(&tri.uv1),
+        normal_matrix: tri.normal_matrix,
+        footprint: None,
+    };
+    surface_opacity(m, &p) >= cutoff as f64
 }
 
 /// A material's opacity at a point: the factor times the diffuse map's alpha times the alpha

@@ -17,18 +17,57 @@ use glam::{DVec2, DVec3};
 
 use crate::scene::{Parallax, ParallaxMode};
 
-/// The GPU's hit (`parallax_hit`) for mode `px.mode`: the uv and the depth.
-pub fn gpu_hit(depth: &dyn Fn(DVec2) -> f64, uv0: DVec2, v: DVec3, px: &Parallax) -> (DVec2, f64) {
-    let scale = f64::from(px.scale);
+/// What the GPU's parallax reads of a material (its `parallax` uniform and mode), as floats
+/// the way the shader holds them: the stability harness feeds it values no material has.
+#[derive(Clone, Copy, Debug)]
+pub struct GpuParallax {
+    /// The mode (`PARALLAX_MODE`).
+    pub mode: ParallaxMode,
+    /// Depth of the deepest point, uv units.
+    pub scale: f64,
+    /// Layers head-on.
+    pub min_layers: f64,
+    /// Layers at grazing angles.
+    pub max_layers: f64,
+    /// Refinement steps (none when at most 0).
+    pub refine: i32,
+}
+
+impl From<&Parallax> for GpuParallax {
+    fn from(p: &Parallax) -> Self {
+        Self {
+            mode: p.mode,
+            scale: f64::from(p.scale),
+            min_layers: f64::from(p.min_layers),
+            max_layers: f64::from(p.max_layers),
+            refine: p.refine as i32,
+        }
+    }
+}
+
+impl GpuParallax {
+    /// `mix(max_layers, min_layers, t)`: the layer count for a direction whose normal part is t.
+    fn layers(&self, t: f64) -> f64 {
+        mix(self.max_layers, self.min_layers, t)
+    }
+}
+
+/// GLSL's `mix`, in its defined form `a (1 − t) + b t` (its rounding decides where `int()`
+/// truncates the layer count).
+fn mix(a: f64, b: f64, t: f64) -> f64 {
+    a * (1.0 - t) + b * t
+}
+
+/// The GPU's hit (`parallax_hit`) in mode `px.mode`: the uv and the depth.
+pub fn gpu_hit(depth: &dyn Fn(DVec2) -> f64, uv0: DVec2, v: DVec3, px: &GpuParallax) -> (DVec2, f64) {
+    let scale = px.scale;
     let vz = v.z.max(0.02);
     if px.mode == ParallaxMode::Offset {
         let d = depth(uv0);
         return (uv0 + d * DVec2::new(-v.x, v.y), d);
     }
     let p = DVec2::new(-v.x, v.y) / vz;
-    let (min_layers, max_layers) = (f64::from(px.min_layers), f64::from(px.max_layers));
-    let layers = max_layers + (min_layers - max_layers) * vz;
-    let step = scale / layers;
+    let step = scale / px.layers(vz);
     let (mut d0, mut d1) = (0.0, 0.0);
     let mut f0 = -depth(uv0);
     let mut f1 = f0;
@@ -49,7 +88,7 @@ pub fn gpu_hit(depth: &dyn Fn(DVec2) -> f64, uv0: DVec2, v: DVec3, px: &Parallax
         let occlusion = px.mode == ParallaxMode::Occlusion;
         for _ in 0..px.refine {
             let t = if occlusion { f0 / (f0 - f1) } else { 0.5 };
-            let dm = d0 + (d1 - d0) * t;
+            let dm = mix(d0, d1, t);
             let fm = dm - depth(uv0 + dm * p);
             if fm < 0.0 {
                 (d0, f0) = (dm, fm);
@@ -57,27 +96,25 @@ pub fn gpu_hit(depth: &dyn Fn(DVec2) -> f64, uv0: DVec2, v: DVec3, px: &Parallax
                 (d1, f1) = (dm, fm);
             }
         }
-        d = if occlusion { d0 + (d1 - d0) * (f0 / (f0 - f1).min(-1e-12)) } else { 0.5 * (d0 + d1) };
+        d = if occlusion { mix(d0, d1, f0 / (f0 - f1).min(-1e-12)) } else { 0.5 * (d0 + d1) };
     }
     (uv0 + d * p, d)
 }
 
 /// The GPU's soft self-shadow (`parallax_self_shadow`): the light reaching the hit at `uv`,
 /// depth `d`, along tangent-space `l`, in [0, 1].
-pub fn gpu_self_shadow(depth: &dyn Fn(DVec2) -> f64, uv: DVec2, d: f64, l: DVec3, px: &Parallax) -> f64 {
+pub fn gpu_self_shadow(depth: &dyn Fn(DVec2) -> f64, uv: DVec2, d: f64, l: DVec3, px: &GpuParallax) -> f64 {
     if l.z <= 0.0 || d <= 0.0 {
         return 1.0;
     }
     let q = DVec2::new(l.x, -l.y) / l.z.max(0.02);
-    let (min_layers, max_layers) = (f64::from(px.min_layers), f64::from(px.max_layers));
     // int(mix(params.z, params.y, l.z)): truncated, as GLSL's int() does.
-    let n = (max_layers + (min_layers - max_layers) * l.z) as i32;
-    let scale = f64::from(px.scale);
+    let n = px.layers(l.z) as i32;
     let mut occlusion: f64 = 0.0;
     for k in 1..=n {
         let s = d * f64::from(k) / f64::from(n);
         let above = (d - s) - depth(uv + s * q);
-        occlusion = occlusion.max(above / scale * (1.0 - f64::from(k) / f64::from(n)));
+        occlusion = occlusion.max(above / px.scale * (1.0 - f64::from(k) / f64::from(n)));
     }
     1.0 - (4.0 * occlusion).clamp(0.0, 1.0)
 }

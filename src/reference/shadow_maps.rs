@@ -19,7 +19,7 @@
 
 use glam::{DMat4, DVec2, DVec3, DVec4, Mat4};
 
-use super::{AlphaMode, Tri, bvh, surface_opacity};
+use super::{Tri, blocks_light, bvh};
 use crate::render::shadow::{self, FitInputs, SlotFit, Sphere};
 use crate::scene::{Light, Scene, ShadowFilter};
 
@@ -295,8 +295,8 @@ fn render_layer(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, light: &Light, worl
         .collect()
 }
 
-/// The nearest point along the ray of a triangle of a caster, either face, whose alpha test
-/// (if any) passes.
+/// The nearest point along the ray of a surface that stops light (a caster, either face,
+/// whose alpha test, if any, passes).
 fn nearest_caster(
     scene: &Scene,
     tris: &[Tri],
@@ -307,31 +307,10 @@ fn nearest_caster(
 ) -> Option<DVec3> {
     for _ in 0..64 {
         let hit = bvh.intersect(tris, origin, dir, t_min)?;
-        let tri = &tris[hit.tri];
-        let next = hit.t * (1.0 + 1e-12) + 1e-12;
-        if !tri.casts {
-            t_min = next;
-            continue;
+        if blocks_light(scene, tris, &hit, origin, dir) {
+            return Some(origin + dir * hit.t);
         }
-        let m = &scene.materials[tri.material];
-        if let AlphaMode::Mask { cutoff } = m.alpha_mode {
-            let w = [1.0 - hit.b1 - hit.b2, hit.b1, hit.b2];
-            let mix2 = |a: &[DVec2; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
-            let p = super::SurfacePoint {
-                position: origin + dir * hit.t,
-                normal: tri.n[0],
-                tangent: tri.t[0],
-                uv0: mix2(&tri.uv),
-                uv1: mix2(&tri.uv1),
-                normal_matrix: tri.normal_matrix,
-                footprint: None,
-            };
-            if surface_opacity(m, &p) < f64::from(cutoff) {
-                t_min = next;
-                continue;
-            }
-        }
-        return Some(origin + dir * hit.t);
+        t_min = hit.t * (1.0 + 1e-12) + 1e-12;
     }
     None
 }

@@ -262,8 +262,12 @@ impl TextureCache {
         if let Some(t) = self.normal_maps.get(path) {
             return Ok(t.clone());
         }
-        let texture = self.texture(path, ColorSpace::Linear)?;
-        let prepared = Arc::new((*texture).clone().with_normal_spread(super::NormalEncoding::Xyz));
+        // A file also read as a data map is copied; one read only as a normal map is not.
+        let texture = match self.textures.get(&(path.to_path_buf(), ColorSpace::Linear)) {
+            Some(t) => (**t).clone(),
+            None => load_texture(path, ColorSpace::Linear)?,
+        };
+        let prepared = Arc::new(texture.with_normal_spread(super::NormalEncoding::Xyz));
         self.normal_maps.insert(path.to_path_buf(), prepared.clone());
         Ok(prepared)
     }

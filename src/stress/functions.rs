@@ -6,7 +6,8 @@
 //! result is up to eight floats (two vec4s). Twins read the record's f32 values as f64, so
 //! the GPU and the twin see exactly the same inputs.
 
-use crate::scene::NormalEncoding;
+use crate::reference::parallax::{GpuParallax, gpu_hit, gpu_self_shadow};
+use crate::scene::{NormalEncoding, ParallaxMode};
 use glam::{DVec2, DVec3, DVec4, Mat4, Vec3};
 
 /// Floats in an input record.
@@ -217,10 +218,6 @@ fn glsl_refract(i: DVec3, n: DVec3, eta: f64) -> DVec3 {
     if k < 0.0 { DVec3::ZERO } else { eta * i - (eta * d + k.sqrt()) * n }
 }
 
-fn mix(a: f64, b: f64, t: f64) -> f64 {
-    a * (1.0 - t) + b * t
-}
-
 // --- the twins -------------------------------------------------------------------------
 
 fn decode_normal(x: &[f64; RECORD]) -> Output {
@@ -379,66 +376,37 @@ fn parallax_depth(scale: f64, uv: DVec2) -> f64 {
     scale * (1.0 - h)
 }
 
-fn parallax(x: &[f64; RECORD]) -> Output {
+/// The harness's record as the GPU's parallax parameters: p4 = (scale, min layers, max
+/// layers, refinement steps), the mode a `mode::PARALLAX_*` value (any other refines by
+/// bisection, as the shader's `mode != PARALLAX_OCCLUSION` branch does).
+fn gpu_parallax(mode: u8, p4: DVec4) -> GpuParallax {
     use crate::render::constants::mode::{PARALLAX_OCCLUSION, PARALLAX_OFFSET, PARALLAX_STEEP};
+    let mode = match mode {
+        PARALLAX_OFFSET => ParallaxMode::Offset,
+        PARALLAX_STEEP => ParallaxMode::Steep,
+        PARALLAX_OCCLUSION => ParallaxMode::Occlusion,
+        _ => ParallaxMode::Relief,
+    };
+    GpuParallax { mode, scale: p4.x, min_layers: p4.y, max_layers: p4.z, refine: p4.w as i32 }
+}
+
+fn parallax(x: &[f64; RECORD]) -> Output {
     let (uv0, mode, v, p4) = (DVec2::new(x[0], x[1]), x[2] as u8, v3(x, 4), DVec4::from_slice(&x[8..12]));
-    let scale = p4.x;
-    let depth = |uv: DVec2| parallax_depth(scale, uv);
-    let vz = v.z.max(0.02);
-    if mode == PARALLAX_OFFSET {
-        let d = depth(uv0);
-        let uv = uv0 + d * DVec2::new(-v.x, v.y);
-        return out(&[&[uv.x, uv.y], &[d]]);
-    }
-    let p = DVec2::new(-v.x, v.y) / vz;
-    let layers = mix(p4.z, p4.y, vz);
-    let step = scale / layers;
-    let (mut d0, mut d1) = (0.0, 0.0);
-    let mut f0 = -depth(uv0);
-    let mut f1 = f0;
-    let mut i = 0;
-    while i < 256 && f1 < 0.0 {
-        d0 = d1;
-        f0 = f1;
-        d1 = (d1 + step).min(scale);
-        f1 = d1 - depth(uv0 + d1 * p);
-        if d1 >= scale {
-            break;
-        }
-        i += 1;
-    }
-    let mut d = d1;
-    if f0 < 0.0 && f1 >= 0.0 && mode != PARALLAX_STEEP {
-        for _ in 0..p4.w as i32 {
-            let t = if mode == PARALLAX_OCCLUSION { f0 / (f0 - f1) } else { 0.5 };
-            let dm = mix(d0, d1, t);
-            let fm = dm - depth(uv0 + dm * p);
-            if fm < 0.0 {
-                (d0, f0) = (dm, fm);
-            } else {
-                (d1, f1) = (dm, fm);
-            }
-        }
-        d = if mode == PARALLAX_OCCLUSION { mix(d0, d1, f0 / (f0 - f1).min(-1e-12)) } else { 0.5 * (d0 + d1) };
-    }
-    let uv = uv0 + d * p;
+    let (uv, d) = gpu_hit(&|uv| parallax_depth(p4.x, uv), uv0, v, &gpu_parallax(mode, p4));
     out(&[&[uv.x, uv.y], &[d]])
 }
 
 fn parallax_self_shadow(x: &[f64; RECORD]) -> Output {
     let (uv, d, l, p4) = (DVec2::new(x[0], x[1]), x[2], v3(x, 4), DVec4::from_slice(&x[8..12]));
-    if l.z <= 0.0 || d <= 0.0 {
-        return out(&[&[1.0]]);
-    }
-    let q = DVec2::new(l.x, -l.y) / l.z.max(0.02);
-    let n = mix(p4.z, p4.y, l.z) as i32;
-    let mut occlusion: f64 = 0.0;
-    for k in 1..=n {
-        let s = d * k as f64 / n as f64;
-        let above = (d - s) - parallax_depth(p4.x, uv + s * q);
-        occlusion = occlusion.max(above / p4.x * (1.0 - k as f64 / n as f64));
-    }
-    out(&[&[1.0 - (4.0 * occlusion).clamp(0.0, 1.0)]])
+    // The mode does not enter the self-shadow.
+    let lit = gpu_self_shadow(
+        &|uv| parallax_depth(p4.x, uv),
+        uv,
+        d,
+        l,
+        &gpu_parallax(crate::render::constants::mode::PARALLAX_OCCLUSION, p4),
+    );
+    out(&[&[lit]])
 }
 
 fn shadow_project(m: &glam::DMat4, p: DVec3) -> DVec3 {
