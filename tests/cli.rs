@@ -88,7 +88,7 @@ fn a_second_process_compiles_no_shader_with_a_warm_cache() {
         let out = lamina()
             .env("LAMINA_CACHE_DIR", &cache)
             .args(["render", "--width", "64", "--height", "48", "--out"])
-            .arg(tmp("warm.png"))
+            .arg(tmp(&format!("{n}.png")))
             .arg("--stats")
             .arg(&json)
             .output()
@@ -106,6 +106,12 @@ fn a_second_process_compiles_no_shader_with_a_warm_cache() {
     assert!(read(&cold)["shader_compiles"].as_u64().unwrap() > 0);
     assert_eq!(read(&warm)["shader_compiles"], 0, "warm start recompiled shaders");
     assert!(read(&warm)["shader_disk_hits"].as_u64().unwrap() > 0);
+    // The showcase's procedural textures were kept, and the warm start, which reads them
+    // back instead of generating them, renders the same image.
+    let kept = std::fs::read_dir(cache.join("textures")).map(|d| d.count()).unwrap_or(0);
+    assert!(kept >= 6, "{kept} procedural textures in the cache");
+    let png = |n: &str| lamina::metrics::load_png(&tmp(&format!("{n}.png"))).unwrap();
+    assert!(png("cold.json") == png("warm.json"), "the warm start rendered another image");
 }
 
 #[test]

@@ -169,10 +169,9 @@ fn downsample(src: &[[f32; 4]], from: [u32; 2], to: [u32; 2]) -> Vec<[f32; 4]> {
     out
 }
 
-/// The cache key: the texels, their layout and colour space, and the version of this code.
+/// The cache key: the texels, their layout and colour space, and the code that filters them.
 fn key(tex: &Texture) -> u64 {
-    let mut h = ContentHash::default();
-    h.add(concat!("lamina ", env!("CARGO_PKG_VERSION"), " mips 1").as_bytes());
+    let mut h = ContentHash::derived("mips");
     h.add(&[tex.width, tex.height, tex.layers, tex.color_space as u32].map(u32::to_le_bytes).concat());
     h.add(format!("{:?}", tex.mips).as_bytes());
     h.add(&tex.rgba8).add(bytemuck::cast_slice(&tex.rgba32f));

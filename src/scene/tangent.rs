@@ -98,11 +98,10 @@ impl Mesh {
 /// Meshes with at least this many triangles keep their tangent frames in the disk cache.
 pub const CACHED_TRIANGLES: usize = 1 << 16;
 
-/// The cache key of a mesh's tangent frames: everything MikkTSpace reads, and the version
-/// of what derives them.
+/// The cache key of a mesh's tangent frames: everything MikkTSpace reads, and the code that
+/// derives them.
 fn tangent_key(mesh: &Mesh) -> u64 {
-    let mut h = crate::cache::ContentHash::default();
-    h.add(concat!("lamina ", env!("CARGO_PKG_VERSION"), " tangents 1").as_bytes());
+    let mut h = crate::cache::ContentHash::derived("tangents");
     h.add(bytemuck::cast_slice(&mesh.positions)).add(bytemuck::cast_slice(&mesh.normals));
     h.add(bytemuck::cast_slice(&mesh.uvs))
         .add(bytemuck::cast_slice(&mesh.uvs1))

@@ -3,8 +3,8 @@
 
 use glam::{Mat4, Vec2, Vec3};
 
-use super::helpers::{add_material, add_object, base_scene, camera, sun, tex, translate};
-use crate::scene::{AlphaMode, MapKind, Material, Scene, procedural, shapes};
+use super::helpers::{add_material, add_object, base_scene, camera, generated_call, sun, translate};
+use crate::scene::{AlphaMode, MapKind, Material, Scene, shapes};
 
 /// Alpha-tested cut-outs: a chain-link fence (opacity from an alpha map) on the left and
 /// three leaves (opacity from the colour map's alpha) on the right, both double-sided, in
@@ -15,7 +15,7 @@ pub(super) fn alpha_mask() -> crate::Result<Scene> {
     let wall = add_material(
         &mut scene,
         Material { diffuse_color: Vec3::ONE, ..Material::named("wall") }
-            .with_map(MapKind::Diffuse, tex(procedural::brick_diffuse(256, 256)?)),
+            .with_map(MapKind::Diffuse, generated_call!(brick_diffuse(256, 256))?),
     );
     let fence = add_material(&mut scene, chain_link_fence()?);
     let leaf = add_material(
@@ -27,7 +27,7 @@ pub(super) fn alpha_mask() -> crate::Result<Scene> {
             double_sided: true,
             ..Material::named("leaf")
         }
-        .with_map(MapKind::Diffuse, tex(procedural::leaf_diffuse(256)?)),
+        .with_map(MapKind::Diffuse, generated_call!(leaf_diffuse(256))?),
     );
     add_object(&mut scene, shapes::quad("brick wall", 7.5, 5.5, Vec2::new(3.0, 2.2)), wall, translate(0.0, 0.0, -1.5));
     add_object(&mut scene, shapes::quad("fence", 3.4, 2.6, Vec2::new(6.0, 4.6)), fence, translate(-1.3, -0.2, 0.3));
@@ -52,7 +52,7 @@ pub(super) fn chain_link_fence() -> crate::Result<Material> {
         double_sided: true,
         ..Material::named("chain-link fence")
     }
-    .with_map(MapKind::Alpha, tex(procedural::fence_alpha(128)?)))
+    .with_map(MapKind::Alpha, generated_call!(fence_alpha(128))?))
 }
 
 /// Three coloured panes, 50 % opaque, staggered in depth and overlapping on screen, in front
@@ -63,12 +63,12 @@ pub(super) fn alpha_blend() -> crate::Result<Scene> {
     let wall = add_material(
         &mut scene,
         Material { diffuse_color: Vec3::ONE, ..Material::named("tiled wall") }
-            .with_map(MapKind::Diffuse, tex(procedural::tile_diffuse(256, 256)?)),
+            .with_map(MapKind::Diffuse, generated_call!(tile_diffuse(256, 256))?),
     );
     let grid = add_material(
         &mut scene,
         Material { diffuse_color: Vec3::ONE, specular_color: Vec3::splat(0.2), ..Material::named("uv grid") }
-            .with_map(MapKind::Diffuse, tex(procedural::uv_grid(256)?)),
+            .with_map(MapKind::Diffuse, generated_call!(uv_grid(256))?),
     );
     add_object(&mut scene, shapes::quad("back wall", 9.0, 6.0, Vec2::new(3.0, 2.0)), wall, translate(0.0, 0.0, -3.0));
     add_object(&mut scene, shapes::uv_sphere("opaque sphere", 1.3, 64, 32), grid, translate(0.0, 0.0, -1.5));

@@ -36,8 +36,46 @@ pub(super) fn add_object(scene: &mut Scene, mesh: Mesh, material: usize, transfo
     scene.objects.push(Object::new(Arc::new(mesh), material, transform));
 }
 
-pub(super) fn tex(t: Texture) -> Arc<Texture> {
-    Arc::new(t)
+/// A procedural texture through the disk cache ([`crate::cache::generated_texture`]): made
+/// by `make` the first time, read back on later builds of the same code. `key` names the
+/// generator and every argument it is given (a test builds every scene with and without the
+/// cache and compares each texel, so two calls that share a key but not their output fail).
+pub(super) fn generated(key: &str, make: impl FnOnce() -> crate::Result<Texture>) -> crate::Result<Arc<Texture>> {
+    let (t, hit) = crate::cache::generated_texture(cache_dir().as_deref(), key, make)?;
+    #[cfg(test)]
+    TEST_CACHE_HITS.with(|c| c.set(if hit { (c.get().0 + 1, c.get().1) } else { (c.get().0, c.get().1 + 1) }));
+    log::debug!("procedural texture `{}`: {}", t.name, if hit { "read from the cache" } else { "generated" });
+    Ok(Arc::new(t))
+}
+
+/// `generated_call!(f(a, b))`: `procedural::f(a, b)` through [`generated`], keyed by the
+/// call's text and its arguments' values (for generators whose arguments are small).
+macro_rules! generated_call {
+    ($f:ident($($arg:expr),* $(,)?)) => {
+        super::helpers::generated(
+            &format!(concat!(stringify!($f), "{:?}"), ($(&$arg,)*)),
+            || crate::scene::procedural::$f($($arg),*),
+        )
+    };
+}
+pub(super) use generated_call;
+
+#[cfg(not(test))]
+fn cache_dir() -> Option<std::path::PathBuf> {
+    crate::cache::default_cache_dir()
+}
+
+// Unit tests never touch the user's cache: off unless a test names a folder.
+#[cfg(test)]
+thread_local! {
+    pub(super) static TEST_CACHE_DIR: std::cell::RefCell<Option<std::path::PathBuf>> = const { std::cell::RefCell::new(None) };
+    /// (read from the cache, generated) by this thread's builds.
+    pub(super) static TEST_CACHE_HITS: std::cell::Cell<(usize, usize)> = const { std::cell::Cell::new((0, 0)) };
+}
+
+#[cfg(test)]
+fn cache_dir() -> Option<std::path::PathBuf> {
+    TEST_CACHE_DIR.with(|d| d.borrow().clone())
 }
 
 pub(super) fn translate(x: f32, y: f32, z: f32) -> Mat4 {

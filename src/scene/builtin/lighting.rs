@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3};
 
-use super::helpers::{add_material, add_object, base_scene, camera, sun, tex, tilt, translate};
+use super::helpers::{add_material, add_object, base_scene, camera, generated, generated_call, sun, tilt, translate};
 use crate::scene::procedural::{self, Bake, BakeSurface};
 use crate::scene::{EnvironmentMode, Filter, MapKind, Material, Mesh, Scene, Texture, TextureMap, Wrap, shapes};
 
@@ -98,15 +98,14 @@ pub(super) fn lightmap() -> crate::Result<Scene> {
         spheres: vec![(ball_centre, ball_radius)],
         planes: vec![(Vec3::ZERO, Vec3::Y), (Vec3::new(0.0, 0.0, -2.0), Vec3::Z), (Vec3::new(-2.0, 0.0, 0.0), Vec3::X)],
     };
-    let room = procedural::bake_light_map(ATLAS, ATLAS, &[floor.surface(), back.surface(), left.surface()], &bake)?;
-    let room_map = tex(procedural::light_map_float("room light map", ATLAS, ATLAS, &room)?);
-    let ball = procedural::bake_light_map(
-        128,
-        64,
-        &[BakeSurface::Sphere { center: ball_centre, radius: ball_radius }],
-        &bake,
-    )?;
-    let ball_map = tex(procedural::light_map_srgb("sphere light map", 128, 64, &ball)?);
+    let room_map = generated(&format!("lightmap scene: room light map {ATLAS}"), || {
+        let room = procedural::bake_light_map(ATLAS, ATLAS, &[floor.surface(), back.surface(), left.surface()], &bake)?;
+        procedural::light_map_float("room light map", ATLAS, ATLAS, &room)
+    })?;
+    let ball_map = generated("lightmap scene: sphere light map 128x64", || {
+        let sphere = [BakeSurface::Sphere { center: ball_centre, radius: ball_radius }];
+        procedural::light_map_srgb("sphere light map", 128, 64, &procedural::bake_light_map(128, 64, &sphere, &bake)?)
+    })?;
 
     // Clamped, not repeated: a light map is an atlas, not a tile, and repeating would let
     // filtering at the sphere's north pole (v = 0) blend in its south pole (v = 1).
@@ -116,7 +115,7 @@ pub(super) fn lightmap() -> crate::Result<Scene> {
         m
     };
     let mut floor_material = baked("tiled floor", Vec3::ONE, &room_map);
-    let tiles = TextureMap::new(tex(procedural::tile_diffuse(256, 256)?)).filter(Filter::Anisotropic);
+    let tiles = TextureMap::new(generated_call!(tile_diffuse(256, 256))?).filter(Filter::Anisotropic);
     floor_material.set_map(MapKind::Diffuse, Some(tiles));
     let floor_m = add_material(&mut scene, floor_material);
     let walls_m = add_material(&mut scene, baked("plaster", Vec3::new(0.85, 0.82, 0.76), &room_map));
@@ -180,16 +179,19 @@ pub(super) fn ambient() -> crate::Result<Scene> {
         spheres: vec![(ball_centre, ball_radius)],
         planes: vec![(Vec3::ZERO, Vec3::Y), (Vec3::new(0.0, 0.0, -1.0), Vec3::Z), (Vec3::new(-1.0, 0.0, 0.0), Vec3::X)],
     };
-    let room =
-        procedural::bake_light_map(ATLAS, ATLAS, &[floor.surface(), back.surface(), left.surface()], &occlusion)?;
-    let room_ao = tex(procedural::light_map_srgb("corner occlusion", ATLAS, ATLAS, &room)?);
-    let ball = procedural::bake_light_map(
-        64,
-        32,
-        &[BakeSurface::Sphere { center: ball_centre, radius: ball_radius }],
-        &occlusion,
-    )?;
-    let ball_ao = tex(procedural::light_map_srgb("ball occlusion", 64, 32, &ball)?);
+    let room_ao = generated(&format!("ambient scene: corner occlusion {ATLAS}"), || {
+        let surfaces = [floor.surface(), back.surface(), left.surface()];
+        procedural::light_map_srgb(
+            "corner occlusion",
+            ATLAS,
+            ATLAS,
+            &procedural::bake_light_map(ATLAS, ATLAS, &surfaces, &occlusion)?,
+        )
+    })?;
+    let ball_ao = generated("ambient scene: ball occlusion 64x32", || {
+        let sphere = [BakeSurface::Sphere { center: ball_centre, radius: ball_radius }];
+        procedural::light_map_srgb("ball occlusion", 64, 32, &procedural::bake_light_map(64, 32, &sphere, &occlusion)?)
+    })?;
 
     let surfaces = [
         ("floor", Vec3::new(0.78, 0.72, 0.62)),
@@ -289,7 +291,7 @@ pub(super) fn envmap_refract() -> crate::Result<Scene> {
 
 /// The sky as environment and background, with a matching sun and a bluish ambient.
 fn sky_lit(scene: &mut Scene, size: u32) -> crate::Result<()> {
-    scene.environment = Some(Arc::new(procedural::sky_cube(size)?));
+    scene.environment = Some(generated_call!(sky_cube(size))?);
     scene.sky = true;
     scene.lights.push(sun(-procedural::sky_sun_direction(), Vec3::new(1.0, 0.95, 0.85)));
     scene.ambient_light = Vec3::new(0.08, 0.1, 0.14);

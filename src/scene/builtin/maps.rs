@@ -2,11 +2,13 @@
 //! under Lambert shading), `emission` (glow that ignores the lights), `specular`
 //! (specular-colour map, Phong against Blinn-Phong) and `gloss` (per-texel exponents).
 
+use std::sync::Arc;
+
 use glam::{Mat4, Vec2, Vec3};
 
-use super::helpers::{add_material, add_object, base_scene, camera, point, sun, tex, tilt, translate};
+use super::helpers::{add_material, add_object, base_scene, camera, generated_call, point, sun, tilt, translate};
 use super::meshes::cylinder;
-use crate::scene::{MapKind, Material, Scene, SpecularModel, Texture, TextureMap, UvTransform, procedural, shapes};
+use crate::scene::{MapKind, Material, Scene, SpecularModel, Texture, TextureMap, UvTransform, shapes};
 
 /// Colour maps alone: a brick quad (left, turned a little toward the centre) and a planet
 /// sphere (right) under one sun from the upper left, no specular.
@@ -16,12 +18,12 @@ pub(super) fn diffuse() -> crate::Result<Scene> {
     let bricks = add_material(
         &mut scene,
         Material { diffuse_color: Vec3::ONE, ..Material::named("brick colour") }
-            .with_map(MapKind::Diffuse, tex(procedural::brick_diffuse(256, 256)?)),
+            .with_map(MapKind::Diffuse, generated_call!(brick_diffuse(256, 256))?),
     );
     let planet = add_material(
         &mut scene,
         Material { diffuse_color: Vec3::ONE, ..Material::named("planet") }
-            .with_map(MapKind::Diffuse, tex(procedural::planet_diffuse(512, 256)?)),
+            .with_map(MapKind::Diffuse, generated_call!(planet_diffuse(512, 256))?),
     );
     let quad = shapes::quad("brick quad", 2.8, 2.8, Vec2::splat(2.0));
     let at = Mat4::from_translation(Vec3::new(-1.6, 0.0, 0.0)) * Mat4::from_rotation_y(15f32.to_radians());
@@ -36,17 +38,17 @@ pub(super) fn emission() -> crate::Result<Scene> {
     let mut scene = base_scene("emission", camera(Vec3::new(0.0, 0.6, 6.0), Vec3::ZERO));
     scene.lights.push(sun(Vec3::new(-0.5, -0.35, 0.8), Vec3::splat(1.0)));
     scene.ambient_light = Vec3::splat(0.02);
-    let glowing = |name: &str, map: Texture| {
+    let glowing = |name: &str, map: Arc<Texture>| {
         Material {
             diffuse_color: Vec3::splat(0.12),
             specular_color: Vec3::splat(0.2),
             emission_color: Vec3::ONE,
             ..Material::named(name)
         }
-        .with_map(MapKind::Emission, tex(map))
+        .with_map(MapKind::Emission, map)
     };
     let lines = ["LAMINA", "EMISSION"];
-    let sphere_map = procedural::emission_text(
+    let sphere_map = generated_call!(emission_text(
         "sphere glyphs",
         512,
         256,
@@ -54,8 +56,8 @@ pub(super) fn emission() -> crate::Result<Scene> {
         Vec3::new(0.3, 0.95, 1.0),
         [0.3, 0.3, 0.7, 0.7],
         true,
-    )?;
-    let cube_map = procedural::emission_text(
+    ))?;
+    let cube_map = generated_call!(emission_text(
         "cube glyphs",
         256,
         256,
@@ -63,7 +65,7 @@ pub(super) fn emission() -> crate::Result<Scene> {
         Vec3::new(1.0, 0.55, 0.15),
         [0.05, 0.05, 0.95, 0.95],
         true,
-    )?;
+    ))?;
     let sphere = add_material(&mut scene, glowing("cyan glyphs", sphere_map));
     let cube = add_material(&mut scene, glowing("amber glyphs", cube_map));
     add_object(&mut scene, shapes::uv_sphere("glyph sphere", 1.1, 64, 32), sphere, translate(-1.4, 0.0, 0.0));
@@ -76,8 +78,8 @@ pub(super) fn emission() -> crate::Result<Scene> {
 pub(super) fn specular() -> crate::Result<Scene> {
     let mut scene = base_scene("specular", camera(Vec3::new(0.0, 0.3, 6.0), Vec3::ZERO));
     scene.lights.push(point(Vec3::new(0.0, 2.6, 3.2), Vec3::splat(0.9), Vec3::ONE, Vec3::new(1.0, 0.0, 0.01)));
-    let diffuse = tex(procedural::tile_diffuse(512, 512)?);
-    let spec = tex(procedural::tile_specular(512, 512)?);
+    let diffuse = generated_call!(tile_diffuse(512, 512))?;
+    let spec = generated_call!(tile_specular(512, 512))?;
     let sphere_uv = UvTransform { scale: Vec2::new(2.0, 1.0), ..Default::default() };
     for (name, model, x) in
         [("tiles, Phong", SpecularModel::Phong, -1.35), ("tiles, Blinn-Phong", SpecularModel::BlinnPhong, 1.35)]
@@ -120,12 +122,12 @@ pub(super) fn gloss() -> crate::Result<Scene> {
     cam.fov_y = 10f32.to_radians();
     let mut scene = base_scene("gloss", cam);
     scene.lights.push(sun(Vec3::new(0.55, 0.0, -0.8), Vec3::ONE));
-    let labels = procedural::gloss_band_labels(512, 256, &GLOSS_BANDS, Vec3::new(0.36, 0.09, 0.07))?;
+    let labels = generated_call!(gloss_band_labels(512, 256, &GLOSS_BANDS, Vec3::new(0.36, 0.09, 0.07)))?;
     let m = add_material(
         &mut scene,
         Material { diffuse_color: Vec3::ONE, specular_color: Vec3::splat(0.9), ..Material::named("gloss bands") }
-            .with_map(MapKind::Diffuse, tex(labels))
-            .with_map(MapKind::Gloss, tex(procedural::gloss_bands(512, 256, &GLOSS_BANDS)?)),
+            .with_map(MapKind::Diffuse, labels)
+            .with_map(MapKind::Gloss, generated_call!(gloss_bands(512, 256, &GLOSS_BANDS))?),
     );
     add_object(&mut scene, cylinder("gloss cylinder", 0.95, GLOSS_HEIGHT, 192, 8), m, Mat4::IDENTITY);
     Ok(scene)

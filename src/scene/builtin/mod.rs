@@ -328,6 +328,42 @@ mod tests {
         list().iter().map(|i| build(i.name).unwrap_or_else(|e| panic!("{}: {e}", i.name))).collect()
     }
 
+    /// Every texture of `scene` (each material's maps, then the environment).
+    fn textures(scene: &Scene) -> Vec<std::sync::Arc<crate::scene::Texture>> {
+        let maps = scene.materials.iter().flat_map(|m| m.maps.iter().flatten().map(|t| t.texture.clone()));
+        maps.chain(scene.environment.clone()).collect()
+    }
+
+    /// Generated or read back from the procedural-texture cache, every built-in scene gets the
+    /// same textures texel for texel (so no two generator calls share a key but not their
+    /// output), and a second build with the cache filled generates nothing.
+    #[test]
+    fn cached_procedural_textures_are_the_generated_ones() {
+        use helpers::{TEST_CACHE_DIR, TEST_CACHE_HITS};
+        let dir = std::env::temp_dir().join(format!("lamina-procedural-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let fresh = all_scenes();
+        TEST_CACHE_DIR.with(|d| *d.borrow_mut() = Some(dir.clone()));
+        let filling = all_scenes();
+        TEST_CACHE_HITS.with(|c| c.set((0, 0)));
+        let cached = all_scenes();
+        let (hits, misses) = TEST_CACHE_HITS.with(|c| c.get());
+        TEST_CACHE_DIR.with(|d| *d.borrow_mut() = None);
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(misses, 0, "a filled cache still generated {misses} textures");
+        assert!(hits > 30, "only {hits} textures came from the cache");
+        let fields = |t: &crate::scene::Texture| {
+            (t.name.clone(), t.width, t.height, t.layers, t.color_space, t.mips, t.rgba8.clone(), t.rgba32f.clone())
+        };
+        for ((a, b), c) in fresh.iter().zip(&filling).zip(&cached) {
+            let (ta, tb, tc) = (textures(a), textures(b), textures(c));
+            assert_eq!(ta.len(), tc.len(), "{}", a.name);
+            for ((x, y), z) in ta.iter().zip(&tb).zip(&tc) {
+                assert!(fields(x) == fields(y) && fields(x) == fields(z), "{}: texture `{}` differs", a.name, x.name);
+            }
+        }
+    }
+
     #[test]
     fn showcase_is_valid_and_the_default() {
         let scene = build(DEFAULT).unwrap();

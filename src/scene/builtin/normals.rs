@@ -6,7 +6,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::helpers::{add_material, add_object, base_scene, camera, sun, tex, tilt, translate};
+use super::helpers::{add_material, add_object, base_scene, camera, generated, generated_call, sun, tilt, translate};
 use crate::scene::{
     BumpMode, MapKind, Material, Scene, SpecularAa, SpecularModel, TextureMap, UvTransform, procedural, shapes,
 };
@@ -30,22 +30,24 @@ pub(super) fn lecture() -> crate::Result<Scene> {
         .with_map(MapKind::Diffuse, diffuse)
         .with_map(MapKind::Normal, normal)
     };
-    let brick_height = procedural::brick_height(512, 512);
     let brick = add_material(
         &mut scene,
         phong(
             "brick",
-            tex(procedural::brick_diffuse(512, 512)?),
-            tex(procedural::normal_map_from_height("brick normal", &brick_height, 512, 512, 5.0)?),
+            generated_call!(brick_diffuse(512, 512))?,
+            generated("brick normal 512x512 5", || {
+                procedural::normal_map_from_height("brick normal", &procedural::brick_height(512, 512), 512, 512, 5.0)
+            })?,
         ),
     );
-    let dimples = procedural::dimple_height(512, 256);
     let enamel = add_material(
         &mut scene,
         phong(
             "dimpled enamel",
-            tex(procedural::dimple_diffuse(512, 256)?),
-            tex(procedural::normal_map_from_height("dimple normal", &dimples, 512, 256, 4.0)?),
+            generated_call!(dimple_diffuse(512, 256))?,
+            generated("dimple normal 512x256 4", || {
+                procedural::normal_map_from_height("dimple normal", &procedural::dimple_height(512, 256), 512, 256, 4.0)
+            })?,
         ),
     );
     let wall = shapes::quad("brick wall", 5.0, 3.4, Vec2::new(2.5, 1.7)).with_tangents()?;
@@ -60,9 +62,10 @@ pub(super) fn lecture() -> crate::Result<Scene> {
 pub(super) fn normal_tangent() -> crate::Result<Scene> {
     let mut scene = base_scene("normal-tangent", camera(Vec3::new(0.0, 0.5, 6.0), Vec3::ZERO));
     scene.lights.push(sun(Vec3::new(0.5, -0.55, -0.67), Vec3::new(1.0, 0.97, 0.92)));
-    let height = procedural::tile_height(512, 512);
-    let normal = tex(procedural::normal_map_from_height("tile normal", &height, 512, 512, 6.0)?);
-    let diffuse = tex(procedural::tile_diffuse(512, 512)?);
+    let normal = generated("tile normal 512x512 6", || {
+        procedural::normal_map_from_height("tile normal", &procedural::tile_height(512, 512), 512, 512, 6.0)
+    })?;
+    let diffuse = generated_call!(tile_diffuse(512, 512))?;
     let tiled = |name: &str, t: UvTransform| {
         let mut m = Material {
             diffuse_color: Vec3::ONE,
@@ -99,17 +102,20 @@ pub(super) fn normal_object() -> crate::Result<Scene> {
     const H: u32 = 256;
     let mut scene = base_scene("normal-object", camera(Vec3::new(0.0, 0.3, 6.0), Vec3::ZERO));
     scene.lights.push(sun(Vec3::new(0.45, -0.5, -0.74), Vec3::new(1.0, 0.97, 0.92)));
-    let height = procedural::dimple_height(W, H);
-    let object = procedural::sphere_object_normal_map("dimple object normal", &height, W, H, 4.0)?;
-    let tangent = procedural::normal_map_from_height("dimple normal", &height, W, H, 4.0)?;
+    let object = generated(&format!("dimple object normal {W}x{H} 4"), || {
+        procedural::sphere_object_normal_map("dimple object normal", &procedural::dimple_height(W, H), W, H, 4.0)
+    })?;
+    let tangent = generated(&format!("dimple normal {W}x{H} 4"), || {
+        procedural::normal_map_from_height("dimple normal", &procedural::dimple_height(W, H), W, H, 4.0)
+    })?;
     let copper = |name: &str| Material {
         diffuse_color: Vec3::new(0.55, 0.3, 0.12),
         specular_color: Vec3::splat(0.5),
         shininess: 40.0,
         ..Material::named(name)
     };
-    let left = add_material(&mut scene, copper("object-space normals").with_map(MapKind::ObjectNormal, tex(object)));
-    let right = add_material(&mut scene, copper("tangent-space normals").with_map(MapKind::Normal, tex(tangent)));
+    let left = add_material(&mut scene, copper("object-space normals").with_map(MapKind::ObjectNormal, object));
+    let right = add_material(&mut scene, copper("tangent-space normals").with_map(MapKind::Normal, tangent));
     add_object(&mut scene, shapes::uv_sphere("object-space sphere", 1.15, 64, 32), left, translate(-1.35, 0.0, 0.0));
     let sphere = shapes::uv_sphere("tangent-space sphere", 1.15, 64, 32).with_tangents()?;
     add_object(&mut scene, sphere, right, translate(1.35, 0.0, 0.0));
@@ -123,8 +129,14 @@ pub(super) fn bump() -> crate::Result<Scene> {
     const SIZE: u32 = 256;
     let mut scene = base_scene("bump", camera(Vec3::new(0.0, 0.0, 6.5), Vec3::ZERO));
     scene.lights.push(sun(Vec3::new(0.5, -0.5, -0.7), Vec3::new(1.0, 0.97, 0.92)));
-    let height = procedural::emboss_height(SIZE, SIZE, &["BUMP", "MAP"]);
-    let map = tex(procedural::height_texture("letters height", &height, SIZE, SIZE)?);
+    let map = generated(&format!("letters height {SIZE} BUMP MAP"), || {
+        procedural::height_texture(
+            "letters height",
+            &procedural::emboss_height(SIZE, SIZE, &["BUMP", "MAP"]),
+            SIZE,
+            SIZE,
+        )
+    })?;
     let stone = |name: &str, mode: BumpMode, t: UvTransform| {
         let mut m = Material {
             diffuse_color: Vec3::new(0.7, 0.68, 0.62),
@@ -170,8 +182,9 @@ pub(super) fn specular_aa() -> crate::Result<Scene> {
         scene.lights.push(sun(Vec3::new(x, -0.25, 1.0), Vec3::new(1.0, 0.93, 0.82) * 0.6));
     }
     scene.ambient_light = Vec3::splat(0.05);
-    let height = procedural::peened_height(SIZE, SIZE);
-    let normal = tex(procedural::normal_map_from_height("peened normal", &height, SIZE, SIZE, 3.0)?);
+    let normal = generated(&format!("peened normal {SIZE} 3"), || {
+        procedural::normal_map_from_height("peened normal", &procedural::peened_height(SIZE, SIZE), SIZE, SIZE, 3.0)
+    })?;
     let metal = |name: &str, aa: SpecularAa| {
         let mut m = Material {
             diffuse_color: Vec3::new(0.06, 0.065, 0.07),

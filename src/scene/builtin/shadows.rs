@@ -7,7 +7,9 @@
 
 use glam::{Mat4, Vec2, Vec3};
 
-use super::helpers::{add_material, add_object, base_scene, camera, point, sun, tex, tilt, translate};
+use super::helpers::{
+    add_material, add_object, base_scene, camera, generated, generated_call, point, sun, tilt, translate,
+};
 use crate::scene::{
     AlphaMode, Light, MapKind, Material, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter, TextureMap, procedural,
     shapes,
@@ -23,7 +25,7 @@ fn floor(scene: &mut Scene, size: f32, repeat: f32, y: f32) -> crate::Result<()>
             shininess: 32.0,
             ..Material::named("floor")
         }
-        .with_map(MapKind::Diffuse, tex(procedural::tile_diffuse(256, 256)?)),
+        .with_map(MapKind::Diffuse, generated_call!(tile_diffuse(256, 256))?),
     );
     let lie_flat = translate(0.0, y, 0.0) * Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
     add_object(scene, shapes::quad("floor", size, size, Vec2::splat(repeat)), tiles, lie_flat);
@@ -102,7 +104,7 @@ pub(super) fn shadow_point() -> crate::Result<Scene> {
     let wall = add_material(
         &mut scene,
         Material { diffuse_color: Vec3::ONE, ..Material::named("wall") }
-            .with_map(MapKind::Diffuse, tex(procedural::brick_diffuse(256, 256)?)),
+            .with_map(MapKind::Diffuse, generated_call!(brick_diffuse(256, 256))?),
     );
     floor(&mut scene, 6.0, 3.0, 0.0)?;
     add_object(&mut scene, shapes::quad("back wall", 6.0, 4.0, Vec2::new(3.0, 2.0)), wall, translate(0.0, 2.0, -3.0));
@@ -153,7 +155,7 @@ pub(super) fn shadow_alpha() -> crate::Result<Scene> {
             double_sided: true,
             ..Material::named("leaf")
         }
-        .with_map(MapKind::Diffuse, tex(procedural::leaf_diffuse(256)?)),
+        .with_map(MapKind::Diffuse, generated_call!(leaf_diffuse(256))?),
     );
     add_object(
         &mut scene,
@@ -197,10 +199,13 @@ pub(super) fn parallax() -> crate::Result<Scene> {
     let mut scene = base_scene("parallax", camera(Vec3::new(-5.2, 0.3, 4.4), Vec3::new(0.2, 0.0, 0.0)));
     scene.ambient_light = Vec3::splat(0.1);
     scene.lights.push(sun(Vec3::new(0.8, -0.45, -0.4), Vec3::new(1.0, 0.96, 0.9)));
-    let height = procedural::brick_height(SIZE, SIZE);
-    let height_map = tex(procedural::height_texture("brick height", &height, SIZE, SIZE)?);
-    let normal = tex(procedural::normal_map_from_height("brick normal", &height, SIZE, SIZE, 5.0)?);
-    let diffuse = tex(procedural::brick_diffuse(SIZE, SIZE)?);
+    let height_map = generated(&format!("brick height {SIZE}"), || {
+        procedural::height_texture("brick height", &procedural::brick_height(SIZE, SIZE), SIZE, SIZE)
+    })?;
+    let normal = generated(&format!("brick normal {SIZE}x{SIZE} 5"), || {
+        procedural::normal_map_from_height("brick normal", &procedural::brick_height(SIZE, SIZE), SIZE, SIZE, 5.0)
+    })?;
+    let diffuse = generated_call!(brick_diffuse(SIZE, SIZE))?;
     let tiles = crate::scene::UvTransform { scale: Vec2::splat(2.0), ..Default::default() };
     let modes = [ParallaxMode::Offset, ParallaxMode::Steep, ParallaxMode::Occlusion, ParallaxMode::Relief];
     for (i, mode) in modes.into_iter().enumerate() {
@@ -238,10 +243,13 @@ pub(super) fn displacement() -> crate::Result<Scene> {
     scene.ambient_light = Vec3::splat(0.1);
     let shadow = Shadow { size: 2048, ..Shadow::default() };
     scene.lights.push(sun(Vec3::new(0.55, -0.6, -0.58), Vec3::new(1.0, 0.96, 0.9)).with_shadow(Some(shadow)));
-    let height = procedural::brick_height(SIZE, SIZE);
-    let height_map = tex(procedural::height_texture("brick height", &height, SIZE, SIZE)?);
-    let normal = tex(procedural::normal_map_from_height("brick normal", &height, SIZE, SIZE, 5.0)?);
-    let diffuse = tex(procedural::brick_diffuse(SIZE, SIZE)?);
+    let height_map = generated(&format!("brick height {SIZE}"), || {
+        procedural::height_texture("brick height", &procedural::brick_height(SIZE, SIZE), SIZE, SIZE)
+    })?;
+    let normal = generated(&format!("brick normal {SIZE}x{SIZE} 5"), || {
+        procedural::normal_map_from_height("brick normal", &procedural::brick_height(SIZE, SIZE), SIZE, SIZE, 5.0)
+    })?;
+    let diffuse = generated_call!(brick_diffuse(SIZE, SIZE))?;
     // One texture repeat per world unit, so depths in uv units (parallax) and in object units
     // (displacement) are the same 0.06.
     let (w, h, depth) = (4.0, 1.1, 0.06);

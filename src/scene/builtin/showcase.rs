@@ -1,11 +1,9 @@
 //! The default scene, `showcase`: most maps at once on a brick wall and a dimpled enamel
 //! sphere under a sky that is also reflected, with the two materials it is built from.
 
-use std::sync::Arc;
-
 use glam::{Mat4, Vec2, Vec3};
 
-use super::helpers::{add_material, add_object, base_scene, camera, sun, tex};
+use super::helpers::{add_material, add_object, base_scene, camera, generated, generated_call, sun};
 use crate::scene::{EnvironmentMode, MapKind, Material, Scene, TextureMap, UvTransform, Wrap, procedural, shapes};
 
 /// The default scene: a 6 × 4 brick wall in the z = 0 plane, a radius-1 sphere in front of
@@ -26,7 +24,7 @@ pub(super) fn showcase() -> crate::Result<Scene> {
     let shadow = Some(crate::scene::Shadow::default());
     scene.lights.push(sun(-procedural::sky_sun_direction(), Vec3::new(1.0, 0.97, 0.9)).with_shadow(shadow));
     scene.ambient_light = Vec3::splat(0.08);
-    scene.environment = Some(Arc::new(procedural::sky_cube(128)?));
+    scene.environment = Some(generated_call!(sky_cube(128))?);
     scene.sky = true;
     scene.anisotropy = 4;
     let brick = add_material(&mut scene, brick_material()?);
@@ -41,17 +39,21 @@ pub(super) fn showcase() -> crate::Result<Scene> {
 /// 3 × 2 tiled wall through its own uv transform).
 fn brick_material() -> crate::Result<Material> {
     const SIZE: u32 = 512;
-    let height = procedural::brick_height(SIZE, SIZE);
-    let normal = procedural::normal_map_from_height("brick normal", &height, SIZE, SIZE, 5.0)?;
-    let sign = procedural::emission_text(
-        "neon sign",
-        384,
-        256,
-        &["LAMINA"],
-        Vec3::new(1.0, 0.3, 0.55),
-        [0.06, 0.1, 0.46, 0.3],
-        true,
-    )?;
+    let normal = generated(&format!("brick normal {SIZE}x{SIZE} 5"), || {
+        let height = procedural::brick_height(SIZE, SIZE);
+        procedural::normal_map_from_height("brick normal", &height, SIZE, SIZE, 5.0)
+    })?;
+    let sign = generated("showcase neon sign", || {
+        procedural::emission_text(
+            "neon sign",
+            384,
+            256,
+            &["LAMINA"],
+            Vec3::new(1.0, 0.3, 0.55),
+            [0.06, 0.1, 0.46, 0.3],
+            true,
+        )
+    })?;
     let mut m = Material {
         name: "brick".into(),
         diffuse_color: Vec3::ONE,
@@ -60,11 +62,11 @@ fn brick_material() -> crate::Result<Material> {
         shininess: 16.0,
         ..Material::named("brick")
     }
-    .with_map(MapKind::Diffuse, tex(procedural::brick_diffuse(SIZE, SIZE)?))
-    .with_map(MapKind::Normal, tex(normal))
-    .with_map(MapKind::Specular, tex(procedural::brick_specular(SIZE, SIZE)?));
+    .with_map(MapKind::Diffuse, generated_call!(brick_diffuse(SIZE, SIZE))?)
+    .with_map(MapKind::Normal, normal)
+    .with_map(MapKind::Specular, generated_call!(brick_specular(SIZE, SIZE))?);
     let once = UvTransform { scale: Vec2::new(1.0 / 3.0, 0.5), ..Default::default() };
-    m.set_map(MapKind::Emission, Some(TextureMap::new(tex(sign)).wrap(Wrap::ClampToBorder).transform(once)));
+    m.set_map(MapKind::Emission, Some(TextureMap::new(sign).wrap(Wrap::ClampToBorder).transform(once)));
     Ok(m)
 }
 
@@ -74,8 +76,9 @@ fn brick_material() -> crate::Result<Material> {
 fn dimple_material() -> crate::Result<Material> {
     const W: u32 = 512;
     const H: u32 = 256;
-    let height = procedural::dimple_height(W, H);
-    let normal = procedural::normal_map_from_height("dimple normal", &height, W, H, 4.0)?;
+    let normal = generated(&format!("dimple normal {W}x{H} 4"), || {
+        procedural::normal_map_from_height("dimple normal", &procedural::dimple_height(W, H), W, H, 4.0)
+    })?;
     Ok(Material {
         diffuse_color: Vec3::ONE,
         specular_color: Vec3::splat(0.5),
@@ -84,9 +87,9 @@ fn dimple_material() -> crate::Result<Material> {
         environment: Some(EnvironmentMode::Reflect { strength: 0.8 }),
         ..Material::named("enamel")
     }
-    .with_map(MapKind::Diffuse, tex(procedural::dimple_diffuse(W, H)?))
-    .with_map(MapKind::Normal, tex(normal))
-    .with_map(MapKind::Gloss, tex(procedural::dimple_gloss(W, H)?)))
+    .with_map(MapKind::Diffuse, generated_call!(dimple_diffuse(W, H))?)
+    .with_map(MapKind::Normal, normal)
+    .with_map(MapKind::Gloss, generated_call!(dimple_gloss(W, H))?))
 }
 
 #[cfg(test)]

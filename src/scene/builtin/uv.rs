@@ -4,10 +4,10 @@
 
 use glam::{Mat4, Vec2, Vec3};
 
-use super::helpers::{add_material, add_object, base_scene, camera, sun, tex, tilt, translate};
+use super::helpers::{add_material, add_object, base_scene, camera, generated_call, sun, tilt, translate};
 use super::meshes::{blob, cylinder, without_uvs};
 use crate::scene::projector::Projector;
-use crate::scene::{Filter, MapKind, Material, Mesh, Scene, TextureMap, UvTransform, Wrap, procedural, shapes};
+use crate::scene::{Filter, MapKind, Material, Mesh, Scene, TextureMap, UvTransform, Wrap, shapes};
 
 /// Planar projection along −Z, one grid tile over a 2.2 × 2.2 square in object space: a sphere
 /// (left) and a tilted cube (right). The cube's side faces fall inside grid cells (not on
@@ -79,7 +79,7 @@ fn projected_pair(name: &str, eye: Vec3, meshes: [(Mesh, Vec3); 2]) -> crate::Re
     let grid = add_material(
         &mut scene,
         Material { diffuse_color: Vec3::ONE, ..Material::named("uv grid") }
-            .with_map(MapKind::Diffuse, tex(procedural::uv_grid(512)?)),
+            .with_map(MapKind::Diffuse, generated_call!(uv_grid(512))?),
     );
     for (mesh, at) in meshes {
         add_object(&mut scene, mesh, grid, Mat4::from_translation(at) * tilt(30.0, 15.0));
@@ -94,7 +94,7 @@ pub(super) fn wrap_modes() -> crate::Result<Scene> {
     let mut scene = base_scene("wrap-modes", camera(Vec3::new(0.0, 0.0, 7.0), Vec3::new(0.0, -0.1, 0.0)));
     scene.lights.push(sun(Vec3::NEG_Z, Vec3::splat(0.8)));
     scene.ambient_light = Vec3::splat(0.2);
-    let image = tex(procedural::wrap_test(16)?);
+    let image = generated_call!(wrap_test(16))?;
     let widen = UvTransform { scale: Vec2::splat(2.0), offset: Vec2::splat(-0.5), rotation: 0.0 };
     let modes = [
         (Wrap::Repeat, &["PLAIN", "REPEAT"][..]),
@@ -117,12 +117,18 @@ pub(super) fn wrap_modes() -> crate::Result<Scene> {
             quad,
             translate(x, 0.25, 0.0),
         );
-        let text =
-            procedural::text_label(&format!("{wrap:?} label"), 256, 64, label, Vec3::splat(0.95), Vec3::splat(0.12))?;
+        let text = generated_call!(text_label(
+            &format!("{wrap:?} label"),
+            256,
+            64,
+            label,
+            Vec3::splat(0.95),
+            Vec3::splat(0.12)
+        ))?;
         let tag = add_material(
             &mut scene,
             Material { diffuse_color: Vec3::ONE, ..Material::named(format!("{wrap:?} label")) }
-                .with_map(MapKind::Diffuse, tex(text)),
+                .with_map(MapKind::Diffuse, text),
         );
         add_object(
             &mut scene,
