@@ -174,11 +174,20 @@ pub fn load_obj(path: &Path, opts: &ObjOptions) -> crate::Result<ObjScene> {
 pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut TextureCache) -> crate::Result<ObjScene> {
     let t0 = std::time::Instant::now();
     let ms = || t0.elapsed().as_secs_f64() * 1e3;
-    let bytes = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
+    let open_error = |e: std::io::Error| Error::input(path, format!("cannot open OBJ file: {e}"));
+    let mut file = std::io::BufReader::with_capacity(1 << 16, std::fs::File::open(path).map_err(open_error)?);
     let mut warnings = Warnings::new(opts.strict);
-    let source = text::decode(path, bytes, &mut warnings)?;
-    let source = text::normalize_obj(path, source, &mut warnings)?;
-    log::info!("{}: read and normalised in {:.0} ms", path.display(), ms());
+    // The text streams into tobj a line at a time (a 100 MB file is never held whole); only
+    // a UTF-16 file, rare and small, is decoded whole first.
+    let utf16 = matches!(file.fill_buf().map_err(open_error)?, [0xFF, 0xFE, ..] | [0xFE, 0xFF, ..]);
+    let mut reader: text::ObjStream<Box<dyn BufRead>> = if utf16 {
+        let mut bytes = Vec::new();
+        file.read_to_end(&mut bytes).map_err(open_error)?;
+        let decoded = text::decode(path, bytes, &mut warnings)?;
+        text::ObjStream::new(Box::new(std::io::Cursor::new(decoded.into_bytes())))
+    } else {
+        text::ObjStream::new(Box::new(file))
+    };
     let state = RefCell::new(MtlState { obj: path, opts: *opts, cache, lib: MtlLib::default(), error: None, warnings });
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     // `..Default::default()` covers the fields behind tobj's optional features.
@@ -190,30 +199,35 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
         ignore_lines: true,
         ..Default::default()
     };
-    let mut reader = Reader { data: source.as_bytes(), pos: 0 };
     // tobj may overflow computing the offset of an absurd face index; a panic there is input
     // the line-by-line check below names.
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         tobj::load_obj_buf(&mut reader, &options, |name| state.borrow_mut().load(&dir, name))
     }));
-    let MtlState { lib, error, warnings, .. } = state.into_inner();
+    let MtlState { lib, error, mut warnings, .. } = state.into_inner();
     if let Some(e) = error {
         return Err(e);
     }
+    let line = reader.line();
+    reader.finish(path, &mut warnings)?;
+    // The checks that name a line read the file again, whole: only when something is wrong.
+    let precheck = || -> crate::Result<()> {
+        let mut quiet = Warnings::new(false);
+        let bytes = std::fs::read(path).map_err(open_error)?;
+        precheck(path, &text::normalize_obj(path, text::decode(path, bytes, &mut quiet)?, &mut quiet)?)
+    };
     let models = match result {
         Ok(Ok((models, _))) if all_finite(&models) && !partial_attributes(&models) => models,
         // Partial normals or uvs can be a relative index beyond what was defined, which tobj
         // reads as "absent": the check decides whether it is that (an error) or a real gap.
         Ok(Ok((models, _))) if all_finite(&models) => {
-            precheck(path, &source)?;
+            precheck()?;
             models
         }
         // Something is wrong: the slower check names the line if it can, else tobj's error.
-        Ok(Ok(_)) => {
-            return Err(precheck(path, &source).err().unwrap_or_else(|| Error::input(path, "non-finite number")));
-        }
-        Ok(Err(e)) => return Err(precheck(path, &source).err().unwrap_or_else(|| obj_error(path, e, reader.line()))),
-        Err(_) => return Err(precheck(path, &source).err().unwrap_or_else(|| Error::input(path, "malformed face"))),
+        Ok(Ok(_)) => return Err(precheck().err().unwrap_or_else(|| Error::input(path, "non-finite number"))),
+        Ok(Err(e)) => return Err(precheck().err().unwrap_or_else(|| obj_error(path, e, line))),
+        Err(_) => return Err(precheck().err().unwrap_or_else(|| Error::input(path, "malformed face"))),
     };
     log::info!("{}: parsed by tobj at {:.0} ms", path.display(), ms());
     let scene = build(path, models, lib, warnings);
@@ -290,41 +304,6 @@ pub(crate) fn warn_missing_uvs(
             mesh.name, material.name
         ),
     )
-}
-
-/// A `BufRead` over the OBJ text that knows how far tobj has read, so a parse error can name
-/// its line (tobj reports only the kind of error).
-struct Reader<'a> {
-    data: &'a [u8],
-    pos: usize,
-}
-
-impl Reader<'_> {
-    /// The 1-based line most recently read (counted only when an error needs it).
-    fn line(&self) -> usize {
-        let read = &self.data[..self.pos];
-        let newlines = read.iter().filter(|&&b| b == b'\n').count();
-        newlines + usize::from(!read.is_empty() && !read.ends_with(b"\n"))
-    }
-}
-
-impl Read for Reader<'_> {
-    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        let n = buf.len().min(self.data.len() - self.pos);
-        buf[..n].copy_from_slice(&self.data[self.pos..self.pos + n]);
-        self.pos += n;
-        Ok(n)
-    }
-}
-
-impl BufRead for Reader<'_> {
-    fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
-        Ok(&self.data[self.pos..])
-    }
-
-    fn consume(&mut self, amt: usize) {
-        self.pos += amt;
-    }
 }
 
 /// Words tobj's errors with the file and, where the error is about one line, that line.

@@ -116,12 +116,178 @@ pub(crate) fn normalize_obj(path: &Path, text: String, warnings: &mut Warnings) 
     Ok(out)
 }
 
+/// OBJ text read a line at a time, decoded and normalised on the way — per line, exactly as
+/// [`decode`] and [`normalize_obj`] treat a whole file — so a big file is never held whole:
+/// tobj parses it while it is read. What the two would warn about is counted and said by
+/// [`ObjStream::finish`]. (A UTF-16 file is decoded whole first and streamed from memory.)
+pub(crate) struct ObjStream<R> {
+    inner: R,
+    raw: Vec<u8>,
+    /// The line being delivered (decoded, rewritten, with its newline) and how far into it.
+    line: Vec<u8>,
+    pos: usize,
+    /// How many lines have been taken from `inner`: the 1-based number of the last one.
+    lines: usize,
+    first_latin1: Option<usize>,
+    coloured: usize,
+    plain: usize,
+    first_coloured: usize,
+}
+
+impl<R: std::io::BufRead> ObjStream<R> {
+    pub(crate) fn new(inner: R) -> Self {
+        Self {
+            inner,
+            raw: Vec::new(),
+            line: Vec::new(),
+            pos: 0,
+            lines: 0,
+            first_latin1: None,
+            coloured: 0,
+            plain: 0,
+            first_coloured: 0,
+        }
+    }
+
+    /// The 1-based number of the line most recently read.
+    pub(crate) fn line(&self) -> usize {
+        self.lines
+    }
+
+    /// Reads and prepares the next line; false at the end of the text.
+    fn next_line(&mut self) -> std::io::Result<bool> {
+        self.raw.clear();
+        if self.inner.read_until(b'\n', &mut self.raw)? == 0 {
+            return Ok(false);
+        }
+        self.lines += 1;
+        if self.lines == 1 && self.raw.starts_with(&[0xEF, 0xBB, 0xBF]) {
+            self.raw.drain(..3);
+        }
+        self.pos = 0;
+        self.line.clear();
+        // Only `v` and `usemtl` lines can need a rewrite: every other line (faces, normals,
+        // uvs: most of a big file) is passed on as it came, UTF-8 checked.
+        let first = self.raw.iter().position(|b| !b.is_ascii_whitespace()).map(|i| self.raw[i]);
+        if matches!(first, Some(b'v' | b'u')) || std::str::from_utf8(&self.raw).is_err() {
+            self.rewrite();
+        }
+        if self.line.is_empty() {
+            std::mem::swap(&mut self.line, &mut self.raw);
+        }
+        Ok(true)
+    }
+
+    /// Puts the current raw line into `line` if it differs from what it should be delivered
+    /// as: Latin-1 decoded, a coloured vertex without its colour, a bare `usemtl` named.
+    fn rewrite(&mut self) {
+        let text = match std::str::from_utf8(&self.raw) {
+            Ok(t) => std::borrow::Cow::Borrowed(t),
+            Err(_) => {
+                self.first_latin1.get_or_insert(self.lines);
+                std::borrow::Cow::Owned(self.raw.iter().map(|&b| b as char).collect::<String>())
+            }
+        };
+        let mut words = text.split_ascii_whitespace();
+        match words.next() {
+            Some("v") if words.clone().count() == 6 => {
+                self.coloured += 1;
+                if self.first_coloured == 0 {
+                    self.first_coloured = self.lines;
+                }
+                let xyz: Vec<&str> = words.take(3).collect();
+                self.line.extend_from_slice(format!("v {}\n", xyz.join(" ")).as_bytes());
+            }
+            Some("v") => self.plain += 1,
+            Some("usemtl") if words.next().is_none() => {
+                self.line.extend_from_slice(format!("usemtl {UNNAMED_MATERIAL}\n").as_bytes());
+            }
+            _ => {}
+        }
+        if self.line.is_empty() && matches!(text, std::borrow::Cow::Owned(_)) {
+            self.line.extend_from_slice(text.as_bytes());
+        }
+    }
+
+    /// Says what the text needed: lines read as Latin-1, vertex colours on only some vertices.
+    pub(crate) fn finish(self, path: &Path, warnings: &mut Warnings) -> crate::Result<()> {
+        if let Some(line) = self.first_latin1 {
+            warnings
+                .warn(format!("{}:{line}", path.display()), "not UTF-8 text; lines like this one read as Latin-1")?;
+        }
+        if self.coloured > 0 && self.plain > 0 {
+            warnings.warn(
+                format!("{}:{}", path.display(), self.first_coloured),
+                format!(
+                    "vertex colours on {} of {} vertices; ignored (lamina does not render them)",
+                    self.coloured,
+                    self.coloured + self.plain
+                ),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl<R: std::io::BufRead> std::io::Read for ObjStream<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let available = std::io::BufRead::fill_buf(self)?;
+        let n = buf.len().min(available.len());
+        buf[..n].copy_from_slice(&available[..n]);
+        std::io::BufRead::consume(self, n);
+        Ok(n)
+    }
+}
+
+impl<R: std::io::BufRead> std::io::BufRead for ObjStream<R> {
+    fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
+        while self.pos == self.line.len() {
+            if !self.next_line()? {
+                return Ok(&[]);
+            }
+        }
+        Ok(&self.line[self.pos..])
+    }
+
+    fn consume(&mut self, amt: usize) {
+        self.pos = (self.pos + amt).min(self.line.len());
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn lenient() -> Warnings {
         Warnings::new(false)
+    }
+
+    /// The stream delivers what decoding and normalising the whole file gives, and warns alike.
+    #[test]
+    fn the_stream_reads_as_the_whole_file_does() {
+        let files: [&[u8]; 4] = [
+            b"\xEF\xBB\xBFv 0 0 0 1 0 0\r\nv 1 0 0\nusemtl\n# Caf\xE9\nf 1 2 1",
+            b"v 0 0 0\nvt 0 0\nf 1/1 1/1 1/1\n",
+            b"v 0 0 0 1 0 0\nv 1 0 0 0 1 0\n\n\nusemtl   \nf 1 2 1\n",
+            b"",
+        ];
+        for bytes in files {
+            let (mut a, mut b) = (lenient(), lenient());
+            let whole =
+                normalize_obj(Path::new("a.obj"), decode(Path::new("a.obj"), bytes.to_vec(), &mut a).unwrap(), &mut a);
+            let mut stream = ObjStream::new(std::io::Cursor::new(bytes));
+            let mut streamed = String::new();
+            std::io::Read::read_to_string(&mut stream, &mut streamed).unwrap();
+            assert_eq!(stream.line(), bytes.split_inclusive(|&c| c == b'\n').count());
+            stream.finish(Path::new("a.obj"), &mut b).unwrap();
+            // Line for line the same text (normalize_obj ends every line it rewrites).
+            let lines = |t: &str| t.lines().map(str::to_owned).collect::<Vec<_>>();
+            assert_eq!(lines(&streamed), lines(&whole.unwrap()), "{bytes:?}");
+            let (mut wa, mut wb) = (a.into_vec(), b.into_vec());
+            wa.sort();
+            wb.sort();
+            assert_eq!(wa, wb, "{bytes:?}");
+        }
     }
 
     #[test]
