@@ -12,8 +12,9 @@
 layout(vertices = 3) out;
 
 layout(location = 0) in vec3 c_world[];
+layout(location = 0, component = 3) in float c_uv_s[];   // main.vert's packed uv
 layout(location = 1) in vec3 c_normal[];
-layout(location = 2) in vec2 c_uv[];
+layout(location = 1, component = 3) in float c_uv_t[];
 layout(location = 0) out vec3 e_world[];
 layout(location = 1) out vec3 e_normal[];
 layout(location = 2) out vec2 e_uv[];
@@ -49,7 +50,7 @@ float edge_level(vec3 a, vec3 b) {
 void main() {
     e_world[gl_InvocationID] = c_world[gl_InvocationID];
     e_normal[gl_InvocationID] = c_normal[gl_InvocationID];
-    e_uv[gl_InvocationID] = c_uv[gl_InvocationID];
+    e_uv[gl_InvocationID] = vec2(c_uv_s[gl_InvocationID], c_uv_t[gl_InvocationID]);
 #if HAS_TANGENTS
     e_tangent[gl_InvocationID] = c_tangent[gl_InvocationID];
 #endif

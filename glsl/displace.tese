@@ -17,12 +17,15 @@ layout(triangles, fractional_odd_spacing, cw) in;
 layout(location = 0) in vec3 e_world[];
 layout(location = 1) in vec3 e_normal[];
 layout(location = 2) in vec2 e_uv[];
-#if !SHADOW_PASS || SHADOW_MASKED
-layout(location = 2) out vec2 v_uv;
+#if SHADOW_MASKED
+layout(location = 2) out vec2 v_uv;   // shadow.frag's
 #endif
 #if !SHADOW_PASS
+// main.frag's: the uv in the position's and the normal's slots (main.vert).
 layout(location = 0) out vec3 v_world;
+layout(location = 0, component = 3) out float v_uv_s;
 layout(location = 1) out vec3 v_normal;
+layout(location = 1, component = 3) out float v_uv_t;
 #endif
 #if HAS_TANGENTS
 layout(location = 3) in vec4 e_tangent[];
@@ -72,8 +75,13 @@ void main() {
     v_world = world;
     v_normal = normal;
 #endif
-#if !SHADOW_PASS || SHADOW_MASKED
+#if SHADOW_MASKED
     v_uv = uv;
+#elif !SHADOW_PASS
+    v_uv_s = uv.x;
+    v_uv_t = uv.y;
+#endif
+#if !SHADOW_PASS || SHADOW_MASKED
 #if HAS_UV1
     v_uv1 = LERP3(e_uv1);
 #endif

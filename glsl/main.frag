@@ -35,8 +35,10 @@
 #endif
 
 layout(location = 0) in vec3 v_world;
-layout(location = 1) in vec3 v_normal;
-layout(location = 2) in vec2 v_uv;
+layout(location = 0, component = 3) in float v_uv_s;   // the uv shares the position's and the
+layout(location = 1) in vec3 v_normal;                 // normal's slots (main.vert)
+layout(location = 1, component = 3) in float v_uv_t;
+#define v_uv vec2(v_uv_s, v_uv_t)
 #if HAS_TANGENTS
 layout(location = 3) in vec4 v_tangent;
 #endif

@@ -17,9 +17,14 @@ layout(location = LOCATION_TANGENT) in vec4 in_tangent;   // xyz: tangent, w: ha
 layout(location = LOCATION_UV1) in vec2 in_uv1;
 #endif
 
+// The uv travels in the fourth components of the position's and the normal's slots: a
+// varying costs a whole 4-component slot in the rasterizer (per vertex, and per triangle for
+// its plane equations), so 12 floats fill 3 slots, not 4. Interpolation is per component:
+// the values are exactly those of separate varyings.
 layout(location = 0) out vec3 v_world;
+layout(location = 0, component = 3) out float v_uv_s;
 layout(location = 1) out vec3 v_normal;
-layout(location = 2) out vec2 v_uv;
+layout(location = 1, component = 3) out float v_uv_t;
 #if HAS_TANGENTS
 layout(location = 3) out vec4 v_tangent;
 #endif
@@ -38,7 +43,8 @@ void main() {
     gl_Position = frame.view_proj * world;
     v_world = world.xyz;
     v_normal = mat3(in_normal_matrix) * in_normal;
-    v_uv = in_uv;
+    v_uv_s = in_uv.x;
+    v_uv_t = in_uv.y;
 #if HAS_OBJECT_NORMAL_MAP
     v_normal_matrix = mat3(in_normal_matrix);
 #endif
