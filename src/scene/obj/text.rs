@@ -168,8 +168,10 @@ impl<R: std::io::BufRead> ObjStream<R> {
         self.line.clear();
         // Only `v` and `usemtl` lines can need a rewrite: every other line (faces, normals,
         // uvs: most of a big file) is passed on as it came, UTF-8 checked.
-        let first = self.raw.iter().position(|b| !b.is_ascii_whitespace()).map(|i| self.raw[i]);
-        if matches!(first, Some(b'v' | b'u')) || std::str::from_utf8(&self.raw).is_err() {
+        let start = self.raw.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(self.raw.len());
+        let word = &self.raw[start..];
+        let vertex = word.first() == Some(&b'v') && word.get(1).is_some_and(u8::is_ascii_whitespace);
+        if vertex || word.starts_with(b"usemtl") || std::str::from_utf8(&self.raw).is_err() {
             self.rewrite();
         }
         if self.line.is_empty() {
