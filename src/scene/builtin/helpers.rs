@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 
-use crate::scene::{Camera, Light, Material, Mesh, Object, Scene, Texture};
+use crate::scene::{Camera, Light, Material, Mesh, Object, Scene, Texture, procedural};
 
 /// A 45° camera with +Y up.
 pub(super) fn camera(eye: Vec3, target: Vec3) -> Camera {
@@ -48,8 +48,24 @@ pub(super) fn generated(key: &str, make: impl FnOnce() -> crate::Result<Texture>
     Ok(Arc::new(t))
 }
 
+/// The bricks' tangent-space normal map at `size`² (bevel strength 5), which four scenes
+/// share: one generator call and one cache key for all of them.
+pub(super) fn brick_normal(size: u32) -> crate::Result<Arc<Texture>> {
+    generated(&format!("brick normal {size}x{size} 5"), || {
+        procedural::normal_map_from_height("brick normal", &procedural::brick_height(size, size), size, size, 5.0)
+    })
+}
+
+/// The bricks' height map at `size`² (the parallax and displacement scenes).
+pub(super) fn brick_height(size: u32) -> crate::Result<Arc<Texture>> {
+    generated(&format!("brick height {size}"), || {
+        procedural::height_texture("brick height", &procedural::brick_height(size, size), size, size)
+    })
+}
+
 /// `generated_call!(f(a, b))`: `procedural::f(a, b)` through [`generated`], keyed by the
-/// call's text and its arguments' values (for generators whose arguments are small).
+/// call's text and its arguments' values (for generators whose arguments are small; they are
+/// evaluated for the key and again on a miss, so they must be plain values).
 macro_rules! generated_call {
     ($f:ident($($arg:expr),* $(,)?)) => {
         super::helpers::generated(

@@ -6,7 +6,9 @@
 
 use glam::{Vec2, Vec3};
 
-use super::helpers::{add_material, add_object, base_scene, camera, generated, generated_call, sun, tilt, translate};
+use super::helpers::{
+    add_material, add_object, base_scene, brick_normal, camera, generated, generated_call, sun, tilt, translate,
+};
 use crate::scene::{
     BumpMode, MapKind, Material, Scene, SpecularAa, SpecularModel, TextureMap, UvTransform, procedural, shapes,
 };
@@ -30,16 +32,7 @@ pub(super) fn lecture() -> crate::Result<Scene> {
         .with_map(MapKind::Diffuse, diffuse)
         .with_map(MapKind::Normal, normal)
     };
-    let brick = add_material(
-        &mut scene,
-        phong(
-            "brick",
-            generated_call!(brick_diffuse(512, 512))?,
-            generated("brick normal 512x512 5", || {
-                procedural::normal_map_from_height("brick normal", &procedural::brick_height(512, 512), 512, 512, 5.0)
-            })?,
-        ),
-    );
+    let brick = add_material(&mut scene, phong("brick", generated_call!(brick_diffuse(512, 512))?, brick_normal(512)?));
     let enamel = add_material(
         &mut scene,
         phong(

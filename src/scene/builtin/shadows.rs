@@ -8,11 +8,11 @@
 use glam::{Mat4, Vec2, Vec3};
 
 use super::helpers::{
-    add_material, add_object, base_scene, camera, generated, generated_call, point, sun, tilt, translate,
+    add_material, add_object, base_scene, brick_height, brick_normal, camera, generated_call, point, sun, tilt,
+    translate,
 };
 use crate::scene::{
-    AlphaMode, Light, MapKind, Material, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter, TextureMap, procedural,
-    shapes,
+    AlphaMode, Light, MapKind, Material, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter, TextureMap, shapes,
 };
 
 /// A tiled floor quad lying in y = `y`, `size` across.
@@ -199,12 +199,8 @@ pub(super) fn parallax() -> crate::Result<Scene> {
     let mut scene = base_scene("parallax", camera(Vec3::new(-5.2, 0.3, 4.4), Vec3::new(0.2, 0.0, 0.0)));
     scene.ambient_light = Vec3::splat(0.1);
     scene.lights.push(sun(Vec3::new(0.8, -0.45, -0.4), Vec3::new(1.0, 0.96, 0.9)));
-    let height_map = generated(&format!("brick height {SIZE}"), || {
-        procedural::height_texture("brick height", &procedural::brick_height(SIZE, SIZE), SIZE, SIZE)
-    })?;
-    let normal = generated(&format!("brick normal {SIZE}x{SIZE} 5"), || {
-        procedural::normal_map_from_height("brick normal", &procedural::brick_height(SIZE, SIZE), SIZE, SIZE, 5.0)
-    })?;
+    let height_map = brick_height(SIZE)?;
+    let normal = brick_normal(SIZE)?;
     let diffuse = generated_call!(brick_diffuse(SIZE, SIZE))?;
     let tiles = crate::scene::UvTransform { scale: Vec2::splat(2.0), ..Default::default() };
     let modes = [ParallaxMode::Offset, ParallaxMode::Steep, ParallaxMode::Occlusion, ParallaxMode::Relief];
@@ -243,12 +239,8 @@ pub(super) fn displacement() -> crate::Result<Scene> {
     scene.ambient_light = Vec3::splat(0.1);
     let shadow = Shadow { size: 2048, ..Shadow::default() };
     scene.lights.push(sun(Vec3::new(0.55, -0.6, -0.58), Vec3::new(1.0, 0.96, 0.9)).with_shadow(Some(shadow)));
-    let height_map = generated(&format!("brick height {SIZE}"), || {
-        procedural::height_texture("brick height", &procedural::brick_height(SIZE, SIZE), SIZE, SIZE)
-    })?;
-    let normal = generated(&format!("brick normal {SIZE}x{SIZE} 5"), || {
-        procedural::normal_map_from_height("brick normal", &procedural::brick_height(SIZE, SIZE), SIZE, SIZE, 5.0)
-    })?;
+    let height_map = brick_height(SIZE)?;
+    let normal = brick_normal(SIZE)?;
     let diffuse = generated_call!(brick_diffuse(SIZE, SIZE))?;
     // One texture repeat per world unit, so depths in uv units (parallax) and in object units
     // (displacement) are the same 0.06.

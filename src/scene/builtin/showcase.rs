@@ -3,7 +3,7 @@
 
 use glam::{Mat4, Vec2, Vec3};
 
-use super::helpers::{add_material, add_object, base_scene, camera, generated, generated_call, sun};
+use super::helpers::{add_material, add_object, base_scene, brick_normal, camera, generated, generated_call, sun};
 use crate::scene::{EnvironmentMode, MapKind, Material, Scene, TextureMap, UvTransform, Wrap, procedural, shapes};
 
 /// The default scene: a 6 × 4 brick wall in the z = 0 plane, a radius-1 sphere in front of
@@ -39,10 +39,7 @@ pub(super) fn showcase() -> crate::Result<Scene> {
 /// 3 × 2 tiled wall through its own uv transform).
 fn brick_material() -> crate::Result<Material> {
     const SIZE: u32 = 512;
-    let normal = generated(&format!("brick normal {SIZE}x{SIZE} 5"), || {
-        let height = procedural::brick_height(SIZE, SIZE);
-        procedural::normal_map_from_height("brick normal", &height, SIZE, SIZE, 5.0)
-    })?;
+    let normal = brick_normal(SIZE)?;
     let sign = generated("showcase neon sign", || {
         procedural::emission_text(
             "neon sign",
