@@ -16,10 +16,9 @@ use ash::vk;
 
 use super::constants::{set0, stream};
 use super::draws::{Batch, DrawList};
-use super::gpu_scene::{CUBE_SAMPLER, GpuMesh, GpuScene};
+use super::gpu_scene::{CUBE_SAMPLER, GpuScene, MeshPool};
 use super::shadow::{self, ShadowBatch, ShadowMaps, ShadowPlan, ShadowView, SlotUniform};
 use super::target::{OffscreenTarget, Outputs, Readback};
-use super::variant::VariantKey;
 use super::{RenderOptions, Renderer, ms_since, uniforms};
 use crate::error::Result;
 use crate::metrics::thread_cpu_ms;
@@ -200,6 +199,21 @@ impl Renderer {
         let mut passes = Vec::new();
         let mut shadow_maps = (0, 0);
         let slots = shadow::slot_uniforms(&inputs.plan.fits);
+        let outputs_of = |linear: bool| Outputs {
+            linear,
+            inject_nan: opts.debug_inject_nan,
+            parallax_uv: opts.debug_parallax_uv,
+            shading_normal: opts.debug_shading_normal,
+            samples: inputs.target.samples(),
+        };
+        // Each material's pipeline, looked up once per render, not once per frame: for the
+        // frames that write the colour target alone and for the one that also writes the
+        // float copy.
+        let tables = [false, true].map(|linear| {
+            let o = outputs_of(linear);
+            inputs.gpu.materials.iter().map(|m| self.pipelines.get(&(m.key, o))).collect::<Vec<_>>()
+        });
+        let mut first_frame_ms = None;
         for i in 0..total {
             let t0 = Instant::now();
             let slot = ring.next;
@@ -220,15 +234,10 @@ impl Renderer {
             let last = i + 1 == total;
             // The float copy only where it is read back.
             let linear = last && matches!(inputs.destination, Destination::Readback(_));
-            let outputs = Outputs {
-                linear,
-                inject_nan: opts.debug_inject_nan,
-                parallax_uv: opts.debug_parallax_uv,
-                shading_normal: opts.debug_shading_normal,
-                samples: inputs.target.samples(),
-            };
+            let outputs = outputs_of(linear);
             let mut enc = Encoder::new(&self.ctx, "frame")?;
-            let labels = self.record_frame(&mut enc, f, inputs, maps.as_deref(), &render, outputs);
+            let pipelines = &tables[usize::from(linear)];
+            let labels = self.record_frame(&mut enc, f, inputs, maps.as_deref(), &render, (outputs, pipelines));
             let mut waits = Vec::new();
             let mut signals = Vec::new();
             if last {
@@ -260,8 +269,10 @@ impl Renderer {
             if i >= opts.warmup {
                 cpu.push((ms_since(t0), record_ms));
             }
-            let created = self.created_at();
-            self.first_frame_ms.get_or_insert_with(|| ms_since(created));
+            first_frame_ms.get_or_insert_with(|| ms_since(self.created_at()));
+        }
+        if self.first_frame_ms.is_none() {
+            self.first_frame_ms = first_frame_ms;
         }
         if let Destination::Readback(_) = inputs.destination {
             for f in &mut ring.frames {
@@ -282,7 +293,7 @@ impl Renderer {
         inputs: &FrameInputs<'a>,
         maps: Option<&'a ShadowMaps>,
         render: &[bool],
-        outputs: Outputs,
+        (outputs, pipelines): (Outputs, &[Option<&'a Pipeline>]),
     ) -> Vec<String> {
         let (scene, gpu, list, target) = (inputs.scene, inputs.gpu, inputs.list, inputs.target);
         enc.reset_queries(&f.timestamps, 0, TIMESTAMPS);
@@ -307,13 +318,13 @@ impl Renderer {
         {
             let mut pass = enc.render_pass(&target.pass(outputs, [bg.x, bg.y, bg.z, 1.0], &mut colors));
             let shadow_set = maps.map(|m| &m.set);
-            self.record_batches(&mut pass, f, gpu, shadow_set, &list.opaque, outputs);
+            self.record_batches(&mut pass, f, gpu, shadow_set, &list.opaque, pipelines);
             if let (Some(sky), true) = (self.sky.get(&outputs), Renderer::sky_pass(scene)) {
                 pass.set_pipeline(sky);
                 pass.bind_set(0, &f.set);
                 pass.draw(3, 0..1);
             }
-            self.record_batches(&mut pass, f, gpu, shadow_set, &list.blended, outputs);
+            self.record_batches(&mut pass, f, gpu, shadow_set, &list.blended, pipelines);
         }
         labels.push("main".into());
         enc.write_timestamp(&f.timestamps, labels.len() as u32, vk::PipelineStageFlags2::BOTTOM_OF_PIPE);
@@ -349,17 +360,18 @@ impl Renderer {
                 if bound.0.is_none() {
                     pass.bind_vertex_buffers(stream::OBJECT, &[&f.transforms]);
                 }
-                bound = (Some(pipeline as *const Pipeline), None, None);
+                bound = (Some(pipeline as *const Pipeline), None, bound.2);
             }
             if let Some(m) = b.masked.filter(|m| bound.1 != Some(*m)) {
                 pass.bind_set(1, &gpu.materials[m].set);
                 bound.1 = Some(m);
             }
-            if bound.2 != Some(b.mesh) {
-                bind_mesh(&mut pass, pipeline, &gpu.meshes[b.mesh], key.unwrap_or_else(|| VariantKey::uber(false)));
-                bound.2 = Some(b.mesh);
+            let mesh = &gpu.meshes[b.mesh];
+            if bound.2 != Some(mesh.pool) {
+                bind_pool(&mut pass, &gpu.pools[mesh.pool]);
+                bound.2 = Some(mesh.pool);
             }
-            pass.draw_indexed(0..gpu.meshes[b.mesh].indices.count(), b.first..b.first + b.count);
+            pass.draw_indexed(mesh.part, b.first..b.first + b.count);
         }
     }
 
@@ -371,11 +383,8 @@ impl Renderer {
         gpu: &'a GpuScene,
         shadow_set: Option<&'a DescriptorSet>,
         batches: &[Batch],
-        outputs: Outputs,
+        pipelines: &[Option<&'a Pipeline>],
     ) {
-        // One pipeline lookup per material, not per draw.
-        let pipelines: Vec<Option<&'a Pipeline>> =
-            gpu.materials.iter().map(|m| self.pipelines.get(&(m.key, outputs))).collect();
         let mut bound: (Option<*const Pipeline>, Option<usize>, Option<usize>) = (None, None, None);
         let mut mirrored = false;
         pass.set_front_face(vk::FrontFace::COUNTER_CLOCKWISE);
@@ -392,59 +401,59 @@ impl Renderer {
                     pass.bind_set(0, &f.set);
                     pass.bind_vertex_buffers(stream::OBJECT, &[&f.transforms]);
                 }
-                // A new pipeline may read more streams than the last: bind the mesh again.
-                bound = (Some(pipeline as *const Pipeline), None, None);
+                // The bound pool stays: it binds every stream it has, whatever the pipeline
+                // reads, and vertex buffers are not pipeline state.
+                bound = (Some(pipeline as *const Pipeline), None, bound.2);
             }
             if bound.1 != Some(b.material) {
-                pass.bind_set(1, &material.set);
                 if material.key.has_shadows() {
                     // Set 2 follows set 1's layout in compatibility, so it is bound again
-                    // whenever set 1 is.
-                    pass.bind_set(2, shadow_set.expect("a variant with shadows and no shadow maps"));
+                    // whenever set 1 is: both in one command.
+                    pass.bind_sets(1, &[&material.set, shadow_set.expect("a variant with shadows and no shadow maps")]);
+                } else {
+                    pass.bind_set(1, &material.set);
                 }
                 bound.1 = Some(b.material);
             }
             let mesh = &gpu.meshes[b.mesh];
-            if bound.2 != Some(b.mesh) {
-                bind_mesh(pass, pipeline, mesh, material.key);
-                bound.2 = Some(b.mesh);
+            if bound.2 != Some(mesh.pool) {
+                bind_pool(pass, &gpu.pools[mesh.pool]);
+                bound.2 = Some(mesh.pool);
             }
             if b.mirrored != mirrored {
                 let face = if b.mirrored { vk::FrontFace::CLOCKWISE } else { vk::FrontFace::COUNTER_CLOCKWISE };
                 pass.set_front_face(face);
                 mirrored = b.mirrored;
             }
-            pass.draw_indexed(0..mesh.indices.count(), b.first..b.first + b.count);
+            pass.draw_indexed(mesh.part, b.first..b.first + b.count);
         }
     }
 }
 
-/// Binds the per-vertex streams `pipeline` reads from `mesh` — consecutive bindings in one
-/// command — and its indices. (The per-instance object stream is the frame's, bound once.)
-fn bind_mesh<'a>(pass: &mut RenderPass<'_, 'a>, pipeline: &Pipeline, mesh: &'a GpuMesh, key: VariantKey) {
-    let stream = |location: u32| {
-        mesh.streams[location as usize]
-            .as_ref()
-            .unwrap_or_else(|| panic!("mesh lacks stream {location} for {}", key.name()))
-    };
-    // A run of consecutive locations, on the stack: no allocation per draw.
-    let mut run = [stream(pipeline.streams()[0].binding); 8];
+/// Binds every stream `pool` has — runs of consecutive locations in one command each — and
+/// its indices: whatever a pipeline reads of them, a pool is bound once for all its meshes.
+/// (The per-instance object stream is the frame's, bound once.)
+fn bind_pool<'a>(pass: &mut RenderPass<'_, 'a>, pool: &'a MeshPool) {
+    let positions = pool.streams[stream::POSITION as usize].as_ref().expect("a pool has positions");
+    // A run of consecutive locations, on the stack: no allocation per bind.
+    let mut run = [positions; 5];
     let (mut first, mut len) = (0u32, 0usize);
-    for s in pipeline.streams().iter().filter(|s| s.rate == vk::VertexInputRate::VERTEX) {
-        if len > 0 && s.binding != first + len as u32 {
+    for (location, buffer) in pool.streams.iter().enumerate() {
+        if let Some(b) = buffer {
+            if len == 0 {
+                first = location as u32;
+            }
+            run[len] = b;
+            len += 1;
+        } else if len > 0 {
             pass.bind_vertex_buffers(first, &run[..len]);
             len = 0;
         }
-        if len == 0 {
-            first = s.binding;
-        }
-        run[len] = stream(s.binding);
-        len += 1;
     }
     if len > 0 {
         pass.bind_vertex_buffers(first, &run[..len]);
     }
-    pass.bind_index_buffer(&mesh.indices);
+    pass.bind_index_buffer(&pool.indices);
 }
 
 /// Step 4: camera and lights into the frame's uniform buffer, the drawn objects' transforms

@@ -11,7 +11,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use ash::vk;
-use glam::{Vec2, Vec4};
+use glam::Vec4;
 
 use super::constants::set1;
 use super::uniforms;
@@ -23,17 +23,34 @@ use crate::vk::descriptor::{DescriptorSet, Resource, Sampler, SamplerDesc, SetDe
 use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc, IndexBuffer};
 use crate::vk::upload::Uploader;
 
-/// One mesh's streams and its object-space bounding sphere.
+/// The vertex streams and indices of meshes that have the same streams, in one set of
+/// vertex buffers and one index buffer: a frame binds a pool once and each draw names its
+/// mesh's part (first index and base vertex), instead of binding each mesh's own buffers
+/// (on a CPU driver every bind is a recorded command, so this is most of a draw's cost).
+pub(crate) struct MeshPool {
+    /// Stream buffers by location: position, normal, uv, tangent, uv1 (those its meshes have).
+    pub streams: [Option<Buffer>; 5],
+    /// 32-bit indices, one part per mesh.
+    pub indices: IndexBuffer,
+}
+
+impl MeshPool {
+    fn bytes(&self) -> u64 {
+        self.streams.iter().flatten().map(Buffer::size).sum::<u64>() + self.indices.size()
+    }
+}
+
+/// One mesh: where its streams live and its object-space bounding sphere.
 pub(crate) struct GpuMesh {
     /// The mesh it was made from, held so its address — the key meshes are found by —
     /// cannot be reused by another mesh while this one is resident.
     pub source: Arc<Mesh>,
     /// Whether the tangent and second-uv streams were uploaded.
     pub has: (bool, bool),
-    /// Stream buffers by location: position, normal, uv, tangent, uv1 (those uploaded).
-    pub streams: [Option<Buffer>; 5],
-    /// 32-bit indices.
-    pub indices: IndexBuffer,
+    /// Its pool, in `GpuScene::pools`.
+    pub pool: usize,
+    /// Its part of the pool's index buffer.
+    pub part: usize,
     /// Bounding sphere centre (object space).
     pub center: glam::Vec3,
     /// Bounding sphere radius (object space).
@@ -50,6 +67,8 @@ pub(crate) struct GpuMaterial {
 
 /// Everything of a scene that does not change from frame to frame, on the GPU.
 pub(crate) struct GpuScene {
+    /// The meshes' streams and indices, one pool per combination of streams.
+    pub pools: Vec<MeshPool>,
     /// Unique meshes.
     pub meshes: Vec<GpuMesh>,
     /// Mesh index of each scene object.
@@ -112,7 +131,8 @@ impl GpuScene {
     /// Uploads `scene` in one submission; `keys[i]` is material i's variant.
     pub fn upload(ctx: &Context, scene: &Scene, keys: &[VariantKey], uc: &UploadContext<'_>) -> Result<Self> {
         let mut up = Uploader::new(ctx)?;
-        let (meshes, object_mesh, geometry_bytes) = upload_meshes(&mut up, scene, keys)?;
+        let (pools, meshes, object_mesh) = upload_meshes(&mut up, scene, keys)?;
+        let geometry_bytes = pools.iter().map(MeshPool::bytes).sum();
         let textures = upload_textures(ctx, &mut up, scene)?;
         let environment = upload_environment(ctx, &mut up, scene)?;
         let neutral = match uc.shading {
@@ -124,7 +144,7 @@ impl GpuScene {
         let materials = material_sets(ctx, scene, keys, uc, &textures, neutral.as_ref())?;
         // Submitted, not waited for: the upload's last barrier orders every later use.
         up.finish()?;
-        Ok(GpuScene { meshes, object_mesh, materials, environment, geometry_bytes })
+        Ok(GpuScene { pools, meshes, object_mesh, materials, environment, geometry_bytes })
     }
 }
 
@@ -141,37 +161,80 @@ fn stream_needs(scene: &Scene, keys: &[VariantKey]) -> HashMap<*const Mesh, (boo
     needs
 }
 
-/// Each distinct mesh once, with the optional streams some material drawing it reads.
-fn upload_meshes(up: &mut Uploader<'_>, scene: &Scene, keys: &[VariantKey]) -> Result<(Vec<GpuMesh>, Vec<usize>, u64)> {
+/// Each distinct mesh once, with the optional streams some material drawing it reads; the
+/// meshes that read the same streams share a pool.
+fn upload_meshes(
+    up: &mut Uploader<'_>,
+    scene: &Scene,
+    keys: &[VariantKey],
+) -> Result<(Vec<MeshPool>, Vec<GpuMesh>, Vec<usize>)> {
     let needs = stream_needs(scene, keys);
     let mut index: HashMap<*const Mesh, usize> = HashMap::new();
-    let (mut meshes, mut object_mesh, mut bytes_total) = (Vec::new(), Vec::new(), 0u64);
+    let mut unique: Vec<&Arc<Mesh>> = Vec::new();
+    let mut object_mesh = Vec::with_capacity(scene.objects.len());
     for o in &scene.objects {
-        let key = Arc::as_ptr(&o.mesh);
-        let i = match index.get(&key) {
-            Some(&i) => i,
-            None => {
-                let (t, u) = needs[&key];
-                let mesh = upload_mesh(up, &o.mesh, t, u)?;
-                bytes_total += mesh_bytes(&mesh);
-                meshes.push(mesh);
-                index.insert(key, meshes.len() - 1);
-                meshes.len() - 1
-            }
-        };
+        let i = *index.entry(Arc::as_ptr(&o.mesh)).or_insert_with(|| {
+            unique.push(&o.mesh);
+            unique.len() - 1
+        });
         object_mesh.push(i);
     }
-    Ok((meshes, object_mesh, bytes_total))
+    // Meshes by the streams they get, in order of first appearance.
+    let mut groups: Vec<((bool, bool), Vec<usize>)> = Vec::new();
+    for (i, m) in unique.iter().enumerate() {
+        let has = needs[&Arc::as_ptr(m)];
+        match groups.iter_mut().find(|(h, _)| *h == has) {
+            Some(g) => g.1.push(i),
+            None => groups.push((has, vec![i])),
+        }
+    }
+    let mut placed: Vec<Option<GpuMesh>> = unique.iter().map(|_| None).collect();
+    let mut pools = Vec::new();
+    for (has, members) in groups {
+        for chunk in pool_chunks(&unique, &members) {
+            let sources: Vec<&Arc<Mesh>> = chunk.iter().map(|&i| unique[i]).collect();
+            let (pool, parts) = upload_pool(up, &sources, has)?;
+            for (&i, part) in chunk.iter().zip(parts) {
+                placed[i] = Some(placed_mesh(unique[i], has, pools.len(), part));
+            }
+            pools.push(pool);
+        }
+    }
+    let meshes = placed.into_iter().map(|m| m.expect("every mesh is in a pool")).collect();
+    Ok((pools, meshes, object_mesh))
 }
 
-fn mesh_bytes(m: &GpuMesh) -> u64 {
-    m.streams.iter().flatten().map(Buffer::size).sum::<u64>() + m.indices.size()
+/// Splits `members` into runs whose vertices fit a signed 32-bit base vertex and whose
+/// indices fit a 32-bit count (Vulkan's `vertexOffset` and `firstIndex`).
+fn pool_chunks(unique: &[&Arc<Mesh>], members: &[usize]) -> Vec<Vec<usize>> {
+    const MAX_VERTICES: u64 = i32::MAX as u64;
+    const MAX_INDICES: u64 = u32::MAX as u64;
+    let mut chunks: Vec<Vec<usize>> = Vec::new();
+    let (mut vertices, mut indices) = (0u64, 0u64);
+    for &i in members {
+        let (v, n) = (unique[i].positions.len() as u64, unique[i].indices.len() as u64);
+        if chunks.is_empty() || vertices + v > MAX_VERTICES || indices + n > MAX_INDICES {
+            chunks.push(Vec::new());
+            (vertices, indices) = (0, 0);
+        }
+        chunks.last_mut().expect("a chunk was pushed").push(i);
+        (vertices, indices) = (vertices + v, indices + n);
+    }
+    chunks
+}
+
+fn placed_mesh(mesh: &Arc<Mesh>, has: (bool, bool), pool: usize, part: usize) -> GpuMesh {
+    let (lo, hi) = mesh.bounds();
+    let center = (lo + hi) * 0.5;
+    let radius = mesh.positions.iter().map(|p| p.distance(center)).fold(0.0, f32::max);
+    GpuMesh { source: mesh.clone(), has, pool, part, center, radius }
 }
 
 impl GpuScene {
-    /// The resident mesh of `object` of `scene` (uploading it, in its own submission, when it
-    /// is new or lacks a stream its material reads): what adding an object to a prepared
-    /// scene costs.
+    /// The resident mesh of `object` of `scene` (uploading it, in its own submission and its
+    /// own pool, when it is new or lacks a stream its material reads): what adding an object
+    /// to a prepared scene costs. A mesh uploaded again with more streams leaves its old
+    /// copy in its pool until the scene drops.
     pub fn mesh_for(&mut self, ctx: &Context, mesh: &Arc<Mesh>, key: VariantKey) -> Result<usize> {
         let found = self.meshes.iter().position(|m| Arc::ptr_eq(&m.source, mesh));
         if let Some(i) = found {
@@ -182,9 +245,12 @@ impl GpuScene {
         }
         let mut up = Uploader::new(ctx)?;
         let (t, u) = found.map_or((false, false), |i| self.meshes[i].has);
-        let uploaded = upload_mesh(&mut up, mesh, t || key.tangents, u || key.uv1)?;
+        let has = (t || key.tangents, u || key.uv1);
+        let (pool, parts) = upload_pool(&mut up, &[mesh], has)?;
         up.finish()?;
-        self.geometry_bytes += mesh_bytes(&uploaded);
+        self.geometry_bytes += pool.bytes();
+        let uploaded = placed_mesh(mesh, has, self.pools.len(), parts[0]);
+        self.pools.push(pool);
         match found {
             // Objects already drawing it keep working: the new one has every stream the old had.
             Some(i) => self.meshes[i] = uploaded,
@@ -270,34 +336,53 @@ fn material_sets(
     Ok(keys.iter().zip(sets).map(|(key, set)| GpuMaterial { key: *key, set }).collect())
 }
 
-/// Uploads one mesh's streams (tangents and uv set 1 only when asked for).
-fn upload_mesh(up: &mut Uploader<'_>, mesh: &Arc<Mesh>, tangents: bool, uv1: bool) -> Result<GpuMesh> {
-    let name = |what: &str| format!("mesh `{}` {what}", mesh.name);
+/// Uploads `meshes` into one pool: each stream the meshes back to back (tangents and uv set
+/// 1 only when `has` asks for them), and their indices, each mesh one part. Returns the pool
+/// and each mesh's part, in order.
+fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) -> Result<(MeshPool, Vec<usize>)> {
+    let name = |what: &str| match meshes {
+        [one] => format!("mesh `{}` {what}", one.name),
+        [first, ..] => format!("pool of {} meshes (`{}`, …) {what}", meshes.len(), first.name),
+        [] => unreachable!("a pool holds at least one mesh"),
+    };
     let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
     let mut streams: [Option<Buffer>; 5] = Default::default();
-    streams[stream::POSITION as usize] = Some(up.buffer(&name("positions"), vertex, bytes(&mesh.positions))?);
-    streams[stream::NORMAL as usize] = Some(up.buffer(&name("normals"), vertex, bytes(&mesh.shading_normals()))?);
-    streams[stream::UV as usize] = Some(up.buffer(&name("uvs"), vertex, bytes(&mesh.uvs))?);
-    if tangents {
+    let mut stream_of = |location: u32, what: &str, parts: &[&[u8]]| -> Result<()> {
+        streams[location as usize] = Some(up.buffer_of_parts(&name(what), vertex, parts)?);
+        Ok(())
+    };
+    let positions: Vec<&[u8]> = meshes.iter().map(|m| bytes(&m.positions)).collect();
+    stream_of(stream::POSITION, "positions", &positions)?;
+    let normals: Vec<std::borrow::Cow<'_, [glam::Vec3]>> = meshes.iter().map(|m| m.shading_normals()).collect();
+    stream_of(stream::NORMAL, "normals", &normals.iter().map(|n| bytes(n)).collect::<Vec<_>>())?;
+    let uvs: Vec<&[u8]> = meshes.iter().map(|m| bytes(&m.uvs)).collect();
+    stream_of(stream::UV, "uvs", &uvs)?;
+    if has.0 {
         // The uber-shader reads tangents from every mesh; a mesh without them gets +u, w = +1.
-        let stand_in;
-        let t: &[Vec4] = if mesh.tangents.is_empty() {
-            stand_in = vec![Vec4::new(1.0, 0.0, 0.0, 1.0); mesh.positions.len()];
-            &stand_in
-        } else {
-            &mesh.tangents
-        };
-        streams[stream::TANGENT as usize] = Some(up.buffer(&name("tangents"), vertex, bytes(t))?);
+        let tangents: Vec<std::borrow::Cow<'_, [Vec4]>> = meshes
+            .iter()
+            .map(|m| match m.tangents.is_empty() {
+                true => vec![Vec4::new(1.0, 0.0, 0.0, 1.0); m.positions.len()].into(),
+                false => m.tangents.as_slice().into(),
+            })
+            .collect();
+        stream_of(stream::TANGENT, "tangents", &tangents.iter().map(|t| bytes(t)).collect::<Vec<_>>())?;
     }
-    if uv1 {
-        let uvs: &[Vec2] = if mesh.uvs1.is_empty() { &mesh.uvs } else { &mesh.uvs1 };
-        streams[stream::UV1 as usize] = Some(up.buffer(&name("uvs1"), vertex, bytes(uvs))?);
+    if has.1 {
+        let uvs1: Vec<&[u8]> = meshes.iter().map(|m| bytes(if m.uvs1.is_empty() { &m.uvs } else { &m.uvs1 })).collect();
+        stream_of(stream::UV1, "uvs1", &uvs1)?;
     }
-    let indices = up.index_buffer(&name("indices"), &mesh.indices)?;
-    let (lo, hi) = mesh.bounds();
-    let center = (lo + hi) * 0.5;
-    let radius = mesh.positions.iter().map(|p| p.distance(center)).fold(0.0, f32::max);
-    Ok(GpuMesh { source: mesh.clone(), has: (tangents, uv1), streams, indices, center, radius })
+    let mut base = 0u32;
+    let parts: Vec<(&[u32], u32)> = meshes
+        .iter()
+        .map(|m| {
+            let part = (m.indices.as_slice(), base);
+            base += m.positions.len() as u32;
+            part
+        })
+        .collect();
+    let indices = up.index_buffer(&name("indices"), &parts)?;
+    Ok((MeshPool { streams, indices }, (0..meshes.len()).collect()))
 }
 
 /// The levels below level 0 of `tex` when it is `mipmapped` (built on the CPU, or read from

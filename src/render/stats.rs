@@ -169,7 +169,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         ("uv1", stream::UV1),
     ];
     for (name, loc) in names.map(|(n, l)| (n, l as usize)) {
-        let n = i.gpu.meshes.iter().filter(|m| m.streams[loc].is_some()).count();
+        let n = i.gpu.meshes.iter().filter(|m| i.gpu.pools[m.pool].streams[loc].is_some()).count();
         if n > 0 {
             streams.push(format!("{name}x{n}"));
         }

@@ -10,8 +10,9 @@
 //! * **Checks before the driver sees a draw**, each a panic with a message (they are bugs in
 //!   the caller, not bad input): a pipeline is bound; every descriptor set its layout has is
 //!   bound, with the layout it declares; every vertex stream it reads is bound, with enough
-//!   vertices for the draw (for indexed draws: for the largest index); index ranges lie inside
-//!   the index buffer; attachments share one extent and were created for their use.
+//!   vertices for the draw (for indexed draws: for the largest vertex the drawn part of the
+//!   index buffer names, its base vertex included); a draw names a part the buffer has;
+//!   attachments share one extent and were created for their use.
 //! * **What stays the caller's contract** (checked by the validation layer in every test, not
 //!   here): image layouts named in transitions match the image's real state, and shaders index
 //!   storage buffers within their size (render/ sizes the per-draw transform buffer to its
@@ -386,7 +387,15 @@ impl<'a> Encoder<'a> {
             d.cmd_set_scissor(self.cmd, 0, &[area]);
             d.cmd_set_front_face(self.cmd, vk::FrontFace::COUNTER_CLOCKWISE);
         }
-        RenderPass { enc: self, pipeline: None, sets: Vec::new(), streams: Vec::new(), index: None, checked: None }
+        RenderPass {
+            enc: self,
+            pipeline: None,
+            sets: Vec::new(),
+            streams: Vec::new(),
+            index: None,
+            sets_checked: false,
+            checked: None,
+        }
     }
 }
 
@@ -434,9 +443,13 @@ pub(crate) struct RenderPass<'e, 'a> {
     /// Vertex buffer sizes by binding (stream location).
     streams: Vec<Option<u64>>,
     index: Option<&'a IndexBuffer>,
-    /// The largest vertex index the bound state was last checked for and the instances its
-    /// instance-rate streams hold (cleared by every bind): a run of draws with unchanged
-    /// bindings is checked once.
+    /// Whether the bound sets were checked against the pipeline since the last pipeline or
+    /// set bind.
+    sets_checked: bool,
+    /// The largest vertex index the bound streams were last checked for and the instances
+    /// their instance-rate streams hold (cleared by a pipeline or buffer bind): a run of
+    /// draws with unchanged bindings is checked once, and a draw after a material's set bind
+    /// re-checks only the sets.
     checked: Option<(u64, u64)>,
 }
 
@@ -454,6 +467,7 @@ impl<'a> RenderPass<'_, 'a> {
         // SAFETY: recording inside a render pass; the pipeline is alive for 'a.
         unsafe { self.enc.device().cmd_bind_pipeline(self.enc.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw()) };
         self.pipeline = Some(pipeline);
+        self.sets_checked = false;
         self.checked = None;
     }
 
@@ -462,27 +476,46 @@ impl<'a> RenderPass<'_, 'a> {
     /// # Panics
     /// Without a bound pipeline, or if the set's layout is not the one the pipeline declares.
     pub fn bind_set(&mut self, index: u32, set: &'a DescriptorSet) {
+        self.bind_sets(index, &[set]);
+    }
+
+    /// Binds `sets` as set numbers `first`, `first + 1`, … of the bound pipeline's layout, in
+    /// one command.
+    ///
+    /// # Panics
+    /// Without a bound pipeline, or if a set's layout is not the one the pipeline declares.
+    pub fn bind_sets(&mut self, first: u32, sets: &[&'a DescriptorSet]) {
         let p = self.pipeline.expect("bind a pipeline before its descriptor sets");
         let layout = p.layout();
-        assert_eq!(layout.set_layout(index), Some(set.layout()), "set {index} does not match the pipeline's layout");
-        // SAFETY: the set is complete (sets are written at creation) and alive for 'a; its
-        // layout matches set `index` of the pipeline layout.
+        let mut raws = [vk::DescriptorSet::null(); 4];
+        assert!(sets.len() <= raws.len(), "at most {} sets at once", raws.len());
+        for (k, set) in sets.iter().enumerate() {
+            let index = first + k as u32;
+            assert_eq!(
+                layout.set_layout(index),
+                Some(set.layout()),
+                "set {index} does not match the pipeline's layout"
+            );
+            raws[k] = set.raw();
+            let i = index as usize;
+            if self.sets.len() <= i {
+                self.sets.resize(i + 1, None);
+            }
+            self.sets[i] = Some(set.layout());
+        }
+        // SAFETY: the sets are complete (sets are written at creation) and alive for 'a;
+        // their layouts match sets `first..` of the pipeline layout.
         unsafe {
             self.enc.device().cmd_bind_descriptor_sets(
                 self.enc.cmd,
                 vk::PipelineBindPoint::GRAPHICS,
                 layout.raw(),
-                index,
-                &[set.raw()],
+                first,
+                &raws[..sets.len()],
                 &[],
             )
         };
-        let i = index as usize;
-        if self.sets.len() <= i {
-            self.sets.resize(i + 1, None);
-        }
-        self.sets[i] = Some(set.layout());
-        self.checked = None;
+        self.sets_checked = false;
     }
 
     /// Binds `buffers` as the vertex streams at `first`, `first + 1`, … in one command.
@@ -540,12 +573,15 @@ impl<'a> RenderPass<'_, 'a> {
     /// Checks the bound state against the pipeline for a draw reading vertices
     /// `0..=max_vertex` and instances `instances`.
     fn check_draw(&mut self, max_vertex: u64, instances: &std::ops::Range<u32>) {
-        if self.checked.is_none_or(|(m, _)| m < max_vertex) {
-            let p = self.pipeline.expect("draw without a pipeline");
+        let p = self.pipeline.expect("draw without a pipeline");
+        if !self.sets_checked {
             for i in 0..p.layout().set_count() {
                 let bound = self.sets.get(i as usize).copied().flatten();
                 assert_eq!(bound, p.layout().set_layout(i), "draw with set {i} unbound or of another layout");
             }
+            self.sets_checked = true;
+        }
+        if self.checked.is_none_or(|(m, _)| m < max_vertex) {
             // Instances the instance-rate streams hold: the cap on every draw until a bind.
             let mut instance_cap = u64::MAX;
             for s in p.streams() {
@@ -578,22 +614,24 @@ impl<'a> RenderPass<'_, 'a> {
         unsafe { self.enc.device().cmd_draw(self.enc.cmd, vertices, instances.len() as u32, 0, instances.start) };
     }
 
-    /// Draws `indices` of the bound index buffer, instances `instances`.
-    pub fn draw_indexed(&mut self, indices: std::ops::Range<u32>, instances: std::ops::Range<u32>) {
-        if indices.is_empty() || instances.is_empty() {
+    /// Draws part `part` of the bound index buffer (one mesh of its pool), instances
+    /// `instances`.
+    pub fn draw_indexed(&mut self, part: usize, instances: std::ops::Range<u32>) {
+        let ib = self.index.expect("indexed draw without an index buffer");
+        let p = *ib.parts().get(part).unwrap_or_else(|| panic!("index part {part} of {}", ib.parts().len()));
+        if p.count == 0 || instances.is_empty() {
             return;
         }
-        let ib = self.index.expect("indexed draw without an index buffer");
-        assert!(indices.end <= ib.count(), "indices {indices:?} of {}", ib.count());
-        self.check_draw(u64::from(ib.max_index()), &instances);
-        // SAFETY: state and ranges checked above.
+        self.check_draw(u64::from(p.max_vertex), &instances);
+        // SAFETY: state checked above; the part lies inside the buffer and, offset by its
+        // base vertex, reads no vertex past `max_vertex`.
         unsafe {
             self.enc.device().cmd_draw_indexed(
                 self.enc.cmd,
-                indices.len() as u32,
+                p.count,
                 instances.len() as u32,
-                indices.start,
-                0,
+                p.first,
+                p.base_vertex,
                 instances.start,
             )
         };

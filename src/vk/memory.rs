@@ -383,27 +383,49 @@ impl Context {
     }
 }
 
-/// A buffer of 32-bit triangle-list indices that knows how many it holds and the largest:
-/// a draw checks both against what it binds, so no index can fetch past a vertex buffer.
+/// One mesh's share of an [`IndexBuffer`] that holds several meshes' indices: indices
+/// `first..first + count`, which count from vertex `base_vertex` of the streams bound beside
+/// it (Vulkan's `vertexOffset`), so the meshes of a pool share one set of vertex buffers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct IndexPart {
+    /// First index of the part.
+    pub first: u32,
+    /// Indices in the part.
+    pub count: u32,
+    /// The vertex that index 0 of the part names.
+    pub base_vertex: i32,
+    /// The largest vertex a draw of the part reads: `base_vertex` plus its largest index.
+    pub max_vertex: u32,
+}
+
+/// A buffer of 32-bit triangle-list indices in parts (one per mesh) that knows each part's
+/// range and the largest vertex it reads: a draw names a part and checks it against what it
+/// binds, so no index can fetch past a vertex buffer.
 pub(crate) struct IndexBuffer {
     pub(super) buffer: Buffer,
-    count: u32,
-    max_index: u32,
+    parts: Vec<IndexPart>,
 }
 
 impl IndexBuffer {
-    pub(super) fn new(buffer: Buffer, indices: &[u32]) -> Self {
-        Self { buffer, count: indices.len() as u32, max_index: indices.iter().copied().max().unwrap_or(0) }
+    /// `parts` are each mesh's indices with the vertex its index 0 names, in buffer order.
+    pub(super) fn new(buffer: Buffer, parts: &[(&[u32], u32)]) -> Self {
+        let mut first = 0u32;
+        let parts = parts
+            .iter()
+            .map(|&(indices, base)| {
+                let max = indices.iter().copied().max().unwrap_or(0);
+                let part =
+                    IndexPart { first, count: indices.len() as u32, base_vertex: base as i32, max_vertex: base + max };
+                first += indices.len() as u32;
+                part
+            })
+            .collect();
+        Self { buffer, parts }
     }
 
-    /// Number of indices.
-    pub fn count(&self) -> u32 {
-        self.count
-    }
-
-    /// The largest index.
-    pub fn max_index(&self) -> u32 {
-        self.max_index
+    /// The parts, in buffer order.
+    pub fn parts(&self) -> &[IndexPart] {
+        &self.parts
     }
 
     /// Bytes of index data.

@@ -34,31 +34,41 @@ impl<'c> Uploader<'c> {
         Ok(Self { ctx, enc: Encoder::new(ctx, "lamina upload")?, held: Vec::new() })
     }
 
-    fn stage(&mut self, name: &str, bytes: &[u8]) -> Result<vk::Buffer> {
-        let desc = BufferDesc::cpu_to_gpu(bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC);
+    /// A staging buffer holding `parts` back to back.
+    fn stage(&mut self, name: &str, parts: &[&[u8]]) -> Result<vk::Buffer> {
+        let size: usize = parts.iter().map(|p| p.len()).sum();
+        let desc = BufferDesc::cpu_to_gpu(size as u64, vk::BufferUsageFlags::TRANSFER_SRC);
         let mut buf = self.ctx.create_buffer(&format!("{name} staging"), &desc)?;
-        buf.write(0, bytes)?;
+        let mut offset = 0;
+        for part in parts {
+            buf.write(offset, part)?;
+            offset += part.len();
+        }
         let raw = buf.raw();
         self.held.push(Held::Staging(buf));
         Ok(raw)
     }
 
-    /// A device-local buffer filled with `bytes`.
-    pub fn buffer(&mut self, name: &str, usage: vk::BufferUsageFlags, bytes: &[u8]) -> Result<Buffer> {
-        let src = self.stage(name, bytes)?;
-        let desc = BufferDesc::gpu_only(bytes.len() as u64, usage | vk::BufferUsageFlags::TRANSFER_DST);
+    /// A device-local buffer filled with `parts` back to back, each copied once (into the
+    /// staging buffer), never joined on the host first.
+    pub fn buffer_of_parts(&mut self, name: &str, usage: vk::BufferUsageFlags, parts: &[&[u8]]) -> Result<Buffer> {
+        let size: u64 = parts.iter().map(|p| p.len() as u64).sum();
+        let src = self.stage(name, parts)?;
+        let desc = BufferDesc::gpu_only(size, usage | vk::BufferUsageFlags::TRANSFER_DST);
         let dst = self.ctx.create_buffer(name, &desc)?;
-        let region = [vk::BufferCopy::default().size(bytes.len() as u64)];
-        // SAFETY: both buffers are alive until submission (held) and large enough.
+        let region = [vk::BufferCopy::default().size(size)];
+        // SAFETY: both buffers are alive until submission (held) and `size` bytes large.
         unsafe { self.enc.device().cmd_copy_buffer(self.enc.raw(), src, dst.raw(), &region) };
         self.held.push(Held::Buffer(dst.keep_alive()));
         Ok(dst)
     }
 
-    /// A device-local index buffer holding `indices`.
-    pub fn index_buffer(&mut self, name: &str, indices: &[u32]) -> Result<IndexBuffer> {
-        let buffer = self.buffer(name, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(indices))?;
-        Ok(IndexBuffer::new(buffer, indices))
+    /// A device-local index buffer holding `parts`: each mesh's indices and the vertex of
+    /// the shared streams its index 0 names.
+    pub fn index_buffer(&mut self, name: &str, parts: &[(&[u32], u32)]) -> Result<IndexBuffer> {
+        let bytes: Vec<&[u8]> = parts.iter().map(|(i, _)| bytemuck::cast_slice(i)).collect();
+        let buffer = self.buffer_of_parts(name, vk::BufferUsageFlags::INDEX_BUFFER, &bytes)?;
+        Ok(IndexBuffer::new(buffer, parts))
     }
 
     /// A sampled image whose levels are `levels` (level 0 first; every layer of a level
@@ -98,7 +108,7 @@ impl<'c> Uploader<'c> {
             );
             offset += want;
         }
-        let src = self.stage(name, &levels.concat())?;
+        let src = self.stage(name, levels)?;
         let mut desc = desc.clone();
         desc.usage |= vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED;
         let image = self.ctx.create_image(name, &desc)?;
