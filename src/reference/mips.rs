@@ -4,19 +4,23 @@
 //! The chains come from [`crate::scene::mipmap::chain`], the very bytes uploaded to the GPU
 //! image, decoded the way the sampler decodes them (sRGB to linear before filtering). The
 //! scale factor is ρ = max(‖∂uv/∂x · size‖, ‖∂uv/∂y · size‖) (the Vulkan specification's
-//! isotropic ρ), λ = log₂ ρ clamped to the chain, and with `mipmapMode` LINEAR the result is
-//! the bilinear sample of level ⌊λ⌋ blended with level ⌊λ⌋ + 1 by the fraction of λ;
-//! λ ≤ 0 magnifies: bilinear at level 0.
+//! isotropic ρ), λ = log₂ ρ clamped to the chain — with log₂ as llvmpipe takes it,
+//! ½ fastlog₂ ρ² (piecewise linear between powers of two, see [`fast_log2`]): the spec
+//! leaves the approximation to the implementation, and exact log₂ costs 0.5–3.5 dB against
+//! the GPU — and with `mipmapMode` LINEAR the result is the bilinear sample of level ⌊λ⌋
+//! blended with level ⌊λ⌋ + 1 by the fraction of λ; λ ≤ 0 magnifies: bilinear at level 0.
+//! Cube maps ([`Mips::sample_cube`]) take the level per pixel from their face coordinates'
+//! derivatives, as llvmpipe does.
 
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use glam::{DVec2, DVec4};
+use glam::{DVec2, DVec3, DVec4};
 
 use super::{sample_map, wrap_coord};
 use crate::scene::{ColorSpace, Scene, Texture, TextureMap, mipmap};
 
-/// One level after level 0, decoded to linear RGBA.
+/// One level after level 0, decoded to linear RGBA (a cube's six faces one after another).
 struct Level {
     width: u32,
     height: u32,
@@ -43,7 +47,54 @@ impl Mips {
                 chains.entry(key(tex)).or_insert_with(|| decode_chain(tex));
             }
         }
+        // The environment cube is always mipmapped and read trilinearly (CUBE_SAMPLER).
+        if let Some(env) =
+            scene.environment.as_ref().filter(|_| scene.materials.iter().any(|m| m.environment.is_some()))
+        {
+            chains.entry(key(env)).or_insert_with(|| decode_chain(env));
+        }
         Mips { chains }
+    }
+
+    /// The cube `tex` along `dir`, trilinearly at the level llvmpipe selects for a pixel
+    /// whose direction changes by `d = (∂dir/∂x, ∂dir/∂y)` (the differences within its own
+    /// row and column of the 2×2 quad): each pixel's own face and face coordinates
+    /// `s = ½ s_c/|m_a| + ½`, their derivatives `∂s = ½ (∂s_c − s_c ∂m_a/m_a)/m_a` (the
+    /// quotient rule on the direction's derivatives, mapped like the direction),
+    /// ρ² = max(W²(s_x² + t_x²), W²(s_y² + t_y²)) and λ = ½ fastlog₂ ρ² (gallivm's
+    /// piecewise-linear log₂, exact at powers of two). Texels are clamped to the face's edge,
+    /// where the GPU's seamless filter reads the neighbouring face.
+    pub fn sample_cube(&self, tex: &Texture, dir: DVec3, d: [DVec3; 2]) -> DVec3 {
+        let level0 = || super::sample_cube(tex, dir);
+        let Some(levels) = self.chains.get(&(tex as *const Texture as usize)) else { return level0() };
+        let Some(face) = super::cube_face(dir) else { return level0() };
+        let (sc, tc, ma) = face.coords(dir);
+        let deriv = |dv: DVec3| {
+            let (dsc, dtc, dma) = face.coords(dv);
+            DVec2::new(0.5 * (dsc - sc * dma / ma) / ma, 0.5 * (dtc - tc * dma / ma) / ma)
+        };
+        let size = tex.width as f64;
+        let rho2 = ((deriv(d[0]) * size).length_squared()).max((deriv(d[1]) * size).length_squared());
+        if !rho2.is_finite() || rho2 <= 1.0 || levels.is_empty() {
+            return level0();
+        }
+        let lambda = (0.5 * fast_log2(rho2)).min(levels.len() as f64);
+        let st = DVec2::new(0.5 * sc / ma.abs() + 0.5, 0.5 * tc / ma.abs() + 0.5);
+        let at = |level: usize| {
+            if level == 0 {
+                return level0();
+            }
+            let l = &levels[level - 1];
+            let n = l.width as i64;
+            let texel = |x: i64, y: i64| {
+                let (x, y) = (x.clamp(0, n - 1), y.clamp(0, n - 1));
+                DVec4::from_array(l.texels[((face.index as i64 * n + y) * n + x) as usize].map(f64::from))
+            };
+            super::bilinear(st, n, n, texel).truncate()
+        };
+        let lo = lambda.floor() as usize;
+        let frac = lambda - lo as f64;
+        if frac == 0.0 || lo == levels.len() { at(lo) } else { at(lo).lerp(at(lo + 1), frac) }
     }
 
     /// `map` at `uv` (transformed) with the footprint `d = (∂uv/∂x, ∂uv/∂y)`: trilinearly,
@@ -53,8 +104,9 @@ impl Mips {
         let tex = &map.texture;
         let Some(levels) = self.chains.get(&key(tex)) else { return sample_map(map, uv) };
         let size = DVec2::new(tex.width as f64, tex.height as f64);
-        let rho = (d[0] * size).length().max((d[1] * size).length());
-        let lambda = rho.log2();
+        // llvmpipe takes ρ² (no square root) and a non-finite ρ as 0.
+        let rho2 = (d[0] * size).length_squared().max((d[1] * size).length_squared());
+        let lambda = if rho2.is_finite() { 0.5 * fast_log2(rho2) } else { f64::NEG_INFINITY };
         if lambda.is_nan() || lambda <= 0.0 || levels.is_empty() {
             return sample_map(map, uv);
         }
@@ -74,13 +126,29 @@ fn key(tex: &Arc<Texture>) -> usize {
     Arc::as_ptr(tex) as usize
 }
 
+/// gallivm's `lp_build_fast_log2`: for x = m·2^E with m in [1, 2), E + (m − 1) — the
+/// piecewise-linear log₂ llvmpipe takes λ from (exact at powers of two, at most 0.086 low
+/// between them).
+pub(crate) fn fast_log2(x: f64) -> f64 {
+    let (m, e) = frexp(x);
+    e as f64 + (m - 1.0)
+}
+
+/// `x = m · 2^e` with m in [1, 2), for positive normal `x`.
+fn frexp(x: f64) -> (f64, i32) {
+    let bits = x.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i32 - 1023;
+    let m = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52));
+    (m, e)
+}
+
 fn decode_chain(tex: &Texture) -> Vec<Level> {
     mipmap::chain(tex)
         .into_iter()
         .enumerate()
         .map(|(i, bytes)| {
             let (width, height) = ((tex.width >> (i + 1)).max(1), (tex.height >> (i + 1)).max(1));
-            let n = (width * height) as usize;
+            let n = (width * height * tex.layers) as usize;
             let texels = match tex.color_space {
                 ColorSpace::Float => (0..n)
                     .map(|t| {
@@ -169,5 +237,58 @@ mod tests {
         for c in &truth.linear {
             assert!((c.x - 0.5).abs() < 0.02, "{c}");
         }
+    }
+
+    /// gallivm's log₂ is exact at powers of two and at most 1 − (1 + ln ln 2)/ln 2 ≈ 0.0861
+    /// below log₂ between them (at m = 1/ln 2).
+    #[test]
+    fn fast_log2_is_exact_at_powers_of_two_and_piecewise_linear_between() {
+        use super::fast_log2;
+        for e in -20..=20 {
+            let x = 2f64.powi(e);
+            assert_eq!(fast_log2(x), e as f64);
+        }
+        let bound = 1.0 - (1.0 + std::f64::consts::LN_2.ln()) / std::f64::consts::LN_2;
+        let mut worst = 0.0f64;
+        for i in 0..10_000 {
+            let x = 0.37 * 1.0007f64.powi(i);
+            let err = x.log2() - fast_log2(x);
+            assert!((-1e-12..=bound + 1e-12).contains(&err), "x {x}: error {err}");
+            worst = worst.max(err);
+        }
+        assert!(worst > 0.99 * bound, "worst {worst} of {bound}");
+        let m = 1.0 / std::f64::consts::LN_2;
+        assert!((m.log2() - fast_log2(m) - bound).abs() < 1e-12);
+    }
+
+    /// A cube whose faces are a one-texel checker: level 0 is black or white at a texel
+    /// centre, every level after it the same grey. The level follows from the direction's
+    /// derivatives by the face mapping's quotient rule, checked at closed-form points.
+    #[test]
+    fn cube_level_follows_the_face_coordinates_derivatives() {
+        let n = 64u32;
+        let face = || {
+            let texels: Vec<u8> = (0..n * n)
+                .flat_map(|i| if (i % n + i / n).is_multiple_of(2) { [255, 255, 255, 255] } else { [0, 0, 0, 255] })
+                .collect();
+            Texture::new("checker", n, n, texels, ColorSpace::Srgb).unwrap()
+        };
+        let cube = Texture::cube("cube", std::array::from_fn(|_| face())).unwrap();
+        let mips = super::Mips { chains: [(&cube as *const Texture as usize, super::decode_chain(&cube))].into() };
+        // The +z face's texel (32, 32) centre: s = (x + 1)/2 = 32.5/64 and t = (1 − y)/2.
+        let dir = glam::DVec3::new(1.0 / 64.0, -1.0 / 64.0, 1.0);
+        let level0 = mips.sample_cube(&cube, dir, [glam::DVec3::ZERO; 2]).x;
+        assert!(!(1e-6..=1.0 - 1e-6).contains(&level0), "level 0 texel {level0}");
+        // ∂s = ½ ∂x / m_a at m_a = 1: ρ = 64 · ½ · ⅛ = 4, λ = 2: the grey.
+        let d = glam::DVec3::new(0.125, 0.0, 0.0);
+        let grey = mips.sample_cube(&cube, dir, [d, glam::DVec3::ZERO]).x;
+        assert!((grey - 0.5).abs() < 0.01, "level 2 {grey}");
+        // Along the direction itself the face coordinates do not move (∂s_c/m_a = s_c ∂m_a/m_a²):
+        // ρ = 0, level 0, however long the derivative.
+        let radial = mips.sample_cube(&cube, dir, [dir * 0.5, dir * -0.25]).x;
+        assert_eq!(radial, level0);
+        // ρ just under 1 magnifies: level 0 again.
+        let fine = mips.sample_cube(&cube, dir, [glam::DVec3::new(0.03, 0.0, 0.0), glam::DVec3::ZERO]).x;
+        assert_eq!(fine, level0);
     }
 }

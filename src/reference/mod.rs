@@ -157,6 +157,27 @@ pub struct Footprint {
     pub position: [DVec3; 2],
     /// uv₀ at the three points the differences are taken between (origin, right, below).
     pub uv0_at: [DVec2; 3],
+    /// The quad's four pixels on the triangle's plane (top-left, top-right, bottom-left,
+    /// bottom-right): what a quantity the shader computes per pixel is differenced from.
+    pub quad: [QuadPoint; 4],
+    /// Which of them is this pixel: (column, row) in the quad.
+    pub pixel: (usize, usize),
+}
+
+/// The interpolated attributes at one pixel of a quad (helper pixels included: they lie on
+/// the triangle's plane, outside the triangle).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct QuadPoint {
+    /// World position.
+    pub position: DVec3,
+    /// Interpolated world normal.
+    pub normal: DVec3,
+    /// World tangent and handedness.
+    pub tangent: DVec4,
+    /// uv set 0.
+    pub uv0: DVec2,
+    /// uv set 1.
+    pub uv1: DVec2,
 }
 
 /// What the reference needs at a surface point.
@@ -245,22 +266,28 @@ fn bump_normal(m: &Material, p: &SurfacePoint, n: DVec3) -> DVec3 {
             (ts.x * t + ts.y * b + ts.z * n).try_normalize().unwrap_or(n)
         }
         BumpMode::SurfaceGradient => {
-            // Mikkelsen's surface gradient from the footprint's differences of position, uv and
-            // height (bump_surface_gradient / surface_gradient_normal).
+            // Mikkelsen's surface gradient from the differences of position, uv and height
+            // (bump_surface_gradient / surface_gradient_normal). dFdx and dFdy as llvmpipe
+            // takes them: within this pixel's own row and column of the quad (each height
+            // read with the quad's level of detail).
             let Some((f, _)) = p.footprint else { return n };
-            let h = f.uv0_at.map(|uv| sample_at(map, uv, p).x);
-            let (mut s, mut t) = (f.position[0], f.position[1]);
+            let (col, row) = f.pixel;
+            let (x0, x1, y0, y1) = (2 * row, 2 * row + 1, col, 2 + col);
+            let q = &f.quad;
+            let h = q.map(|pt| sample_at(map, pt.uv0, p).x);
+            let (mut s, mut t) = (q[x1].position - q[x0].position, q[y1].position - q[y0].position);
+            let duv = [q[x1].uv0 - q[x0].uv0, q[y1].uv0 - q[y0].uv0];
             let largest = s.abs().max(t.abs()).max_element();
             if largest.is_nan() || largest <= 0.0 {
                 return n;
             }
             s /= largest;
             t /= largest;
-            let texels_per_pixel = ((f.uv0[0] * size).length() + (f.uv0[1] * size).length()).max(1e-8);
+            let texels_per_pixel = ((duv[0] * size).length() + (duv[1] * size).length()).max(1e-8);
             let world_per_texel = (s.length() + t.length()) / texels_per_pixel;
             let (r1, r2) = (t.cross(n), n.cross(s));
             let det = s.dot(r1);
-            let grad = det.signum() * k * world_per_texel * ((h[1] - h[0]) * r1 + (h[2] - h[0]) * r2);
+            let grad = det.signum() * k * world_per_texel * ((h[x1] - h[x0]) * r1 + (h[y1] - h[y0]) * r2);
             (det.abs() * n - grad).try_normalize().unwrap_or(n)
         }
     }
@@ -372,17 +399,23 @@ pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint, visibility: &dyn Fn(
     let ior = m.ior as f64;
     let f0 = ((ior - 1.0) / (ior + 1.0)).powi(2);
     let f = f0 + (1.0 - f0) * (1.0 - n.dot(v).clamp(0.0, 1.0)).powi(5);
-    let r = 2.0 * n.dot(v) * n - v;
+    let reflect = |n: DVec3, v: DVec3| 2.0 * n.dot(v) * n - v;
+    // GLSL's refract(−v, n, 1/ior); under total internal reflection it returns zero, a
+    // direction no cube lookup defines: the reference takes the reflection there.
+    let refract = |n: DVec3, v: DVec3| {
+        let eta = 1.0 / ior;
+        let c = n.dot(v);
+        let k = 1.0 - eta * eta * (1.0 - c * c);
+        if k < 0.0 { reflect(n, v) } else { -eta * v + (eta * c - k.sqrt()) * n }
+    };
+    let eye = scene.camera.eye;
     let color = match m.environment {
-        Some(EnvironmentMode::Reflect { strength }) => color + strength as f64 * f * sample_cube(env, r),
+        Some(EnvironmentMode::Reflect { strength }) => {
+            color + strength as f64 * f * environment(env, m, p, eye, (n, v), &reflect)
+        }
         Some(EnvironmentMode::Refract { strength }) => {
-            // GLSL's refract(−v, n, 1/ior); under total internal reflection it returns zero, a
-            // direction no cube lookup defines: the reference takes the reflection there.
-            let eta = 1.0 / ior;
-            let c = n.dot(v);
-            let k = 1.0 - eta * eta * (1.0 - c * c);
-            let t = if k < 0.0 { r } else { -eta * v + (eta * c - k.sqrt()) * n };
-            let seen = f * sample_cube(env, r) + (1.0 - f) * sample_cube(env, t);
+            let seen = f * environment(env, m, p, eye, (n, v), &reflect)
+                + (1.0 - f) * environment(env, m, p, eye, (n, v), &refract);
             color.lerp(seen, strength as f64)
         }
         None => color,
@@ -390,27 +423,92 @@ pub fn shade(scene: &Scene, m: &Material, p: &SurfacePoint, visibility: &dyn Fn(
     (color, opacity)
 }
 
+/// The environment cube along `dir_of(n, v)` at `p` (unit shading normal and view vector
+/// `nv`). In `Mode::Match`, with the level llvmpipe selects: the direction is computed at
+/// each pixel of the quad (their own shading normals and view vectors, as the shader does),
+/// and differenced within this pixel's row and column; otherwise at level 0.
+fn environment(
+    env: &crate::scene::Texture,
+    m: &Material,
+    p: &SurfacePoint,
+    eye: DVec3,
+    (n, v): (DVec3, DVec3),
+    dir_of: &dyn Fn(DVec3, DVec3) -> DVec3,
+) -> DVec3 {
+    let own = dir_of(n, v);
+    let Some((f, Some(mips))) = p.footprint else { return sample_cube(env, own) };
+    let dirs = f.quad.map(|q| {
+        let at = SurfacePoint {
+            position: q.position,
+            normal: q.normal,
+            tangent: q.tangent,
+            uv0: q.uv0,
+            uv1: q.uv1,
+            normal_matrix: p.normal_matrix,
+            footprint: p.footprint,
+        };
+        dir_of(shading_normal(m, &at).0, (eye - q.position).normalize())
+    });
+    let (col, row) = f.pixel;
+    mips.sample_cube(env, own, [dirs[2 * row + 1] - dirs[2 * row], dirs[2 + col] - dirs[col]])
+}
+
+/// The face of a cube map a direction selects, as the Vulkan specification's table gives it
+/// (the major axis).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct CubeFace {
+    /// Layer: +x, −x, +y, −y, +z, −z.
+    pub index: u32,
+}
+
+impl CubeFace {
+    /// `(s_c, t_c, m_a)` of any vector under this face's mapping (the direction itself, or
+    /// its derivatives: the mapping is linear).
+    pub fn coords(self, v: DVec3) -> (f64, f64, f64) {
+        match self.index {
+            0 => (-v.z, -v.y, v.x),
+            1 => (v.z, -v.y, -v.x),
+            2 => (v.x, v.z, v.y),
+            3 => (v.x, -v.z, -v.y),
+            4 => (v.x, -v.y, v.z),
+            _ => (-v.x, -v.y, -v.z),
+        }
+    }
+}
+
+/// The face `dir` selects; `None` for a zero or non-finite direction, which no face
+/// defines. Ties go as llvmpipe breaks them: z over x and y, then y over x.
+pub(crate) fn cube_face(dir: DVec3) -> Option<CubeFace> {
+    if !dir.is_finite() {
+        return None;
+    }
+    let a = dir.abs();
+    let index = if a.z >= a.x.max(a.y) {
+        if dir.z > 0.0 { 4 } else { 5 }
+    } else if a.x > a.y {
+        if dir.x > 0.0 { 0 } else { 1 }
+    } else if dir.y > 0.0 {
+        2
+    } else {
+        3
+    };
+    let ma = a.max_element();
+    (ma > 0.0).then_some(CubeFace { index })
+}
+
 /// The environment cube along `dir`, bilinear at level 0 within the face the Vulkan
 /// specification selects (the major axis; `s = (s_c/|m_a| + 1)/2`, `t = (t_c/|m_a| + 1)/2`
-/// from its table), edges clamped. (The GPU chooses a mip level from the direction's
-/// derivatives and filters across the seams; the reference does neither yet.)
+/// from its table), edges clamped. [`mips::Mips::sample_cube`] adds the level of detail.
 pub fn sample_cube(tex: &crate::scene::Texture, dir: DVec3) -> DVec3 {
-    let a = dir.abs();
-    let (face, sc, tc, ma) = if a.x >= a.y && a.x >= a.z {
-        if dir.x > 0.0 { (0, -dir.z, -dir.y, a.x) } else { (1, dir.z, -dir.y, a.x) }
-    } else if a.y >= a.z {
-        if dir.y > 0.0 { (2, dir.x, dir.z, a.y) } else { (3, dir.x, -dir.z, a.y) }
-    } else if dir.z > 0.0 {
-        (4, dir.x, -dir.y, a.z)
-    } else {
-        (5, -dir.x, -dir.y, a.z)
-    };
-    if ma.is_nan() || ma <= 0.0 {
-        return DVec3::ZERO;
-    }
+    let Some(face) = cube_face(dir) else { return DVec3::ZERO };
+    let (sc, tc, ma) = face.coords(dir);
     let size = tex.width as i64;
     let layer = |x: i64, y: i64| {
-        DVec4::from_array(tex.layer_texel_linear(face, x.clamp(0, size - 1) as usize, y.clamp(0, size - 1) as usize))
+        DVec4::from_array(tex.layer_texel_linear(
+            face.index,
+            x.clamp(0, size - 1) as usize,
+            y.clamp(0, size - 1) as usize,
+        ))
     };
     bilinear(DVec2::new(0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)), size, size, layer).truncate()
 }
@@ -434,11 +532,13 @@ pub fn unsupported(scene: &Scene) -> Option<String> {
 type Relief<'a> = (Box<dyn Fn(DVec2) -> f64 + 'a>, [DVec3; 3], f64);
 
 /// What `Mode::Match` adds to a primary ray: the rays through the centres of its quad's
-/// top-left pixel and of that pixel's neighbours right and below, the mip chains, the
-/// shadow maps and the pixel's centre (the Poisson kernel's per-pixel rotation).
+/// four pixels (top-left, top-right, bottom-left, bottom-right; the first three give the
+/// per-quad footprint) and which of them is this pixel's, the mip chains, the shadow maps and
+/// the pixel's centre (the Poisson kernel's per-pixel rotation).
 #[derive(Clone, Copy)]
 struct QuadRays<'a> {
-    rays: [DVec3; 3],
+    rays: [DVec3; 4],
+    pixel: (usize, usize),
     mips: Option<&'a mips::Mips>,
     shadows: Option<&'a shadow_maps::ShadowMaps>,
     frag: DVec2,
@@ -455,7 +555,7 @@ fn footprint(tri: &Tri, origin: DVec3, quad: &QuadRays) -> Option<Footprint> {
     if det.abs() < 1e-300 {
         return None;
     }
-    let at = |dir: DVec3| -> Option<(DVec2, DVec2, DVec3)> {
+    let at = |dir: DVec3| -> Option<QuadPoint> {
         let along = n.dot(dir);
         if along.abs() < 1e-300 {
             return None;
@@ -466,14 +566,24 @@ fn footprint(tri: &Tri, origin: DVec3, quad: &QuadRays) -> Option<Footprint> {
         let b2 = (d11 * q2 - d12 * q1) / det;
         let w = [1.0 - b1 - b2, b1, b2];
         let mix = |a: &[DVec2; 3]| a[0] * w[0] + a[1] * w[1] + a[2] * w[2];
-        Some((mix(&tri.uv), mix(&tri.uv1), q + tri.p[0]))
+        let tangent = (tri.t[0] * w[0] + tri.t[1] * w[1] + tri.t[2] * w[2]).truncate().extend(tri.t[0].w);
+        Some(QuadPoint {
+            position: q + tri.p[0],
+            normal: tri.n[0] * w[0] + tri.n[1] * w[1] + tri.n[2] * w[2],
+            tangent,
+            uv0: mix(&tri.uv),
+            uv1: mix(&tri.uv1),
+        })
     };
-    let (c, r, d) = (at(quad.rays[0])?, at(quad.rays[1])?, at(quad.rays[2])?);
+    let points = [at(quad.rays[0])?, at(quad.rays[1])?, at(quad.rays[2])?, at(quad.rays[3])?];
+    let [c, r, d, _] = points;
     Some(Footprint {
-        uv0: [r.0 - c.0, d.0 - c.0],
-        uv1: [r.1 - c.1, d.1 - c.1],
-        position: [r.2 - c.2, d.2 - c.2],
-        uv0_at: [c.0, r.0, d.0],
+        uv0: [r.uv0 - c.uv0, d.uv0 - c.uv0],
+        uv1: [r.uv1 - c.uv1, d.uv1 - c.uv1],
+        position: [r.position - c.position, d.position - c.position],
+        uv0_at: [c.uv0, r.uv0, d.uv0],
+        quad: points,
+        pixel: quad.pixel,
     })
 }
 
@@ -493,7 +603,8 @@ fn shade_hit(
     let tangent = (tri.t[0] * w[0] + tri.t[1] * w[1] + tri.t[2] * w[2]).truncate().extend(tri.t[0].w);
     let mut normal = mix3(&tri.n);
     let m = &scene.materials[tri.material];
-    if m.double_sided && normal.dot(dir) > 0.0 {
+    let flipped = m.double_sided && normal.dot(dir) > 0.0;
+    if flipped {
         normal = -normal;
     }
     let mut p = SurfacePoint {
@@ -505,6 +616,10 @@ fn shade_hit(
         normal_matrix: tri.normal_matrix,
         footprint: quad.and_then(|q| Some((footprint(tri, origin, q)?, q.mips))),
     };
+    // The back face of a double-sided material: every pixel of the quad sees it flipped.
+    if let (true, Some((f, _))) = (flipped, p.footprint.as_mut()) {
+        f.quad.iter_mut().for_each(|q| q.normal = -q.normal);
+    }
     // Parallax (front faces, as on the GPU): the exact hit of the view ray and the height field
     // moves every uv-set-0 lookup; its depth is kept for self-shadowing.
     let front = normal.dot(dir) < 0.0;
@@ -676,11 +791,14 @@ fn sky(scene: &Scene, dir: DVec3) -> DVec3 {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
     /// The GPU's algorithm in f64, to isolate precision: one ray through each pixel centre,
-    /// and mipmapped maps read with the GPU's level of detail — uv derivatives per 2×2 quad
-    /// from its top-left pixel (as llvmpipe takes them), `ρ = max(|∂uv/∂x|, |∂uv/∂y|)` in
-    /// texels of level 0, `λ = log₂ ρ`, trilinear between the levels of the same mip chain
-    /// the GPU samples ([`crate::scene::mipmap::chain`]). Anisotropic filtering is
-    /// implementation-defined: those maps are read trilinearly here.
+    /// and mipmapped maps read with the GPU's level of detail — 2D uv derivatives per 2×2
+    /// quad from its top-left pixel (as llvmpipe takes them), `ρ = max(|∂uv/∂x|, |∂uv/∂y|)`
+    /// in texels of level 0, `λ = ½ fastlog₂ ρ²` (llvmpipe's piecewise-linear log₂),
+    /// trilinear between the levels of the same mip chain the GPU samples
+    /// ([`crate::scene::mipmap::chain`]); the environment cube per pixel from its face
+    /// coordinates' derivatives; bump derivatives as the fragment shader's `dFdx`/`dFdy`
+    /// (differences within the pixel's own row and column of its quad). Anisotropic
+    /// filtering is implementation-defined: those maps are read trilinearly here.
     Match,
     /// Ground truth: a stratified grid of samples per pixel, every map at level 0 (no filter
     /// footprint, no mips), exact geometry and shadow rays.
@@ -740,7 +858,8 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
         let quad = mips.as_ref().map(|mips| {
             let (x0, y0) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
             QuadRays {
-                rays: [ray(x0, y0), ray(x0 + 1.0, y0), ray(x0, y0 + 1.0)],
+                rays: [ray(x0, y0), ray(x0 + 1.0, y0), ray(x0, y0 + 1.0), ray(x0 + 1.0, y0 + 1.0)],
+                pixel: ((x & 1) as usize, (y & 1) as usize),
                 mips: Some(mips),
                 shadows: shadow_maps.as_ref(),
                 frag: DVec2::new(x as f64 + 0.5, y as f64 + 0.5),
@@ -753,7 +872,8 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
             let dir = ray(sx, sy);
             const STEP: f64 = 1.0 / 64.0;
             let micro = (quad.is_none() && derivatives).then(|| QuadRays {
-                rays: [dir, ray(sx + STEP, sy), ray(sx, sy + STEP)],
+                rays: [dir, ray(sx + STEP, sy), ray(sx, sy + STEP), ray(sx + STEP, sy + STEP)],
+                pixel: (0, 0),
                 mips: None,
                 shadows: None,
                 frag: DVec2::new(sx, sy),
