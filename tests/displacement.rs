@@ -7,6 +7,7 @@ mod common;
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3};
+use lamina::reference::{Mode, render_mode};
 use lamina::scene::{Camera, Displacement, Light, MapKind, Material, Object, Scene, TextureMap, shapes};
 
 const TEX: u32 = 512;
@@ -52,14 +53,11 @@ fn scene(map: TextureMap, object: Mat4, camera: Camera, cells: [u32; 2]) -> Scen
     }
 }
 
-#[test]
-fn the_silhouette_follows_the_height_profile_within_a_pixel() {
-    // The unit sheet lies in the XZ plane (facing +Y), its surface displaced to
-    // y(x) = −DEPTH·(1 − h(x + 0.5)). Seen from far away and a little above, through a narrow
-    // field of view, the top of each image column is the far edge's profile there; the
-    // analytic edge is that profile projected through the same camera.
-    let Some(mut r) = common::renderer("displacement-silhouette") else { return };
-    let (w, h) = (320u32, 160u32);
+/// The sheet of [`scene`] seen from far away and a little above, through a narrow field of
+/// view: the unit sheet lies in the XZ plane (facing +Y), its surface displaced to
+/// y(x) = −DEPTH·(1 − h(x + 0.5)), so the top of each image column is the far edge's profile
+/// there.
+fn far_edge_scene() -> Scene {
     let camera = Camera {
         eye: Vec3::new(0.0, 1.5, 40.0).as_dvec3(),
         target: Vec3::new(0.0, -0.05, -0.5).as_dvec3(),
@@ -68,9 +66,13 @@ fn the_silhouette_follows_the_height_profile_within_a_pixel() {
         near: 1.0,
     };
     let lie = Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
-    let s = scene(height_map(|u, _| profile(u)), lie, camera, [16, 4]);
-    let frame = common::render_checked(&mut r, &s, w, h);
-    assert!(frame.stats.variants.iter().all(|v| v.contains("displaced")), "{:?}", frame.stats.variants);
+    scene(height_map(|u, _| profile(u)), lie, camera, [16, 4])
+}
+
+/// How far (pixels) the top lit pixel of each column of a `w`×`h` image of
+/// [`far_edge_scene`] strays from the analytic edge (the profile projected through the same
+/// camera), at most, and over how many columns.
+fn silhouette_error(s: &Scene, w: u32, h: u32, lit: impl Fn(u32, u32) -> bool) -> (f64, u32) {
     // The far edge's profile in pixels, densely sampled.
     let view_proj = (s.camera.projection(w as f32 / h as f32) * s.camera.view()).as_dmat4();
     let edge: Vec<(f64, f64)> = (0..=20000)
@@ -81,7 +83,6 @@ fn the_silhouette_follows_the_height_profile_within_a_pixel() {
             ((c.x + 1.0) * 0.5 * f64::from(w), (1.0 - c.y) * 0.5 * f64::from(h))
         })
         .collect();
-    let lit = |x: u32, y: u32| frame.rgba8[((y * w + x) * 4) as usize] > 127;
     let (mut worst, mut columns) = (0.0f64, 0);
     for x in 0..w {
         let cx = f64::from(x) + 0.5;
@@ -99,9 +100,41 @@ fn the_silhouette_follows_the_height_profile_within_a_pixel() {
         worst = worst.max((-dev).max(dev - 1.0)).max(0.0);
         columns += 1;
     }
+    (worst, columns)
+}
+
+#[test]
+fn the_silhouette_follows_the_height_profile_within_a_pixel() {
+    let Some(mut r) = common::renderer("displacement-silhouette") else { return };
+    let (w, h) = (320u32, 160u32);
+    let s = far_edge_scene();
+    let frame = common::render_checked(&mut r, &s, w, h);
+    assert!(frame.stats.variants.iter().all(|v| v.contains("displaced")), "{:?}", frame.stats.variants);
+    let (worst, columns) = silhouette_error(&s, w, h, |x, y| frame.rgba8[((y * w + x) * 4) as usize] > 127);
     eprintln!("silhouette over {columns} columns: at most {worst:.2} px from the analytic profile");
     assert!(columns > 150, "only {columns} columns measured");
     assert!(worst <= 1.0, "the silhouette strays {worst:.2} px from the profile");
+}
+
+/// The references evaluate the displaced surface itself: one ray through each pixel centre
+/// (`match`) covers exactly the pixels whose centres lie below the analytic edge, up to the
+/// pieces' linearisation (1/512 of the sheet, far under a pixel here).
+#[test]
+fn the_references_displace_the_surface_to_the_analytic_profile() {
+    let (w, h) = (320u32, 160u32);
+    let s = far_edge_scene();
+    let reference = render_mode(&s, w, h, Mode::Match, 1).unwrap();
+    let (worst, columns) = silhouette_error(&s, w, h, |x, y| reference.linear[(y * w + x) as usize].x > 0.5);
+    eprintln!("reference silhouette over {columns} columns: at most {worst:.3} px from the analytic profile");
+    assert!(columns > 150, "only {columns} columns measured");
+    assert!(worst <= 0.05, "the reference's silhouette strays {worst:.3} px from the profile");
+    // Without displacement the sheet's far edge is straight, a whole depth above the profile's
+    // troughs: the check above can tell the two apart.
+    let mut flat = s.clone();
+    flat.materials[0].displacement = None;
+    let flat = render_mode(&flat, w, h, Mode::Match, 1).unwrap();
+    let (flat_worst, _) = silhouette_error(&s, w, h, |x, y| flat.linear[(y * w + x) as usize].x > 0.5);
+    assert!(flat_worst > 3.0, "the undisplaced edge is only {flat_worst:.2} px off the profile");
 }
 
 #[test]

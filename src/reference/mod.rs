@@ -13,6 +13,7 @@
 //! bias and filter are the GPU's approximations of this visibility; the reference has none.
 
 pub(crate) mod bvh;
+mod displace;
 pub mod mips;
 pub mod parallax;
 mod shadow_maps;
@@ -66,7 +67,11 @@ pub(crate) struct Hit {
 
 fn world_triangles(scene: &Scene) -> Vec<Tri> {
     let mut tris = Vec::new();
+    // The displaced objects share the budget of pieces by their triangle counts.
+    let displaced = |o: &&crate::scene::Object| scene.materials[o.material].displacement().is_some();
+    let displaced_tris: usize = scene.objects.iter().filter(displaced).map(|o| o.mesh.indices.len() / 3).sum();
     for o in &scene.objects {
+        let first = tris.len();
         let m = o.transform;
         let nm = DMat3::from_mat4(m).inverse().transpose();
         let m3 = DMat3::from_mat4(m);
@@ -98,6 +103,15 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
                 casts: o.casts_shadows,
                 receives: o.receives_shadows,
             });
+        }
+        let material = &scene.materials[o.material];
+        if let (Some(d), Some(height)) = (material.displacement(), material.map(MapKind::Bump)) {
+            let base = tris.split_off(first);
+            let budget = displace::MAX_TRIANGLES * base.len() / displaced_tris.max(1);
+            let n = displace::level(&base, height, budget);
+            for t in &base {
+                displace::split(t, material, d, n, &mut tris);
+            }
         }
     }
     tris
@@ -513,20 +527,6 @@ pub fn sample_cube(tex: &crate::scene::Texture, dir: DVec3) -> DVec3 {
     bilinear(DVec2::new(0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)), size, size, layer).truncate()
 }
 
-/// Why the reference cannot evaluate `scene`, if it cannot (it covers the local shading
-/// model and parallax; bump mapping — a height map giving the normal —, environment maps and
-/// blending are the GPU's alone for now).
-pub fn unsupported(scene: &Scene) -> Option<String> {
-    scene.materials.iter().find_map(|m| {
-        let why = if m.displacement().is_some() {
-            "displacement mapping"
-        } else {
-            return None;
-        };
-        Some(format!("the reference does not evaluate {why} (material `{}`)", m.name))
-    })
-}
-
 /// A parallax hit kept for self-shadowing: the depth field, the tangent frame (T, B, N) and
 /// the hit's depth.
 type Relief<'a> = (Box<dyn Fn(DVec2) -> f64 + 'a>, [DVec3; 3], f64);
@@ -827,9 +827,6 @@ pub fn render(scene: &Scene, width: u32, height: u32, spp: u32) -> Result<Refere
 /// one sample at each pixel centre, as the GPU does without MSAA).
 pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32) -> Result<ReferenceImage> {
     scene.validate()?;
-    if let Some(why) = unsupported(scene) {
-        return Err(Error::invalid("reference", why));
-    }
     if width == 0 || height == 0 || width > 16384 || height > 16384 {
         return Err(Error::invalid("size", format!("{width}x{height}; allowed 1..=16384")));
     }
