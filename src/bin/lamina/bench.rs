@@ -39,7 +39,8 @@ pub(crate) struct BenchArgs {
     /// shadow-filter (none|hardware|pcf3|pcf5|pcf7|poisson) (both render every map every
     /// frame, to time the passes), shadow-reuse (on|off), parallax-mode
     /// (none|offset|steep|occlusion|relief), relief (normal|parallax|displacement: how every
-    /// material with a height map shows its relief).
+    /// material with a height map shows its relief), displacement-edge (pixels: every displaced
+    /// material's target tessellated edge length on screen).
     #[arg(long)]
     sweep: Option<String>,
     /// Specialised vs uber-shader vs floor, for every built-in scene (or --scenes).
@@ -309,6 +310,20 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
                 }
             }
         }
+        "displacement-edge" => {
+            // Every displaced material's target edge length on screen, pixels.
+            let edge_px: f32 = v.parse().ok().filter(|e: &f32| e.is_finite() && *e >= 1.0).ok_or_else(|| {
+                Error::invalid("sweep", format!("displacement-edge={v}: expected pixels, at least 1"))
+            })?;
+            let mut any = false;
+            for d in scene.materials.iter_mut().filter_map(|m| m.displacement.as_mut()) {
+                any = true;
+                d.edge_px = edge_px;
+            }
+            if !any {
+                return Err(Error::invalid("sweep", "displacement-edge: the scene has no displaced material"));
+            }
+        }
         "size" => {
             let (w, h) = v
                 .split_once('x')
@@ -384,6 +399,7 @@ fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
         "shadow-size" => shadow.is_some_and(|s| s.size.to_string() == v),
         "shadow-filter" => shadow.is_some_and(|s| s.filter.name() == v),
         "parallax-mode" => v == Parallax::default().mode.name(),
+        "displacement-edge" => v.parse::<f32>().ok() == Some(Displacement::default().edge_px),
         _ => false,
     }
 }
@@ -769,5 +785,23 @@ mod tests {
         let parallax = lamina::scene::builtin::build("parallax").unwrap();
         assert!(super::is_default("parallax-mode", "occlusion", &parallax));
         assert!(!super::is_default("parallax-mode", "offset", &parallax));
+        assert!(super::is_default("displacement-edge", "8", &parallax));
+        assert!(!super::is_default("displacement-edge", "4", &parallax));
+    }
+
+    #[test]
+    fn displacement_edge_sets_every_displaced_material_and_refuses_what_it_cannot() {
+        let scene = lamina::scene::builtin::build("displacement").unwrap();
+        let o = lamina::RenderOptions::new(64, 48);
+        let (_, swept) = super::apply_knob(o.clone(), scene.clone(), "displacement-edge", "2.5").unwrap();
+        let edges: Vec<f32> = swept.materials.iter().filter_map(|m| m.displacement).map(|d| d.edge_px).collect();
+        assert_eq!(edges, [2.5]);
+        for bad in ["0.5", "nan", "wide"] {
+            let e = super::apply_knob(o.clone(), scene.clone(), "displacement-edge", bad).unwrap_err();
+            assert!(e.to_string().contains("displacement-edge"), "{e}");
+        }
+        let flat = lamina::scene::builtin::build("parallax").unwrap();
+        let e = super::apply_knob(o, flat, "displacement-edge", "4").unwrap_err();
+        assert!(e.to_string().contains("no displaced material"), "{e}");
     }
 }
