@@ -793,11 +793,11 @@ mod tests {
     fn displacement_edge_sets_every_displaced_material_and_refuses_what_it_cannot() {
         let scene = lamina::scene::builtin::build("displacement").unwrap();
         let o = lamina::RenderOptions::new(64, 48);
-        let (_, swept) = super::apply_knob(o.clone(), scene.clone(), "displacement-edge", "2.5").unwrap();
+        let (_, swept) = super::apply_knob(o, scene.clone(), "displacement-edge", "2.5").unwrap();
         let edges: Vec<f32> = swept.materials.iter().filter_map(|m| m.displacement).map(|d| d.edge_px).collect();
         assert_eq!(edges, [2.5]);
         for bad in ["0.5", "nan", "wide"] {
-            let e = super::apply_knob(o.clone(), scene.clone(), "displacement-edge", bad).unwrap_err();
+            let e = super::apply_knob(o, scene.clone(), "displacement-edge", bad).unwrap_err();
             assert!(e.to_string().contains("displacement-edge"), "{e}");
         }
         let flat = lamina::scene::builtin::build("parallax").unwrap();
