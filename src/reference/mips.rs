@@ -62,8 +62,8 @@ impl Mips {
     /// `s = ½ s_c/|m_a| + ½`, their derivatives `∂s = ½ (∂s_c − s_c ∂m_a/m_a)/m_a` (the
     /// quotient rule on the direction's derivatives, mapped like the direction),
     /// ρ² = max(W²(s_x² + t_x²), W²(s_y² + t_y²)) and λ = ½ fastlog₂ ρ² (gallivm's
-    /// piecewise-linear log₂, exact at powers of two). Texels are clamped to the face's edge,
-    /// where the GPU's seamless filter reads the neighbouring face.
+    /// piecewise-linear log₂, exact at powers of two), filtered across the faces' edges as the
+    /// GPU's seamless filter does ([`super::cube_bilinear`]).
     pub fn sample_cube(&self, tex: &Texture, dir: DVec3, d: [DVec3; 2]) -> DVec3 {
         let level0 = || super::sample_cube(tex, dir);
         let Some(levels) = self.chains.get(&(tex as *const Texture as usize)) else { return level0() };
@@ -86,11 +86,10 @@ impl Mips {
             }
             let l = &levels[level - 1];
             let n = l.width as i64;
-            let texel = |x: i64, y: i64| {
-                let (x, y) = (x.clamp(0, n - 1), y.clamp(0, n - 1));
-                DVec4::from_array(l.texels[((face.index as i64 * n + y) * n + x) as usize].map(f64::from))
+            let texel = |face: u32, x: i64, y: i64| {
+                DVec4::from_array(l.texels[((face as i64 * n + y) * n + x) as usize].map(f64::from))
             };
-            super::bilinear(st, n, n, texel).truncate()
+            super::cube_bilinear(face, st, n, texel).truncate()
         };
         let lo = lambda.floor() as usize;
         let frac = lambda - lo as f64;
@@ -290,5 +289,32 @@ mod tests {
         // ρ just under 1 magnifies: level 0 again.
         let fine = mips.sample_cube(&cube, dir, [glam::DVec3::new(0.03, 0.0, 0.0), glam::DVec3::ZERO]).x;
         assert_eq!(fine, level0);
+    }
+
+    /// Six solid faces: across an edge the filter blends the two faces it joins, and at a
+    /// corner the three faces that meet there in equal parts (the missing fourth tap's weight
+    /// shared out), at level 0 and through the mip chain alike.
+    #[test]
+    fn cube_filtering_crosses_edges_and_shares_out_corners() {
+        let value = |k: usize| (40 * k + 10) as f64 / 255.0;
+        let faces = std::array::from_fn(|k| {
+            let texels = [(40 * k + 10) as u8, 0, 0, 255].repeat(16);
+            Texture::new(format!("face {k}"), 4, 4, texels, ColorSpace::Linear).unwrap()
+        });
+        let cube = Texture::cube("faces", faces).unwrap();
+        let mips = super::Mips { chains: [(&cube as *const Texture as usize, super::decode_chain(&cube))].into() };
+        let (px, py, pz) = (value(0), value(2), value(4));
+        // (1, 0, 1) lies on the +z face's edge with +x (ties go to z): s = 1.
+        let edge = crate::reference::sample_cube(&cube, glam::DVec3::new(1.0, 0.0, 1.0)).x;
+        assert!((edge - (px + pz) / 2.0).abs() < 1e-12, "edge {edge}");
+        let corner = crate::reference::sample_cube(&cube, glam::DVec3::ONE).x;
+        assert!((corner - (px + py + pz) / 3.0).abs() < 1e-12, "corner {corner}");
+        // Level 1 (2² a face, solid too) through the footprint: ρ = 4 · ½ · 1 = 2, λ = 1.
+        let d = [glam::DVec3::new(1.0, 0.0, 0.0), glam::DVec3::ZERO];
+        let coarse = mips.sample_cube(&cube, glam::DVec3::ONE, d).x;
+        assert!((coarse - (px + py + pz) / 3.0).abs() < 1e-6, "level 1 corner {coarse}");
+        // Well inside a face, its own colour alone.
+        let inside = crate::reference::sample_cube(&cube, glam::DVec3::new(0.1, -0.2, -1.0)).x;
+        assert!((inside - value(5)).abs() < 1e-12, "inside {inside}");
     }
 }

@@ -488,6 +488,62 @@ impl CubeFace {
             _ => (-v.x, -v.y, -v.z),
         }
     }
+
+    /// The direction whose face coordinates are `(s_c, t_c)` at `m_a = 1` (the inverse of
+    /// [`CubeFace::coords`]); beyond ±1 it points into a neighbouring face.
+    fn direction(self, sc: f64, tc: f64) -> DVec3 {
+        match self.index {
+            0 => DVec3::new(1.0, -tc, -sc),
+            1 => DVec3::new(-1.0, -tc, sc),
+            2 => DVec3::new(sc, 1.0, tc),
+            3 => DVec3::new(sc, -1.0, -tc),
+            4 => DVec3::new(sc, -tc, 1.0),
+            _ => DVec3::new(-sc, -tc, -1.0),
+        }
+    }
+}
+
+/// The bilinear filter of an `n`² cube level at face coordinates `st` of `face`, seamless as
+/// llvmpipe filters cube maps: a tap past an edge reads the neighbouring face's texel there
+/// (the face its centre's direction selects — the texel of the same row or column across
+/// the edge), and a tap past a corner, where three faces meet and no fourth texel exists,
+/// gives its weight to the other three in equal parts (gallivm's `ACCURATE_CUBE_CORNERS`).
+/// `texel(face, x, y)` reads one texel.
+pub(crate) fn cube_bilinear(face: CubeFace, st: DVec2, n: i64, texel: impl Fn(u32, i64, i64) -> DVec4) -> DVec4 {
+    let nf = n as f64;
+    let (x, y) = (st.x.max(0.0) * nf - 0.5, st.y.max(0.0) * nf - 0.5);
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let (x0, y0) = (x0 as i64, y0 as i64);
+    let mut taps = [
+        (x0, y0, (1.0 - fx) * (1.0 - fy)),
+        (x0 + 1, y0, fx * (1.0 - fy)),
+        (x0, y0 + 1, (1.0 - fx) * fy),
+        (x0 + 1, y0 + 1, fx * fy),
+    ];
+    let outside = |i: i64| i < 0 || i >= n;
+    if let Some(c) = taps.iter().position(|&(x, y, _)| outside(x) && outside(y)) {
+        let third = taps[c].2 / 3.0;
+        taps.iter_mut().for_each(|t| t.2 += third);
+        taps[c].2 = 0.0;
+    }
+    taps.iter()
+        .filter(|t| t.2 != 0.0)
+        .map(|&(x, y, w)| {
+            let v = if !outside(x) && !outside(y) {
+                texel(face.index, x, y)
+            } else {
+                let sc = 2.0 * (x as f64 + 0.5) / nf - 1.0;
+                let tc = 2.0 * (y as f64 + 0.5) / nf - 1.0;
+                let dir = face.direction(sc, tc);
+                let other = cube_face(dir).expect("a texel centre's direction is finite and not zero");
+                let (sc, tc, ma) = other.coords(dir);
+                let at = |c: f64| ((0.5 * (c / ma + 1.0) * nf).floor() as i64).clamp(0, n - 1);
+                texel(other.index, at(sc), at(tc))
+            };
+            v * w
+        })
+        .sum()
 }
 
 /// The face `dir` selects; `None` for a zero or non-finite direction, which no face
@@ -512,19 +568,13 @@ pub(crate) fn cube_face(dir: DVec3) -> Option<CubeFace> {
 
 /// The environment cube along `dir`, bilinear at level 0 within the face the Vulkan
 /// specification selects (the major axis; `s = (s_c/|m_a| + 1)/2`, `t = (t_c/|m_a| + 1)/2`
-/// from its table), edges clamped. [`mips::Mips::sample_cube`] adds the level of detail.
+/// from its table), filtered across the edges ([`cube_bilinear`]). [`mips::Mips::sample_cube`]
+/// adds the level of detail.
 pub fn sample_cube(tex: &crate::scene::Texture, dir: DVec3) -> DVec3 {
     let Some(face) = cube_face(dir) else { return DVec3::ZERO };
     let (sc, tc, ma) = face.coords(dir);
-    let size = tex.width as i64;
-    let layer = |x: i64, y: i64| {
-        DVec4::from_array(tex.layer_texel_linear(
-            face.index,
-            x.clamp(0, size - 1) as usize,
-            y.clamp(0, size - 1) as usize,
-        ))
-    };
-    bilinear(DVec2::new(0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)), size, size, layer).truncate()
+    let texel = |face: u32, x: i64, y: i64| DVec4::from_array(tex.layer_texel_linear(face, x as usize, y as usize));
+    cube_bilinear(face, DVec2::new(0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)), tex.width as i64, texel).truncate()
 }
 
 /// A parallax hit kept for self-shadowing: the depth field, the tangent frame (T, B, N) and
