@@ -18,7 +18,7 @@ use std::sync::Arc;
 use glam::{DVec2, DVec3, DVec4};
 
 use super::{sample_map, wrap_coord};
-use crate::scene::{ColorSpace, Scene, Texture, TextureMap, mipmap};
+use crate::scene::{ColorSpace, Filter, Scene, Texture, TextureMap, Wrap, mipmap};
 
 /// One level after level 0, decoded to linear RGBA (a cube's six faces one after another).
 struct Level {
@@ -101,24 +101,99 @@ impl Mips {
     /// `d' = ⌈λ + ½⌉ − 1`), texels nearest or bilinear as the filter says.
     pub fn sample(&self, map: &TextureMap, uv: DVec2, d: [DVec2; 2]) -> DVec4 {
         let tex = &map.texture;
-        let Some(levels) = self.chains.get(&key(tex)) else { return sample_map(map, uv) };
+        let Some(levels) = self.chains.get(&key(tex)) else { return level0(map, uv) };
         let size = DVec2::new(tex.width as f64, tex.height as f64);
         // llvmpipe takes ρ² (no square root) and a non-finite ρ as 0.
         let rho2 = (d[0] * size).length_squared().max((d[1] * size).length_squared());
         let lambda = if rho2.is_finite() { 0.5 * fast_log2(rho2) } else { f64::NEG_INFINITY };
         if lambda.is_nan() || lambda <= 0.0 || levels.is_empty() {
-            return sample_map(map, uv);
+            return level0(map, uv);
         }
         let lambda = lambda.min(levels.len() as f64);
-        let at =
-            |level: usize| if level == 0 { sample_map(map, uv) } else { level_sample(&levels[level - 1], map, uv) };
-        if !map.filter.linear_mips() {
-            return at(((lambda + 0.5).ceil() - 1.0).clamp(0.0, levels.len() as f64) as usize);
-        }
+        let nearest_level = || ((lambda + 0.5).ceil() - 1.0).clamp(0.0, levels.len() as f64) as usize;
         let lo = lambda.floor() as usize;
         let frac = lambda - lo as f64;
+        if fixed_point(map) {
+            let at = |level: usize| {
+                if level == 0 {
+                    level0_fixed(map, uv)
+                } else {
+                    let l = &levels[level - 1];
+                    fixed_level(uv, l.width, l.height, map, |x, y| {
+                        l.texels[(y * l.width as i64 + x) as usize].map(|v| (f64::from(v) * 255.0).round() as i64)
+                    })
+                }
+            };
+            let texel = if !map.filter.linear_mips() {
+                at(nearest_level())
+            } else if lo == levels.len() {
+                at(lo)
+            } else {
+                // The level weight in 8 bits too (truncated), even where it is 0.
+                lerp8(at(lo), at(lo + 1), (frac * 256.0) as i64)
+            };
+            return unorm8(texel);
+        }
+        let at = |level: usize| if level == 0 { level0(map, uv) } else { level_sample(&levels[level - 1], map, uv) };
+        if !map.filter.linear_mips() {
+            return at(nearest_level());
+        }
         if frac == 0.0 || lo == levels.len() { at(lo) } else { at(lo).lerp(at(lo + 1), frac) }
     }
+}
+
+/// Whether llvmpipe filters `map` in 8-bit fixed point — its "AoS" sampling path, taken for
+/// 8-bit UNORM textures (lamina's linear colour space; sRGB and float textures take the float
+/// path) with repeat or clamp-to-edge wrapping and no anisotropy. The texel coordinate is
+/// 24.8 fixed point (`trunc(u · size · 256) − 128`), the bilinear weights its low 8 bits, the
+/// level weight `⌊frac(λ) · 256⌋`, and every blend, within a level and between two, is
+/// `a + ⌊((b − a) · w + 128) / 256⌋` on the 8-bit values (x86's rounding `pmulhrsw`, which
+/// gallivm uses where the CPU has it), the result an 8-bit value again. Not modelled, the
+/// `specular-aa` scene's mipmapped normal maps are 45.6 dB from the GPU; modelled, 56 dB
+/// (and the GPU with `GALLIVM_PERF=no_aos_sampling` is 61 dB from the float model).
+pub(crate) fn fixed_point(map: &TextureMap) -> bool {
+    map.texture.color_space == ColorSpace::Linear
+        && !map.texture.is_cube()
+        && map.filter.linear_texels()
+        && map.filter != Filter::Anisotropic
+        && matches!(map.wrap, Wrap::Repeat | Wrap::ClampToEdge)
+}
+
+/// `map` at level 0 as the GPU's sampler reads it: in fixed point where llvmpipe filters so
+/// ([`fixed_point`]), else [`sample_map`].
+pub(crate) fn level0(map: &TextureMap, uv: DVec2) -> DVec4 {
+    if fixed_point(map) { unorm8(level0_fixed(map, uv)) } else { sample_map(map, uv) }
+}
+
+fn level0_fixed(map: &TextureMap, uv: DVec2) -> [i64; 4] {
+    let tex = &map.texture;
+    fixed_level(uv, tex.width, tex.height, map, |x, y| tex.texel(x, y).map(i64::from))
+}
+
+/// One level's bilinear filter in 8-bit fixed point; `at(x, y)` gives a texel's 8-bit values
+/// at wrapped coordinates.
+fn fixed_level(uv: DVec2, w: u32, h: u32, map: &TextureMap, at: impl Fn(i64, i64) -> [i64; 4]) -> [i64; 4] {
+    let (w, h) = (i64::from(w), i64::from(h));
+    // Repeat and clamp-to-edge always give a texel.
+    let texel = |x: i64, y: i64| at(wrap_coord(x, w, map.wrap).unwrap_or(0), wrap_coord(y, h, map.wrap).unwrap_or(0));
+    // 24.8 fixed point, truncated toward zero, half a texel off: the integer part by an
+    // arithmetic shift, the weight the low 8 bits.
+    let fixed = |c: f64, n: i64| {
+        let f = (c * (n * 256) as f64) as i64 - 128;
+        (f >> 8, f & 255)
+    };
+    let ((x0, wx), (y0, wy)) = (fixed(uv.x, w), fixed(uv.y, h));
+    let row = |y: i64| lerp8(texel(x0, y), texel(x0 + 1, y), wx);
+    lerp8(row(y0), row(y0 + 1), wy)
+}
+
+/// gallivm's 8-bit lerp with pre-scaled weights: `a + ⌊(b − a) · w / 256⌋`, per channel.
+fn lerp8(a: [i64; 4], b: [i64; 4], w: i64) -> [i64; 4] {
+    std::array::from_fn(|c| a[c] + (((b[c] - a[c]) * w + 128) >> 8))
+}
+
+fn unorm8(v: [i64; 4]) -> DVec4 {
+    DVec4::from_array(v.map(|c| c as f64 / 255.0))
 }
 
 fn key(tex: &Arc<Texture>) -> usize {
@@ -316,5 +391,27 @@ mod tests {
         // Well inside a face, its own colour alone.
         let inside = crate::reference::sample_cube(&cube, glam::DVec3::new(0.1, -0.2, -1.0)).x;
         assert!((inside - value(5)).abs() < 1e-12, "inside {inside}");
+    }
+
+    /// The 8-bit filter by hand: texels 10 and 200 two apart, a weight of 1/256 (the fixed-point
+    /// coordinate 129/512 · 2 · 256 − 128 = 1) gives 10 + ⌊(190 + 128)/256⌋ = 11, where the
+    /// float filter gives 10.74 and a truncating lerp 10; an sRGB texture is filtered in float.
+    #[test]
+    fn unorm8_maps_are_filtered_in_fixed_point_as_llvmpipe_filters_them() {
+        let texels = vec![10, 0, 0, 255, 200, 0, 0, 255];
+        let linear = Arc::new(Texture::new("two", 2, 1, texels.clone(), ColorSpace::Linear).unwrap());
+        let map = TextureMap { filter: crate::scene::Filter::Linear, ..TextureMap::new(linear) };
+        let uv = glam::DVec2::new(129.0 / 512.0, 0.5);
+        assert!(super::fixed_point(&map));
+        assert_eq!(super::level0(&map, uv).x, 11.0 / 255.0);
+        // A weight of 100/256 with a falling edge: 200 + ⌊(−190 · 100 + 128)/256⌋ = 200 − 74.
+        let falling =
+            Arc::new(Texture::new("down", 2, 1, vec![200, 0, 0, 255, 10, 0, 0, 255], ColorSpace::Linear).unwrap());
+        let falling = TextureMap { filter: crate::scene::Filter::Linear, ..TextureMap::new(falling) };
+        assert_eq!(super::level0(&falling, glam::DVec2::new(228.0 / 512.0, 0.5)).x, 126.0 / 255.0);
+        let srgb = Arc::new(Texture::new("two", 2, 1, texels, ColorSpace::Srgb).unwrap());
+        let srgb = TextureMap { filter: crate::scene::Filter::Linear, ..TextureMap::new(srgb) };
+        assert!(!super::fixed_point(&srgb));
+        assert_eq!(super::level0(&srgb, uv), crate::reference::sample_map(&srgb, uv));
     }
 }

@@ -234,6 +234,8 @@ fn sample_at(map: &TextureMap, uv: DVec2, p: &SurfacePoint) -> DVec4 {
                 let d = if map.uv_set == 1 { f.uv1 } else { f.uv0 };
                 mips.sample(map, uv, [linear(d[0]), linear(d[1])])
             }
+            // `match` reads level 0 as the GPU's sampler does (in fixed point where it does).
+            Some((_, Some(_))) => mips::level0(map, uv),
             _ => sample_map(map, uv),
         }
     }
@@ -258,7 +260,8 @@ fn bump_normal(m: &Material, p: &SurfacePoint, n: DVec3) -> DVec3 {
             let (sin, cos) = (t.rotation as f64).sin_cos();
             let s = p.uv0 * t.scale.as_dvec2();
             let uv = DVec2::new(cos * s.x - sin * s.y, sin * s.x + cos * s.y) + t.offset.as_dvec2();
-            let h = |d: DVec2| sample_map(map, uv + d).x;
+            let matched = matches!(p.footprint, Some((_, Some(_))));
+            let h = |d: DVec2| if matched { mips::level0(map, uv + d).x } else { sample_map(map, uv + d).x };
             let step = size.recip();
             let (du, dv) = match p.footprint {
                 // Truth: the exact derivative of the (bilinear) height field, two texels' worth.
@@ -688,6 +691,7 @@ fn shade_hit(
             let uv = uv * t.scale.as_dvec2() + t.offset.as_dvec2();
             let texel = match grads {
                 Some((d, mips)) if height_map.filter.uses_mips() => mips.sample(height_map, uv, d),
+                Some(_) => mips::level0(height_map, uv),
                 _ => sample_map(height_map, uv),
             };
             scale * (1.0 - (h0 + h1 * texel.x))
