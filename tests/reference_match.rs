@@ -111,3 +111,58 @@ fn the_gpu_s_shadow_maps_match_their_f64_twin() {
     let c = compare(&mut r, &hardware, &pcf7);
     assert!(c.psnr_db < 46.0, "two filters match alike: {c:?}");
 }
+
+/// `match` stores its colour as llvmpipe's sRGB render target does (gallivm's fitted curve,
+/// [`lamina::reference::gpu_srgb8`]): applied to the GPU's own float output it gives the
+/// GPU's bytes on all but a sliver of channels (the CPU's approximate reciprocal square root),
+/// where the exact sRGB curve misses on 3–5 % of them. Other drivers round their own way.
+#[test]
+fn match_stores_colour_as_llvmpipe_s_srgb_target_does() {
+    let Some(mut r) = common::renderer("reference_match-srgb") else { return };
+    if !r.device_info().name.contains("llvmpipe") {
+        eprintln!("note: this checks llvmpipe's sRGB store; the device is {}", r.device_info().name);
+        return;
+    }
+    for name in ["envmap-reflect", "diffuse", "shadow-directional"] {
+        let scene = builtin::build(name).unwrap();
+        let frame = common::render_checked(&mut r, &scene, 256, 192);
+        let (mut fitted, mut exact, mut total) = (0usize, 0usize, 0usize);
+        for (px, bytes) in frame.linear.chunks_exact(4).zip(frame.rgba8.chunks_exact(4)) {
+            for c in 0..3 {
+                let v = f64::from(px[c]);
+                fitted += usize::from(lamina::reference::gpu_srgb8(v) != bytes[c]);
+                exact += usize::from(lamina::metrics::encode_srgb8(v) != bytes[c]);
+                total += 1;
+            }
+        }
+        let (fitted, exact) = (fitted as f64 / total as f64, exact as f64 / total as f64);
+        eprintln!(
+            "{name}: {:.2} % of channels off the fitted curve, {:.2} % off the exact one",
+            100.0 * fitted,
+            100.0 * exact
+        );
+        assert!(fitted < 0.012 && exact > 4.0 * fitted, "{name}: fitted {fitted:.4}, exact {exact:.4}");
+    }
+}
+
+/// The fitted curve by hand: 0 and 1 land on 0 and 255, the linear segment is the exact one,
+/// and above it the fit stays within ±0.17 of the exact encoding, so never a whole step off.
+#[test]
+fn the_fitted_srgb_curve_is_within_a_step_of_the_exact_one() {
+    use lamina::reference::gpu_srgb8;
+    assert_eq!(
+        (gpu_srgb8(0.0), gpu_srgb8(1.0), gpu_srgb8(-3.0), gpu_srgb8(7.0), gpu_srgb8(f64::NAN)),
+        (0, 255, 0, 255, 0)
+    );
+    // 0.002 · 12.92 · 255 = 6.59.
+    assert_eq!(gpu_srgb8(0.002), 7);
+    let mut off = 0;
+    for i in 0..=100_000 {
+        let x = f64::from(i) / 100_000.0;
+        let exact = lamina::metrics::linear_to_srgb(x) * 255.0;
+        let fitted = gpu_srgb8(x);
+        assert!((f64::from(fitted) - exact).abs() <= 0.5 + 0.17, "x {x}: {fitted} for {exact:.3}");
+        off += usize::from(fitted != lamina::metrics::encode_srgb8(x));
+    }
+    assert!(off > 0, "the fit never differs from the exact curve: not the fitted one");
+}

@@ -851,8 +851,10 @@ pub enum Mode {
     /// trilinear between the levels of the same mip chain the GPU samples
     /// ([`crate::scene::mipmap::chain`]); the environment cube per pixel from its face
     /// coordinates' derivatives; bump derivatives as the fragment shader's `dFdx`/`dFdy`
-    /// (differences within the pixel's own row and column of its quad). Anisotropic
-    /// filtering is implementation-defined: those maps are read trilinearly here.
+    /// (differences within the pixel's own row and column of its quad); 8-bit maps filtered
+    /// in llvmpipe's fixed point; the colour stored through llvmpipe's fitted sRGB curve
+    /// ([`gpu_srgb8`]). Anisotropic filtering is implementation-defined: those maps are read
+    /// trilinearly here.
     Match,
     /// Ground truth: a stratified grid of samples per pixel, every map at level 0 (no filter
     /// footprint, no mips), exact geometry and shadow rays.
@@ -951,6 +953,29 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
         .collect();
     bar.finish_and_clear();
     let linear: Vec<DVec3> = rows.into_iter().flatten().collect();
-    let rgba8 = linear.iter().flat_map(|c| [encode_srgb8(c.x), encode_srgb8(c.y), encode_srgb8(c.z), 255]).collect();
+    // `match` stores the colour as the GPU's render target does; `truth` exactly.
+    let encode = if mode == Mode::Match { gpu_srgb8 } else { encode_srgb8 };
+    let rgba8 = linear.iter().flat_map(|c| [encode(c.x), encode(c.y), encode(c.z), 255]).collect();
     Ok(ReferenceImage { width, height, linear, rgba8 })
+}
+
+/// A linear value stored to an sRGB8 target as llvmpipe stores it (gallivm's
+/// `lp_build_linear_to_srgb`): not the exact curve but a fit, `a·x^0.375 + b·x^0.5 + c` with
+/// `a = 0.675·1.0622·255`, `b = 0.325·1.0622·255`, `c = −0.062·255` above the linear
+/// segment (`12.92·255·x` up to 0.0031308), within ±0.17 of the exact encoding before it
+/// is rounded to nearest — enough to put 3–5 % of a scene's channels one step away from the
+/// exact encoding. (llvmpipe takes the roots through the CPU's approximate reciprocal square
+/// root, which this takes exactly.)
+pub fn gpu_srgb8(x: f64) -> u8 {
+    if x.is_nan() {
+        return 0;
+    }
+    let x = x.clamp(0.0, 1.0);
+    let v = if x <= 0.003_130_8 {
+        x * f64::from(12.92f32 * 255.0)
+    } else {
+        let (a, b, c) = (0.675 * 1.0622 * 255.0, 0.325 * 1.0622 * 255.0, -0.0620 * 255.0);
+        a * x.powf(0.375) + b * x.sqrt() + c
+    };
+    v.round_ties_even().clamp(0.0, 255.0) as u8
 }
