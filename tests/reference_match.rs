@@ -11,24 +11,24 @@ use lamina::scene::{Filter, ShadowFilter, builtin};
 fn the_gpu_matches_the_match_reference_on_mipmapped_scenes() {
     let Some(mut r) = common::renderer("reference_match") else { return };
     let (w, h) = (256, 192);
-    // The thresholds sit a few dB under what 512×384 measures (docs/ARCHITECTURE.md): the
-    // environment's cube level and the surface-gradient bump at sharp steps are not yet
-    // reproduced exactly (showcase, bump).
+    // The thresholds sit 3–5 dB under what this size measures (2026-12-18: diffuse 55,
+    // normal-tangent 61, uv-box 60, lecture 60.5, showcase 57, bump 49, parallax 61 dB; FLIP
+    // 0.0026–0.0097); the surface-gradient bump at sharp height steps is the least exact.
     for (name, min_psnr) in [
-        ("diffuse", 50.0),
-        ("normal-tangent", 50.0),
-        ("uv-box", 48.0),
-        ("lecture", 50.0),
-        ("showcase", 40.0),
-        ("bump", 38.0),
-        // The GPU's parallax modes in f64 (the four on one wall): 52.9 dB measured.
-        ("parallax", 50.0),
+        ("diffuse", 52.0),
+        ("normal-tangent", 56.0),
+        ("uv-box", 55.0),
+        ("lecture", 55.0),
+        ("showcase", 52.0),
+        ("bump", 45.0),
+        // The GPU's parallax modes in f64 (the four on one wall).
+        ("parallax", 56.0),
     ] {
         let scene = builtin::build(name).unwrap();
         let gpu = common::render_checked(&mut r, &scene, w, h);
         let matched = render_mode(&scene, w, h, Mode::Match, 1).unwrap();
         let c = lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, w, h).unwrap();
-        assert!(c.psnr_db >= min_psnr && c.flip_mean <= 0.02, "{name}: {c:?}");
+        assert!(c.psnr_db >= min_psnr && c.flip_mean <= 0.012, "{name}: {c:?}");
         if name == "diffuse" {
             // The mortar lines at level 0 instead of the selected level: what `match` removed.
             let level0 = render_mode(&scene, w, h, Mode::Truth, 1).unwrap();
@@ -102,7 +102,7 @@ fn the_gpu_s_shadow_maps_match_their_f64_twin() {
     {
         let scene = with_shadows(builtin::build(name).unwrap(), 512, None);
         let c = compare(&mut r, &scene, &scene);
-        assert!(c.psnr_db >= min_psnr && c.flip_mean <= 0.02, "{name}: {c:?}");
+        assert!(c.psnr_db >= min_psnr && c.flip_mean <= 0.012, "{name}: {c:?}");
     }
     // The test sees the filter: the GPU's one-lookup shadow against `match`'s 7×7 PCF.
     let base = builtin::build("shadow-directional").unwrap();
