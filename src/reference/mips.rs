@@ -27,25 +27,33 @@ struct Level {
     texels: Vec<[f32; 4]>,
 }
 
-/// The mip chains of every mipmapped 2D map of a scene, by texture.
+/// The mip chains of every mipmapped 2D map of a scene, by texture, and level 0 of every sRGB
+/// texture decoded as the GPU decodes it ([`gpu_srgb_to_linear`]).
 pub struct Mips {
     chains: HashMap<usize, Vec<Level>>,
+    base: HashMap<usize, Level>,
 }
 
 impl Mips {
     /// Builds (or reads from the disk cache, as the renderer does) the chain of every texture
     /// a mipmapped map of `scene` samples.
     pub fn of(scene: &Scene) -> Mips {
-        let mut chains = HashMap::new();
+        let (mut chains, mut base) = (HashMap::new(), HashMap::new());
         for m in &scene.materials {
             for kind in crate::scene::MapKind::ALL {
                 let Some(map) = m.map(kind) else { continue };
                 let tex = &map.texture;
+                if tex.color_space == ColorSpace::Srgb {
+                    base.entry(key(tex)).or_insert_with(|| decode_base(tex));
+                }
                 if !map.filter.uses_mips() || tex.is_cube() {
                     continue;
                 }
                 chains.entry(key(tex)).or_insert_with(|| decode_chain(tex));
             }
+        }
+        if let Some(env) = scene.environment.as_ref().filter(|e| e.color_space == ColorSpace::Srgb) {
+            base.entry(key(env)).or_insert_with(|| decode_base(env));
         }
         // The environment cube is always mipmapped and read trilinearly (CUBE_SAMPLER).
         if let Some(env) =
@@ -53,7 +61,7 @@ impl Mips {
         {
             chains.entry(key(env)).or_insert_with(|| decode_chain(env));
         }
-        Mips { chains }
+        Mips { chains, base }
     }
 
     /// The cube `tex` along `dir`, trilinearly at the level llvmpipe selects for a pixel
@@ -65,7 +73,7 @@ impl Mips {
     /// piecewise-linear log₂, exact at powers of two), filtered across the faces' edges as the
     /// GPU's seamless filter does ([`super::cube_bilinear`]).
     pub fn sample_cube(&self, tex: &Texture, dir: DVec3, d: [DVec3; 2]) -> DVec3 {
-        let level0 = || super::sample_cube(tex, dir);
+        let level0 = || self.cube_level0(tex, dir);
         let Some(levels) = self.chains.get(&(tex as *const Texture as usize)) else { return level0() };
         let Some(face) = super::cube_face(dir) else { return level0() };
         let (sc, tc, ma) = face.coords(dir);
@@ -101,13 +109,13 @@ impl Mips {
     /// `d' = ⌈λ + ½⌉ − 1`), texels nearest or bilinear as the filter says.
     pub fn sample(&self, map: &TextureMap, uv: DVec2, d: [DVec2; 2]) -> DVec4 {
         let tex = &map.texture;
-        let Some(levels) = self.chains.get(&key(tex)) else { return level0(map, uv) };
+        let Some(levels) = self.chains.get(&key(tex)) else { return self.level0(map, uv) };
         let size = DVec2::new(tex.width as f64, tex.height as f64);
         // llvmpipe takes ρ² (no square root) and a non-finite ρ as 0.
         let rho2 = (d[0] * size).length_squared().max((d[1] * size).length_squared());
         let lambda = if rho2.is_finite() { 0.5 * fast_log2(rho2) } else { f64::NEG_INFINITY };
         if lambda.is_nan() || lambda <= 0.0 || levels.is_empty() {
-            return level0(map, uv);
+            return self.level0(map, uv);
         }
         let lambda = lambda.min(levels.len() as f64);
         let nearest_level = || ((lambda + 0.5).ceil() - 1.0).clamp(0.0, levels.len() as f64) as usize;
@@ -134,7 +142,8 @@ impl Mips {
             };
             return unorm8(texel);
         }
-        let at = |level: usize| if level == 0 { level0(map, uv) } else { level_sample(&levels[level - 1], map, uv) };
+        let at =
+            |level: usize| if level == 0 { self.level0(map, uv) } else { level_sample(&levels[level - 1], map, uv) };
         if !map.filter.linear_mips() {
             return at(nearest_level());
         }
@@ -159,10 +168,70 @@ pub(crate) fn fixed_point(map: &TextureMap) -> bool {
         && matches!(map.wrap, Wrap::Repeat | Wrap::ClampToEdge)
 }
 
-/// `map` at level 0 as the GPU's sampler reads it: in fixed point where llvmpipe filters so
-/// ([`fixed_point`]), else [`sample_map`].
-pub(crate) fn level0(map: &TextureMap, uv: DVec2) -> DVec4 {
-    if fixed_point(map) { unorm8(level0_fixed(map, uv)) } else { sample_map(map, uv) }
+impl Mips {
+    /// `map` at level 0 as the GPU's sampler reads it: in fixed point where llvmpipe filters
+    /// so ([`fixed_point`]), an sRGB texture through the GPU's decode, else [`sample_map`].
+    pub(crate) fn level0(&self, map: &TextureMap, uv: DVec2) -> DVec4 {
+        if fixed_point(map) {
+            return unorm8(level0_fixed(map, uv));
+        }
+        match self.base.get(&key(&map.texture)) {
+            Some(l) => level_sample(l, map, uv),
+            None => sample_map(map, uv),
+        }
+    }
+
+    /// The cube `tex` along `dir` at level 0, through the GPU's sRGB decode where it is sRGB.
+    fn cube_level0(&self, tex: &Texture, dir: DVec3) -> DVec3 {
+        let Some(l) = self.base.get(&(tex as *const Texture as usize)) else { return super::sample_cube(tex, dir) };
+        let Some(face) = super::cube_face(dir) else { return DVec3::ZERO };
+        let (sc, tc, ma) = face.coords(dir);
+        let n = l.width as i64;
+        let texel = |face: u32, x: i64, y: i64| {
+            DVec4::from_array(l.texels[((face as i64 * n + y) * n + x) as usize].map(f64::from))
+        };
+        super::cube_bilinear(face, DVec2::new(0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)), n, texel).truncate()
+    }
+
+    /// What a ray that leaves the scene sees in `match`: the sky pass's cube through the GPU's
+    /// decode, or the background.
+    pub(crate) fn sky(&self, scene: &Scene, dir: DVec3) -> DVec3 {
+        match (&scene.environment, scene.sky) {
+            (Some(env), true) => self.cube_level0(env, dir),
+            _ => scene.background.as_dvec3(),
+        }
+    }
+}
+
+/// llvmpipe's sRGB decode (gallivm's `lp_build_srgb_to_linear`): not the exact curve but
+/// `b/(12.6·255)` up to byte 15 and `0.0023 + 0.0030 t + 0.6935 t² + 0.3012 t³` (t = b/255)
+/// above, within ±0.35 of a step of the exact one. Through it, the GPU's own textures put
+/// `match` 7–14× closer to the GPU in FLIP on textured scenes than the exact decode.
+pub fn gpu_srgb_to_linear(b: u8) -> f64 {
+    let s = f64::from(b);
+    if s <= 15.0 {
+        s / (12.6 * 255.0)
+    } else {
+        let t = s / 255.0;
+        0.0023 + t * (0.0030 + t * (0.6935 + t * 0.3012))
+    }
+}
+
+/// Level 0 of an sRGB texture (every layer), decoded as the GPU decodes it.
+fn decode_base(tex: &Texture) -> Level {
+    let n = (tex.width * tex.height * tex.layers) as usize;
+    let texels = (0..n)
+        .map(|t| {
+            std::array::from_fn(|c| {
+                if c == 3 {
+                    tex.rgba8[4 * t + c] as f32 / 255.0
+                } else {
+                    gpu_srgb_to_linear(tex.rgba8[4 * t + c]) as f32
+                }
+            })
+        })
+        .collect();
+    Level { width: tex.width, height: tex.height, texels }
 }
 
 fn level0_fixed(map: &TextureMap, uv: DVec2) -> [i64; 4] {
@@ -237,8 +306,8 @@ fn decode_chain(tex: &Texture) -> Vec<Level> {
                 ColorSpace::Srgb => (0..n)
                     .map(|t| {
                         std::array::from_fn(|c| {
-                            let v = bytes[4 * t + c] as f64 / 255.0;
-                            (if c == 3 { v } else { crate::metrics::srgb_to_linear(v) }) as f32
+                            let b = bytes[4 * t + c];
+                            (if c == 3 { f64::from(b) / 255.0 } else { gpu_srgb_to_linear(b) }) as f32
                         })
                     })
                     .collect(),
@@ -348,7 +417,10 @@ mod tests {
             Texture::new("checker", n, n, texels, ColorSpace::Srgb).unwrap()
         };
         let cube = Texture::cube("cube", std::array::from_fn(|_| face())).unwrap();
-        let mips = super::Mips { chains: [(&cube as *const Texture as usize, super::decode_chain(&cube))].into() };
+        let mips = super::Mips {
+            chains: [(&cube as *const Texture as usize, super::decode_chain(&cube))].into(),
+            base: Default::default(),
+        };
         // The +z face's texel (32, 32) centre: s = (x + 1)/2 = 32.5/64 and t = (1 − y)/2.
         let dir = glam::DVec3::new(1.0 / 64.0, -1.0 / 64.0, 1.0);
         let level0 = mips.sample_cube(&cube, dir, [glam::DVec3::ZERO; 2]).x;
@@ -377,7 +449,10 @@ mod tests {
             Texture::new(format!("face {k}"), 4, 4, texels, ColorSpace::Linear).unwrap()
         });
         let cube = Texture::cube("faces", faces).unwrap();
-        let mips = super::Mips { chains: [(&cube as *const Texture as usize, super::decode_chain(&cube))].into() };
+        let mips = super::Mips {
+            chains: [(&cube as *const Texture as usize, super::decode_chain(&cube))].into(),
+            base: Default::default(),
+        };
         let (px, py, pz) = (value(0), value(2), value(4));
         // (1, 0, 1) lies on the +z face's edge with +x (ties go to z): s = 1.
         let edge = crate::reference::sample_cube(&cube, glam::DVec3::new(1.0, 0.0, 1.0)).x;
@@ -403,15 +478,48 @@ mod tests {
         let map = TextureMap { filter: crate::scene::Filter::Linear, ..TextureMap::new(linear) };
         let uv = glam::DVec2::new(129.0 / 512.0, 0.5);
         assert!(super::fixed_point(&map));
-        assert_eq!(super::level0(&map, uv).x, 11.0 / 255.0);
+        let none = super::Mips { chains: Default::default(), base: Default::default() };
+        assert_eq!(none.level0(&map, uv).x, 11.0 / 255.0);
         // A weight of 100/256 with a falling edge: 200 + ⌊(−190 · 100 + 128)/256⌋ = 200 − 74.
         let falling =
             Arc::new(Texture::new("down", 2, 1, vec![200, 0, 0, 255, 10, 0, 0, 255], ColorSpace::Linear).unwrap());
         let falling = TextureMap { filter: crate::scene::Filter::Linear, ..TextureMap::new(falling) };
-        assert_eq!(super::level0(&falling, glam::DVec2::new(228.0 / 512.0, 0.5)).x, 126.0 / 255.0);
+        assert_eq!(none.level0(&falling, glam::DVec2::new(228.0 / 512.0, 0.5)).x, 126.0 / 255.0);
         let srgb = Arc::new(Texture::new("two", 2, 1, texels, ColorSpace::Srgb).unwrap());
         let srgb = TextureMap { filter: crate::scene::Filter::Linear, ..TextureMap::new(srgb) };
         assert!(!super::fixed_point(&srgb));
-        assert_eq!(super::level0(&srgb, uv), crate::reference::sample_map(&srgb, uv));
+        assert_eq!(none.level0(&srgb, uv), crate::reference::sample_map(&srgb, uv));
+    }
+
+    /// llvmpipe's sRGB decode by hand: the linear segment b/(12.6·255) to byte 15, the cubic
+    /// above it, 1 at 255, and every byte within 0.35 of a step of itself when encoded back
+    /// exactly; the sRGB textures of `match` go through it, level 0 and the chain alike.
+    #[test]
+    fn the_gpu_srgb_decode_is_the_fitted_cubic() {
+        use super::gpu_srgb_to_linear as fit;
+        assert_eq!(fit(0), 0.0);
+        assert_eq!(fit(15), 15.0 / (12.6 * 255.0));
+        assert!((fit(255) - 1.0).abs() < 1e-12);
+        let t = 128.0 / 255.0;
+        assert_eq!(fit(128), 0.0023 + t * (0.0030 + t * (0.6935 + t * 0.3012)));
+        let mut off = 0.0f64;
+        for b in 0..=255u8 {
+            let back = crate::metrics::linear_to_srgb(fit(b)) * 255.0;
+            off = off.max((back - f64::from(b)).abs());
+        }
+        assert!(off < 0.35 && off > 0.3, "{off}");
+        // A mipmapped sRGB map's levels and level 0 both decode through it.
+        let texels = [200u8, 100, 50, 255].repeat(4);
+        let tex = Arc::new(Texture::new("srgb", 2, 2, texels, ColorSpace::Srgb).unwrap());
+        let mut scene = Scene::new("s", Camera::looking_at(Vec3::Z * 3.0, Vec3::ZERO));
+        let mut m = Material::named("m");
+        m.set_map(MapKind::Diffuse, Some(TextureMap::new(tex.clone())));
+        scene.materials.push(m);
+        let mips = super::Mips::of(&scene);
+        let map = TextureMap::new(tex);
+        let at0 = mips.level0(&map, glam::DVec2::splat(0.5));
+        assert_eq!(at0.truncate(), glam::DVec3::new(fit(200), fit(100), fit(50)).as_vec3().as_dvec3());
+        let at1 = mips.sample(&map, glam::DVec2::splat(0.5), [glam::DVec2::new(1.0, 0.0), glam::DVec2::ZERO]);
+        assert_eq!(at1.truncate(), glam::DVec3::new(fit(200), fit(100), fit(50)).as_vec3().as_dvec3());
     }
 }

@@ -235,7 +235,7 @@ fn sample_at(map: &TextureMap, uv: DVec2, p: &SurfacePoint) -> DVec4 {
                 mips.sample(map, uv, [linear(d[0]), linear(d[1])])
             }
             // `match` reads level 0 as the GPU's sampler does (in fixed point where it does).
-            Some((_, Some(_))) => mips::level0(map, uv),
+            Some((_, Some(mips))) => mips.level0(map, uv),
             _ => sample_map(map, uv),
         }
     }
@@ -260,8 +260,11 @@ fn bump_normal(m: &Material, p: &SurfacePoint, n: DVec3) -> DVec3 {
             let (sin, cos) = (t.rotation as f64).sin_cos();
             let s = p.uv0 * t.scale.as_dvec2();
             let uv = DVec2::new(cos * s.x - sin * s.y, sin * s.x + cos * s.y) + t.offset.as_dvec2();
-            let matched = matches!(p.footprint, Some((_, Some(_))));
-            let h = |d: DVec2| if matched { mips::level0(map, uv + d).x } else { sample_map(map, uv + d).x };
+            let matched = match p.footprint {
+                Some((_, Some(mips))) => Some(mips),
+                _ => None,
+            };
+            let h = |d: DVec2| matched.map_or_else(|| sample_map(map, uv + d).x, |mips| mips.level0(map, uv + d).x);
             let step = size.recip();
             let (du, dv) = match p.footprint {
                 // Truth: the exact derivative of the (bilinear) height field, two texels' worth.
@@ -691,7 +694,7 @@ fn shade_hit(
             let uv = uv * t.scale.as_dvec2() + t.offset.as_dvec2();
             let texel = match grads {
                 Some((d, mips)) if height_map.filter.uses_mips() => mips.sample(height_map, uv, d),
-                Some(_) => mips::level0(height_map, uv),
+                Some((_, mips)) => mips.level0(height_map, uv),
                 _ => sample_map(height_map, uv),
             };
             scale * (1.0 - (h0 + h1 * texel.x))
@@ -826,7 +829,7 @@ fn trace(
     if layers.is_empty() {
         return behind;
     }
-    let mut c = behind.unwrap_or_else(|| sky(scene, dir));
+    let mut c = behind.unwrap_or_else(|| sky(scene, dir, quad));
     for (color, alpha) in layers.into_iter().rev() {
         c = color * alpha + c * (1.0 - alpha);
     }
@@ -834,7 +837,10 @@ fn trace(
 }
 
 /// What a ray that hits nothing sees: the environment (the sky pass) or the background.
-fn sky(scene: &Scene, dir: DVec3) -> DVec3 {
+fn sky(scene: &Scene, dir: DVec3, quad: Option<&QuadRays>) -> DVec3 {
+    if let Some(mips) = quad.and_then(|q| q.mips) {
+        return mips.sky(scene, dir);
+    }
     match (&scene.environment, scene.sky) {
         (Some(env), true) => sample_cube(env, dir),
         _ => scene.background.as_dvec3(),
@@ -852,7 +858,8 @@ pub enum Mode {
     /// ([`crate::scene::mipmap::chain`]); the environment cube per pixel from its face
     /// coordinates' derivatives; bump derivatives as the fragment shader's `dFdx`/`dFdy`
     /// (differences within the pixel's own row and column of its quad); 8-bit maps filtered
-    /// in llvmpipe's fixed point; the colour stored through llvmpipe's fitted sRGB curve
+    /// in llvmpipe's fixed point, sRGB textures decoded through its fitted cubic
+    /// ([`mips::gpu_srgb_to_linear`]), the colour stored through its fitted sRGB curve
     /// ([`gpu_srgb8`]). Anisotropic filtering is implementation-defined: those maps are read
     /// trilinearly here.
     Match,
@@ -932,7 +939,8 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
                 frag: DVec2::new(sx, sy),
             });
             let quad = quad.as_ref().or(micro.as_ref());
-            sum += trace(scene, &tris, &bvh, origin, dir, cam.near as f64, quad).unwrap_or_else(|| sky(scene, dir));
+            sum +=
+                trace(scene, &tris, &bvh, origin, dir, cam.near as f64, quad).unwrap_or_else(|| sky(scene, dir, quad));
         }
         sum / f64::from(grid * grid)
     };
