@@ -2,7 +2,9 @@
 //! the Vulkan level-of-detail formula from a pixel's footprint, read trilinearly.
 //!
 //! The chains come from [`crate::scene::mipmap::chain`], the very bytes uploaded to the GPU
-//! image, decoded the way the sampler decodes them (sRGB to linear before filtering). The
+//! image, decoded the way llvmpipe's sampler decodes them: sRGB to linear before filtering,
+//! through its fitted cubic ([`gpu_srgb_to_linear`], level 0 too); 8-bit UNORM maps filtered
+//! in its 8-bit fixed point ([`fixed_point`]), everything else in float. The
 //! scale factor is ρ = max(‖∂uv/∂x · size‖, ‖∂uv/∂y · size‖) (the Vulkan specification's
 //! isotropic ρ), λ = log₂ ρ clamped to the chain — with log₂ as llvmpipe takes it,
 //! ½ fastlog₂ ρ² (piecewise linear between powers of two, see [`fast_log2`]): the spec
