@@ -4,10 +4,10 @@
 //! The chains come from [`crate::scene::mipmap::chain`], the very bytes uploaded to the GPU
 //! image, decoded the way llvmpipe's sampler decodes them: sRGB to linear before filtering,
 //! through its fitted cubic ([`gpu_srgb_to_linear`], level 0 too); 8-bit UNORM maps filtered
-//! in its 8-bit fixed point ([`fixed_point`]), everything else in float. The
+//! in its 8-bit fixed point (`fixed_point`), everything else in float. The
 //! scale factor is ρ = max(‖∂uv/∂x · size‖, ‖∂uv/∂y · size‖) (the Vulkan specification's
 //! isotropic ρ), λ = log₂ ρ clamped to the chain — with log₂ as llvmpipe takes it,
-//! ½ fastlog₂ ρ² (piecewise linear between powers of two, see [`fast_log2`]): the spec
+//! ½ fastlog₂ ρ² (piecewise linear between powers of two, see `fast_log2`): the spec
 //! leaves the approximation to the implementation, and exact log₂ costs 0.5–3.5 dB against
 //! the GPU — and with `mipmapMode` LINEAR the result is the bilinear sample of level ⌊λ⌋
 //! blended with level ⌊λ⌋ + 1 by the fraction of λ; λ ≤ 0 magnifies: bilinear at level 0.
@@ -73,7 +73,7 @@ impl Mips {
     /// quotient rule on the direction's derivatives, mapped like the direction),
     /// ρ² = max(W²(s_x² + t_x²), W²(s_y² + t_y²)) and λ = ½ fastlog₂ ρ² (gallivm's
     /// piecewise-linear log₂, exact at powers of two), filtered across the faces' edges as the
-    /// GPU's seamless filter does ([`super::cube_bilinear`]).
+    /// GPU's seamless filter does (`cube_bilinear`).
     pub fn sample_cube(&self, tex: &Texture, dir: DVec3, d: [DVec3; 2]) -> DVec3 {
         let level0 = || self.cube_level0(tex, dir);
         let Some(levels) = self.chains.get(&(tex as *const Texture as usize)) else { return level0() };

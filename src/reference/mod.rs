@@ -574,7 +574,7 @@ pub(crate) fn cube_face(dir: DVec3) -> Option<CubeFace> {
 
 /// The environment cube along `dir`, bilinear at level 0 within the face the Vulkan
 /// specification selects (the major axis; `s = (s_c/|m_a| + 1)/2`, `t = (t_c/|m_a| + 1)/2`
-/// from its table), filtered across the edges ([`cube_bilinear`]). [`mips::Mips::sample_cube`]
+/// from its table), filtered across the edges (`cube_bilinear`). [`mips::Mips::sample_cube`]
 /// adds the level of detail.
 pub fn sample_cube(tex: &crate::scene::Texture, dir: DVec3) -> DVec3 {
     let Some(face) = cube_face(dir) else { return DVec3::ZERO };
