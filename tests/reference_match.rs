@@ -11,16 +11,17 @@ use lamina::scene::{Filter, ShadowFilter, builtin};
 fn the_gpu_matches_the_match_reference_on_mipmapped_scenes() {
     let Some(mut r) = common::renderer("reference_match") else { return };
     let (w, h) = (256, 192);
-    // The thresholds sit 3–5 dB under what this size measures (2026-12-18: diffuse 55,
-    // normal-tangent 61, uv-box 60, lecture 60.5, showcase 57, bump 49, parallax 61 dB; FLIP
-    // 0.0026–0.0097); the surface-gradient bump at sharp height steps is the least exact.
+    // The thresholds sit 3–5 dB under what this size measures (2026-12-18, before the sRGB
+    // decode was modelled: diffuse 55, normal-tangent 61, uv-box 60, lecture 60.5, showcase
+    // 57, parallax 61 dB; FLIP 0.0026–0.0097). `bump` is at 68 dB: its sphere's map has a uv
+    // scale, which the surface gradient's texel size must go through (at 49 dB it did not).
     for (name, min_psnr) in [
         ("diffuse", 52.0),
         ("normal-tangent", 56.0),
         ("uv-box", 55.0),
         ("lecture", 55.0),
         ("showcase", 52.0),
-        ("bump", 45.0),
+        ("bump", 62.0),
         // The GPU's parallax modes in f64 (the four on one wall).
         ("parallax", 56.0),
     ] {

@@ -296,7 +296,14 @@ fn bump_normal(m: &Material, p: &SurfacePoint, n: DVec3) -> DVec3 {
             let q = &f.quad;
             let h = q.map(|pt| sample_at(map, pt.uv0, p).x);
             let (mut s, mut t) = (q[x1].position - q[x0].position, q[y1].position - q[y0].position);
-            let duv = [q[x1].uv0 - q[x0].uv0, q[y1].uv0 - q[y0].uv0];
+            // The shader differentiates the transformed uv (`uv_for(MAP_BUMP)`): R · (∂uv · scale).
+            let xf = map.transform;
+            let (sin, cos) = (xf.rotation as f64).sin_cos();
+            let transformed = |d: DVec2| {
+                let s = d * xf.scale.as_dvec2();
+                DVec2::new(cos * s.x - sin * s.y, sin * s.x + cos * s.y)
+            };
+            let duv = [transformed(q[x1].uv0 - q[x0].uv0), transformed(q[y1].uv0 - q[y0].uv0)];
             let largest = s.abs().max(t.abs()).max_element();
             if largest.is_nan() || largest <= 0.0 {
                 return n;
