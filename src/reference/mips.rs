@@ -184,7 +184,7 @@ impl Mips {
     }
 
     /// The cube `tex` along `dir` at level 0, through the GPU's sRGB decode where it is sRGB.
-    fn cube_level0(&self, tex: &Texture, dir: DVec3) -> DVec3 {
+    pub(crate) fn cube_level0(&self, tex: &Texture, dir: DVec3) -> DVec3 {
         let Some(l) = self.base.get(&(tex as *const Texture as usize)) else { return super::sample_cube(tex, dir) };
         let Some(face) = super::cube_face(dir) else { return DVec3::ZERO };
         let (sc, tc, ma) = face.coords(dir);
@@ -193,15 +193,6 @@ impl Mips {
             DVec4::from_array(l.texels[((face as i64 * n + y) * n + x) as usize].map(f64::from))
         };
         super::cube_bilinear(face, DVec2::new(0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)), n, texel).truncate()
-    }
-
-    /// What a ray that leaves the scene sees in `match`: the sky pass's cube through the GPU's
-    /// decode, or the background.
-    pub(crate) fn sky(&self, scene: &Scene, dir: DVec3) -> DVec3 {
-        match (&scene.environment, scene.sky) {
-            (Some(env), true) => self.cube_level0(env, dir),
-            _ => scene.background.as_dvec3(),
-        }
     }
 }
 
@@ -221,19 +212,13 @@ pub fn gpu_srgb_to_linear(b: u8) -> f64 {
 
 /// Level 0 of an sRGB texture (every layer), decoded as the GPU decodes it.
 fn decode_base(tex: &Texture) -> Level {
-    let n = (tex.width * tex.height * tex.layers) as usize;
-    let texels = (0..n)
-        .map(|t| {
-            std::array::from_fn(|c| {
-                if c == 3 {
-                    tex.rgba8[4 * t + c] as f32 / 255.0
-                } else {
-                    gpu_srgb_to_linear(tex.rgba8[4 * t + c]) as f32
-                }
-            })
-        })
-        .collect();
+    let texels = tex.rgba8.chunks_exact(4).map(srgb_texel).collect();
     Level { width: tex.width, height: tex.height, texels }
+}
+
+/// One sRGB texel's bytes decoded as the GPU's sampler decodes them (alpha is linear).
+fn srgb_texel(b: &[u8]) -> [f32; 4] {
+    std::array::from_fn(|c| if c == 3 { f32::from(b[3]) / 255.0 } else { gpu_srgb_to_linear(b[c]) as f32 })
 }
 
 fn level0_fixed(map: &TextureMap, uv: DVec2) -> [i64; 4] {
@@ -305,14 +290,7 @@ fn decode_chain(tex: &Texture) -> Vec<Level> {
                 ColorSpace::Linear => {
                     (0..n).map(|t| std::array::from_fn(|c| bytes[4 * t + c] as f32 / 255.0)).collect()
                 }
-                ColorSpace::Srgb => (0..n)
-                    .map(|t| {
-                        std::array::from_fn(|c| {
-                            let b = bytes[4 * t + c];
-                            (if c == 3 { f64::from(b) / 255.0 } else { gpu_srgb_to_linear(b) }) as f32
-                        })
-                    })
-                    .collect(),
+                ColorSpace::Srgb => bytes[..4 * n].chunks_exact(4).map(srgb_texel).collect(),
             };
             Level { width, height, texels }
         })

@@ -501,19 +501,6 @@ impl CubeFace {
             _ => (-v.x, -v.y, -v.z),
         }
     }
-
-    /// The direction whose face coordinates are `(s_c, t_c)` at `m_a = 1` (the inverse of
-    /// [`CubeFace::coords`]); beyond ±1 it points into a neighbouring face.
-    fn direction(self, sc: f64, tc: f64) -> DVec3 {
-        match self.index {
-            0 => DVec3::new(1.0, -tc, -sc),
-            1 => DVec3::new(-1.0, -tc, sc),
-            2 => DVec3::new(sc, 1.0, tc),
-            3 => DVec3::new(sc, -1.0, -tc),
-            4 => DVec3::new(sc, -tc, 1.0),
-            _ => DVec3::new(-sc, -tc, -1.0),
-        }
-    }
 }
 
 /// The bilinear filter of an `n`² cube level at face coordinates `st` of `face`, seamless as
@@ -548,8 +535,9 @@ pub(crate) fn cube_bilinear(face: CubeFace, st: DVec2, n: i64, texel: impl Fn(u3
             } else {
                 let sc = 2.0 * (x as f64 + 0.5) / nf - 1.0;
                 let tc = 2.0 * (y as f64 + 0.5) / nf - 1.0;
-                let dir = face.direction(sc, tc);
-                let other = cube_face(dir).expect("a texel centre's direction is finite and not zero");
+                let dir = crate::scene::procedural::face_direction(face.index, sc, tc);
+                // One component is ±1: the direction always selects a face.
+                let other = cube_face(dir).unwrap_or(face);
                 let (sc, tc, ma) = other.coords(dir);
                 let at = |c: f64| ((0.5 * (c / ma + 1.0) * nf).floor() as i64).clamp(0, n - 1);
                 texel(other.index, at(sc), at(tc))
@@ -845,11 +833,12 @@ fn trace(
 
 /// What a ray that hits nothing sees: the environment (the sky pass) or the background.
 fn sky(scene: &Scene, dir: DVec3, quad: Option<&QuadRays>) -> DVec3 {
-    if let Some(mips) = quad.and_then(|q| q.mips) {
-        return mips.sky(scene, dir);
-    }
     match (&scene.environment, scene.sky) {
-        (Some(env), true) => sample_cube(env, dir),
+        // `match` reads the cube through the GPU's sRGB decode.
+        (Some(env), true) => match quad.and_then(|q| q.mips) {
+            Some(mips) => mips.cube_level0(env, dir),
+            None => sample_cube(env, dir),
+        },
         _ => scene.background.as_dvec3(),
     }
 }

@@ -67,7 +67,9 @@ pub use normal_map::{
     decode_normal, encode_normal, height_texture, normal_map_from_height, sphere_frame, sphere_object_normal_map,
 };
 pub use patterns::{fence_alpha, gloss_band_labels, gloss_bands, leaf_diffuse, uv_grid, wrap_test};
-pub use sky::{SUN_ANGULAR_RADIUS, cube_face_direction, cube_face_uv, sky_cube, sky_radiance, sky_sun_direction};
+pub use sky::{
+    SUN_ANGULAR_RADIUS, cube_face_direction, cube_face_uv, face_direction, sky_cube, sky_radiance, sky_sun_direction,
+};
 pub use surfaces::{
     brick_diffuse, brick_height, brick_specular, dimple_diffuse, dimple_gloss, dimple_height, peened_height,
     planet_diffuse, tile_diffuse, tile_height, tile_specular,

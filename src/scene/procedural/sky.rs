@@ -40,15 +40,23 @@ pub fn sky_sun_direction() -> Vec3 {
 /// texel in the direction this function gives it. [`cube_face_uv`] is the inverse.
 pub fn cube_face_direction(face: u32, u: f32, v: f32) -> Vec3 {
     let (sc, tc) = (2.0 * u - 1.0, 2.0 * v - 1.0);
-    let d = match face {
-        0 => Vec3::new(1.0, -tc, -sc),
-        1 => Vec3::new(-1.0, -tc, sc),
-        2 => Vec3::new(sc, 1.0, tc),
-        3 => Vec3::new(sc, -1.0, -tc),
-        4 => Vec3::new(sc, -tc, 1.0),
-        _ => Vec3::new(-sc, -tc, -1.0),
-    };
-    d.normalize()
+    // Sign flips only: through f64 and back, the values are the f32 ones exactly.
+    face_direction(face, f64::from(sc), f64::from(tc)).as_vec3().normalize()
+}
+
+/// The table above, unnormalised: the direction whose face coordinates on `face` are
+/// `(s_c, t_c)` with `m_a = 1` (beyond ±1 it points into a neighbouring face). The f64
+/// reference's seamless cube filter reads it too.
+pub fn face_direction(face: u32, sc: f64, tc: f64) -> glam::DVec3 {
+    use glam::DVec3;
+    match face {
+        0 => DVec3::new(1.0, -tc, -sc),
+        1 => DVec3::new(-1.0, -tc, sc),
+        2 => DVec3::new(sc, 1.0, tc),
+        3 => DVec3::new(sc, -1.0, -tc),
+        4 => DVec3::new(sc, -tc, 1.0),
+        _ => DVec3::new(-sc, -tc, -1.0),
+    }
 }
 
 /// The face and (u, v) a cube-map lookup in direction `d` reads, by the spec's major-axis
