@@ -19,7 +19,7 @@
 // (textureGrad): inside the loop the derivatives are undefined (non-uniform control flow) and
 // would jump where neighbouring pixels hit different layers.
 //
-// params: the material's (scale, max_layers, min_layers, refinement steps). With MATHS_ONLY
+// params: the material's (scale, min_layers, max_layers, refinement steps). With MATHS_ONLY
 // (the harness `stress.comp`) the includer defines parallax_depth instead: an analytic
 // height field in place of the map.
 
@@ -92,23 +92,28 @@ vec3 parallax_hit(vec2 uv0, vec3 v, int mode, vec4 params, vec2 dx, vec2 dy) {
     return vec3(uv0 + d * p, d);
 }
 
-// Soft self-shadowing: how much of the light along l (tangent frame, unit, toward the light)
+// Self-shadowing: how much of the light along l (tangent frame, unit, toward the light)
 // reaches the hit at uv with depth d, from the height field between them. The ray up toward
-// the light is sampled at n points; a sample whose surface lies above the ray occludes by how
-// far above, weighted down the farther it is from the hit (a penumbra that widens with
-// distance), and the largest occlusion wins (Tatarchuk 2006).
+// the light is sampled at n points; the light is hidden by how far the surface at any of them
+// rises above the ray, full shadow at PARALLAX_PENUMBRA of the depth scale. The lights are
+// ideal (a point or a direction), so the shadow is hard: the ramp only spreads its edge over
+// a sliver of depth, so that neither the march's sampling nor the height map's last bits show
+// as speckles on the bricks' own faces. (Tatarchuk's 2006 soft shadow, which this replaced,
+// weighted each occluder down by its distance and darkened fully only at a quarter of the
+// depth scale: against exact hard shadows the grooves came out lit; FLIP on `parallax` at
+// 512x384 fell from 0.0405 to 0.0315 with the hard form.)
+const float PARALLAX_PENUMBRA = 1.0 / 64.0;
 float parallax_self_shadow(vec2 uv, float d, vec3 l, vec4 params, vec2 dx, vec2 dy) {
     if (l.z <= 0.0 || d <= 0.0) {
         return 1.0;   // the light is below the surface (n.l handles it) or the hit is on top
     }
     vec2 q = vec2(l.x, -l.y) / max(l.z, 0.02);
     int n = int(mix(params.z, params.y, l.z));
-    float occlusion = 0.0;
+    float above = 0.0;
     for (int k = 1; k <= n; ++k) {
         float s = d * float(k) / float(n);
         // How far the surface there rises above the ray (ray depth minus surface depth).
-        float above = (d - s) - parallax_depth(uv + s * q, dx, dy);
-        occlusion = max(occlusion, above / params.x * (1.0 - float(k) / float(n)));
+        above = max(above, (d - s) - parallax_depth(uv + s * q, dx, dy));
     }
-    return 1.0 - clamp(4.0 * occlusion, 0.0, 1.0);
+    return 1.0 - clamp(above / (PARALLAX_PENUMBRA * params.x), 0.0, 1.0);
 }

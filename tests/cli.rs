@@ -244,3 +244,55 @@ fn shadow_flags_turn_shadows_on_and_are_checked() {
         assert!(stderr.contains(says) && !stderr.contains("panicked"), "{stderr}");
     }
 }
+
+#[test]
+fn bench_sweeps_one_knob_with_another_fixed_and_refuses_fixing_the_swept_one() {
+    // `--set parallax-mode=relief` fixes the mode of every parallax material, so the default
+    // refinement marked is relief's own (5), not the scene's occlusion's (1).
+    let json = tmp("bench-set.json");
+    let out = lamina()
+        .args(["bench", "--builtin", "parallax", "--set", "parallax-mode=relief", "--sweep", "parallax-refine=1,5"])
+        .args(["--width", "64", "--height", "48", "--rounds", "1", "--frames", "1", "--warmup", "0", "--json"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && !gpu_required() && stderr.contains("no Vulkan") {
+        eprintln!("SKIPPED: {stderr}");
+        return;
+    }
+    assert!(out.status.success(), "lamina bench failed: {stderr}");
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("(parallax-mode=relief)"),
+        "the fixed knob is not in the title"
+    );
+    let rows: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let defaults: Vec<(&str, bool)> = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| (r["value"].as_str().unwrap(), r["default"].as_bool().unwrap()))
+        .collect();
+    assert_eq!(defaults, [("1", false), ("5", true)]);
+    for (bad, says) in [("parallax-refine=2", "is the swept knob"), ("parallax-mode", "expected KNOB=V")] {
+        let out = lamina()
+            .args([
+                "bench",
+                "--builtin",
+                "parallax",
+                "--sweep",
+                "parallax-refine=1,5",
+                "--width",
+                "64",
+                "--height",
+                "48",
+            ])
+            .args(["--set", bad])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1), "{bad}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(bad) && stderr.contains(says), "{bad}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}

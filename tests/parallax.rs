@@ -26,10 +26,8 @@ fn height_map() -> TextureMap {
 fn scene(mode: ParallaxMode, angle_deg: f64) -> Scene {
     let a = angle_deg.to_radians();
     let eye = DVec3::new(a.sin(), 0.0, a.cos()) * 1.6;
-    let mut m = Material {
-        parallax: Some(Parallax { mode, scale: SCALE, ..Parallax::default() }),
-        ..Material::named(mode.name())
-    };
+    let mut m =
+        Material { parallax: Some(Parallax { scale: SCALE, ..Parallax::new(mode) }), ..Material::named(mode.name()) };
     m.set_map(MapKind::Bump, Some(height_map()));
     let quad = shapes::quad("quad", 1.0, 1.0, Vec2::ONE).with_tangents().unwrap();
     Scene {
@@ -96,7 +94,8 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
 fn each_mode_finds_the_exact_hit_within_its_stated_error() {
     let Some(mut r) = common::renderer("parallax-accuracy") else { return };
     // Stated bounds (texels, 99th percentile over the quad; at 0°, at 20°–45°, at 60°–80°),
-    // measured on lavapipe (p99 at 80°: offset 99, steep 5.7, occlusion 0.32, relief 0.38):
+    // measured on lavapipe (p99 at 80°: offset 99, steep 5.7, occlusion 0.47 with its one
+    // secant step, relief 0.41 with its five halvings):
     // offset mapping is the cheap approximation (no march: its error grows with depth and
     // angle); steep parallax is within a layer; occlusion and relief refine to well under a
     // texel. (The maxima, up to ~60 texels at 60°–80°, are rays that graze a crest between two

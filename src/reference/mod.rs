@@ -675,7 +675,7 @@ fn shade_hit(
     // moves every uv-set-0 lookup; its depth is kept for self-shadowing.
     let front = normal.dot(dir) < 0.0;
     let mut relief: Option<Relief<'_>> = None;
-    // `match` follows the GPU's parallax mode and its soft self-shadow, reading the height
+    // `match` follows the GPU's parallax mode and its self-shadow, reading the height
     // through the entry uv's footprint (textureGrad); `truth` takes the exact hit and the
     // exact (hard) self-shadow.
     let matched = p.footprint.as_ref().and_then(|(f, mips)| Some((*f, (*mips)?)));

@@ -10,7 +10,7 @@
 //!
 //! `match` evaluates the GPU's own modes instead ([`gpu_hit`], [`gpu_self_shadow`]:
 //! `parallax.glsl` line by line — offset limiting, the layered march with its view-dependent
-//! layer count, secant or bisection refinement, the soft self-shadow), with the height read
+//! layer count, secant or bisection refinement, the self-shadow), with the height read
 //! through the entry uv's footprint as the shader's `textureGrad` reads it.
 
 use glam::{DVec2, DVec3};
@@ -101,8 +101,13 @@ pub fn gpu_hit(depth: &dyn Fn(DVec2) -> f64, uv0: DVec2, v: DVec3, px: &GpuParal
     (uv0 + d * p, d)
 }
 
-/// The GPU's soft self-shadow (`parallax_self_shadow`): the light reaching the hit at `uv`,
-/// depth `d`, along tangent-space `l`, in [0, 1].
+/// Depth, as a fraction of the scale, by which an occluder above the light's ray darkens the
+/// GPU's self-shadow fully (`PARALLAX_PENUMBRA` in `parallax.glsl`).
+pub const PENUMBRA: f64 = 1.0 / 64.0;
+
+/// The GPU's self-shadow (`parallax_self_shadow`): the light reaching the hit at `uv`,
+/// depth `d`, along tangent-space `l`, in [0, 1]: hard, with its edge spread over
+/// [`PENUMBRA`] of the depth scale.
 pub fn gpu_self_shadow(depth: &dyn Fn(DVec2) -> f64, uv: DVec2, d: f64, l: DVec3, px: &GpuParallax) -> f64 {
     if l.z <= 0.0 || d <= 0.0 {
         return 1.0;
@@ -110,13 +115,12 @@ pub fn gpu_self_shadow(depth: &dyn Fn(DVec2) -> f64, uv: DVec2, d: f64, l: DVec3
     let q = DVec2::new(l.x, -l.y) / l.z.max(0.02);
     // int(mix(params.z, params.y, l.z)): truncated, as GLSL's int() does.
     let n = px.layers(l.z) as i32;
-    let mut occlusion: f64 = 0.0;
+    let mut above: f64 = 0.0;
     for k in 1..=n {
         let s = d * f64::from(k) / f64::from(n);
-        let above = (d - s) - depth(uv + s * q);
-        occlusion = occlusion.max(above / px.scale * (1.0 - f64::from(k) / f64::from(n)));
+        above = above.max((d - s) - depth(uv + s * q));
     }
-    1.0 - (4.0 * occlusion).clamp(0.0, 1.0)
+    1.0 - (above / (PENUMBRA * px.scale)).clamp(0.0, 1.0)
 }
 
 /// The hit of the ray entering at `uv0` along tangent-space `v` (unit, toward the eye):

@@ -290,6 +290,19 @@ impl ParallaxMode {
         Self::ALL.iter().find(|(m, _)| *m == self).map_or("?", |(_, n)| n)
     }
 
+    /// Refinement steps after the march, unless a material chooses: one secant step for
+    /// occlusion (regula falsi inside the final layer converges at once on a height field
+    /// smooth at the layer's scale: against `truth` on `parallax` more steps change FLIP by
+    /// under 0.0001), five halvings for relief (bisection gains a bit a step: the bracket
+    /// shrinks to 1/32 of a layer), none for the modes that do not refine.
+    pub fn default_refine(self) -> u32 {
+        match self {
+            ParallaxMode::Occlusion => 1,
+            ParallaxMode::Relief => 5,
+            ParallaxMode::Offset | ParallaxMode::Steep => 0,
+        }
+    }
+
     /// Parses a scene-file name.
     pub fn parse(s: &str) -> crate::Result<Self> {
         Self::ALL.iter().find(|(_, n)| *n == s).map(|(m, _)| *m).ok_or_else(|| {
@@ -315,9 +328,11 @@ pub struct Parallax {
     pub min_layers: u32,
     /// ... and at grazing angles (the count blends with the view angle's cosine); 1..=256.
     pub max_layers: u32,
-    /// Refinement steps after the march (secant for occlusion, bisection for relief); 0..=16.
+    /// Refinement steps after the march (secant for occlusion, bisection for relief); 0..=16,
+    /// by default the mode's own ([`ParallaxMode::default_refine`]).
     pub refine: u32,
-    /// Soft self-shadowing: each light is occluded by the height field between the hit and it.
+    /// Self-shadowing: each light is hidden by the height field between the hit and it (a hard
+    /// shadow, as the lights are ideal, its edge spread over 1/64 of the depth scale).
     pub self_shadow: bool,
     /// Discard fragments whose displaced uv leaves [0, 1]² (silhouettes of parallax quads whose
     /// uvs span [0, 1]; tile through the map's uv transform).
@@ -326,19 +341,24 @@ pub struct Parallax {
 
 impl Default for Parallax {
     fn default() -> Self {
-        Self {
-            mode: ParallaxMode::Occlusion,
-            scale: 0.05,
-            min_layers: 8,
-            max_layers: 32,
-            refine: 5,
-            self_shadow: false,
-            clip: false,
-        }
+        Self::new(ParallaxMode::Occlusion)
     }
 }
 
 impl Parallax {
+    /// The defaults for `mode`: its own refinement steps ([`ParallaxMode::default_refine`]).
+    pub fn new(mode: ParallaxMode) -> Self {
+        Self {
+            mode,
+            scale: 0.05,
+            min_layers: 8,
+            max_layers: 32,
+            refine: mode.default_refine(),
+            self_shadow: false,
+            clip: false,
+        }
+    }
+
     /// Checks the ranges.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.scale.is_finite() && self.scale > 0.0 && self.scale <= 0.5) {

@@ -38,11 +38,17 @@ pub(crate) struct BenchArgs {
     /// the cost of each feature of the general path), uv (plain|transformed), shadow-size (texels),
     /// shadow-filter (none|hardware|pcf3|pcf5|pcf7|poisson) (both render every map every
     /// frame, to time the passes), shadow-reuse (on|off), parallax-mode
-    /// (none|offset|steep|occlusion|relief), relief (normal|parallax|displacement: how every
+    /// (none|offset|steep|occlusion|relief), parallax-layers (MIN-MAX: the march's layers
+    /// head-on and at grazing angles), parallax-refine (steps after the march), relief (normal|parallax|displacement: how every
     /// material with a height map shows its relief), displacement-edge (pixels: every displaced
     /// material's target tessellated edge length on screen).
     #[arg(long)]
     sweep: Option<String>,
+    /// KNOB=V, repeatable: fixed for every setting of the sweep and for its truth reference,
+    /// applied before the swept knob (e.g. `--set parallax-mode=occlusion --sweep
+    /// parallax-refine=0,1,2,3`, the refinement of one mode).
+    #[arg(long = "set", value_name = "KNOB=V")]
+    set: Vec<String>,
     /// Specialised vs uber-shader vs floor, for every built-in scene (or --scenes).
     #[arg(long)]
     compare_uber: bool,
@@ -278,15 +284,42 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             }
         }
         "parallax-mode" => {
-            // Every parallax material switches to the mode (none: parallax off).
+            // Every parallax material switches to the mode (none: parallax off), with the
+            // mode's own refinement unless the material chose its steps.
             let mode = if v == "none" { None } else { Some(ParallaxMode::parse(v)?) };
             let mut any = false;
-            for m in scene.materials.iter_mut().filter(|m| m.parallax.is_some()) {
+            for m in scene.materials.iter_mut() {
+                let Some(p) = m.parallax else { continue };
                 any = true;
-                m.parallax = mode.map(|mode| Parallax { mode, ..m.parallax.unwrap_or_default() });
+                m.parallax = mode.map(|mode| {
+                    let refine = if p.refine == p.mode.default_refine() { mode.default_refine() } else { p.refine };
+                    Parallax { mode, refine, ..p }
+                });
             }
             if !any {
                 return Err(Error::invalid("sweep", "parallax-mode: the scene has no parallax material"));
+            }
+        }
+        "parallax-layers" | "parallax-refine" => {
+            // Every parallax material's march (MIN-MAX layers, head-on to grazing) or its
+            // refinement steps after it; each keeps its mode.
+            let mut any = false;
+            for p in scene.materials.iter_mut().filter_map(|m| m.parallax.as_mut()) {
+                any = true;
+                if knob == "parallax-layers" {
+                    let (min, max) = v
+                        .split_once('-')
+                        .and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)))
+                        .ok_or_else(|| Error::invalid("sweep", format!("parallax-layers={v}: expected MIN-MAX")))?;
+                    (p.min_layers, p.max_layers) = (min, max);
+                } else {
+                    p.refine =
+                        v.parse().map_err(|_| Error::invalid("sweep", format!("parallax-refine={v}: not a number")))?;
+                }
+                p.validate().map_err(|e| Error::invalid("sweep", format!("{knob}={v}: {e}")))?;
+            }
+            if !any {
+                return Err(Error::invalid("sweep", format!("{knob}: the scene has no parallax material")));
             }
         }
         "relief" => {
@@ -368,7 +401,7 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
                 format!(
                     "unknown knob `{knob}`; known: msaa, filter, anisotropy, mipmaps, normal-encoding, specular-aa, shading, sort, \
                      instancing, cull, size, without, uv, shadow-size, shadow-filter (or none), \
-                     shadow-reuse, parallax-mode, relief"
+                     shadow-reuse, parallax-mode, parallax-layers, parallax-refine, relief, displacement-edge"
                 ),
             ));
         }
@@ -399,6 +432,17 @@ fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
         "shadow-size" => shadow.is_some_and(|s| s.size.to_string() == v),
         "shadow-filter" => shadow.is_some_and(|s| s.filter.name() == v),
         "parallax-mode" => v == Parallax::default().mode.name(),
+        "parallax-layers" => {
+            let p = Parallax::default();
+            v == format!("{}-{}", p.min_layers, p.max_layers)
+        }
+        // The own steps of the first parallax mode that refines (under `--set
+        // parallax-mode=M`, M's).
+        "parallax-refine" => {
+            let refines = |m: &ParallaxMode| matches!(m, ParallaxMode::Occlusion | ParallaxMode::Relief);
+            let mode = scene.materials.iter().filter_map(|m| m.parallax).map(|p| p.mode).find(refines);
+            v.parse().ok() == Some(mode.unwrap_or_default().default_refine())
+        }
         "displacement-edge" => v.parse::<f32>().ok() == Some(Displacement::default().edge_px),
         _ => false,
     }
@@ -423,9 +467,16 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
     if args.error && knob == "size" {
         return Err(Error::invalid("sweep", "--error compares images of one size; the size knob changes it"));
     }
-    let base = args.scene.load()?;
+    let (mut opts, mut base) = (base_opts(args), args.scene.load()?);
+    for set in &args.set {
+        let (k, v) = set.split_once('=').ok_or_else(|| Error::invalid("set", format!("`{set}`: expected KNOB=V")))?;
+        if k == knob {
+            return Err(Error::invalid("set", format!("`{set}`: {knob} is the swept knob")));
+        }
+        (opts, base) = apply_knob(opts, base, k, v)?;
+    }
     let cases: Vec<(RenderOptions, Scene)> =
-        values.iter().map(|v| apply_knob(base_opts(args), base.clone(), knob, v)).collect::<lamina::Result<_>>()?;
+        values.iter().map(|v| apply_knob(opts, base.clone(), knob, v)).collect::<lamina::Result<_>>()?;
     // The reference first: a bad --truth file fails before minutes of timing.
     let truth = if args.error { Some(truth_image(&base, args)?) } else { None };
     let scene = &base;
@@ -519,8 +570,14 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
             }
         })
         .collect();
-    let title =
-        format!("{} at {}x{}, {knob} sweep, device {}", scene.name, args.width, args.height, r.device_info().name);
+    let fixed = if args.set.is_empty() { String::new() } else { format!(" ({})", args.set.join(", ")) };
+    let title = format!(
+        "{} at {}x{}, {knob} sweep{fixed}, device {}",
+        scene.name,
+        args.width,
+        args.height,
+        r.device_info().name
+    );
     println!("{title}");
     print!(
         "{:<14} {:>9} {:>9} {:>8} {:>8} {:>10} {:>7} {:>9} {:>9}",
@@ -787,6 +844,31 @@ mod tests {
         assert!(!super::is_default("parallax-mode", "offset", &parallax));
         assert!(super::is_default("displacement-edge", "8", &parallax));
         assert!(!super::is_default("displacement-edge", "4", &parallax));
+        let p = lamina::scene::Parallax::default();
+        assert!(super::is_default("parallax-layers", &format!("{}-{}", p.min_layers, p.max_layers), &parallax));
+        assert!(!super::is_default("parallax-layers", "1-1", &parallax));
+        assert!(super::is_default("parallax-refine", &p.refine.to_string(), &parallax));
+        assert!(!super::is_default("parallax-refine", &(p.refine + 1).to_string(), &parallax));
+    }
+
+    #[test]
+    fn the_parallax_knobs_set_every_parallax_material_and_keep_its_mode() {
+        let scene = lamina::scene::builtin::build("parallax").unwrap();
+        let o = lamina::RenderOptions::new(64, 48);
+        let modes: Vec<_> = scene.materials.iter().filter_map(|m| m.parallax).map(|p| p.mode).collect();
+        assert_eq!(modes.len(), 4);
+        let (_, swept) = super::apply_knob(o, scene.clone(), "parallax-layers", "4-64").unwrap();
+        let got: Vec<_> = swept.materials.iter().filter_map(|m| m.parallax).collect();
+        assert!(got.iter().all(|p| (p.min_layers, p.max_layers) == (4, 64)));
+        assert_eq!(got.iter().map(|p| p.mode).collect::<Vec<_>>(), modes);
+        let (_, swept) = super::apply_knob(o, scene.clone(), "parallax-refine", "2").unwrap();
+        assert!(swept.materials.iter().filter_map(|m| m.parallax).all(|p| p.refine == 2));
+        for (knob, bad) in [("parallax-layers", "8"), ("parallax-layers", "32-8"), ("parallax-refine", "17")] {
+            let e = super::apply_knob(o, scene.clone(), knob, bad).unwrap_err();
+            assert!(e.to_string().contains(knob), "{e}");
+        }
+        let flat = lamina::scene::builtin::build("diffuse").unwrap();
+        assert!(super::apply_knob(o, flat, "parallax-refine", "2").is_err());
     }
 
     #[test]

@@ -277,7 +277,7 @@ static BUILTINS: &[Builtin] = &[
         "parallax",
         "parallax mapping on one brick wall seen at a grazing angle, a mode per quadrant: offset (top \
          left: bricks slide but do not occlude), steep (top right: layered steps), occlusion and relief \
-         (bottom: bricks hide the mortar behind them, with soft self-shadows)",
+         (bottom: bricks hide the mortar behind them, with self-shadows)",
         parallax,
         0.01,
     ),

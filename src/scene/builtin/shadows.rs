@@ -192,7 +192,7 @@ pub(super) fn shadow_cascades() -> crate::Result<Scene> {
 
 /// One brick wall in four quadrants, one parallax mode each, seen at a grazing angle under a
 /// low sun: offset (top left), steep (top right), occlusion (bottom left) and relief (bottom
-/// right), the last two with soft self-shadowing. The height map moves the lookup; the normal
+/// right), the last two with self-shadowing. The height map moves the lookup; the normal
 /// map derived from it gives the normal.
 pub(super) fn parallax() -> crate::Result<Scene> {
     const SIZE: u32 = 512;
@@ -210,9 +210,8 @@ pub(super) fn parallax() -> crate::Result<Scene> {
             specular_color: Vec3::splat(0.15),
             shininess: 24.0,
             parallax: Some(Parallax {
-                mode,
                 self_shadow: matches!(mode, ParallaxMode::Occlusion | ParallaxMode::Relief),
-                ..Parallax::default()
+                ..Parallax::new(mode)
             }),
             ..Material::named(format!("brick ({})", mode.name()))
         };

@@ -303,10 +303,12 @@ impl Builder<'_> {
             m.set_map(kind, Some(tm));
         }
         if let Some(p) = &d.parallax {
-            let mut out = Parallax::default();
-            if let Some(mode) = &p.mode {
-                out.mode = ParallaxMode::parse(mode).map_err(|e| self.at(spanned.span(), e.to_string()))?;
-            }
+            let mut out = match &p.mode {
+                Some(mode) => {
+                    Parallax::new(ParallaxMode::parse(mode).map_err(|e| self.at(spanned.span(), e.to_string()))?)
+                }
+                None => Parallax::default(),
+            };
             out.scale = p.scale.unwrap_or(out.scale);
             out.min_layers = p.min_layers.unwrap_or(out.min_layers);
             out.max_layers = p.max_layers.unwrap_or(out.max_layers.max(out.min_layers));

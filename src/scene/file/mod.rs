@@ -85,11 +85,11 @@
 //! bump_scale = 1.0
 //! environment = { reflect = 0.5 }    # or { refract = 0.8 }
 //! double_sided = false
-//! parallax = { mode = "occlusion", scale = 0.05, min_layers = 8, max_layers = 32, refine = 5,
+//! parallax = { mode = "occlusion", scale = 0.05, min_layers = 8, max_layers = 32, refine = 1,
 //!              self_shadow = false, clip = false }
 //! #   needs a bump map (the height field); every key optional, these are the defaults. mode:
 //! #   "offset", "steep", "occlusion", "relief"; scale: the deepest point's depth in uv units;
-//! #   refine: secant (occlusion) or bisection (relief) steps; clip: discard where the
+//! #   refine: secant (occlusion, default 1) or bisection (relief, default 5) steps; clip: discard where the
 //! #   displaced uv leaves [0, 1]² (silhouettes). With a normal map too, the height map only
 //! #   moves the lookup and the normal map gives the normal.
 //! displacement = { scale = 0.05, max_level = 32, edge_px = 8 }
