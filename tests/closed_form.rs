@@ -61,6 +61,7 @@ impl Setup {
             environment: None,
             sky: false,
             anisotropy: 1,
+            lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
             warnings: Vec::new(),
         }
     }

@@ -49,6 +49,7 @@ fn scene(map: TextureMap, object: Mat4, camera: Camera, cells: [u32; 2]) -> Scen
         environment: None,
         sky: false,
         anisotropy: 1,
+        lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         warnings: Vec::new(),
     }
 }

@@ -468,6 +468,7 @@ sky = true
 
 [quality]
 anisotropy = 8
+lod_bias = -0.25
 
 [[objects]]
 mesh = "quad.obj"
@@ -535,7 +536,7 @@ fn scene_file_round_trip() {
         (Vec3::new(0.0, 1.0, 5.0), Vec3::new(0.0, 0.5, 0.0), Vec3::Y, 0.05)
     );
     assert!((c.fov_y - 60f32.to_radians()).abs() < 1e-6);
-    assert_eq!((scene.anisotropy, scene.sky), (8, true));
+    assert_eq!((scene.anisotropy, scene.lod_bias, scene.sky), (8, -0.25, true));
     assert_eq!(scene.environment.as_ref().unwrap().layers, 6);
 
     assert_eq!(scene.lights.len(), 3);
@@ -667,6 +668,10 @@ fn semantic_errors_name_the_line() {
     assert!(msg.contains("none.png") && msg.contains("s.toml:"), "{msg}");
     let msg = scene_error("both", "[[objects]]\nshape = \"cube\"\nmesh = \"quad.obj\"\n");
     assert!(msg.contains("exactly one"), "{msg}");
+    for bias in ["2.5", "nan"] {
+        let msg = scene_error("lod_bias", &format!("\n[quality]\nlod_bias = {bias}\n"));
+        assert!(msg.contains("s.toml:3") && msg.contains("lod_bias") && msg.contains("-2..=2"), "{msg}");
+    }
 }
 
 #[test]

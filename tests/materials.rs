@@ -34,6 +34,7 @@ fn scene(material: Material, mesh: Mesh, lights: Vec<Light>) -> Scene {
         environment: None,
         sky: false,
         anisotropy: 1,
+        lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         warnings: Vec::new(),
     }
 }
@@ -488,4 +489,48 @@ fn ambient_scene_darkens_only_the_corner_with_the_ambient_map() {
     let (dark, light) = (left(by_walls), left(open));
     assert!(light[1] > dark[1] + 15, "occlusion must darken the corner: {dark:?} vs {light:?}");
     assert!(light[1] <= flat[1] + 1, "occlusion only darkens: {light:?} vs {flat:?}");
+}
+
+/// A quad that exactly fills a 64×64 view head-on, its emission a 256² checker of 4×4-texel
+/// cells: every pixel covers one cell, so ρ = 4 and λ = 2 exactly. Level 2 of the chain is the
+/// checker at one texel a pixel, pure black and white at the pixel centres; level 3 is its
+/// average, grey (linear 0.5). So with the scene's bias b the pixels are, in closed form: 0
+/// or 1 at b = 0 (and at b = −0.5: level 1.5 reads same-coloured 2×2 blocks of level 1), 0.25
+/// or 0.75 at b = +0.5 (levels 2 and 3 half and half), 0.5 at b = +1.
+fn lod_checker(lod_bias: f32) -> Scene {
+    let d = 3.0f32;
+    let size = 2.0 * d * (22.5f32).to_radians().tan();
+    let texels: Vec<u8> = (0..256 * 256)
+        .flat_map(|i| if ((i % 256) / 4 + (i / 256) / 4) % 2 == 0 { [255; 4] } else { [0, 0, 0, 255] })
+        .collect();
+    let checker = Arc::new(Texture::new("checker", 256, 256, texels, ColorSpace::Srgb).unwrap());
+    let mut scene = Scene::new("lod-bias checker", Camera::looking_at(Vec3::new(0.0, 0.0, d), Vec3::ZERO));
+    scene.lod_bias = lod_bias;
+    let glow = Material { diffuse_color: Vec3::ZERO, emission_color: Vec3::ONE, ..Material::named("glow") };
+    scene.materials.push(glow.with_map(MapKind::Emission, checker));
+    scene.objects.push(Object::new(Arc::new(shapes::quad("q", size, size, Vec2::ONE)), 0, Mat4::IDENTITY));
+    scene
+}
+
+#[test]
+fn the_lod_bias_moves_the_mip_level_by_its_closed_form() {
+    let Some(mut r) = common::renderer("lod_bias") else { return };
+    for (bias, want) in [(0.0, [0.0, 1.0]), (-0.5, [0.0, 1.0]), (0.5, [0.25, 0.75]), (1.0, [0.5, 0.5])] {
+        let f = common::render_checked(&mut r, &lod_checker(bias), 64, 64);
+        // The interior (the quad's edge pixels may straddle it).
+        let mut worst = 0.0f32;
+        for y in 2..62 {
+            for x in 2..62 {
+                let c = f.linear[(y * 64 + x) * 4];
+                worst = worst.max(want.iter().map(|w| (c - w).abs()).fold(f32::MAX, f32::min));
+            }
+        }
+        // 8-bit sRGB levels of the grey: within 0.01 of linear 0.5.
+        assert!(worst < 0.012, "lod_bias {bias}: a pixel {worst} from {want:?}");
+    }
+    // The scene checks the range.
+    let mut bad = lod_checker(0.0);
+    bad.lod_bias = 3.0;
+    let e = r.render_offscreen(&bad, &RenderOptions::new(16, 16)).unwrap_err();
+    assert!(e.to_string().contains("lod_bias"), "{e}");
 }

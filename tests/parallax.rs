@@ -46,6 +46,7 @@ fn scene(mode: ParallaxMode, angle_deg: f64) -> Scene {
         environment: None,
         sky: false,
         anisotropy: 1,
+        lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         warnings: Vec::new(),
     }
 }

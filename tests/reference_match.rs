@@ -43,25 +43,30 @@ fn the_gpu_matches_the_match_reference_on_mipmapped_scenes() {
 fn every_texture_filter_matches_its_f64_twin() {
     let Some(mut r) = common::renderer_sharing_cache("reference_match_filters", "reference_match") else { return };
     let (w, h) = (192, 144);
-    let mut images: Vec<Vec<u8>> = Vec::new();
-    for filter in
-        [Filter::Nearest, Filter::Linear, Filter::NearestMipmapNearest, Filter::LinearMipmapNearest, Filter::Mipmapped]
-    {
-        let mut scene = builtin::build("diffuse").unwrap();
-        scene.set_map_filter(filter);
-        let gpu = common::render_checked(&mut r, &scene, w, h);
-        let matched = render_mode(&scene, w, h, Mode::Match, 1).unwrap();
-        let c = lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, w, h).unwrap();
-        // 192×144 measures 56.6 dB (trilinear) to 59.8 dB (the others): the 8-bit output.
-        assert!(c.psnr_db >= 52.0 && c.flip_mean <= 0.01, "{filter:?}: {c:?}");
-        images.push(gpu.rgba8);
-    }
-    // The filters differ from each other far more than from their twins: the test sees
-    // the filter, not just the scene.
-    for (i, a) in images.iter().enumerate() {
-        for b in &images[i + 1..] {
-            let c = lamina::metrics::compare(a, b, w, h).unwrap();
-            assert!(c.psnr_db < 45.0, "two filters render alike: {c:?}");
+    let filters =
+        [Filter::Nearest, Filter::Linear, Filter::NearestMipmapNearest, Filter::LinearMipmapNearest, Filter::Mipmapped];
+    // Without a level-of-detail bias and with the default one (finer levels: more of the wall
+    // is magnified, where the mipmapped filters read level 0 as the plain ones do).
+    for (bias, apart_db) in [(0.0, 45.0), (lamina::scene::DEFAULT_LOD_BIAS, 52.0)] {
+        let mut images: Vec<(Filter, Vec<u8>)> = Vec::new();
+        for filter in filters {
+            let mut scene = builtin::build("diffuse").unwrap();
+            scene.set_map_filter(filter);
+            scene.lod_bias = bias;
+            let gpu = common::render_checked(&mut r, &scene, w, h);
+            let matched = render_mode(&scene, w, h, Mode::Match, 1).unwrap();
+            let c = lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, w, h).unwrap();
+            // 192×144 measures 56.6 dB (trilinear) to 59.8 dB (the others): the 8-bit output.
+            assert!(c.psnr_db >= 52.0 && c.flip_mean <= 0.01, "{filter:?} at lod_bias {bias}: {c:?}");
+            images.push((filter, gpu.rgba8));
+        }
+        // The filters differ from each other more than from their twins: the test sees the
+        // filter, not just the scene.
+        for (i, (fa, a)) in images.iter().enumerate() {
+            for (fb, b) in &images[i + 1..] {
+                let c = lamina::metrics::compare(a, b, w, h).unwrap();
+                assert!(c.psnr_db < apart_db, "{fa:?} and {fb:?} render alike at lod_bias {bias}: {c:?}");
+            }
         }
     }
 }

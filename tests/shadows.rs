@@ -82,6 +82,7 @@ fn lit_plane(elevation_deg: f32, shadow: Option<Shadow>) -> Scene {
         environment: None,
         sky: false,
         anisotropy: 1,
+        lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         warnings: Vec::new(),
     }
 }

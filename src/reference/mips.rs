@@ -34,6 +34,9 @@ struct Level {
 pub struct Mips {
     chains: HashMap<usize, Vec<Level>>,
     base: HashMap<usize, Level>,
+    /// The scene's level-of-detail bias (the 2D maps' samplers' `mipLodBias`, as the
+    /// renderer sets it: in 1/256 levels, clamped to ±2).
+    lod_bias: f64,
 }
 
 impl Mips {
@@ -63,7 +66,8 @@ impl Mips {
         {
             chains.entry(key(env)).or_insert_with(|| decode_chain(env));
         }
-        Mips { chains, base }
+        let lod_bias = f64::from((scene.lod_bias * 256.0).round()) / 256.0;
+        Mips { chains, base, lod_bias: lod_bias.clamp(-2.0, 2.0) }
     }
 
     /// The cube `tex` along `dir`, trilinearly at the level llvmpipe selects for a pixel
@@ -106,7 +110,8 @@ impl Mips {
         if frac == 0.0 || lo == levels.len() { at(lo) } else { at(lo).lerp(at(lo + 1), frac) }
     }
 
-    /// `map` at `uv` (transformed) with the footprint `d = (∂uv/∂x, ∂uv/∂y)`: trilinearly,
+    /// `map` at `uv` (transformed) with the footprint `d = (∂uv/∂x, ∂uv/∂y)` and λ biased by
+    /// the scene's `lod_bias`: trilinearly,
     /// or at the nearest level for the `…MipmapNearest` filters (the Vulkan spec's
     /// `d' = ⌈λ + ½⌉ − 1`), texels nearest or bilinear as the filter says.
     pub fn sample(&self, map: &TextureMap, uv: DVec2, d: [DVec2; 2]) -> DVec4 {
@@ -115,7 +120,9 @@ impl Mips {
         let size = DVec2::new(tex.width as f64, tex.height as f64);
         // llvmpipe takes ρ² (no square root) and a non-finite ρ as 0.
         let rho2 = (d[0] * size).length_squared().max((d[1] * size).length_squared());
-        let lambda = if rho2.is_finite() { 0.5 * fast_log2(rho2) } else { f64::NEG_INFINITY };
+        // The sampler's bias is added before the clamps and before the choice between
+        // magnification (λ ≤ 0: level 0) and minification.
+        let lambda = if rho2.is_finite() { 0.5 * fast_log2(rho2) + self.lod_bias } else { f64::NEG_INFINITY };
         if lambda.is_nan() || lambda <= 0.0 || levels.is_empty() {
             return self.level0(map, uv);
         }
@@ -344,6 +351,27 @@ mod tests {
     }
 
     #[test]
+    fn match_adds_the_scene_s_lod_bias_to_the_level() {
+        // 4×4-texel cells, no offset: at ρ = 4 level 2 is the checker one texel a pixel (pure
+        // black and white at the pixel centres), level 3 its grey average; so the bias +0.5
+        // reads them half and half (0.25, 0.75) and +1 reads level 3 (0.5).
+        let mut scene = checker_quad();
+        let texels: Vec<u8> = (0..256 * 256)
+            .flat_map(|i| if ((i % 256) / 4 + (i / 256) / 4) % 2 == 0 { [255; 4] } else { [0, 0, 0, 255] })
+            .collect();
+        let cells = Arc::new(Texture::new("cells", 256, 256, texels, ColorSpace::Srgb).unwrap());
+        scene.materials[0].set_map(MapKind::Emission, Some(TextureMap::new(cells)));
+        for (bias, want) in [(0.0, [0.0, 1.0]), (0.5, [0.25, 0.75]), (1.0, [0.5, 0.5])] {
+            scene.lod_bias = bias;
+            let matched = render_mode(&scene, 64, 64, Mode::Match, 1).unwrap();
+            for c in &matched.linear {
+                let off = want.iter().map(|w| (c.x - w).abs()).fold(f64::MAX, f64::min);
+                assert!(off < 0.012, "bias {bias}: {c} vs {want:?}");
+            }
+        }
+    }
+
+    #[test]
     fn match_reads_the_level_the_footprint_selects() {
         let scene = checker_quad();
         let matched = render_mode(&scene, 64, 64, Mode::Match, 1).unwrap();
@@ -400,6 +428,7 @@ mod tests {
         let mips = super::Mips {
             chains: [(&cube as *const Texture as usize, super::decode_chain(&cube))].into(),
             base: Default::default(),
+            lod_bias: 0.0,
         };
         // The +z face's texel (32, 32) centre: s = (x + 1)/2 = 32.5/64 and t = (1 − y)/2.
         let dir = glam::DVec3::new(1.0 / 64.0, -1.0 / 64.0, 1.0);
@@ -432,6 +461,7 @@ mod tests {
         let mips = super::Mips {
             chains: [(&cube as *const Texture as usize, super::decode_chain(&cube))].into(),
             base: Default::default(),
+            lod_bias: 0.0,
         };
         let (px, py, pz) = (value(0), value(2), value(4));
         // (1, 0, 1) lies on the +z face's edge with +x (ties go to z): s = 1.
@@ -458,7 +488,7 @@ mod tests {
         let map = TextureMap { filter: crate::scene::Filter::Linear, ..TextureMap::new(linear) };
         let uv = glam::DVec2::new(129.0 / 512.0, 0.5);
         assert!(super::fixed_point(&map));
-        let none = super::Mips { chains: Default::default(), base: Default::default() };
+        let none = super::Mips { chains: Default::default(), base: Default::default(), lod_bias: 0.0 };
         assert_eq!(none.level0(&map, uv).x, 11.0 / 255.0);
         // A weight of 100/256 with a falling edge: 200 + ⌊(−190 · 100 + 128)/256⌋ = 200 − 74.
         let falling =

@@ -91,8 +91,9 @@ pub(crate) struct UploadContext<'a> {
     pub samplers: &'a HashMap<SamplerDesc, Sampler>,
 }
 
-/// The sampler a map asks for.
-pub(crate) fn sampler_desc(map: &TextureMap, anisotropy: u32) -> SamplerDesc {
+/// The sampler a map asks for, with the scene's anisotropy and level-of-detail bias (which
+/// only a mipmapped map takes).
+pub(crate) fn sampler_desc(map: &TextureMap, anisotropy: u32, lod_bias: f32) -> SamplerDesc {
     let address = match map.wrap {
         Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
         Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
@@ -107,6 +108,7 @@ pub(crate) fn sampler_desc(map: &TextureMap, anisotropy: u32) -> SamplerDesc {
         mipmaps: f.uses_mips(),
         mip_linear: f.linear_mips(),
         anisotropy: aniso,
+        lod_bias_256: if f.uses_mips() { (lod_bias * 256.0).round() as i16 } else { 0 },
         compare: false,
     }
 }
@@ -118,6 +120,7 @@ pub(crate) const CUBE_SAMPLER: SamplerDesc = SamplerDesc {
     mipmaps: true,
     mip_linear: true,
     anisotropy: 1,
+    lod_bias_256: 0,
     compare: false,
 };
 
@@ -323,9 +326,10 @@ fn material_sets(
         let mut writes = vec![(set1::MATERIAL_UNIFORMS, Resource::Uniform(buf))];
         for kind in MapKind::ALL.into_iter().filter(|k| key.has(*k)) {
             let (image, sampler) = match m.map(kind) {
-                Some(map) => {
-                    (&textures[&Arc::as_ptr(&map.texture)], &uc.samplers[&sampler_desc(map, scene.anisotropy)])
-                }
+                Some(map) => (
+                    &textures[&Arc::as_ptr(&map.texture)],
+                    &uc.samplers[&sampler_desc(map, scene.anisotropy, scene.lod_bias)],
+                ),
                 None => (neutral.unwrap_or_else(|| panic!("variant {} binds an absent map", key.name())), cube),
             };
             writes.push((set1::map(kind), Resource::Texture(image, sampler)));

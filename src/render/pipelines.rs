@@ -54,8 +54,13 @@ impl Renderer {
     pub(crate) fn sampler(&mut self, desc: SamplerDesc) -> Result<()> {
         if !self.samplers.contains_key(&desc) {
             let name = format!(
-                "sampler {:?} linear={} mips={} mip-linear={} aniso={}",
-                desc.address, desc.linear, desc.mipmaps, desc.mip_linear, desc.anisotropy
+                "sampler {:?} linear={} mips={} mip-linear={} aniso={} lod-bias={}",
+                desc.address,
+                desc.linear,
+                desc.mipmaps,
+                desc.mip_linear,
+                desc.anisotropy,
+                f32::from(desc.lod_bias_256) / 256.0
             );
             let s = self.ctx.create_sampler(&name, &desc)?;
             self.samplers.insert(desc, s);
@@ -88,7 +93,7 @@ impl Renderer {
                 self.material_layouts.insert(key.maps, layout);
             }
             for map in m.maps.iter().flatten() {
-                self.sampler(gpu_scene::sampler_desc(map, scene.anisotropy))?;
+                self.sampler(gpu_scene::sampler_desc(map, scene.anisotropy, scene.lod_bias))?;
             }
             keys.push(key);
         }

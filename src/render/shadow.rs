@@ -50,6 +50,7 @@ pub(crate) const SHADOW_SAMPLER: SamplerDesc = SamplerDesc {
     mipmaps: false,
     mip_linear: false,
     anisotropy: 1,
+    lod_bias_256: 0,
     compare: true,
 };
 
@@ -647,6 +648,7 @@ mod tests {
             environment: None,
             sky: false,
             anisotropy: 1,
+            lod_bias: crate::scene::DEFAULT_LOD_BIAS,
             warnings: Vec::new(),
         };
         let spheres = [Sphere { center: DVec3::ZERO, radius: 14.2 }];

@@ -92,6 +92,7 @@ pub fn many_objects() -> crate::Result<Scene> {
         environment: None,
         sky: false,
         anisotropy: 1,
+        lod_bias: super::DEFAULT_LOD_BIAS,
         warnings: Vec::new(),
     })
 }

@@ -629,6 +629,9 @@ pub struct Scene {
     pub sky: bool,
     /// Maximum sampler anisotropy for mipmapped maps (1 = off).
     pub anisotropy: u32,
+    /// Added to the level of detail of every mipmapped map (the samplers' `mipLodBias`), in
+    /// levels; [`DEFAULT_LOD_BIAS`] unless a scene chooses, within ±[`MAX_LOD_BIAS`].
+    pub lod_bias: f32,
     /// Problems the loader found in the input files that did not stop it (a missing MTL
     /// file, a texture replaced by a checker, …), `FILE[:LINE]: message` each; reported in
     /// the stats JSON. Empty for scenes built in code.
@@ -637,6 +640,21 @@ pub struct Scene {
 
 /// Lights beyond this count are rejected; the frame uniform holds a fixed-size array.
 pub const MAX_LIGHTS: usize = 8;
+
+/// The level-of-detail bias of mipmapped maps: three quarters of a level finer than the
+/// footprint's λ = log₂ ρ. The trilinear filter at λ spreads its tent over two texels of that
+/// level, about twice the pixel's footprint, so at λ itself a map comes out blurrier than the
+/// pixel's own average of the texture (what `truth`, supersampled, takes). Measured against
+/// `truth` on every built-in scene at 256x192 (`lamina bench --sweep lod-bias=…`; the table in
+/// docs/ACCURACY.md), the sum of FLIP means over the scenes is 0.810 at 0, 0.699 at −0.5,
+/// 0.680 at −0.75 and 0.678 at −1; −1 is ahead on more scenes by a hair and behind on
+/// `diffuse`, `gloss`, `alpha-blend` and `bump`, and the finer the level the more a moving
+/// texture can shimmer, which still images do not measure: so −0.75.
+pub const DEFAULT_LOD_BIAS: f32 = -0.75;
+
+/// The largest level-of-detail bias a scene may ask for, either way (Vulkan guarantees
+/// `maxSamplerLodBias` ≥ 2; the samplers clamp to the device's).
+pub const MAX_LOD_BIAS: f32 = 2.0;
 
 impl Scene {
     /// A scene with `camera` and nothing else: no lights, no ambient light, a black
@@ -654,6 +672,7 @@ impl Scene {
             environment: None,
             sky: false,
             anisotropy: 1,
+            lod_bias: DEFAULT_LOD_BIAS,
             warnings: Vec::new(),
         }
     }
@@ -687,6 +706,12 @@ impl Scene {
     pub fn validate(&self) -> crate::Result<()> {
         if let Some(fault) = self.camera.fault() {
             return Err(crate::Error::invalid("scene", format!("`{}`: {fault}", self.name)));
+        }
+        if !(self.lod_bias.is_finite() && self.lod_bias.abs() <= MAX_LOD_BIAS) {
+            return Err(crate::Error::invalid(
+                "scene",
+                format!("`{}`: lod_bias {} must be in -{MAX_LOD_BIAS}..={MAX_LOD_BIAS}", self.name, self.lod_bias),
+            ));
         }
         if self.lights.len() > MAX_LIGHTS {
             return Err(crate::Error::invalid(

@@ -33,6 +33,9 @@ pub(crate) struct SamplerDesc {
     pub mip_linear: bool,
     /// Anisotropy in 1..=16 (1 = off); clamped to the device limit.
     pub anisotropy: u32,
+    /// Level-of-detail bias (`mipLodBias`) in 1/256 levels, so that the description stays a
+    /// hash key; clamped to the device limit.
+    pub lod_bias_256: i16,
     /// A depth-compare sampler (shadow maps): returns `reference <= depth` (filtered), and
     /// 1 outside the map (an opaque white border: nothing there casts a shadow).
     pub compare: bool,
@@ -46,6 +49,7 @@ impl Default for SamplerDesc {
             mipmaps: true,
             mip_linear: true,
             anisotropy: 1,
+            lod_bias_256: 0,
             compare: false,
         }
     }
@@ -227,6 +231,10 @@ impl Context {
             .address_mode_w(desc.address)
             .anisotropy_enable(aniso > 1.0)
             .max_anisotropy(aniso)
+            .mip_lod_bias(
+                (f32::from(desc.lod_bias_256) / 256.0)
+                    .clamp(-self.info().max_sampler_lod_bias, self.info().max_sampler_lod_bias),
+            )
             .min_lod(0.0)
             .max_lod(if desc.mipmaps { vk::LOD_CLAMP_NONE } else { 0.0 })
             .compare_enable(desc.compare)

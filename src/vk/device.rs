@@ -30,6 +30,8 @@ pub struct DeviceInfo {
     pub max_image_dimension_2d: u32,
     /// Maximum sampler anisotropy (1 when unsupported).
     pub max_sampler_anisotropy: f32,
+    /// Largest sampler level-of-detail bias either way (`maxSamplerLodBias`, at least 2).
+    pub max_sampler_lod_bias: f32,
     /// Required alignment of `bufferRowLength`-derived row pitch for copies.
     pub optimal_row_pitch_alignment: u64,
     /// Tessellation shaders are available (displacement mapping needs them).
@@ -117,6 +119,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
         timestamp_period_ns: p.limits.timestamp_period,
         max_image_dimension_2d: p.limits.max_image_dimension2_d,
         max_sampler_anisotropy: if anisotropy { p.limits.max_sampler_anisotropy } else { 1.0 },
+        max_sampler_lod_bias: p.limits.max_sampler_lod_bias,
         optimal_row_pitch_alignment: p.limits.optimal_buffer_copy_row_pitch_alignment.max(1),
         tessellation: core.tessellation_shader == vk::TRUE,
         max_tessellation_level: if core.tessellation_shader == vk::TRUE {

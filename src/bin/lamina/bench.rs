@@ -30,7 +30,8 @@ pub(crate) struct BenchArgs {
     /// KNOB=V1,V2,…  Quality knobs: msaa (1|4: samples per pixel), filter (nearest|linear|
     /// nearest-mipmap-nearest|linear-mipmap-nearest|trilinear|anisotropic: every map;
     /// anisotropic at the scene's anisotropy, 16 where it has none),
-    /// anisotropy (1..16: every mipmapped map, anisotropic), mipmaps (on|off),
+    /// anisotropy (1..16: every mipmapped map, anisotropic), lod-bias (levels added to every
+    /// mipmapped map's level of detail, -2..2), mipmaps (on|off),
     /// normal-encoding (rgb8|rg8|rg16|oct16|oct24: every normal map converted; also measures
     /// each format's angular error on the GPU path), specular-aa (off|toksvig: every material).
     /// Other knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
@@ -245,6 +246,14 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             }
             scene.set_specular_aa(aa);
         }
+        "lod-bias" => {
+            let bias: f32 = v.parse().map_err(|_| Error::invalid("sweep", format!("lod-bias={v}: not a number")))?;
+            if !(bias.is_finite() && bias.abs() <= lamina::scene::MAX_LOD_BIAS) {
+                let max = lamina::scene::MAX_LOD_BIAS;
+                return Err(Error::invalid("sweep", format!("lod-bias={v}: must be in -{max}..={max}")));
+            }
+            scene.lod_bias = bias;
+        }
         "mipmaps" => {
             if !on_off(knob, v)? {
                 // Level 0 only, with the same filter within the level.
@@ -399,7 +408,7 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             return Err(Error::invalid(
                 "sweep",
                 format!(
-                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, mipmaps, normal-encoding, specular-aa, shading, sort, \
+                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, lod-bias, mipmaps, normal-encoding, specular-aa, shading, sort, \
                      instancing, cull, size, without, uv, shadow-size, shadow-filter (or none), \
                      shadow-reuse, parallax-mode, parallax-layers, parallax-refine, relief, displacement-edge"
                 ),
@@ -422,6 +431,7 @@ fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
     let shadow = scene.lights.iter().find_map(|l| l.shadow().copied());
     match knob {
         "msaa" | "anisotropy" => v == "1",
+        "lod-bias" => v.parse().ok() == Some(lamina::scene::DEFAULT_LOD_BIAS),
         "filter" => v == "trilinear" || v == "mipmapped",
         "normal-encoding" => v == "rgb8",
         "specular-aa" => v == "toksvig",
@@ -830,6 +840,7 @@ mod tests {
             ("anisotropy", "1"),
             ("mipmaps", "on"),
             ("specular-aa", "toksvig"),
+            ("lod-bias", "-0.75"),
         ];
         for (knob, v) in knobs {
             assert!(super::is_default(knob, v, &scene), "{knob}={v}");

@@ -26,6 +26,7 @@ use crate::scene::{
     Material, Mesh, NormalEncoding, NormalFormat, Object, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter,
     SpecularAa, SpecularModel, Texture, TextureMap, UvTransform, Wrap, shapes,
 };
+use crate::scene::{DEFAULT_LOD_BIAS, MAX_LOD_BIAS};
 
 /// An OBJ file loaded for the scene, and where its materials start in the scene's list.
 struct LoadedObj {
@@ -109,12 +110,21 @@ impl Builder<'_> {
             self.object(i, o, &named, &mut materials, &mut environment, &mut objects)?;
         }
         let lights = self.lights(&def.lights)?;
-        let anisotropy = match def.quality.and_then(|q| q.anisotropy) {
+        let anisotropy = match def.quality.as_ref().and_then(|q| q.anisotropy.clone()) {
             Some(a) if !(1..=16).contains(a.get_ref()) => {
                 return Err(self.at(a.span(), format!("anisotropy {} must be in 1..16", a.get_ref())));
             }
             Some(a) => a.into_inner(),
             None => DEFAULT_ANISOTROPY,
+        };
+        let lod_bias = match def.quality.as_ref().and_then(|q| q.lod_bias.clone()) {
+            Some(b) if !(b.get_ref().is_finite() && b.get_ref().abs() <= MAX_LOD_BIAS) => {
+                return Err(
+                    self.at(b.span(), format!("lod_bias {} must be in -{MAX_LOD_BIAS}..={MAX_LOD_BIAS}", b.get_ref()))
+                );
+            }
+            Some(b) => b.into_inner(),
+            None => DEFAULT_LOD_BIAS,
         };
         let camera = match &def.camera {
             Some(c) => self.camera(c)?,
@@ -131,6 +141,7 @@ impl Builder<'_> {
             sky: def.environment.as_ref().and_then(|e| e.get_ref().sky).unwrap_or(false),
             environment,
             anisotropy,
+            lod_bias,
             warnings: std::mem::take(&mut self.warnings).into_vec(),
         };
         scene.validate().map_err(|e| Error::input(self.file, e.to_string()))?;

@@ -47,6 +47,8 @@
 //!
 //! [quality]
 //! anisotropy = 16                    # 1..16, for maps with filter = "anisotropic" (default 16)
+//! lod_bias = -0.75                   # levels added to every mipmapped map's level of detail,
+//!                                    # -2..=2 (default -0.75: as sharp as the pixel's own average)
 //!
 //! [[objects]]
 //! mesh = "model.obj"                 # an OBJ file, or:
@@ -200,6 +202,7 @@ pub fn scene_from_obj(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
         environment,
         sky: false,
         anisotropy: DEFAULT_ANISOTROPY,
+        lod_bias: crate::scene::DEFAULT_LOD_BIAS,
         warnings: warnings.into_vec(),
     };
     scene.validate().map_err(|e| Error::input(path, e.to_string()))?;

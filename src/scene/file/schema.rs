@@ -89,6 +89,7 @@ pub(super) struct EnvironmentDef {
 #[serde(deny_unknown_fields)]
 pub(super) struct QualityDef {
     pub(super) anisotropy: Option<Spanned<u32>>,
+    pub(super) lod_bias: Option<Spanned<f32>>,
 }
 
 #[derive(Deserialize, Clone, Copy, PartialEq)]
