@@ -57,6 +57,11 @@ pub(crate) struct SceneArgs {
     /// spread of the normals a mipmapped texel averages widens the highlight).
     #[arg(long)]
     specular_aa: Option<String>,
+    /// Level-of-detail bias of every mipmapped map, in levels (-2..=2; else LAMINA_LOD_BIAS,
+    /// else the scene's own, -0.75 by default). 0 reads the footprint's own level, as a
+    /// renderer without a bias does: the same work, for a side-by-side benchmark.
+    #[arg(long, allow_hyphen_values = true)]
+    lod_bias: Option<f32>,
 }
 
 impl SceneArgs {
@@ -85,6 +90,25 @@ impl SceneArgs {
         self.override_shadows(&mut scene)?;
         if let Some(aa) = &self.specular_aa {
             scene.set_specular_aa(SpecularAa::parse(aa)?);
+        }
+        let from_env = || match std::env::var("LAMINA_LOD_BIAS") {
+            Ok(v) => v
+                .trim()
+                .parse::<f32>()
+                .map(Some)
+                .map_err(|_| Error::invalid("LAMINA_LOD_BIAS", format!("`{v}`: expected a number of levels"))),
+            Err(_) => Ok(None),
+        };
+        let bias = match self.lod_bias {
+            Some(b) => Some(b),
+            None => from_env()?,
+        };
+        if let Some(bias) = bias {
+            let max = lamina::scene::MAX_LOD_BIAS;
+            if !(bias.is_finite() && bias.abs() <= max) {
+                return Err(Error::invalid("--lod-bias", format!("{bias} must be in -{max}..={max}")));
+            }
+            scene.lod_bias = bias;
         }
         Ok(scene)
     }
