@@ -296,3 +296,38 @@ fn bench_sweeps_one_knob_with_another_fixed_and_refuses_fixing_the_swept_one() {
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
 }
+
+#[test]
+fn lod_bias_flag_and_environment_set_the_bias_and_refuse_what_is_out_of_range() {
+    // The flag, the environment, and the scene's own (-0.75) give the images they say: 0
+    // from the flag and from LAMINA_LOD_BIAS alike, and unlike the default.
+    let render = |name: &str, flag: Option<&str>, env: Option<&str>| {
+        let png = tmp(name);
+        let mut c = lamina();
+        c.args(["render", "--builtin", "diffuse", "--width", "96", "--height", "72", "--out"]).arg(&png);
+        if let Some(f) = flag {
+            c.args(["--lod-bias", f]);
+        }
+        if let Some(e) = env {
+            c.env("LAMINA_LOD_BIAS", e);
+        }
+        let out = c.output().unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned(), png)
+    };
+    let (code, stderr, default) = render("lod-default.png", None, None);
+    if code != Some(0) && !gpu_required() && stderr.contains("no Vulkan") {
+        eprintln!("SKIPPED: {stderr}");
+        return;
+    }
+    assert_eq!(code, Some(0), "{stderr}");
+    let (_, _, flag) = render("lod-flag.png", Some("0"), None);
+    let (_, _, env) = render("lod-env.png", None, Some("0"));
+    let bytes = |p: &PathBuf| std::fs::read(p).unwrap();
+    assert_eq!(bytes(&flag), bytes(&env), "--lod-bias 0 and LAMINA_LOD_BIAS=0 differ");
+    assert_ne!(bytes(&flag), bytes(&default), "the bias changes nothing");
+    for (flag, env, says) in [(Some("-2.5"), None, "--lod-bias"), (None, Some("sharp"), "LAMINA_LOD_BIAS")] {
+        let (code, stderr, _) = render("lod-bad.png", flag, env);
+        assert_eq!(code, Some(1), "{stderr}");
+        assert!(stderr.contains(says) && !stderr.contains("panicked"), "{stderr}");
+    }
+}
