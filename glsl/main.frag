@@ -140,6 +140,7 @@ void main() {
     surface_uv0 = v_uv;
     bool clipped = false;      // parallax left the uv square [0, 1]^2 (PARALLAX_CLIP)
     float parallax_d = 0.0;    // the hit's depth below the surface, uv units
+    float shadow_d = 0.0;      // where the self-shadow's rays leave: the height field at the hit
 #if PARALLAX_ON
     // Parallax: move the base uv to where the view ray meets the height field. Derivatives
     // and the frame are taken here, in uniform control flow.
@@ -155,10 +156,16 @@ void main() {
         vec3 hit = parallax_hit(v_uv, v_ts, PARALLAX_MODE, material.parallax, p_dx, p_dy);
         surface_uv0 = hit.xy;
         parallax_d = hit.z;
+        // The self-shadow's rays leave from the height field at the hit's uv, not from the
+        // mode's depth: steep parallax stops up to a layer below the surface, and a ray
+        // starting inside the field would shadow the bricks' own faces (acne).
+        if (PARALLAX_SHADOW) {
+            shadow_d = parallax_depth(surface_uv0, p_dx, p_dy);
+        }
         clipped = PARALLAX_CLIP && (any(lessThan(hit.xy, vec2(0.0))) || any(greaterThan(hit.xy, vec2(1.0))));
     }
 #define PARALLAX_LIGHT(l) (parallax && PARALLAX_SHADOW \
-    ? parallax_self_shadow(surface_uv0, parallax_d, vec3(dot(l, p_t), dot(l, p_b), dot(l, p_n)), material.parallax, p_dx, p_dy) : 1.0)
+    ? parallax_self_shadow(surface_uv0, shadow_d, vec3(dot(l, p_t), dot(l, p_b), dot(l, p_n)), material.parallax, p_dx, p_dy) : 1.0)
 #else
 #define PARALLAX_LIGHT(l) 1.0
 #endif

@@ -141,3 +141,38 @@ fn parallax_scene_matches_the_reference_where_the_modes_agree() {
     eprintln!("parallax scene vs reference: FLIP {flip:.4}");
     assert!(flip < 0.15, "FLIP {flip}");
 }
+
+#[test]
+fn self_shadowing_darkens_nothing_that_no_height_field_can_shadow() {
+    // Two closed forms, every mode: a light along the normal shadows no point of any height
+    // field (the ray toward it rises straight up), and a flat field shadows nothing from any
+    // light. So self-shadowing on must render as it renders off. A mode whose hit stops below
+    // the surface (steep: up to a layer) would start its shadow rays inside the field and
+    // darken the lit faces (acne).
+    let Some(mut r) = common::renderer("parallax-self-shadow") else { return };
+    let flat = common::height_map(64, |_, _| 0.6);
+    let oblique = Vec3::new(0.6, -0.5, -0.62).normalize();
+    for (mode, _) in ParallaxMode::ALL {
+        for (field, light) in [(None, Vec3::NEG_Z), (Some(&flat), oblique)] {
+            let render = |r: &mut lamina::Renderer, self_shadow: bool| {
+                let mut s = scene(mode, 45.0);
+                let m = &mut s.materials[0];
+                m.parallax = m.parallax.map(|p| Parallax { self_shadow, ..p });
+                if let Some(f) = field {
+                    m.set_map(MapKind::Bump, Some(f.clone()));
+                }
+                if let Light::Directional { direction, .. } = &mut s.lights[0] {
+                    *direction = light;
+                }
+                common::render_checked(r, &s, W, W)
+            };
+            let (on, off) = (render(&mut r, true), render(&mut r, false));
+            let worst = on.rgba8.iter().zip(&off.rgba8).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+            assert!(
+                worst <= 1,
+                "{mode:?}, light {light}, flat field {}: self-shadow darkens by {worst}",
+                field.is_some()
+            );
+        }
+    }
+}

@@ -714,7 +714,11 @@ fn shade_hit(
             p.footprint = Some((f, Some(mips)));
         }
         if px.self_shadow {
-            relief = Some((Box::new(depth), [tt, b, n], d));
+            // `match` starts the self-shadow's rays from the height field at the hit's uv, as
+            // the GPU does (its modes stop near, not on, the surface); `truth` from its exact
+            // hit, which is on it.
+            let from = if matched.is_some() { depth(uv) } else { d };
+            relief = Some((Box::new(depth), [tt, b, n], from));
         }
     }
     let visibility = |i: usize, l: DVec3| {
