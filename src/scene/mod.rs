@@ -646,10 +646,10 @@ pub const MAX_LIGHTS: usize = 8;
 /// level, about twice the pixel's footprint, so at λ itself a map comes out blurrier than the
 /// pixel's own average of the texture (what `truth`, supersampled, takes). Measured against
 /// `truth` on every built-in scene at 256x192 (`lamina bench --sweep lod-bias=…`; the table in
-/// docs/ACCURACY.md), the sum of FLIP means over the scenes is 0.810 at 0, 0.699 at −0.5,
-/// 0.680 at −0.75 and 0.678 at −1; −1 is ahead on more scenes by a hair and behind on
-/// `diffuse`, `gloss`, `alpha-blend` and `bump`, and the finer the level the more a moving
-/// texture can shimmer, which still images do not measure: so −0.75.
+/// docs/ACCURACY.md), the sum of FLIP means over the 29 scenes is 0.854 at 0, 0.733 at −0.5,
+/// 0.711 at −0.75 and 0.706 at −1; −1 is ahead of −0.75 on 12 scenes by a hair and behind on
+/// 10 (`diffuse`, `gloss`, `alpha-mask`, `alpha-blend` among them), and the finer the level
+/// the more a moving texture can shimmer, which still images do not measure: so −0.75.
 pub const DEFAULT_LOD_BIAS: f32 = -0.75;
 
 /// The largest level-of-detail bias a scene may ask for, either way (Vulkan guarantees

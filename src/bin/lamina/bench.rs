@@ -458,12 +458,14 @@ fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
     }
 }
 
-/// For each row of (time, error measures…), whether no other row is at least as fast and as
-/// accurate by every measure, and strictly better in one. The measures are FLIP's mean (the
-/// average error) and its 99th percentile (the worst artefacts: aliasing, mip bands), so a
-/// setting that trades rare, visible faults for a lower mean does not dominate.
-fn pareto(points: &[[f64; 3]]) -> Vec<bool> {
-    let dominates = |a: &[f64; 3], b: &[f64; 3]| a.iter().zip(b).all(|(x, y)| x <= y) && a != b;
+/// For each row of (costs…, error measures…), all lower-is-better, whether no other row is at
+/// least as cheap and as accurate by every measure, and strictly better in one. The cost is
+/// the GPU time; the measures are FLIP's mean (the average error) and its 99th percentile
+/// (the worst artefacts: aliasing, mip bands), so a setting that trades rare, visible faults
+/// for a lower mean does not dominate. Normal encodings add their memory (bits a texel) and
+/// their largest angular error on the GPU path, which an image of one scene barely shows.
+fn pareto(points: &[Vec<f64>]) -> Vec<bool> {
+    let dominates = |a: &Vec<f64>, b: &Vec<f64>| a.iter().zip(b).all(|(x, y)| x <= y) && a != b;
     points.iter().map(|p| !points.iter().any(|q| dominates(q, p))).collect()
 }
 
@@ -547,12 +549,17 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
         })
         .collect::<lamina::Result<_>>()?;
     let front = truth.as_ref().map(|_| {
-        let points: Vec<[f64; 3]> = medians
+        let points: Vec<Vec<f64>> = medians
             .iter()
             .zip(&errors)
-            .map(|(t, e)| {
+            .zip(&angles)
+            .map(|((t, e), a)| {
                 let e = e.map_or([f64::MAX; 2], |e| [f64::from(e.flip_mean), f64::from(e.flip_p99)]);
-                [*t, e[0], e[1]]
+                let mut p = vec![*t, e[0], e[1]];
+                if let Some(a) = a {
+                    p.extend([f64::from(a.texel_bits), a.max_deg]);
+                }
+                p
             })
             .collect();
         pareto(&points)
@@ -819,16 +826,21 @@ mod tests {
     #[test]
     fn the_front_keeps_what_nothing_beats_on_time_and_both_errors() {
         let rows = [
-            [1.0, 0.05, 0.30], // fastest: on the front
-            [2.0, 0.04, 0.20], // on it
-            [2.5, 0.03, 0.25], // lower mean, worse p99 than the next: on it
-            [3.0, 0.04, 0.20], // slower than row 1 with the same errors: off
-            [4.0, 0.05, 0.10], // best p99: on it
-            [5.0, 0.06, 0.40], // beaten by row 0 on everything: off
+            vec![1.0, 0.05, 0.30], // fastest: on the front
+            vec![2.0, 0.04, 0.20], // on it
+            vec![2.5, 0.03, 0.25], // lower mean, worse p99 than the next: on it
+            vec![3.0, 0.04, 0.20], // slower than row 1 with the same errors: off
+            vec![4.0, 0.05, 0.10], // best p99: on it
+            vec![5.0, 0.06, 0.40], // beaten by row 0 on everything: off
         ];
         assert_eq!(super::pareto(&rows), [true, true, true, false, true, false]);
         // Equal points do not dominate each other.
-        assert_eq!(super::pareto(&[[1.0, 0.1, 0.1], [1.0, 0.1, 0.1]]), [true, true]);
+        assert_eq!(super::pareto(&[vec![1.0, 0.1, 0.1], vec![1.0, 0.1, 0.1]]), [true, true]);
+        // A further measure (a normal encoding's angle) keeps a setting that FLIP alone
+        // would drop: as fast, a hair worse in p99, but 15 times closer in angle.
+        let encodings = [vec![1.53, 0.0122, 0.1049, 16.0, 5.30], vec![1.53, 0.0122, 0.1054, 24.0, 0.36]];
+        assert_eq!(super::pareto(&encodings), [true, true]);
+        assert_eq!(super::pareto(&encodings.map(|e| e[..3].to_vec())), [true, false]);
     }
 
     #[test]
