@@ -94,9 +94,8 @@ vec3 parallax_hit(vec2 uv0, vec3 v, int mode, vec4 params, vec2 dx, vec2 dy) {
 
 // Self-shadowing: how much of the light along l (tangent frame, unit, toward the light)
 // reaches the point at uv and depth d (main.frag passes the height field's own depth there),
-// from the height field between them. The ray up toward
-// the light is sampled at n points; the light is hidden by how far the surface at any of them
-// rises above the ray, full shadow at PARALLAX_PENUMBRA of the depth scale. The lights are
+// from the height field between them. The ray up toward the light is sampled at n points; the
+// light is hidden by how far the surface at any of them rises above the ray, full shadow at PARALLAX_PENUMBRA of the depth scale. The lights are
 // ideal (a point or a direction), so the shadow is hard: the ramp only spreads its edge over
 // a sliver of depth, so that neither the march's sampling nor the height map's last bits show
 // as speckles on the bricks' own faces. (Tatarchuk's 2006 soft shadow, which this replaced,

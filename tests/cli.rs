@@ -19,6 +19,16 @@ fn gpu_required() -> bool {
     std::env::var("LAMINA_REQUIRE_GPU").as_deref() == Ok("1")
 }
 
+/// Whether a run that did not succeed failed only for want of a Vulkan device, on a machine
+/// that does not require one: the test is then skipped (and says so).
+fn no_vulkan(succeeded: bool, stderr: &str) -> bool {
+    let skip = !succeeded && !gpu_required() && stderr.contains("no Vulkan");
+    if skip {
+        eprintln!("SKIPPED: {stderr}");
+    }
+    skip
+}
+
 #[test]
 fn scenes_lists_showcase_with_a_description() {
     let out = lamina().arg("scenes").output().unwrap();
@@ -41,8 +51,7 @@ fn render_writes_png_and_stats_with_the_contract_keys() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    if !out.status.success() && !gpu_required() && stderr.contains("no Vulkan") {
-        eprintln!("SKIPPED: {stderr}");
+    if no_vulkan(out.status.success(), &stderr) {
         return;
     }
     assert!(out.status.success(), "lamina render failed: {stderr}");
@@ -96,7 +105,7 @@ fn a_second_process_compiles_no_shader_with_a_warm_cache() {
         (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned(), json)
     };
     let (ok, err, cold) = run("cold.json");
-    if !ok && !gpu_required() && err.contains("no Vulkan") {
+    if no_vulkan(ok, &err) {
         return;
     }
     assert!(ok, "{err}");
@@ -153,7 +162,7 @@ fn the_example_scene_file_renders_cleanly() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    if !out.status.success() && !gpu_required() && stderr.contains("no Vulkan") {
+    if no_vulkan(out.status.success(), &stderr) {
         return;
     }
     assert!(out.status.success(), "{stderr}");
@@ -193,7 +202,7 @@ fn obj_without_uvs_warns_in_the_stats_and_uv_projector_fixes_it() {
     };
     let (out, stats, plain_png) = run(&[], "plain");
     let stderr = String::from_utf8_lossy(&out.stderr);
-    if !out.status.success() && !gpu_required() && stderr.contains("no Vulkan") {
+    if no_vulkan(out.status.success(), &stderr) {
         return;
     }
     assert!(out.status.success(), "{stderr}");
@@ -226,8 +235,7 @@ fn shadow_flags_turn_shadows_on_and_are_checked() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    if !out.status.success() && !gpu_required() && stderr.contains("no Vulkan") {
-        eprintln!("SKIPPED: {stderr}");
+    if no_vulkan(out.status.success(), &stderr) {
         return;
     }
     assert!(out.status.success(), "{stderr}");
@@ -257,8 +265,7 @@ fn bench_sweeps_one_knob_with_another_fixed_and_refuses_fixing_the_swept_one() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    if !out.status.success() && !gpu_required() && stderr.contains("no Vulkan") {
-        eprintln!("SKIPPED: {stderr}");
+    if no_vulkan(out.status.success(), &stderr) {
         return;
     }
     assert!(out.status.success(), "lamina bench failed: {stderr}");
@@ -315,8 +322,7 @@ fn lod_bias_flag_and_environment_set_the_bias_and_refuse_what_is_out_of_range() 
         (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned(), png)
     };
     let (code, stderr, default) = render("lod-default.png", None, None);
-    if code != Some(0) && !gpu_required() && stderr.contains("no Vulkan") {
-        eprintln!("SKIPPED: {stderr}");
+    if no_vulkan(code == Some(0), &stderr) {
         return;
     }
     assert_eq!(code, Some(0), "{stderr}");

@@ -35,7 +35,7 @@ pub struct Mips {
     chains: HashMap<usize, Vec<Level>>,
     base: HashMap<usize, Level>,
     /// The scene's level-of-detail bias (the 2D maps' samplers' `mipLodBias`, as the
-    /// renderer sets it: in 1/256 levels, clamped to ±2).
+    /// renderer sets it: in 1/256 levels, within ±`MAX_LOD_BIAS`).
     lod_bias: f64,
 }
 
@@ -67,7 +67,8 @@ impl Mips {
             chains.entry(key(env)).or_insert_with(|| decode_chain(env));
         }
         let lod_bias = f64::from((scene.lod_bias * 256.0).round()) / 256.0;
-        Mips { chains, base, lod_bias: lod_bias.clamp(-2.0, 2.0) }
+        let max = f64::from(crate::scene::MAX_LOD_BIAS);
+        Mips { chains, base, lod_bias: lod_bias.clamp(-max, max) }
     }
 
     /// The cube `tex` along `dir`, trilinearly at the level llvmpipe selects for a pixel

@@ -656,6 +656,13 @@ pub const DEFAULT_LOD_BIAS: f32 = -0.75;
 /// `maxSamplerLodBias` ≥ 2; the samplers clamp to the device's).
 pub const MAX_LOD_BIAS: f32 = 2.0;
 
+/// What is wrong with `bias` as a level-of-detail bias, if anything: the one check the scene,
+/// its file and the command line share.
+pub fn lod_bias_fault(bias: f32) -> Option<String> {
+    (!(bias.is_finite() && bias.abs() <= MAX_LOD_BIAS))
+        .then(|| format!("lod_bias {bias} must be in -{MAX_LOD_BIAS}..={MAX_LOD_BIAS}"))
+}
+
 impl Scene {
     /// A scene with `camera` and nothing else: no lights, no ambient light, a black
     /// background, no materials, objects or environment; anisotropy off. Builders start
@@ -707,11 +714,8 @@ impl Scene {
         if let Some(fault) = self.camera.fault() {
             return Err(crate::Error::invalid("scene", format!("`{}`: {fault}", self.name)));
         }
-        if !(self.lod_bias.is_finite() && self.lod_bias.abs() <= MAX_LOD_BIAS) {
-            return Err(crate::Error::invalid(
-                "scene",
-                format!("`{}`: lod_bias {} must be in -{MAX_LOD_BIAS}..={MAX_LOD_BIAS}", self.name, self.lod_bias),
-            ));
+        if let Some(fault) = lod_bias_fault(self.lod_bias) {
+            return Err(crate::Error::invalid("scene", format!("`{}`: {fault}", self.name)));
         }
         if self.lights.len() > MAX_LIGHTS {
             return Err(crate::Error::invalid(

@@ -248,9 +248,8 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
         }
         "lod-bias" => {
             let bias: f32 = v.parse().map_err(|_| Error::invalid("sweep", format!("lod-bias={v}: not a number")))?;
-            if !(bias.is_finite() && bias.abs() <= lamina::scene::MAX_LOD_BIAS) {
-                let max = lamina::scene::MAX_LOD_BIAS;
-                return Err(Error::invalid("sweep", format!("lod-bias={v}: must be in -{max}..={max}")));
+            if let Some(fault) = lamina::scene::lod_bias_fault(bias) {
+                return Err(Error::invalid("sweep", format!("lod-bias={v}: {fault}")));
             }
             scene.lod_bias = bias;
         }

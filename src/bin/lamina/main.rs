@@ -104,9 +104,8 @@ impl SceneArgs {
             None => from_env()?,
         };
         if let Some(bias) = bias {
-            let max = lamina::scene::MAX_LOD_BIAS;
-            if !(bias.is_finite() && bias.abs() <= max) {
-                return Err(Error::invalid("--lod-bias", format!("{bias} must be in -{max}..={max}")));
+            if let Some(fault) = lamina::scene::lod_bias_fault(bias) {
+                return Err(Error::invalid("--lod-bias", fault));
             }
             scene.lod_bias = bias;
         }

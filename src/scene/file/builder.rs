@@ -26,7 +26,7 @@ use crate::scene::{
     Material, Mesh, NormalEncoding, NormalFormat, Object, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter,
     SpecularAa, SpecularModel, Texture, TextureMap, UvTransform, Wrap, shapes,
 };
-use crate::scene::{DEFAULT_LOD_BIAS, MAX_LOD_BIAS};
+use crate::scene::{DEFAULT_LOD_BIAS, lod_bias_fault};
 
 /// An OBJ file loaded for the scene, and where its materials start in the scene's list.
 struct LoadedObj {
@@ -118,12 +118,10 @@ impl Builder<'_> {
             None => DEFAULT_ANISOTROPY,
         };
         let lod_bias = match def.quality.as_ref().and_then(|q| q.lod_bias.clone()) {
-            Some(b) if !(b.get_ref().is_finite() && b.get_ref().abs() <= MAX_LOD_BIAS) => {
-                return Err(
-                    self.at(b.span(), format!("lod_bias {} must be in -{MAX_LOD_BIAS}..={MAX_LOD_BIAS}", b.get_ref()))
-                );
-            }
-            Some(b) => b.into_inner(),
+            Some(b) => match lod_bias_fault(*b.get_ref()) {
+                Some(fault) => return Err(self.at(b.span(), fault)),
+                None => b.into_inner(),
+            },
             None => DEFAULT_LOD_BIAS,
         };
         let camera = match &def.camera {
