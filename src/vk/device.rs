@@ -41,6 +41,9 @@ pub struct DeviceInfo {
     /// Depth clamping is available (directional shadow passes clamp casters in front of the
     /// map's near plane instead of clipping them).
     pub depth_clamp: bool,
+    /// The device shares the host's memory (an integrated GPU, or a CPU device such as
+    /// lavapipe): buffers the host fills once are written in place, without a staging copy.
+    pub unified_memory: bool,
     /// Sample counts a render target with lamina's colour and depth formats may have, in
     /// ascending order (always starting with 1; lavapipe offers 1 and 4).
     pub msaa_samples: Vec<u32>,
@@ -128,6 +131,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
             0
         },
         depth_clamp: core.depth_clamp == vk::TRUE,
+        unified_memory: matches!(p.device_type, vk::PhysicalDeviceType::INTEGRATED_GPU | vk::PhysicalDeviceType::CPU),
         msaa_samples: {
             let counts = p.limits.framebuffer_color_sample_counts & p.limits.framebuffer_depth_sample_counts;
             (0..7).map(|b| 1u32 << b).filter(|&n| counts.contains(vk::SampleCountFlags::from_raw(n))).collect()

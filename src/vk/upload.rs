@@ -49,10 +49,22 @@ impl<'c> Uploader<'c> {
         Ok(raw)
     }
 
-    /// A device-local buffer filled with `parts` back to back, each copied once (into the
-    /// staging buffer), never joined on the host first.
+    /// A device-local buffer filled with `parts` back to back, each copied once, never
+    /// joined on the host first: into a staging buffer, or, where the device shares the
+    /// host's memory, into the buffer itself. There a staging copy would only double the
+    /// memory a big mesh takes while it loads (the copy is the host's work too), and the
+    /// submission that follows makes host writes visible to the device.
     pub fn buffer_of_parts(&mut self, name: &str, usage: vk::BufferUsageFlags, parts: &[&[u8]]) -> Result<Buffer> {
         let size: u64 = parts.iter().map(|p| p.len() as u64).sum();
+        if self.ctx.info().unified_memory {
+            let mut buf = self.ctx.create_buffer(name, &BufferDesc::cpu_to_gpu(size, usage))?;
+            let mut offset = 0;
+            for part in parts {
+                buf.write(offset, part)?;
+                offset += part.len();
+            }
+            return Ok(buf);
+        }
         let src = self.stage(name, parts)?;
         let desc = BufferDesc::gpu_only(size, usage | vk::BufferUsageFlags::TRANSFER_DST);
         let dst = self.ctx.create_buffer(name, &desc)?;

@@ -2,7 +2,8 @@
 //!
 //! # Geometry
 //!
-//! `tobj` reads the OBJ (polygons triangulated as fans, one index per vertex). Every object
+//! `tobj` reads the OBJ (polygons triangulated as fans, one index per vertex), or, for a
+//! plain file, lamina's parallel reader (`fast.rs`), which gives the same models. Every object
 //! or group (`o`/`g`, split further at each `usemtl`) becomes one [`Mesh`] with one
 //! material. Three conventions are fixed here:
 //!
@@ -84,6 +85,7 @@
 //! [`Wrap::ClampToEdge`]: super::Wrap::ClampToEdge
 //! [`image_io::checker`]: super::image_io::checker
 
+mod fast;
 mod mtl;
 mod text;
 
@@ -190,15 +192,24 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
     };
     let state = RefCell::new(MtlState { obj: path, opts: *opts, cache, lib: MtlLib::default(), error: None, warnings });
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
-    // `..Default::default()` covers the fields behind tobj's optional features.
-    #[allow(clippy::needless_update)]
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-        ..Default::default()
-    };
+    // Plain files (most big ones) go through the parallel reader, which gives tobj's models;
+    // it steps aside for anything else before loading a material library.
+    if !utf16 {
+        if let Some(models) = fast::load(path, |name| state.borrow_mut().load(&dir, name)).map_err(open_error)? {
+            log::info!("{}: parsed at {:.0} ms", path.display(), ms());
+            let MtlState { lib, error, warnings, .. } = state.into_inner();
+            if let Some(e) = error {
+                return Err(e);
+            }
+            if partial_attributes(&models) {
+                precheck_file(path)?;
+            }
+            let scene = build(path, models, lib, warnings);
+            log::info!("{}: meshes built at {:.0} ms", path.display(), ms());
+            return scene;
+        }
+    }
+    let options = tobj_options();
     // tobj may overflow computing the offset of an absurd face index; a panic there is input
     // the line-by-line check below names.
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -210,12 +221,7 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
     }
     let line = reader.line();
     reader.finish(path, &mut warnings)?;
-    // The checks that name a line read the file again, whole: only when something is wrong.
-    let precheck = || -> crate::Result<()> {
-        let mut quiet = Warnings::new(false);
-        let bytes = std::fs::read(path).map_err(open_error)?;
-        precheck(path, &text::normalize_obj(path, text::decode(path, bytes, &mut quiet)?, &mut quiet)?)
-    };
+    let precheck = || precheck_file(path);
     let models = match result {
         Ok(Ok((models, _))) if all_finite(&models) && !partial_attributes(&models) => models,
         // Partial normals or uvs can be a relative index beyond what was defined, which tobj
@@ -233,6 +239,28 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
     let scene = build(path, models, lib, warnings);
     log::info!("{}: meshes built at {:.0} ms", path.display(), ms());
     scene
+}
+
+/// How lamina has tobj read a file: triangles, one index per vertex, points and lines
+/// dropped.
+fn tobj_options() -> tobj::LoadOptions {
+    // `..Default::default()` covers the fields behind tobj's optional features.
+    #[allow(clippy::needless_update)]
+    tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    }
+}
+
+/// The checks that name a line: they read the file again, whole, so they run only when
+/// something is wrong.
+fn precheck_file(path: &Path) -> crate::Result<()> {
+    let mut quiet = Warnings::new(false);
+    let bytes = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
+    precheck(path, &text::normalize_obj(path, text::decode(path, bytes, &mut quiet)?, &mut quiet)?)
 }
 
 /// Whether some mesh has normals or texture coordinates on only some of its vertices.
