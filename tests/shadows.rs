@@ -1,7 +1,8 @@
 //! Shadow mapping against exact visibility: the f64 reference's shadow rays, an unshadowed
 //! render (no acne at any light angle, filter or map size), the contact point of a caster
 //! (bounded peter-panning), all six faces of a point light's cube, and the passes a frame
-//! records (none without a shadow-casting light; a static map is reused).
+//! records (none without a shadow-casting light; a static map is reused; a flat caster that
+//! cannot shadow anything is left out).
 
 mod common;
 
@@ -315,6 +316,39 @@ fn non_casters_and_non_receivers_are_honoured() {
         let unshadowed_truth = reference::render(&unshadowed, 128, 96, 1).unwrap();
         assert_eq!(truth.rgba8, unshadowed_truth.rgba8);
     }
+}
+
+/// `showcase`'s wall is flat, the sun is in front of it and the only other receiver, the
+/// sphere, too: the wall cannot shadow anything, so the sun's pass leaves it out, and the
+/// image is exactly the one where the wall casts no shadow at all. With the sun behind the
+/// wall, or the sphere behind it, the wall can shadow, and is drawn.
+#[test]
+fn flat_casters_that_cannot_shadow_anything_are_left_out() {
+    let Some(mut r) = common::renderer("shadows-idle") else { return };
+    let scene = builtin::build("showcase").unwrap();
+    assert_eq!(scene.objects.len(), 2, "the wall and the sphere");
+    let (w, h) = (96, 72);
+    let culled = common::render_checked(&mut r, &scene, w, h);
+    assert_eq!(culled.stats.shadow_casters_drawn, 1, "the sphere alone");
+    let mut wall_casts_none = scene.clone();
+    wall_casts_none.objects[0].casts_shadows = false;
+    assert_eq!(common::render_checked(&mut r, &wall_casts_none, w, h).rgba8, culled.rgba8);
+    // The sphere still shadows the wall: without shadows the image differs.
+    let mut unshadowed = scene.clone();
+    unshadowed.lights = unshadowed.lights.iter().map(|l| l.with_shadow(None)).collect();
+    assert_ne!(common::render_checked(&mut r, &unshadowed, w, h).rgba8, culled.rgba8);
+    // The sun behind the wall (it lights the sphere through it, without its shadow).
+    let mut behind = scene.clone();
+    for l in &mut behind.lights {
+        if let Light::Directional { direction, .. } = l {
+            direction.z = -direction.z;
+        }
+    }
+    assert_eq!(common::render_checked(&mut r, &behind, w, h).stats.shadow_casters_drawn, 2);
+    // The sphere behind the wall, where the wall's shadow falls.
+    let mut hidden = scene.clone();
+    hidden.objects[1].transform = glam::DMat4::from_translation(glam::DVec3::new(0.9, -0.5, -1.5));
+    assert_eq!(common::render_checked(&mut r, &hidden, w, h).stats.shadow_casters_drawn, 2);
 }
 
 fn load(test: &str, text: &str) -> lamina::Result<Scene> {

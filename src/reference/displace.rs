@@ -120,6 +120,7 @@ mod tests {
             double_sided: false,
             casts: true,
             receives: true,
+            object: 0,
         }
     }
 

@@ -16,7 +16,7 @@ pub(crate) mod bvh;
 mod displace;
 pub mod mips;
 pub mod parallax;
-mod shadow_maps;
+pub(crate) mod shadow_maps;
 
 use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
 
@@ -54,6 +54,8 @@ pub(crate) struct Tri {
     casts: bool,
     /// The object receives shadows (its shading traces shadow rays).
     receives: bool,
+    /// Its object's index in the scene.
+    object: usize,
 }
 
 /// Where a ray hit: triangle index, barycentrics (of vertices 1 and 2), distance.
@@ -70,7 +72,7 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
     // The displaced objects share the budget of pieces by their triangle counts.
     let displaced = |o: &&crate::scene::Object| scene.materials[o.material].displacement().is_some();
     let displaced_tris: usize = scene.objects.iter().filter(displaced).map(|o| o.mesh.indices.len() / 3).sum();
-    for o in &scene.objects {
+    for (object, o) in scene.objects.iter().enumerate() {
         let first = tris.len();
         let m = o.transform;
         let nm = DMat3::from_mat4(m).inverse().transpose();
@@ -102,6 +104,7 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
                 double_sided: scene.materials[o.material].double_sided,
                 casts: o.casts_shadows,
                 receives: o.receives_shadows,
+                object,
             });
         }
         let material = &scene.materials[o.material];

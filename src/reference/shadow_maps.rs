@@ -83,11 +83,17 @@ impl ShadowMaps {
         let mut order: Vec<usize> = (0..scene.lights.len()).collect();
         order.sort_by_key(|&i| scene.lights[i].kind_index());
         let mut lights: Vec<Option<LightMap>> = (0..scene.lights.len()).map(|_| None).collect();
+        let mesh_planes: Vec<Option<DVec4>> = scene.objects.iter().map(|o| shadow::mesh_plane(&o.mesh)).collect();
         for fit in fits {
             let index = order[fit.slot];
             let light = &scene.lights[index];
-            let depths =
-                fit.views.iter().map(|v| render_layer(scene, tris, bvh, light, &v.world, fit.shadow.size)).collect();
+            // The casters the GPU leaves out of this light's passes stay out of its maps here.
+            let idle = shadow::idle_casters(scene, light, &spheres, &visible, |k| mesh_planes[k]);
+            let depths = fit
+                .views
+                .iter()
+                .map(|v| render_layer(scene, tris, bvh, light, &v.world, fit.shadow.size, &idle))
+                .collect();
             let position = match *light {
                 Light::Point { position, .. } | Light::Spot { position, .. } => position - eye,
                 Light::Directional { .. } => DVec3::ZERO,
@@ -240,7 +246,7 @@ fn compare_bilinear(depths: &[f32], size: u32, uv: DVec2, reference: f64) -> f64
 
 /// Every object's world bounding sphere, as the renderer computes it from the uploaded mesh
 /// (`draws::object_spheres`: the bounds' centre and the farthest vertex from it, in f32).
-fn object_spheres(scene: &Scene) -> Vec<Sphere> {
+pub(crate) fn object_spheres(scene: &Scene) -> Vec<Sphere> {
     scene
         .objects
         .iter()
@@ -258,7 +264,15 @@ fn object_spheres(scene: &Scene) -> Vec<Sphere> {
 
 /// One layer's depths: through each texel centre, the nearest caster's clip depth, clamped
 /// to [0, 1] (depth clamping), 1 where none is hit (the clear value).
-fn render_layer(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, light: &Light, world: &Mat4, size: u32) -> Vec<f32> {
+fn render_layer(
+    scene: &Scene,
+    tris: &[Tri],
+    bvh: &bvh::Bvh,
+    light: &Light,
+    world: &Mat4,
+    size: u32,
+    idle: &[bool],
+) -> Vec<f32> {
     use rayon::prelude::*;
     let m = world.as_dmat4();
     let inv = m.inverse();
@@ -285,7 +299,7 @@ fn render_layer(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, light: &Light, worl
                     Some(pos) => (pos, 0.0),
                     None => (a - dir * 1e4 * (b - a).length().max(1.0), 0.0),
                 };
-                let depth = nearest_caster(scene, tris, bvh, origin, dir, t_min).map_or(1.0, |hit_point| {
+                let depth = nearest_caster(scene, tris, bvh, origin, dir, t_min, idle).map_or(1.0, |hit_point| {
                     let c = m * hit_point.extend(1.0);
                     (c.z / c.w).clamp(0.0, 1.0)
                 });
@@ -296,7 +310,7 @@ fn render_layer(scene: &Scene, tris: &[Tri], bvh: &bvh::Bvh, light: &Light, worl
 }
 
 /// The nearest point along the ray of a surface that stops light (a caster, either face,
-/// whose alpha test, if any, passes).
+/// whose alpha test, if any, passes, and not `idle` for this light).
 fn nearest_caster(
     scene: &Scene,
     tris: &[Tri],
@@ -304,10 +318,11 @@ fn nearest_caster(
     origin: DVec3,
     dir: DVec3,
     mut t_min: f64,
+    idle: &[bool],
 ) -> Option<DVec3> {
     for _ in 0..64 {
         let hit = bvh.intersect(tris, origin, dir, t_min)?;
-        if blocks_light(scene, tris, &hit, origin, dir) {
+        if !idle[tris[hit.tri].object] && blocks_light(scene, tris, &hit, origin, dir) {
             return Some(origin + dir * hit.t);
         }
         t_min = hit.t * (1.0 + 1e-12) + 1e-12;

@@ -55,6 +55,9 @@ pub(crate) struct GpuMesh {
     pub center: glam::Vec3,
     /// Bounding sphere radius (object space).
     pub radius: f32,
+    /// The plane every vertex lies on, if the mesh is flat (`shadow::mesh_plane`): a flat
+    /// caster may be left out of a shadow pass.
+    pub plane: Option<glam::DVec4>,
 }
 
 /// One material's shader variant and its set 1 (which keeps its uniform buffer and maps).
@@ -230,7 +233,8 @@ fn placed_mesh(mesh: &Arc<Mesh>, has: (bool, bool), pool: usize, part: usize) ->
     let (lo, hi) = mesh.bounds();
     let center = (lo + hi) * 0.5;
     let radius = mesh.positions.iter().map(|p| p.distance(center)).fold(0.0, f32::max);
-    GpuMesh { source: mesh.clone(), has, pool, part, center, radius }
+    let plane = super::shadow::mesh_plane(mesh);
+    GpuMesh { source: mesh.clone(), has, pool, part, center, radius, plane }
 }
 
 impl GpuScene {

@@ -23,6 +23,14 @@
 //! A map is rendered again only when what it holds would change. Its content key hashes its
 //! projections and, for every caster drawn into it, the object, its transform and its mesh.
 //! Objects outside a view's volume are not drawn into it.
+//!
+//! A flat caster (a wall, a floor: every vertex on one plane) with the light on one side of
+//! it and every receiver the camera sees wholly on that side cannot shadow anything: a ray
+//! from a receiver to the light never reaches the plane, and the caster does not shadow
+//! itself. Such casters are left out of the light's passes ([`idle_casters`]); the `match`
+//! reference leaves them out of its maps too. In `showcase` that is the brick wall, which
+//! filled the sun's 2048² map and cost a fifth of the first frame; the sphere in front of it
+//! still casts its shadow on it.
 
 use std::hash::{Hash, Hasher};
 
@@ -34,7 +42,7 @@ use super::draws::DrawList;
 use super::gpu_scene::GpuScene;
 use super::uniforms::packed_lights;
 use crate::error::Result;
-use crate::scene::{Light, MAX_LIGHTS, Scene, Shadow};
+use crate::scene::{Light, MAX_LIGHTS, Mesh, Scene, Shadow};
 use crate::vk::Context;
 use crate::vk::descriptor::{Binding, BindingKind, DescriptorSet, Resource, Sampler, SamplerDesc, SetDesc, SetLayout};
 use crate::vk::memory::{Image, ImageDesc};
@@ -110,6 +118,8 @@ impl SlotUniform {
 pub(crate) struct SlotFit {
     /// Its packed light slot.
     pub slot: usize,
+    /// The light.
+    pub light: Light,
     /// A cube map (point light).
     pub cube: bool,
     /// Its settings.
@@ -355,9 +365,76 @@ pub(crate) fn fit(i: &FitInputs<'_>) -> Vec<SlotFit> {
                 u.splits = [(far / (far - near)) as f32, (-far * near / (far - near)) as f32, half as f32, 0.0];
             }
         }
-        fits.push(SlotFit { slot, cube, shadow, views, uniform: u });
+        fits.push(SlotFit { slot, light, cube, shadow, views, uniform: u });
     }
     fits
+}
+
+/// The plane `(n, d)` (object space, unit `n`: `n·p + d = 0`) that every vertex of `mesh`
+/// lies on, within a hundred-thousandth of its size, if there is one: a quad, a floor, a
+/// wall. The normal comes from the first triangle that is not a sliver, so a mesh that is
+/// not flat is told by its first vertex off that plane.
+pub(crate) fn mesh_plane(mesh: &Mesh) -> Option<DVec4> {
+    let (lo, hi) = mesh.bounds();
+    let size = f64::from((hi - lo).length());
+    if !(size > 0.0 && size.is_finite()) {
+        return None;
+    }
+    let p = |i: u32| mesh.positions[i as usize].as_dvec3();
+    let n = mesh.indices.chunks_exact(3).find_map(|t| {
+        let c = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+        (c.length() > 1e-6 * size * size).then(|| c.normalize())
+    })?;
+    let d = -n.dot(((lo + hi) * 0.5).as_dvec3());
+    let tolerance = 1e-5 * size;
+    mesh.positions.iter().all(|q| (n.dot(q.as_dvec3()) + d).abs() <= tolerance).then(|| n.extend(d))
+}
+
+/// Per object: whether it casts shadows from `light` but cannot shadow any receiver the
+/// camera sees (`visible`, with bounds `spheres`), so the light's passes leave it out. That
+/// is a flat caster (`plane_of` an object's mesh plane, object space; not displaced, which
+/// moves it off its plane) with the light strictly on one side of its plane and every other
+/// visible receiver wholly on that side. A ray from such a receiver toward the light moves
+/// away from the plane, and the caster's own points lie on it.
+pub(crate) fn idle_casters(
+    scene: &Scene,
+    light: &Light,
+    spheres: &[Sphere],
+    visible: &[bool],
+    plane_of: impl Fn(usize) -> Option<DVec4>,
+) -> Vec<bool> {
+    let idle = |i: usize| -> Option<()> {
+        let o = &scene.objects[i];
+        if !o.casts_shadows || scene.materials[o.material].displacement().is_some() {
+            return None;
+        }
+        // A plane is a covector: it maps to world space through the inverse transpose.
+        let w = o.transform.inverse().transpose() * plane_of(i)?;
+        let len = w.truncate().length();
+        (len > 0.0 && len.is_finite()).then_some(())?;
+        let w = w / len;
+        let (n, d) = (w.truncate(), w.w);
+        // How far the light is on the plane's positive side: for a directional light the
+        // cosine of its direction with the normal, else the distance of its position.
+        let side = match *light {
+            Light::Directional { direction, .. } => -n.dot(direction.as_dvec3().normalize()),
+            Light::Point { position, .. } | Light::Spot { position, .. } => {
+                let s = n.dot(position) + d;
+                s / (position.length() + spheres[i].radius).max(1e-30)
+            }
+        };
+        (side.abs() > 1e-3).then_some(())?;
+        let (n, d) = if side > 0.0 { (n, d) } else { (-n, -d) };
+        let clear = |k: usize| {
+            let s = &spheres[k];
+            k == i
+                || !visible[k]
+                || !scene.objects[k].receives_shadows
+                || n.dot(s.center) + d >= s.radius * (1.0 - 1e-9)
+        };
+        (0..scene.objects.len()).all(clear).then_some(())
+    };
+    (0..scene.objects.len()).map(|i| idle(i).is_some()).collect()
 }
 
 /// A sphere around `spheres` (centre of their bounding box), if there are any.
@@ -397,19 +474,20 @@ pub(crate) struct ShadowBatch {
     pub count: u32,
 }
 
-/// The caster draws of one view: the casters whose spheres touch its volume, in object-slot
-/// order, consecutive slots of one mesh and material merged into instanced draws.
+/// The caster draws of one view: the casters whose spheres touch its volume and that are not
+/// `idle` ([`idle_casters`]), in object-slot order, consecutive slots of one mesh and
+/// material merged into instanced draws.
 pub(crate) fn view_batches(
     scene: &Scene,
     gpu: &GpuScene,
     list: &DrawList,
-    spheres: &[Sphere],
     view: &ShadowView,
+    idle: &[bool],
 ) -> Vec<ShadowBatch> {
     let mut out: Vec<ShadowBatch> = Vec::new();
     for (slot, &i) in list.order.iter().enumerate() {
         let o = &scene.objects[i];
-        if !o.casts_shadows || !touches(&view.planes, &spheres[i]) {
+        if !o.casts_shadows || idle[i] || !touches(&view.planes, &list.spheres[i]) {
             continue;
         }
         let m = &scene.materials[o.material];
@@ -482,7 +560,11 @@ impl ShadowPlan {
         let fits = fit(&FitInputs { scene, aspect, spheres: &list.spheres, visible: &list.visible });
         let batches: Vec<Vec<Vec<ShadowBatch>>> = fits
             .iter()
-            .map(|f| f.views.iter().map(|v| view_batches(scene, gpu, list, &list.spheres, v)).collect())
+            .map(|f| {
+                let plane_of = |k: usize| gpu.meshes[gpu.object_mesh[k]].plane;
+                let idle = idle_casters(scene, &f.light, &list.spheres, &list.visible, plane_of);
+                f.views.iter().map(|v| view_batches(scene, gpu, list, v, &idle)).collect()
+            })
             .collect();
         let keys = fits.iter().zip(&batches).map(|(f, b)| content_key(scene, list, f, b, extent)).collect();
         Self { fits, batches, keys }
@@ -567,6 +649,67 @@ impl ShadowMaps {
 mod tests {
     use super::*;
     use glam::Vec3;
+
+    /// A quad, however it is placed, has a plane through its vertices; a cube and a sphere,
+    /// and a quad with one vertex lifted by a thousandth of its size, have none.
+    #[test]
+    fn flat_meshes_have_a_plane_and_others_none() {
+        use crate::scene::shapes;
+        let quad = shapes::quad("q", 6.0, 4.0, glam::Vec2::ONE);
+        let plane = mesh_plane(&quad).expect("a quad is flat");
+        assert!((plane.truncate().length() - 1.0).abs() < 1e-12 && plane.truncate().z.abs() > 0.999999);
+        for p in &quad.positions {
+            assert!((plane.truncate().dot(p.as_dvec3()) + plane.w).abs() < 1e-9);
+        }
+        let mut moved = quad.clone();
+        let m = Mat4::from_rotation_x(0.7) * Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0));
+        moved.positions.iter_mut().for_each(|p| *p = m.transform_point3(*p));
+        let plane = mesh_plane(&moved).expect("still flat");
+        assert!(moved.positions.iter().all(|p| (plane.truncate().dot(p.as_dvec3()) + plane.w).abs() < 1e-5));
+        assert!(mesh_plane(&shapes::cube("c", 1.0)).is_none());
+        assert!(mesh_plane(&shapes::uv_sphere("s", 1.0, 16, 8)).is_none());
+        let mut bent = quad.clone();
+        bent.positions[2].z += 0.0072;
+        assert!(mesh_plane(&bent).is_none());
+    }
+
+    /// `showcase`: the wall is idle for its sun and the sphere is not; the wall is not idle
+    /// when the light is behind it, grazes it, or a receiver is behind it, nor for a point
+    /// light behind it; a receiver the camera does not see does not count.
+    #[test]
+    fn a_flat_caster_is_idle_only_where_no_receiver_lies_beyond_it() {
+        let scene = crate::scene::builtin::build("showcase").unwrap();
+        let planes: Vec<Option<DVec4>> = scene.objects.iter().map(|o| mesh_plane(&o.mesh)).collect();
+        let sphere = |s: &Scene| crate::reference::shadow_maps::object_spheres(s);
+        let idle =
+            |s: &Scene, light: &Light, visible: &[bool]| idle_casters(s, light, &sphere(s), visible, |k| planes[k]);
+        let sun = scene.lights[0];
+        assert_eq!(idle(&scene, &sun, &[true, true]), [true, false]);
+        let toward = |d: Vec3| Light::Directional {
+            direction: d.normalize(),
+            diffuse: Vec3::ONE,
+            specular: Vec3::ONE,
+            shadow: None,
+        };
+        assert_eq!(idle(&scene, &toward(Vec3::new(0.3, -0.5, 1.0)), &[true, true]), [false, false], "sun behind");
+        assert_eq!(idle(&scene, &toward(Vec3::new(1.0, -0.5, 0.0)), &[true, true]), [false, false], "grazing");
+        let mut hidden = scene.clone();
+        hidden.objects[1].transform = DMat4::from_translation(DVec3::new(0.9, -0.5, -1.5));
+        assert_eq!(idle(&hidden, &sun, &[true, true]), [false, false], "a receiver behind");
+        assert_eq!(idle(&hidden, &sun, &[true, false]), [true, false], "...that the camera does not see");
+        let point = |z: f64| Light::Point {
+            position: DVec3::new(0.0, 1.0, z),
+            diffuse: Vec3::ONE,
+            specular: Vec3::ONE,
+            attenuation: Vec3::X,
+            shadow: None,
+        };
+        assert_eq!(idle(&scene, &point(4.0), &[true, true]), [true, false]);
+        assert_eq!(idle(&scene, &point(-4.0), &[true, true]), [false, false], "a point light behind");
+        let mut no_cast = scene.clone();
+        no_cast.objects[0].casts_shadows = false;
+        assert_eq!(idle(&no_cast, &sun, &[true, true]), [false, false], "not a caster at all");
+    }
 
     #[test]
     fn slice_sphere_contains_the_slice_corners() {
