@@ -468,6 +468,68 @@ mod tests {
         assert_same(&fast, &tobj_models(&text), "big file");
     }
 
+    /// One statement of a generated file: what it writes, given how many positions, uvs and
+    /// normals the file has defined so far.
+    fn statement(kind: u8, pick: &[u32], counts: &mut [u32; 3]) -> String {
+        let number = |k: usize| format!("{}", f64::from(pick[k % pick.len()]) / 7.0 - 3.0);
+        let index = |k: usize, n: u32| 1 + pick[k % pick.len()] % n.max(1);
+        match kind {
+            0 | 1 => {
+                counts[0] += 1;
+                format!("v {} {} {}", number(0), number(1), number(2))
+            }
+            2 => {
+                counts[1] += 1;
+                format!("vt {} {}", number(3), number(4))
+            }
+            3 => {
+                counts[2] += 1;
+                format!("vn {} {} {}", number(5), number(6), number(7))
+            }
+            4..=7 if counts[0] > 0 => {
+                let corners = 3 + pick[0] as usize % 4;
+                let form = pick[1] % 4;
+                let corner = |c: usize| {
+                    let v = index(c + 2, counts[0]);
+                    let t = index(c + 3, counts[1]);
+                    let n = index(c + 4, counts[2]);
+                    match form {
+                        1 if counts[1] > 0 => format!("{v}/{t}"),
+                        2 if counts[2] > 0 => format!("{v}//{n}"),
+                        3 if counts[1] > 0 && counts[2] > 0 => format!("{v}/{t}/{n}"),
+                        _ => format!("{v}"),
+                    }
+                };
+                format!("f {}", (0..corners).map(corner).collect::<Vec<_>>().join(" "))
+            }
+            8 => format!("o thing {}", pick[0] % 3),
+            9 => format!("g {}", ["", "a", "b c"][pick[0] as usize % 3]),
+            10 => format!("usemtl lib.mtl-{}", ["a", "b", "zz"][pick[0] as usize % 3]),
+            11 => "mtllib lib.mtl".into(),
+            12 => "# a comment".into(),
+            13 => "s off".into(),
+            _ => String::new(),
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+        /// Generated files of every statement it reads, in any order and number: the fast
+        /// reader gives exactly tobj's models (or steps aside, which it must not for these).
+        #[test]
+        fn generated_files_read_as_tobj_reads_them(
+            statements in proptest::collection::vec((0u8..15, proptest::collection::vec(0u32..1000, 8)), 0..60),
+            crlf in proptest::bool::ANY,
+        ) {
+            let dir = temp_dir("generated");
+            let mut counts = [0u32; 3];
+            let end = if crlf { "\r\n" } else { "\n" };
+            let text: String = statements.iter().map(|(k, p)| statement(*k, p, &mut counts) + end).collect();
+            let fast = fast_models(&text, &dir).expect("every generated statement is one it reads");
+            assert_same(&fast, &tobj_models(&text), &text);
+        }
+    }
+
     /// What it leaves to tobj's path: the file reads there, and the material loader was not
     /// called here.
     #[test]
