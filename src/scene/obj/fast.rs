@@ -87,10 +87,7 @@ fn read(path: &Path) -> Result<Result<Statements, Unsupported>, std::io::Error> 
     let mut buf: Vec<u8> = Vec::with_capacity(BLOCK + (1 << 16));
     let mut first = true;
     loop {
-        let kept = buf.len();
-        buf.resize(kept + BLOCK, 0);
-        let n = read_full(&mut file, &mut buf[kept..])?;
-        buf.truncate(kept + n);
+        let n = (&mut file).take(BLOCK as u64).read_to_end(&mut buf)?;
         let end_of_file = n == 0;
         if first {
             first = false;
@@ -117,20 +114,6 @@ fn read(path: &Path) -> Result<Result<Statements, Unsupported>, std::io::Error> 
             return Ok(Ok(st));
         }
     }
-}
-
-/// Fills `buf` as far as the file goes; the bytes read (0 at its end).
-fn read_full(file: &mut std::fs::File, buf: &mut [u8]) -> std::io::Result<usize> {
-    let mut n = 0;
-    while n < buf.len() {
-        match file.read(&mut buf[n..]) {
-            Ok(0) => break,
-            Ok(k) => n += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(e),
-        }
-    }
-    Ok(n)
 }
 
 /// `text` cut into up to `n` pieces of whole lines, in order.
