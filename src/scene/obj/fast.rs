@@ -153,9 +153,21 @@ fn is_space(b: u8) -> bool {
     matches!(b, b' ' | b'\t' | b'\n' | b'\x0B' | b'\x0C' | b'\r')
 }
 
-/// The words of an ASCII line, as `str::split_whitespace` gives them.
+/// The words of an ASCII line, as `str::split_whitespace` gives them (a scan of bytes: the
+/// text is ASCII, so every byte is a character boundary).
 fn words(line: &str) -> impl Iterator<Item = &str> {
-    line.split(|c: char| c.is_ascii() && is_space(c as u8)).filter(|w| !w.is_empty())
+    let bytes = line.as_bytes();
+    let mut at = 0;
+    std::iter::from_fn(move || {
+        while at < bytes.len() && is_space(bytes[at]) {
+            at += 1;
+        }
+        let start = at;
+        while at < bytes.len() && !is_space(bytes[at]) {
+            at += 1;
+        }
+        (at > start).then(|| &line[start..at])
+    })
 }
 
 /// Tokenises one piece of whole lines.
@@ -232,23 +244,32 @@ fn floats<'a>(w: &mut impl Iterator<Item = &'a str>, n: usize, out: &mut Vec<f32
 /// `v`, `v/vt`, `v//vn` or `v/vt/vn` with positive one-based indices, zero-based.
 fn corner_indices(s: &str) -> Result<[u32; 3], Unsupported> {
     let mut out = [MISSING; 3];
-    for (k, part) in s.split('/').enumerate() {
-        if k == 3 {
-            return Err(Unsupported);
+    let mut k = 0;
+    // Positive only: digits (no sign), at most u32::MAX - 1 once made zero-based.
+    let mut value: Option<u64> = None;
+    let mut end = |k: usize, value: &mut Option<u64>| -> Result<(), Unsupported> {
+        if let Some(v) = value.take() {
+            if v == 0 || v >= u64::from(u32::MAX) {
+                return Err(Unsupported);
+            }
+            out[k] = v as u32 - 1;
         }
-        if part.is_empty() {
-            continue;
+        Ok(())
+    };
+    for b in s.bytes() {
+        match b {
+            b'0'..=b'9' => {
+                let v = value.unwrap_or(0) * 10 + u64::from(b - b'0');
+                value = Some(v.min(u64::from(u32::MAX)));
+            }
+            b'/' if k < 2 => {
+                end(k, &mut value)?;
+                k += 1;
+            }
+            _ => return Err(Unsupported),
         }
-        // Positive only: digits, at most u32::MAX - 1 once made zero-based.
-        if !part.bytes().all(|b| b.is_ascii_digit()) {
-            return Err(Unsupported);
-        }
-        let i: u32 = part.parse().map_err(|_| Unsupported)?;
-        if i == 0 || i == u32::MAX {
-            return Err(Unsupported);
-        }
-        out[k] = i - 1;
     }
+    end(k, &mut value)?;
     if out[0] == MISSING {
         return Err(Unsupported);
     }
@@ -301,14 +322,36 @@ fn models(st: Statements, load_mtl: &mut impl FnMut(&Path) -> tobj::MTLLoadResul
 
 /// One model's mesh: each distinct (v, vt, vn) corner becomes a vertex, numbered in the
 /// order it first appears, as tobj's `export_faces` does.
+///
+/// A big model (a corner for every few positions of the file) finds a corner's vertex in a
+/// table by position: most positions carry one (vt, vn) pair, so the table answers without
+/// hashing, and only a position's further pairs (uv seams, creases) go to the hash map.
 fn export(st: &Statements, corners: &[[u32; 3]], material_id: Option<usize>) -> tobj::Mesh {
-    let mut index_of: HashMap<[u32; 3], u32, BuildHasherDefault<CornerHasher>> =
-        HashMap::with_capacity_and_hasher(corners.len() / 4, Default::default());
+    const NONE: u32 = u32::MAX;
+    let positions = st.positions.len() / 3;
+    let mut by_position: Vec<[u32; 3]> =
+        if corners.len() >= positions / 4 { vec![[MISSING, MISSING, NONE]; positions] } else { Vec::new() };
+    let mut index_of: HashMap<[u32; 3], u32, BuildHasherDefault<CornerHasher>> = HashMap::default();
     let mut mesh = tobj::Mesh { material_id, ..Default::default() };
     mesh.indices.reserve(corners.len());
+    let mut count = 0u32;
     for c in corners {
-        let next = index_of.len() as u32;
-        let i = *index_of.entry(*c).or_insert_with(|| {
+        let [v, vt, vn] = *c;
+        let found = match by_position.get_mut(v as usize) {
+            Some(e) if e[2] == NONE => {
+                *e = [vt, vn, count];
+                None
+            }
+            Some(e) if e[0] == vt && e[1] == vn => Some(e[2]),
+            _ => match index_of.entry(*c) {
+                std::collections::hash_map::Entry::Occupied(e) => Some(*e.get()),
+                std::collections::hash_map::Entry::Vacant(e) => {
+                    e.insert(count);
+                    None
+                }
+            },
+        };
+        let i = found.unwrap_or_else(|| {
             let [v, vt, vn] = c.map(|i| i as usize);
             mesh.positions.extend_from_slice(&st.positions[3 * v..3 * v + 3]);
             if vt != MISSING as usize {
@@ -317,7 +360,8 @@ fn export(st: &Statements, corners: &[[u32; 3]], material_id: Option<usize>) -> 
             if vn != MISSING as usize {
                 mesh.normals.extend_from_slice(&st.normals[3 * vn..3 * vn + 3]);
             }
-            next
+            count += 1;
+            count - 1
         });
         mesh.indices.push(i);
     }
