@@ -217,7 +217,9 @@ fn parse(text: &str) -> Result<Piece, Unsupported> {
             "usemtl" | "mtllib" => {
                 let name = line.split_once(' ').unwrap_or_default().1.trim().to_owned();
                 let event = match keyword {
-                    "usemtl" if name.is_empty() => return Err(Unsupported), // a bare `usemtl`
+                    // A bare `usemtl` (no word after it, whatever tobj would take as the
+                    // name of an indented one): `ObjStream` names it, tobj's path is needed.
+                    "usemtl" if name.is_empty() || w.next().is_none() => return Err(Unsupported),
                     "usemtl" => Event::UseMaterial(name),
                     _ => Event::MaterialLibrary(name),
                 };
@@ -398,20 +400,22 @@ impl Hasher for CornerHasher {
 mod tests {
     use super::*;
 
-    /// What tobj gives for `text`, with lamina's options and the loader [`library`].
+    /// What lamina's other path gives for `text`: the text through `ObjStream`, then tobj
+    /// with lamina's options and the loader [`library`].
     fn tobj_models(text: &str) -> Vec<tobj::Model> {
-        tobj::load_obj_buf(&mut std::io::Cursor::new(text.as_bytes()), &super::super::tobj_options(), library)
-            .unwrap()
-            .0
+        let mut stream = super::super::text::ObjStream::new(std::io::Cursor::new(text.as_bytes()));
+        tobj::load_obj_buf(&mut stream, &super::super::tobj_options(), library).unwrap().0
     }
 
-    /// A material loader whose every library holds two materials, `LIB-a` and `LIB-b`.
+    /// A material loader whose every library holds `LIB-a`, `LIB-b` and the material a bare
+    /// `usemtl` names.
     fn library(p: &Path) -> tobj::MTLLoadResult {
         let name = p.to_string_lossy().into_owned();
         let m = |n: &str| tobj::Material { name: n.to_owned(), ..Default::default() };
+        let unnamed = super::super::text::UNNAMED_MATERIAL;
         Ok((
-            vec![m(&format!("{name}-a")), m(&format!("{name}-b"))],
-            [(format!("{name}-a"), 0), (format!("{name}-b"), 1)].into(),
+            vec![m(&format!("{name}-a")), m(&format!("{name}-b")), m(unnamed)],
+            [(format!("{name}-a"), 0), (format!("{name}-b"), 1), (unnamed.to_owned(), 2)].into(),
         ))
     }
 
@@ -536,6 +540,7 @@ mod tests {
             11 => "mtllib lib.mtl".into(),
             12 => "# a comment".into(),
             13 => "s off".into(),
+            14 => "usemtl".into(),
             _ => String::new(),
         }
     }
@@ -546,15 +551,24 @@ mod tests {
         /// reader gives exactly tobj's models (or steps aside, which it must not for these).
         #[test]
         fn generated_files_read_as_tobj_reads_them(
-            statements in proptest::collection::vec((0u8..15, proptest::collection::vec(0u32..1000, 8)), 0..60),
+            statements in proptest::collection::vec(
+                (0u8..16, proptest::collection::vec(0u32..1000, 8), 0usize..4),
+                0..60,
+            ),
             crlf in proptest::bool::ANY,
         ) {
             let dir = temp_dir("generated");
             let mut counts = [0u32; 3];
             let end = if crlf { "\r\n" } else { "\n" };
-            let text: String = statements.iter().map(|(k, p)| statement(*k, p, &mut counts) + end).collect();
-            let fast = fast_models(&text, &dir).expect("every generated statement is one it reads");
-            assert_same(&fast, &tobj_models(&text), &text);
+            // Some lines indented (tobj takes an indented name with its keyword).
+            let indent = ["", "", " ", "\t"];
+            let text: String =
+                statements.iter().map(|(k, p, i)| indent[*i].to_owned() + &statement(*k, p, &mut counts) + end).collect();
+            // It reads every generated statement but a bare `usemtl` (which `ObjStream` names).
+            match fast_models(&text, &dir) {
+                Some(fast) => assert_same(&fast, &tobj_models(&text), &text),
+                None => assert!(statements.iter().any(|s| s.0 == 14), "stepped aside: {text:?}"),
+            }
         }
     }
 
@@ -571,6 +585,7 @@ mod tests {
             "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nl 1 2\n",                  // a line
             "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nf 1 2\n",                  // a two-corner face
             "mtllib a.mtl\nv 0 0 0\nusemtl\n",                          // a bare usemtl
+            "mtllib a.mtl\nv 0 0 0\n usemtl\n",                         // an indented bare usemtl
             "mtllib a.mtl\nv nan 0 0\n",                                // not finite
             "mtllib a.mtl\nv 0 0 x\n",                                  // not a number
             "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/1 3/1\n", // vt never defined
