@@ -24,13 +24,13 @@
 //! projections and, for every caster drawn into it, the object, its transform and its mesh.
 //! Objects outside a view's volume are not drawn into it.
 //!
-//! A flat caster (a wall, a floor: every vertex on one plane) with the light on one side of
-//! it and every receiver the camera sees wholly on that side cannot shadow anything: a ray
-//! from a receiver to the light never reaches the plane, and the caster does not shadow
-//! itself. Such casters are left out of the light's passes ([`idle_casters`]); the `match`
-//! reference leaves them out of its maps too. In `showcase` that is the brick wall, which
-//! filled the sun's 2048² map and cost a fifth of the first frame; the sphere in front of it
-//! still casts its shadow on it.
+//! A flat, single-sided caster (a wall, a floor: every vertex on one plane) with the light on
+//! one side of it and every receiver the camera sees wholly on that side cannot shadow
+//! anything: a ray from a receiver to the light never reaches the plane, and the caster does
+//! not shadow itself. Such casters are left out of the light's passes ([`idle_casters`]); the
+//! `match` reference leaves them out of its maps too. In `showcase` that is the brick wall,
+//! which filled the sun's 2048² map (the pass, re-rendered each frame at 1024×768: 11.8 ms
+//! with it, 9.0 without); the sphere in front of it still casts its shadow on it.
 
 use std::hash::{Hash, Hasher};
 
@@ -392,9 +392,9 @@ pub(crate) fn mesh_plane(mesh: &Mesh) -> Option<DVec4> {
 
 /// Per object: whether it casts shadows from `light` but cannot shadow any receiver the
 /// camera sees (`visible`, with bounds `spheres`), so the light's passes leave it out. That
-/// is a flat caster (`plane_of` an object's mesh plane, object space; not displaced, which
-/// moves it off its plane) with the light strictly on one side of its plane and every other
-/// visible receiver wholly on that side. A ray from such a receiver toward the light moves
+/// is a flat, single-sided caster (`plane_of` an object's mesh plane, object space; not
+/// displaced) with the light strictly on one side of its plane and every other visible
+/// receiver wholly on that side. A ray from such a receiver toward the light moves
 /// away from the plane, and the caster's own points lie on it.
 pub(crate) fn idle_casters(
     scene: &Scene,
@@ -405,7 +405,10 @@ pub(crate) fn idle_casters(
 ) -> Vec<bool> {
     let idle = |i: usize| -> Option<()> {
         let o = &scene.objects[i];
-        if !o.casts_shadows || scene.materials[o.material].displacement().is_some() {
+        // Displacement moves the surface off its plane; a double-sided caster's back face is
+        // seen, and the map is what keeps a normal-mapped back face from catching the light.
+        let m = &scene.materials[o.material];
+        if !o.casts_shadows || m.displacement().is_some() || m.double_sided {
             return None;
         }
         // A plane is a covector: it maps to world space through the inverse transpose.
@@ -709,6 +712,9 @@ mod tests {
         let mut no_cast = scene.clone();
         no_cast.objects[0].casts_shadows = false;
         assert_eq!(idle(&no_cast, &sun, &[true, true]), [false, false], "not a caster at all");
+        let mut two_sided = scene.clone();
+        two_sided.materials[two_sided.objects[0].material].double_sided = true;
+        assert_eq!(idle(&two_sided, &sun, &[true, true]), [false, false], "its back face is seen");
     }
 
     #[test]
