@@ -29,6 +29,18 @@ fn no_vulkan(succeeded: bool, stderr: &str) -> bool {
     skip
 }
 
+/// Runs `cmd`, a command that needs Vulkan: `None` when it is skipped (see [`no_vulkan`]),
+/// else its output, after asserting it succeeded.
+fn run_on_gpu(cmd: &mut std::process::Command) -> Option<std::process::Output> {
+    let out = cmd.output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if no_vulkan(out.status.success(), &stderr) {
+        return None;
+    }
+    assert!(out.status.success(), "{:?} failed: {stderr}", cmd.get_args().collect::<Vec<_>>());
+    Some(out)
+}
+
 #[test]
 fn scenes_lists_showcase_with_a_description() {
     let out = lamina().arg("scenes").output().unwrap();
@@ -42,19 +54,16 @@ fn scenes_lists_showcase_with_a_description() {
 fn render_writes_png_and_stats_with_the_contract_keys() {
     let (png, json) = (tmp("render.png"), tmp("render.json"));
     let cache = tmp("render-cache");
-    let out = lamina()
-        .env("LAMINA_CACHE_DIR", &cache)
-        .args(["render", "--width", "160", "--height", "120", "--frames", "3", "--out"])
-        .arg(&png)
-        .arg("--stats")
-        .arg(&json)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if no_vulkan(out.status.success(), &stderr) {
+    let Some(out) = run_on_gpu(
+        lamina()
+            .env("LAMINA_CACHE_DIR", &cache)
+            .args(["render", "--width", "160", "--height", "120", "--frames", "3", "--out"])
+            .arg(&png)
+            .arg("--stats")
+            .arg(&json),
+    ) else {
         return;
-    }
-    assert!(out.status.success(), "lamina render failed: {stderr}");
+    };
     assert!(String::from_utf8_lossy(&out.stdout).contains("render.png"), "output path not printed");
     let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     for key in [
@@ -153,19 +162,16 @@ fn unknown_scene_error_names_the_value() {
 #[test]
 fn the_example_scene_file_renders_cleanly() {
     let json = tmp("gallery.json");
-    let out = lamina()
-        .args(["render", "--width", "160", "--height", "120", "--scene", "examples/scenes/gallery.toml", "--out"])
-        .arg(tmp("gallery.png"))
-        .arg("--stats")
-        .arg(&json)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if no_vulkan(out.status.success(), &stderr) {
+    let Some(_) = run_on_gpu(
+        lamina()
+            .args(["render", "--width", "160", "--height", "120", "--scene", "examples/scenes/gallery.toml", "--out"])
+            .arg(tmp("gallery.png"))
+            .arg("--stats")
+            .arg(&json)
+            .current_dir(env!("CARGO_MANIFEST_DIR")),
+    ) else {
         return;
-    }
-    assert!(out.status.success(), "{stderr}");
+    };
     let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(stats["validation_errors"], 0);
     assert_eq!(stats["passes"], serde_json::json!(["main", "sky"]));
@@ -226,19 +232,16 @@ fn obj_without_uvs_warns_in_the_stats_and_uv_projector_fixes_it() {
 #[test]
 fn shadow_flags_turn_shadows_on_and_are_checked() {
     let (png, json) = (tmp("shadow.png"), tmp("shadow.json"));
-    let out = lamina()
-        .args(["render", "--builtin", "lecture", "--width", "96", "--height", "72", "--frames", "2"])
-        .args(["--shadow-size", "512", "--shadow-filter", "poisson", "--out"])
-        .arg(&png)
-        .arg("--stats")
-        .arg(&json)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if no_vulkan(out.status.success(), &stderr) {
+    let Some(_) = run_on_gpu(
+        lamina()
+            .args(["render", "--builtin", "lecture", "--width", "96", "--height", "72", "--frames", "2"])
+            .args(["--shadow-size", "512", "--shadow-filter", "poisson", "--out"])
+            .arg(&png)
+            .arg("--stats")
+            .arg(&json),
+    ) else {
         return;
-    }
-    assert!(out.status.success(), "{stderr}");
+    };
     let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(stats["validation_errors"], 0);
     assert_eq!((stats["shadow_maps_rendered"].as_u64(), stats["shadow_maps_reused"].as_u64()), (Some(1), Some(1)));
@@ -258,17 +261,14 @@ fn bench_sweeps_one_knob_with_another_fixed_and_refuses_fixing_the_swept_one() {
     // `--set parallax-mode=relief` fixes the mode of every parallax material, so the default
     // refinement marked is relief's own (5), not the scene's occlusion's (1).
     let json = tmp("bench-set.json");
-    let out = lamina()
-        .args(["bench", "--builtin", "parallax", "--set", "parallax-mode=relief", "--sweep", "parallax-refine=1,5"])
-        .args(["--width", "64", "--height", "48", "--rounds", "1", "--frames", "1", "--warmup", "0", "--json"])
-        .arg(&json)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if no_vulkan(out.status.success(), &stderr) {
+    let Some(out) = run_on_gpu(
+        lamina()
+            .args(["bench", "--builtin", "parallax", "--set", "parallax-mode=relief", "--sweep", "parallax-refine=1,5"])
+            .args(["--width", "64", "--height", "48", "--rounds", "1", "--frames", "1", "--warmup", "0", "--json"])
+            .arg(&json),
+    ) else {
         return;
-    }
-    assert!(out.status.success(), "lamina bench failed: {stderr}");
+    };
     assert!(
         String::from_utf8_lossy(&out.stdout).contains("(parallax-mode=relief)"),
         "the fixed knob is not in the title"
