@@ -412,7 +412,8 @@ pub(crate) fn idle_casters(
             return None;
         }
         // A plane is a covector: it maps to world space through the inverse transpose.
-        let w = o.transform.inverse().transpose() * plane_of(i)?;
+        let local = plane_of(i)?;
+        let w = o.transform.inverse().transpose() * local;
         let len = w.truncate().length();
         (len > 0.0 && len.is_finite()).then_some(())?;
         let w = w / len;

@@ -381,8 +381,11 @@ impl Hasher for CornerHasher {
         self.0
     }
     fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
+        // A `[u32; 3]` key arrives here as its 12 bytes: taken eight at a time.
+        for c in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..c.len()].copy_from_slice(c);
+            self.write_u64(u64::from_le_bytes(word));
         }
     }
     fn write_u32(&mut self, x: u32) {

@@ -193,28 +193,19 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
     let state = RefCell::new(MtlState { obj: path, opts: *opts, cache, lib: MtlLib::default(), error: None, warnings });
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     // Plain files (most big ones) go through the parallel reader, which gives tobj's models;
-    // it steps aside for anything else before loading a material library.
-    if !utf16 {
-        if let Some(models) = fast::load(path, |name| state.borrow_mut().load(&dir, name)).map_err(open_error)? {
-            log::info!("{}: parsed at {:.0} ms", path.display(), ms());
-            let MtlState { lib, error, warnings, .. } = state.into_inner();
-            if let Some(e) = error {
-                return Err(e);
-            }
-            if partial_attributes(&models) {
-                precheck_file(path)?;
-            }
-            let scene = build(path, models, lib, warnings);
-            log::info!("{}: meshes built at {:.0} ms", path.display(), ms());
-            return scene;
-        }
-    }
-    let options = tobj_options();
-    // tobj may overflow computing the offset of an absurd face index; a panic there is input
-    // the line-by-line check below names.
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        tobj::load_obj_buf(&mut reader, &options, |name| state.borrow_mut().load(&dir, name))
-    }));
+    // it steps aside for anything else before loading a material library, and the text
+    // streams into tobj. Either result goes through the same checks.
+    let load_mtl = |name: &Path| state.borrow_mut().load(&dir, name);
+    let fast = if utf16 { None } else { fast::load(path, load_mtl).map_err(open_error)? };
+    let parser = if fast.is_some() { "the parallel reader" } else { "tobj" };
+    let result = match fast {
+        Some(models) => Ok(Ok((models, Ok(Vec::new())))),
+        // tobj may overflow computing the offset of an absurd face index; a panic there is
+        // input the line-by-line check below names.
+        None => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            tobj::load_obj_buf(&mut reader, &tobj_options(), load_mtl)
+        })),
+    };
     let MtlState { lib, error, mut warnings, .. } = state.into_inner();
     if let Some(e) = error {
         return Err(e);
@@ -235,7 +226,7 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
         Ok(Err(e)) => return Err(precheck().err().unwrap_or_else(|| obj_error(path, e, line))),
         Err(_) => return Err(precheck().err().unwrap_or_else(|| Error::input(path, "malformed face"))),
     };
-    log::info!("{}: parsed by tobj at {:.0} ms", path.display(), ms());
+    log::info!("{}: parsed by {parser} at {:.0} ms", path.display(), ms());
     let scene = build(path, models, lib, warnings);
     log::info!("{}: meshes built at {:.0} ms", path.display(), ms());
     scene
