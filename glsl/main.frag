@@ -216,7 +216,9 @@ void main() {
     }
 #endif
     vec3 ks = SPECULAR_FACTOR;
-#if HAS_SPECULAR_MAP
+#if SPECULAR_IN_DIFFUSE_ALPHA
+    ks *= packed_specular;
+#elif HAS_SPECULAR_MAP
     if (enabled(MAP_SPECULAR)) {
         ks *= texture(specular_map, uv_for(MAP_SPECULAR)).rgb;
     }

@@ -5,6 +5,13 @@
 // found the view ray's hit (main.frag sets it before any map is read).
 vec2 surface_uv0;
 
+#if SPECULAR_IN_DIFFUSE_ALPHA
+// The material's grey specular map rides in its diffuse map's alpha (render/packing.rs: the
+// diffuse texels are opaque, so that alpha is no opacity): surface_opacity keeps it here for
+// the specular factor, and one fetch serves both maps.
+float packed_specular;
+#endif
+
 // The uv map `kind` is sampled at. A map on uv set 0 with the identity transform (bit
 // `kind` of PLAIN_UV_MASK, a constant of the variant) reads the base uv as it is; `kind` is
 // a constant at every call, so the test folds away.
@@ -22,7 +29,7 @@ vec2 uv_for(int kind) {
 }
 
 // Opacity: the factor x the diffuse texel's alpha x the alpha map; `albedo` gets the diffuse
-// texel's colour (white without a diffuse map).
+// texel's colour (white without a diffuse map). Called before any other map is read.
 float surface_opacity(out vec3 albedo) {
     float opacity = material.diffuse_color.a;
     albedo = vec3(1.0);
@@ -30,7 +37,11 @@ float surface_opacity(out vec3 albedo) {
     if (enabled(MAP_DIFFUSE)) {
         vec4 t = texture(diffuse_map, uv_for(MAP_DIFFUSE));
         albedo = t.rgb;
+#if SPECULAR_IN_DIFFUSE_ALPHA
+        packed_specular = t.a;
+#else
         opacity *= t.a;
+#endif
     }
 #endif
 #if HAS_ALPHA_MAP

@@ -62,6 +62,7 @@ impl Setup {
             sky: false,
             anisotropy: 1,
             lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
+            pack_maps: true,
             warnings: Vec::new(),
         }
     }

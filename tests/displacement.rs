@@ -50,6 +50,7 @@ fn scene(map: TextureMap, object: Mat4, camera: Camera, cells: [u32; 2]) -> Scen
         sky: false,
         anisotropy: 1,
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
+        pack_maps: true,
         warnings: Vec::new(),
     }
 }

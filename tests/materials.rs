@@ -35,6 +35,7 @@ fn scene(material: Material, mesh: Mesh, lights: Vec<Light>) -> Scene {
         sky: false,
         anisotropy: 1,
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
+        pack_maps: true,
         warnings: Vec::new(),
     }
 }
@@ -139,6 +140,61 @@ fn gloss_texel_maps_to_the_documented_exponent() {
             assert!(got.abs_diff(want) <= 1, "gloss {g}: pixel {x} is {got}, α = {alpha:.2} gives {want}");
         }
     }
+}
+
+/// A grey specular map carried in an opaque diffuse map's alpha (`Scene::pack_maps`, on by
+/// default) gives the closed-form highlight: Blinn-Phong with α = 1 along the middle row is
+/// `L_s k_s (n·h)`, with `k_s` the specular texel in linear light, which packing stores in 8
+/// bits linear (`round(255 k_s) / 255`). Each half of the quad reads its own texel, so a
+/// packed lookup at the wrong place would show; unpacked, `k_s` is the texel exactly.
+#[test]
+fn a_specular_map_packed_into_the_diffuse_alpha_gives_the_closed_form_highlight() {
+    let Some(mut r) = common::renderer("packed_specular") else { return };
+    let codes = [40u8, 200];
+    let spec = Arc::new(
+        Texture::new("grey", 2, 1, codes.iter().flat_map(|&c| [c, c, c, 255]).collect(), ColorSpace::Srgb).unwrap(),
+    );
+    let black = Arc::new(Texture::new("black", 2, 1, [0, 0, 0, 255].repeat(2), ColorSpace::Srgb).unwrap());
+    let map = |t: &Arc<Texture>| Some(TextureMap::new(t.clone()).filter(Filter::Nearest));
+    let mut m = Material {
+        ambient_color: Vec3::ZERO,
+        specular_color: Vec3::ONE,
+        shininess: 1.0,
+        specular_model: SpecularModel::BlinnPhong,
+        ..Material::named("packed")
+    };
+    m.set_map(MapKind::Diffuse, map(&black));
+    m.set_map(MapKind::Specular, map(&spec));
+    let light = Light::Directional { direction: Vec3::NEG_Z, diffuse: Vec3::ONE, specular: Vec3::ONE, shadow: None };
+    for pack in [true, false] {
+        let mut s = scene(m.clone(), quad(), vec![light]);
+        s.pack_maps = pack;
+        let f = render(&mut r, &s);
+        let packed = f.stats.variants.iter().any(|v| v.contains("+packed-specular"));
+        assert_eq!(packed, pack, "variants {:?}", f.stats.variants);
+        let t = (0.4f64).tan();
+        let mut checked = [0; 2];
+        for x in 0..W {
+            let ndc_x = 2.0 * (x as f64 + 0.5) / W as f64 - 1.0;
+            let ndc_y = 1.0 - 2.0 * ((H / 2) as f64 + 0.5) / H as f64;
+            let eye = glam::DVec3::new(0.0, 0.0, 3.0);
+            let p = eye + glam::DVec3::new(ndc_x * t * W as f64 / H as f64, ndc_y * t, -1.0) * 3.0;
+            // Away from the quad's edges and from the texel boundary at u = 0.5.
+            if !(0.1..0.9).contains(&p.x.abs()) {
+                continue;
+            }
+            let texel = usize::from(p.x > 0.0);
+            let linear = srgb_to_linear(codes[texel] as f64 / 255.0);
+            let ks = if pack { (linear * 255.0).round() / 255.0 } else { linear };
+            let h = (glam::DVec3::Z + (eye - p).normalize()).normalize();
+            let want = encode_srgb8(ks * h.z);
+            let got = common::pixel(&f, x, H / 2);
+            assert!(got.iter().all(|g| g.abs_diff(want) <= 1), "pack {pack}: pixel {x} is {got:?}, want {want}");
+            checked[texel] += 1;
+        }
+        assert!(checked.iter().all(|&n| n > 10), "{checked:?}");
+    }
+    common::assert_clean(&r);
 }
 
 #[test]

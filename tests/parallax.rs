@@ -47,6 +47,7 @@ fn scene(mode: ParallaxMode, angle_deg: f64) -> Scene {
         sky: false,
         anisotropy: 1,
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
+        pack_maps: true,
         warnings: Vec::new(),
     }
 }

@@ -84,6 +84,7 @@ fn lit_plane(elevation_deg: f32, shadow: Option<Shadow>) -> Scene {
         sky: false,
         anisotropy: 1,
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
+        pack_maps: true,
         warnings: Vec::new(),
     }
 }

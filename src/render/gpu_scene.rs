@@ -14,10 +14,10 @@ use ash::vk;
 use glam::Vec4;
 
 use super::constants::set1;
-use super::uniforms;
 use super::variant::{Shading, VariantKey, stream};
+use super::{packing, uniforms};
 use crate::error::Result;
-use crate::scene::{ColorSpace, Filter, MapKind, Mesh, Scene, Texture, TextureMap, Wrap, mipmap};
+use crate::scene::{ColorSpace, Filter, MapKind, Material, Mesh, Scene, Texture, TextureMap, Wrap, mipmap};
 use crate::vk::Context;
 use crate::vk::descriptor::{DescriptorSet, Resource, Sampler, SamplerDesc, SetDesc, SetLayout};
 use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc, IndexBuffer};
@@ -139,7 +139,7 @@ impl GpuScene {
         let mut up = Uploader::new(ctx)?;
         let (pools, meshes, object_mesh) = upload_meshes(&mut up, scene, keys)?;
         let geometry_bytes = pools.iter().map(MeshPool::bytes).sum();
-        let textures = upload_textures(ctx, &mut up, scene)?;
+        let textures = upload_textures(ctx, &mut up, scene, keys)?;
         let environment = upload_environment(ctx, &mut up, scene)?;
         let neutral = match uc.shading {
             Shading::Uber => {
@@ -267,26 +267,59 @@ impl GpuScene {
     }
 }
 
-/// Each distinct texture of the materials once; mip chains only for those some map samples
-/// with mipmaps.
-fn upload_textures(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene) -> Result<HashMap<*const Texture, Image>> {
-    let mut mipmapped: HashMap<*const Texture, bool> = HashMap::new();
-    let mut unique: Vec<&Arc<Texture>> = Vec::new();
-    for map in scene.materials.iter().flat_map(|m| m.maps.iter().flatten()) {
-        let key = Arc::as_ptr(&map.texture);
-        let e = mipmapped.entry(key).or_insert_with(|| {
-            unique.push(&map.texture);
-            false
-        });
-        *e |= map.filter.uses_mips();
+/// Which image a material's map binds: a texture of the scene (the second pointer null), or
+/// a diffuse texture with a specular texture packed into its alpha.
+type TextureKey = (*const Texture, *const Texture);
+
+/// The image `key` binds for map `kind` of material `m`, if it binds one: its key, the map,
+/// and the specular map packed into it.
+fn texture_key<'m>(
+    m: &'m Material,
+    key: &VariantKey,
+    kind: MapKind,
+) -> Option<(TextureKey, &'m TextureMap, Option<&'m TextureMap>)> {
+    let map = m.map(kind).filter(|_| key.has(kind))?;
+    let packed = m.map(MapKind::Specular).filter(|_| kind == MapKind::Diffuse && key.packed_specular);
+    let other = packed.map_or(std::ptr::null(), |s| Arc::as_ptr(&s.texture));
+    Some(((Arc::as_ptr(&map.texture), other), map, packed))
+}
+
+/// Each distinct image the variants bind, once: the scene's textures and the packed ones
+/// (a texture only some packed map uses is not uploaded by itself). Mip chains only for
+/// those some map samples with mipmaps.
+fn upload_textures(
+    ctx: &Context,
+    up: &mut Uploader<'_>,
+    scene: &Scene,
+    keys: &[VariantKey],
+) -> Result<HashMap<TextureKey, Image>> {
+    let mut mipmapped: HashMap<TextureKey, bool> = HashMap::new();
+    let mut unique: Vec<(TextureKey, &TextureMap, Option<&TextureMap>)> = Vec::new();
+    for (m, key) in scene.materials.iter().zip(keys) {
+        for (tk, map, packed) in MapKind::ALL.into_iter().filter_map(|kind| texture_key(m, key, kind)) {
+            let e = mipmapped.entry(tk).or_insert_with(|| {
+                unique.push((tk, map, packed));
+                false
+            });
+            *e |= map.filter.uses_mips();
+        }
     }
-    // The chains of all textures at once, on every core.
+    // Packing and the chains of all textures at once, on every core.
     use rayon::prelude::*;
-    let wanted: Vec<(&Arc<Texture>, bool)> = unique.iter().map(|t| (*t, mipmapped[&Arc::as_ptr(t)])).collect();
-    let chains: Vec<Vec<Vec<u8>>> = wanted.par_iter().map(|(t, m)| levels(ctx, t, *m)).collect();
+    let jobs: Vec<(&TextureMap, Option<&TextureMap>, bool)> =
+        unique.iter().map(|&(tk, map, spec)| (map, spec, mipmapped[&tk])).collect();
+    let made: Vec<(Option<Texture>, Vec<Vec<u8>>)> = jobs
+        .par_iter()
+        .map(|&(map, spec, mipmapped)| {
+            let packed = spec.map(|s| packing::packed_texture(&map.texture, &s.texture));
+            let chain = levels(ctx, packed.as_ref().unwrap_or(&map.texture), mipmapped);
+            (packed, chain)
+        })
+        .collect();
     let mut images = HashMap::with_capacity(unique.len());
-    for (tex, chain) in unique.into_iter().zip(chains) {
-        images.insert(Arc::as_ptr(tex), upload_texture(up, tex, &chain)?);
+    for ((tk, map, _), (packed, chain)) in unique.into_iter().zip(made) {
+        let t: &Texture = packed.as_ref().unwrap_or(&map.texture);
+        images.insert(tk, upload_texture(up, t, &chain)?);
     }
     Ok(images)
 }
@@ -310,7 +343,7 @@ fn material_sets(
     scene: &Scene,
     keys: &[VariantKey],
     uc: &UploadContext<'_>,
-    textures: &HashMap<*const Texture, Image>,
+    textures: &HashMap<TextureKey, Image>,
     neutral: Option<&Image>,
 ) -> Result<Vec<GpuMaterial>> {
     let ubo = BufferDesc::cpu_to_gpu(uniforms::MATERIAL_UNIFORMS_SIZE as u64, vk::BufferUsageFlags::UNIFORM_BUFFER);
@@ -329,11 +362,10 @@ fn material_sets(
             .unwrap_or_else(|| panic!("renderer did not create the set-1 layout of {}", key.name()));
         let mut writes = vec![(set1::MATERIAL_UNIFORMS, Resource::Uniform(buf))];
         for kind in MapKind::ALL.into_iter().filter(|k| key.has(*k)) {
-            let (image, sampler) = match m.map(kind) {
-                Some(map) => (
-                    &textures[&Arc::as_ptr(&map.texture)],
-                    &uc.samplers[&sampler_desc(map, scene.anisotropy, scene.lod_bias)],
-                ),
+            let (image, sampler) = match texture_key(m, key, kind) {
+                Some((tk, map, _)) => {
+                    (&textures[&tk], &uc.samplers[&sampler_desc(map, scene.anisotropy, scene.lod_bias)])
+                }
                 None => (neutral.unwrap_or_else(|| panic!("variant {} binds an absent map", key.name())), cube),
             };
             writes.push((set1::map(kind), Resource::Texture(image, sampler)));

@@ -26,6 +26,7 @@ pub(crate) mod constants;
 pub(crate) mod draws;
 pub(crate) mod frame;
 pub(crate) mod gpu_scene;
+pub(crate) mod packing;
 pub(crate) mod pipelines;
 pub(crate) mod prepared;
 pub(crate) mod present;

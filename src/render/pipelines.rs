@@ -69,7 +69,14 @@ impl Renderer {
     }
 
     /// Step 1: the variant key of every material, its set-1 layout and its maps' samplers.
-    pub(crate) fn prepare_variants(&mut self, scene: &Scene, shading: Shading) -> Result<Vec<VariantKey>> {
+    /// `packed[i]`: material i's specular map rides in its diffuse map's alpha (decided once,
+    /// when the scene is made resident: [`super::packing`]).
+    pub(crate) fn prepare_variants(
+        &mut self,
+        scene: &Scene,
+        shading: Shading,
+        packed: &[bool],
+    ) -> Result<Vec<VariantKey>> {
         let mut keys = Vec::with_capacity(scene.materials.len());
         let drawn = scene.drawn_materials();
         for (i, m) in scene.materials.iter().enumerate() {
@@ -85,6 +92,7 @@ impl Renderer {
                 }
             }
             let key = VariantKey::for_material(m, scene, shading);
+            let key = if packed[i] { key.with_packed_specular() } else { key };
             if !self.material_layouts.contains_key(&key.maps) {
                 let layout = self.ctx.create_set_layout(
                     &format!("set 1 layout ({})", key.name()),

@@ -799,6 +799,7 @@ mod tests {
             sky: false,
             anisotropy: 1,
             lod_bias: crate::scene::DEFAULT_LOD_BIAS,
+            pack_maps: true,
             warnings: Vec::new(),
         };
         let spheres = [Sphere { center: DVec3::ZERO, radius: 14.2 }];

@@ -63,6 +63,9 @@ pub struct VariantKey {
     /// The material reflects specular light (a non-zero factor or a specular map); without
     /// it the specular term is not computed at all.
     pub specular_term: bool,
+    /// The specular map rides in the diffuse map's alpha (`render::packing`): its bit is
+    /// not in `maps`, and the diffuse texel's alpha is `k_s` rather than an opacity.
+    pub packed_specular: bool,
     /// The material emits (a non-zero factor); without it `k_e` is not read.
     pub emission: bool,
     /// Bits 0, 1, 2: the diffuse, specular, ambient colour factor is exactly 1, so the shader
@@ -253,6 +256,7 @@ impl VariantKey {
             maps,
             plain_uv,
             specular_term,
+            packed_specular: false,
             emission: full && m.emission_color != glam::Vec3::ZERO,
             unit_factors: if full { unit_factors(m) } else { 0 },
             uv1: full && m.needs_uv1(),
@@ -283,6 +287,16 @@ impl VariantKey {
         }
     }
 
+    /// This key with the specular map read from the diffuse map's alpha (for a material
+    /// `packing::specular_in_diffuse_alpha` accepted): one binding and one fetch fewer.
+    pub(crate) fn with_packed_specular(mut self) -> Self {
+        let bit = !(1u16 << MapKind::Specular as u16);
+        self.maps &= bit;
+        self.plain_uv &= bit;
+        self.packed_specular = true;
+        self
+    }
+
     /// The uber-shader's key: everything on; modes and light counts come from uniforms.
     pub fn uber(has_environment: bool) -> Self {
         Self {
@@ -290,6 +304,7 @@ impl VariantKey {
             maps: (1 << MapKind::COUNT) - 1,
             plain_uv: 0,
             specular_term: true,
+            packed_specular: false,
             emission: true,
             unit_factors: 0,
             uv1: true,
@@ -361,6 +376,7 @@ impl VariantKey {
         let flags = [
             (self.maps & !self.plain_uv != 0, "uv-transform"),
             (!self.specular_term, "matte"),
+            (self.packed_specular, "packed-specular"),
             (self.emission, "emissive"),
             (self.green_down, "green-down"),
             (self.normal_encoding == 1, "two-channel"),
@@ -415,6 +431,7 @@ impl VariantKey {
             MapKind::ALL.iter().map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), b(self.has(*k)))).collect();
         d.push(("PLAIN_UV_MASK".into(), format!("{}u", self.plain_uv)));
         d.push(("HAS_SPECULAR".into(), b(self.specular_term)));
+        d.push(("SPECULAR_IN_DIFFUSE_ALPHA".into(), b(self.packed_specular)));
         d.push(("HAS_EMISSION".into(), b(self.emission)));
         d.push(("UNIT_FACTORS".into(), self.unit_factors.to_string()));
         d.push(("DOUBLE_SIDED".into(), b(self.double_sided)));

@@ -93,6 +93,7 @@ pub fn many_objects() -> crate::Result<Scene> {
         sky: false,
         anisotropy: 1,
         lod_bias: super::DEFAULT_LOD_BIAS,
+        pack_maps: true,
         warnings: Vec::new(),
     })
 }

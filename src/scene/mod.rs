@@ -632,6 +632,11 @@ pub struct Scene {
     /// Added to the level of detail of every mipmapped map (the samplers' `mipLodBias`), in
     /// levels; [`DEFAULT_LOD_BIAS`] unless a scene chooses, within ±[`MAX_LOD_BIAS`].
     pub lod_bias: f32,
+    /// Let a material's grey specular map ride in the alpha of its opaque diffuse map, so one
+    /// texture fetch serves both (on by default; the render's `packed-specular` variants).
+    /// The specular texel is then stored linear in 8 bits rather than sRGB-encoded: at most
+    /// half a step of 1/255 in `k_s` (docs/ACCURACY.md measures it against `truth`).
+    pub pack_maps: bool,
     /// Problems the loader found in the input files that did not stop it (a missing MTL
     /// file, a texture replaced by a checker, …), `FILE[:LINE]: message` each; reported in
     /// the stats JSON. Empty for scenes built in code.
@@ -680,6 +685,7 @@ impl Scene {
             sky: false,
             anisotropy: 1,
             lod_bias: DEFAULT_LOD_BIAS,
+            pack_maps: true,
             warnings: Vec::new(),
         }
     }

@@ -33,7 +33,8 @@ pub(crate) struct BenchArgs {
     /// anisotropy (1..16: every mipmapped map, anisotropic), lod-bias (levels added to every
     /// mipmapped map's level of detail, -2..2), mipmaps (on|off),
     /// normal-encoding (rgb8|rg8|rg16|oct16|oct24: every normal map converted; also measures
-    /// each format's angular error on the GPU path), specular-aa (off|toksvig: every material).
+    /// each format's angular error on the GPU path), specular-aa (off|toksvig: every material),
+    /// pack-maps (on|off: grey specular maps in the alpha of opaque diffuse maps).
     /// Other knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
     /// (on|off), size (WxH), without (none|diffuse-map|specular-map|normal-map|specular|lights:
     /// the cost of each feature of the general path), uv (plain|transformed), shadow-size (texels),
@@ -246,6 +247,14 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             }
             scene.set_specular_aa(aa);
         }
+        "pack-maps" => {
+            let both =
+                |m: &lamina::scene::Material| m.map(MapKind::Diffuse).is_some() && m.map(MapKind::Specular).is_some();
+            if !scene.materials.iter().any(both) {
+                return Err(Error::invalid("sweep", "pack-maps: no material has both a diffuse and a specular map"));
+            }
+            scene.pack_maps = on_off(knob, v)?;
+        }
         "lod-bias" => {
             let bias: f32 = v.parse().map_err(|_| Error::invalid("sweep", format!("lod-bias={v}: not a number")))?;
             if let Some(fault) = lamina::scene::lod_bias_fault(bias) {
@@ -407,7 +416,7 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             return Err(Error::invalid(
                 "sweep",
                 format!(
-                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, lod-bias, mipmaps, normal-encoding, specular-aa, shading, sort, \
+                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, lod-bias, mipmaps, normal-encoding, specular-aa, pack-maps, shading, sort, \
                      instancing, cull, size, without, uv, shadow-size, shadow-filter (or none), \
                      shadow-reuse, parallax-mode, parallax-layers, parallax-refine, relief, displacement-edge"
                 ),
@@ -434,7 +443,7 @@ fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
         "filter" => v == "trilinear" || v == "mipmapped",
         "normal-encoding" => v == "rgb8",
         "specular-aa" => v == "toksvig",
-        "mipmaps" | "sort" | "instancing" | "cull" | "shadow-reuse" => matches!(v, "on" | "true" | "1"),
+        "mipmaps" | "sort" | "instancing" | "cull" | "shadow-reuse" | "pack-maps" => matches!(v, "on" | "true" | "1"),
         "shading" => v.starts_with("spec"),
         "without" => v == "none",
         "uv" => v == "plain",
@@ -852,6 +861,7 @@ mod tests {
             ("mipmaps", "on"),
             ("specular-aa", "toksvig"),
             ("lod-bias", "-0.75"),
+            ("pack-maps", "on"),
         ];
         for (knob, v) in knobs {
             assert!(super::is_default(knob, v, &scene), "{knob}={v}");

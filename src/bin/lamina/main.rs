@@ -62,6 +62,11 @@ pub(crate) struct SceneArgs {
     /// renderer without a bias does: the same work, for a side-by-side benchmark.
     #[arg(long, allow_hyphen_values = true)]
     lod_bias: Option<f32>,
+    /// Channel packing: a grey specular map rides in the alpha of an opaque diffuse map
+    /// sampled the same way, so one fetch reads both (on by default, or the scene file's
+    /// `[quality] pack_maps`). off keeps every map in its own texture.
+    #[arg(long, value_parser = ["on", "off"])]
+    pack_maps: Option<String>,
 }
 
 impl SceneArgs {
@@ -90,6 +95,9 @@ impl SceneArgs {
         self.override_shadows(&mut scene)?;
         if let Some(aa) = &self.specular_aa {
             scene.set_specular_aa(SpecularAa::parse(aa)?);
+        }
+        if let Some(p) = &self.pack_maps {
+            scene.pack_maps = p == "on";
         }
         let from_env = || match std::env::var("LAMINA_LOD_BIAS") {
             Ok(v) => v

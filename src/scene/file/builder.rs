@@ -140,6 +140,7 @@ impl Builder<'_> {
             environment,
             anisotropy,
             lod_bias,
+            pack_maps: def.quality.as_ref().and_then(|q| q.pack_maps).unwrap_or(true),
             warnings: std::mem::take(&mut self.warnings).into_vec(),
         };
         scene.validate().map_err(|e| Error::input(self.file, e.to_string()))?;

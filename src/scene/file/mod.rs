@@ -49,6 +49,8 @@
 //! anisotropy = 16                    # 1..16, for maps with filter = "anisotropic" (default 16)
 //! lod_bias = -0.75                   # levels added to every mipmapped map's level of detail,
 //!                                    # -2..=2 (default -0.75: as sharp as the pixel's own average)
+//! pack_maps = true                   # a grey specular map rides in the alpha of an opaque
+//!                                    # diffuse map sampled the same way: one fetch for both
 //!
 //! [[objects]]
 //! mesh = "model.obj"                 # an OBJ file, or:
@@ -203,6 +205,7 @@ pub fn scene_from_obj(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
         sky: false,
         anisotropy: DEFAULT_ANISOTROPY,
         lod_bias: crate::scene::DEFAULT_LOD_BIAS,
+        pack_maps: true,
         warnings: warnings.into_vec(),
     };
     scene.validate().map_err(|e| Error::input(path, e.to_string()))?;

@@ -90,6 +90,7 @@ pub(super) struct EnvironmentDef {
 pub(super) struct QualityDef {
     pub(super) anisotropy: Option<Spanned<u32>>,
     pub(super) lod_bias: Option<Spanned<f32>>,
+    pub(super) pack_maps: Option<bool>,
 }
 
 #[derive(Deserialize, Clone, Copy, PartialEq)]
