@@ -216,15 +216,21 @@ void main() {
     }
 #endif
     vec3 ks = SPECULAR_FACTOR;
+    float alpha = material.specular_color.a;
 #if SPECULAR_IN_DIFFUSE_ALPHA
-    ks *= packed_specular;
+    ks *= packed_diffuse_alpha;
 #elif HAS_SPECULAR_MAP
     if (enabled(MAP_SPECULAR)) {
-        ks *= texture(specular_map, uv_for(MAP_SPECULAR)).rgb;
+        vec4 texel = texture(specular_map, uv_for(MAP_SPECULAR));
+        ks *= texel.rgb;
+#if GLOSS_IN_ALPHA == 2
+        alpha = gloss_to_exponent(texel.a);   // the gloss map rides in its alpha
+#endif
     }
 #endif
-    float alpha = material.specular_color.a;
-#if HAS_GLOSS_MAP
+#if GLOSS_IN_ALPHA == 1
+    alpha = gloss_to_exponent(packed_diffuse_alpha);
+#elif HAS_GLOSS_MAP
     if (enabled(MAP_GLOSS)) {
         alpha = gloss_to_exponent(texture(gloss_map, uv_for(MAP_GLOSS)).r);
     }

@@ -5,11 +5,12 @@
 // found the view ray's hit (main.frag sets it before any map is read).
 vec2 surface_uv0;
 
-#if SPECULAR_IN_DIFFUSE_ALPHA
-// The material's grey specular map rides in its diffuse map's alpha (render/packing.rs: the
-// diffuse texels are opaque, so that alpha is no opacity): surface_opacity keeps it here for
-// the specular factor, and one fetch serves both maps.
-float packed_specular;
+// The material's grey specular map or its gloss map rides in its diffuse map's alpha
+// (render/packing.rs: the diffuse texels are opaque, so that alpha is no opacity):
+// surface_opacity keeps it here, and one fetch serves both maps.
+#define DIFFUSE_ALPHA_PACKED (SPECULAR_IN_DIFFUSE_ALPHA || GLOSS_IN_ALPHA == 1)
+#if DIFFUSE_ALPHA_PACKED
+float packed_diffuse_alpha;
 #endif
 
 // The uv map `kind` is sampled at. A map on uv set 0 with the identity transform (bit
@@ -37,8 +38,8 @@ float surface_opacity(out vec3 albedo) {
     if (enabled(MAP_DIFFUSE)) {
         vec4 t = texture(diffuse_map, uv_for(MAP_DIFFUSE));
         albedo = t.rgb;
-#if SPECULAR_IN_DIFFUSE_ALPHA
-        packed_specular = t.a;
+#if DIFFUSE_ALPHA_PACKED
+        packed_diffuse_alpha = t.a;
 #else
         opacity *= t.a;
 #endif

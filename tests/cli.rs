@@ -305,6 +305,36 @@ fn bench_sweeps_one_knob_with_another_fixed_and_refuses_fixing_the_swept_one() {
 }
 
 #[test]
+fn pack_maps_flag_keeps_every_map_in_its_own_texture() {
+    // `gloss` packs its gloss map into the diffuse map's alpha by default; `--pack-maps off`
+    // binds it as itself. The stats name the variants.
+    let variants = |flag: Option<&str>| {
+        let (png, json) = (tmp("pack.png"), tmp("pack.json"));
+        let mut c = lamina();
+        c.args(["render", "--builtin", "gloss", "--width", "64", "--height", "48", "--out"]).arg(&png);
+        c.arg("--stats").arg(&json);
+        if let Some(f) = flag {
+            c.args(["--pack-maps", f]);
+        }
+        run_on_gpu(&mut c)?;
+        let stats: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        Some(stats["variants"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect::<Vec<_>>())
+    };
+    let Some(packed) = variants(None) else { return };
+    assert!(packed.iter().any(|v| v.contains("+diffuse+gloss-in-diffuse")), "{packed:?}");
+    let apart = variants(Some("off")).unwrap();
+    assert!(
+        apart.iter().any(|v| v.contains("+diffuse+gloss/")) && !apart.iter().any(|v| v.contains("-in-")),
+        "{apart:?}"
+    );
+    assert_eq!(variants(Some("on")).unwrap(), packed);
+    let out = lamina().args(["render", "--builtin", "gloss", "--pack-maps", "maybe"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("--pack-maps") && stderr.contains("maybe") && !stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
 fn lod_bias_flag_and_environment_set_the_bias_and_refuse_what_is_out_of_range() {
     // The flag, the environment, and the scene's own (-0.75) give the images they say: 0
     // from the flag and from LAMINA_LOD_BIAS alike, and unlike the default.

@@ -469,6 +469,7 @@ sky = true
 [quality]
 anisotropy = 8
 lod_bias = -0.25
+pack_maps = false
 
 [[objects]]
 mesh = "quad.obj"
@@ -536,7 +537,7 @@ fn scene_file_round_trip() {
         (Vec3::new(0.0, 1.0, 5.0), Vec3::new(0.0, 0.5, 0.0), Vec3::Y, 0.05)
     );
     assert!((c.fov_y - 60f32.to_radians()).abs() < 1e-6);
-    assert_eq!((scene.anisotropy, scene.lod_bias, scene.sky), (8, -0.25, true));
+    assert_eq!((scene.anisotropy, scene.lod_bias, scene.sky, scene.pack_maps), (8, -0.25, true, false));
     assert_eq!(scene.environment.as_ref().unwrap().layers, 6);
 
     assert_eq!(scene.lights.len(), 3);
@@ -672,6 +673,8 @@ fn semantic_errors_name_the_line() {
         let msg = scene_error("lod_bias", &format!("\n[quality]\nlod_bias = {bias}\n"));
         assert!(msg.contains("s.toml:3") && msg.contains("lod_bias") && msg.contains("-2..=2"), "{msg}");
     }
+    let msg = scene_error("pack_maps", "\n[quality]\npack_maps = \"yes\"\n");
+    assert!(msg.contains("s.toml:3") && msg.contains("bool"), "{msg}");
 }
 
 #[test]

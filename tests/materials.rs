@@ -107,13 +107,19 @@ fn zero_specular_map_removes_the_highlight_exactly() {
 
 /// Expected sRGB bytes at the quad's centre pixel for a head-on light and eye: n.as_dvec3() = v = l =
 /// +z, so Phong and Blinn-Phong both give L_s k_s · 1^α and the exponent only matters off
-/// centre; off centre we compare with the closed form for α = 2^(11 g).
+/// centre; off centre we compare with the closed form for α = 2^(11 g). The gloss map is read
+/// as itself, and packed (exactly: it is UNORM) into the alpha of a diffuse or specular map.
 #[test]
 fn gloss_texel_maps_to_the_documented_exponent() {
     let Some(mut r) = common::renderer("gloss") else { return };
-    for g in [40u8, 128, 220] {
+    let hosts = [
+        (None, "+gloss+"),
+        (Some((MapKind::Diffuse, [0, 0, 0, 255])), "+gloss-in-diffuse"),
+        (Some((MapKind::Specular, [255, 255, 255, 9])), "+gloss-in-specular"),
+    ];
+    for (g, (kind_texel, flag)) in [40u8, 128, 220].into_iter().flat_map(|g| hosts.map(|h| (g, h))) {
         let alpha = (11.0 * g as f64 / 255.0).exp2();
-        let m = Material {
+        let mut m = Material {
             diffuse_color: Vec3::ZERO,
             ambient_color: Vec3::ZERO,
             specular_color: Vec3::ONE,
@@ -121,7 +127,11 @@ fn gloss_texel_maps_to_the_documented_exponent() {
             ..Material::named("gloss")
         }
         .with_map(MapKind::Gloss, solid([g, g, g, 255], ColorSpace::Linear));
+        if let Some((kind, texel)) = kind_texel {
+            m = m.with_map(kind, solid(texel, ColorSpace::Srgb));
+        }
         let f = render(&mut r, &scene(m, quad(), vec![sun(Vec3::NEG_Z)]));
+        assert!(f.stats.variants.iter().all(|v| v.contains(flag)), "{flag}: {:?}", f.stats.variants);
         // Pixel centres along the middle row: world point, view vector, half vector.
         let t = (0.4f64).tan();
         for x in (W / 2..W).step_by(6) {

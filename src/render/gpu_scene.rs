@@ -272,14 +272,14 @@ impl GpuScene {
 type TextureKey = (*const Texture, *const Texture);
 
 /// The image `key` binds for map `kind` of material `m`, if it binds one: its key, the map,
-/// and the specular map packed into it.
+/// and the map packed into its alpha.
 fn texture_key<'m>(
     m: &'m Material,
     key: &VariantKey,
     kind: MapKind,
 ) -> Option<(TextureKey, &'m TextureMap, Option<&'m TextureMap>)> {
     let map = m.map(kind).filter(|_| key.has(kind))?;
-    let packed = m.map(MapKind::Specular).filter(|_| kind == MapKind::Diffuse && key.packed_specular);
+    let packed = key.packing().guest(kind).and_then(|g| m.map(g));
     let other = packed.map_or(std::ptr::null(), |s| Arc::as_ptr(&s.texture));
     Some(((Arc::as_ptr(&map.texture), other), map, packed))
 }

@@ -69,13 +69,13 @@ impl Renderer {
     }
 
     /// Step 1: the variant key of every material, its set-1 layout and its maps' samplers.
-    /// `packed[i]`: material i's specular map rides in its diffuse map's alpha (decided once,
-    /// when the scene is made resident: [`super::packing`]).
+    /// `packing[i]`: which of material i's maps ride in another's alpha (decided once, when
+    /// the scene is made resident: [`super::packing`]).
     pub(crate) fn prepare_variants(
         &mut self,
         scene: &Scene,
         shading: Shading,
-        packed: &[bool],
+        packing: &[super::packing::Packing],
     ) -> Result<Vec<VariantKey>> {
         let mut keys = Vec::with_capacity(scene.materials.len());
         let drawn = scene.drawn_materials();
@@ -92,7 +92,7 @@ impl Renderer {
                 }
             }
             let key = VariantKey::for_material(m, scene, shading);
-            let key = if packed[i] { key.with_packed_specular() } else { key };
+            let key = key.with_packing(packing[i]);
             if !self.material_layouts.contains_key(&key.maps) {
                 let layout = self.ctx.create_set_layout(
                     &format!("set 1 layout ({})", key.name()),

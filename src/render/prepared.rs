@@ -119,8 +119,8 @@ impl Renderer {
     pub fn prepare(&mut self, scene: Scene, shading: Shading) -> Result<PreparedScene> {
         scene.validate()?;
         let t0 = Instant::now();
-        let packed = super::packing::specular_in_diffuse_alpha(&scene, shading);
-        let keys = self.prepare_variants(&scene, shading, &packed)?;
+        let packing = super::packing::plan(&scene, shading);
+        let keys = self.prepare_variants(&scene, shading, &packing)?;
         let gpu = self.load_scene(&scene, &keys, shading)?;
         let ring = FrameRing::new(self, scene.objects.len(), &gpu)?;
         Ok(PreparedScene {
@@ -181,8 +181,8 @@ impl Renderer {
     /// Recomputes the variant keys of `prepared` (after its lights changed).
     pub(crate) fn refresh_variants(&mut self, prepared: &mut PreparedScene) -> Result<()> {
         // The textures did not change, so neither did the packing.
-        let packed: Vec<bool> = prepared.keys.iter().map(|k| k.packed_specular).collect();
-        let keys = self.prepare_variants(&prepared.scene, prepared.shading, &packed)?;
+        let packing: Vec<_> = prepared.keys.iter().map(VariantKey::packing).collect();
+        let keys = self.prepare_variants(&prepared.scene, prepared.shading, &packing)?;
         for ((m, key), old) in prepared.gpu.materials.iter_mut().zip(&keys).zip(&prepared.keys) {
             debug_assert_eq!(key.maps, old.maps, "a material's maps do not change");
             m.key = *key;

@@ -10,6 +10,7 @@
 use ash::vk;
 
 use super::constants::{mode, set1};
+use super::packing::Packing;
 use super::uniforms::OBJECT_TRANSFORM_SIZE;
 use crate::scene::{
     AlphaMode, BumpMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, ParallaxMode, Scene, ShadowFilter,
@@ -66,6 +67,9 @@ pub struct VariantKey {
     /// The specular map rides in the diffuse map's alpha (`render::packing`): its bit is
     /// not in `maps`, and the diffuse texel's alpha is `k_s` rather than an opacity.
     pub packed_specular: bool,
+    /// The gloss map rides in the alpha of the diffuse map (1; `GLOSS_IN_ALPHA`) or of the
+    /// specular map (2), not in `maps`; 0: it is bound as itself, if the material has one.
+    pub packed_gloss: u8,
     /// The material emits (a non-zero factor); without it `k_e` is not read.
     pub emission: bool,
     /// Bits 0, 1, 2: the diffuse, specular, ambient colour factor is exactly 1, so the shader
@@ -257,6 +261,7 @@ impl VariantKey {
             plain_uv,
             specular_term,
             packed_specular: false,
+            packed_gloss: 0,
             emission: full && m.emission_color != glam::Vec3::ZERO,
             unit_factors: if full { unit_factors(m) } else { 0 },
             uv1: full && m.needs_uv1(),
@@ -287,14 +292,32 @@ impl VariantKey {
         }
     }
 
-    /// This key with the specular map read from the diffuse map's alpha (for a material
-    /// `packing::specular_in_diffuse_alpha` accepted): one binding and one fetch fewer.
-    pub(crate) fn with_packed_specular(mut self) -> Self {
-        let bit = !(1u16 << MapKind::Specular as u16);
-        self.maps &= bit;
-        self.plain_uv &= bit;
-        self.packed_specular = true;
+    /// This key with the material's maps packed as `p` says (`packing::plan`): a binding and
+    /// a fetch fewer for each guest.
+    pub(crate) fn with_packing(mut self, p: Packing) -> Self {
+        let guests = [(p.specular, MapKind::Specular), (p.gloss.is_some(), MapKind::Gloss)];
+        for (_, kind) in guests.into_iter().filter(|g| g.0) {
+            let bit = !(1u16 << kind as u16);
+            self.maps &= bit;
+            self.plain_uv &= bit;
+        }
+        self.packed_specular = p.specular;
+        self.packed_gloss = match p.gloss {
+            Some(MapKind::Diffuse) => 1,
+            Some(_) => 2,
+            None => 0,
+        };
         self
+    }
+
+    /// The packing this key was made with.
+    pub(crate) fn packing(&self) -> Packing {
+        let gloss = match self.packed_gloss {
+            1 => Some(MapKind::Diffuse),
+            2 => Some(MapKind::Specular),
+            _ => None,
+        };
+        Packing { specular: self.packed_specular, gloss }
     }
 
     /// The uber-shader's key: everything on; modes and light counts come from uniforms.
@@ -305,6 +328,7 @@ impl VariantKey {
             plain_uv: 0,
             specular_term: true,
             packed_specular: false,
+            packed_gloss: 0,
             emission: true,
             unit_factors: 0,
             uv1: true,
@@ -377,6 +401,8 @@ impl VariantKey {
             (self.maps & !self.plain_uv != 0, "uv-transform"),
             (!self.specular_term, "matte"),
             (self.packed_specular, "packed-specular"),
+            (self.packed_gloss == 1, "gloss-in-diffuse"),
+            (self.packed_gloss == 2, "gloss-in-specular"),
             (self.emission, "emissive"),
             (self.green_down, "green-down"),
             (self.normal_encoding == 1, "two-channel"),
@@ -432,6 +458,7 @@ impl VariantKey {
         d.push(("PLAIN_UV_MASK".into(), format!("{}u", self.plain_uv)));
         d.push(("HAS_SPECULAR".into(), b(self.specular_term)));
         d.push(("SPECULAR_IN_DIFFUSE_ALPHA".into(), b(self.packed_specular)));
+        d.push(("GLOSS_IN_ALPHA".into(), self.packed_gloss.to_string()));
         d.push(("HAS_EMISSION".into(), b(self.emission)));
         d.push(("UNIT_FACTORS".into(), self.unit_factors.to_string()));
         d.push(("DOUBLE_SIDED".into(), b(self.double_sided)));

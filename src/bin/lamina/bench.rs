@@ -34,7 +34,7 @@ pub(crate) struct BenchArgs {
     /// mipmapped map's level of detail, -2..2), mipmaps (on|off),
     /// normal-encoding (rgb8|rg8|rg16|oct16|oct24: every normal map converted; also measures
     /// each format's angular error on the GPU path), specular-aa (off|toksvig: every material),
-    /// pack-maps (on|off: grey specular maps in the alpha of opaque diffuse maps).
+    /// pack-maps (on|off: gloss and grey specular maps in the alpha of diffuse or specular maps).
     /// Other knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
     /// (on|off), size (WxH), without (none|diffuse-map|specular-map|normal-map|specular|lights:
     /// the cost of each feature of the general path), uv (plain|transformed), shadow-size (texels),
@@ -248,10 +248,15 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             scene.set_specular_aa(aa);
         }
         "pack-maps" => {
-            let both =
-                |m: &lamina::scene::Material| m.map(MapKind::Diffuse).is_some() && m.map(MapKind::Specular).is_some();
-            if !scene.materials.iter().any(both) {
-                return Err(Error::invalid("sweep", "pack-maps: no material has both a diffuse and a specular map"));
+            let two = |m: &lamina::scene::Material| {
+                [MapKind::Diffuse, MapKind::Specular, MapKind::Gloss].iter().filter(|k| m.map(**k).is_some()).count()
+                    >= 2
+            };
+            if !scene.materials.iter().any(two) {
+                return Err(Error::invalid(
+                    "sweep",
+                    "pack-maps: no material has two of a diffuse, a specular and a gloss map",
+                ));
             }
             scene.pack_maps = on_off(knob, v)?;
         }

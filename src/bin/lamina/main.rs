@@ -62,9 +62,10 @@ pub(crate) struct SceneArgs {
     /// renderer without a bias does: the same work, for a side-by-side benchmark.
     #[arg(long, allow_hyphen_values = true)]
     lod_bias: Option<f32>,
-    /// Channel packing: a grey specular map rides in the alpha of an opaque diffuse map
-    /// sampled the same way, so one fetch reads both (on by default, or the scene file's
-    /// `[quality] pack_maps`). off keeps every map in its own texture.
+    /// Channel packing: a gloss map or a grey specular map rides in the alpha of an opaque
+    /// diffuse map (a gloss map: else of the specular map) sampled the same way, so one fetch
+    /// reads both (on by default, or the scene file's `[quality] pack_maps`). off keeps
+    /// every map in its own texture.
     #[arg(long, value_parser = ["on", "off"])]
     pack_maps: Option<String>,
 }
