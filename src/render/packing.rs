@@ -50,6 +50,9 @@ impl Packing {
     }
 }
 
+/// A packing a material could have, with what each of its textures must be for it to hold.
+type Candidate<'m> = (Packing, Vec<(&'m Arc<Texture>, Needs)>);
+
 /// What a texture must be for a candidate packing to hold.
 #[derive(Clone, Copy, Default)]
 struct Needs {
@@ -62,7 +65,7 @@ struct Needs {
 pub(crate) fn plan(scene: &Scene, shading: Shading) -> Vec<Packing> {
     let on = scene.pack_maps && shading == Shading::Specialized;
     // Candidates first, by sampling and storage alone; the texel tests decide.
-    let candidates: Vec<Vec<(Packing, Vec<(&Arc<Texture>, Needs)>)>> =
+    let candidates: Vec<Vec<Candidate<'_>>> =
         scene.materials.iter().map(|m| if on { candidates(m) } else { Vec::new() }).collect();
     let mut tests: HashMap<*const Texture, (&Texture, Needs)> = HashMap::new();
     for (t, n) in candidates.iter().flatten().flat_map(|(_, needs)| needs) {
@@ -86,7 +89,7 @@ pub(crate) fn plan(scene: &Scene, shading: Shading) -> Vec<Packing> {
 
 /// The packings `m` could have, best first (the most fetches saved), each with what its
 /// textures must be.
-fn candidates(m: &Material) -> Vec<(Packing, Vec<(&Arc<Texture>, Needs)>)> {
+fn candidates(m: &Material) -> Vec<Candidate<'_>> {
     let map = |k| m.map(k);
     let (d, s, g) = (map(MapKind::Diffuse), map(MapKind::Specular), map(MapKind::Gloss));
     let opaque = Needs { opaque: true, grey: false };
