@@ -4,14 +4,13 @@
 
 #include "bindings.glsl"
 
-layout(location = 0, component = 3) in float v_uv_s;   // main.vert's packed uv
-layout(location = 1, component = 3) in float v_uv_t;
+layout(location = 2) in vec2 v_uv;   // floor.vert's
 
 #include "output.glsl"
 
 void main() {
 #if HAS_DIFFUSE_MAP
-    vec3 c = texture(diffuse_map, vec2(v_uv_s, v_uv_t)).rgb;
+    vec3 c = texture(diffuse_map, v_uv).rgb;
 #else
     vec3 c = material.diffuse_color.rgb;
 #endif

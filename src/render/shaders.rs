@@ -26,6 +26,7 @@ pub static EMBEDDED: &[(&str, &str)] = &[
     ("lecture_bump.frag", include_str!("../../glsl/lecture_bump.frag")),
     ("sky.vert", include_str!("../../glsl/sky.vert")),
     ("sky.frag", include_str!("../../glsl/sky.frag")),
+    ("floor.vert", include_str!("../../glsl/floor.vert")),
     ("floor.frag", include_str!("../../glsl/floor.frag")),
     ("stress.comp", include_str!("../../glsl/stress.comp")),
 ];

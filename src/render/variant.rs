@@ -444,7 +444,7 @@ impl VariantKey {
     pub fn stages(&self) -> (&'static str, &'static str) {
         match self.shading {
             Shading::Lecture => ("lecture_bump.vert", "lecture_bump.frag"),
-            Shading::Floor => ("main.vert", "floor.frag"),
+            Shading::Floor => ("floor.vert", "floor.frag"),
             _ => ("main.vert", "main.frag"),
         }
     }
@@ -499,6 +499,7 @@ impl VariantKey {
             VertexStream::per_vertex(stream::NORMAL, f3, 12),
             VertexStream::per_vertex(stream::UV, f2, 8),
         ];
+
         if self.tangents {
             s.push(VertexStream::per_vertex(stream::TANGENT, f4, 16));
         }
@@ -516,6 +517,10 @@ impl VariantKey {
         };
         s.push(object(stream::MODEL, 0));
         s.push(object(stream::NORMAL_MATRIX, 64));
+        if self.shading == Shading::Floor {
+            // floor.vert reads positions, uvs and the model matrix alone.
+            s.retain(|v| ![stream::NORMAL, stream::NORMAL_MATRIX].contains(&v.location));
+        }
         s
     }
 
