@@ -1,7 +1,7 @@
 #version 450
 // The floor's vertex shader: positions and uvs in, the uv alone out. floor.frag reads nothing
 // else, and on a CPU rasteriser every attribute passed on costs a plane equation per triangle
-// (the million-triangle benchmark's floor took 101 ms with main.vert's three, 87 with one).
+// (the million-triangle benchmark's floor went from 101 to 96 ms with one instead of three).
 
 #define OBJECTS_MODEL_ONLY
 #include "bindings.glsl"

@@ -30,7 +30,8 @@ vec2 uv_for(int kind) {
 }
 
 // Opacity: the factor x the diffuse texel's alpha x the alpha map; `albedo` gets the diffuse
-// texel's colour (white without a diffuse map). Called before any other map is read.
+// texel's colour (white without a diffuse map). Called before the specular and gloss maps are
+// read (main.frag), which the diffuse alpha may carry.
 float surface_opacity(out vec3 albedo) {
     float opacity = material.diffuse_color.a;
     albedo = vec3(1.0);

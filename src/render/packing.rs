@@ -7,11 +7,12 @@
 //! specular map, whose alpha nothing reads) carries nothing: a grey map can ride there, and
 //! one fetch reads both (the peer benchmark's `full` case went from 18.9 to 15.2 ms).
 //!
-//! **What packs where.** A grey specular map into an opaque diffuse map's alpha; a gloss map
-//! (its red channel) into the diffuse map's alpha when that is free, else into the specular
-//! map's. Host and guest must be read at the same point with the same filter — same uv set
-//! and transform, wrap mode and filter, same size, 8-bit with averaged mips — and the host is
-//! an sRGB colour map. Only the specialised shaders pack (the uber-shader binds every map as
+//! **What packs where.** A grey specular map into the diffuse map's alpha; a gloss map (its
+//! red channel) into the diffuse map's alpha, else into the specular map's. A diffuse alpha is
+//! free where its texels are opaque or the material ignores opacity (the opaque alpha mode).
+//! Host and guest must be read at the same point with the same filter — same uv set and
+//! transform, wrap mode (not the border, which is opaque black) and filter, same size, 8-bit
+//! with averaged mips — and the host is an sRGB colour map. Only the specialised shaders pack (the uber-shader binds every map as
 //! it is), and only while [`Scene::pack_maps`] is on.
 //!
 //! **What it costs in accuracy.** The alpha of an sRGB texture is linear, and Vulkan filters
@@ -28,7 +29,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::variant::Shading;
-use crate::scene::{ColorSpace, MapKind, Material, MipRule, Scene, Texture, TextureMap};
+use crate::scene::{AlphaMode, ColorSpace, MapKind, Material, MipRule, Scene, Texture, TextureMap, Wrap};
 
 /// Which of a material's maps ride in another's alpha (decided once per resident scene).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -92,7 +93,10 @@ pub(crate) fn plan(scene: &Scene, shading: Shading) -> Vec<Packing> {
 fn candidates(m: &Material) -> Vec<Candidate<'_>> {
     let map = |k| m.map(k);
     let (d, s, g) = (map(MapKind::Diffuse), map(MapKind::Specular), map(MapKind::Gloss));
-    let opaque = Needs { opaque: true, grey: false };
+    // The diffuse alpha is free where its texels are opaque, or where the material ignores
+    // its opacity anyway (the opaque alpha mode: no test, no blend, and its shadow pass has
+    // no fragment shader).
+    let opaque = Needs { opaque: m.alpha_mode != AlphaMode::Opaque, grey: false };
     let grey = Needs { opaque: false, grey: true };
     let mut out = Vec::new();
     // Each saves one fetch (a diffuse alpha holds one guest, and a specular map in it can no
@@ -116,11 +120,14 @@ fn candidates(m: &Material) -> Vec<Candidate<'_>> {
 
 /// Whether `guest` (stored in `guest_space`) can ride in the alpha of `host`, an sRGB colour
 /// map, by how the two are sampled and stored: the conditions that do not depend on the texels.
+/// Not with the border wrap: the border is opaque black, so a packed guest would read 1 there
+/// (its alpha) where on its own it reads 0.
 fn alike(host: &TextureMap, guest: &TextureMap, guest_space: ColorSpace) -> bool {
     let (h, g) = (&host.texture, &guest.texture);
     host.uv_set == guest.uv_set
         && host.transform == guest.transform
         && host.wrap == guest.wrap
+        && host.wrap != Wrap::ClampToBorder
         && host.filter == guest.filter
         && (h.width, h.height, h.layers) == (g.width, g.height, 1)
         && h.color_space == ColorSpace::Srgb
@@ -166,15 +173,20 @@ pub(crate) fn packed_texture(host: &Texture, guest: &Texture) -> Texture {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Camera, Filter, UvTransform, Wrap};
+    use crate::scene::{Camera, Filter, UvTransform};
 
     fn tex(name: &str, texels: &[[u8; 4]], cs: ColorSpace) -> Arc<Texture> {
         let data = texels.iter().flatten().copied().collect();
         Arc::new(Texture::new(name, texels.len() as u32, 1, data, cs).unwrap())
     }
 
+    /// A scene of one alpha-tested material (its diffuse alpha is an opacity) with `maps`.
     fn scene_with(maps: &[(MapKind, TextureMap)]) -> Scene {
-        let mut m = Material::default();
+        scene_of(maps, AlphaMode::Mask { cutoff: 0.5 })
+    }
+
+    fn scene_of(maps: &[(MapKind, TextureMap)], alpha_mode: AlphaMode) -> Scene {
+        let mut m = Material { alpha_mode, ..Material::default() };
         for (k, map) in maps {
             m.set_map(*k, Some(map.clone()));
         }
@@ -242,6 +254,13 @@ mod tests {
         // The gloss map alike only to the translucent diffuse map: the grey specular cannot pack
         // either (the diffuse alpha is an opacity).
         assert_eq!(plan_of(&[(Diffuse, translucent()), (Gloss, gloss())]), NONE);
+        // Unless the material ignores its opacity; or the diffuse alpha is an opacity blended.
+        let opaque = scene_of(&[(Diffuse, translucent()), (Gloss, gloss())], AlphaMode::Opaque);
+        assert_eq!(plan(&opaque, Shading::Specialized), [GLOSS_IN_DIFFUSE]);
+        let blend = scene_of(&[(Diffuse, translucent()), (Gloss, gloss())], AlphaMode::Blend);
+        assert_eq!(plan(&blend, Shading::Specialized), [NONE]);
+        let opaque = scene_of(&[(Diffuse, translucent()), (Specular, grey())], AlphaMode::Opaque);
+        assert_eq!(plan(&opaque, Shading::Specialized), [SPECULAR]);
     }
 
     #[test]
@@ -250,6 +269,10 @@ mod tests {
         let moved =
             TextureMap { transform: UvTransform { offset: glam::Vec2::new(0.5, 0.0), ..Default::default() }, ..grey() };
         let clamped = grey().wrap(Wrap::ClampToEdge);
+        let border = |m: TextureMap| m.wrap(Wrap::ClampToBorder);
+        assert_eq!(plan_of(&[(MapKind::Diffuse, border(diffuse())), (MapKind::Specular, border(grey()))]), NONE);
+        assert_eq!(plan_of(&[(MapKind::Diffuse, border(diffuse())), (MapKind::Gloss, border(gloss()))]), NONE);
+        assert_eq!(plan_of(&[(MapKind::Specular, border(grey())), (MapKind::Gloss, border(gloss()))]), NONE);
         let nearest = grey().filter(Filter::Nearest);
         let second_set = TextureMap { uv_set: 1, ..grey() };
         for (why, d, s) in [

@@ -632,8 +632,9 @@ pub struct Scene {
     /// Added to the level of detail of every mipmapped map (the samplers' `mipLodBias`), in
     /// levels; [`DEFAULT_LOD_BIAS`] unless a scene chooses, within ±[`MAX_LOD_BIAS`].
     pub lod_bias: f32,
-    /// Let a material's gloss map, or its grey specular map, ride in the alpha of its opaque
-    /// diffuse map (a gloss map: else of its specular map), so one texture fetch serves both
+    /// Let a material's gloss map, or its grey specular map, ride in the alpha of its diffuse
+    /// map where that alpha is free (opaque texels, or the opaque alpha mode; a gloss map:
+    /// else in its specular map's), so one texture fetch serves both
     /// (on by default; the render's `gloss-in-diffuse`, `gloss-in-specular` and
     /// `packed-specular` variants). A gloss texel packs exactly; a specular texel is stored
     /// linear in 8 bits rather than sRGB-encoded, at most half a step of 1/255 in `k_s`

@@ -49,9 +49,9 @@
 //! anisotropy = 16                    # 1..16, for maps with filter = "anisotropic" (default 16)
 //! lod_bias = -0.75                   # levels added to every mipmapped map's level of detail,
 //!                                    # -2..=2 (default -0.75: as sharp as the pixel's own average)
-//! pack_maps = true                   # a gloss or grey specular map rides in the alpha of an
-//!                                    # opaque diffuse map (gloss: or of the specular map)
-//!                                    # sampled the same way: one fetch for both
+//! pack_maps = true                   # a gloss or grey specular map rides in the diffuse map's
+//!                                    # free alpha (gloss: or the specular map's), sampled the
+//!                                    # same way: one fetch for both
 //!
 //! [[objects]]
 //! mesh = "model.obj"                 # an OBJ file, or:
