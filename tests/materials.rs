@@ -88,6 +88,30 @@ fn emission_only_material_renders_k_e_whatever_the_lights_and_normals() {
     }
 }
 
+/// The benchmark floor (`Shading::Floor`: floor.vert passes the uv alone, floor.frag writes
+/// the diffuse texel unlit) shows each half of a two-texel map as it is, and without a diffuse
+/// map the diffuse colour, whatever the lights.
+#[test]
+fn the_floor_shows_the_diffuse_texel_unlit() {
+    let Some(mut r) = common::renderer("floor") else { return };
+    let (a, b) = ([200u8, 90, 30, 255], [20, 140, 230, 255]);
+    let halves = Arc::new(Texture::new("halves", 2, 1, [a, b].concat(), ColorSpace::Srgb).unwrap());
+    let mut m = Material { diffuse_color: Vec3::ONE, ..Material::named("floor") };
+    m.set_map(MapKind::Diffuse, Some(TextureMap::new(halves).filter(Filter::Nearest)));
+    let opts = RenderOptions { shading: Shading::Floor, ..RenderOptions::new(W, H) };
+    let f = common::render_checked_with(&mut r, &scene(m, quad(), vec![sun(Vec3::new(0.3, -0.5, -1.0))]), &opts);
+    assert!(f.stats.variants.iter().all(|v| v.starts_with("floor+diffuse")), "{:?}", f.stats.variants);
+    for (x, want) in [(W / 2 - 8, a), (W / 2 + 8, b)] {
+        let got = common::pixel(&f, x, H / 2);
+        assert!((0..3).all(|c| got[c].abs_diff(want[c]) <= 1), "pixel {x}: {got:?}, want {want:?}");
+    }
+    let plain = Material { diffuse_color: Vec3::new(0.2, 0.5, 0.8), ..Material::named("plain") };
+    let f = common::render_checked_with(&mut r, &scene(plain, quad(), vec![]), &opts);
+    let want: Vec<u8> = [0.2, 0.5, 0.8].iter().map(|&c| encode_srgb8(c)).collect();
+    let got = common::pixel(&f, W / 2, H / 2);
+    assert!((0..3).all(|c| got[c].abs_diff(want[c]) <= 1), "{got:?}, want {want:?}");
+}
+
 #[test]
 fn zero_specular_map_removes_the_highlight_exactly() {
     let Some(mut r) = common::renderer("specular_map") else { return };

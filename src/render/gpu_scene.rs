@@ -279,7 +279,7 @@ fn texture_key<'m>(
     kind: MapKind,
 ) -> Option<(TextureKey, &'m TextureMap, Option<&'m TextureMap>)> {
     let map = m.map(kind).filter(|_| key.has(kind))?;
-    let packed = key.packing().guest(kind).and_then(|g| m.map(g));
+    let packed = key.packing.guest(kind).and_then(|g| m.map(g));
     let other = packed.map_or(std::ptr::null(), |s| Arc::as_ptr(&s.texture));
     Some(((Arc::as_ptr(&map.texture), other), map, packed))
 }

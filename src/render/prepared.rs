@@ -181,7 +181,7 @@ impl Renderer {
     /// Recomputes the variant keys of `prepared` (after its lights changed).
     pub(crate) fn refresh_variants(&mut self, prepared: &mut PreparedScene) -> Result<()> {
         // The textures did not change, so neither did the packing.
-        let packing: Vec<_> = prepared.keys.iter().map(VariantKey::packing).collect();
+        let packing: Vec<_> = prepared.keys.iter().map(|k| k.packing).collect();
         let keys = self.prepare_variants(&prepared.scene, prepared.shading, &packing)?;
         for ((m, key), old) in prepared.gpu.materials.iter_mut().zip(&keys).zip(&prepared.keys) {
             debug_assert_eq!(key.maps, old.maps, "a material's maps do not change");

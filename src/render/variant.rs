@@ -64,12 +64,10 @@ pub struct VariantKey {
     /// The material reflects specular light (a non-zero factor or a specular map); without
     /// it the specular term is not computed at all.
     pub specular_term: bool,
-    /// The specular map rides in the diffuse map's alpha (`render::packing`): its bit is
-    /// not in `maps`, and the diffuse texel's alpha is `k_s` rather than an opacity.
-    pub packed_specular: bool,
-    /// The gloss map rides in the alpha of the diffuse map (1; `GLOSS_IN_ALPHA`) or of the
-    /// specular map (2), not in `maps`; 0: it is bound as itself, if the material has one.
-    pub packed_gloss: u8,
+    /// Which maps ride in another's alpha (`render::packing`): a guest's bit is not in `maps`,
+    /// and a diffuse alpha holding one is not an opacity (`SPECULAR_IN_DIFFUSE_ALPHA`,
+    /// `GLOSS_IN_ALPHA`).
+    pub packing: Packing,
     /// The material emits (a non-zero factor); without it `k_e` is not read.
     pub emission: bool,
     /// Bits 0, 1, 2: the diffuse, specular, ambient colour factor is exactly 1, so the shader
@@ -260,8 +258,7 @@ impl VariantKey {
             maps,
             plain_uv,
             specular_term,
-            packed_specular: false,
-            packed_gloss: 0,
+            packing: Packing::default(),
             emission: full && m.emission_color != glam::Vec3::ZERO,
             unit_factors: if full { unit_factors(m) } else { 0 },
             uv1: full && m.needs_uv1(),
@@ -301,23 +298,8 @@ impl VariantKey {
             self.maps &= bit;
             self.plain_uv &= bit;
         }
-        self.packed_specular = p.specular;
-        self.packed_gloss = match p.gloss {
-            Some(MapKind::Diffuse) => 1,
-            Some(_) => 2,
-            None => 0,
-        };
+        self.packing = p;
         self
-    }
-
-    /// The packing this key was made with.
-    pub(crate) fn packing(&self) -> Packing {
-        let gloss = match self.packed_gloss {
-            1 => Some(MapKind::Diffuse),
-            2 => Some(MapKind::Specular),
-            _ => None,
-        };
-        Packing { specular: self.packed_specular, gloss }
     }
 
     /// The uber-shader's key: everything on; modes and light counts come from uniforms.
@@ -327,8 +309,7 @@ impl VariantKey {
             maps: (1 << MapKind::COUNT) - 1,
             plain_uv: 0,
             specular_term: true,
-            packed_specular: false,
-            packed_gloss: 0,
+            packing: Packing::default(),
             emission: true,
             unit_factors: 0,
             uv1: true,
@@ -400,9 +381,9 @@ impl VariantKey {
         let flags = [
             (self.maps & !self.plain_uv != 0, "uv-transform"),
             (!self.specular_term, "matte"),
-            (self.packed_specular, "packed-specular"),
-            (self.packed_gloss == 1, "gloss-in-diffuse"),
-            (self.packed_gloss == 2, "gloss-in-specular"),
+            (self.packing.specular, "packed-specular"),
+            (self.packing.gloss == Some(MapKind::Diffuse), "gloss-in-diffuse"),
+            (self.packing.gloss == Some(MapKind::Specular), "gloss-in-specular"),
             (self.emission, "emissive"),
             (self.green_down, "green-down"),
             (self.normal_encoding == 1, "two-channel"),
@@ -457,8 +438,13 @@ impl VariantKey {
             MapKind::ALL.iter().map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), b(self.has(*k)))).collect();
         d.push(("PLAIN_UV_MASK".into(), format!("{}u", self.plain_uv)));
         d.push(("HAS_SPECULAR".into(), b(self.specular_term)));
-        d.push(("SPECULAR_IN_DIFFUSE_ALPHA".into(), b(self.packed_specular)));
-        d.push(("GLOSS_IN_ALPHA".into(), self.packed_gloss.to_string()));
+        d.push(("SPECULAR_IN_DIFFUSE_ALPHA".into(), b(self.packing.specular)));
+        let gloss_host = match self.packing.gloss {
+            None => 0,
+            Some(MapKind::Diffuse) => 1,
+            Some(_) => 2,
+        };
+        d.push(("GLOSS_IN_ALPHA".into(), gloss_host.to_string()));
         d.push(("HAS_EMISSION".into(), b(self.emission)));
         d.push(("UNIT_FACTORS".into(), self.unit_factors.to_string()));
         d.push(("DOUBLE_SIDED".into(), b(self.double_sided)));
