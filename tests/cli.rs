@@ -335,6 +335,38 @@ fn pack_maps_flag_keeps_every_map_in_its_own_texture() {
 }
 
 #[test]
+fn srgb_storage_flag_sets_the_storage_the_stats_report() {
+    // The flag reaches the upload (the stats say what was stored) and the `match` reference
+    // models the same storage; a bad value is refused by name.
+    let storage = |flag: &str| {
+        let (png, json) = (tmp("storage.png"), tmp("storage.json"));
+        let mut c = lamina();
+        c.args(["render", "--builtin", "diffuse", "--width", "64", "--height", "48", "--srgb-storage", flag]);
+        c.arg("--out").arg(&png).arg("--stats").arg(&json);
+        run_on_gpu(&mut c)?;
+        let stats: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        Some(stats["srgb_storage"].as_str().unwrap().to_string())
+    };
+    let Some(srgb8) = storage("srgb8") else { return };
+    assert_eq!((srgb8.as_str(), storage("linear16").unwrap().as_str()), ("srgb8", "linear16"));
+    assert!(["srgb8", "linear16"].contains(&storage("auto").unwrap().as_str()));
+    for flag in ["srgb8", "linear16"] {
+        let png = tmp(&format!("match-{flag}.png"));
+        let out = lamina()
+            .args(["reference", "--builtin", "diffuse", "--mode", "match", "--width", "32", "--height", "24"])
+            .args(["--srgb-storage", flag, "--out"])
+            .arg(&png)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let out = lamina().args(["render", "--builtin", "diffuse", "--srgb-storage", "srgb16"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("--srgb-storage") && stderr.contains("srgb16") && !stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
 fn lod_bias_flag_and_environment_set_the_bias_and_refuse_what_is_out_of_range() {
     // The flag, the environment, and the scene's own (-0.75) give the images they say: 0
     // from the flag and from LAMINA_LOD_BIAS alike, and unlike the default.

@@ -63,6 +63,7 @@ impl Setup {
             anisotropy: 1,
             lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
             pack_maps: true,
+            srgb_storage: Default::default(),
             warnings: Vec::new(),
         }
     }

@@ -51,6 +51,7 @@ fn scene(map: TextureMap, object: Mat4, camera: Camera, cells: [u32; 2]) -> Scen
         anisotropy: 1,
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         pack_maps: true,
+        srgb_storage: Default::default(),
         warnings: Vec::new(),
     }
 }

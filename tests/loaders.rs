@@ -470,6 +470,7 @@ sky = true
 anisotropy = 8
 lod_bias = -0.25
 pack_maps = false
+srgb_storage = "srgb8"
 
 [[objects]]
 mesh = "quad.obj"
@@ -538,6 +539,7 @@ fn scene_file_round_trip() {
     );
     assert!((c.fov_y - 60f32.to_radians()).abs() < 1e-6);
     assert_eq!((scene.anisotropy, scene.lod_bias, scene.sky, scene.pack_maps), (8, -0.25, true, false));
+    assert_eq!(scene.srgb_storage, lamina::scene::SrgbStorage::Srgb8);
     assert_eq!(scene.environment.as_ref().unwrap().layers, 6);
 
     assert_eq!(scene.lights.len(), 3);
@@ -675,6 +677,8 @@ fn semantic_errors_name_the_line() {
     }
     let msg = scene_error("pack_maps", "\n[quality]\npack_maps = \"yes\"\n");
     assert!(msg.contains("s.toml:3") && msg.contains("bool"), "{msg}");
+    let msg = scene_error("srgb_storage", "\n[quality]\n\nsrgb_storage = \"srgb16\"\n");
+    assert!(msg.contains("s.toml:4") && msg.contains("srgb16") && msg.contains("linear16"), "{msg}");
 }
 
 #[test]

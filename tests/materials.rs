@@ -36,6 +36,7 @@ fn scene(material: Material, mesh: Mesh, lights: Vec<Light>) -> Scene {
         anisotropy: 1,
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         pack_maps: true,
+        srgb_storage: Default::default(),
         warnings: Vec::new(),
     }
 }
@@ -110,6 +111,61 @@ fn the_floor_shows_the_diffuse_texel_unlit() {
     let want: Vec<u8> = [0.2, 0.5, 0.8].iter().map(|&c| encode_srgb8(c)).collect();
     let got = common::pixel(&f, W / 2, H / 2);
     assert!((0..3).all(|c| got[c].abs_diff(want[c]) <= 1), "{got:?}, want {want:?}");
+}
+
+/// Every sRGB code, read through each storage of colour maps (`SrgbStorage`): a 16×16 map of
+/// all 256 codes, one texel a code, on the unlit floor shader, whose float output is the
+/// sampled value itself. Stored as 16-bit linear, every code reads within a 16-bit step of
+/// the exact decode; stored as 8-bit sRGB, within the sampler's own decode (on llvmpipe a
+/// fitted cubic, a third of an 8-bit step off: the storage is what the test tells apart).
+#[test]
+fn every_srgb_code_decodes_in_both_storages() {
+    use lamina::scene::SrgbStorage;
+    let Some(mut r) = common::renderer("srgb_storage") else { return };
+    let codes: Vec<u8> = (0..=255u8).flat_map(|c| [c, 255 - c, c / 2 + 64, 255]).collect();
+    let all = Arc::new(Texture::new("every code", 16, 16, codes.clone(), ColorSpace::Srgb).unwrap());
+    let mut m = Material { diffuse_color: Vec3::ONE, ..Material::named("codes") };
+    m.set_map(MapKind::Diffuse, Some(TextureMap::new(all).filter(Filter::Nearest)));
+    let opts = RenderOptions { shading: Shading::Floor, ..RenderOptions::new(W, H) };
+    // The quad spans ±1 at z = 0, seen from z = 3 with a vertical field of view of 0.8: the
+    // pixel nearest the centre of texel (i, j), u to the right and v down.
+    let half_h = 3.0 * 0.4f64.tan();
+    let half_w = half_h * f64::from(W) / f64::from(H);
+    let px = |world: f64, half: f64, n: u32| (((world / half + 1.0) / 2.0) * f64::from(n) - 0.5).round() as u32;
+    let cpu = r.device_info().kind == "cpu";
+    let mut worst = Vec::new();
+    for storage in [SrgbStorage::Srgb8, SrgbStorage::Linear16, SrgbStorage::Auto] {
+        let mut s = scene(m.clone(), quad(), vec![]);
+        s.srgb_storage = storage;
+        let f = common::render_checked_with(&mut r, &s, &opts);
+        assert_eq!(f.stats.srgb_storage, storage.resolve(cpu).name());
+        assert_eq!(f.linear.len(), (4 * W * H) as usize, "the float output is read back");
+        let mut max_err = 0.0f64;
+        for t in 0..256u32 {
+            let (i, j) = (t % 16, t / 16);
+            let (x, y) =
+                (px(-1.0 + (f64::from(i) + 0.5) / 8.0, half_w, W), px(-1.0 + (f64::from(j) + 0.5) / 8.0, half_h, H));
+            for c in 0..3 {
+                let code = codes[4 * t as usize + c];
+                let exact = srgb_to_linear(f64::from(code) / 255.0);
+                let got = f64::from(f.linear[((y * W + x) * 4) as usize + c]);
+                max_err = max_err.max((got - exact).abs());
+                let step = srgb_to_linear((f64::from(code) + 0.5).min(255.0) / 255.0)
+                    - srgb_to_linear((f64::from(code) - 0.5).max(0.0) / 255.0);
+                assert!(
+                    (got - exact).abs() <= 0.5 * step,
+                    "{storage:?}: code {code} (texel {t}, channel {c}) reads {got}, exact {exact}"
+                );
+            }
+        }
+        worst.push(max_err);
+    }
+    assert!(worst[1] <= 0.5 / 65535.0 + 1e-6, "16-bit linear storage: {} off the exact decode", worst[1]);
+    assert_eq!(worst[2], worst[usize::from(cpu)], "auto is the device's storage");
+    if cpu {
+        // llvmpipe's own decode of 8-bit sRGB is measurably coarser: what 16 bits remove.
+        assert!(worst[0] > 10.0 * worst[1], "8-bit sRGB {} vs 16-bit linear {}", worst[0], worst[1]);
+    }
 }
 
 #[test]

@@ -48,6 +48,7 @@ fn scene(mode: ParallaxMode, angle_deg: f64) -> Scene {
         anisotropy: 1,
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         pack_maps: true,
+        srgb_storage: Default::default(),
         warnings: Vec::new(),
     }
 }

@@ -5,7 +5,7 @@
 mod common;
 
 use lamina::reference::{Mode, render_mode};
-use lamina::scene::{Filter, ShadowFilter, builtin};
+use lamina::scene::{Filter, ShadowFilter, SrgbStorage, builtin};
 
 #[test]
 fn the_gpu_matches_the_match_reference_on_mipmapped_scenes() {
@@ -25,7 +25,16 @@ fn the_gpu_matches_the_match_reference_on_mipmapped_scenes() {
         // The GPU's parallax modes in f64 (the four on one wall).
         ("parallax", 56.0),
     ] {
-        let scene = builtin::build(name).unwrap();
+        // Both storages of the colour maps, each modelled by `match` (16-bit linear is the
+        // default on llvmpipe; stored as 8-bit sRGB, llvmpipe decodes through its fitted
+        // cubic): at 256×192 they measure alike (parallax 56.5 dB both, showcase 65.0 and 65.1).
+        let mut scene = builtin::build(name).unwrap();
+        scene.srgb_storage = SrgbStorage::Srgb8;
+        let gpu = common::render_checked(&mut r, &scene, w, h);
+        let matched = render_mode(&scene, w, h, Mode::Match, 1).unwrap();
+        let c = lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, w, h).unwrap();
+        assert!(c.psnr_db >= min_psnr && c.flip_mean <= 0.012, "{name} (8-bit sRGB): {c:?}");
+        scene.srgb_storage = SrgbStorage::Auto;
         let gpu = common::render_checked(&mut r, &scene, w, h);
         let matched = render_mode(&scene, w, h, Mode::Match, 1).unwrap();
         let c = lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, w, h).unwrap();

@@ -85,6 +85,7 @@ fn lit_plane(elevation_deg: f32, shadow: Option<Shadow>) -> Scene {
         anisotropy: 1,
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         pack_maps: true,
+        srgb_storage: Default::default(),
         warnings: Vec::new(),
     }
 }

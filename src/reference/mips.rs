@@ -2,9 +2,11 @@
 //! the Vulkan level-of-detail formula from a pixel's footprint, read trilinearly.
 //!
 //! The chains come from [`crate::scene::mipmap::chain`], the very bytes uploaded to the GPU
-//! image, decoded the way llvmpipe's sampler decodes them: sRGB to linear before filtering,
-//! through its fitted cubic ([`gpu_srgb_to_linear`], level 0 too); 8-bit UNORM maps filtered
-//! in its 8-bit fixed point (`fixed_point`), everything else in float. The
+//! image, in the storage the renderer gives sRGB colour maps on llvmpipe (a CPU device:
+//! [`SrgbStorage::Linear16`] unless the scene asks otherwise) and read the way llvmpipe's
+//! sampler reads them: 16-bit linear texels as stored, 8-bit sRGB ones decoded before
+//! filtering through its fitted cubic ([`gpu_srgb_to_linear`], level 0 too); 8-bit UNORM maps
+//! filtered in its 8-bit fixed point (`fixed_point`), everything else in float. The
 //! scale factor is ρ = max(‖∂uv/∂x · size‖, ‖∂uv/∂y · size‖) (the Vulkan specification's
 //! isotropic ρ), λ = log₂ ρ clamped to the chain — with log₂ as llvmpipe takes it,
 //! ½ fastlog₂ ρ² (piecewise linear between powers of two, see `fast_log2`): the spec
@@ -20,7 +22,7 @@ use std::sync::Arc;
 use glam::{DVec2, DVec3, DVec4};
 
 use super::{sample_map, wrap_coord};
-use crate::scene::{ColorSpace, Filter, Scene, Texture, TextureMap, Wrap, mipmap};
+use crate::scene::{ColorSpace, Filter, Scene, SrgbStorage, Texture, TextureMap, Wrap, mipmap, storage};
 
 /// One level after level 0, decoded to linear RGBA (a cube's six faces one after another).
 struct Level {
@@ -43,6 +45,10 @@ impl Mips {
     /// Builds (or reads from the disk cache, as the renderer does) the chain of every texture
     /// a mipmapped map of `scene` samples.
     pub fn of(scene: &Scene) -> Mips {
+        // llvmpipe is a CPU device: what the renderer stores there.
+        let storage = scene.srgb_storage.resolve(true);
+        let decode_base = |tex: &Texture| decode_base(tex, storage);
+        let decode_chain = |tex: &Texture| decode_chain(tex, storage);
         let (mut chains, mut base) = (HashMap::new(), HashMap::new());
         for m in &scene.materials {
             for kind in crate::scene::MapKind::ALL {
@@ -218,15 +224,21 @@ pub fn gpu_srgb_to_linear(b: u8) -> f64 {
     }
 }
 
-/// Level 0 of an sRGB texture (every layer), decoded as the GPU decodes it.
-fn decode_base(tex: &Texture) -> Level {
-    let texels = tex.rgba8.chunks_exact(4).map(srgb_texel).collect();
+/// Level 0 of an sRGB texture (every layer), as the GPU reads it in `storage`.
+fn decode_base(tex: &Texture, storage: SrgbStorage) -> Level {
+    let texels = tex.rgba8.chunks_exact(4).map(|b| srgb_texel(b, storage)).collect();
     Level { width: tex.width, height: tex.height, texels }
 }
 
-/// One sRGB texel's bytes decoded as the GPU's sampler decodes them (alpha is linear).
-fn srgb_texel(b: &[u8]) -> [f32; 4] {
-    std::array::from_fn(|c| if c == 3 { f32::from(b[3]) / 255.0 } else { gpu_srgb_to_linear(b[c]) as f32 })
+/// One sRGB texel's bytes as the GPU's sampler reads them (alpha is linear): stored as 8-bit
+/// sRGB, decoded by the sampler's fitted cubic; stored as 16-bit linear, the exact decode
+/// rounded to 16 bits ([`storage::linear16`]), which llvmpipe filters in float.
+fn srgb_texel(b: &[u8], storage: SrgbStorage) -> [f32; 4] {
+    std::array::from_fn(|c| match c {
+        3 => f32::from(b[3]) / 255.0,
+        _ if storage == SrgbStorage::Linear16 => f32::from(storage::linear16(b[c])) / 65535.0,
+        _ => gpu_srgb_to_linear(b[c]) as f32,
+    })
 }
 
 fn level0_fixed(map: &TextureMap, uv: DVec2) -> [i64; 4] {
@@ -280,7 +292,7 @@ fn frexp(x: f64) -> (f64, i32) {
     (m, e)
 }
 
-fn decode_chain(tex: &Texture) -> Vec<Level> {
+fn decode_chain(tex: &Texture, storage: SrgbStorage) -> Vec<Level> {
     mipmap::chain(tex)
         .into_iter()
         .enumerate()
@@ -298,7 +310,7 @@ fn decode_chain(tex: &Texture) -> Vec<Level> {
                 ColorSpace::Linear => {
                     (0..n).map(|t| std::array::from_fn(|c| bytes[4 * t + c] as f32 / 255.0)).collect()
                 }
-                ColorSpace::Srgb => bytes[..4 * n].chunks_exact(4).map(srgb_texel).collect(),
+                ColorSpace::Srgb => bytes[..4 * n].chunks_exact(4).map(|b| srgb_texel(b, storage)).collect(),
             };
             Level { width, height, texels }
         })
@@ -427,7 +439,11 @@ mod tests {
         };
         let cube = Texture::cube("cube", std::array::from_fn(|_| face())).unwrap();
         let mips = super::Mips {
-            chains: [(&cube as *const Texture as usize, super::decode_chain(&cube))].into(),
+            chains: [(
+                &cube as *const Texture as usize,
+                super::decode_chain(&cube, super::SrgbStorage::Auto.resolve(true)),
+            )]
+            .into(),
             base: Default::default(),
             lod_bias: 0.0,
         };
@@ -460,7 +476,11 @@ mod tests {
         });
         let cube = Texture::cube("faces", faces).unwrap();
         let mips = super::Mips {
-            chains: [(&cube as *const Texture as usize, super::decode_chain(&cube))].into(),
+            chains: [(
+                &cube as *const Texture as usize,
+                super::decode_chain(&cube, super::SrgbStorage::Auto.resolve(true)),
+            )]
+            .into(),
             base: Default::default(),
             lod_bias: 0.0,
         };
@@ -519,18 +539,29 @@ mod tests {
             off = off.max((back - f64::from(b)).abs());
         }
         assert!(off < 0.35 && off > 0.3, "{off}");
-        // A mipmapped sRGB map's levels and level 0 both decode through it.
+        // A mipmapped sRGB map's levels and level 0 both decode through it when the map is
+        // stored as 8-bit sRGB; stored as 16-bit linear (by default on llvmpipe, which `match`
+        // models), they read the exact decode rounded to 16 bits.
         let texels = [200u8, 100, 50, 255].repeat(4);
         let tex = Arc::new(Texture::new("srgb", 2, 2, texels, ColorSpace::Srgb).unwrap());
         let mut scene = Scene::new("s", Camera::looking_at(Vec3::Z * 3.0, Vec3::ZERO));
         let mut m = Material::named("m");
         m.set_map(MapKind::Diffuse, Some(TextureMap::new(tex.clone())));
         scene.materials.push(m);
-        let mips = super::Mips::of(&scene);
-        let map = TextureMap::new(tex);
-        let at0 = mips.level0(&map, glam::DVec2::splat(0.5));
-        assert_eq!(at0.truncate(), glam::DVec3::new(fit(200), fit(100), fit(50)).as_vec3().as_dvec3());
-        let at1 = mips.sample(&map, glam::DVec2::splat(0.5), [glam::DVec2::new(1.0, 0.0), glam::DVec2::ZERO]);
-        assert_eq!(at1.truncate(), glam::DVec3::new(fit(200), fit(100), fit(50)).as_vec3().as_dvec3());
+        let sixteen = |b: u8| f64::from(crate::scene::storage::linear16(b)) / 65535.0;
+        let decodes: [(super::SrgbStorage, &dyn Fn(u8) -> f64); 3] = [
+            (super::SrgbStorage::Srgb8, &fit),
+            (super::SrgbStorage::Linear16, &sixteen),
+            (super::SrgbStorage::Auto, &sixteen),
+        ];
+        for (storage, decode) in decodes {
+            scene.srgb_storage = storage;
+            let mips = super::Mips::of(&scene);
+            let map = TextureMap::new(tex.clone());
+            let want = glam::DVec3::new(decode(200), decode(100), decode(50)).as_vec3().as_dvec3();
+            assert_eq!(mips.level0(&map, glam::DVec2::splat(0.5)).truncate(), want, "{storage:?}");
+            let at1 = mips.sample(&map, glam::DVec2::splat(0.5), [glam::DVec2::new(1.0, 0.0), glam::DVec2::ZERO]);
+            assert_eq!(at1.truncate(), want, "{storage:?}");
+        }
     }
 }

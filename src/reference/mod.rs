@@ -861,8 +861,10 @@ pub enum Mode {
     /// ([`crate::scene::mipmap::chain`]); the environment cube per pixel from its face
     /// coordinates' derivatives; bump derivatives as the fragment shader's `dFdx`/`dFdy`
     /// (differences within the pixel's own row and column of its quad); 8-bit maps filtered
-    /// in llvmpipe's fixed point, sRGB textures decoded through its fitted cubic
-    /// ([`mips::gpu_srgb_to_linear`]), the colour stored through its fitted sRGB curve
+    /// in llvmpipe's fixed point, sRGB textures in the storage the renderer gives them on a
+    /// CPU device ([`crate::scene::SrgbStorage`]: 16-bit linear by default, or 8-bit sRGB
+    /// decoded through llvmpipe's fitted cubic, [`mips::gpu_srgb_to_linear`]), the colour
+    /// stored through its fitted sRGB curve
     /// ([`gpu_srgb8`]). Anisotropic filtering is implementation-defined: those maps are read
     /// trilinearly here.
     Match,

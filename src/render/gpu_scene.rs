@@ -16,8 +16,10 @@ use glam::Vec4;
 use super::constants::set1;
 use super::variant::{Shading, VariantKey, stream};
 use super::{packing, uniforms};
-use crate::error::Result;
-use crate::scene::{ColorSpace, Filter, MapKind, Material, Mesh, Scene, Texture, TextureMap, Wrap, mipmap};
+use crate::error::{Error, Result};
+use crate::scene::{
+    ColorSpace, Filter, MapKind, Material, Mesh, Scene, SrgbStorage, Texture, TextureMap, Wrap, mipmap, storage,
+};
 use crate::vk::Context;
 use crate::vk::descriptor::{DescriptorSet, Resource, Sampler, SamplerDesc, SetDesc, SetLayout};
 use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc, IndexBuffer};
@@ -82,6 +84,8 @@ pub(crate) struct GpuScene {
     pub environment: Image,
     /// Bytes of vertex and index data uploaded.
     pub geometry_bytes: u64,
+    /// How the sRGB colour maps were stored ([`SrgbStorage::Auto`] resolved for the device).
+    pub srgb_storage: SrgbStorage,
 }
 
 /// What the upload needs from the renderer: layouts and samplers it created beforehand.
@@ -139,18 +143,20 @@ impl GpuScene {
         let mut up = Uploader::new(ctx)?;
         let (pools, meshes, object_mesh) = upload_meshes(&mut up, scene, keys)?;
         let geometry_bytes = pools.iter().map(MeshPool::bytes).sum();
-        let textures = upload_textures(ctx, &mut up, scene, keys)?;
-        let environment = upload_environment(ctx, &mut up, scene)?;
+        let storage = srgb_storage(ctx, scene.srgb_storage)?;
+        let textures = upload_textures(ctx, &mut up, scene, keys, storage)?;
+        let environment = upload_environment(ctx, &mut up, scene, storage)?;
         let neutral = match uc.shading {
             Shading::Uber => {
-                Some(upload_texture(&mut up, &Texture::solid("neutral white", [255; 4], ColorSpace::Linear), &[])?)
+                let white = Texture::solid("neutral white", [255; 4], ColorSpace::Linear);
+                Some(upload_texture(&mut up, &white, &[], storage)?)
             }
             _ => None,
         };
         let materials = material_sets(ctx, scene, keys, uc, &textures, neutral.as_ref())?;
         // Submitted, not waited for: the upload's last barrier orders every later use.
         up.finish()?;
-        Ok(GpuScene { pools, meshes, object_mesh, materials, environment, geometry_bytes })
+        Ok(GpuScene { pools, meshes, object_mesh, materials, environment, geometry_bytes, srgb_storage: storage })
     }
 }
 
@@ -292,6 +298,7 @@ fn upload_textures(
     up: &mut Uploader<'_>,
     scene: &Scene,
     keys: &[VariantKey],
+    storage: SrgbStorage,
 ) -> Result<HashMap<TextureKey, Image>> {
     let mut mipmapped: HashMap<TextureKey, bool> = HashMap::new();
     let mut unique: Vec<(TextureKey, &TextureMap, Option<&TextureMap>)> = Vec::new();
@@ -312,27 +319,27 @@ fn upload_textures(
         .par_iter()
         .map(|&(map, spec, mipmapped)| {
             let packed = spec.map(|s| packing::packed_texture(&map.texture, &s.texture));
-            let chain = levels(ctx, packed.as_ref().unwrap_or(&map.texture), mipmapped);
+            let chain = levels(ctx, packed.as_ref().unwrap_or(&map.texture), mipmapped, storage);
             (packed, chain)
         })
         .collect();
     let mut images = HashMap::with_capacity(unique.len());
     for ((tk, map, _), (packed, chain)) in unique.into_iter().zip(made) {
         let t: &Texture = packed.as_ref().unwrap_or(&map.texture);
-        images.insert(tk, upload_texture(up, t, &chain)?);
+        images.insert(tk, upload_texture(up, t, &chain, storage)?);
     }
     Ok(images)
 }
 
 /// The environment cube; without one, a 1×1 black cube that no shader reads (set 0 always
 /// has the binding, and lavapipe does not tolerate unwritten descriptors).
-fn upload_environment(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene) -> Result<Image> {
+fn upload_environment(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene, storage: SrgbStorage) -> Result<Image> {
     match &scene.environment {
-        Some(env) => upload_texture(up, env, &levels(ctx, env, true)),
+        Some(env) => upload_texture(up, env, &levels(ctx, env, true, storage), storage),
         None => {
             let face = || Texture::solid("no environment", [0, 0, 0, 255], ColorSpace::Linear);
             let black = Texture::cube("no environment", std::array::from_fn(|_| face()))?;
-            upload_texture(up, &black, &[])
+            upload_texture(up, &black, &[], storage)
         }
     }
 }
@@ -426,27 +433,50 @@ fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) 
 }
 
 /// The levels below level 0 of `tex` when it is `mipmapped` (built on the CPU, or read from
-/// the disk cache) and its format can be filtered linearly (trilinear filtering needs that).
-fn levels(ctx: &Context, tex: &Texture, mipmapped: bool) -> Vec<Vec<u8>> {
-    let format = texture_format(tex.color_space).0;
-    if mipmapped && ctx.format_supports(format, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR) {
-        mipmap::chain(tex)
-    } else {
-        Vec::new()
+/// the disk cache) and its format can be filtered linearly (trilinear filtering needs that),
+/// in the texture's storage.
+fn levels(ctx: &Context, tex: &Texture, mipmapped: bool, storage: SrgbStorage) -> Vec<Vec<u8>> {
+    let format = texture_format(tex.color_space, storage).0;
+    if !(mipmapped && ctx.format_supports(format, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR)) {
+        return Vec::new();
+    }
+    let chain = mipmap::chain(tex);
+    match (tex.color_space, storage) {
+        (ColorSpace::Srgb, SrgbStorage::Linear16) => chain.iter().map(|l| storage::srgb8_to_linear16(l)).collect(),
+        _ => chain,
+    }
+}
+
+/// How sRGB colour maps are stored on this device: `wanted` resolved
+/// ([`SrgbStorage::resolve`]), 16-bit linear only where the format can be sampled and
+/// filtered (automatically it falls back to 8-bit sRGB; asked for, its absence is an error).
+fn srgb_storage(ctx: &Context, wanted: SrgbStorage) -> Result<SrgbStorage> {
+    let features = vk::FormatFeatureFlags::SAMPLED_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
+    match wanted.resolve(ctx.info().kind == "cpu") {
+        SrgbStorage::Linear16 if !ctx.format_supports(vk::Format::R16G16B16A16_UNORM, features) => match wanted {
+            SrgbStorage::Auto => Ok(SrgbStorage::Srgb8),
+            _ => Err(Error::invalid(
+                "sRGB storage",
+                format!("linear16: {} cannot sample and filter R16G16B16A16_UNORM", ctx.info().name),
+            )),
+        },
+        s => Ok(s),
     }
 }
 
 /// The Vulkan format of a texture and its bytes a texel.
-fn texture_format(cs: ColorSpace) -> (vk::Format, u32) {
+fn texture_format(cs: ColorSpace, storage: SrgbStorage) -> (vk::Format, u32) {
     match cs {
+        ColorSpace::Srgb if storage == SrgbStorage::Linear16 => (vk::Format::R16G16B16A16_UNORM, 8),
         ColorSpace::Srgb => (vk::Format::R8G8B8A8_SRGB, 4),
         ColorSpace::Linear => (vk::Format::R8G8B8A8_UNORM, 4),
         ColorSpace::Float => (vk::Format::R32G32B32A32_SFLOAT, 16),
     }
 }
 
-fn upload_texture(up: &mut Uploader<'_>, tex: &Texture, chain: &[Vec<u8>]) -> Result<Image> {
-    let (format, texel_bytes) = texture_format(tex.color_space);
+/// `tex` with the levels `chain` below level 0 (already in the texture's storage).
+fn upload_texture(up: &mut Uploader<'_>, tex: &Texture, chain: &[Vec<u8>], storage: SrgbStorage) -> Result<Image> {
+    let (format, texel_bytes) = texture_format(tex.color_space, storage);
     let usage = vk::ImageUsageFlags::SAMPLED;
     let desc = if tex.is_cube() {
         ImageDesc::new_cube(format, tex.width, usage)
@@ -454,7 +484,15 @@ fn upload_texture(up: &mut Uploader<'_>, tex: &Texture, chain: &[Vec<u8>]) -> Re
         ImageDesc::new_2d(format, [tex.width, tex.height], usage)
     }
     .mip_levels(1 + chain.len() as u32);
-    let base: &[u8] = if tex.color_space == ColorSpace::Float { bytes(&tex.rgba32f) } else { &tex.rgba8 };
+    let widened;
+    let base: &[u8] = match (tex.color_space, storage) {
+        (ColorSpace::Float, _) => bytes(&tex.rgba32f),
+        (ColorSpace::Srgb, SrgbStorage::Linear16) => {
+            widened = storage::srgb8_to_linear16(&tex.rgba8);
+            &widened
+        }
+        _ => &tex.rgba8,
+    };
     let all: Vec<&[u8]> = std::iter::once(base).chain(chain.iter().map(Vec::as_slice)).collect();
     up.image(&format!("texture `{}`", tex.name), &desc, &all, texel_bytes)
 }

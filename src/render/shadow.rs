@@ -800,6 +800,7 @@ mod tests {
             anisotropy: 1,
             lod_bias: crate::scene::DEFAULT_LOD_BIAS,
             pack_maps: true,
+            srgb_storage: Default::default(),
             warnings: Vec::new(),
         };
         let spheres = [Sphere { center: DVec3::ZERO, radius: 14.2 }];

@@ -72,6 +72,9 @@ pub struct RenderStats {
     pub objects_culled: u32,
     /// Shader family (`specialized`, `uber`, `lecture`, `floor`).
     pub shading: String,
+    /// How the sRGB colour maps are stored (`srgb8` or `linear16`; see
+    /// [`crate::scene::SrgbStorage`]).
+    pub srgb_storage: String,
     /// Pipelines this renderer has created so far.
     pub pipelines_created: u32,
     /// shaderc invocations so far (misses of both the memory and the disk cache).
@@ -203,6 +206,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         objects_drawn: i.list.order.len() as u32,
         objects_culled: i.list.culled,
         shading: format!("{:?}", i.opts.shading).to_lowercase(),
+        srgb_storage: i.gpu.srgb_storage.name().into(),
         pipelines_created: i.pipelines_created,
         shader_compiles: i.shaders.stats.compiles.load(Relaxed),
         shader_disk_hits: i.shaders.stats.disk_hits.load(Relaxed),

@@ -94,6 +94,7 @@ pub fn many_objects() -> crate::Result<Scene> {
         anisotropy: 1,
         lod_bias: super::DEFAULT_LOD_BIAS,
         pack_maps: true,
+        srgb_storage: Default::default(),
         warnings: Vec::new(),
     })
 }

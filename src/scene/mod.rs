@@ -15,6 +15,7 @@ pub mod obj;
 pub mod procedural;
 pub mod projector;
 pub mod shapes;
+pub mod storage;
 pub mod tangent;
 pub mod warnings;
 
@@ -27,6 +28,7 @@ pub use material::{
     SpecularModel, TextureMap, UvTransform, Wrap,
 };
 pub use normal_encoding::{NormalEncoding, NormalFormat};
+pub use storage::SrgbStorage;
 
 /// How the texel bytes of a [`Texture`] are to be interpreted.
 ///
@@ -640,6 +642,10 @@ pub struct Scene {
     /// linear in 8 bits rather than sRGB-encoded, at most half a step of 1/255 in `k_s`
     /// (docs/ACCURACY.md measures it against `truth`).
     pub pack_maps: bool,
+    /// How the GPU stores sRGB colour maps ([`SrgbStorage`]; by default decoded once to
+    /// 16-bit linear on a CPU device, where the sampler's decode is shader code, and 8-bit
+    /// sRGB on a GPU).
+    pub srgb_storage: SrgbStorage,
     /// Problems the loader found in the input files that did not stop it (a missing MTL
     /// file, a texture replaced by a checker, …), `FILE[:LINE]: message` each; reported in
     /// the stats JSON. Empty for scenes built in code.
@@ -689,6 +695,7 @@ impl Scene {
             anisotropy: 1,
             lod_bias: DEFAULT_LOD_BIAS,
             pack_maps: true,
+            srgb_storage: SrgbStorage::Auto,
             warnings: Vec::new(),
         }
     }

@@ -15,8 +15,8 @@ use std::path::PathBuf;
 
 use lamina::metrics::median;
 use lamina::scene::{
-    Displacement, Filter, Light, MapKind, NormalFormat, Parallax, ParallaxMode, Scene, ShadowFilter, SpecularAa,
-    builtin,
+    ColorSpace, Displacement, Filter, Light, MapKind, NormalFormat, Parallax, ParallaxMode, Scene, ShadowFilter,
+    SpecularAa, SrgbStorage, builtin,
 };
 use lamina::{DrawOptions, Error, Frame, RenderOptions, Renderer, RendererConfig, Shading};
 use serde::Serialize;
@@ -34,7 +34,8 @@ pub(crate) struct BenchArgs {
     /// mipmapped map's level of detail, -2..2), mipmaps (on|off),
     /// normal-encoding (rgb8|rg8|rg16|oct16|oct24: every normal map converted; also measures
     /// each format's angular error on the GPU path), specular-aa (off|toksvig: every material),
-    /// pack-maps (on|off: gloss and grey specular maps in the alpha of diffuse or specular maps).
+    /// pack-maps (on|off: gloss and grey specular maps in the alpha of diffuse or specular maps),
+    /// srgb-storage (auto|srgb8|linear16: how sRGB colour maps are stored).
     /// Other knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
     /// (on|off), size (WxH), without (none|diffuse-map|specular-map|normal-map|specular|lights:
     /// the cost of each feature of the general path), uv (plain|transformed), shadow-size (texels),
@@ -247,6 +248,17 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             }
             scene.set_specular_aa(aa);
         }
+        "srgb-storage" => {
+            let srgb = |m: &lamina::scene::Material| {
+                MapKind::ALL.iter().any(|&k| m.map(k).is_some_and(|t| t.texture.color_space == ColorSpace::Srgb))
+            };
+            if !scene.materials.iter().any(srgb)
+                && scene.environment.as_ref().is_none_or(|e| e.color_space != ColorSpace::Srgb)
+            {
+                return Err(Error::invalid("sweep", "srgb-storage: the scene has no sRGB colour map"));
+            }
+            scene.srgb_storage = SrgbStorage::parse(v)?;
+        }
         "pack-maps" => {
             let two = |m: &lamina::scene::Material| {
                 [MapKind::Diffuse, MapKind::Specular, MapKind::Gloss].iter().filter(|k| m.map(**k).is_some()).count()
@@ -421,7 +433,7 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             return Err(Error::invalid(
                 "sweep",
                 format!(
-                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, lod-bias, mipmaps, normal-encoding, specular-aa, pack-maps, shading, sort, \
+                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, lod-bias, mipmaps, normal-encoding, specular-aa, pack-maps, srgb-storage, shading, sort, \
                      instancing, cull, size, without, uv, shadow-size, shadow-filter (or none), \
                      shadow-reuse, parallax-mode, parallax-layers, parallax-refine, relief, displacement-edge"
                 ),
@@ -440,7 +452,9 @@ fn measure(r: &mut Renderer, scene: &Scene, opts: &RenderOptions) -> lamina::Res
 /// mipmaps, rgb8 normal maps, Toksvig specular anti-aliasing, specialised shaders, every draw
 /// optimisation on, parallax occlusion); for the shadow knobs, the unchanged `scene`'s own
 /// setting (its first shadowed light's map size and filter).
-fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
+/// Whether `v` is `knob`'s default for `scene` (on a CPU device when `cpu_device`: the
+/// sRGB storage's default depends on it).
+fn is_default(knob: &str, v: &str, scene: &Scene, cpu_device: bool) -> bool {
     let shadow = scene.lights.iter().find_map(|l| l.shadow().copied());
     match knob {
         "msaa" | "anisotropy" => v == "1",
@@ -449,6 +463,9 @@ fn is_default(knob: &str, v: &str, scene: &Scene) -> bool {
         "normal-encoding" => v == "rgb8",
         "specular-aa" => v == "toksvig",
         "mipmaps" | "sort" | "instancing" | "cull" | "shadow-reuse" | "pack-maps" => matches!(v, "on" | "true" | "1"),
+        "srgb-storage" => {
+            SrgbStorage::parse(v).ok().map(|s| s.resolve(cpu_device)) == Some(scene.srgb_storage.resolve(cpu_device))
+        }
         "shading" => v.starts_with("spec"),
         "without" => v == "none",
         "uv" => v == "plain",
@@ -594,7 +611,7 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
                 shadow_ms: median(&shadow[i]),
                 main_ms: median(&main[i]),
                 error: errors[i],
-                default: is_default(knob, v, scene),
+                default: is_default(knob, v, scene, r.device_info().kind == "cpu"),
                 angle: angles[i],
                 pareto: front.as_ref().map(|f| f[i]),
             }
@@ -867,25 +884,31 @@ mod tests {
             ("specular-aa", "toksvig"),
             ("lod-bias", "-0.75"),
             ("pack-maps", "on"),
+            ("srgb-storage", "auto"),
+            ("srgb-storage", "linear16"),
         ];
         for (knob, v) in knobs {
-            assert!(super::is_default(knob, v, &scene), "{knob}={v}");
+            assert!(super::is_default(knob, v, &scene, true), "{knob}={v}");
         }
-        assert!(!super::is_default("msaa", "4", &scene) && !super::is_default("filter", "nearest", &scene));
+        assert!(!super::is_default("msaa", "4", &scene, true) && !super::is_default("filter", "nearest", &scene, true));
+        // The sRGB storage's default is the device's: 16-bit linear on a CPU device only.
+        assert!(!super::is_default("srgb-storage", "srgb8", &scene, true));
+        assert!(super::is_default("srgb-storage", "srgb8", &scene, false));
+        assert!(!super::is_default("srgb-storage", "linear16", &scene, false));
         let s = scene.lights.iter().find_map(|l| l.shadow().copied()).unwrap();
-        assert!(super::is_default("shadow-size", &s.size.to_string(), &scene));
-        assert!(!super::is_default("shadow-size", &(s.size * 2).to_string(), &scene));
-        assert!(super::is_default("shadow-filter", s.filter.name(), &scene));
+        assert!(super::is_default("shadow-size", &s.size.to_string(), &scene, true));
+        assert!(!super::is_default("shadow-size", &(s.size * 2).to_string(), &scene, true));
+        assert!(super::is_default("shadow-filter", s.filter.name(), &scene, true));
         let parallax = lamina::scene::builtin::build("parallax").unwrap();
-        assert!(super::is_default("parallax-mode", "occlusion", &parallax));
-        assert!(!super::is_default("parallax-mode", "offset", &parallax));
-        assert!(super::is_default("displacement-edge", "8", &parallax));
-        assert!(!super::is_default("displacement-edge", "4", &parallax));
+        assert!(super::is_default("parallax-mode", "occlusion", &parallax, true));
+        assert!(!super::is_default("parallax-mode", "offset", &parallax, true));
+        assert!(super::is_default("displacement-edge", "8", &parallax, true));
+        assert!(!super::is_default("displacement-edge", "4", &parallax, true));
         let p = lamina::scene::Parallax::default();
-        assert!(super::is_default("parallax-layers", &format!("{}-{}", p.min_layers, p.max_layers), &parallax));
-        assert!(!super::is_default("parallax-layers", "1-1", &parallax));
-        assert!(super::is_default("parallax-refine", &p.refine.to_string(), &parallax));
-        assert!(!super::is_default("parallax-refine", &(p.refine + 1).to_string(), &parallax));
+        assert!(super::is_default("parallax-layers", &format!("{}-{}", p.min_layers, p.max_layers), &parallax, true));
+        assert!(!super::is_default("parallax-layers", "1-1", &parallax, true));
+        assert!(super::is_default("parallax-refine", &p.refine.to_string(), &parallax, true));
+        assert!(!super::is_default("parallax-refine", &(p.refine + 1).to_string(), &parallax, true));
     }
 
     #[test]

@@ -68,6 +68,12 @@ pub(crate) struct SceneArgs {
     /// every map in its own texture.
     #[arg(long, value_parser = ["on", "off"])]
     pack_maps: Option<String>,
+    /// How sRGB colour maps are stored on the GPU: srgb8 (decoded by the sampler at every
+    /// fetch), linear16 (decoded once at upload, twice the memory) or auto (the default, or
+    /// the scene file's `[quality] srgb_storage`: linear16 on a CPU device such as lavapipe,
+    /// whose sampler decodes in shader code, srgb8 on a GPU).
+    #[arg(long, value_parser = ["auto", "srgb8", "linear16"])]
+    srgb_storage: Option<String>,
 }
 
 impl SceneArgs {
@@ -99,6 +105,9 @@ impl SceneArgs {
         }
         if let Some(p) = &self.pack_maps {
             scene.pack_maps = p == "on";
+        }
+        if let Some(s) = &self.srgb_storage {
+            scene.srgb_storage = lamina::scene::SrgbStorage::parse(s)?;
         }
         let from_env = || match std::env::var("LAMINA_LOD_BIAS") {
             Ok(v) => v

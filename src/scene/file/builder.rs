@@ -26,7 +26,7 @@ use crate::scene::{
     Material, Mesh, NormalEncoding, NormalFormat, Object, Parallax, ParallaxMode, Scene, Shadow, ShadowFilter,
     SpecularAa, SpecularModel, Texture, TextureMap, UvTransform, Wrap, shapes,
 };
-use crate::scene::{DEFAULT_LOD_BIAS, lod_bias_fault};
+use crate::scene::{DEFAULT_LOD_BIAS, SrgbStorage, lod_bias_fault};
 
 /// An OBJ file loaded for the scene, and where its materials start in the scene's list.
 struct LoadedObj {
@@ -124,6 +124,10 @@ impl Builder<'_> {
             },
             None => DEFAULT_LOD_BIAS,
         };
+        let srgb_storage = match def.quality.as_ref().and_then(|q| q.srgb_storage.as_ref()) {
+            Some(s) => SrgbStorage::parse(s.get_ref()).map_err(|e| self.at(s.span(), e))?,
+            None => SrgbStorage::Auto,
+        };
         let camera = match &def.camera {
             Some(c) => self.camera(c)?,
             None => framing_camera_for(&objects),
@@ -141,6 +145,7 @@ impl Builder<'_> {
             anisotropy,
             lod_bias,
             pack_maps: def.quality.as_ref().and_then(|q| q.pack_maps).unwrap_or(true),
+            srgb_storage,
             warnings: std::mem::take(&mut self.warnings).into_vec(),
         };
         scene.validate().map_err(|e| Error::input(self.file, e.to_string()))?;

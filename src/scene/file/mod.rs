@@ -52,6 +52,9 @@
 //! pack_maps = true                   # a gloss or grey specular map rides in the diffuse map's
 //!                                    # free alpha (gloss: or the specular map's), sampled the
 //!                                    # same way: one fetch for both
+//! srgb_storage = "auto"              # colour maps on the GPU: "srgb8" (decoded by the sampler),
+//!                                    # "linear16" (decoded once, 16-bit), "auto" (default:
+//!                                    # linear16 on a CPU device such as lavapipe, else srgb8)
 //!
 //! [[objects]]
 //! mesh = "model.obj"                 # an OBJ file, or:
@@ -207,6 +210,7 @@ pub fn scene_from_obj(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
         anisotropy: DEFAULT_ANISOTROPY,
         lod_bias: crate::scene::DEFAULT_LOD_BIAS,
         pack_maps: true,
+        srgb_storage: Default::default(),
         warnings: warnings.into_vec(),
     };
     scene.validate().map_err(|e| Error::input(path, e.to_string()))?;

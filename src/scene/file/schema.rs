@@ -91,6 +91,7 @@ pub(super) struct QualityDef {
     pub(super) anisotropy: Option<Spanned<u32>>,
     pub(super) lod_bias: Option<Spanned<f32>>,
     pub(super) pack_maps: Option<bool>,
+    pub(super) srgb_storage: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize, Clone, Copy, PartialEq)]
