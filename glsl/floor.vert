@@ -13,6 +13,6 @@ layout(location = LOCATION_UV) in vec2 in_uv;
 layout(location = 2) out vec2 v_uv;
 
 void main() {
-    gl_Position = frame.view_proj * (in_model * vec4(in_position, 1.0));
+    gl_Position = frame.view_proj * vec4(eye_position(in_position), 1.0);
     v_uv = in_uv;
 }

@@ -26,10 +26,10 @@ layout(location = 3) out vec3 v_light[NUM_DIRECTIONAL];   // surface -> light, i
 #endif
 
 void main() {
-    vec4 world = in_model * vec4(in_position, 1.0);
-    gl_Position = frame.view_proj * world;   // world is eye space: the eye is the origin
+    vec3 world = eye_position(in_position);
+    gl_Position = frame.view_proj * vec4(world, 1.0);   // world is eye space: the eye is the origin
     vec3 n = normalize(mat3(in_normal_matrix) * in_normal);
-    vec3 view = -world.xyz;
+    vec3 view = -world;
     v_uv = in_uv;
 #if HAS_NORMAL_MAP
     vec3 t = normalize(mat3(in_model) * in_tangent.xyz);

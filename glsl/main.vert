@@ -39,9 +39,9 @@ layout(location = 8) flat out float v_receives_shadows;
 #endif
 
 void main() {
-    vec4 world = in_model * vec4(in_position, 1.0);   // eye space: the eye is the origin
-    gl_Position = frame.view_proj * world;
-    v_world = world.xyz;
+    vec3 world = eye_position(in_position);   // eye space: the eye is the origin
+    gl_Position = frame.view_proj * vec4(world, 1.0);
+    v_world = world;
     v_normal = mat3(in_normal_matrix) * in_normal;
     v_uv_s = in_uv.x;
     v_uv_t = in_uv.y;

@@ -23,7 +23,7 @@ layout(push_constant) uniform ShadowPass {
 } pass;
 
 void main() {
-    gl_Position = pass.view_proj * (in_model * vec4(in_position, 1.0));
+    gl_Position = pass.view_proj * vec4(eye_position(in_position), 1.0);
 #if SHADOW_MASKED
     v_uv = in_uv;
 #if HAS_UV1

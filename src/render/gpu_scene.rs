@@ -15,14 +15,14 @@ use glam::Vec4;
 
 use super::constants::set1;
 use super::variant::{Shading, VariantKey, stream};
-use super::{packing, uniforms};
+use super::{packing, uniforms, vertex_order};
 use crate::error::{Error, Result};
 use crate::scene::{
     ColorSpace, Filter, MapKind, Material, Mesh, Scene, SrgbStorage, Texture, TextureMap, Wrap, mipmap, storage,
 };
 use crate::vk::Context;
 use crate::vk::descriptor::{DescriptorSet, Resource, Sampler, SamplerDesc, SetDesc, SetLayout};
-use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc, IndexBuffer};
+use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc, IndexBuffer, IndexSource};
 use crate::vk::upload::Uploader;
 
 /// The vertex streams and indices of meshes that have the same streams, in one set of
@@ -34,6 +34,9 @@ pub(crate) struct MeshPool {
     pub streams: [Option<Buffer>; 5],
     /// 32-bit indices, one part per mesh.
     pub indices: IndexBuffer,
+    /// How many of its meshes have their vertices renumbered for llvmpipe's vertex cache
+    /// ([`vertex_order`]).
+    pub renumbered: u32,
 }
 
 impl MeshPool {
@@ -392,18 +395,31 @@ fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) 
         [first, ..] => format!("pool of {} meshes (`{}`, …) {what}", meshes.len(), first.name),
         [] => unreachable!("a pool holds at least one mesh"),
     };
+    // On a CPU device, big meshes' vertices renumbered for llvmpipe's vertex cache (written
+    // in the new order straight into the buffers: no reordered copy of the mesh).
+    let cpu = up.context().info().kind == "cpu";
+    let numbers: Vec<Option<Vec<u32>>> =
+        meshes.iter().map(|m| cpu.then(|| vertex_order::better(m)).flatten()).collect();
     let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
     let mut streams: [Option<Buffer>; 5] = Default::default();
-    let mut stream_of = |location: u32, what: &str, parts: &[&[u8]]| -> Result<()> {
-        streams[location as usize] = Some(up.buffer_of_parts(&name(what), vertex, parts)?);
+    let mut stream_of = |location: u32, what: &str, parts: &[&[u8]], elem: usize| -> Result<()> {
+        let size = parts.iter().map(|p| p.len() as u64).sum();
+        let buffer = up.buffer_filled(&name(what), vertex, size, |dst| {
+            let mut offset = 0;
+            for (part, number) in parts.iter().zip(&numbers) {
+                vertex_order::scatter(&mut dst[offset..offset + part.len()], part, elem, number.as_deref());
+                offset += part.len();
+            }
+        })?;
+        streams[location as usize] = Some(buffer);
         Ok(())
     };
     let positions: Vec<&[u8]> = meshes.iter().map(|m| bytes(&m.positions)).collect();
-    stream_of(stream::POSITION, "positions", &positions)?;
+    stream_of(stream::POSITION, "positions", &positions, 12)?;
     let normals: Vec<std::borrow::Cow<'_, [glam::Vec3]>> = meshes.iter().map(|m| m.shading_normals()).collect();
-    stream_of(stream::NORMAL, "normals", &normals.iter().map(|n| bytes(n)).collect::<Vec<_>>())?;
+    stream_of(stream::NORMAL, "normals", &normals.iter().map(|n| bytes(n)).collect::<Vec<_>>(), 12)?;
     let uvs: Vec<&[u8]> = meshes.iter().map(|m| bytes(&m.uvs)).collect();
-    stream_of(stream::UV, "uvs", &uvs)?;
+    stream_of(stream::UV, "uvs", &uvs, 8)?;
     if has.0 {
         // The uber-shader reads tangents from every mesh; a mesh without them gets +u, w = +1.
         let tangents: Vec<std::borrow::Cow<'_, [Vec4]>> = meshes
@@ -413,23 +429,25 @@ fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) 
                 false => m.tangents.as_slice().into(),
             })
             .collect();
-        stream_of(stream::TANGENT, "tangents", &tangents.iter().map(|t| bytes(t)).collect::<Vec<_>>())?;
+        stream_of(stream::TANGENT, "tangents", &tangents.iter().map(|t| bytes(t)).collect::<Vec<_>>(), 16)?;
     }
     if has.1 {
         let uvs1: Vec<&[u8]> = meshes.iter().map(|m| bytes(if m.uvs1.is_empty() { &m.uvs } else { &m.uvs1 })).collect();
-        stream_of(stream::UV1, "uvs1", &uvs1)?;
+        stream_of(stream::UV1, "uvs1", &uvs1, 8)?;
     }
     let mut base = 0u32;
-    let parts: Vec<(&[u32], u32)> = meshes
+    let parts: Vec<IndexSource<'_>> = meshes
         .iter()
-        .map(|m| {
-            let part = (m.indices.as_slice(), base);
+        .zip(&numbers)
+        .map(|(m, number)| {
+            let part = (m.indices.as_slice(), base, number.as_deref());
             base += m.positions.len() as u32;
             part
         })
         .collect();
     let indices = up.index_buffer(&name("indices"), &parts)?;
-    Ok((MeshPool { streams, indices }, (0..meshes.len()).collect()))
+    let renumbered = numbers.iter().filter(|n| n.is_some()).count() as u32;
+    Ok((MeshPool { streams, indices, renumbered }, (0..meshes.len()).collect()))
 }
 
 /// The levels below level 0 of `tex` when it is `mipmapped` (built on the CPU, or read from

@@ -85,6 +85,9 @@ pub struct RenderStats {
     pub time_to_first_frame_ms: Option<f64>,
     /// Vertex streams uploaded, by name, summed over meshes (proves stream skipping).
     pub vertex_streams: Vec<String>,
+    /// Meshes whose vertices were renumbered for llvmpipe's vertex cache (CPU devices only;
+    /// the triangles and their order unchanged).
+    pub meshes_renumbered: u32,
     /// Vertex and index data uploaded, MiB.
     pub geometry_mib: f64,
     /// GPU memory allocated through gpu-allocator during the frames, MiB.
@@ -212,6 +215,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         shader_disk_hits: i.shaders.stats.disk_hits.load(Relaxed),
         time_to_first_frame_ms: i.first_frame_ms,
         vertex_streams: streams,
+        meshes_renumbered: i.gpu.pools.iter().map(|p| p.renumbered).sum(),
         geometry_mib: i.gpu.geometry_bytes as f64 / (1024.0 * 1024.0),
         gpu_memory_mib: i.gpu_bytes as f64 / (1024.0 * 1024.0),
         peak_rss_mib: peak_rss_mib(),

@@ -773,6 +773,14 @@ impl Scene {
                     format!("object {i} has a non-finite or singular (zero-scale) transform"),
                 ));
             }
+            // Object transforms place, turn and scale; the vertex shaders (and the references)
+            // take them as affine, the last row 0 0 0 1.
+            if o.transform.row(3) != glam::DVec4::W {
+                return Err(crate::Error::invalid(
+                    "scene",
+                    format!("object {i} has a projective transform (last row {:?}, not 0 0 0 1)", o.transform.row(3)),
+                ));
+            }
             o.mesh.validate()?;
             let m = &self.materials[o.material];
             if m.needs_uv1() && o.mesh.uvs1.is_empty() {

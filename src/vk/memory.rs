@@ -97,6 +97,15 @@ impl Buffer {
         Ok(())
     }
 
+    /// The whole mapping of a host-visible buffer, to be filled in place (in an order other
+    /// than a source's, say). Same rules as [`Buffer::write`].
+    pub fn mapped_mut(&mut self) -> Result<&mut [u8]> {
+        let ptr = self.mapped.ok_or_else(|| Error::invalid("buffer write", "buffer is not host-visible"))?;
+        // SAFETY: the mapping spans the buffer's `size` bytes and lives as long as `self`;
+        // `&mut self` excludes any other host access through this buffer.
+        Ok(unsafe { std::slice::from_raw_parts_mut(ptr.as_ptr(), self.inner.size as usize) })
+    }
+
     /// Copies `out.len()` bytes at `offset` out of a host-visible buffer (after the
     /// submission that wrote them has finished).
     pub fn read(&self, offset: usize, out: &mut [u8]) -> Result<()> {
@@ -406,14 +415,24 @@ pub(crate) struct IndexBuffer {
     parts: Vec<IndexPart>,
 }
 
+/// One mesh's part of an index buffer: its indices, the vertex of the shared streams its
+/// index 0 names, and, where its vertices were renumbered, the new number of each (the
+/// indices are stored renumbered).
+pub type IndexSource<'a> = (&'a [u32], u32, Option<&'a [u32]>);
+
 impl IndexBuffer {
-    /// `parts` are each mesh's indices with the vertex its index 0 names, in buffer order.
-    pub(super) fn new(buffer: Buffer, parts: &[(&[u32], u32)]) -> Self {
+    /// `parts` are each mesh's indices with the vertex its index 0 names, in buffer order,
+    /// and where its vertices were renumbered the new number of each.
+    pub(super) fn new(buffer: Buffer, parts: &[IndexSource<'_>]) -> Self {
         let mut first = 0u32;
         let parts = parts
             .iter()
-            .map(|&(indices, base)| {
-                let max = indices.iter().copied().max().unwrap_or(0);
+            .map(|&(indices, base, number)| {
+                let max = match number {
+                    None => indices.iter().copied().max(),
+                    Some(n) => indices.iter().map(|&i| n[i as usize]).max(),
+                }
+                .unwrap_or(0);
                 let part =
                     IndexPart { first, count: indices.len() as u32, base_vertex: base as i32, max_vertex: base + max };
                 first += indices.len() as u32;

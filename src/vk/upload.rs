@@ -10,7 +10,7 @@ use super::Context;
 use super::command::Encoder;
 use super::context::SubmissionIndex;
 use super::conv::ImageUse;
-use super::memory::{Buffer, BufferDesc, BufferInner, Image, ImageDesc, ImageInner, IndexBuffer};
+use super::memory::{Buffer, BufferDesc, BufferInner, Image, ImageDesc, ImageInner, IndexBuffer, IndexSource};
 use crate::error::{Error, Result};
 
 /// What an upload keeps alive until it is submitted: its staging buffers and its
@@ -34,6 +34,11 @@ impl<'c> Uploader<'c> {
         Ok(Self { ctx, enc: Encoder::new(ctx, "lamina upload")?, held: Vec::new() })
     }
 
+    /// The context it uploads to.
+    pub fn context(&self) -> &'c Context {
+        self.ctx
+    }
+
     /// A staging buffer holding `parts` back to back.
     fn stage(&mut self, name: &str, parts: &[&[u8]]) -> Result<vk::Buffer> {
         let size: usize = parts.iter().map(|p| p.len()).sum();
@@ -49,23 +54,29 @@ impl<'c> Uploader<'c> {
         Ok(raw)
     }
 
-    /// A device-local buffer filled with `parts` back to back, each copied once, never
-    /// joined on the host first: into a staging buffer, or, where the device shares the
-    /// host's memory, into the buffer itself. There a staging copy would only double the
-    /// memory a big mesh takes while it loads (the copy is the host's work too), and the
-    /// submission that follows makes host writes visible to the device.
-    pub fn buffer_of_parts(&mut self, name: &str, usage: vk::BufferUsageFlags, parts: &[&[u8]]) -> Result<Buffer> {
-        let size: u64 = parts.iter().map(|p| p.len() as u64).sum();
+    /// A device-local buffer of `size` bytes that `fill` writes once, never assembled on the
+    /// host first: into a staging buffer, or, where the device shares the host's memory,
+    /// into the buffer itself. There a staging
+    /// copy would only double the memory a big mesh takes while it loads (the copy is the
+    /// host's work too), and the submission that follows makes host writes visible to the
+    /// device.
+    pub fn buffer_filled(
+        &mut self,
+        name: &str,
+        usage: vk::BufferUsageFlags,
+        size: u64,
+        fill: impl FnOnce(&mut [u8]),
+    ) -> Result<Buffer> {
         if self.ctx.info().unified_memory {
             let mut buf = self.ctx.create_buffer(name, &BufferDesc::cpu_to_gpu(size, usage))?;
-            let mut offset = 0;
-            for part in parts {
-                buf.write(offset, part)?;
-                offset += part.len();
-            }
+            fill(buf.mapped_mut()?);
             return Ok(buf);
         }
-        let src = self.stage(name, parts)?;
+        let desc = BufferDesc::cpu_to_gpu(size, vk::BufferUsageFlags::TRANSFER_SRC);
+        let mut staging = self.ctx.create_buffer(&format!("{name} staging"), &desc)?;
+        fill(staging.mapped_mut()?);
+        let src = staging.raw();
+        self.held.push(Held::Staging(staging));
         let desc = BufferDesc::gpu_only(size, usage | vk::BufferUsageFlags::TRANSFER_DST);
         let dst = self.ctx.create_buffer(name, &desc)?;
         let region = [vk::BufferCopy::default().size(size)];
@@ -75,11 +86,25 @@ impl<'c> Uploader<'c> {
         Ok(dst)
     }
 
-    /// A device-local index buffer holding `parts`: each mesh's indices and the vertex of
-    /// the shared streams its index 0 names.
-    pub fn index_buffer(&mut self, name: &str, parts: &[(&[u32], u32)]) -> Result<IndexBuffer> {
-        let bytes: Vec<&[u8]> = parts.iter().map(|(i, _)| bytemuck::cast_slice(i)).collect();
-        let buffer = self.buffer_of_parts(name, vk::BufferUsageFlags::INDEX_BUFFER, &bytes)?;
+    /// A device-local index buffer holding `parts` (each mesh's indices, renumbered where it
+    /// says so, in one pass: no renumbered copy on the host).
+    pub fn index_buffer(&mut self, name: &str, parts: &[IndexSource<'_>]) -> Result<IndexBuffer> {
+        let size: u64 = parts.iter().map(|(i, _, _)| 4 * i.len() as u64).sum();
+        let buffer = self.buffer_filled(name, vk::BufferUsageFlags::INDEX_BUFFER, size, |dst| {
+            let mut offset = 0;
+            for &(indices, _, number) in parts {
+                let part = &mut dst[offset..offset + 4 * indices.len()];
+                match number {
+                    None => part.copy_from_slice(bytemuck::cast_slice(indices)),
+                    Some(n) => {
+                        for (out, &i) in part.chunks_exact_mut(4).zip(indices) {
+                            out.copy_from_slice(&n[i as usize].to_le_bytes());
+                        }
+                    }
+                }
+                offset += part.len();
+            }
+        })?;
         Ok(IndexBuffer::new(buffer, parts))
     }
 
