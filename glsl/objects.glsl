@@ -1,37 +1,20 @@
-// The drawn object's transforms, for vertex shaders.
-//
-// A draw of several objects (instanced) reads them as instance-rate vertex attributes, one
-// element per instance of the frame's object buffer (firstInstance selects the draw's
-// objects), rather than from a storage buffer indexed by gl_InstanceIndex: the vertex fetch
+// The drawn object's transforms, for vertex shaders: one element per instance of the frame's
+// object buffer (firstInstance selects the draw's objects). They come in as instance-rate
+// vertex attributes rather than a storage buffer indexed by gl_InstanceIndex: the vertex fetch
 // loads an instance's matrices once for a whole batch of vertices, where the buffer read would
-// gather them again for every vertex. A draw of one object (OBJECT_PUSH = 1) has them pushed
-// as push constants, which a CPU driver reads once per draw as uniforms instead of fetching
-// eight attributes per vertex (render/variant.rs, ObjectFeed). The two layouts are the same
-// 128 bytes.
-#ifndef OBJECT_PUSH
-#define OBJECT_PUSH 0
-#endif
-
-#if OBJECT_PUSH
-layout(push_constant) uniform Object {
-    mat4 in_model;           // object -> eye space
-    mat4 in_normal_matrix;   // as below
-};
-#else
+// gather them again for every vertex.
 layout(location = LOCATION_MODEL) in mat4 in_model;                 // object -> eye space
 #ifndef OBJECTS_MODEL_ONLY   // (the shadow pass reads positions only)
 // The inverse-transpose of the model's 3x3; [3][3]: the mirror sign (+1 / -1); [3][0]: 1 when
 // the object receives shadows, else 0.
 layout(location = LOCATION_NORMAL_MATRIX) in mat4 in_normal_matrix;
 #endif
-#endif
 
 // Point p of the object in eye space. The model matrix is affine (Scene::validate checks its
 // last row is 0 0 0 1), which the compiler cannot know: written out, the product is 9
 // multiplies and 3 adds rather than a 4x4's 16 and 12, and the projection after it sees w = 1.
-// (The same products: the built-in scenes render bit-identical or within 1/255 at a few pixels,
-// where the compiler fuses the sums differently; on the million-triangle
-// benchmark the frame went from 116.4 to 114.0 ms.)
+// The same products: the built-in scenes render bit-identical, or within 1/255 at a few
+// pixels where the compiler fuses the sums differently.
 vec3 eye_position(vec3 p) {
     return mat3(in_model) * p + in_model[3].xyz;
 }

@@ -77,6 +77,14 @@ fn updates_of_a_prepared_scene_render_like_a_fresh_scene() {
     // Bad updates are errors that change nothing.
     assert!(prepared.set_transform(99, Mat4::IDENTITY).is_err());
     assert!(prepared.set_transform(0, Mat4::ZERO).is_err());
+    let mut projective = Mat4::IDENTITY;
+    projective.x_axis.w = 0.5;
+    let e = prepared.set_transform(0, projective).unwrap_err().to_string();
+    assert!(e.contains("object 0") && e.contains("projective"), "{e}");
+    let mut s = fresh.clone();
+    s.objects[0].transform = projective.as_dmat4();
+    let e = s.validate().unwrap_err().to_string();
+    assert!(e.contains("object 0") && e.contains("projective"), "{e}");
     let bad = Object { material: 42, ..fresh.objects[0].clone() };
     assert!(r.add_object(&mut prepared, bad).is_err());
     assert_eq!(prepared.scene().objects.len(), fresh.objects.len());

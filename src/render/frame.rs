@@ -16,11 +16,9 @@ use ash::vk;
 
 use super::constants::{set0, stream};
 use super::draws::{Batch, DrawList};
-use super::gpu_scene::{CUBE_SAMPLER, GpuMaterial, GpuScene, MeshPool};
+use super::gpu_scene::{CUBE_SAMPLER, GpuScene, MeshPool};
 use super::shadow::{self, ShadowBatch, ShadowMaps, ShadowPlan, ShadowView, SlotUniform};
 use super::target::{OffscreenTarget, Outputs, Readback};
-use super::uniforms::OBJECT_TRANSFORM_SIZE;
-use super::variant::ObjectFeed;
 use super::{RenderOptions, Renderer, ms_since, uniforms};
 use crate::error::Result;
 use crate::metrics::thread_cpu_ms;
@@ -213,8 +211,7 @@ impl Renderer {
         // float copy.
         let tables = [false, true].map(|linear| {
             let o = outputs_of(linear);
-            let feeds = |m: &GpuMaterial| FEEDS.map(|feed| self.pipelines.get(&(m.key, o, feed)));
-            inputs.gpu.materials.iter().map(feeds).collect::<Vec<Feeds<'_>>>()
+            inputs.gpu.materials.iter().map(|m| self.pipelines.get(&(m.key, o))).collect::<Vec<_>>()
         });
         let mut first_frame_ms = None;
         for i in 0..total {
@@ -296,7 +293,7 @@ impl Renderer {
         inputs: &FrameInputs<'a>,
         maps: Option<&'a ShadowMaps>,
         render: &[bool],
-        (outputs, pipelines): (Outputs, &[Feeds<'a>]),
+        (outputs, pipelines): (Outputs, &[Option<&'a Pipeline>]),
     ) -> Vec<String> {
         let (scene, gpu, list, target) = (inputs.scene, inputs.gpu, inputs.list, inputs.target);
         enc.reset_queries(&f.timestamps, 0, TIMESTAMPS);
@@ -386,16 +383,15 @@ impl Renderer {
         gpu: &'a GpuScene,
         shadow_set: Option<&'a DescriptorSet>,
         batches: &[Batch],
-        pipelines: &[Feeds<'a>],
+        pipelines: &[Option<&'a Pipeline>],
     ) {
         let mut bound: (Option<*const Pipeline>, Option<usize>, Option<usize>) = (None, None, None);
         let mut mirrored = false;
         pass.set_front_face(vk::FrontFace::COUNTER_CLOCKWISE);
         for b in batches {
             let material = &gpu.materials[b.material];
-            let feed = ObjectFeed::of(&material.key, b.count);
-            let pipeline = pipelines[b.material][feed as usize]
-                .unwrap_or_else(|| panic!("no {feed:?} pipeline was prepared for {}", material.key.name()));
+            let pipeline =
+                pipelines[b.material].unwrap_or_else(|| panic!("no pipeline was prepared for {}", material.key.name()));
             if bound.0 != Some(pipeline as *const Pipeline) {
                 pass.set_pipeline(pipeline);
                 if bound.0.is_none() {
@@ -429,22 +425,10 @@ impl Renderer {
                 pass.set_front_face(face);
                 mirrored = b.mirrored;
             }
-            if feed == ObjectFeed::Pushed {
-                // The object's slot of the frame's transforms, as the instanced draw reads it.
-                let at = b.first as usize * OBJECT_TRANSFORM_SIZE;
-                pass.push_constants(&f.scratch[at..at + OBJECT_TRANSFORM_SIZE]);
-            }
             pass.draw_indexed(mesh.part, b.first..b.first + b.count);
         }
     }
 }
-
-/// A material's main-pass pipelines by [`ObjectFeed`] (instanced, pushed), where the frame
-/// draws with them.
-type Feeds<'a> = [Option<&'a Pipeline>; 2];
-
-/// The feeds in the order [`Feeds`] holds them.
-const FEEDS: [ObjectFeed; 2] = [ObjectFeed::Instanced, ObjectFeed::Pushed];
 
 /// Binds every stream `pool` has — runs of consecutive locations in one command each — and
 /// its indices: whatever a pipeline reads of them, a pool is bound once for all its meshes.

@@ -177,7 +177,7 @@ pub struct Renderer {
     pub(crate) frame_layout: SetLayout,
     /// Set-1 layouts by the maps they bind (light counts and modes do not change a layout).
     pub(crate) material_layouts: HashMap<u16, SetLayout>,
-    pub(crate) pipelines: HashMap<(VariantKey, Outputs, variant::ObjectFeed), Pipeline>,
+    pub(crate) pipelines: HashMap<(VariantKey, Outputs), Pipeline>,
     pub(crate) sky: HashMap<Outputs, Pipeline>,
     /// Set-2 layouts by the light slots whose shadow maps they bind.
     pub(crate) shadow_layouts: HashMap<u8, SetLayout>,

@@ -11,7 +11,7 @@ use super::draws::DrawList;
 use super::gpu_scene::{self, GpuScene};
 use super::shadow;
 use super::target::{self, Outputs};
-use super::variant::{OBJECT_PUSH_RANGE, ObjectFeed, Shading, VariantKey};
+use super::variant::{Shading, VariantKey};
 use crate::error::{Error, Result};
 use crate::scene::{Light, MapKind, Material, Scene, UvTransform};
 use crate::vk::descriptor::{SamplerDesc, SetLayout};
@@ -117,22 +117,15 @@ impl Renderer {
         list: &DrawList,
         outputs: &[Outputs],
     ) -> Result<()> {
-        let mut used: Vec<(VariantKey, ObjectFeed)> = list
-            .opaque
-            .iter()
-            .chain(&list.blended)
-            .map(|b| {
-                let key = gpu.materials[b.material].key;
-                (key, ObjectFeed::of(&key, b.count))
-            })
-            .collect();
+        let mut used: Vec<VariantKey> =
+            list.opaque.iter().chain(&list.blended).map(|b| gpu.materials[b.material].key).collect();
         used.sort();
         used.dedup();
         for &out in outputs {
-            for &(key, feed) in &used {
-                if !self.pipelines.contains_key(&(key, out, feed)) {
-                    let p = self.create_pipeline(&key, out, feed)?;
-                    self.pipelines.insert((key, out, feed), p);
+            for &key in &used {
+                if !self.pipelines.contains_key(&(key, out)) {
+                    let p = self.create_pipeline(&key, out)?;
+                    self.pipelines.insert((key, out), p);
                 }
             }
             if Renderer::sky_pass(scene) && !self.sky.contains_key(&out) {
@@ -143,12 +136,10 @@ impl Renderer {
         Ok(())
     }
 
-    fn create_pipeline(&mut self, key: &VariantKey, outputs: Outputs, feed: ObjectFeed) -> Result<Pipeline> {
+    fn create_pipeline(&mut self, key: &VariantKey, outputs: Outputs) -> Result<Pipeline> {
         let defines = key.defines();
         let (vs_file, fs_file) = key.stages();
-        let mut vs_defines = defines.clone();
-        vs_defines.push(("OBJECT_PUSH".into(), u8::from(feed == ObjectFeed::Pushed).to_string()));
-        let vs = self.shaders.compile(&ShaderDesc { file: vs_file, defines: &vs_defines })?;
+        let vs = self.shaders.compile(&ShaderDesc { file: vs_file, defines: &defines })?;
         // Only the fragment stage knows about the outputs: one vertex module serves both.
         let fs_defines: Vec<_> = defines.iter().cloned().chain(outputs.defines()).collect();
         let fs = self.shaders.compile(&ShaderDesc { file: fs_file, defines: &fs_defines })?;
@@ -156,12 +147,7 @@ impl Renderer {
         let shadow_layout = if key.has_shadows() { Some(self.shadow_layout(key.shadow_mask())?) } else { None };
         let mut sets = vec![&self.frame_layout, &self.material_layouts[&key.maps]];
         sets.extend(shadow_layout.as_ref());
-        let name = match feed {
-            ObjectFeed::Instanced => key.name(),
-            ObjectFeed::Pushed => format!("{} (one object, pushed)", key.name()),
-        };
-        let layout =
-            self.ctx.create_pipeline_layout_with_push(&format!("layout {name}"), &sets, Some(OBJECT_PUSH_RANGE))?;
+        let layout = self.ctx.create_pipeline_layout(&format!("layout {}", key.name()), &sets)?;
         let cull = if key.double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
         let blend = key.blends();
         // Alpha-to-coverage on every unblended pipeline of a multisampled target: masked
@@ -177,7 +163,7 @@ impl Renderer {
         };
         let targets = (outputs.formats(), target::DEPTH_FORMAT);
         let stages = Stages { vs: &vs, tess: tess.as_ref().map(|(c, e)| (c.as_slice(), e.as_slice())), fs: Some(&fs) };
-        self.build(&name, stages, &layout, &key.streams_fed(feed), raster, targets)
+        self.build(&key.name(), stages, &layout, &key.streams(), raster, targets)
     }
 
     /// The tessellation stages of a displaced variant (none for the others), for the main
@@ -301,9 +287,7 @@ impl Renderer {
         let vs = self.shaders.compile(&ShaderDesc { file: "sky.vert", defines: &defines })?;
         defines.extend(outputs.defines());
         let fs = self.shaders.compile(&ShaderDesc { file: "sky.frag", defines: &defines })?;
-        // The main pass's push range: the sky is drawn between its pipelines.
-        let layout =
-            self.ctx.create_pipeline_layout_with_push("layout sky", &[&self.frame_layout], Some(OBJECT_PUSH_RANGE))?;
+        let layout = self.ctx.create_pipeline_layout("layout sky", &[&self.frame_layout])?;
         // Depth 0 is the far plane with reversed Z: GREATER_OR_EQUAL against the cleared 0
         // fills exactly the pixels no object wrote.
         let raster = RasterState {

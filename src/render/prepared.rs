@@ -94,8 +94,8 @@ impl PreparedScene {
     pub fn set_transform_f64(&mut self, index: usize, transform: DMat4) -> Result<()> {
         let n = self.scene.objects.len();
         let o = self.scene.objects.get_mut(index).ok_or_else(|| Error::invalid("object", format!("{index} of {n}")))?;
-        if !transform.is_finite() || transform.determinant().abs() < 1e-12 {
-            return Err(Error::invalid("object", format!("object {index}: non-finite or singular transform")));
+        if let Some(fault) = crate::scene::transform_fault(&transform) {
+            return Err(Error::invalid("object", format!("object {index}: {fault}")));
         }
         o.transform = transform;
         Ok(())

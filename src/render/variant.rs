@@ -477,12 +477,6 @@ impl VariantKey {
     /// The vertex streams the variant's vertex shader reads: the mesh's per-vertex streams,
     /// and the per-instance object stream (model and normal matrix, bound once per frame).
     pub(crate) fn streams(&self) -> Vec<VertexStream> {
-        self.streams_fed(ObjectFeed::Instanced)
-    }
-
-    /// [`VariantKey::streams`] for a pipeline whose object matrices come as `feed` says:
-    /// without the per-instance object stream when they are pushed.
-    pub(crate) fn streams_fed(&self, feed: ObjectFeed) -> Vec<VertexStream> {
         let f3 = vk::Format::R32G32B32_SFLOAT;
         let f2 = vk::Format::R32G32_SFLOAT;
         let f4 = vk::Format::R32G32B32A32_SFLOAT;
@@ -507,10 +501,8 @@ impl VariantKey {
             stride: OBJECT_TRANSFORM_SIZE as u32,
             rate: vk::VertexInputRate::INSTANCE,
         };
-        if feed == ObjectFeed::Instanced {
-            s.push(object(stream::MODEL, 0));
-            s.push(object(stream::NORMAL_MATRIX, 64));
-        }
+        s.push(object(stream::MODEL, 0));
+        s.push(object(stream::NORMAL_MATRIX, 64));
         if self.shading == Shading::Floor {
             // floor.vert reads positions, uvs and the model matrix alone.
             s.retain(|v| ![stream::NORMAL, stream::NORMAL_MATRIX].contains(&v.location));
@@ -541,39 +533,6 @@ impl VariantKey {
     /// Whether the pipeline blends (alpha mode blend).
     pub fn blends(&self) -> bool {
         self.alpha == mode::ALPHA_BLEND
-    }
-}
-
-/// Where a main-pass pipeline's vertex shader reads the drawn object's matrices (model to
-/// eye space, and the normal matrix with its flags: `objects.glsl`).
-///
-/// An instanced draw reads them as instance-rate vertex attributes. llvmpipe's vertex fetch
-/// gathers those per vertex, eight four-component attributes, although every vertex of an
-/// instance reads the same ones: on the million-triangle benchmark that fetch is 4 % of the
-/// frame (115.1 against 110.3 ms with the matrices compiled in as constants, the arithmetic
-/// kept). A draw of one object instead pushes them as push constants, which the shader reads
-/// as uniforms: once per draw, not per vertex.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub(crate) enum ObjectFeed {
-    /// Instance-rate vertex attributes from the frame's object buffer (`firstInstance`
-    /// selects the draw's objects).
-    Instanced,
-    /// 128 bytes of push constants, pushed before the draw: one object.
-    Pushed,
-}
-
-/// The push-constant range of every main-pass pipeline layout, whichever its feed: layouts
-/// with the same ranges (and set layouts) stay compatible, so set 0 stays bound when a pushed
-/// pipeline follows an instanced one.
-pub(crate) const OBJECT_PUSH_RANGE: (vk::ShaderStageFlags, u32) =
-    (vk::ShaderStageFlags::VERTEX, super::uniforms::OBJECT_TRANSFORM_SIZE as u32);
-
-impl ObjectFeed {
-    /// The feed of a draw of `count` objects with `key`: pushed for one object, except into
-    /// the tessellation stages of a displaced variant (whose shadow pass pushes its layer's
-    /// projection instead).
-    pub(crate) fn of(key: &VariantKey, count: u32) -> ObjectFeed {
-        if count == 1 && !key.displacement { ObjectFeed::Pushed } else { ObjectFeed::Instanced }
     }
 }
 

@@ -677,6 +677,17 @@ pub fn lod_bias_fault(bias: f32) -> Option<String> {
         .then(|| format!("lod_bias {bias} must be in -{MAX_LOD_BIAS}..={MAX_LOD_BIAS}"))
 }
 
+/// What is wrong with `t` as an object transform, if anything: the one check a scene and a
+/// retained scene's updates share. A singular transform (a zero scale) has no normal matrix,
+/// so shading would be NaN; and object transforms place, turn and scale, which the vertex
+/// shaders (and the references) rely on by taking them as affine, the last row 0 0 0 1.
+pub fn transform_fault(t: &DMat4) -> Option<String> {
+    if !t.is_finite() || t.determinant().abs() < 1e-12 {
+        return Some("a non-finite or singular (zero-scale) transform".into());
+    }
+    (t.row(3) != glam::DVec4::W).then(|| format!("a projective transform (last row {}, not 0 0 0 1)", t.row(3)))
+}
+
 impl Scene {
     /// A scene with `camera` and nothing else: no lights, no ambient light, a black
     /// background, no materials, objects or environment; anisotropy off. Builders start
@@ -766,20 +777,8 @@ impl Scene {
                     format!("object {i} uses material {} but there are {}", o.material, self.materials.len()),
                 ));
             }
-            // A singular transform (a zero scale) has no normal matrix: shading would be NaN.
-            if !o.transform.is_finite() || o.transform.determinant().abs() < 1e-12 {
-                return Err(crate::Error::invalid(
-                    "scene",
-                    format!("object {i} has a non-finite or singular (zero-scale) transform"),
-                ));
-            }
-            // Object transforms place, turn and scale; the vertex shaders (and the references)
-            // take them as affine, the last row 0 0 0 1.
-            if o.transform.row(3) != glam::DVec4::W {
-                return Err(crate::Error::invalid(
-                    "scene",
-                    format!("object {i} has a projective transform (last row {:?}, not 0 0 0 1)", o.transform.row(3)),
-                ));
+            if let Some(fault) = transform_fault(&o.transform) {
+                return Err(crate::Error::invalid("scene", format!("object {i} has {fault}")));
             }
             o.mesh.validate()?;
             let m = &self.materials[o.material];

@@ -255,9 +255,13 @@ impl Context {
         Ok(ShaderModule { device: self.device(), raw })
     }
 
-    /// Creates a pipeline layout from set layouts (set `i` = `sets[i]`) and, with `push`, a
-    /// push-constant range of `bytes` bytes read by `stages` (at most 128 bytes: the minimum
-    /// every device offers).
+    /// Creates a pipeline layout from set layouts (set `i` = `sets[i]`).
+    pub fn create_pipeline_layout(&self, name: &str, sets: &[&SetLayout]) -> Result<PipelineLayout> {
+        self.create_pipeline_layout_with_push(name, sets, None)
+    }
+
+    /// Creates a pipeline layout from set layouts and a push-constant range of `bytes` bytes
+    /// read by `stages` (at most 128 bytes: the minimum every device offers).
     pub fn create_pipeline_layout_with_push(
         &self,
         name: &str,
