@@ -152,7 +152,7 @@ impl GpuScene {
         let neutral = match uc.shading {
             Shading::Uber => {
                 let white = Texture::solid("neutral white", [255; 4], ColorSpace::Linear);
-                Some(upload_texture(&mut up, &white, &[], storage)?)
+                Some(upload_texture(&mut up, &white, None, &[], storage)?)
             }
             _ => None,
         };
@@ -318,18 +318,20 @@ fn upload_textures(
     use rayon::prelude::*;
     let jobs: Vec<(&TextureMap, Option<&TextureMap>, bool)> =
         unique.iter().map(|&(tk, map, spec)| (map, spec, mipmapped[&tk])).collect();
-    let made: Vec<(Option<Texture>, Vec<Vec<u8>>)> = jobs
+    type Made = (Option<Texture>, Option<Vec<u8>>, Vec<Vec<u8>>);
+    let made: Vec<Made> = jobs
         .par_iter()
         .map(|&(map, spec, mipmapped)| {
             let packed = spec.map(|s| packing::packed_texture(&map.texture, &s.texture));
-            let chain = levels(ctx, packed.as_ref().unwrap_or(&map.texture), mipmapped, storage);
-            (packed, chain)
+            let t = packed.as_ref().unwrap_or(&map.texture);
+            let (base, chain) = (base_level(t, storage), levels(ctx, t, mipmapped, storage));
+            (packed, base, chain)
         })
         .collect();
     let mut images = HashMap::with_capacity(unique.len());
-    for ((tk, map, _), (packed, chain)) in unique.into_iter().zip(made) {
+    for ((tk, map, _), (packed, base, chain)) in unique.into_iter().zip(made) {
         let t: &Texture = packed.as_ref().unwrap_or(&map.texture);
-        images.insert(tk, upload_texture(up, t, &chain, storage)?);
+        images.insert(tk, upload_texture(up, t, base.as_deref(), &chain, storage)?);
     }
     Ok(images)
 }
@@ -338,11 +340,14 @@ fn upload_textures(
 /// has the binding, and lavapipe does not tolerate unwritten descriptors).
 fn upload_environment(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene, storage: SrgbStorage) -> Result<Image> {
     match &scene.environment {
-        Some(env) => upload_texture(up, env, &levels(ctx, env, true, storage), storage),
+        Some(env) => {
+            let (base, chain) = (base_level(env, storage), levels(ctx, env, true, storage));
+            upload_texture(up, env, base.as_deref(), &chain, storage)
+        }
         None => {
             let face = || Texture::solid("no environment", [0, 0, 0, 255], ColorSpace::Linear);
             let black = Texture::cube("no environment", std::array::from_fn(|_| face()))?;
-            upload_texture(up, &black, &[], storage)
+            upload_texture(up, &black, None, &[], storage)
         }
     }
 }
@@ -492,8 +497,22 @@ fn texture_format(cs: ColorSpace, storage: SrgbStorage) -> (vk::Format, u32) {
     }
 }
 
-/// `tex` with the levels `chain` below level 0 (already in the texture's storage).
-fn upload_texture(up: &mut Uploader<'_>, tex: &Texture, chain: &[Vec<u8>], storage: SrgbStorage) -> Result<Image> {
+/// Level 0 of `tex` converted to `storage` where that changes its bytes (an sRGB texture
+/// stored 16-bit linear), else `None`: the texture's own bytes serve.
+fn base_level(tex: &Texture, storage: SrgbStorage) -> Option<Vec<u8>> {
+    (tex.color_space == ColorSpace::Srgb && storage == SrgbStorage::Linear16)
+        .then(|| storage::srgb8_to_linear16(&tex.rgba8))
+}
+
+/// `tex` with level 0 `base` (where [`base_level`] converted it) and the levels `chain`
+/// below it, all already in the texture's storage.
+fn upload_texture(
+    up: &mut Uploader<'_>,
+    tex: &Texture,
+    base: Option<&[u8]>,
+    chain: &[Vec<u8>],
+    storage: SrgbStorage,
+) -> Result<Image> {
     let (format, texel_bytes) = texture_format(tex.color_space, storage);
     let usage = vk::ImageUsageFlags::SAMPLED;
     let desc = if tex.is_cube() {
@@ -502,14 +521,10 @@ fn upload_texture(up: &mut Uploader<'_>, tex: &Texture, chain: &[Vec<u8>], stora
         ImageDesc::new_2d(format, [tex.width, tex.height], usage)
     }
     .mip_levels(1 + chain.len() as u32);
-    let widened;
-    let base: &[u8] = match (tex.color_space, storage) {
-        (ColorSpace::Float, _) => bytes(&tex.rgba32f),
-        (ColorSpace::Srgb, SrgbStorage::Linear16) => {
-            widened = storage::srgb8_to_linear16(&tex.rgba8);
-            &widened
-        }
-        _ => &tex.rgba8,
+    let base: &[u8] = match (base, tex.color_space) {
+        (Some(converted), _) => converted,
+        (None, ColorSpace::Float) => bytes(&tex.rgba32f),
+        (None, _) => &tex.rgba8,
     };
     let all: Vec<&[u8]> = std::iter::once(base).chain(chain.iter().map(Vec::as_slice)).collect();
     up.image(&format!("texture `{}`", tex.name), &desc, &all, texel_bytes)

@@ -75,11 +75,12 @@ pub fn linear16(b: u8) -> u16 {
 /// RGBA8 sRGB texels (alpha linear) as the RGBA16 UNORM texels [`SrgbStorage::Linear16`]
 /// stores, in the GPU's (little-endian) byte order.
 pub fn srgb8_to_linear16(rgba8: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(2 * rgba8.len());
-    for texel in rgba8.chunks_exact(4) {
-        for (c, &b) in texel.iter().enumerate() {
-            let v = if c == 3 { u16::from(b) * 257 } else { linear16(b) };
-            out.extend_from_slice(&v.to_le_bytes());
+    let mut out = vec![0u8; 2 * rgba8.len()];
+    let colour = &*DECODE16;
+    for (dst, texel) in out.chunks_exact_mut(8).zip(rgba8.chunks_exact(4)) {
+        let words = [colour[usize::from(texel[0])], colour[usize::from(texel[1])], colour[usize::from(texel[2])]];
+        for (c, w) in words.into_iter().chain([u16::from(texel[3]) * 257]).enumerate() {
+            dst[2 * c..2 * c + 2].copy_from_slice(&w.to_le_bytes());
         }
     }
     out
