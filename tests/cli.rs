@@ -367,6 +367,26 @@ fn srgb_storage_flag_sets_the_storage_the_stats_report() {
 }
 
 #[test]
+fn sweeps_of_storage_and_packing_refuse_a_scene_they_cannot_change() {
+    // A sweep whose settings would all render the same image is refused, naming why.
+    let dir = std::env::temp_dir().join(format!("lamina-cli-plain-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let toml = dir.join("plain.toml");
+    std::fs::write(&toml, "[[objects]]\nshape = \"sphere\"\n").unwrap();
+    for (sweep, why) in
+        [("srgb-storage=srgb8,linear16", "no sRGB colour map"), ("pack-maps=off,on", "no material has two")]
+    {
+        let out = lamina().arg("bench").arg("--scene").arg(&toml).args(["--sweep", sweep]).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if no_vulkan(out.status.success(), &stderr) {
+            return;
+        }
+        assert_eq!(out.status.code(), Some(1), "{sweep}: {stderr}");
+        assert!(stderr.contains(why) && !stderr.contains("panicked"), "{sweep}: {stderr}");
+    }
+}
+
+#[test]
 fn lod_bias_flag_and_environment_set_the_bias_and_refuse_what_is_out_of_range() {
     // The flag, the environment, and the scene's own (-0.75) give the images they say: 0
     // from the flag and from LAMINA_LOD_BIAS alike, and unlike the default.
