@@ -420,11 +420,16 @@ fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) 
         Ok(())
     };
     let positions: Vec<&[u8]> = meshes.iter().map(|m| bytes(&m.positions)).collect();
-    stream_of(stream::POSITION, "positions", &positions, 12)?;
+    stream_of(stream::POSITION, "positions", &positions, size_of::<glam::Vec3>())?;
     let normals: Vec<std::borrow::Cow<'_, [glam::Vec3]>> = meshes.iter().map(|m| m.shading_normals()).collect();
-    stream_of(stream::NORMAL, "normals", &normals.iter().map(|n| bytes(n)).collect::<Vec<_>>(), 12)?;
+    stream_of(
+        stream::NORMAL,
+        "normals",
+        &normals.iter().map(|n| bytes(n)).collect::<Vec<_>>(),
+        size_of::<glam::Vec3>(),
+    )?;
     let uvs: Vec<&[u8]> = meshes.iter().map(|m| bytes(&m.uvs)).collect();
-    stream_of(stream::UV, "uvs", &uvs, 8)?;
+    stream_of(stream::UV, "uvs", &uvs, size_of::<glam::Vec2>())?;
     if has.0 {
         // The uber-shader reads tangents from every mesh; a mesh without them gets +u, w = +1.
         let tangents: Vec<std::borrow::Cow<'_, [Vec4]>> = meshes
@@ -434,11 +439,16 @@ fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) 
                 false => m.tangents.as_slice().into(),
             })
             .collect();
-        stream_of(stream::TANGENT, "tangents", &tangents.iter().map(|t| bytes(t)).collect::<Vec<_>>(), 16)?;
+        stream_of(
+            stream::TANGENT,
+            "tangents",
+            &tangents.iter().map(|t| bytes(t)).collect::<Vec<_>>(),
+            size_of::<Vec4>(),
+        )?;
     }
     if has.1 {
         let uvs1: Vec<&[u8]> = meshes.iter().map(|m| bytes(if m.uvs1.is_empty() { &m.uvs } else { &m.uvs1 })).collect();
-        stream_of(stream::UV1, "uvs1", &uvs1, 8)?;
+        stream_of(stream::UV1, "uvs1", &uvs1, size_of::<glam::Vec2>())?;
     }
     let mut base = 0u32;
     let parts: Vec<IndexSource<'_>> = meshes

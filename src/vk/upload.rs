@@ -42,13 +42,20 @@ impl<'c> Uploader<'c> {
     /// A staging buffer holding `parts` back to back.
     fn stage(&mut self, name: &str, parts: &[&[u8]]) -> Result<vk::Buffer> {
         let size: usize = parts.iter().map(|p| p.len()).sum();
-        let desc = BufferDesc::cpu_to_gpu(size as u64, vk::BufferUsageFlags::TRANSFER_SRC);
+        self.stage_filled(name, size as u64, |dst| {
+            let mut offset = 0;
+            for part in parts {
+                dst[offset..offset + part.len()].copy_from_slice(part);
+                offset += part.len();
+            }
+        })
+    }
+
+    /// A staging buffer of `size` bytes that `fill` writes, kept until submission.
+    fn stage_filled(&mut self, name: &str, size: u64, fill: impl FnOnce(&mut [u8])) -> Result<vk::Buffer> {
+        let desc = BufferDesc::cpu_to_gpu(size, vk::BufferUsageFlags::TRANSFER_SRC);
         let mut buf = self.ctx.create_buffer(&format!("{name} staging"), &desc)?;
-        let mut offset = 0;
-        for part in parts {
-            buf.write(offset, part)?;
-            offset += part.len();
-        }
+        fill(buf.mapped_mut()?);
         let raw = buf.raw();
         self.held.push(Held::Staging(buf));
         Ok(raw)
@@ -56,10 +63,9 @@ impl<'c> Uploader<'c> {
 
     /// A device-local buffer of `size` bytes that `fill` writes once, never assembled on the
     /// host first: into a staging buffer, or, where the device shares the host's memory,
-    /// into the buffer itself. There a staging
-    /// copy would only double the memory a big mesh takes while it loads (the copy is the
-    /// host's work too), and the submission that follows makes host writes visible to the
-    /// device.
+    /// into the buffer itself. There a staging copy would only double the memory a big mesh
+    /// takes while it loads (the copy is the host's work too), and the submission that
+    /// follows makes host writes visible to the device.
     pub fn buffer_filled(
         &mut self,
         name: &str,
@@ -72,11 +78,7 @@ impl<'c> Uploader<'c> {
             fill(buf.mapped_mut()?);
             return Ok(buf);
         }
-        let desc = BufferDesc::cpu_to_gpu(size, vk::BufferUsageFlags::TRANSFER_SRC);
-        let mut staging = self.ctx.create_buffer(&format!("{name} staging"), &desc)?;
-        fill(staging.mapped_mut()?);
-        let src = staging.raw();
-        self.held.push(Held::Staging(staging));
+        let src = self.stage_filled(name, size, fill)?;
         let desc = BufferDesc::gpu_only(size, usage | vk::BufferUsageFlags::TRANSFER_DST);
         let dst = self.ctx.create_buffer(name, &desc)?;
         let region = [vk::BufferCopy::default().size(size)];
