@@ -304,20 +304,24 @@ fn bench_sweeps_one_knob_with_another_fixed_and_refuses_fixing_the_swept_one() {
     }
 }
 
+/// The stats JSON of `lamina render --builtin SCENE` at 64×48 with `flags` (files named after
+/// `name`); `None` when it is skipped for want of Vulkan (see [`run_on_gpu`]).
+fn render_stats(name: &str, scene: &str, flags: &[&str]) -> Option<serde_json::Value> {
+    let (png, json) = (tmp(&format!("{name}.png")), tmp(&format!("{name}.json")));
+    let mut c = lamina();
+    c.args(["render", "--builtin", scene, "--width", "64", "--height", "48"]).args(flags);
+    c.arg("--out").arg(&png).arg("--stats").arg(&json);
+    run_on_gpu(&mut c)?;
+    Some(serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap())
+}
+
 #[test]
 fn pack_maps_flag_keeps_every_map_in_its_own_texture() {
     // `gloss` packs its gloss map into the diffuse map's alpha by default; `--pack-maps off`
     // binds it as itself. The stats name the variants.
     let variants = |flag: Option<&str>| {
-        let (png, json) = (tmp("pack.png"), tmp("pack.json"));
-        let mut c = lamina();
-        c.args(["render", "--builtin", "gloss", "--width", "64", "--height", "48", "--out"]).arg(&png);
-        c.arg("--stats").arg(&json);
-        if let Some(f) = flag {
-            c.args(["--pack-maps", f]);
-        }
-        run_on_gpu(&mut c)?;
-        let stats: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        let flags: Vec<&str> = flag.map(|f| vec!["--pack-maps", f]).unwrap_or_default();
+        let stats = render_stats("pack", "gloss", &flags)?;
         Some(stats["variants"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect::<Vec<_>>())
     };
     let Some(packed) = variants(None) else { return };
@@ -339,12 +343,7 @@ fn srgb_storage_flag_sets_the_storage_the_stats_report() {
     // The flag reaches the upload (the stats say what was stored) and the `match` reference
     // models the same storage; a bad value is refused by name.
     let storage = |flag: &str| {
-        let (png, json) = (tmp("storage.png"), tmp("storage.json"));
-        let mut c = lamina();
-        c.args(["render", "--builtin", "diffuse", "--width", "64", "--height", "48", "--srgb-storage", flag]);
-        c.arg("--out").arg(&png).arg("--stats").arg(&json);
-        run_on_gpu(&mut c)?;
-        let stats: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        let stats = render_stats("storage", "diffuse", &["--srgb-storage", flag])?;
         Some(stats["srgb_storage"].as_str().unwrap().to_string())
     };
     let Some(srgb8) = storage("srgb8") else { return };

@@ -35,7 +35,7 @@ pub(crate) fn better(mesh: &Mesh) -> Option<Vec<u32>> {
     if mesh.indices.len() < 3 * SEGMENT {
         return None;
     }
-    let number = renumber(&mesh.indices, mesh.positions.len());
+    let number = renumber(&mesh.indices, mesh.positions.len())?;
     let after = shaded_as(&mesh.indices, |i| number[i as usize]);
     (20 * after <= 19 * shaded(&mesh.indices)).then_some(number)
 }
@@ -76,9 +76,13 @@ fn shaded_as(indices: &[u32], number: impl Fn(u32) -> u32) -> usize {
     count
 }
 
-/// The new number of each of `vertex_count` vertices for `indices` (every index below
-/// `vertex_count`), a permutation; vertices no index names keep the numbers left over.
-pub(crate) fn renumber(indices: &[u32], vertex_count: usize) -> Vec<u32> {
+/// The new number of each of `vertex_count` vertices for `indices`, a permutation; vertices
+/// no index names keep the numbers left over. `None` where an index is `vertex_count` or more
+/// (a mesh that failed `Mesh::validate`).
+pub(crate) fn renumber(indices: &[u32], vertex_count: usize) -> Option<Vec<u32>> {
+    if indices.iter().any(|&i| i as usize >= vertex_count) {
+        return None;
+    }
     // The next use of each index position within its segment (MAX: none).
     let mut next = vec![usize::MAX; indices.len()];
     let mut later = vec![usize::MAX; vertex_count];
@@ -140,7 +144,8 @@ pub(crate) fn renumber(indices: &[u32], vertex_count: usize) -> Vec<u32> {
                     best = Some((e, score));
                 }
             }
-            let (e, _) = best.expect("a vertex count's numbers are never all taken before its vertices");
+            // Some entry has a number left: fewer vertices are numbered than there are numbers.
+            let (e, _) = best?;
             number[v] = (e + taken[e] * CACHE) as u32;
             taken[e] += 1;
             from = (e + 1) % CACHE;
@@ -156,9 +161,9 @@ pub(crate) fn renumber(indices: &[u32], vertex_count: usize) -> Vec<u32> {
     spare.sort_unstable();
     let mut spare = spare.into_iter();
     for n in number.iter_mut().filter(|n| **n == NONE) {
-        *n = spare.next().expect("as many numbers left as vertices unnumbered");
+        *n = spare.next()?;
     }
-    number
+    Some(number)
 }
 
 #[cfg(test)]
@@ -187,7 +192,7 @@ mod tests {
         let idx = rings(257, 40);
         let count = 257 * 40;
         let before = shaded(&idx);
-        let number = renumber(&idx, count);
+        let number = renumber(&idx, count).unwrap();
         assert!(is_permutation(&number));
         let after = shaded_as(&idx, |i| number[i as usize]);
         let triangles = idx.len() / 3;
@@ -213,7 +218,8 @@ mod tests {
 
     #[test]
     fn unused_vertices_get_the_numbers_left() {
-        let number = renumber(&[5, 3, 9], 12);
+        let number = renumber(&[5, 3, 9], 12).unwrap();
+        assert!(renumber(&[5, 3, 12], 12).is_none(), "an index out of range");
         assert!(is_permutation(&number));
         assert_eq!(shaded_as(&[5, 3, 9], |i| number[i as usize]), 3);
     }
