@@ -132,7 +132,7 @@ fn every_srgb_code_decodes_in_both_storages() {
     let half_h = 3.0 * 0.4f64.tan();
     let half_w = half_h * f64::from(W) / f64::from(H);
     let px = |world: f64, half: f64, n: u32| (((world / half + 1.0) / 2.0) * f64::from(n) - 0.5).round() as u32;
-    let cpu = r.device_info().kind == "cpu";
+    let cpu = r.device_info().is_cpu();
     let mut worst = Vec::new();
     for storage in [SrgbStorage::Srgb8, SrgbStorage::Linear16, SrgbStorage::Auto] {
         let mut s = scene(m.clone(), quad(), vec![]);
@@ -187,7 +187,7 @@ fn renumbered_vertices_draw_the_same_surface() {
     let s = scene(m, sphere, vec![sun(Vec3::new(0.3, -0.4, -1.0))]);
     let (w, h) = (128, 96);
     let gpu = common::render_checked(&mut r, &s, w, h);
-    let cpu = r.device_info().kind == "cpu";
+    let cpu = r.device_info().is_cpu();
     assert_eq!(gpu.stats.meshes_renumbered, u32::from(cpu));
     let matched = render_mode(&s, w, h, Mode::Match, 1).unwrap();
     let c = lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, w, h).unwrap();

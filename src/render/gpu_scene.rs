@@ -402,7 +402,7 @@ fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) 
     };
     // On a CPU device, big meshes' vertices renumbered for llvmpipe's vertex cache (written
     // in the new order straight into the buffers: no reordered copy of the mesh).
-    let cpu = up.context().info().kind == "cpu";
+    let cpu = up.context().info().is_cpu();
     let numbers: Vec<Option<Vec<u32>>> =
         meshes.iter().map(|m| cpu.then(|| vertex_order::better(m)).flatten()).collect();
     let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
@@ -485,7 +485,7 @@ fn levels(ctx: &Context, tex: &Texture, mipmapped: bool, storage: SrgbStorage) -
 /// filtered (automatically it falls back to 8-bit sRGB; asked for, its absence is an error).
 fn srgb_storage(ctx: &Context, wanted: SrgbStorage) -> Result<SrgbStorage> {
     let features = vk::FormatFeatureFlags::SAMPLED_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
-    match wanted.resolve(ctx.info().kind == "cpu") {
+    match wanted.resolve(ctx.info().is_cpu()) {
         SrgbStorage::Linear16 if !ctx.format_supports(vk::Format::R16G16B16A16_UNORM, features) => match wanted {
             SrgbStorage::Auto => Ok(SrgbStorage::Srgb8),
             _ => Err(Error::invalid(

@@ -52,6 +52,14 @@ pub struct DeviceInfo {
     pub alpha_to_one: bool,
 }
 
+impl DeviceInfo {
+    /// A CPU device (lavapipe): its texture decode and vertex cache are shader and driver
+    /// code, which is what `SrgbStorage::Auto` and the vertex renumbering adapt to.
+    pub fn is_cpu(&self) -> bool {
+        self.kind == "cpu"
+    }
+}
+
 /// A chosen physical device with its graphics queue family.
 pub(super) struct Chosen {
     pub physical: vk::PhysicalDevice,

@@ -611,7 +611,7 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
                 shadow_ms: median(&shadow[i]),
                 main_ms: median(&main[i]),
                 error: errors[i],
-                default: is_default(knob, v, scene, r.device_info().kind == "cpu"),
+                default: is_default(knob, v, scene, r.device_info().is_cpu()),
                 angle: angles[i],
                 pareto: front.as_ref().map(|f| f[i]),
             }
