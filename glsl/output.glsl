@@ -1,10 +1,16 @@
 // The fragment outputs. Every frame writes the sRGB colour target (the hardware encodes
-// linear -> sRGB on store). The frame that is read back also writes an exact float copy
-// (LINEAR_OUTPUT = 1), so non-finite values can be counted per pixel and an EXR written,
-// without every timed frame paying 16 more bytes a pixel.
+// linear -> sRGB on store). The frame that is read back writes one more output at
+// location 1 (AUX_OUTPUT), so the non-finite values of the shader's exact output can be
+// counted per pixel without every timed frame paying for it:
+//   1: a one-byte flag, 1 where any channel is NaN or infinite (what every render counts);
+//   2: the exact float copy, for an EXR or a test that reads the linear values.
+// Blended pipelines blend the flag with MAX, so a flagged pixel stays flagged under a later
+// blended fragment, as a NaN in the float copy stays NaN through the "over" blend.
 
 layout(location = 0) out vec4 out_color;
-#if LINEAR_OUTPUT
+#if AUX_OUTPUT == 1
+layout(location = 1) out float out_nonfinite;
+#elif AUX_OUTPUT == 2
 layout(location = 1) out vec4 out_linear;
 #endif
 
@@ -16,7 +22,9 @@ void write_output(vec4 c) {
     }
 #endif
     out_color = c;
-#if LINEAR_OUTPUT
+#if AUX_OUTPUT == 1
+    out_nonfinite = (any(isnan(c)) || any(isinf(c))) ? 1.0 : 0.0;
+#elif AUX_OUTPUT == 2
     out_linear = c;
 #endif
 }

@@ -126,7 +126,7 @@ fn every_srgb_code_decodes_in_both_storages() {
     let all = Arc::new(Texture::new("every code", 16, 16, codes.clone(), ColorSpace::Srgb).unwrap());
     let mut m = Material { diffuse_color: Vec3::ONE, ..Material::named("codes") };
     m.set_map(MapKind::Diffuse, Some(TextureMap::new(all).filter(Filter::Nearest)));
-    let opts = RenderOptions { shading: Shading::Floor, ..RenderOptions::new(W, H) };
+    let opts = RenderOptions { shading: Shading::Floor, ..RenderOptions::new(W, H).float_output(true) };
     // The quad spans ±1 at z = 0, seen from z = 3 with a vertical field of view of 0.8: the
     // pixel nearest the centre of texel (i, j), u to the right and v down.
     let half_h = 3.0 * 0.4f64.tan();
@@ -596,8 +596,8 @@ fn gloss_scene_highlight_narrows_band_by_band_at_one_place() {
     let scene = lamina::scene::builtin::build("gloss").unwrap();
     let mut matte = scene.clone();
     matte.materials.iter_mut().for_each(|m| m.specular_color = Vec3::ZERO);
-    let lit = common::render_checked(&mut r, &scene, w, h);
-    let flat = common::render_checked(&mut r, &matte, w, h);
+    let lit = common::render_linear(&mut r, &scene, w, h);
+    let flat = common::render_linear(&mut r, &matte, w, h);
     let clip = scene.camera.projection(w as f32 / h as f32) * scene.camera.view();
     let bands = 8;
     let mut measured = Vec::new();
@@ -689,7 +689,7 @@ fn lod_checker(lod_bias: f32) -> Scene {
 fn the_lod_bias_moves_the_mip_level_by_its_closed_form() {
     let Some(mut r) = common::renderer("lod_bias") else { return };
     for (bias, want) in [(0.0, [0.0, 1.0]), (-0.5, [0.0, 1.0]), (0.5, [0.25, 0.75]), (1.0, [0.5, 0.5])] {
-        let f = common::render_checked(&mut r, &lod_checker(bias), 64, 64);
+        let f = common::render_linear(&mut r, &lod_checker(bias), 64, 64);
         // The interior (the quad's edge pixels may straddle it).
         let mut worst = 0.0f32;
         for y in 2..62 {

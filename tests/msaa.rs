@@ -97,7 +97,7 @@ fn edge_error(frame: &Frame, exact: &[f64]) -> (f64, f64, usize) {
 }
 
 fn render(r: &mut lamina::Renderer, s: &Scene, msaa: u32) -> Frame {
-    common::render_checked_with(r, s, &RenderOptions::new(W, H).msaa(msaa))
+    common::render_checked_with(r, s, &RenderOptions::new(W, H).msaa(msaa).float_output(true))
 }
 
 #[test]
@@ -191,9 +191,13 @@ fn sample_counts_the_device_lacks_are_errors_naming_the_offered_ones() {
 fn non_finite_values_are_still_counted_through_the_resolve() {
     let Some(mut r) = common::renderer_sharing_cache("msaa-nan", "msaa") else { return };
     let s = scene(white(), 4.0, 0.0);
-    let mut opts = RenderOptions::new(W, H).msaa(4);
-    opts.debug_inject_nan = true;
-    let f = r.render_offscreen(&s, &opts).unwrap();
-    common::assert_clean(&r);
-    assert_eq!(f.stats.nonfinite_pixels, 4 * H as u64, "the 4 leftmost columns are NaN");
+    // Through the flag's resolve (an average: a flagged sample leaves it non-zero) and the
+    // float copy's (NaN stays NaN).
+    for float in [false, true] {
+        let mut opts = RenderOptions::new(W, H).msaa(4).float_output(float);
+        opts.debug_inject_nan = true;
+        let f = r.render_offscreen(&s, &opts).unwrap();
+        common::assert_clean(&r);
+        assert_eq!(f.stats.nonfinite_pixels, 4 * H as u64, "float copy {float}: the 4 leftmost columns are NaN");
+    }
 }

@@ -140,7 +140,7 @@ fn match_stores_colour_as_llvmpipe_s_srgb_target_does() {
     }
     for name in ["envmap-reflect", "diffuse", "shadow-directional"] {
         let scene = builtin::build(name).unwrap();
-        let frame = common::render_checked(&mut r, &scene, 256, 192);
+        let frame = common::render_linear(&mut r, &scene, 256, 192);
         let (mut fitted, mut exact, mut total) = (0usize, 0usize, 0usize);
         for (px, bytes) in frame.linear.chunks_exact(4).zip(frame.rgba8.chunks_exact(4)) {
             for c in 0..3 {

@@ -103,21 +103,33 @@ fn many_frames_run_two_in_flight_and_time_every_one() {
     assert_eq!(f.stats.frames_in_flight, 2);
     assert_eq!(f.stats.gpu_ms_all.len(), 12);
     assert!(f.stats.gpu_ms_all.iter().all(|t| *t > 0.0), "{:?}", f.stats.gpu_ms_all);
-    // The read-back frame (the only one with the float copy) is the same image.
+    // The read-back frame (the only one with the second output) is the same image.
     let one = common::render_checked(&mut r, &scene, W, H);
     assert_eq!(one.rgba8, f.rgba8);
 }
 
+/// Counted from the one-byte flag (the default) and from the float copy alike, through
+/// opaque, blended and sky pipelines; and only the float copy is read back.
 #[test]
 fn injected_nans_are_counted_per_pixel() {
     let Some(mut r) = common::renderer("nan") else { return };
-    // The sky covers every pixel the spheres do not, so every pixel runs a fragment shader.
-    let scene = builtin::build("envmap-reflect").unwrap();
-    let mut opts = RenderOptions::new(64, 48).frames(3);
-    opts.debug_inject_nan = true;
-    let f = r.render_offscreen(&scene, &opts).unwrap();
-    common::assert_clean(&r);
-    assert_eq!(f.stats.nonfinite_pixels, 4 * 48, "the 4 leftmost columns");
-    opts.debug_inject_nan = false;
-    assert_eq!(r.render_offscreen(&scene, &opts).unwrap().stats.nonfinite_pixels, 0);
+    // The sky covers every pixel the objects do not, so every pixel runs a fragment shader;
+    // alpha-blend (under the same sky) draws blended materials over opaque ones.
+    let sky = builtin::build("envmap-reflect").unwrap();
+    let mut panes = builtin::build("alpha-blend").unwrap();
+    (panes.environment, panes.sky) = (sky.environment.clone(), true);
+    for scene in [sky, panes] {
+        let name = scene.name.clone();
+        for float in [false, true] {
+            let mut opts = RenderOptions::new(64, 48).frames(3).float_output(float);
+            opts.debug_inject_nan = true;
+            let f = r.render_offscreen(&scene, &opts).unwrap();
+            common::assert_clean(&r);
+            assert_eq!(f.stats.nonfinite_pixels, 4 * 48, "{name}, float copy {float}: the 4 leftmost columns");
+            let copied = float || !r.device_info().independent_blend;
+            assert_eq!(f.linear.len(), if copied { 4 * 64 * 48 } else { 0 }, "{name}, float copy {float}");
+            opts.debug_inject_nan = false;
+            assert_eq!(r.render_offscreen(&scene, &opts).unwrap().stats.nonfinite_pixels, 0);
+        }
+    }
 }

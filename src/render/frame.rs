@@ -18,7 +18,7 @@ use super::constants::{set0, stream};
 use super::draws::{Batch, DrawList};
 use super::gpu_scene::{CUBE_SAMPLER, GpuScene, MeshPool};
 use super::shadow::{self, ShadowBatch, ShadowMaps, ShadowPlan, ShadowView, SlotUniform};
-use super::target::{OffscreenTarget, Outputs, Readback};
+use super::target::{Aux, OffscreenTarget, Outputs, Readback};
 use super::{RenderOptions, Renderer, ms_since, uniforms};
 use crate::error::Result;
 use crate::metrics::thread_cpu_ms;
@@ -199,8 +199,8 @@ impl Renderer {
         let mut passes = Vec::new();
         let mut shadow_maps = (0, 0);
         let slots = shadow::slot_uniforms(&inputs.plan.fits);
-        let outputs_of = |linear: bool| Outputs {
-            linear,
+        let outputs_of = |aux: Aux| Outputs {
+            aux,
             inject_nan: opts.debug_inject_nan,
             parallax_uv: opts.debug_parallax_uv,
             shading_normal: opts.debug_shading_normal,
@@ -208,9 +208,13 @@ impl Renderer {
         };
         // Each material's pipeline, looked up once per render, not once per frame: for the
         // frames that write the colour target alone and for the one that also writes the
-        // float copy.
-        let tables = [false, true].map(|linear| {
-            let o = outputs_of(linear);
+        // second output.
+        let read_back = match inputs.destination {
+            Destination::Readback(_) => opts.read_back_aux(self.ctx.info()),
+            Destination::Present(..) => Aux::None,
+        };
+        let tables = [Aux::None, read_back].map(|aux| {
+            let o = outputs_of(aux);
             inputs.gpu.materials.iter().map(|m| self.pipelines.get(&(m.key, o))).collect::<Vec<_>>()
         });
         let mut first_frame_ms = None;
@@ -232,11 +236,10 @@ impl Renderer {
             }
             let t_record = thread_cpu_ms();
             let last = i + 1 == total;
-            // The float copy only where it is read back.
-            let linear = last && matches!(inputs.destination, Destination::Readback(_));
-            let outputs = outputs_of(linear);
+            // The second output only where it is read back.
+            let outputs = outputs_of(if last { read_back } else { Aux::None });
             let mut enc = Encoder::new(&self.ctx, "frame")?;
-            let pipelines = &tables[usize::from(linear)];
+            let pipelines = &tables[usize::from(last)];
             let labels = self.record_frame(&mut enc, f, inputs, maps.as_deref(), &render, (outputs, pipelines));
             let mut waits = Vec::new();
             let mut signals = Vec::new();

@@ -48,7 +48,7 @@ use ash::vk;
 use self::constants::set0;
 use self::draws::DrawList;
 use self::gpu_scene::{GpuScene, UploadContext};
-use self::target::{OffscreenTarget, Outputs, Readback};
+use self::target::{Aux, OffscreenTarget, Outputs, Readback};
 use self::variant::VariantKey;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
@@ -110,6 +110,12 @@ pub struct RenderOptions {
     /// (`DeviceInfo::msaa_samples`; lavapipe 1 and 4). Multisampled, alpha-masked
     /// materials use alpha-to-coverage instead of a hard test.
     pub msaa: u32,
+    /// Reads the shader's exact linear output back into `Frame::linear` (for an EXR, or a
+    /// test of the values). Off, the frame that is read back writes a one-byte flag a pixel
+    /// in its place, which is all `nonfinite_pixels` needs: the float copy costs 16 bytes a
+    /// pixel to write and to read back. The parallax and shading-normal test hooks turn it
+    /// on, since their output is the float image.
+    pub float_output: bool,
 }
 
 impl RenderOptions {
@@ -126,7 +132,20 @@ impl RenderOptions {
             debug_parallax_uv: false,
             debug_shading_normal: false,
             msaa: 1,
+            float_output: false,
         }
+    }
+    /// Sets whether the float image is read back (`Frame::linear`).
+    pub fn float_output(mut self, on: bool) -> Self {
+        self.float_output = on;
+        self
+    }
+    /// The second output of the frame that is read back: the float copy where the caller
+    /// reads it, else the non-finite flag — on a device that lets the flag blend on its own
+    /// (`DeviceInfo::independent_blend`), else the float copy, which counts the same.
+    pub(crate) fn read_back_aux(&self, info: &crate::vk::DeviceInfo) -> Aux {
+        let float = self.float_output || self.debug_parallax_uv || self.debug_shading_normal;
+        if float || !info.independent_blend { Aux::Linear } else { Aux::Flag }
     }
     /// Sets the samples per pixel.
     pub fn msaa(mut self, samples: u32) -> Self {
@@ -164,7 +183,10 @@ pub struct Frame {
     pub height: u32,
     /// sRGB-encoded RGBA8, rows top to bottom.
     pub rgba8: Vec<u8>,
-    /// Linear RGBA f32 (the shader's exact output), rows top to bottom.
+    /// Linear RGBA f32 (the shader's exact output), rows top to bottom. Filled with
+    /// `RenderOptions::float_output` (and the test hooks that write the float image); else
+    /// empty, except on a device without `independentBlend`, which writes it in place of
+    /// the non-finite flag.
     pub linear: Vec<f32>,
     /// What happened.
     pub stats: RenderStats,
@@ -325,12 +347,14 @@ impl Renderer {
         self.refresh_variants(prepared)?;
         let t1 = Instant::now();
         let shader_ms_before = self.shaders.stats.time_ms();
-        // Timed frames write the colour target only; the frame read back also the float copy.
+        // Timed frames write the colour target only; the frame read back also the non-finite
+        // flag or the float copy.
         let (nan, parallax_uv, shading_normal) =
             (opts.debug_inject_nan, opts.debug_parallax_uv, opts.debug_shading_normal);
         let samples = opts.msaa;
-        let read_back = Outputs { linear: true, inject_nan: nan, parallax_uv, shading_normal, samples };
-        let timed = Outputs { linear: false, ..read_back };
+        let aux = opts.read_back_aux(self.ctx.info());
+        let read_back = Outputs { aux, inject_nan: nan, parallax_uv, shading_normal, samples };
+        let timed = Outputs { aux: Aux::None, ..read_back };
         let outputs: &[Outputs] = if opts.frames + opts.warmup > 1 { &[timed, read_back] } else { &[read_back] };
         let (list, plan) = self.prepare_frame(prepared, [opts.width, opts.height], opts.draw, outputs)?;
         let phases = stats::Phases {
@@ -341,8 +365,8 @@ impl Renderer {
         };
         let scene = &prepared.scene;
         let extent = [opts.width, opts.height];
-        if prepared.readback.as_ref().is_none_or(|r| r.extent() != extent) {
-            prepared.readback = Some(Readback::new(&self.ctx, extent)?);
+        if prepared.readback.as_ref().is_none_or(|r| r.extent() != extent || r.aux() != aux) {
+            prepared.readback = Some(Readback::new(&self.ctx, extent, aux)?);
         }
         let (Some(target), Some(readback)) = (prepared.target.as_ref(), prepared.readback.as_ref()) else {
             return Err(Error::invalid("render", "the offscreen target was not created"));
@@ -352,9 +376,9 @@ impl Renderer {
         let inputs = frame::FrameInputs { scene, gpu: &prepared.gpu, list: &list, plan: &plan, target, destination };
         let mut out = self.run_frames(&inputs, &mut prepared.ring, prepared.shadows.as_mut(), opts)?;
         out.shadow_casters = plan.batches.iter().flatten().flatten().map(|b| b.count).sum();
-        let (rgba8, linear) = readback.read()?;
-        let stats = self.collect_stats(scene, &prepared.gpu, &list, opts, &out, &linear, gpu_bytes, phases);
-        Ok(Frame { width: opts.width, height: opts.height, rgba8, linear, stats })
+        let pixels = readback.read()?;
+        let stats = self.collect_stats(scene, &prepared.gpu, &list, opts, &out, pixels.nonfinite, gpu_bytes, phases);
+        Ok(Frame { width: opts.width, height: opts.height, rgba8: pixels.rgba8, linear: pixels.linear, stats })
     }
 
     /// What every frame of a prepared scene needs before recording, offscreen or presented:
@@ -373,8 +397,14 @@ impl Renderer {
         let list = draws::build(scene, &prepared.gpu, &view_proj, draw);
         self.prepare_pipelines(scene, &prepared.gpu, &list, outputs)?;
         let samples = outputs.first().map_or(1, |o| o.samples);
-        if prepared.target.as_ref().is_none_or(|t| t.extent() != extent || t.samples() != samples) {
-            prepared.target = Some(OffscreenTarget::new(&self.ctx, extent, samples)?);
+        // The second output the frames need; a target holding another one serves frames
+        // that write none (presented ones) as it is.
+        let aux = outputs.iter().map(|o| o.aux).max().unwrap_or_default();
+        let stale = |t: &OffscreenTarget| {
+            t.extent() != extent || t.samples() != samples || (aux != Aux::None && t.aux() != aux)
+        };
+        if prepared.target.as_ref().is_none_or(stale) {
+            prepared.target = Some(OffscreenTarget::new(&self.ctx, extent, samples, aux)?);
         }
         let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, extent);
         self.prepare_shadow_pipelines(&prepared.gpu, &plan)?;
@@ -402,7 +432,7 @@ impl Renderer {
         list: &DrawList,
         opts: &RenderOptions,
         out: &frame::FramesOut,
-        linear: &[f32],
+        nonfinite: u64,
         gpu_bytes: u64,
         phases: stats::Phases,
     ) -> RenderStats {
@@ -417,7 +447,7 @@ impl Renderer {
             pass_times: &out.pass_times,
             shadow_maps: out.shadow_maps,
             shadow_casters: out.shadow_casters,
-            linear,
+            nonfinite,
             shaders: &self.shaders,
             pipelines_created: self.pipelines_created,
             first_frame_ms: self.first_frame_ms,

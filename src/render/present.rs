@@ -161,13 +161,7 @@ impl Renderer {
             return Ok(Presented::Skipped);
         };
         let extent = acquired.extent;
-        let outputs = [Outputs {
-            linear: false,
-            inject_nan: false,
-            parallax_uv: false,
-            shading_normal: false,
-            samples: window.msaa,
-        }];
+        let outputs = [Outputs::color_only(window.msaa)];
         let (list, plan) = self.prepare_frame(prepared, extent, DrawOptions::default(), &outputs)?;
         let shot = window.want_screenshot;
         if shot && window.screenshot.as_ref().is_none_or(|(_, e)| *e != extent) {
@@ -212,8 +206,7 @@ impl Renderer {
         );
         let extent = prepared.target.as_ref().map_or([1, 1], OffscreenTarget::extent);
         let samples = prepared.target.as_ref().map_or(1, OffscreenTarget::samples);
-        let outputs =
-            [Outputs { linear: false, inject_nan: false, parallax_uv: false, shading_normal: false, samples }];
+        let outputs = [Outputs::color_only(samples)];
         match self.prepare_frame(prepared, extent, DrawOptions::default(), &outputs) {
             Ok(_) => Ok(()),
             Err(e) => {

@@ -60,7 +60,7 @@ pub struct RenderStats {
     pub frames_in_flight: u32,
     /// Variant keys used by this scene.
     pub variants: Vec<String>,
-    /// Pixels of the float target with a NaN or infinite channel.
+    /// Pixels of the read-back frame whose shader output had a NaN or infinite channel.
     pub nonfinite_pixels: u64,
     /// Input problems the loader found that did not stop the render (`FILE[:LINE]: …`).
     pub warnings: Vec<String>,
@@ -123,7 +123,8 @@ pub(crate) struct Inputs<'a> {
     pub pass_times: &'a [Vec<(String, f64)>],
     pub shadow_maps: (u32, u32),
     pub shadow_casters: u32,
-    pub linear: &'a [f32],
+    /// Pixels of the read-back frame with a NaN or infinite channel.
+    pub nonfinite: u64,
     pub shaders: &'a ShaderCompiler,
     pub pipelines_created: u32,
     pub first_frame_ms: Option<f64>,
@@ -164,7 +165,6 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
     let gpu_all: Vec<f64> = i.times.iter().map(|t| t.0).collect();
     let cpu_all: Vec<f64> = i.times.iter().map(|t| t.1).collect();
     let record_all: Vec<f64> = i.times.iter().map(|t| t.2).collect();
-    let nonfinite = i.linear.chunks_exact(4).filter(|p| p.iter().any(|c| !c.is_finite())).count() as u64;
     let mut streams: Vec<String> = Vec::new();
     use super::variant::stream;
     let names = [
@@ -203,7 +203,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         shadow_casters_drawn: i.shadow_casters,
         frames_in_flight: FRAMES_IN_FLIGHT as u32,
         variants: variants(i.gpu, i.list),
-        nonfinite_pixels: nonfinite,
+        nonfinite_pixels: i.nonfinite,
         warnings: i.scene.warnings.clone(),
         draws: i.list.calls() as u32,
         objects_drawn: i.list.order.len() as u32,

@@ -1,10 +1,11 @@
-//! The offscreen target: an sRGB colour image (what PNGs show), a float colour image (exact
-//! linear values, for non-finite counting and EXR — written only by the frame that is read
-//! back), and a reversed-Z depth image that is never stored; plus the readback that copies
-//! both colour images to host memory. With MSAA the pass draws into multisampled colour
-//! images (transient: never stored) and depth, and resolves (averages) the colour samples
-//! into the two single-sample images at the end of the pass, so everything after the pass —
-//! readback, EXR, the blit to a window — is the same at every sample count.
+//! The offscreen target: an sRGB colour image (what PNGs show), a second colour image written
+//! only by the frame that is read back (`Aux`: a one-byte non-finite flag a pixel, or the
+//! exact linear float copy for EXR and tests), and a reversed-Z depth image that is never
+//! stored; plus the readback that copies both colour images to host memory. With MSAA the
+//! pass draws into multisampled colour images (transient: never stored) and depth, and
+//! resolves (averages) the colour samples into the single-sample images at the end of the
+//! pass, so everything after the pass — readback, EXR, the blit to a window — is the same at
+//! every sample count.
 
 use ash::vk;
 
@@ -18,15 +19,55 @@ use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc};
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
 /// Format of the linear float copy.
 pub const LINEAR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+/// Format of the non-finite flag: 1 where the shader's output had a NaN or infinity. A
+/// resolve averages it, which leaves any flagged sample's pixel non-zero.
+pub const FLAG_FORMAT: vk::Format = vk::Format::R8_UNORM;
 /// Depth format; cleared to 0 and tested with GREATER (reversed Z).
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
-/// What a frame writes: the sRGB colour target alone (timed frames), or also the float copy
-/// (the frame that is read back); and whether the test hook that writes NaN is on.
+/// The second colour output (location 1) of a frame.
+///
+/// Timed and presented frames write none: an engine's frame writes one colour target. The
+/// frame that is read back writes the flag, 1 byte a pixel, enough to count the non-finite
+/// pixels every render reports; the float copy (16 bytes a pixel, and a readback of them)
+/// only where the caller reads the linear values (`RenderOptions::float_output`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub(crate) enum Aux {
+    /// The colour target alone.
+    #[default]
+    None,
+    /// The non-finite flag (`FLAG_FORMAT`).
+    Flag,
+    /// The exact float copy (`LINEAR_FORMAT`).
+    Linear,
+}
+
+impl Aux {
+    /// The attachment's format, if there is one.
+    fn format(self) -> Option<vk::Format> {
+        match self {
+            Aux::None => None,
+            Aux::Flag => Some(FLAG_FORMAT),
+            Aux::Linear => Some(LINEAR_FORMAT),
+        }
+    }
+
+    /// Bytes a texel.
+    fn texel_bytes(self) -> u64 {
+        match self {
+            Aux::None => 0,
+            Aux::Flag => 1,
+            Aux::Linear => 16,
+        }
+    }
+}
+
+/// What a frame writes: the sRGB colour target alone (timed frames), or also a second output
+/// (the frame that is read back); and whether the test hooks are on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub(crate) struct Outputs {
-    /// The linear float copy is written too.
-    pub linear: bool,
+    /// The second colour output.
+    pub aux: Aux,
     /// `RenderOptions::debug_inject_nan`: fragments of the 4 leftmost pixel columns write NaN.
     pub inject_nan: bool,
     /// `RenderOptions::debug_parallax_uv`: the colour is the parallax hit (uv, depth).
@@ -38,17 +79,26 @@ pub(crate) struct Outputs {
 }
 
 impl Outputs {
-    /// The colour attachment formats, in location order.
-    pub fn formats(self) -> &'static [vk::Format] {
-        if self.linear { &[COLOR_FORMAT, LINEAR_FORMAT] } else { &[COLOR_FORMAT] }
+    /// The colour target alone, no test hook: what a presented frame writes.
+    pub fn color_only(samples: u32) -> Self {
+        Self { aux: Aux::None, inject_nan: false, parallax_uv: false, shading_normal: false, samples }
     }
 
-    /// The `LINEAR_OUTPUT`, `DEBUG_INJECT_NAN` (`output.glsl`), `DEBUG_PARALLAX_UV`,
+    /// The colour attachment formats, in location order.
+    pub fn formats(self) -> &'static [vk::Format] {
+        match self.aux {
+            Aux::None => &[COLOR_FORMAT],
+            Aux::Flag => &[COLOR_FORMAT, FLAG_FORMAT],
+            Aux::Linear => &[COLOR_FORMAT, LINEAR_FORMAT],
+        }
+    }
+
+    /// The `AUX_OUTPUT`, `DEBUG_INJECT_NAN` (`output.glsl`), `DEBUG_PARALLAX_UV`,
     /// `DEBUG_SHADING_NORMAL` and `ALPHA_TO_COVERAGE` (`main.frag`: multisampled, masked
     /// materials turn their alpha test into coverage instead of discarding) defines.
     pub fn defines(self) -> [(String, String); 5] {
         [
-            ("LINEAR_OUTPUT".into(), (self.linear as u8).to_string()),
+            ("AUX_OUTPUT".into(), (self.aux as u8).to_string()),
             ("DEBUG_INJECT_NAN".into(), (self.inject_nan as u8).to_string()),
             ("DEBUG_PARALLAX_UV".into(), (self.parallax_uv as u8).to_string()),
             ("DEBUG_SHADING_NORMAL".into(), (self.shading_normal as u8).to_string()),
@@ -57,43 +107,73 @@ impl Outputs {
     }
 }
 
-/// The attachments of an offscreen render.
-pub(crate) struct OffscreenTarget {
-    color: Image,
-    linear: Image,
-    depth: Image,
-    /// With MSAA: the multisampled sRGB and float images the pass draws into, resolved into
-    /// `color` and `linear`.
-    multisampled: Option<(Image, Image)>,
+/// A colour image and, with MSAA, the multisampled image the pass draws into and resolves
+/// into it.
+struct Attachment {
+    single: Image,
+    multi: Option<Image>,
 }
 
-impl OffscreenTarget {
-    /// Creates the attachments at `extent` with `samples` samples per pixel.
-    pub fn new(ctx: &Context, extent: [u32; 2], samples: u32) -> Result<Self> {
+impl Attachment {
+    fn new(ctx: &Context, name: &str, format: vk::Format, extent: [u32; 2], samples: u32) -> Result<Self> {
         let attach = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-        let color = ctx.create_image("offscreen color (sRGB)", &ImageDesc::new_2d(COLOR_FORMAT, extent, attach))?;
-        let linear =
-            ctx.create_image("offscreen color (linear f32)", &ImageDesc::new_2d(LINEAR_FORMAT, extent, attach))?;
-        let depth_usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
-        let depth_desc = ImageDesc::new_2d(DEPTH_FORMAT, extent, depth_usage).samples(samples);
-        let depth = ctx.create_image("offscreen depth", &depth_desc)?;
-        let multisampled = if samples > 1 {
+        let single = ctx.create_image(name, &ImageDesc::new_2d(format, extent, attach))?;
+        let multi = if samples > 1 {
             let transient = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT;
-            let ms =
-                |name, format| ctx.create_image(name, &ImageDesc::new_2d(format, extent, transient).samples(samples));
-            Some((
-                ms("offscreen color (sRGB, multisampled)", COLOR_FORMAT)?,
-                ms("offscreen color (linear f32, multisampled)", LINEAR_FORMAT)?,
-            ))
+            let desc = ImageDesc::new_2d(format, extent, transient).samples(samples);
+            Some(ctx.create_image(&format!("{name}, multisampled"), &desc)?)
         } else {
             None
         };
-        Ok(Self { color, linear, depth, multisampled })
+        Ok(Self { single, multi })
+    }
+
+    /// Transitions into the attachment layout, discarding the contents, after the previous
+    /// frame's attachment writes and, when it was read back, its copies.
+    fn begin<'a>(&'a self, enc: &mut Encoder<'a>) {
+        enc.discard_into(&self.single, &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::ColorTarget);
+        if let Some(ms) = &self.multi {
+            enc.discard_into(ms, &[ImageUse::ColorTarget], ImageUse::ColorTarget);
+        }
+    }
+
+    fn attach(&self, clear: [f32; 4]) -> ColorAttachment<'_> {
+        match &self.multi {
+            Some(ms) => ColorAttachment { image: ms, clear: Some(clear), store: false, resolve: Some(&self.single) },
+            None => ColorAttachment { image: &self.single, clear: Some(clear), store: true, resolve: None },
+        }
+    }
+}
+
+/// The attachments of an offscreen render.
+pub(crate) struct OffscreenTarget {
+    color: Attachment,
+    /// The second output of the read-back frame, and which one it is.
+    aux: Option<(Aux, Attachment)>,
+    depth: Image,
+}
+
+impl OffscreenTarget {
+    /// Creates the attachments at `extent` with `samples` samples per pixel; `aux` is the
+    /// second output the read-back frame writes.
+    pub fn new(ctx: &Context, extent: [u32; 2], samples: u32, aux: Aux) -> Result<Self> {
+        let color = Attachment::new(ctx, "offscreen color (sRGB)", COLOR_FORMAT, extent, samples)?;
+        let aux = match aux.format() {
+            Some(format) => {
+                let name = if aux == Aux::Flag { "offscreen non-finite flag" } else { "offscreen color (linear f32)" };
+                Some((aux, Attachment::new(ctx, name, format, extent, samples)?))
+            }
+            None => None,
+        };
+        let depth_usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
+        let depth_desc = ImageDesc::new_2d(DEPTH_FORMAT, extent, depth_usage).samples(samples);
+        let depth = ctx.create_image("offscreen depth", &depth_desc)?;
+        Ok(Self { color, aux, depth })
     }
 
     /// Size in pixels.
     pub fn extent(&self) -> [u32; 2] {
-        self.color.extent()
+        self.color.single.extent()
     }
 
     /// Samples per pixel.
@@ -101,32 +181,35 @@ impl OffscreenTarget {
         self.depth.desc().samples
     }
 
+    /// The second output this target holds.
+    pub fn aux(&self) -> Aux {
+        self.aux.as_ref().map_or(Aux::None, |a| a.0)
+    }
+
     /// The sRGB colour attachment (what is read back, or blitted to a window).
     pub fn color(&self) -> &Image {
-        &self.color
+        &self.color.single
+    }
+
+    /// The attachment of `outputs.aux`, when the frame writes one.
+    fn aux_for(&self, outputs: Outputs) -> Option<&Attachment> {
+        self.aux.as_ref().filter(|a| outputs.aux != Aux::None && a.0 == outputs.aux).map(|a| &a.1)
     }
 
     /// Records the transitions into attachment layouts of what `outputs` writes, discarding
     /// the contents — after the previous frame's attachment writes and, when it was read
     /// back, its copies.
     pub fn begin<'a>(&'a self, enc: &mut Encoder<'a>, outputs: Outputs) {
-        let previous = [ImageUse::ColorTarget, ImageUse::TransferSrc];
-        enc.discard_into(&self.color, &previous, ImageUse::ColorTarget);
-        if outputs.linear {
-            enc.discard_into(&self.linear, &previous, ImageUse::ColorTarget);
-        }
-        if let Some((color, linear)) = &self.multisampled {
-            enc.discard_into(color, &[ImageUse::ColorTarget], ImageUse::ColorTarget);
-            if outputs.linear {
-                enc.discard_into(linear, &[ImageUse::ColorTarget], ImageUse::ColorTarget);
-            }
+        self.color.begin(enc);
+        if let Some(aux) = self.aux_for(outputs) {
+            aux.begin(enc);
         }
         enc.discard_into(&self.depth, &[ImageUse::DepthTarget], ImageUse::DepthTarget);
     }
 
-    /// The render pass writing `outputs`: colour cleared to `clear`, depth to 0 (reversed Z)
-    /// and not stored (nothing reads it after the pass); multisampled colour is resolved and
-    /// not stored either.
+    /// The render pass writing `outputs`: colour cleared to `clear` (the flag to 0), depth to
+    /// 0 (reversed Z) and not stored (nothing reads it after the pass); multisampled colour
+    /// is resolved and not stored either.
     pub fn pass<'a, 'd>(
         &'a self,
         outputs: Outputs,
@@ -134,14 +217,9 @@ impl OffscreenTarget {
         colors: &'d mut Vec<ColorAttachment<'a>>,
     ) -> RenderPassDesc<'a, 'd> {
         colors.clear();
-        let attach = |single: &'a Image, multi: Option<&'a Image>| match multi {
-            Some(ms) => ColorAttachment { image: ms, clear: Some(clear), store: false, resolve: Some(single) },
-            None => ColorAttachment { image: single, clear: Some(clear), store: true, resolve: None },
-        };
-        let ms = self.multisampled.as_ref();
-        colors.push(attach(&self.color, ms.map(|m| &m.0)));
-        if outputs.linear {
-            colors.push(attach(&self.linear, ms.map(|m| &m.1)));
+        colors.push(self.color.attach(clear));
+        if let Some(aux) = self.aux_for(outputs) {
+            colors.push(aux.attach(if outputs.aux == Aux::Flag { [0.0; 4] } else { clear }));
         }
         RenderPassDesc {
             label: "main pass",
@@ -151,12 +229,23 @@ impl OffscreenTarget {
     }
 }
 
-/// Host-visible copies of both colour attachments, with their row pitches.
+/// What a read-back frame gives the host.
+pub(crate) struct ReadPixels {
+    /// Tightly packed sRGB RGBA8.
+    pub rgba8: Vec<u8>,
+    /// Tightly packed linear RGBA f32, when the target writes the float copy; else empty.
+    pub linear: Vec<f32>,
+    /// Pixels with a NaN or infinite channel (from the flag or the float copy).
+    pub nonfinite: u64,
+}
+
+/// Host-visible copies of the colour attachment and the second output, with their row
+/// pitches.
 pub(crate) struct Readback {
     color: Buffer,
-    linear: Buffer,
+    aux: Option<(Aux, Buffer)>,
     color_pitch: u64,
-    linear_pitch: u64,
+    aux_pitch: u64,
     extent: [u32; 2],
 }
 
@@ -174,16 +263,20 @@ fn pitch(row_bytes: u64, texel: u64, align: u64) -> u64 {
 }
 
 impl Readback {
-    /// Buffers for a target of `extent`.
-    pub fn new(ctx: &Context, extent: [u32; 2]) -> Result<Self> {
+    /// Buffers for a target of `extent` whose read-back frame writes `aux`.
+    pub fn new(ctx: &Context, extent: [u32; 2], aux: Aux) -> Result<Self> {
         let align = ctx.info().optimal_row_pitch_alignment;
         let [w, h] = extent.map(u64::from);
         let color_pitch = pitch(w * 4, 4, align);
-        let linear_pitch = pitch(w * 16, 16, align);
+        let texel = aux.texel_bytes().max(1);
+        let aux_pitch = pitch(w * texel, texel, align);
         let usage = vk::BufferUsageFlags::TRANSFER_DST;
         let color = ctx.create_buffer("readback color", &BufferDesc::gpu_to_cpu(color_pitch * h, usage))?;
-        let linear = ctx.create_buffer("readback linear", &BufferDesc::gpu_to_cpu(linear_pitch * h, usage))?;
-        Ok(Self { color, linear, color_pitch, linear_pitch, extent })
+        let aux = match aux {
+            Aux::None => None,
+            _ => Some((aux, ctx.create_buffer("readback aux", &BufferDesc::gpu_to_cpu(aux_pitch * h, usage))?)),
+        };
+        Ok(Self { color, aux, color_pitch, aux_pitch, extent })
     }
 
     /// The target size these buffers hold.
@@ -191,12 +284,22 @@ impl Readback {
         self.extent
     }
 
+    /// The second output these buffers hold.
+    pub fn aux(&self) -> Aux {
+        self.aux.as_ref().map_or(Aux::None, |a| a.0)
+    }
+
     /// Records: attachments → transfer source, copy both images, make the writes
     /// host-visible.
     pub fn record<'a>(&'a self, enc: &mut Encoder<'a>, target: &'a OffscreenTarget) {
-        for (image, buffer, pitch, texel) in
-            [(&target.color, &self.color, self.color_pitch, 4), (&target.linear, &self.linear, self.linear_pitch, 16)]
-        {
+        let color = (target.color(), &self.color, self.color_pitch, 4);
+        let aux = match (&self.aux, &target.aux) {
+            (Some((a, buffer)), Some((b, image))) if a == b => {
+                Some((&image.single, buffer, self.aux_pitch, a.texel_bytes()))
+            }
+            _ => None,
+        };
+        for (image, buffer, pitch, texel) in std::iter::once(color).chain(aux) {
             enc.transition(image, ImageUse::ColorTarget, ImageUse::TransferSrc);
             enc.copy_image_to_buffer(image, buffer, pitch, texel);
         }
@@ -206,19 +309,34 @@ impl Readback {
         );
     }
 
-    /// The tightly packed sRGB RGBA8 pixels and linear RGBA f32 pixels, stepping each buffer
-    /// by its real row pitch (after the submission that recorded the copies finished).
-    pub fn read(&self) -> Result<(Vec<u8>, Vec<f32>)> {
+    /// The pixels, stepping each buffer by its real row pitch (after the submission that
+    /// recorded the copies finished).
+    pub fn read(&self) -> Result<ReadPixels> {
         let [w, h] = self.extent.map(|v| v as usize);
         let mut rgba8 = vec![0u8; w * h * 4];
-        let mut row = vec![0u8; w * 16];
-        let mut linear = Vec::with_capacity(w * h * 4);
         for y in 0..h {
             self.color.read(y * self.color_pitch as usize, &mut rgba8[y * w * 4..(y + 1) * w * 4])?;
-            self.linear.read(y * self.linear_pitch as usize, &mut row)?;
-            linear.extend(row.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])));
         }
-        Ok((rgba8, linear))
+        let mut linear = Vec::new();
+        let mut nonfinite = 0;
+        if let Some((aux, buffer)) = &self.aux {
+            let mut row = vec![0u8; w * aux.texel_bytes() as usize];
+            if *aux == Aux::Linear {
+                linear.reserve_exact(w * h * 4);
+            }
+            for y in 0..h {
+                buffer.read(y * self.aux_pitch as usize, &mut row)?;
+                if *aux == Aux::Flag {
+                    nonfinite += row.iter().filter(|&&f| f != 0).count() as u64;
+                } else {
+                    let start = linear.len();
+                    linear.extend(row.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])));
+                    let px = linear[start..].chunks_exact(4);
+                    nonfinite += px.filter(|p| p.iter().any(|c| !c.is_finite())).count() as u64;
+                }
+            }
+        }
+        Ok(ReadPixels { rgba8, linear, nonfinite })
     }
 }
 

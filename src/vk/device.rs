@@ -50,6 +50,10 @@ pub struct DeviceInfo {
     /// `alphaToOne` is available: alpha-to-coverage then stores alpha 1, so a masked edge
     /// is antialiased by coverage alone and the stored image stays opaque.
     pub alpha_to_one: bool,
+    /// `independentBlend` is available: colour attachments of one pipeline may blend
+    /// differently (the non-finite flag blends by MAX under "over"-blended colour). Without
+    /// it the frame that is read back writes the float copy instead of the flag.
+    pub independent_blend: bool,
 }
 
 impl DeviceInfo {
@@ -145,6 +149,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
             (0..7).map(|b| 1u32 << b).filter(|&n| counts.contains(vk::SampleCountFlags::from_raw(n))).collect()
         },
         alpha_to_one: core.alpha_to_one == vk::TRUE,
+        independent_blend: core.independent_blend == vk::TRUE,
     };
     Ok(Chosen {
         physical: pd,
@@ -195,7 +200,8 @@ pub(super) fn create_device(instance: &Instance, chosen: &Chosen, swapchain: boo
         .sampler_anisotropy(chosen.anisotropy)
         .tessellation_shader(chosen.info.tessellation)
         .depth_clamp(chosen.info.depth_clamp)
-        .alpha_to_one(chosen.info.alpha_to_one);
+        .alpha_to_one(chosen.info.alpha_to_one)
+        .independent_blend(chosen.info.independent_blend);
     let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
         .dynamic_rendering(true)
         .synchronization2(true)

@@ -62,6 +62,9 @@ pub(crate) struct RasterState {
     pub depth_compare: vk::CompareOp,
     /// "Over" blending on every colour attachment: `src·α + dst·(1 − α)`.
     pub blend: bool,
+    /// With `blend`, the last colour attachment blends by MAX instead: it holds a flag,
+    /// which a blended fragment can set but never clear.
+    pub max_blend_last: bool,
     /// Clamp depth to [0, 1] instead of clipping at the near and far planes (shadow passes:
     /// a caster between the light and the map's near plane still writes depth 0). Ignored
     /// where the device lacks the feature.
@@ -372,7 +375,11 @@ impl Context {
             .src_alpha_blend_factor(vk::BlendFactor::ONE)
             .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
             .alpha_blend_op(vk::BlendOp::ADD);
-        let blend_attachments: Vec<_> = desc.color_formats.iter().map(|_| over).collect();
+        let max = over.color_blend_op(vk::BlendOp::MAX).alpha_blend_op(vk::BlendOp::MAX);
+        let last = desc.color_formats.len().saturating_sub(1);
+        let blend_attachments: Vec<_> = (0..desc.color_formats.len())
+            .map(|i| if r.max_blend_last && i == last && i > 0 { max } else { over })
+            .collect();
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR, vk::DynamicState::FRONT_FACE];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);

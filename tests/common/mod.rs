@@ -71,6 +71,13 @@ pub fn render_checked(r: &mut Renderer, scene: &Scene, w: u32, h: u32) -> Frame 
     render_checked_with(r, scene, &RenderOptions::new(w, h))
 }
 
+/// [`render_checked`] that also reads the float image back (`Frame::linear`).
+pub fn render_linear(r: &mut Renderer, scene: &Scene, w: u32, h: u32) -> Frame {
+    let frame = render_checked_with(r, scene, &RenderOptions::new(w, h).float_output(true));
+    assert_eq!(frame.linear.len(), (4 * w * h) as usize, "the float image is read back");
+    frame
+}
+
 /// [`render_checked`] with any options (shading, frames, draw switches).
 pub fn render_checked_with(r: &mut Renderer, scene: &Scene, opts: &RenderOptions) -> Frame {
     let frame = r.render_offscreen(scene, opts).unwrap_or_else(|e| panic!("render failed: {e}"));

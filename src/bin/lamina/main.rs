@@ -369,7 +369,8 @@ fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
         .frames(args.frames)
         .warmup(args.warmup)
         .shading(shading)
-        .msaa(args.msaa);
+        .msaa(args.msaa)
+        .float_output(args.float_out.is_some());
     opts.debug_inject_nan = args.debug_inject_nan;
     let frame = renderer.render_offscreen(&scene, &opts)?;
     lamina::metrics::save_png(&args.out, frame.width, frame.height, &frame.rgba8)?;
