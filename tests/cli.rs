@@ -418,3 +418,36 @@ fn lod_bias_flag_and_environment_set_the_bias_and_refuse_what_is_out_of_range() 
         assert!(stderr.contains(says) && !stderr.contains("panicked"), "{stderr}");
     }
 }
+
+/// `--float-out` writes the shader's exact output as an EXR (the frame read back writes the
+/// float copy for it): the PNG is its sRGB encoding, and the injected NaNs are in it and counted
+/// (the scene shows its sky: every pixel runs a fragment shader).
+#[test]
+fn float_out_writes_the_exact_linear_image_as_exr() {
+    let (png, exr, json) = (tmp("float.png"), tmp("float.exr"), tmp("float.json"));
+    let mut cmd = lamina();
+    cmd.args(["render", "--builtin", "envmap-reflect", "--width", "64", "--height", "48", "--debug-inject-nan"]);
+    cmd.arg("--out").arg(&png).arg("--float-out").arg(&exr).arg("--stats").arg(&json);
+    if run_on_gpu(&mut cmd).is_none() {
+        return;
+    }
+    let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(stats["nonfinite_pixels"], 4 * 48);
+    let float = image::open(&exr).unwrap().into_rgba32f();
+    let srgb = image::open(&png).unwrap().into_rgba8();
+    assert_eq!(float.dimensions(), (64, 48));
+    let mut compared = 0;
+    for (x, y, p) in float.enumerate_pixels() {
+        if x < 4 {
+            assert!(p.0.iter().all(|c| c.is_nan()), "pixel ({x}, {y}) is {:?}, not NaN", p.0);
+            continue;
+        }
+        for c in 0..3 {
+            let encoded = lamina::metrics::linear_to_srgb(f64::from(p.0[c])) * 255.0;
+            let stored = f64::from(srgb.get_pixel(x, y).0[c]);
+            assert!((encoded - stored).abs() <= 1.0, "pixel ({x}, {y}) channel {c}: {encoded:.2} vs {stored}");
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, 60 * 48);
+}
