@@ -113,11 +113,21 @@ fn many_frames_run_two_in_flight_and_time_every_one() {
 #[test]
 fn injected_nans_are_counted_per_pixel() {
     let Some(mut r) = common::renderer("nan") else { return };
-    // The sky covers every pixel the objects do not, so every pixel runs a fragment shader;
-    // alpha-blend (under the same sky) draws blended materials over opaque ones.
+    // The sky covers every pixel the objects do not, so every pixel runs an unblended
+    // fragment shader (the hook's NaN); alpha-blend, under the same sky, draws its blended
+    // panes over that, and a nearly opaque blended veil in front of the camera covers the
+    // whole view. Its fragments are finite (the hook leaves blended pipelines alone): the
+    // flag must stay set under them, as it does blended by MAX and would not written as
+    // they are, just as the NaN stays in the float copy (0.001 × NaN).
     let sky = builtin::build("envmap-reflect").unwrap();
     let mut panes = builtin::build("alpha-blend").unwrap();
     (panes.environment, panes.sky) = (sky.environment.clone(), true);
+    let red = panes.materials.iter().find(|m| m.name == "red pane").unwrap();
+    let veil = lamina::scene::Material { opacity: 0.999, ..red.clone() };
+    panes.materials.push(veil);
+    let quad = Arc::new(shapes::quad("veil", 40.0, 40.0, glam::Vec2::ONE));
+    let front = Mat4::from_translation(Vec3::new(0.0, 0.3, 5.0));
+    panes.objects.push(Object::new(quad, panes.materials.len() - 1, front));
     for scene in [sky, panes] {
         let name = scene.name.clone();
         for float in [false, true] {

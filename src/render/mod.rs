@@ -94,8 +94,10 @@ pub struct RenderOptions {
     pub shading: Shading,
     /// Culling, sorting and instancing switches.
     pub draw: DrawOptions,
-    /// Test hook: every fragment in the 4 leftmost pixel columns writes NaN, so a test can
-    /// prove that `nonfinite_pixels` counts what the shaders produce.
+    /// Test hook: every fragment of an unblended pipeline (opaque and masked materials, the
+    /// sky) in the 4 leftmost pixel columns writes NaN, so a test can prove that
+    /// `nonfinite_pixels` counts what the shaders produce. Blended fragments stay finite:
+    /// drawn over a NaN, they show that it survives the blend, as it does in the float copy.
     pub debug_inject_nan: bool,
     /// Test hook: the colour of every general-path fragment is the base uv its maps were
     /// read at (after parallax) and the parallax hit's depth below the surface, written

@@ -140,8 +140,12 @@ impl Renderer {
         let defines = key.defines();
         let (vs_file, fs_file) = key.stages();
         let vs = self.shaders.compile(&ShaderDesc { file: vs_file, defines: &defines })?;
-        // Only the fragment stage knows about the outputs: one vertex module serves both.
-        let fs_defines: Vec<_> = defines.iter().cloned().chain(outputs.defines()).collect();
+        let blend = key.blends();
+        // Only the fragment stage knows about the outputs: one vertex module serves both. The
+        // NaN test hook writes NaN from unblended pipelines only, so a blended fragment drawn
+        // over a NaN stays finite and a test sees whether the NaN survives the blend.
+        let fs_outputs = Outputs { inject_nan: outputs.inject_nan && !blend, ..outputs };
+        let fs_defines: Vec<_> = defines.iter().cloned().chain(fs_outputs.defines()).collect();
         let fs = self.shaders.compile(&ShaderDesc { file: fs_file, defines: &fs_defines })?;
         let tess = self.tessellation(key, &defines, false)?;
         let shadow_layout = if key.has_shadows() { Some(self.shadow_layout(key.shadow_mask())?) } else { None };
@@ -149,7 +153,6 @@ impl Renderer {
         sets.extend(shadow_layout.as_ref());
         let layout = self.ctx.create_pipeline_layout(&format!("layout {}", key.name()), &sets)?;
         let cull = if key.double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
-        let blend = key.blends();
         // Alpha-to-coverage on every unblended pipeline of a multisampled target: masked
         // fragments turn their alpha test into coverage, opaque ones write alpha 1 (all samples).
         let raster = RasterState {

@@ -257,7 +257,8 @@ struct RenderArgs {
     /// materials then use alpha-to-coverage.
     #[arg(long, default_value_t = 1)]
     msaa: u32,
-    /// Test hook: the 4 leftmost pixel columns write NaN (to see `nonfinite_pixels` count).
+    /// Test hook: unblended fragments in the 4 leftmost pixel columns write NaN (to see
+    /// `nonfinite_pixels` count).
     #[arg(long, hide = true)]
     debug_inject_nan: bool,
 }
