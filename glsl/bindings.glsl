@@ -70,6 +70,20 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
     UvTransform uv[MAP_COUNT];
 } material;
 
+// FLAT_LIGHTS (VariantKey::flat_lights, CPU devices): main.vert hands the ambient light and
+// the directional lights to main.frag as flat varyings from location 9, because llvmpipe
+// reads every uniform a fragment shader loads lane by lane (a flat input is one broadcast).
+// Directional light i takes slots 3i .. 3i + 2: its direction, L_d and L_s in xyz; the ambient
+// L_a rides in the w of light 0's three (in a slot of its own without directional lights).
+#if FLAT_LIGHTS
+#define FLAT_LIGHTS_LOCATION 9
+#if NUM_DIRECTIONAL > 0
+#define FLAT_SLOTS (3 * NUM_DIRECTIONAL)
+#else
+#define FLAT_SLOTS 1
+#endif
+#endif
+
 #ifdef UBER
 // The uber-shader: every feature compiled in, switched by the material's flags.
 #define enabled(kind) ((material.flags.x & (1u << (kind))) != 0u)

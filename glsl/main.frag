@@ -1,4 +1,5 @@
 #version 450
+#extension GL_EXT_control_flow_attributes : require
 // lamina's general fragment shader: the shading equation of docs/ARCHITECTURE.md,
 //     I = k_e + sum_i g_i v_i [ L_d k_d max(0, n·l_i) + L_s k_s spec(n, l_i, v)^alpha ] + k_a L_a + k_d L_map
 // (g_i attenuation and spot cone, v_i shadow visibility (shadow.glsl), L_map the light map's
@@ -32,6 +33,21 @@
 #define AMBIENT_FACTOR vec3(1.0)
 #else
 #define AMBIENT_FACTOR material.ambient_color.rgb
+#endif
+
+// The ambient light and directional light i: uniforms, or flat varyings (bindings.glsl).
+#if FLAT_LIGHTS
+layout(location = FLAT_LIGHTS_LOCATION) flat in vec4 v_flat[FLAT_SLOTS];
+#if NUM_DIRECTIONAL > 0
+#define AMBIENT_LIGHT vec3(v_flat[0].w, v_flat[1].w, v_flat[2].w)
+#else
+#define AMBIENT_LIGHT v_flat[0].xyz
+#endif
+#define DIRECTIONAL_LIGHT(i) Light(vec4(0.0), vec4(v_flat[3 * (i)].xyz, 0.0), \
+    vec4(v_flat[3 * (i) + 1].xyz, 0.0), vec4(v_flat[3 * (i) + 2].xyz, 0.0), vec4(0.0), vec4(0.0))
+#else
+#define AMBIENT_LIGHT frame.ambient_light.rgb
+#define DIRECTIONAL_LIGHT(i) frame.lights[i]
 #endif
 
 layout(location = 0) in vec3 v_world;
@@ -256,8 +272,10 @@ void main() {
 
     vec3 diffuse = vec3(0.0);
     vec3 specular = vec3(0.0);
-    for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
-        Light light = frame.lights[i];
+    // [[unroll]]: the variant's light counts are constants, so each light's index is one too
+    // (DIRECTIONAL_LIGHT picks flat varyings by it).
+    [[unroll]] for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
+        Light light = DIRECTIONAL_LIGHT(i);
         vec3 l = -light.direction.xyz;
         float vis = VISIBILITY(i) * PARALLAX_LIGHT(l);
         diffuse += vis * lambert(n, l, kd, light.diffuse.rgb);
@@ -276,7 +294,7 @@ void main() {
         diffuse += g * lambert(n, l, kd, light.diffuse.rgb);
         specular += g * specular_term(n, l, v, ks, alpha, light.specular.rgb);
     }
-    vec3 color = ke + ambient(ka, frame.ambient_light.rgb) + diffuse + specular;
+    vec3 color = ke + ambient(ka, AMBIENT_LIGHT) + diffuse + specular;
 #if HAS_LIGHT_MAP
     if (enabled(MAP_LIGHT)) {
         // The lecture's "pre-computed incident flux": baked light arriving at the surface,

@@ -1,4 +1,5 @@
 #version 450
+#extension GL_EXT_control_flow_attributes : require
 // lamina's general vertex shader: world-space position, normal and (when a map needs them)
 // the tangent frame and the second uv set. Lighting happens per fragment in world space, so
 // every normal source (tangent-space map, object-space map, bump) and every light type share
@@ -37,6 +38,9 @@ layout(location = 5) flat out mat3 v_normal_matrix;   // the object's, for objec
 #if HAS_SHADOWS
 layout(location = 8) flat out float v_receives_shadows;
 #endif
+#if FLAT_LIGHTS
+layout(location = FLAT_LIGHTS_LOCATION) flat out vec4 v_flat[FLAT_SLOTS];   // bindings.glsl
+#endif
 
 void main() {
     vec3 world = eye_position(in_position);   // eye space: the eye is the origin
@@ -58,5 +62,18 @@ void main() {
 #endif
 #if HAS_UV1
     v_uv1 = in_uv1;
+#endif
+#if FLAT_LIGHTS
+    vec3 ambient = frame.ambient_light.rgb;
+#if NUM_DIRECTIONAL > 0
+    [[unroll]] for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
+        vec3 w = i == 0 ? ambient : vec3(0.0);
+        v_flat[3 * i] = vec4(frame.lights[i].direction.xyz, w.r);
+        v_flat[3 * i + 1] = vec4(frame.lights[i].diffuse.rgb, w.g);
+        v_flat[3 * i + 2] = vec4(frame.lights[i].specular.rgb, w.b);
+    }
+#else
+    v_flat[0] = vec4(ambient, 0.0);
+#endif
 #endif
 }

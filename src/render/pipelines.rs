@@ -79,6 +79,13 @@ impl Renderer {
     ) -> Result<Vec<VariantKey>> {
         let mut keys = Vec::with_capacity(scene.materials.len());
         let drawn = scene.drawn_materials();
+        let mut triangles = vec![0usize; scene.materials.len()];
+        for o in &scene.objects {
+            if let Some(t) = triangles.get_mut(o.material) {
+                *t += o.mesh.triangle_count();
+            }
+        }
+        let cpu = self.ctx.info().is_cpu();
         for (i, m) in scene.materials.iter().enumerate() {
             // Only what is drawn can be refused: a material no object uses keeps the
             // general path's key, and is never bound.
@@ -92,7 +99,7 @@ impl Renderer {
                 }
             }
             let key = VariantKey::for_material(m, scene, shading);
-            let key = key.with_packing(packing[i]);
+            let key = key.with_packing(packing[i]).with_flat_lights(cpu, triangles[i]);
             if !self.material_layouts.contains_key(&key.maps) {
                 let layout = self.ctx.create_set_layout(
                     &format!("set 1 layout ({})", key.name()),

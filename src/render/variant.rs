@@ -111,7 +111,27 @@ pub struct VariantKey {
     /// and the layer count is a constant so the shader indexes its matrices statically (a
     /// per-pixel index into a uniform array is a per-lane gather on lavapipe).
     pub shadows: [u8; MAX_LIGHTS],
+    /// The ambient light and every directional light reach the fragment shader as flat
+    /// varyings written by the vertex shader (`FLAT_LIGHTS`), not as uniform reads. llvmpipe
+    /// reads each uniform a fragment shader loads lane by lane, bounds-checked (its fragment
+    /// shaders may run with lane 0 inactive, so it never takes the scalar path there): about
+    /// twenty instructions per component for every eight pixels, where a flat input is one
+    /// broadcast. Only on CPU devices, and only for materials drawn with few triangles
+    /// ([`FLAT_LIGHTS_MAX_TRIANGLES`]): the vertex shader then writes 4 to 16 more components
+    /// a vertex, which costs more than it saves once triangles shrink to a few pixels.
+    pub flat_lights: bool,
 }
+
+/// The most triangles (all objects of a material together) for which a material's variant
+/// takes the lights as flat varyings on a CPU device ([`VariantKey::flat_lights`]). Measured
+/// on lavapipe: the 3,968-triangle benchmark sphere at 1024x768 (about 100 pixels a
+/// triangle) renders 13 % faster with them; the million-triangle sphere (under a pixel a
+/// triangle) 8 % slower.
+pub(crate) const FLAT_LIGHTS_MAX_TRIANGLES: usize = 16_384;
+
+/// The most directional lights passed flat: 3 locations each after the ambient's one, from
+/// location 9 (`main.vert`), within the 32 a fragment shader may read.
+const FLAT_LIGHTS_MAX_DIRECTIONAL: u8 = 4;
 
 /// The shadow-filter mode value of `f`.
 pub(crate) fn shadow_mode(f: ShadowFilter) -> u8 {
@@ -286,7 +306,19 @@ impl VariantKey {
             parallax_clip: full && m.parallax().is_some_and(|p| p.clip),
             displacement: full && m.displacement().is_some(),
             shadows: if full { shadow_modes(scene) } else { [mode::SHADOW_NONE; MAX_LIGHTS] },
+            flat_lights: false,
         }
+    }
+
+    /// This key with the lights as flat varyings where that pays (see [`Self::flat_lights`]):
+    /// `cpu` the device is a CPU, `triangles` those the material is drawn with.
+    pub(crate) fn with_flat_lights(mut self, cpu: bool, triangles: usize) -> Self {
+        self.flat_lights = cpu
+            && self.shading == Shading::Specialized
+            && !self.displacement
+            && self.lights[0] <= FLAT_LIGHTS_MAX_DIRECTIONAL
+            && triangles <= FLAT_LIGHTS_MAX_TRIANGLES;
+        self
     }
 
     /// This key with the material's maps packed as `p` says (`packing::plan`): a binding and
@@ -329,6 +361,7 @@ impl VariantKey {
             parallax_clip: false,
             displacement: false,
             shadows: [mode::SHADOW_NONE; MAX_LIGHTS],
+            flat_lights: false,
         }
     }
 
@@ -403,6 +436,7 @@ impl VariantKey {
             (self.parallax == mode::PARALLAX_RELIEF, "parallax-relief"),
             (self.parallax_shadow, "self-shadow"),
             (self.parallax_clip, "uv-clip"),
+            (self.flat_lights, "flat-lights"),
             (self.displacement, "displaced"),
         ];
         for (on, name) in flags {
@@ -447,6 +481,7 @@ impl VariantKey {
         d.push(("GLOSS_IN_ALPHA".into(), gloss_host.to_string()));
         d.push(("HAS_EMISSION".into(), b(self.emission)));
         d.push(("UNIT_FACTORS".into(), self.unit_factors.to_string()));
+        d.push(("FLAT_LIGHTS".into(), u8::from(self.flat_lights).to_string()));
         d.push(("DOUBLE_SIDED".into(), b(self.double_sided)));
         d.push(("HAS_TANGENTS".into(), b(self.tangents)));
         d.push(("HAS_UV1".into(), b(self.uv1)));
@@ -559,6 +594,25 @@ mod tests {
         assert_eq!(k.material_bindings(false).len(), 1);
         let on: Vec<_> = k.defines().into_iter().filter(|(d, v)| d.starts_with("HAS_") && v != "0").collect();
         assert!(on.is_empty(), "{on:?}");
+    }
+
+    #[test]
+    fn lights_go_flat_only_on_a_cpu_for_few_triangles_and_plain_specialised_variants() {
+        let scene = empty_scene();
+        let key = VariantKey::for_material(&scene.materials[0], &scene, Shading::Specialized);
+        let flat = |k: VariantKey, cpu, tris| k.with_flat_lights(cpu, tris).flat_lights;
+        assert!(flat(key, true, FLAT_LIGHTS_MAX_TRIANGLES));
+        assert!(!flat(key, true, FLAT_LIGHTS_MAX_TRIANGLES + 1), "too many triangles");
+        assert!(!flat(key, false, 12), "a GPU reads uniforms for free");
+        assert!(!flat(VariantKey { displacement: true, ..key }, true, 12), "tessellation sits in between");
+        assert!(!flat(VariantKey { lights: [5, 0, 0], ..key }, true, 12), "more slots than a fragment reads");
+        assert!(flat(VariantKey { lights: [4, 2, 1], ..key }, true, 12), "point and spot lights stay uniforms");
+        assert!(!flat(VariantKey::uber(false), true, 12), "the uber-shader's light counts are uniforms");
+        let on = key.with_flat_lights(true, 12);
+        assert!(on.name().contains("+flat-lights") && !key.name().contains("flat"), "{}", on.name());
+        assert!(on.defines().contains(&("FLAT_LIGHTS".into(), "1".into())));
+        // The slots fit: 9 locations before them, 32 in all.
+        assert!(9 + 3 * usize::from(FLAT_LIGHTS_MAX_DIRECTIONAL) <= 32);
     }
 
     #[test]
