@@ -71,16 +71,22 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
 } material;
 
 // FLAT_LIGHTS (VariantKey::flat_lights, CPU devices): main.vert hands the ambient light and
-// the directional lights to main.frag as flat varyings from location 9, because llvmpipe
-// reads every uniform a fragment shader loads lane by lane (a flat input is one broadcast).
-// Directional light i takes slots 3i .. 3i + 2: its direction, L_d and L_s in xyz; the ambient
-// L_a rides in the w of light 0's three (in a slot of its own without directional lights).
+// the lights to main.frag as flat varyings from location 9, because llvmpipe reads every
+// uniform a fragment shader loads lane by lane (a flat input is one broadcast). In the order
+// of frame.lights, each light takes the slots of what main.frag reads of it:
+//   directional: (direction, -) (L_d, -) (L_s, -), the ambient L_a in the w of the first's
+//   point:       (position, k_c) (L_d, k_l) (L_s, k_q)
+//   spot:        (position, k_c) (L_d, k_l) (L_s, k_q) (direction, cos inner) (cos outer, -, -, -)
+// and without a directional light the ambient has a slot of its own, the last.
 #if FLAT_LIGHTS
 #define FLAT_LIGHTS_LOCATION 9
+#define FLAT_POINT_SLOT (3 * NUM_DIRECTIONAL)
+#define FLAT_SPOT_SLOT (FLAT_POINT_SLOT + 3 * NUM_POINT)
+#define FLAT_AMBIENT_SLOT (FLAT_SPOT_SLOT + 5 * NUM_SPOT)
 #if NUM_DIRECTIONAL > 0
-#define FLAT_SLOTS (3 * NUM_DIRECTIONAL)
+#define FLAT_SLOTS FLAT_AMBIENT_SLOT
 #else
-#define FLAT_SLOTS 1
+#define FLAT_SLOTS (FLAT_AMBIENT_SLOT + 1)
 #endif
 #endif
 

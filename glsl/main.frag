@@ -35,19 +35,34 @@
 #define AMBIENT_FACTOR material.ambient_color.rgb
 #endif
 
-// The ambient light and directional light i: uniforms, or flat varyings (bindings.glsl).
+// The ambient light and light i: uniforms, or flat varyings (their slots: bindings.glsl).
 #if FLAT_LIGHTS
 layout(location = FLAT_LIGHTS_LOCATION) flat in vec4 v_flat[FLAT_SLOTS];
 #if NUM_DIRECTIONAL > 0
 #define AMBIENT_LIGHT vec3(v_flat[0].w, v_flat[1].w, v_flat[2].w)
 #else
-#define AMBIENT_LIGHT v_flat[0].xyz
+#define AMBIENT_LIGHT v_flat[FLAT_AMBIENT_SLOT].xyz
 #endif
-#define DIRECTIONAL_LIGHT(i) Light(vec4(0.0), vec4(v_flat[3 * (i)].xyz, 0.0), \
-    vec4(v_flat[3 * (i) + 1].xyz, 0.0), vec4(v_flat[3 * (i) + 2].xyz, 0.0), vec4(0.0), vec4(0.0))
+// i is a constant at every call (the light loops are unrolled), so each branch but one folds
+// away and every slot index is a constant.
+Light scene_light(int i) {
+    if (i < NUM_DIRECTIONAL) {
+        int s = 3 * i;
+        return Light(vec4(0.0), vec4(v_flat[s].xyz, 0.0), vec4(v_flat[s + 1].xyz, 0.0),
+                     vec4(v_flat[s + 2].xyz, 0.0), vec4(0.0), vec4(0.0));
+    }
+    bool spot = i >= NUM_DIRECTIONAL + NUM_POINT;
+    int s = spot ? FLAT_SPOT_SLOT + 5 * (i - NUM_DIRECTIONAL - NUM_POINT) : FLAT_POINT_SLOT + 3 * (i - NUM_DIRECTIONAL);
+    vec4 attenuation = vec4(v_flat[s].w, v_flat[s + 1].w, v_flat[s + 2].w, 0.0);
+    vec4 direction = spot ? vec4(v_flat[s + 3].xyz, 0.0) : vec4(0.0);
+    vec4 cone = spot ? vec4(v_flat[s + 3].w, v_flat[s + 4].x, 0.0, 0.0) : vec4(1.0, 1.0, 0.0, 0.0);
+    return Light(vec4(v_flat[s].xyz, 1.0), direction, vec4(v_flat[s + 1].xyz, 0.0), vec4(v_flat[s + 2].xyz, 0.0),
+                 attenuation, cone);
+}
+#define SCENE_LIGHT(i) scene_light(i)
 #else
 #define AMBIENT_LIGHT frame.ambient_light.rgb
-#define DIRECTIONAL_LIGHT(i) frame.lights[i]
+#define SCENE_LIGHT(i) frame.lights[i]
 #endif
 
 layout(location = 0) in vec3 v_world;
@@ -273,16 +288,16 @@ void main() {
     vec3 diffuse = vec3(0.0);
     vec3 specular = vec3(0.0);
     // [[unroll]]: the variant's light counts are constants, so each light's index is one too
-    // (DIRECTIONAL_LIGHT picks flat varyings by it).
+    // (SCENE_LIGHT picks flat varyings by it).
     [[unroll]] for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
-        Light light = DIRECTIONAL_LIGHT(i);
+        Light light = SCENE_LIGHT(i);
         vec3 l = -light.direction.xyz;
         float vis = VISIBILITY(i) * PARALLAX_LIGHT(l);
         diffuse += vis * lambert(n, l, kd, light.diffuse.rgb);
         specular += vis * specular_term(n, l, v, ks, alpha, light.specular.rgb);
     }
-    for (int i = NUM_DIRECTIONAL; i < NUM_DIRECTIONAL + NUM_POINT + NUM_SPOT; ++i) {
-        Light light = frame.lights[i];
+    [[unroll]] for (int i = NUM_DIRECTIONAL; i < NUM_DIRECTIONAL + NUM_POINT + NUM_SPOT; ++i) {
+        Light light = SCENE_LIGHT(i);
         vec3 to_light = light.position.xyz - v_world;
         float d = length(to_light);
         vec3 l = to_light / max(d, 1e-6);

@@ -64,16 +64,29 @@ void main() {
     v_uv1 = in_uv1;
 #endif
 #if FLAT_LIGHTS
+    // The slots of bindings.glsl, light by light.
     vec3 ambient = frame.ambient_light.rgb;
-#if NUM_DIRECTIONAL > 0
     [[unroll]] for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
+        Light l = frame.lights[i];
         vec3 w = i == 0 ? ambient : vec3(0.0);
-        v_flat[3 * i] = vec4(frame.lights[i].direction.xyz, w.r);
-        v_flat[3 * i + 1] = vec4(frame.lights[i].diffuse.rgb, w.g);
-        v_flat[3 * i + 2] = vec4(frame.lights[i].specular.rgb, w.b);
+        v_flat[3 * i] = vec4(l.direction.xyz, w.r);
+        v_flat[3 * i + 1] = vec4(l.diffuse.rgb, w.g);
+        v_flat[3 * i + 2] = vec4(l.specular.rgb, w.b);
     }
-#else
-    v_flat[0] = vec4(ambient, 0.0);
+    [[unroll]] for (int i = 0; i < NUM_POINT + NUM_SPOT; ++i) {
+        Light l = frame.lights[NUM_DIRECTIONAL + i];
+        bool spot = i >= NUM_POINT;
+        int s = spot ? FLAT_SPOT_SLOT + 5 * (i - NUM_POINT) : FLAT_POINT_SLOT + 3 * i;
+        v_flat[s] = vec4(l.position.xyz, l.attenuation.x);
+        v_flat[s + 1] = vec4(l.diffuse.rgb, l.attenuation.y);
+        v_flat[s + 2] = vec4(l.specular.rgb, l.attenuation.z);
+        if (spot) {
+            v_flat[s + 3] = vec4(l.direction.xyz, l.cone.x);
+            v_flat[s + 4] = vec4(l.cone.y, 0.0, 0.0, 0.0);
+        }
+    }
+#if NUM_DIRECTIONAL == 0
+    v_flat[FLAT_AMBIENT_SLOT] = vec4(ambient, 0.0);
 #endif
 #endif
 }

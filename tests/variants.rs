@@ -55,44 +55,71 @@ fn specialised_and_uber_renders_of_every_builtin_scene_agree() {
 
 #[test]
 fn lights_reach_the_fragment_shader_as_flat_varyings_only_for_materials_on_few_triangles() {
-    // On a CPU device a material drawn with few triangles reads the ambient and directional
+    // On a CPU device a material drawn with few triangles reads the ambient light and the
     // lights from flat varyings (llvmpipe reads a fragment shader's uniforms lane by lane);
     // one drawn with many reads them as uniforms. Both must render the same picture: the
     // scene with a big sphere of each material added behind the camera (culled, but still the
-    // material's triangles) crosses the limit, and what is visible must not change.
+    // material's triangles) crosses the limit, and what is visible must not change. Every
+    // light type, with and without a directional light (which carries the ambient light).
+    use glam::{DVec3, Vec3};
+    use lamina::scene::Light;
     let Some(mut r) = common::renderer("flat_lights") else { return };
     if !r.device_info().is_cpu() {
         return;
     }
-    let mut scene = builtin::build("showcase").unwrap();
-    // Colours that tell every slot and channel apart: a swap or a lost channel shows.
-    scene.ambient_light = glam::Vec3::new(0.25, 0.1, 0.05);
-    for light in &mut scene.lights {
-        if let lamina::scene::Light::Directional { diffuse, specular, .. } = light {
-            (*diffuse, *specular) = (glam::Vec3::new(0.9, 0.7, 0.4), glam::Vec3::new(0.3, 0.6, 1.0));
-        }
-    }
+    let base = builtin::build("showcase").unwrap();
+    let point = Light::Point {
+        position: base.camera.eye + DVec3::new(1.5, 1.0, 0.0),
+        diffuse: Vec3::new(0.5, 0.3, 0.1),
+        specular: Vec3::new(0.2, 0.4, 0.6),
+        attenuation: Vec3::new(1.0, 0.1, 0.02),
+        shadow: None,
+    };
+    let spot = Light::Spot {
+        position: base.camera.eye + DVec3::new(-1.0, 0.5, 0.0),
+        direction: (base.camera.target - base.camera.eye).as_vec3(),
+        diffuse: Vec3::new(0.2, 0.6, 0.3),
+        specular: Vec3::new(0.7, 0.2, 0.5),
+        attenuation: Vec3::new(1.0, 0.05, 0.01),
+        inner: 0.2,
+        outer: 0.35,
+        shadow: None,
+    };
     let big = std::sync::Arc::new(lamina::scene::shapes::uv_sphere("big", 0.1, 128, 72).with_tangents().unwrap());
     assert!(big.triangle_count() > 16_384);
-    let mut crowded = scene.clone();
-    let behind = scene.camera.eye + (scene.camera.eye - scene.camera.target) * 2.0;
-    for material in 0..scene.materials.len() {
-        let transform = glam::DMat4::from_translation(behind);
-        crowded.objects.push(lamina::scene::Object {
-            mesh: big.clone(),
-            material,
-            transform,
-            ..scene.objects[0].clone()
-        });
-    }
     let (w, h) = (160, 120);
-    let few = common::render_checked(&mut r, &scene, w, h);
-    let many = common::render_checked(&mut r, &crowded, w, h);
-    assert!(few.stats.variants.iter().all(|v| v.contains("+flat-lights")), "{:?}", few.stats.variants);
-    assert!(many.stats.variants.iter().all(|v| !v.contains("flat")), "{:?}", many.stats.variants);
-    assert!(many.stats.objects_culled > 0, "the copies are behind the camera");
-    let c = lamina::metrics::compare(&few.rgba8, &many.rgba8, w, h).unwrap();
-    assert!(c.max_abs_error <= 1, "flat varyings vs uniforms: {c:?}");
+    for with_directional in [true, false] {
+        let mut scene = base.clone();
+        // Colours that tell every slot and channel apart: a swap or a lost channel shows.
+        scene.ambient_light = Vec3::new(0.25, 0.1, 0.05);
+        for light in &mut scene.lights {
+            if let Light::Directional { diffuse, specular, .. } = light {
+                (*diffuse, *specular) = (Vec3::new(0.9, 0.7, 0.4), Vec3::new(0.3, 0.6, 1.0));
+            }
+        }
+        if !with_directional {
+            scene.lights.clear();
+        }
+        scene.lights.extend([point, spot]);
+        let mut crowded = scene.clone();
+        let behind = scene.camera.eye + (scene.camera.eye - scene.camera.target) * 2.0;
+        for material in 0..scene.materials.len() {
+            let transform = glam::DMat4::from_translation(behind);
+            crowded.objects.push(lamina::scene::Object {
+                mesh: big.clone(),
+                material,
+                transform,
+                ..scene.objects[0].clone()
+            });
+        }
+        let few = common::render_checked(&mut r, &scene, w, h);
+        let many = common::render_checked(&mut r, &crowded, w, h);
+        assert!(few.stats.variants.iter().all(|v| v.contains("+flat-lights")), "{:?}", few.stats.variants);
+        assert!(many.stats.variants.iter().all(|v| !v.contains("flat")), "{:?}", many.stats.variants);
+        assert!(many.stats.objects_culled > 0, "the spheres are behind the camera");
+        let c = lamina::metrics::compare(&few.rgba8, &many.rgba8, w, h).unwrap();
+        assert!(c.max_abs_error <= 1, "directional {with_directional}: flat varyings vs uniforms: {c:?}");
+    }
 }
 
 #[test]

@@ -111,14 +111,16 @@ pub struct VariantKey {
     /// and the layer count is a constant so the shader indexes its matrices statically (a
     /// per-pixel index into a uniform array is a per-lane gather on lavapipe).
     pub shadows: [u8; MAX_LIGHTS],
-    /// The ambient light and every directional light reach the fragment shader as flat
-    /// varyings written by the vertex shader (`FLAT_LIGHTS`), not as uniform reads. llvmpipe
+    /// The ambient light and every light reach the fragment shader as flat varyings written
+    /// by the vertex shader (`FLAT_LIGHTS`, slots in `glsl/bindings.glsl`), not as uniform
+    /// reads. llvmpipe
     /// reads each uniform a fragment shader loads lane by lane, bounds-checked (its fragment
     /// shaders may run with lane 0 inactive, so it never takes the scalar path there): about
     /// twenty instructions per component for every eight pixels, where a flat input is one
     /// broadcast. Only on CPU devices, and only for materials drawn with few triangles
-    /// ([`FLAT_LIGHTS_MAX_TRIANGLES`]): the vertex shader then writes 4 to 16 more components
-    /// a vertex, which costs more than it saves once triangles shrink to a few pixels.
+    /// ([`FLAT_LIGHTS_MAX_TRIANGLES`]): the vertex shader then writes 12 or more components a
+    /// vertex, which costs more than it saves once triangles shrink to a few pixels; and only
+    /// while the slots fit ([`flat_light_slots`]).
     pub flat_lights: bool,
 }
 
@@ -129,9 +131,17 @@ pub struct VariantKey {
 /// triangle) 8 % slower.
 pub(crate) const FLAT_LIGHTS_MAX_TRIANGLES: usize = 16_384;
 
-/// The most directional lights passed flat: 3 locations each after the ambient's one, from
-/// location 9 (`main.vert`), within the 32 a fragment shader may read.
-const FLAT_LIGHTS_MAX_DIRECTIONAL: u8 = 4;
+/// The flat slots (vec4 locations, from location 9) the lights take with `counts`
+/// (directional, point, spot): 3 a directional or point light, 5 a spot light, and one for the
+/// ambient light when there is no directional light to carry it (`glsl/bindings.glsl`).
+pub(crate) fn flat_light_slots(counts: [u8; 3]) -> usize {
+    let [d, p, s] = counts.map(usize::from);
+    3 * d + 3 * p + 5 * s + usize::from(d == 0)
+}
+
+/// The most flat slots: locations 9 to 31 (9 are taken before them, and every device offers a
+/// fragment shader at least 32).
+const FLAT_LIGHTS_MAX_SLOTS: usize = 23;
 
 /// The shadow-filter mode value of `f`.
 pub(crate) fn shadow_mode(f: ShadowFilter) -> u8 {
@@ -316,7 +326,7 @@ impl VariantKey {
         self.flat_lights = cpu
             && self.shading == Shading::Specialized
             && !self.displacement
-            && self.lights[0] <= FLAT_LIGHTS_MAX_DIRECTIONAL
+            && flat_light_slots(self.lights) <= FLAT_LIGHTS_MAX_SLOTS
             && triangles <= FLAT_LIGHTS_MAX_TRIANGLES;
         self
     }
@@ -605,14 +615,17 @@ mod tests {
         assert!(!flat(key, true, FLAT_LIGHTS_MAX_TRIANGLES + 1), "too many triangles");
         assert!(!flat(key, false, 12), "a GPU reads uniforms for free");
         assert!(!flat(VariantKey { displacement: true, ..key }, true, 12), "tessellation sits in between");
-        assert!(!flat(VariantKey { lights: [5, 0, 0], ..key }, true, 12), "more slots than a fragment reads");
-        assert!(flat(VariantKey { lights: [4, 2, 1], ..key }, true, 12), "point and spot lights stay uniforms");
+        assert!(flat(VariantKey { lights: [4, 2, 1], ..key }, true, 12), "23 slots fit");
+        assert!(!flat(VariantKey { lights: [7, 1, 0], ..key }, true, 12), "24 slots do not");
+        assert!(flat(VariantKey { lights: [0, 0, 4], ..key }, true, 12), "4 spot lights and the ambient");
+        assert!(!flat(VariantKey { lights: [0, 0, 5], ..key }, true, 12), "5 spot lights and the ambient");
         assert!(!flat(VariantKey::uber(false), true, 12), "the uber-shader's light counts are uniforms");
         let on = key.with_flat_lights(true, 12);
         assert!(on.name().contains("+flat-lights") && !key.name().contains("flat"), "{}", on.name());
         assert!(on.defines().contains(&("FLAT_LIGHTS".into(), "1".into())));
-        // The slots fit: 9 locations before them, 32 in all.
-        assert!(9 + 3 * usize::from(FLAT_LIGHTS_MAX_DIRECTIONAL) <= 32);
+        assert_eq!(flat_light_slots([1, 0, 0]), 3);
+        assert_eq!(flat_light_slots([0, 1, 0]), 4, "the ambient's own slot");
+        assert_eq!(9 + FLAT_LIGHTS_MAX_SLOTS, 32);
     }
 
     #[test]
