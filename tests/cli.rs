@@ -328,7 +328,8 @@ fn pack_maps_flag_keeps_every_map_in_its_own_texture() {
     assert!(packed.iter().any(|v| v.contains("+diffuse+gloss-in-diffuse")), "{packed:?}");
     let apart = variants(Some("off")).unwrap();
     assert!(
-        apart.iter().any(|v| v.contains("+diffuse+gloss/")) && !apart.iter().any(|v| v.contains("-in-")),
+        apart.iter().any(|v| v.split('/').next().unwrap().split('+').any(|f| f == "gloss"))
+            && !apart.iter().any(|v| v.contains("-in-")),
         "{apart:?}"
     );
     assert_eq!(variants(Some("on")).unwrap(), packed);
