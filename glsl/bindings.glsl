@@ -77,16 +77,36 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
 //   directional: (direction, -) (L_d, -) (L_s, -), the ambient L_a in the w of the first's
 //   point:       (position, k_c) (L_d, k_l) (L_s, k_q)
 //   spot:        (position, k_c) (L_d, k_l) (L_s, k_q) (direction, cos inner) (cos outer, -, -, -)
-// and without a directional light the ambient has a slot of its own, the last.
+// and without a directional light the ambient has a slot of its own, the last of theirs.
+// With FLAT_SHADOWS the shadow maps' uniforms follow (shadow.glsl reads them): the camera's
+// forward axis, then for each light slot k with a map, in slot order, its layers' projections
+// (four columns each; none for a cube, which shadow_cube rebuilds), then its texel sizes, its
+// params and its splits: FLAT_SHADOW_SIZE(k) slots from FLAT_SHADOW_BASE_<k>.
 #if FLAT_LIGHTS
 #define FLAT_LIGHTS_LOCATION 9
 #define FLAT_POINT_SLOT (3 * NUM_DIRECTIONAL)
 #define FLAT_SPOT_SLOT (FLAT_POINT_SLOT + 3 * NUM_POINT)
 #define FLAT_AMBIENT_SLOT (FLAT_SPOT_SLOT + 5 * NUM_SPOT)
 #if NUM_DIRECTIONAL > 0
-#define FLAT_SLOTS FLAT_AMBIENT_SLOT
+#define FLAT_LIGHT_SLOTS FLAT_AMBIENT_SLOT
 #else
-#define FLAT_SLOTS (FLAT_AMBIENT_SLOT + 1)
+#define FLAT_LIGHT_SLOTS (FLAT_AMBIENT_SLOT + 1)
+#endif
+#if FLAT_SHADOWS
+#define FLAT_VIEW_FORWARD_SLOT FLAT_LIGHT_SLOTS
+#define FLAT_SHADOW_MATRICES(k) (SHADOW_CUBE_##k == 1 ? 0 : SHADOW_LAYERS_##k)
+#define FLAT_SHADOW_SIZE(k) (SHADOW_FILTER_##k == SHADOW_NONE ? 0 : 4 * FLAT_SHADOW_MATRICES(k) + 3)
+#define FLAT_SHADOW_BASE_0 (FLAT_VIEW_FORWARD_SLOT + 1)
+#define FLAT_SHADOW_BASE_1 (FLAT_SHADOW_BASE_0 + FLAT_SHADOW_SIZE(0))
+#define FLAT_SHADOW_BASE_2 (FLAT_SHADOW_BASE_1 + FLAT_SHADOW_SIZE(1))
+#define FLAT_SHADOW_BASE_3 (FLAT_SHADOW_BASE_2 + FLAT_SHADOW_SIZE(2))
+#define FLAT_SHADOW_BASE_4 (FLAT_SHADOW_BASE_3 + FLAT_SHADOW_SIZE(3))
+#define FLAT_SHADOW_BASE_5 (FLAT_SHADOW_BASE_4 + FLAT_SHADOW_SIZE(4))
+#define FLAT_SHADOW_BASE_6 (FLAT_SHADOW_BASE_5 + FLAT_SHADOW_SIZE(5))
+#define FLAT_SHADOW_BASE_7 (FLAT_SHADOW_BASE_6 + FLAT_SHADOW_SIZE(6))
+#define FLAT_SLOTS (FLAT_SHADOW_BASE_7 + FLAT_SHADOW_SIZE(7))
+#else
+#define FLAT_SLOTS FLAT_LIGHT_SLOTS
 #endif
 #endif
 

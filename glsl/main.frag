@@ -13,27 +13,6 @@
 #include "bump_mapping.glsl"
 #include "lighting.glsl"
 #include "environment.glsl"
-#if HAS_SHADOWS
-#include "shadow.glsl"
-#endif
-
-// The colour factors k_d, k_a, k_s: the material's, or the constant 1 when the variant knows
-// the factor is 1 (so the shader reads no uniform for it).
-#if UNIT_FACTORS & 1
-#define DIFFUSE_FACTOR vec3(1.0)
-#else
-#define DIFFUSE_FACTOR material.diffuse_color.rgb
-#endif
-#if UNIT_FACTORS & 2
-#define SPECULAR_FACTOR vec3(1.0)
-#else
-#define SPECULAR_FACTOR material.specular_color.rgb
-#endif
-#if UNIT_FACTORS & 4
-#define AMBIENT_FACTOR vec3(1.0)
-#else
-#define AMBIENT_FACTOR material.ambient_color.rgb
-#endif
 
 // The ambient light and light i: uniforms, or flat varyings (their slots: bindings.glsl).
 #if FLAT_LIGHTS
@@ -64,6 +43,34 @@ Light scene_light(int i) {
 #define AMBIENT_LIGHT frame.ambient_light.rgb
 #define SCENE_LIGHT(i) frame.lights[i]
 #endif
+#if FLAT_SHADOWS
+#define VIEW_FORWARD v_flat[FLAT_VIEW_FORWARD_SLOT].xyz
+#else
+#define VIEW_FORWARD frame.view_forward.xyz
+#endif
+
+#if HAS_SHADOWS
+#include "shadow.glsl"
+#endif
+
+// The colour factors k_d, k_a, k_s: the material's, or the constant 1 when the variant knows
+// the factor is 1 (so the shader reads no uniform for it).
+#if UNIT_FACTORS & 1
+#define DIFFUSE_FACTOR vec3(1.0)
+#else
+#define DIFFUSE_FACTOR material.diffuse_color.rgb
+#endif
+#if UNIT_FACTORS & 2
+#define SPECULAR_FACTOR vec3(1.0)
+#else
+#define SPECULAR_FACTOR material.specular_color.rgb
+#endif
+#if UNIT_FACTORS & 4
+#define AMBIENT_FACTOR vec3(1.0)
+#else
+#define AMBIENT_FACTOR material.ambient_color.rgb
+#endif
+
 
 layout(location = 0) in vec3 v_world;
 layout(location = 0, component = 3) in float v_uv_s;   // the uv shares the position's and the
@@ -205,7 +212,7 @@ void main() {
     // normal offset and receiver plane), facing the side the interpolated normal is on.
     vec3 n_geom = safe_normalize(cross(dFdx(v_world), dFdy(v_world)), n);
     n_geom = dot(n_geom, v_normal) < 0.0 ? -n_geom : n_geom;
-    float view_depth = dot(v_world, frame.view_forward.xyz);
+    float view_depth = dot(v_world, VIEW_FORWARD);
 #endif
 
     // Opacity: factor x diffuse alpha x alpha map; the mask mode discards below the cutoff.

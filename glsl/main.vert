@@ -41,6 +41,24 @@ layout(location = 8) flat out float v_receives_shadows;
 #if FLAT_LIGHTS
 layout(location = FLAT_LIGHTS_LOCATION) flat out vec4 v_flat[FLAT_SLOTS];   // bindings.glsl
 #endif
+#if FLAT_SHADOWS
+// Light slot k's shadow uniforms into its flat slots from b (m projections).
+void flat_shadow_slot(int k, int b, int m) {
+    [[unroll]] for (int c = 0; c < 4; ++c) {
+        if (c < m) {
+            mat4 vp = frame.shadows[k].view_proj[c];
+            v_flat[b + 4 * c] = vp[0];
+            v_flat[b + 4 * c + 1] = vp[1];
+            v_flat[b + 4 * c + 2] = vp[2];
+            v_flat[b + 4 * c + 3] = vp[3];
+        }
+    }
+    v_flat[b + 4 * m] = frame.shadows[k].texel;
+    v_flat[b + 4 * m + 1] = frame.shadows[k].params;
+    v_flat[b + 4 * m + 2] = frame.shadows[k].splits;
+}
+#define FLAT_SHADOW_SLOT(k) flat_shadow_slot(k, FLAT_SHADOW_BASE_##k, FLAT_SHADOW_MATRICES(k))
+#endif
 
 void main() {
     vec3 world = eye_position(in_position);   // eye space: the eye is the origin
@@ -87,6 +105,33 @@ void main() {
     }
 #if NUM_DIRECTIONAL == 0
     v_flat[FLAT_AMBIENT_SLOT] = vec4(ambient, 0.0);
+#endif
+#endif
+#if FLAT_SHADOWS
+    v_flat[FLAT_VIEW_FORWARD_SLOT] = frame.view_forward;
+#if SHADOW_FILTER_0 != SHADOW_NONE
+    FLAT_SHADOW_SLOT(0);
+#endif
+#if SHADOW_FILTER_1 != SHADOW_NONE
+    FLAT_SHADOW_SLOT(1);
+#endif
+#if SHADOW_FILTER_2 != SHADOW_NONE
+    FLAT_SHADOW_SLOT(2);
+#endif
+#if SHADOW_FILTER_3 != SHADOW_NONE
+    FLAT_SHADOW_SLOT(3);
+#endif
+#if SHADOW_FILTER_4 != SHADOW_NONE
+    FLAT_SHADOW_SLOT(4);
+#endif
+#if SHADOW_FILTER_5 != SHADOW_NONE
+    FLAT_SHADOW_SLOT(5);
+#endif
+#if SHADOW_FILTER_6 != SHADOW_NONE
+    FLAT_SHADOW_SLOT(6);
+#endif
+#if SHADOW_FILTER_7 != SHADOW_NONE
+    FLAT_SHADOW_SLOT(7);
 #endif
 #endif
 }

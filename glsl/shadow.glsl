@@ -26,6 +26,35 @@
 //      on a plane is (|g.x| + |g.y|), so bias >= 1 keeps a planar receiver clear at any angle,
 //      and the shadow's edge moves by about bias texels (bounded peter-panning).
 
+// A slot's uniforms: frame.shadows, or with FLAT_SHADOWS the flat varyings main.vert wrote
+// from them (slots: bindings.glsl). slot and layer are constants at every call.
+#if FLAT_SHADOWS
+int flat_shadow_base(int slot) {
+    return slot == 0 ? FLAT_SHADOW_BASE_0 : slot == 1 ? FLAT_SHADOW_BASE_1 : slot == 2 ? FLAT_SHADOW_BASE_2
+         : slot == 3 ? FLAT_SHADOW_BASE_3 : slot == 4 ? FLAT_SHADOW_BASE_4 : slot == 5 ? FLAT_SHADOW_BASE_5
+         : slot == 6 ? FLAT_SHADOW_BASE_6 : FLAT_SHADOW_BASE_7;
+}
+int flat_shadow_matrices(int slot) {
+    return slot == 0 ? FLAT_SHADOW_MATRICES(0) : slot == 1 ? FLAT_SHADOW_MATRICES(1) : slot == 2 ? FLAT_SHADOW_MATRICES(2)
+         : slot == 3 ? FLAT_SHADOW_MATRICES(3) : slot == 4 ? FLAT_SHADOW_MATRICES(4) : slot == 5 ? FLAT_SHADOW_MATRICES(5)
+         : slot == 6 ? FLAT_SHADOW_MATRICES(6) : FLAT_SHADOW_MATRICES(7);
+}
+mat4 shadow_slot_view_proj(int slot, int layer) {
+    int b = flat_shadow_base(slot) + 4 * layer;
+    return mat4(v_flat[b], v_flat[b + 1], v_flat[b + 2], v_flat[b + 3]);
+}
+#define SHADOW_SLOT_VALUE(slot, i) v_flat[flat_shadow_base(slot) + 4 * flat_shadow_matrices(slot) + (i)]
+#define SHADOW_VIEW_PROJ(slot, layer) shadow_slot_view_proj(slot, layer)
+#define SHADOW_TEXEL(slot) SHADOW_SLOT_VALUE(slot, 0)
+#define SHADOW_PARAMS(slot) SHADOW_SLOT_VALUE(slot, 1)
+#define SHADOW_SPLITS(slot) SHADOW_SLOT_VALUE(slot, 2)
+#else
+#define SHADOW_VIEW_PROJ(slot, layer) frame.shadows[slot].view_proj[layer]
+#define SHADOW_TEXEL(slot) frame.shadows[slot].texel
+#define SHADOW_PARAMS(slot) frame.shadows[slot].params
+#define SHADOW_SPLITS(slot) frame.shadows[slot].splits
+#endif
+
 // Eye-space p through a layer's projection: (u, v) in the map (v = 0 at its top row, as the
 // pass's flipped viewport wrote it) and the depth.
 vec3 shadow_project(mat4 m, vec3 p) {
@@ -160,10 +189,10 @@ float shadow_filter(sampler2DArrayShadow map, int kernel, float layer, vec3 s, v
 
 // Layer `layer` (of `layers`, a constant) of a slot's projections, by constant indices only.
 mat4 shadow_view_proj(int slot, int layer, int layers) {
-    mat4 m = frame.shadows[slot].view_proj[0];
-    for (int c = 1; c < layers; ++c) {
+    mat4 m = SHADOW_VIEW_PROJ(slot, 0);
+    [[unroll]] for (int c = 1; c < layers; ++c) {
         if (c == layer) {
-            m = frame.shadows[slot].view_proj[c];
+            m = SHADOW_VIEW_PROJ(slot, c);
         }
     }
     return m;
@@ -171,14 +200,14 @@ mat4 shadow_view_proj(int slot, int layer, int layers) {
 
 // A texel's world size per unit of clip w in layer `layer`.
 float shadow_texel(int slot, int layer) {
-    vec4 t = frame.shadows[slot].texel;
+    vec4 t = SHADOW_TEXEL(slot);
     return layer == 1 ? t.y : (layer == 2 ? t.z : (layer == 3 ? t.w : t.x));
 }
 
 // Layer `layer` of a slot's map, whose projection is m, at eye-space point p with geometric
 // normal n; texel: a texel's world size per unit of clip w.
 float shadow_lookup(sampler2DArrayShadow map, int slot, int layer, mat4 m, float texel, int kernel, vec3 p, vec3 n) {
-    vec4 params = frame.shadows[slot].params;
+    vec4 params = SHADOW_PARAMS(slot);
     vec3 s;
     vec2 g;
     float bias;
@@ -196,7 +225,7 @@ float shadow_layer(sampler2DArrayShadow map, int slot, int layer, int layers, in
 // A directional light's cascades (or a spot light's one layer): the cascade the view depth
 // falls in, blended into the next over the last tenth of its range so seams do not show.
 float shadow_2d(sampler2DArrayShadow map, int slot, int layers, int kernel, vec3 p, vec3 n, float depth) {
-    vec4 splits = frame.shadows[slot].splits;
+    vec4 splits = SHADOW_SPLITS(slot);
     int c = 0;
     // The cascade: how many splits lie before depth (a constant-bound loop, no indexing).
     float end = splits.x, start = 0.0;
@@ -239,7 +268,7 @@ float shadow_2d(sampler2DArrayShadow map, int slot, int layers, int kernel, vec3
 // constants (splits = a, b, tan(fov/2): depth = a + b / z along the axis) rather than picked
 // from the six matrices, which would take a per-pixel index (or 6 x 16 selects).
 float shadow_cube(sampler2DArrayShadow map, int slot, int kernel, vec3 p, vec3 n) {
-    vec3 light = frame.lights[slot].position.xyz;
+    vec3 light = SCENE_LIGHT(slot).position.xyz;
     vec3 d = p - light;
     vec3 a = abs(d);
     // Axis, s and t directions of the face, in Vulkan's cube-map table.
@@ -261,12 +290,12 @@ float shadow_cube(sampler2DArrayShadow map, int slot, int kernel, vec3 p, vec3 n
         s_dir = vec3(axis.z, 0.0, 0.0);
         t_dir = vec3(0.0, -1.0, 0.0);
     }
-    vec4 k = frame.shadows[slot].splits;
+    vec4 k = SHADOW_SPLITS(slot);
     vec3 sh = s_dir / k.z, th = t_dir / k.z;
     // Rows (s / half, -t / half, a * axis, axis), each translated by -light; GLSL is column-major.
     mat4 m = transpose(mat4(vec4(sh, -dot(sh, light)), vec4(-th, dot(th, light)),
                             vec4(axis * k.x, k.y - k.x * dot(axis, light)), vec4(axis, -dot(axis, light))));
-    return shadow_lookup(map, slot, face, m, frame.shadows[slot].texel.x, kernel, p, n);
+    return shadow_lookup(map, slot, face, m, SHADOW_TEXEL(slot).x, kernel, p, n);
 }
 
 // v_i for light slot i (1 for lights that cast no shadows). p: eye-space position, n: unit

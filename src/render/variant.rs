@@ -122,6 +122,11 @@ pub struct VariantKey {
     /// vertex, which costs more than it saves once triangles shrink to a few pixels; and only
     /// while the slots fit ([`flat_light_slots`]).
     pub flat_lights: bool,
+    /// With `flat_lights`, the shadow maps' uniforms (each layer's projection, the texel
+    /// sizes, biases and splits, the camera's forward axis) come as flat varyings too
+    /// (`FLAT_SHADOWS`), where the slots fit ([`VariantKey::flat_shadow_slots`]): a shadowed
+    /// light reads 9 to 73 uniform components a pixel.
+    pub flat_shadows: bool,
 }
 
 /// The most triangles (all objects of a material together) for which a material's variant
@@ -317,6 +322,7 @@ impl VariantKey {
             displacement: full && m.displacement().is_some(),
             shadows: if full { shadow_modes(scene) } else { [mode::SHADOW_NONE; MAX_LIGHTS] },
             flat_lights: false,
+            flat_shadows: false,
         }
     }
 
@@ -328,7 +334,21 @@ impl VariantKey {
             && !self.displacement
             && flat_light_slots(self.lights) <= FLAT_LIGHTS_MAX_SLOTS
             && triangles <= FLAT_LIGHTS_MAX_TRIANGLES;
+        self.flat_shadows = self.flat_lights
+            && self.has_shadows()
+            && flat_light_slots(self.lights) + self.flat_shadow_slots() <= FLAT_LIGHTS_MAX_SLOTS;
         self
+    }
+
+    /// The flat slots the shadow maps' uniforms take after the lights' (`glsl/bindings.glsl`):
+    /// one for the camera's forward axis, and for each slot with a map four a layer's
+    /// projection (none for a cube) and three for its texel sizes, params and splits.
+    pub(crate) fn flat_shadow_slots(&self) -> usize {
+        let (d, p) = (usize::from(self.lights[0]), usize::from(self.lights[1]));
+        let maps = self.shadows.iter().enumerate().filter(|&(_, &f)| f != mode::SHADOW_NONE);
+        1 + maps
+            .map(|(slot, &f)| if (d..d + p).contains(&slot) { 3 } else { 4 * (usize::from(f >> 4) + 1) + 3 })
+            .sum::<usize>()
     }
 
     /// This key with the material's maps packed as `p` says (`packing::plan`): a binding and
@@ -372,6 +392,7 @@ impl VariantKey {
             displacement: false,
             shadows: [mode::SHADOW_NONE; MAX_LIGHTS],
             flat_lights: false,
+            flat_shadows: false,
         }
     }
 
@@ -447,6 +468,7 @@ impl VariantKey {
             (self.parallax_shadow, "self-shadow"),
             (self.parallax_clip, "uv-clip"),
             (self.flat_lights, "flat-lights"),
+            (self.flat_shadows, "flat-shadows"),
             (self.displacement, "displaced"),
         ];
         for (on, name) in flags {
@@ -492,6 +514,7 @@ impl VariantKey {
         d.push(("HAS_EMISSION".into(), b(self.emission)));
         d.push(("UNIT_FACTORS".into(), self.unit_factors.to_string()));
         d.push(("FLAT_LIGHTS".into(), u8::from(self.flat_lights).to_string()));
+        d.push(("FLAT_SHADOWS".into(), u8::from(self.flat_shadows).to_string()));
         d.push(("DOUBLE_SIDED".into(), b(self.double_sided)));
         d.push(("HAS_TANGENTS".into(), b(self.tangents)));
         d.push(("HAS_UV1".into(), b(self.uv1)));
@@ -623,6 +646,22 @@ mod tests {
         let on = key.with_flat_lights(true, 12);
         assert!(on.name().contains("+flat-lights") && !key.name().contains("flat"), "{}", on.name());
         assert!(on.defines().contains(&("FLAT_LIGHTS".into(), "1".into())));
+        let shadowed = |lights, shadows: &[(usize, u8)]| {
+            let mut k = VariantKey { lights, ..key.with_flat_lights(true, 12) };
+            k.shadows = [mode::SHADOW_NONE; MAX_LIGHTS];
+            for &(slot, layers) in shadows {
+                k.shadows[slot] = mode::SHADOW_PCF3 | (layers - 1) << 4;
+            }
+            k.with_flat_lights(true, 12)
+        };
+        // A sun with 4 cascades: 3 + 1 + 16 + 3 slots; a cube: 3 (no projections).
+        let sun = shadowed([1, 0, 0], &[(0, 4)]);
+        assert_eq!(sun.flat_shadow_slots(), 20);
+        assert!(sun.flat_lights && sun.flat_shadows && sun.name().contains("+flat-shadows"));
+        assert_eq!(shadowed([0, 1, 0], &[(0, 6)]).flat_shadow_slots(), 4);
+        let crowded = shadowed([2, 0, 0], &[(0, 4)]);
+        assert!(crowded.flat_lights && !crowded.flat_shadows, "26 slots: the lights alone go flat");
+        assert!(!shadowed([1, 0, 0], &[]).flat_shadows, "nothing to pass");
         assert_eq!(flat_light_slots([1, 0, 0]), 3);
         assert_eq!(flat_light_slots([0, 1, 0]), 4, "the ambient's own slot");
         assert_eq!(9 + FLAT_LIGHTS_MAX_SLOTS, 32);
