@@ -78,10 +78,12 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
 //   point:       (position, k_c) (L_d, k_l) (L_s, k_q)
 //   spot:        (position, k_c) (L_d, k_l) (L_s, k_q) (direction, cos inner) (cos outer, -, -, -)
 // and without a directional light the ambient has a slot of its own, the last of theirs.
-// With FLAT_SHADOWS the shadow maps' uniforms follow (shadow.glsl reads them): the camera's
-// forward axis, then for each light slot k with a map, in slot order, its layers' projections
-// (four columns each; none for a cube, which shadow_cube rebuilds), then its texel sizes, its
-// params and its splits: FLAT_SHADOW_SIZE(k) slots from FLAT_SHADOW_BASE_<k>.
+// With FLAT_SHADOWS the cascaded shadow maps' uniforms follow (shadow.glsl reads them): the
+// camera's forward axis, then for each directional light slot k with two or more cascades, in
+// slot order, its cascades' projections (four columns each), its texel sizes, its params and
+// its splits: FLAT_SHADOW_SIZE(k) slots from FLAT_SHADOW_BASE_<k>. (Picking a cascade reads
+// every cascade's matrix, twice where two blend, so these are most of a pixel's uniform
+// reads; other maps keep theirs, which cost less than the rasteriser's setup of more inputs.)
 #if FLAT_LIGHTS
 #define FLAT_LIGHTS_LOCATION 9
 #define FLAT_POINT_SLOT (3 * NUM_DIRECTIONAL)
@@ -94,8 +96,9 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
 #endif
 #if FLAT_SHADOWS
 #define FLAT_VIEW_FORWARD_SLOT FLAT_LIGHT_SLOTS
-#define FLAT_SHADOW_MATRICES(k) (SHADOW_CUBE_##k == 1 ? 0 : SHADOW_LAYERS_##k)
-#define FLAT_SHADOW_SIZE(k) (SHADOW_FILTER_##k == SHADOW_NONE ? 0 : 4 * FLAT_SHADOW_MATRICES(k) + 3)
+#define FLAT_SHADOW_MATRICES(k) SHADOW_LAYERS_##k
+#define FLAT_SHADOW_SIZE(k) \
+    (SHADOW_FILTER_##k != SHADOW_NONE && k < NUM_DIRECTIONAL && SHADOW_LAYERS_##k > 1 ? 4 * SHADOW_LAYERS_##k + 3 : 0)
 #define FLAT_SHADOW_BASE_0 (FLAT_VIEW_FORWARD_SLOT + 1)
 #define FLAT_SHADOW_BASE_1 (FLAT_SHADOW_BASE_0 + FLAT_SHADOW_SIZE(0))
 #define FLAT_SHADOW_BASE_2 (FLAT_SHADOW_BASE_1 + FLAT_SHADOW_SIZE(1))

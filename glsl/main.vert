@@ -109,29 +109,29 @@ void main() {
 #endif
 #if FLAT_SHADOWS
     v_flat[FLAT_VIEW_FORWARD_SLOT] = frame.view_forward;
-#if SHADOW_FILTER_0 != SHADOW_NONE
-    FLAT_SHADOW_SLOT(0);
-#endif
-#if SHADOW_FILTER_1 != SHADOW_NONE
-    FLAT_SHADOW_SLOT(1);
-#endif
-#if SHADOW_FILTER_2 != SHADOW_NONE
-    FLAT_SHADOW_SLOT(2);
-#endif
-#if SHADOW_FILTER_3 != SHADOW_NONE
-    FLAT_SHADOW_SLOT(3);
-#endif
-#if SHADOW_FILTER_4 != SHADOW_NONE
-    FLAT_SHADOW_SLOT(4);
-#endif
-#if SHADOW_FILTER_5 != SHADOW_NONE
-    FLAT_SHADOW_SLOT(5);
-#endif
-#if SHADOW_FILTER_6 != SHADOW_NONE
-    FLAT_SHADOW_SLOT(6);
-#endif
-#if SHADOW_FILTER_7 != SHADOW_NONE
-    FLAT_SHADOW_SLOT(7);
-#endif
+    if (FLAT_SHADOW_SIZE(0) > 0) {
+        FLAT_SHADOW_SLOT(0);
+    }
+    if (FLAT_SHADOW_SIZE(1) > 0) {
+        FLAT_SHADOW_SLOT(1);
+    }
+    if (FLAT_SHADOW_SIZE(2) > 0) {
+        FLAT_SHADOW_SLOT(2);
+    }
+    if (FLAT_SHADOW_SIZE(3) > 0) {
+        FLAT_SHADOW_SLOT(3);
+    }
+    if (FLAT_SHADOW_SIZE(4) > 0) {
+        FLAT_SHADOW_SLOT(4);
+    }
+    if (FLAT_SHADOW_SIZE(5) > 0) {
+        FLAT_SHADOW_SLOT(5);
+    }
+    if (FLAT_SHADOW_SIZE(6) > 0) {
+        FLAT_SHADOW_SLOT(6);
+    }
+    if (FLAT_SHADOW_SIZE(7) > 0) {
+        FLAT_SHADOW_SLOT(7);
+    }
 #endif
 }

@@ -26,9 +26,15 @@
 //      on a plane is (|g.x| + |g.y|), so bias >= 1 keeps a planar receiver clear at any angle,
 //      and the shadow's edge moves by about bias texels (bounded peter-panning).
 
-// A slot's uniforms: frame.shadows, or with FLAT_SHADOWS the flat varyings main.vert wrote
-// from them (slots: bindings.glsl). slot and layer are constants at every call.
+// A slot's uniforms: frame.shadows, or with FLAT_SHADOWS (for a cascaded slot) the flat
+// varyings main.vert wrote from them (slots: bindings.glsl). slot and layer are constants at
+// every call, so each choice folds away.
 #if FLAT_SHADOWS
+int flat_shadow_size(int slot) {
+    return slot == 0 ? FLAT_SHADOW_SIZE(0) : slot == 1 ? FLAT_SHADOW_SIZE(1) : slot == 2 ? FLAT_SHADOW_SIZE(2)
+         : slot == 3 ? FLAT_SHADOW_SIZE(3) : slot == 4 ? FLAT_SHADOW_SIZE(4) : slot == 5 ? FLAT_SHADOW_SIZE(5)
+         : slot == 6 ? FLAT_SHADOW_SIZE(6) : FLAT_SHADOW_SIZE(7);
+}
 int flat_shadow_base(int slot) {
     return slot == 0 ? FLAT_SHADOW_BASE_0 : slot == 1 ? FLAT_SHADOW_BASE_1 : slot == 2 ? FLAT_SHADOW_BASE_2
          : slot == 3 ? FLAT_SHADOW_BASE_3 : slot == 4 ? FLAT_SHADOW_BASE_4 : slot == 5 ? FLAT_SHADOW_BASE_5
@@ -43,11 +49,13 @@ mat4 shadow_slot_view_proj(int slot, int layer) {
     int b = flat_shadow_base(slot) + 4 * layer;
     return mat4(v_flat[b], v_flat[b + 1], v_flat[b + 2], v_flat[b + 3]);
 }
+#define SHADOW_FLAT(slot) (flat_shadow_size(slot) > 0)
 #define SHADOW_SLOT_VALUE(slot, i) v_flat[flat_shadow_base(slot) + 4 * flat_shadow_matrices(slot) + (i)]
-#define SHADOW_VIEW_PROJ(slot, layer) shadow_slot_view_proj(slot, layer)
-#define SHADOW_TEXEL(slot) SHADOW_SLOT_VALUE(slot, 0)
-#define SHADOW_PARAMS(slot) SHADOW_SLOT_VALUE(slot, 1)
-#define SHADOW_SPLITS(slot) SHADOW_SLOT_VALUE(slot, 2)
+#define SHADOW_VIEW_PROJ(slot, layer) \
+    (SHADOW_FLAT(slot) ? shadow_slot_view_proj(slot, layer) : frame.shadows[slot].view_proj[layer])
+#define SHADOW_TEXEL(slot) (SHADOW_FLAT(slot) ? SHADOW_SLOT_VALUE(slot, 0) : frame.shadows[slot].texel)
+#define SHADOW_PARAMS(slot) (SHADOW_FLAT(slot) ? SHADOW_SLOT_VALUE(slot, 1) : frame.shadows[slot].params)
+#define SHADOW_SPLITS(slot) (SHADOW_FLAT(slot) ? SHADOW_SLOT_VALUE(slot, 2) : frame.shadows[slot].splits)
 #else
 #define SHADOW_VIEW_PROJ(slot, layer) frame.shadows[slot].view_proj[layer]
 #define SHADOW_TEXEL(slot) frame.shadows[slot].texel

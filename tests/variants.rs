@@ -61,7 +61,7 @@ fn lights_reach_the_fragment_shader_as_flat_varyings_only_for_materials_on_few_t
     // scene with a big sphere of each material added behind the camera (culled, but still the
     // material's triangles) crosses the limit, and what is visible must not change. Every
     // light type, with and without a directional light (which carries the ambient light), and
-    // every kind of shadow map (the sun's layer, a cube, a spot light's layer).
+    // every kind of shadow map (the sun's cascades, a cube, a spot light's layer).
     use glam::{DVec3, Vec3};
     use lamina::scene::Light;
     let Some(mut r) = common::renderer("flat_lights") else { return };
@@ -98,12 +98,15 @@ fn lights_reach_the_fragment_shader_as_flat_varyings_only_for_materials_on_few_t
                 (*diffuse, *specular) = (Vec3::new(0.9, 0.7, 0.4), Vec3::new(0.3, 0.6, 1.0));
             }
         }
+        let shadow = lamina::scene::Shadow { size: 512, ..Default::default() };
         if with_directional {
-            scene.lights.extend([point, spot]);
+            // The sun's map in two cascades (flat: 3 + 3 + 5 light slots and 1 + 11 shadow
+            // slots, all 23) and the point light's cube (uniforms).
+            let sun = scene.lights[0].with_shadow(Some(lamina::scene::Shadow { cascades: 2, ..shadow }));
+            scene.lights = vec![sun, point.with_shadow(Some(shadow)), spot];
         } else {
             // The sun goes; the point light casts a cube and the spot light a layer instead.
-            let shadow = Some(lamina::scene::Shadow { size: 512, ..Default::default() });
-            scene.lights = vec![point.with_shadow(shadow), spot.with_shadow(shadow)];
+            scene.lights = vec![point.with_shadow(Some(shadow)), spot.with_shadow(Some(shadow))];
         }
         let mut crowded = scene.clone();
         let behind = scene.camera.eye + (scene.camera.eye - scene.camera.target) * 2.0;
@@ -119,8 +122,9 @@ fn lights_reach_the_fragment_shader_as_flat_varyings_only_for_materials_on_few_t
         let few = common::render_checked(&mut r, &scene, w, h);
         let many = common::render_checked(&mut r, &crowded, w, h);
         assert!(few.stats.variants.iter().all(|v| v.contains("+flat-lights")), "{:?}", few.stats.variants);
-        // The showcase's sphere receives shadows, so its shadow uniforms come flat too.
-        assert!(few.stats.variants.iter().any(|v| v.contains("+flat-shadows")), "{:?}", few.stats.variants);
+        // A cascaded map's uniforms come flat too, the others' do not.
+        let flat_shadows = few.stats.variants.iter().any(|v| v.contains("+flat-shadows"));
+        assert_eq!(flat_shadows, with_directional, "{:?}", few.stats.variants);
         assert!(many.stats.variants.iter().all(|v| !v.contains("flat")), "{:?}", many.stats.variants);
         assert!(many.stats.objects_culled > 0, "the spheres are behind the camera");
         let c = lamina::metrics::compare(&few.rgba8, &many.rgba8, w, h).unwrap();

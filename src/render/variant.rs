@@ -122,10 +122,15 @@ pub struct VariantKey {
     /// vertex, which costs more than it saves once triangles shrink to a few pixels; and only
     /// while the slots fit ([`flat_light_slots`]).
     pub flat_lights: bool,
-    /// With `flat_lights`, the shadow maps' uniforms (each layer's projection, the texel
-    /// sizes, biases and splits, the camera's forward axis) come as flat varyings too
-    /// (`FLAT_SHADOWS`), where the slots fit ([`VariantKey::flat_shadow_slots`]): a shadowed
-    /// light reads 9 to 73 uniform components a pixel.
+    /// With `flat_lights`, the uniforms of every cascaded directional shadow map (each
+    /// cascade's projection, the texel sizes, biases and splits, and the camera's forward
+    /// axis) come as flat varyings too (`FLAT_SHADOWS`), where the slots fit
+    /// ([`VariantKey::flat_shadow_slots`]). Picking a cascade reads every cascade's matrix,
+    /// twice where two blend: over a hundred uniform components a pixel with four cascades,
+    /// and `shadow-cascades` renders 25 % faster without them. A single layer or a cube reads
+    /// a few dozen, which save less than the setup of more inputs costs: llvmpipe compiles its
+    /// triangle-setup code for the inputs at the first draw, uncached (flat shadows on
+    /// `showcase`'s one-layer map: no faster, 13 ms more to the first frame).
     pub flat_shadows: bool,
 }
 
@@ -334,21 +339,30 @@ impl VariantKey {
             && !self.displacement
             && flat_light_slots(self.lights) <= FLAT_LIGHTS_MAX_SLOTS
             && triangles <= FLAT_LIGHTS_MAX_TRIANGLES;
-        self.flat_shadows = self.flat_lights
-            && self.has_shadows()
-            && flat_light_slots(self.lights) + self.flat_shadow_slots() <= FLAT_LIGHTS_MAX_SLOTS;
+        let slots = self.flat_shadow_slots();
+        self.flat_shadows =
+            self.flat_lights && slots > 0 && flat_light_slots(self.lights) + slots <= FLAT_LIGHTS_MAX_SLOTS;
         self
     }
 
-    /// The flat slots the shadow maps' uniforms take after the lights' (`glsl/bindings.glsl`):
-    /// one for the camera's forward axis, and for each slot with a map four a layer's
-    /// projection (none for a cube) and three for its texel sizes, params and splits.
+    /// The layer counts of the directional light slots whose maps have two or more cascades
+    /// (the packed order puts directional lights first).
+    fn cascaded_slots(&self) -> impl Iterator<Item = usize> + '_ {
+        let d = usize::from(self.lights[0]);
+        self.shadows[..d.min(MAX_LIGHTS)]
+            .iter()
+            .filter(|&&f| f != mode::SHADOW_NONE)
+            .map(|&f| usize::from(f >> 4) + 1)
+            .filter(|&layers| layers > 1)
+    }
+
+    /// The flat slots the cascaded maps' uniforms take after the lights' (`glsl/bindings.glsl`):
+    /// none without a cascaded map; else one for the camera's forward axis and, for each
+    /// cascaded map, four a cascade's projection and three for its texel sizes, params and
+    /// splits.
     pub(crate) fn flat_shadow_slots(&self) -> usize {
-        let (d, p) = (usize::from(self.lights[0]), usize::from(self.lights[1]));
-        let maps = self.shadows.iter().enumerate().filter(|&(_, &f)| f != mode::SHADOW_NONE);
-        1 + maps
-            .map(|(slot, &f)| if (d..d + p).contains(&slot) { 3 } else { 4 * (usize::from(f >> 4) + 1) + 3 })
-            .sum::<usize>()
+        let maps: usize = self.cascaded_slots().map(|layers| 4 * layers + 3).sum();
+        if maps == 0 { 0 } else { 1 + maps }
     }
 
     /// This key with the material's maps packed as `p` says (`packing::plan`): a binding and
@@ -654,11 +668,13 @@ mod tests {
             }
             k.with_flat_lights(true, 12)
         };
-        // A sun with 4 cascades: 3 + 1 + 16 + 3 slots; a cube: 3 (no projections).
+        // A sun with 4 cascades: 3 + 1 + 16 + 3 slots; one layer or a cube: none.
         let sun = shadowed([1, 0, 0], &[(0, 4)]);
         assert_eq!(sun.flat_shadow_slots(), 20);
         assert!(sun.flat_lights && sun.flat_shadows && sun.name().contains("+flat-shadows"));
-        assert_eq!(shadowed([0, 1, 0], &[(0, 6)]).flat_shadow_slots(), 4);
+        assert_eq!(shadowed([1, 1, 0], &[(0, 2), (1, 6)]).flat_shadow_slots(), 12, "the cube keeps uniforms");
+        assert!(!shadowed([1, 0, 0], &[(0, 1)]).flat_shadows, "one layer keeps uniforms");
+        assert!(!shadowed([0, 1, 0], &[(0, 6)]).flat_shadows, "a cube keeps uniforms");
         let crowded = shadowed([2, 0, 0], &[(0, 4)]);
         assert!(crowded.flat_lights && !crowded.flat_shadows, "26 slots: the lights alone go flat");
         assert!(!shadowed([1, 0, 0], &[]).flat_shadows, "nothing to pass");
