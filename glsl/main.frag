@@ -71,7 +71,6 @@ Light scene_light(int i) {
 #define AMBIENT_FACTOR material.ambient_color.rgb
 #endif
 
-
 layout(location = 0) in vec3 v_world;
 layout(location = 0, component = 3) in float v_uv_s;   // the uv shares the position's and the
 layout(location = 1) in vec3 v_normal;                 // normal's slots (main.vert)
