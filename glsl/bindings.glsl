@@ -71,7 +71,7 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
 } material;
 
 // FLAT_LIGHTS (VariantKey::flat_lights, CPU devices): main.vert hands the ambient light and
-// the lights to main.frag as flat varyings from location 9, because llvmpipe reads every
+// the lights to main.frag as flat varyings from FLAT_LIGHTS_LOCATION, because llvmpipe reads every
 // uniform a fragment shader loads lane by lane (a flat input is one broadcast). In the order
 // of frame.lights, each light takes the slots of what main.frag reads of it:
 //   directional: (direction, -) (L_d, -) (L_s, -), the ambient L_a in the w of the first's
@@ -85,7 +85,6 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
 // every cascade's matrix, twice where two blend, so these are most of a pixel's uniform
 // reads; other maps keep theirs, which cost less than the rasteriser's setup of more inputs.)
 #if FLAT_LIGHTS
-#define FLAT_LIGHTS_LOCATION 9
 #define FLAT_POINT_SLOT (3 * NUM_DIRECTIONAL)
 #define FLAT_SPOT_SLOT (FLAT_POINT_SLOT + 3 * NUM_POINT)
 #define FLAT_AMBIENT_SLOT (FLAT_SPOT_SLOT + 5 * NUM_SPOT)

@@ -219,6 +219,7 @@ pub(crate) fn glsl() -> String {
         let _ = writeln!(s, "#define {name} {value}");
     };
     define("MAX_LIGHTS", MAX_LIGHTS.to_string());
+    define("FLAT_LIGHTS_LOCATION", super::variant::FLAT_LIGHTS_LOCATION.to_string());
     for k in MapKind::ALL {
         define(&format!("MAP_{}", map_stem(k)), (k as u32).to_string());
     }

@@ -11,7 +11,7 @@ use super::draws::DrawList;
 use super::gpu_scene::{self, GpuScene};
 use super::shadow;
 use super::target::{self, Outputs};
-use super::variant::{Shading, VariantKey};
+use super::variant::{FLAT_LIGHTS_LOCATION, Shading, VariantKey};
 use crate::error::{Error, Result};
 use crate::scene::{Light, MapKind, Material, Scene, UvTransform};
 use crate::vk::descriptor::{SamplerDesc, SetLayout};
@@ -85,7 +85,11 @@ impl Renderer {
                 *t += o.mesh.triangle_count();
             }
         }
-        let cpu = self.ctx.info().is_cpu();
+        // The flat light slots a variant may take: on a CPU device, the locations after the
+        // first 9 (`VariantKey::flat_lights`); none on a GPU.
+        let info = self.ctx.info();
+        let flat_slots =
+            if info.is_cpu() { (info.max_varying_locations as usize).saturating_sub(FLAT_LIGHTS_LOCATION) } else { 0 };
         for (i, m) in scene.materials.iter().enumerate() {
             // Only what is drawn can be refused: a material no object uses keeps the
             // general path's key, and is never bound.
@@ -99,7 +103,7 @@ impl Renderer {
                 }
             }
             let key = VariantKey::for_material(m, scene, shading);
-            let key = key.with_packing(packing[i]).with_flat_lights(cpu, triangles[i]);
+            let key = key.with_packing(packing[i]).with_flat_lights(flat_slots, triangles[i]);
             if !self.material_layouts.contains_key(&key.maps) {
                 let layout = self.ctx.create_set_layout(
                     &format!("set 1 layout ({})", key.name()),

@@ -113,21 +113,20 @@ pub struct VariantKey {
     pub shadows: [u8; MAX_LIGHTS],
     /// The ambient light and every light reach the fragment shader as flat varyings written
     /// by the vertex shader (`FLAT_LIGHTS`, slots in `glsl/bindings.glsl`), not as uniform
-    /// reads. llvmpipe
-    /// reads each uniform a fragment shader loads lane by lane, bounds-checked (its fragment
-    /// shaders may run with lane 0 inactive, so it never takes the scalar path there): about
-    /// twenty instructions per component for every eight pixels, where a flat input is one
-    /// broadcast. Only on CPU devices, and only for materials drawn with few triangles
-    /// ([`FLAT_LIGHTS_MAX_TRIANGLES`]): the vertex shader then writes 12 or more components a
-    /// vertex, which costs more than it saves once triangles shrink to a few pixels; and only
-    /// while the slots fit ([`flat_light_slots`]).
+    /// reads. llvmpipe reads each uniform a fragment shader loads lane by lane, bounds-checked
+    /// (its fragment shaders may run with lane 0 inactive, so it never takes the scalar path
+    /// there): about twenty instructions per component for every eight pixels, where a flat
+    /// input is one broadcast. Only on CPU devices, and only for materials drawn with few
+    /// triangles ([`FLAT_LIGHTS_MAX_TRIANGLES`]): the vertex shader then writes 12 or more
+    /// components a vertex, which costs more than it saves once triangles shrink to a few
+    /// pixels; and only while the slots fit the device's varyings ([`flat_light_slots`]).
     pub flat_lights: bool,
     /// With `flat_lights`, the uniforms of every cascaded directional shadow map (each
     /// cascade's projection, the texel sizes, biases and splits, and the camera's forward
     /// axis) come as flat varyings too (`FLAT_SHADOWS`), where the slots fit
     /// ([`VariantKey::flat_shadow_slots`]). Picking a cascade reads every cascade's matrix,
     /// twice where two blend: over a hundred uniform components a pixel with four cascades,
-    /// and `shadow-cascades` renders 25 % faster without them. A single layer or a cube reads
+    /// and passing them flat makes `shadow-cascades` 25 % faster. A single layer or a cube reads
     /// a few dozen, which save less than the setup of more inputs costs: llvmpipe compiles its
     /// triangle-setup code for the inputs at the first draw, uncached (flat shadows on
     /// `showcase`'s one-layer map: no faster, 13 ms more to the first frame).
@@ -149,9 +148,8 @@ pub(crate) fn flat_light_slots(counts: [u8; 3]) -> usize {
     3 * d + 3 * p + 5 * s + usize::from(d == 0)
 }
 
-/// The most flat slots: locations 9 to 31 (9 are taken before them, and every device offers a
-/// fragment shader at least 32).
-const FLAT_LIGHTS_MAX_SLOTS: usize = 23;
+/// The first flat slot's location: `main.vert` writes locations 0 to 8 before them.
+pub(crate) const FLAT_LIGHTS_LOCATION: usize = 9;
 
 /// The shadow-filter mode value of `f`.
 pub(crate) fn shadow_mode(f: ShadowFilter) -> u8 {
@@ -332,16 +330,15 @@ impl VariantKey {
     }
 
     /// This key with the lights as flat varyings where that pays (see [`Self::flat_lights`]):
-    /// `cpu` the device is a CPU, `triangles` those the material is drawn with.
-    pub(crate) fn with_flat_lights(mut self, cpu: bool, triangles: usize) -> Self {
-        self.flat_lights = cpu
-            && self.shading == Shading::Specialized
+    /// `max_slots` the flat slots the device's varyings leave (0 on a GPU, where uniforms are
+    /// free: lavapipe's 32 locations leave 23), `triangles` those the material is drawn with.
+    pub(crate) fn with_flat_lights(mut self, max_slots: usize, triangles: usize) -> Self {
+        self.flat_lights = self.shading == Shading::Specialized
             && !self.displacement
-            && flat_light_slots(self.lights) <= FLAT_LIGHTS_MAX_SLOTS
+            && flat_light_slots(self.lights) <= max_slots
             && triangles <= FLAT_LIGHTS_MAX_TRIANGLES;
         let slots = self.flat_shadow_slots();
-        self.flat_shadows =
-            self.flat_lights && slots > 0 && flat_light_slots(self.lights) + slots <= FLAT_LIGHTS_MAX_SLOTS;
+        self.flat_shadows = self.flat_lights && slots > 0 && flat_light_slots(self.lights) + slots <= max_slots;
         self
     }
 
@@ -647,7 +644,7 @@ mod tests {
     fn lights_go_flat_only_on_a_cpu_for_few_triangles_and_plain_specialised_variants() {
         let scene = empty_scene();
         let key = VariantKey::for_material(&scene.materials[0], &scene, Shading::Specialized);
-        let flat = |k: VariantKey, cpu, tris| k.with_flat_lights(cpu, tris).flat_lights;
+        let flat = |k: VariantKey, cpu: bool, tris| k.with_flat_lights(if cpu { 23 } else { 0 }, tris).flat_lights;
         assert!(flat(key, true, FLAT_LIGHTS_MAX_TRIANGLES));
         assert!(!flat(key, true, FLAT_LIGHTS_MAX_TRIANGLES + 1), "too many triangles");
         assert!(!flat(key, false, 12), "a GPU reads uniforms for free");
@@ -657,16 +654,16 @@ mod tests {
         assert!(flat(VariantKey { lights: [0, 0, 4], ..key }, true, 12), "4 spot lights and the ambient");
         assert!(!flat(VariantKey { lights: [0, 0, 5], ..key }, true, 12), "5 spot lights and the ambient");
         assert!(!flat(VariantKey::uber(false), true, 12), "the uber-shader's light counts are uniforms");
-        let on = key.with_flat_lights(true, 12);
+        let on = key.with_flat_lights(23, 12);
         assert!(on.name().contains("+flat-lights") && !key.name().contains("flat"), "{}", on.name());
         assert!(on.defines().contains(&("FLAT_LIGHTS".into(), "1".into())));
         let shadowed = |lights, shadows: &[(usize, u8)]| {
-            let mut k = VariantKey { lights, ..key.with_flat_lights(true, 12) };
+            let mut k = VariantKey { lights, ..key.with_flat_lights(23, 12) };
             k.shadows = [mode::SHADOW_NONE; MAX_LIGHTS];
             for &(slot, layers) in shadows {
                 k.shadows[slot] = mode::SHADOW_PCF3 | (layers - 1) << 4;
             }
-            k.with_flat_lights(true, 12)
+            k.with_flat_lights(23, 12)
         };
         // A sun with 4 cascades: 3 + 1 + 16 + 3 slots; one layer or a cube: none.
         let sun = shadowed([1, 0, 0], &[(0, 4)]);
@@ -680,7 +677,7 @@ mod tests {
         assert!(!shadowed([1, 0, 0], &[]).flat_shadows, "nothing to pass");
         assert_eq!(flat_light_slots([1, 0, 0]), 3);
         assert_eq!(flat_light_slots([0, 1, 0]), 4, "the ambient's own slot");
-        assert_eq!(9 + FLAT_LIGHTS_MAX_SLOTS, 32);
+        assert!(!VariantKey { lights: [2, 0, 0], ..key }.with_flat_lights(5, 12).flat_lights, "6 slots, 5 left");
     }
 
     #[test]

@@ -54,6 +54,10 @@ pub struct DeviceInfo {
     /// differently (the non-finite flag blends by MAX under "over"-blended colour). Without
     /// it the frame that is read back writes the float copy instead of the flag.
     pub independent_blend: bool,
+    /// Four-component locations a vertex shader may write and a fragment shader read
+    /// (`maxVertexOutputComponents`, `maxFragmentInputComponents`, the smaller, over 4):
+    /// the flat light slots fit below it.
+    pub max_varying_locations: u32,
 }
 
 impl DeviceInfo {
@@ -150,6 +154,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
         },
         alpha_to_one: core.alpha_to_one == vk::TRUE,
         independent_blend: core.independent_blend == vk::TRUE,
+        max_varying_locations: p.limits.max_vertex_output_components.min(p.limits.max_fragment_input_components) / 4,
     };
     Ok(Chosen {
         physical: pd,
