@@ -1,5 +1,6 @@
 //! Accuracy measurements on the GPU path that need a closed form rather than an image:
-//! the angular error of each normal-map encoding.
+//! the angular error of each normal-map encoding (here) and the distance of each parallax
+//! setting's hit from the exact one ([`parallax`]).
 //!
 //! A flat quad faces the camera with a normal map of known unit normals — spread over the
 //! hemisphere, many near the horizon where rebuilding z is worst — read with nearest
@@ -8,6 +9,8 @@
 //! that normal is the decoded texel carried through the tangent frame, and its angle to the
 //! exact normal, carried through the same frame in f64, is the encoding's error as the GPU
 //! decodes it.
+
+pub mod parallax;
 
 use std::sync::Arc;
 

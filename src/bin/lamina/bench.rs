@@ -124,6 +124,11 @@ struct SweepRow {
     /// (`lamina::accuracy::normal_encoding_error`) and its analytic bound.
     #[serde(skip_serializing_if = "Option::is_none")]
     angle: Option<AngleFigures>,
+    /// For the parallax knobs: how far the setting's hits lie from the exact ones on the
+    /// analytic height field of `lamina::accuracy::parallax`, the scene's parallax materials
+    /// averaged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    hit: Option<HitFigures>,
     /// On the Pareto front of GPU time against FLIP mean and 99th percentile (with
     /// `--error`): no other setting is at least as fast and as accurate by both, and better
     /// in one.
@@ -137,6 +142,13 @@ struct AngleFigures {
     mean_deg: f64,
     analytic_max_deg: f64,
     texel_bits: u32,
+}
+
+/// A parallax setting's hits against the exact ones over the views 0°–80° pooled, texels.
+#[derive(Serialize, Clone, Copy)]
+struct HitFigures {
+    mean_texels: f64,
+    p99_texels: f64,
 }
 
 /// One setting's image against the truth reference.
@@ -488,12 +500,51 @@ fn is_default(knob: &str, v: &str, scene: &Scene, cpu_device: bool) -> bool {
     }
 }
 
+/// For the parallax knobs, each case's hit error ([`HitFigures`]): every distinct parallax
+/// setting of the case's materials measured on the analytic height field (at its depth),
+/// their means and 99th percentiles averaged. `None` for other knobs and for a case without
+/// parallax.
+fn parallax_hits(
+    r: &mut Renderer,
+    knob: &str,
+    cases: &[(RenderOptions, Scene)],
+) -> lamina::Result<Vec<Option<HitFigures>>> {
+    if !knob.starts_with("parallax-") {
+        return Ok(vec![None; cases.len()]);
+    }
+    let test = lamina::accuracy::parallax::HitTest::new(&lamina::accuracy::parallax::ANGLES_DEG)?;
+    cases
+        .iter()
+        .map(|(_, scene)| {
+            // The depth, self-shadowing and clipping do not move the hit the harness measures.
+            let mut settings: Vec<Parallax> = Vec::new();
+            for p in scene.materials.iter().filter_map(|m| m.parallax) {
+                let p = Parallax { scale: Parallax::default().scale, self_shadow: false, clip: false, ..p };
+                if !settings.contains(&p) {
+                    settings.push(p);
+                }
+            }
+            if settings.is_empty() {
+                return Ok(None);
+            }
+            let (mut mean, mut p99) = (0.0, 0.0);
+            for &p in &settings {
+                let (_, all) = test.measure(r, p)?;
+                mean += all.mean / settings.len() as f64;
+                p99 += all.p99 / settings.len() as f64;
+            }
+            Ok(Some(HitFigures { mean_texels: mean, p99_texels: p99 }))
+        })
+        .collect()
+}
+
 /// For each row of (costs…, error measures…), all lower-is-better, whether no other row is at
 /// least as cheap and as accurate by every measure, and strictly better in one. The cost is
 /// the GPU time; the measures are FLIP's mean (the average error) and its 99th percentile
 /// (the worst artefacts: aliasing, mip bands), so a setting that trades rare, visible faults
 /// for a lower mean does not dominate. Normal encodings add their memory (bits a texel) and
-/// their largest angular error on the GPU path, which an image of one scene barely shows.
+/// their largest angular error on the GPU path, which an image of one scene barely shows;
+/// parallax settings their mean hit error, which it barely shows either.
 fn pareto(points: &[Vec<f64>]) -> Vec<bool> {
     let dominates = |a: &Vec<f64>, b: &Vec<f64>| a.iter().zip(b).all(|(x, y)| x <= y) && a != b;
     points.iter().map(|p| !points.iter().any(|q| dominates(q, p))).collect()
@@ -578,16 +629,21 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
             }))
         })
         .collect::<lamina::Result<_>>()?;
+    let hits = parallax_hits(r, knob, &cases)?;
     let front = truth.as_ref().map(|_| {
         let points: Vec<Vec<f64>> = medians
             .iter()
             .zip(&errors)
             .zip(&angles)
-            .map(|((t, e), a)| {
+            .zip(&hits)
+            .map(|(((t, e), a), h)| {
                 let e = e.map_or([f64::MAX; 2], |e| [f64::from(e.flip_mean), f64::from(e.flip_p99)]);
                 let mut p = vec![*t, e[0], e[1]];
                 if let Some(a) = a {
                     p.extend([f64::from(a.texel_bits), a.max_deg]);
+                }
+                if hits.iter().any(Option::is_some) {
+                    p.push(h.map_or(f64::MAX, |h| h.mean_texels));
                 }
                 p
             })
@@ -613,6 +669,7 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
                 error: errors[i],
                 default: is_default(knob, v, scene, r.device_info().is_cpu()),
                 angle: angles[i],
+                hit: hits[i],
                 pareto: front.as_ref().map(|f| f[i]),
             }
         })
@@ -653,6 +710,9 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
         }
         if let Some(a) = row.angle {
             print!("  angle max {:.4}° mean {:.4}° (bound {:.4}°)", a.max_deg, a.mean_deg, a.analytic_max_deg);
+        }
+        if let Some(h) = row.hit {
+            print!("  hit mean {:.4} p99 {:.4} texels", h.mean_texels, h.p99_texels);
         }
         println!();
     }
@@ -709,15 +769,16 @@ fn truth_image(scene: &Scene, args: &BenchArgs) -> lamina::Result<Vec<u8>> {
 
 fn write_csv(path: &std::path::Path, knob: &str, rows: &[SweepRow]) -> lamina::Result<()> {
     let mut out = format!(
-        "{knob},gpu_ms,cpu_ms,gpu_ratio,cpu_ratio,record_ms,draws,shadow_ms,main_ms,flip_mean,flip_p99,psnr_db,default,pareto\n"
+        "{knob},gpu_ms,cpu_ms,gpu_ratio,cpu_ratio,record_ms,draws,shadow_ms,main_ms,flip_mean,flip_p99,psnr_db,default,pareto,hit_mean_texels,hit_p99_texels\n"
     );
     for r in rows {
         let (f, p, d) = r.error.map_or((String::new(), String::new(), String::new()), |e| {
             (format!("{:.6}", e.flip_mean), format!("{:.6}", e.flip_p99), format!("{:.3}", e.psnr_db))
         });
         let front = r.pareto.map_or(String::new(), |b| b.to_string());
+        let hit = r.hit.map_or(",".to_string(), |h| format!("{:.5},{:.5}", h.mean_texels, h.p99_texels));
         out += &format!(
-            "{},{:.4},{:.4},{:.4},{:.4},{:.4},{},{:.4},{:.4},{f},{p},{d},{},{front}\n",
+            "{},{:.4},{:.4},{:.4},{:.4},{:.4},{},{:.4},{:.4},{f},{p},{d},{},{front},{hit}\n",
             r.value,
             r.gpu_ms,
             r.cpu_ms,
@@ -741,18 +802,26 @@ fn write_markdown(path: &std::path::Path, knob: &str, title: &str, rows: &[Sweep
     let mut out = format!("{title}; GPU time relative to `{base_name}`.\n\n");
     let with_error = rows.iter().any(|r| r.error.is_some());
     let with_angle = rows.iter().any(|r| r.angle.is_some());
+    let with_hit = rows.iter().any(|r| r.hit.is_some());
     out += &format!("| {knob} | GPU ms | time ratio |");
     if with_angle {
         out += " bits a texel | angle max ° (GPU) | bound ° | angle mean ° |";
     }
+    if with_hit {
+        out += " hit mean texels | hit p99 texels |";
+    }
     out += if with_error { " FLIP mean | FLIP p99 | PSNR dB | on the front |\n" } else { "\n" };
-    let columns = 3 + 4 * usize::from(with_error) + 4 * usize::from(with_angle);
+    let columns = 3 + 4 * usize::from(with_error) + 4 * usize::from(with_angle) + 2 * usize::from(with_hit);
     out += &format!("|{}\n", " --- |".repeat(columns));
     for r in rows {
         let name = if r.default { format!("**{}** (default)", r.value) } else { r.value.clone() };
         out += &format!("| {name} | {:.2} | {:.2} |", r.gpu_ms, r.gpu_ms / base);
         if let Some(a) = r.angle {
             out += &format!(" {} | {:.4} | {:.4} | {:.4} |", a.texel_bits, a.max_deg, a.analytic_max_deg, a.mean_deg);
+        }
+        if with_hit {
+            out +=
+                &r.hit.map_or(" – | – |".to_string(), |h| format!(" {:.4} | {:.3} |", h.mean_texels, h.p99_texels));
         }
         if let Some(e) = r.error {
             let front = if r.pareto == Some(true) { "yes" } else { "no" };
