@@ -281,6 +281,11 @@ fn bench_sweeps_one_knob_with_another_fixed_and_refuses_fixing_the_swept_one() {
         .map(|r| (r["value"].as_str().unwrap(), r["default"].as_bool().unwrap()))
         .collect();
     assert_eq!(defaults, [("1", false), ("5", true)]);
+    // Each row carries its hit error on the analytic height field: relief's 5 halvings land
+    // closer than its 1.
+    let hits: Vec<f64> =
+        rows.as_array().unwrap().iter().map(|r| r["hit"]["mean_texels"].as_f64().expect("a hit error")).collect();
+    assert!(hits[1] < hits[0] && hits[1] > 0.0, "hit errors {hits:?}");
     for (bad, says) in [("parallax-refine=2", "is the swept knob"), ("parallax-mode", "expected KNOB=V")] {
         let out = lamina()
             .args([

@@ -499,12 +499,13 @@ fn srgb_storage(ctx: &Context, wanted: SrgbStorage) -> Result<SrgbStorage> {
 
 /// The Vulkan format of a texture and its bytes a texel.
 fn texture_format(cs: ColorSpace, storage: SrgbStorage) -> (vk::Format, u32) {
-    match cs {
-        ColorSpace::Srgb if storage == SrgbStorage::Linear16 => (vk::Format::R16G16B16A16_UNORM, 8),
-        ColorSpace::Srgb => (vk::Format::R8G8B8A8_SRGB, 4),
-        ColorSpace::Linear => (vk::Format::R8G8B8A8_UNORM, 4),
-        ColorSpace::Float => (vk::Format::R32G32B32A32_SFLOAT, 16),
-    }
+    let format = match cs {
+        ColorSpace::Srgb if storage == SrgbStorage::Linear16 => vk::Format::R16G16B16A16_UNORM,
+        ColorSpace::Srgb => vk::Format::R8G8B8A8_SRGB,
+        ColorSpace::Linear => vk::Format::R8G8B8A8_UNORM,
+        ColorSpace::Float => vk::Format::R32G32B32A32_SFLOAT,
+    };
+    (format, cs.gpu_bytes_per_texel(storage))
 }
 
 /// Level 0 of `tex` converted to `storage` where that changes its bytes (an sRGB texture

@@ -46,6 +46,18 @@ pub enum ColorSpace {
     Float,
 }
 
+impl ColorSpace {
+    /// Bytes a texel of a texture in this colour space takes on the GPU, sRGB maps stored as
+    /// `storage` resolves (16-bit linear takes 8, the other formats are RGBA8 or RGBA32F).
+    pub fn gpu_bytes_per_texel(self, storage: SrgbStorage) -> u32 {
+        match self {
+            ColorSpace::Srgb if storage == SrgbStorage::Linear16 => 8,
+            ColorSpace::Srgb | ColorSpace::Linear => 4,
+            ColorSpace::Float => 16,
+        }
+    }
+}
+
 /// An RGBA image (RGBA8 or RGBA32F) with its colour space; 1 layer, or 6 for a cube map.
 #[derive(Clone, Debug)]
 pub struct Texture {

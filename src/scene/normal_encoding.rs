@@ -108,6 +108,20 @@ impl NormalFormat {
         }
     }
 
+    /// How lamina stores it: 8-bit formats as RGBA8 UNORM, the others as RGBA32F holding the
+    /// quantised values exactly.
+    pub fn color_space(self) -> ColorSpace {
+        if self.bits() == 8 { ColorSpace::Linear } else { ColorSpace::Float }
+    }
+
+    /// Bits a texel takes on the GPU as lamina stores it ([`color_space`](Self::color_space)):
+    /// 32 for the 8-bit formats, 128 for `rg16` and `oct24`. What an engine pays in memory
+    /// and bandwidth here, where [`texel_bits`](Self::texel_bits) is what a packed format
+    /// could hold.
+    pub fn gpu_bits(self) -> u32 {
+        8 * self.color_space().gpu_bytes_per_texel(super::SrgbStorage::Srgb8)
+    }
+
     /// The largest angle, in degrees, between a unit normal and its decoded encoding, over
     /// the hemisphere z ≥ 0, from the quantisation step alone (see the module table).
     pub fn analytic_max_error_deg(self) -> f64 {
@@ -147,7 +161,7 @@ impl NormalFormat {
         let levels = f64::from((1u32 << self.bits()) - 1);
         let quantised = normals.iter().map(|n| self.unquantised(n.normalize()).map(|v| (v * levels).round() / levels));
         let name = format!("{name} ({})", self.name());
-        if self.bits() == 8 {
+        if self.color_space() == ColorSpace::Linear {
             let bytes = quantised.flat_map(|[r, g, b]| [r, g, b, 1.0].map(|v| (v * 255.0).round() as u8)).collect();
             Texture::new(name, width, height, bytes, ColorSpace::Linear)
         } else {
@@ -212,6 +226,19 @@ pub fn decode(encoding: NormalEncoding, c: DVec3) -> DVec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_gpu_bits_are_those_of_the_texture_each_format_encodes_to() {
+        // The memory the sweeps' front counts: 8-bit formats in RGBA8, the finer ones in
+        // RGBA32F, whatever information bits they hold.
+        for f in NormalFormat::ALL {
+            let tex = f.encode("probe", 1, 1, &[DVec3::Z]).unwrap();
+            assert_eq!(tex.color_space, f.color_space(), "{f:?}");
+            assert_eq!(f.gpu_bits(), 8 * tex.color_space.gpu_bytes_per_texel(crate::scene::SrgbStorage::Srgb8));
+            assert!(f.gpu_bits() >= f.texel_bits(), "{f:?}");
+        }
+        assert_eq!((NormalFormat::Rgb8.gpu_bits(), NormalFormat::Oct24.gpu_bits()), (32, 128));
+    }
 
     /// Unit vectors over the hemisphere z ≥ 0, denser towards the horizon (where z is rebuilt
     /// worst), from a fixed low-discrepancy sequence.

@@ -130,8 +130,8 @@ struct SweepRow {
     #[serde(skip_serializing_if = "Option::is_none")]
     hit: Option<HitFigures>,
     /// On the Pareto front of GPU time against FLIP mean and 99th percentile (with
-    /// `--error`): no other setting is at least as fast and as accurate by both, and better
-    /// in one.
+    /// `--error`; and the angle or hit error where there is one): no other setting is at
+    /// least as fast and as accurate by every measure, and better in one.
     pareto: Option<bool>,
 }
 
@@ -142,6 +142,8 @@ struct AngleFigures {
     mean_deg: f64,
     analytic_max_deg: f64,
     texel_bits: u32,
+    /// What lamina's texture of it takes on the GPU (`NormalFormat::gpu_bits`).
+    gpu_bits: u32,
 }
 
 /// A parallax setting's hits against the exact ones over the views 0°–80° pooled, texels.
@@ -542,7 +544,8 @@ fn parallax_hits(
 /// least as cheap and as accurate by every measure, and strictly better in one. The cost is
 /// the GPU time; the measures are FLIP's mean (the average error) and its 99th percentile
 /// (the worst artefacts: aliasing, mip bands), so a setting that trades rare, visible faults
-/// for a lower mean does not dominate. Normal encodings add their memory (bits a texel) and
+/// for a lower mean does not dominate. Normal encodings add their memory (bits a texel on the
+/// GPU) and
 /// their largest angular error on the GPU path, which an image of one scene barely shows;
 /// parallax settings their mean hit error, which it barely shows either.
 fn pareto(points: &[Vec<f64>]) -> Vec<bool> {
@@ -626,6 +629,7 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
                 mean_deg: e.mean_deg,
                 analytic_max_deg: f.analytic_max_error_deg(),
                 texel_bits: f.texel_bits(),
+                gpu_bits: f.gpu_bits(),
             }))
         })
         .collect::<lamina::Result<_>>()?;
@@ -640,7 +644,9 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
                 let e = e.map_or([f64::MAX; 2], |e| [f64::from(e.flip_mean), f64::from(e.flip_p99)]);
                 let mut p = vec![*t, e[0], e[1]];
                 if let Some(a) = a {
-                    p.extend([f64::from(a.texel_bits), a.max_deg]);
+                    // The memory the format costs here: a 12-bit octahedral texel holds 24 bits
+                    // of information but takes a float texel's 128.
+                    p.extend([f64::from(a.gpu_bits), a.max_deg]);
                 }
                 if hits.iter().any(Option::is_some) {
                     p.push(h.map_or(f64::MAX, |h| h.mean_texels));
@@ -805,19 +811,22 @@ fn write_markdown(path: &std::path::Path, knob: &str, title: &str, rows: &[Sweep
     let with_hit = rows.iter().any(|r| r.hit.is_some());
     out += &format!("| {knob} | GPU ms | time ratio |");
     if with_angle {
-        out += " bits a texel | angle max ° (GPU) | bound ° | angle mean ° |";
+        out += " bits a texel | bits on the GPU | angle max ° (GPU) | bound ° | angle mean ° |";
     }
     if with_hit {
         out += " hit mean texels | hit p99 texels |";
     }
     out += if with_error { " FLIP mean | FLIP p99 | PSNR dB | on the front |\n" } else { "\n" };
-    let columns = 3 + 4 * usize::from(with_error) + 4 * usize::from(with_angle) + 2 * usize::from(with_hit);
+    let columns = 3 + 4 * usize::from(with_error) + 5 * usize::from(with_angle) + 2 * usize::from(with_hit);
     out += &format!("|{}\n", " --- |".repeat(columns));
     for r in rows {
         let name = if r.default { format!("**{}** (default)", r.value) } else { r.value.clone() };
         out += &format!("| {name} | {:.2} | {:.2} |", r.gpu_ms, r.gpu_ms / base);
         if let Some(a) = r.angle {
-            out += &format!(" {} | {:.4} | {:.4} | {:.4} |", a.texel_bits, a.max_deg, a.analytic_max_deg, a.mean_deg);
+            out += &format!(
+                " {} | {} | {:.4} | {:.4} | {:.4} |",
+                a.texel_bits, a.gpu_bits, a.max_deg, a.analytic_max_deg, a.mean_deg
+            );
         }
         if with_hit {
             out +=
