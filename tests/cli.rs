@@ -260,15 +260,20 @@ fn shadow_flags_turn_shadows_on_and_are_checked() {
 fn bench_sweeps_one_knob_with_another_fixed_and_refuses_fixing_the_swept_one() {
     // `--set parallax-mode=relief` fixes the mode of every parallax material, so the default
     // refinement marked is relief's own (5), not the scene's occlusion's (1).
-    let json = tmp("bench-set.json");
+    let (json, plot) = (tmp("bench-set.json"), tmp("bench-set.png"));
     let Some(out) = run_on_gpu(
         lamina()
             .args(["bench", "--builtin", "parallax", "--set", "parallax-mode=relief", "--sweep", "parallax-refine=1,5"])
             .args(["--width", "64", "--height", "48", "--rounds", "1", "--frames", "1", "--warmup", "0", "--json"])
-            .arg(&json),
+            .arg(&json)
+            .args(["--error", "--spp", "1", "--plot"])
+            .arg(&plot),
     ) else {
         return;
     };
+    // The plot has a panel per measure of the front: FLIP's mean and p99, and the hit error.
+    let (w, h, _) = lamina::metrics::load_png(&plot).unwrap();
+    assert_eq!((w, h), (1800, 560), "a panel per measure");
     assert!(
         String::from_utf8_lossy(&out.stdout).contains("(parallax-mode=relief)"),
         "the fixed knob is not in the title"

@@ -725,19 +725,43 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
     println!("(* the default)");
     if let Some(p) = &args.plot {
         if truth.is_some() {
+            // The panels follow the front's measures: FLIP's two, then the knob's own where
+            // every setting has it (a parallax sweep's `none` has no hit).
+            let (with_angle, with_hit) = (rows.iter().all(|r| r.angle.is_some()), rows.iter().all(|r| r.hit.is_some()));
+            let mut panels =
+                vec!["FLIP mean against the truth reference", "FLIP 99th percentile against the truth reference"];
+            if with_angle {
+                panels.push("largest angle of the decoded normals, degrees");
+            }
+            if with_hit {
+                panels.push("mean distance of the hit from the exact one, texels");
+            }
+            let front_over = if rows.iter().any(|r| r.angle.is_some()) {
+                "time, mean, p99, bits on the GPU, angle"
+            } else if rows.iter().any(|r| r.hit.is_some()) {
+                "time, mean, p99, hit"
+            } else {
+                "time, mean, p99"
+            };
             let points: Vec<crate::plot::Point> = rows
                 .iter()
                 .filter_map(|r| {
-                    r.error.map(|e| crate::plot::Point {
-                        label: r.value.clone(),
-                        time_ms: r.gpu_ms,
-                        error: [f64::from(e.flip_mean), f64::from(e.flip_p99)],
-                        front: r.pareto == Some(true),
-                        default: r.default,
+                    r.error.map(|e| {
+                        let mut errors = vec![f64::from(e.flip_mean), f64::from(e.flip_p99)];
+                        errors.extend(r.angle.filter(|_| with_angle).map(|a| a.max_deg));
+                        errors.extend(r.hit.filter(|_| with_hit).map(|h| h.mean_texels));
+                        crate::plot::Point {
+                            label: r.value.clone(),
+                            time_ms: r.gpu_ms,
+                            errors,
+                            front: r.pareto == Some(true),
+                            default: r.default,
+                        }
                     })
                 })
                 .collect();
-            crate::plot::time_vs_error(p, &title, &points)?;
+            let axes = crate::plot::Axes { panels: &panels, front_over };
+            crate::plot::time_vs_error(p, &title, &axes, &points)?;
         } else {
             plot(p, &rows.iter().map(|r| vec![r.gpu_ms]).collect::<Vec<_>>())?;
         }

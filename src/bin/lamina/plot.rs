@@ -1,6 +1,7 @@
-//! Time against error: one point per setting of a sweep, in two panels (FLIP mean and its
-//! 99th percentile against GPU time), the settings on the Pareto front in blue and joined
-//! in order of time, the default ringed in red. The plot carries its own font (DejaVu Sans, embedded), so it draws the
+//! Time against error: one point per setting of a sweep, one panel per error measure (FLIP
+//! mean and its 99th percentile against GPU time, and a knob's own measure where it has one:
+//! a normal encoding's angle, a parallax setting's hit error), the settings on the Pareto
+//! front in blue and joined in order of time, the default ringed in red. The plot carries its own font (DejaVu Sans, embedded), so it draws the
 //! same on a machine without fonts.
 
 use std::path::Path;
@@ -12,8 +13,8 @@ use plotters::prelude::*;
 pub(crate) struct Point {
     pub label: String,
     pub time_ms: f64,
-    /// FLIP mean and 99th percentile.
-    pub error: [f64; 2],
+    /// One value per panel: FLIP mean and 99th percentile, then the knob's own measures.
+    pub errors: Vec<f64>,
     pub front: bool,
     pub default: bool,
 }
@@ -27,21 +28,28 @@ fn register_font() -> Result<(), String> {
     .clone()
 }
 
-/// Writes the time-against-error plot of `points` as a PNG.
-pub(crate) fn time_vs_error(path: &Path, title: &str, points: &[Point]) -> lamina::Result<()> {
-    draw(path, title, points).map_err(|e| Error::input(path, format!("cannot draw the plot: {e}")))
+/// The axes of a plot: one name per panel (in the order of [`Point::errors`]), and what
+/// the front was taken over, for its legend.
+pub(crate) struct Axes<'a> {
+    pub panels: &'a [&'a str],
+    pub front_over: &'a str,
 }
 
-fn draw(path: &Path, title: &str, points: &[Point]) -> Result<(), Box<dyn std::error::Error>> {
+/// Writes the time-against-error plot of `points` as a PNG.
+pub(crate) fn time_vs_error(path: &Path, title: &str, axes: &Axes, points: &[Point]) -> lamina::Result<()> {
+    draw(path, title, axes, points).map_err(|e| Error::input(path, format!("cannot draw the plot: {e}")))
+}
+
+fn draw(path: &Path, title: &str, axes: &Axes, points: &[Point]) -> Result<(), Box<dyn std::error::Error>> {
     register_font()?;
-    let root = BitMapBackend::new(path, (1200, 560)).into_drawing_area();
+    let n = axes.panels.len();
+    let root = BitMapBackend::new(path, (600 * n as u32, 560)).into_drawing_area();
     root.fill(&WHITE)?;
     let (top, body) = root.split_vertically(40);
     top.titled(title, ("sans-serif", 20))?;
-    let panels = body.split_evenly((1, 2));
-    let names = ["FLIP mean against the truth reference", "FLIP 99th percentile against the truth reference"];
+    let panels = body.split_evenly((1, n));
     for (k, area) in panels.iter().enumerate() {
-        panel(area, names[k], points, k)?;
+        panel(area, axes.panels[k], axes.front_over, points, k)?;
     }
     root.present()?;
     Ok(())
@@ -50,6 +58,7 @@ fn draw(path: &Path, title: &str, points: &[Point]) -> Result<(), Box<dyn std::e
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     y_name: &str,
+    front_over: &str,
     points: &[Point],
     k: usize,
 ) -> Result<(), Box<dyn std::error::Error>>
@@ -57,7 +66,7 @@ where
     DB::ErrorType: 'static,
 {
     let t_max = points.iter().map(|p| p.time_ms).fold(0.0, f64::max);
-    let e_max = points.iter().map(|p| p.error[k]).fold(0.0, f64::max);
+    let e_max = points.iter().map(|p| p.errors[k]).fold(0.0, f64::max);
     // Both axes from 0, so distances read as ratios; headroom for the labels.
     let (x1, y1) = (t_max.max(1e-6) * 1.25, e_max.max(1e-6) * 1.15);
     let mut chart = ChartBuilder::on(area)
@@ -75,8 +84,8 @@ where
     let mut front: Vec<&Point> = points.iter().filter(|p| p.front).collect();
     front.sort_by(|a, b| a.time_ms.total_cmp(&b.time_ms));
     chart
-        .draw_series(LineSeries::new(front.iter().map(|p| (p.time_ms, p.error[k])), BLUE.stroke_width(2)))?
-        .label("Pareto front (time, mean, p99)")
+        .draw_series(LineSeries::new(front.iter().map(|p| (p.time_ms, p.errors[k])), BLUE.stroke_width(2)))?
+        .label(format!("Pareto front ({front_over})"))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
     let anchor = plotters::style::text_anchor::Pos::new(
         plotters::style::text_anchor::HPos::Left,
@@ -86,7 +95,7 @@ where
     // overlap one already placed (settings that measure alike sit on top of each other).
     let mut placed: Vec<(i32, i32, i32)> = Vec::new();
     for p in points {
-        let at = (p.time_ms, p.error[k]);
+        let at = (p.time_ms, p.errors[k]);
         let colour = if p.front { BLUE } else { RGBColor(150, 150, 150) };
         chart.draw_series(std::iter::once(Circle::new(at, 5, colour.filled())))?;
         if p.default {
