@@ -13,6 +13,15 @@
 
 #include "constants.glsl"
 
+// A fragment shader's interpolated inputs: with PER_SAMPLE (the pipeline shades every sample:
+// RenderOptions::sample_shading) each is interpolated at its sample's position, so the
+// samples of a pixel see different texels; otherwise at the pixel's centre.
+#if defined(PER_SAMPLE) && PER_SAMPLE
+#define VARYING sample in
+#else
+#define VARYING in
+#endif
+
 // Map kinds (MAP_*) are a map's slot in material.uv and its bit in material.flags.x.
 
 struct Light {

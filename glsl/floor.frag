@@ -4,7 +4,7 @@
 
 #include "bindings.glsl"
 
-layout(location = 2) in vec2 v_uv;   // floor.vert's
+layout(location = 2) VARYING vec2 v_uv;   // floor.vert's
 
 #include "output.glsl"
 

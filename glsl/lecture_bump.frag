@@ -7,13 +7,13 @@
 #include "normal_mapping.glsl"
 #include "lighting.glsl"
 
-layout(location = 0) in vec2 v_uv;
+layout(location = 0) VARYING vec2 v_uv;
 #if !HAS_NORMAL_MAP
-layout(location = 1) in vec3 v_normal;
+layout(location = 1) VARYING vec3 v_normal;
 #endif
-layout(location = 2) in vec3 v_view;
+layout(location = 2) VARYING vec3 v_view;
 #if NUM_DIRECTIONAL > 0
-layout(location = 3) in vec3 v_light[NUM_DIRECTIONAL];
+layout(location = 3) VARYING vec3 v_light[NUM_DIRECTIONAL];
 #endif
 
 #include "output.glsl"

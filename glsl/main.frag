@@ -71,16 +71,18 @@ Light scene_light(int i) {
 #define AMBIENT_FACTOR material.ambient_color.rgb
 #endif
 
-layout(location = 0) in vec3 v_world;
-layout(location = 0, component = 3) in float v_uv_s;   // the uv shares the position's and the
-layout(location = 1) in vec3 v_normal;                 // normal's slots (main.vert)
-layout(location = 1, component = 3) in float v_uv_t;
+// VARYING (bindings.glsl): `sample in` when the shader runs per sample, so every input is
+// interpolated at the sample's own position.
+layout(location = 0) VARYING vec3 v_world;
+layout(location = 0, component = 3) VARYING float v_uv_s;   // the uv shares the position's and
+layout(location = 1) VARYING vec3 v_normal;                 // the normal's slots (main.vert)
+layout(location = 1, component = 3) VARYING float v_uv_t;
 #define v_uv vec2(v_uv_s, v_uv_t)
 #if HAS_TANGENTS
-layout(location = 3) in vec4 v_tangent;
+layout(location = 3) VARYING vec4 v_tangent;
 #endif
 #if HAS_UV1
-layout(location = 4) in vec2 v_uv1;
+layout(location = 4) VARYING vec2 v_uv1;
 #endif
 #if HAS_OBJECT_NORMAL_MAP
 layout(location = 5) flat in mat3 v_normal_matrix;

@@ -3,7 +3,7 @@
 
 #include "bindings.glsl"
 
-layout(location = 0) in vec2 v_ndc;
+layout(location = 0) VARYING vec2 v_ndc;
 #include "output.glsl"
 
 void main() {

@@ -314,6 +314,32 @@ fn bench_sweeps_one_knob_with_another_fixed_and_refuses_fixing_the_swept_one() {
     }
 }
 
+#[test]
+fn an_msaa_sweep_with_shaded_samples_comes_closer_to_the_truth() {
+    // `4ss` shades each of 4 samples: the alpha-tested leaves' insides (minified texture
+    // detail and masks) are supersampled, not only their edges, so the image is nearer the
+    // truth reference than with 4 samples shaded once; and it costs more.
+    let json = tmp("bench-ss.json");
+    let Some(_) = run_on_gpu(
+        lamina()
+            .args(["bench", "--builtin", "alpha-mask", "--sweep", "msaa=1,4,4ss"])
+            .args(["--width", "96", "--height", "72", "--rounds", "1", "--frames", "1", "--warmup", "0", "--json"])
+            .arg(&json)
+            .args(["--error", "--spp", "16"]),
+    ) else {
+        return;
+    };
+    let rows: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let flip: Vec<f64> = rows.as_array().unwrap().iter().map(|r| r["flip_mean"].as_f64().unwrap()).collect();
+    let values: Vec<&str> = rows.as_array().unwrap().iter().map(|r| r["value"].as_str().unwrap()).collect();
+    assert_eq!(values, ["1", "4", "4ss"]);
+    assert!(flip[2] < flip[1] && flip[2] < flip[0], "FLIP against truth by setting: {flip:?}");
+    let out = lamina().args(["bench", "--builtin", "alpha-mask", "--sweep", "msaa=1,4x"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("msaa=4x") && stderr.contains("4ss") && !stderr.contains("panicked"), "{stderr}");
+}
+
 /// The stats JSON of `lamina render --builtin SCENE` at 64×48 with `flags` (files named after
 /// `name`); `None` when it is skipped for want of Vulkan (see [`run_on_gpu`]).
 fn render_stats(name: &str, scene: &str, flags: &[&str]) -> Option<serde_json::Value> {

@@ -2,7 +2,9 @@
 //! edge of an alpha-tested material (alpha-to-coverage), holds the fraction of its area the
 //! surface covers, within what 4 samples can resolve — and markedly closer to that exact
 //! fraction than one sample a pixel. The exact fraction is integrated here, independently of
-//! the renderer, on a 32 × 32 grid per pixel.
+//! the renderer, on a 32 × 32 grid per pixel. With sample shading (supersampling) the same
+//! holds inside a surface: a texture finer than the pixels averages to its exact area mean,
+//! where multisampling alone shades the interior once a pixel.
 
 mod common;
 
@@ -98,6 +100,76 @@ fn edge_error(frame: &Frame, exact: &[f64]) -> (f64, f64, usize) {
 
 fn render(r: &mut lamina::Renderer, s: &Scene, msaa: u32) -> Frame {
     common::render_checked_with(r, s, &RenderOptions::new(W, H).msaa(msaa).float_output(true))
+}
+
+/// With sample shading: the fragment shader per sample.
+fn render_supersampled(r: &mut lamina::Renderer, s: &Scene, msaa: u32) -> Frame {
+    let opts = RenderOptions::new(W, H).msaa(msaa).sample_shading(true).float_output(true);
+    common::render_checked_with(r, s, &opts)
+}
+
+/// Mean absolute difference between the rendered red channel (linear) and `exact`, over the
+/// pixels where `inside` is 1 (wholly on the surface).
+fn interior_error(frame: &Frame, exact: &[f64], inside: &[f64]) -> (f64, usize) {
+    let (mut sum, mut n) = (0.0, 0);
+    for (i, (&e, &c)) in exact.iter().zip(inside).enumerate() {
+        if c == 1.0 {
+            sum += (frame.linear[i * 4] as f64 - e).abs();
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f64, n)
+}
+
+/// A white quad whose emission map is a black-and-white checker of `cells`² texels read
+/// nearest at level 0: each texel is about 0.7 pixel wide, so the exact image inside the quad
+/// is each pixel's area mean of the checker (0 or 1 where it hits a single texel).
+fn checker_quad(cells: u32, side: f32, angle: f32) -> (Scene, impl Fn(f64, f64) -> f64) {
+    let mut texels = Vec::with_capacity((cells * cells * 4) as usize);
+    for y in 0..cells {
+        for x in 0..cells {
+            let c = if (x + y) % 2 == 0 { 255 } else { 0 };
+            texels.extend([c, c, c, 255]);
+        }
+    }
+    let texture = Arc::new(Texture::new("checker", cells, cells, texels, ColorSpace::Srgb).unwrap());
+    let mut m = white();
+    m.set_map(MapKind::Emission, Some(TextureMap::new(texture).filter(Filter::Nearest).wrap(Wrap::Repeat)));
+    let half = side as f64 / 2.0;
+    // Quad point (x, y) → uv (x/side + 1/2, 1/2 − y/side) → the texel, as the nearest filter
+    // picks it (floor of uv · cells).
+    let value = move |x: f64, y: f64| {
+        if x.abs() >= half || y.abs() >= half {
+            return 0.0;
+        }
+        let (u, v) = (x / side as f64 + 0.5, 0.5 - y / side as f64);
+        let (tx, ty) = ((u * cells as f64).floor() as i64, (v * cells as f64).floor() as i64);
+        if (tx + ty).rem_euclid(2) == 0 { 1.0 } else { 0.0 }
+    };
+    (scene(m, side, angle), value)
+}
+
+/// Each pixel's exact mean of `value(x, y)` over its area (32 × 32 midpoint rule), in the
+/// quad's frame as [`exact_coverage`] maps it.
+fn exact_mean(angle: f64, value: impl Fn(f64, f64) -> f64) -> Vec<f64> {
+    let s = px_per_unit();
+    let (sin, cos) = angle.sin_cos();
+    let n = 32;
+    let mut out = Vec::with_capacity((W * H) as usize);
+    for py in 0..H {
+        for px in 0..W {
+            let mut sum = 0.0;
+            for j in 0..n {
+                for i in 0..n {
+                    let x = (px as f64 + (i as f64 + 0.5) / n as f64 - W as f64 / 2.0) / s;
+                    let y = (H as f64 / 2.0 - (py as f64 + (j as f64 + 0.5) / n as f64)) / s;
+                    sum += value(cos * x + sin * y, -sin * x + cos * y);
+                }
+            }
+            out.push(sum / (n * n) as f64);
+        }
+    }
+    out
 }
 
 #[test]
@@ -200,4 +272,79 @@ fn non_finite_values_are_still_counted_through_the_resolve() {
         common::assert_clean(&r);
         assert_eq!(f.stats.nonfinite_pixels, 4 * H as u64, "float copy {float}: the 4 leftmost columns are NaN");
     }
+}
+
+#[test]
+fn sample_shading_supersamples_texture_detail_inside_a_surface() {
+    let Some(mut r) = common::renderer_sharing_cache("msaa-ss", "msaa") else { return };
+    if !r.device_info().sample_rate_shading {
+        eprintln!("skipped: {} lacks sampleRateShading", r.device_info().name);
+        return;
+    }
+    let (side, angle, cells) = (1.8f32, 0.3f32, 72);
+    let (s, value) = checker_quad(cells, side, angle);
+    let half = side as f64 / 2.0;
+    let exact = exact_mean(angle as f64, value);
+    let inside = exact_coverage(angle as f64, |u, v| u.abs() < half && v.abs() < half);
+    let one = render(&mut r, &s, 1);
+    let msaa = render(&mut r, &s, 4);
+    let ss = render_supersampled(&mut r, &s, 4);
+    assert!(!msaa.stats.sample_shading && ss.stats.sample_shading && ss.stats.msaa == 4);
+    let (e1, n) = interior_error(&one, &exact, &inside);
+    let (e_msaa, _) = interior_error(&msaa, &exact, &inside);
+    let (e_ss, _) = interior_error(&ss, &exact, &inside);
+    eprintln!("interior error: 1 sample {e1:.3}, 4x MSAA {e_msaa:.3}, 4x sample shading {e_ss:.3} ({n} pixels)");
+    assert!(n > 1000, "{n} interior pixels");
+    // One sample a pixel picks one of the 1-2 texels a pixel spans: about a third off on
+    // average. Multisampling shades the interior once a pixel, so it is no better there;
+    // four shaded samples are.
+    assert!(e1 > 0.2, "1 sample: mean interior error {e1:.3}");
+    assert!((e_msaa - e1).abs() < 0.02, "4x MSAA inside the surface: {e_msaa:.3} against {e1:.3}");
+    assert!(e_ss < 0.6 * e1, "4x sample shading: mean interior error {e_ss:.3} against {e1:.3}");
+    // Outside the quad nothing is drawn, per sample or not.
+    for (i, &c) in inside.iter().enumerate() {
+        if c == 0.0 {
+            assert_eq!(ss.linear[i * 4], 0.0, "pixel {i} outside the quad");
+        }
+    }
+    // With one sample the switch changes nothing.
+    let one_ss = render_supersampled(&mut r, &s, 1);
+    assert!(!one_ss.stats.sample_shading);
+    assert_eq!(one_ss.rgba8, one.rgba8, "sample shading with one sample changed the image");
+}
+
+#[test]
+fn sample_shading_tests_each_sample_s_alpha() {
+    let Some(mut r) = common::renderer_sharing_cache("msaa-ss-alpha", "msaa") else { return };
+    if !r.device_info().sample_rate_shading {
+        eprintln!("skipped: {} lacks sampleRateShading", r.device_info().name);
+        return;
+    }
+    // A checker alpha mask finer than the pixels (cutoff 0.5, nearest): per sample, each
+    // sample keeps or drops its own texel's coverage, so a pixel holds the fraction of its
+    // samples on opaque texels; alpha-to-coverage from one shaded alpha a pixel cannot.
+    let cells = 72u32;
+    let mut texels = Vec::new();
+    for y in 0..cells {
+        for x in 0..cells {
+            let a = if (x + y) % 2 == 0 { 255 } else { 0 };
+            texels.extend([a, a, a, 255]);
+        }
+    }
+    let texture = Arc::new(Texture::new("checker alpha", cells, cells, texels, ColorSpace::Linear).unwrap());
+    let mut m = white();
+    m.alpha_mode = AlphaMode::Mask { cutoff: 0.5 };
+    m.set_map(MapKind::Alpha, Some(TextureMap::new(texture).filter(Filter::Nearest).wrap(Wrap::Repeat)));
+    let (side, angle) = (1.8f32, 0.3f32);
+    let s = scene(m, side, angle);
+    let half = side as f64 / 2.0;
+    let (_, value) = checker_quad(cells, side, angle);
+    let exact = exact_mean(angle as f64, value);
+    let inside = exact_coverage(angle as f64, |u, v| u.abs() < half && v.abs() < half);
+    let a2c = render(&mut r, &s, 4);
+    let ss = render_supersampled(&mut r, &s, 4);
+    let (e_a2c, _) = interior_error(&a2c, &exact, &inside);
+    let (e_ss, _) = interior_error(&ss, &exact, &inside);
+    eprintln!("masked interior error: alpha-to-coverage {e_a2c:.3}, sample shading {e_ss:.3}");
+    assert!(e_ss < 0.6 * e_a2c, "per-sample alpha test: {e_ss:.3} against alpha-to-coverage's {e_a2c:.3}");
 }

@@ -112,24 +112,48 @@ fn mailbox_and_immediate_are_used_where_offered_and_fall_back_to_fifo() {
 
 #[test]
 fn the_presented_frame_matches_the_offscreen_render_of_the_same_view() {
-    let (shot, offscreen) = (tmp("presented.png"), tmp("offscreen.png"));
+    let _ = presented_matches_offscreen("bump", &[]);
+}
+
+#[test]
+fn a_supersampled_window_presents_what_a_supersampled_offscreen_render_draws() {
+    let Some(shot) = presented_matches_offscreen("alpha-mask", &["--msaa", "4", "--sample-shading"]) else { return };
+    // And it is not the one-sample image: the window took the setting.
+    let plain = offscreen("alpha-mask", &[]);
+    let c = lamina::metrics::compare(plain.as_raw(), shot.as_raw(), shot.width(), shot.height()).unwrap();
+    assert!(c.flip_mean > 0.01, "the supersampled window looks like one sample a pixel: FLIP {}", c.flip_mean);
+}
+
+/// `lamina render` of a built-in scene at the windows' test size with `extra` flags.
+fn offscreen(scene: &str, extra: &[&str]) -> image::RgbaImage {
+    let path = tmp(&format!("offscreen-{scene}{}.png", extra.len()));
     let size = ["--width", "320", "--height", "240"];
-    let view =
-        [&["view", "--builtin", "bump", "--frames", "3", "--screenshot", shot.to_str().unwrap()][..], &size].concat();
-    let Some(out) = under_xvfb(&view) else { return };
-    check(&out);
     let render = Command::new(env!("CARGO_BIN_EXE_lamina"))
-        .args([&["render", "--builtin", "bump", "--out", offscreen.to_str().unwrap()][..], &size].concat())
+        .args([&["render", "--builtin", scene, "--out", path.to_str().unwrap()][..], &size, extra].concat())
         .env("LAMINA_VALIDATION", "1")
         .output()
         .unwrap();
     assert!(render.status.success(), "{}", String::from_utf8_lossy(&render.stderr));
-    let a = image::open(&offscreen).unwrap().to_rgba8();
+    image::open(&path).unwrap().to_rgba8()
+}
+
+/// `lamina view` of a built-in scene with `extra` flags, its last frame against `lamina render`'s
+/// of the same view with the same flags; the presented frame (`None`: skipped, no Xvfb).
+fn presented_matches_offscreen(scene: &str, extra: &[&str]) -> Option<image::RgbaImage> {
+    let shot = tmp(&format!("presented-{scene}{}.png", extra.len()));
+    let size = ["--width", "320", "--height", "240"];
+    let view =
+        [&["view", "--builtin", scene, "--frames", "3", "--screenshot", shot.to_str().unwrap()][..], &size, extra]
+            .concat();
+    let out = under_xvfb(&view)?;
+    check(&out);
+    let a = offscreen(scene, extra);
     let b = image::open(&shot).unwrap().to_rgba8();
     assert_eq!(a.dimensions(), b.dimensions());
     let c = lamina::metrics::compare(a.as_raw(), b.as_raw(), a.width(), a.height()).unwrap();
-    eprintln!("presented vs offscreen: FLIP {:.5}, PSNR {:.1} dB", c.flip_mean, c.psnr_db);
+    eprintln!("{scene} {extra:?} presented vs offscreen: FLIP {:.5}, PSNR {:.1} dB", c.flip_mean, c.psnr_db);
     assert!(c.flip_mean <= 0.01, "presented frame differs: FLIP {}", c.flip_mean);
+    Some(b)
 }
 
 #[test]

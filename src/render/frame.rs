@@ -205,6 +205,7 @@ impl Renderer {
             parallax_uv: opts.debug_parallax_uv,
             shading_normal: opts.debug_shading_normal,
             samples: inputs.target.samples(),
+            sample_shading: opts.sample_shading,
         };
         // Each material's pipeline, looked up once per render, not once per frame: for the
         // frames that write the colour target alone and for the one that also writes the
@@ -223,7 +224,11 @@ impl Renderer {
             let slot = ring.next;
             ring.next = (slot + 1) % FRAMES_IN_FLIGHT;
             let f = &mut ring.frames[slot];
+            let finished = f.in_flight.is_some();
             gpu_times.extend(retire_frame(&self.ctx, f)?);
+            if finished {
+                first_frame_ms.get_or_insert_with(|| ms_since(self.created_at()));
+            }
             update_uniforms(f, inputs.scene, inputs.list, [opts.width, opts.height], &slots)?;
             // Which maps this frame renders: those not already holding what the plan wants.
             let mut render = vec![false; inputs.plan.fits.len()];
@@ -272,15 +277,22 @@ impl Renderer {
             if i >= opts.warmup {
                 cpu.push((ms_since(t0), record_ms));
             }
-            first_frame_ms.get_or_insert_with(|| ms_since(self.created_at()));
-        }
-        if self.first_frame_ms.is_none() {
-            self.first_frame_ms = first_frame_ms;
         }
         if let Destination::Readback(_) = inputs.destination {
-            for f in &mut ring.frames {
+            for k in 0..FRAMES_IN_FLIGHT {
+                // Oldest first: the frame after the last one submitted is the oldest.
+                let f = &mut ring.frames[(ring.next + k) % FRAMES_IN_FLIGHT];
+                let finished = f.in_flight.is_some();
                 gpu_times.extend(retire_frame(&self.ctx, f)?);
+                if finished {
+                    first_frame_ms.get_or_insert_with(|| ms_since(self.created_at()));
+                }
             }
+        }
+        // The end of the renderer's first frame, as the host sees it: when the wait for it
+        // returned (a presented frame's wait comes when its slot is reused).
+        if self.first_frame_ms.is_none() {
+            self.first_frame_ms = first_frame_ms;
         }
         let (gpu_ms, pass_times): (Vec<f64>, Vec<_>) = gpu_times.into_iter().unzip();
         let times = gpu_ms.into_iter().zip(cpu).map(|(g, (c, r))| (g, c, r)).collect();

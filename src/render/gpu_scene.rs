@@ -23,7 +23,7 @@ use crate::scene::{
 use crate::vk::Context;
 use crate::vk::descriptor::{DescriptorSet, Resource, Sampler, SamplerDesc, SetDesc, SetLayout};
 use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc, IndexBuffer, IndexSource};
-use crate::vk::upload::Uploader;
+use crate::vk::upload::{ImageUpload, Texels, Uploader};
 
 /// The vertex streams and indices of meshes that have the same streams, in one set of
 /// vertex buffers and one index buffer: a frame binds a pool once and each draw names its
@@ -152,7 +152,7 @@ impl GpuScene {
         let neutral = match uc.shading {
             Shading::Uber => {
                 let white = Texture::solid("neutral white", [255; 4], ColorSpace::Linear);
-                Some(upload_texture(&mut up, &white, None, &[], storage)?)
+                Some(upload_texture(&mut up, &white, &[], storage)?)
             }
             _ => None,
         };
@@ -318,21 +318,22 @@ fn upload_textures(
     use rayon::prelude::*;
     let jobs: Vec<(&TextureMap, Option<&TextureMap>, bool)> =
         unique.iter().map(|&(tk, map, spec)| (map, spec, mipmapped[&tk])).collect();
-    type Made = (Option<Texture>, Option<Vec<u8>>, Vec<Vec<u8>>);
+    type Made = (Option<Texture>, Vec<Vec<u8>>);
     let made: Vec<Made> = jobs
         .par_iter()
         .map(|&(map, spec, mipmapped)| {
             let packed = spec.map(|s| packing::packed_texture(&map.texture, &s.texture));
-            let t = packed.as_ref().unwrap_or(&map.texture);
-            let (base, chain) = (base_level(t, storage), levels(ctx, t, mipmapped, storage));
-            (packed, base, chain)
+            let chain = levels(ctx, packed.as_ref().unwrap_or(&map.texture), mipmapped, storage);
+            (packed, chain)
         })
         .collect();
-    let mut images = HashMap::with_capacity(unique.len());
-    for ((tk, map, _), (packed, base, chain)) in unique.into_iter().zip(made) {
-        let t: &Texture = packed.as_ref().unwrap_or(&map.texture);
-        images.insert(tk, upload_texture(up, t, base.as_deref(), &chain, storage)?);
-    }
+    let uploads: Vec<ImageUpload<'_>> = unique
+        .iter()
+        .zip(&made)
+        .map(|((_, map, _), (packed, chain))| texture_upload(packed.as_ref().unwrap_or(&map.texture), chain, storage))
+        .collect();
+    let made_images = up.images(&uploads)?;
+    let images: HashMap<TextureKey, Image> = unique.iter().map(|&(tk, _, _)| tk).zip(made_images).collect();
     Ok(images)
 }
 
@@ -340,14 +341,11 @@ fn upload_textures(
 /// has the binding, and lavapipe does not tolerate unwritten descriptors).
 fn upload_environment(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene, storage: SrgbStorage) -> Result<Image> {
     match &scene.environment {
-        Some(env) => {
-            let (base, chain) = (base_level(env, storage), levels(ctx, env, true, storage));
-            upload_texture(up, env, base.as_deref(), &chain, storage)
-        }
+        Some(env) => upload_texture(up, env, &levels(ctx, env, true, storage), storage),
         None => {
             let face = || Texture::solid("no environment", [0, 0, 0, 255], ColorSpace::Linear);
             let black = Texture::cube("no environment", std::array::from_fn(|_| face()))?;
-            upload_texture(up, &black, None, &[], storage)
+            upload_texture(up, &black, &[], storage)
         }
     }
 }
@@ -467,17 +465,13 @@ fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) 
 
 /// The levels below level 0 of `tex` when it is `mipmapped` (built on the CPU, or read from
 /// the disk cache) and its format can be filtered linearly (trilinear filtering needs that),
-/// in the texture's storage.
+/// as the texture holds them on the host ([`texture_upload`] converts them to its storage).
 fn levels(ctx: &Context, tex: &Texture, mipmapped: bool, storage: SrgbStorage) -> Vec<Vec<u8>> {
     let format = texture_format(tex.color_space, storage).0;
     if !(mipmapped && ctx.format_supports(format, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR)) {
         return Vec::new();
     }
-    let chain = mipmap::chain(tex);
-    match (tex.color_space, storage) {
-        (ColorSpace::Srgb, SrgbStorage::Linear16) => chain.iter().map(|l| storage::srgb8_to_linear16(l)).collect(),
-        _ => chain,
-    }
+    mipmap::chain(tex)
 }
 
 /// How sRGB colour maps are stored on this device: `wanted` resolved
@@ -508,22 +502,15 @@ fn texture_format(cs: ColorSpace, storage: SrgbStorage) -> (vk::Format, u32) {
     (format, cs.gpu_bytes_per_texel(storage))
 }
 
-/// Level 0 of `tex` converted to `storage` where that changes its bytes (an sRGB texture
-/// stored 16-bit linear), else `None`: the texture's own bytes serve.
-fn base_level(tex: &Texture, storage: SrgbStorage) -> Option<Vec<u8>> {
-    (tex.color_space == ColorSpace::Srgb && storage == SrgbStorage::Linear16)
-        .then(|| storage::srgb8_to_linear16(&tex.rgba8))
+/// `tex` uploaded with the levels `chain` below level 0 ([`levels`]).
+fn upload_texture(up: &mut Uploader<'_>, tex: &Texture, chain: &[Vec<u8>], storage: SrgbStorage) -> Result<Image> {
+    let mut images = up.images(&[texture_upload(tex, chain, storage)])?;
+    images.pop().ok_or_else(|| Error::invalid("texture data", format!("`{}` was not uploaded", tex.name)))
 }
 
-/// `tex` with level 0 `base` (where [`base_level`] converted it) and the levels `chain`
-/// below it, all already in the texture's storage.
-fn upload_texture(
-    up: &mut Uploader<'_>,
-    tex: &Texture,
-    base: Option<&[u8]>,
-    chain: &[Vec<u8>],
-    storage: SrgbStorage,
-) -> Result<Image> {
+/// The upload of `tex` with the levels `chain` below level 0, as the host holds them: an
+/// sRGB texture stored 16-bit linear is converted on its way into the staging buffer.
+fn texture_upload<'a>(tex: &'a Texture, chain: &'a [Vec<u8>], storage: SrgbStorage) -> ImageUpload<'a> {
     let (format, texel_bytes) = texture_format(tex.color_space, storage);
     let usage = vk::ImageUsageFlags::SAMPLED;
     let desc = if tex.is_cube() {
@@ -532,11 +519,14 @@ fn upload_texture(
         ImageDesc::new_2d(format, [tex.width, tex.height], usage)
     }
     .mip_levels(1 + chain.len() as u32);
-    let base: &[u8] = match (base, tex.color_space) {
-        (Some(converted), _) => converted,
-        (None, ColorSpace::Float) => bytes(&tex.rgba32f),
-        (None, _) => &tex.rgba8,
+    let base: &[u8] = match tex.color_space {
+        ColorSpace::Float => bytes(&tex.rgba32f),
+        _ => &tex.rgba8,
     };
-    let all: Vec<&[u8]> = std::iter::once(base).chain(chain.iter().map(Vec::as_slice)).collect();
-    up.image(&format!("texture `{}`", tex.name), &desc, &all, texel_bytes)
+    let texels = |level: &'a [u8]| match (tex.color_space, storage) {
+        (ColorSpace::Srgb, SrgbStorage::Linear16) => Texels::converted(level, 2, storage::srgb8_to_linear16),
+        _ => Texels::bytes(level),
+    };
+    let levels = std::iter::once(base).chain(chain.iter().map(Vec::as_slice)).map(texels).collect();
+    ImageUpload { name: format!("texture `{}`", tex.name), desc, levels, texel_bytes }
 }

@@ -10,8 +10,9 @@
 //! 2. [`load_scene`](Renderer::load_scene) — upload the scene in one submission
 //!    ([`gpu_scene`]);
 //! 3. [`prepare_pipelines`](Renderer::prepare_pipelines) — the draw list ([`draws`]: culled,
-//!    sorted, instanced), then compile (or fetch from cache) only the variants it draws, and
-//!    the sky pipeline only when the sky pass runs;
+//!    sorted, instanced) and the shadow plan, then compile (or fetch from cache) only the
+//!    variants it draws, the shadow passes' pipelines and the sky pipeline only when those
+//!    passes run, creating the pipelines in parallel;
 //! 4. per frame, [`run_frames`](Renderer::run_frames) ([`frame`]): `update_uniforms` (camera,
 //!    lights and the drawn objects' transforms into the frame's own buffers) →
 //!    `record_frame` (timestamps around the main pass) → `submit_frame`, two frames in flight;
@@ -112,6 +113,13 @@ pub struct RenderOptions {
     /// (`DeviceInfo::msaa_samples`; lavapipe 1 and 4). Multisampled, alpha-masked
     /// materials use alpha-to-coverage instead of a hard test.
     pub msaa: u32,
+    /// Supersampling: with `msaa` > 1, the fragment shader runs once per sample at the
+    /// sample's position (sample shading), so textures, alpha tests and highlights are
+    /// sampled `msaa` times a pixel, not only the triangles' edges; alpha-masked materials
+    /// test each sample's alpha (no alpha-to-coverage). `msaa` times the fragment work.
+    /// Needs the device's `sampleRateShading` (`DeviceInfo::sample_rate_shading`); with one
+    /// sample it changes nothing.
+    pub sample_shading: bool,
     /// Reads the shader's exact linear output back into `Frame::linear` (for an EXR, or a
     /// test of the values). Off, the frame that is read back writes a one-byte flag a pixel
     /// in its place, which is all `nonfinite_pixels` needs: the float copy costs 16 bytes a
@@ -134,6 +142,7 @@ impl RenderOptions {
             debug_parallax_uv: false,
             debug_shading_normal: false,
             msaa: 1,
+            sample_shading: false,
             float_output: false,
         }
     }
@@ -152,6 +161,11 @@ impl RenderOptions {
     /// Sets the samples per pixel.
     pub fn msaa(mut self, samples: u32) -> Self {
         self.msaa = samples;
+        self
+    }
+    /// Sets whether the fragment shader runs per sample (supersampling, with `msaa` > 1).
+    pub fn sample_shading(mut self, on: bool) -> Self {
+        self.sample_shading = on;
         self
     }
     /// Sets the timed frame count.
@@ -322,7 +336,12 @@ impl Renderer {
             );
             return Err(Error::invalid("frames", msg));
         }
-        self.check_msaa(opts.msaa)
+        self.check_msaa(opts.msaa)?;
+        if opts.sample_shading && opts.msaa > 1 && !self.ctx.info().sample_rate_shading {
+            let msg = format!("{} lacks sampleRateShading (the fragment shader per sample)", self.ctx.info().name);
+            return Err(Error::invalid("sample shading", msg));
+        }
+        Ok(())
     }
 
     /// An error unless the device offers `samples` samples per pixel.
@@ -355,7 +374,8 @@ impl Renderer {
             (opts.debug_inject_nan, opts.debug_parallax_uv, opts.debug_shading_normal);
         let samples = opts.msaa;
         let aux = opts.read_back_aux(self.ctx.info());
-        let read_back = Outputs { aux, inject_nan: nan, parallax_uv, shading_normal, samples };
+        let sample_shading = opts.sample_shading;
+        let read_back = Outputs { aux, inject_nan: nan, parallax_uv, shading_normal, samples, sample_shading };
         let timed = Outputs { aux: Aux::None, ..read_back };
         let outputs: &[Outputs] = if opts.frames + opts.warmup > 1 { &[timed, read_back] } else { &[read_back] };
         let (list, plan) = self.prepare_frame(prepared, [opts.width, opts.height], opts.draw, outputs)?;
@@ -397,7 +417,8 @@ impl Renderer {
         let aspect = extent[0] as f32 / extent[1] as f32;
         let view_proj = scene.camera.projection(aspect) * uniforms::view_rotation(scene);
         let list = draws::build(scene, &prepared.gpu, &view_proj, draw);
-        self.prepare_pipelines(scene, &prepared.gpu, &list, outputs)?;
+        let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, extent);
+        self.prepare_pipelines(scene, &prepared.gpu, &list, outputs, &plan)?;
         let samples = outputs.first().map_or(1, |o| o.samples);
         // The second output the frames need; a target holding another one serves frames
         // that write none (presented ones) as it is.
@@ -408,8 +429,6 @@ impl Renderer {
         if prepared.target.as_ref().is_none_or(stale) {
             prepared.target = Some(OffscreenTarget::new(&self.ctx, extent, samples, aux)?);
         }
-        let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, extent);
-        self.prepare_shadow_pipelines(&prepared.gpu, &plan)?;
         if plan.fits.is_empty() {
             prepared.shadows = None;
         } else if prepared.shadows.as_ref().is_none_or(|m| !m.matches(&plan.fits)) {

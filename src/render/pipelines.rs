@@ -119,35 +119,59 @@ impl Renderer {
         Ok(keys)
     }
 
-    /// Step 3: pipelines for the variants drawn, for each set of frame `outputs`, and the sky
-    /// pipeline if the sky pass runs.
+    /// Step 3: pipelines for the variants drawn, for each set of frame `outputs`, the sky
+    /// pipeline if the sky pass runs, and the shadow passes' pipelines for the casters of
+    /// `plan`. Their SPIR-V and layouts come first, one by one (the compiler and its caches
+    /// are this renderer's); then the pipelines are created on every core at once, since the
+    /// driver's compilation of each is independent of the others.
     pub(crate) fn prepare_pipelines(
         &mut self,
         scene: &Scene,
         gpu: &GpuScene,
         list: &DrawList,
         outputs: &[Outputs],
+        plan: &shadow::ShadowPlan,
     ) -> Result<()> {
         let mut used: Vec<VariantKey> =
             list.opaque.iter().chain(&list.blended).map(|b| gpu.materials[b.material].key).collect();
         used.sort();
         used.dedup();
+        let mut jobs: Vec<(Slot, PipelineJob)> = Vec::new();
         for &out in outputs {
             for &key in &used {
-                if !self.pipelines.contains_key(&(key, out)) {
-                    let p = self.create_pipeline(&key, out)?;
-                    self.pipelines.insert((key, out), p);
+                if !self.pipelines.contains_key(&(key, out)) && !jobs.iter().any(|(s, _)| *s == Slot::Main(key, out)) {
+                    jobs.push((Slot::Main(key, out), self.main_job(&key, out)?));
                 }
             }
-            if Renderer::sky_pass(scene) && !self.sky.contains_key(&out) {
-                let p = self.create_sky_pipeline(out)?;
-                self.sky.insert(out, p);
+            if Renderer::sky_pass(scene)
+                && !self.sky.contains_key(&out)
+                && !jobs.iter().any(|(s, _)| *s == Slot::Sky(out))
+            {
+                jobs.push((Slot::Sky(out), self.sky_job(out)?));
             }
+        }
+        let mut casters: Vec<Option<VariantKey>> =
+            plan.batches.iter().flatten().flatten().map(|b| b.masked.map(|m| gpu.materials[m].key)).collect();
+        casters.sort();
+        casters.dedup();
+        for key in casters {
+            if !self.shadow_pipelines.contains_key(&key) {
+                jobs.push((Slot::Shadow(key), self.shadow_job(key)?));
+            }
+        }
+        let (slots, jobs): (Vec<Slot>, Vec<PipelineJob>) = jobs.into_iter().unzip();
+        let built = self.build_all(&jobs)?;
+        for (slot, p) in slots.into_iter().zip(built) {
+            match slot {
+                Slot::Main(key, out) => self.pipelines.insert((key, out), p),
+                Slot::Sky(out) => self.sky.insert(out, p),
+                Slot::Shadow(key) => self.shadow_pipelines.insert(key, p),
+            };
         }
         Ok(())
     }
 
-    fn create_pipeline(&mut self, key: &VariantKey, outputs: Outputs) -> Result<Pipeline> {
+    fn main_job(&mut self, key: &VariantKey, outputs: Outputs) -> Result<PipelineJob> {
         let defines = key.defines();
         let (vs_file, fs_file) = key.stages();
         let vs = self.shaders.compile(&ShaderDesc { file: vs_file, defines: &defines })?;
@@ -174,11 +198,19 @@ impl Renderer {
             max_blend_last: outputs.aux == target::Aux::Flag,
             depth_clamp: false,
             samples: outputs.samples,
-            alpha_to_coverage: !blend,
+            alpha_to_coverage: !blend && !outputs.per_sample(),
+            sample_shading: outputs.sample_shading,
         };
-        let targets = (outputs.formats(), target::DEPTH_FORMAT);
-        let stages = Stages { vs: &vs, tess: tess.as_ref().map(|(c, e)| (c.as_slice(), e.as_slice())), fs: Some(&fs) };
-        self.build(&key.name(), stages, &layout, &key.streams(), raster, targets)
+        Ok(PipelineJob {
+            name: key.name(),
+            vs,
+            tess,
+            fs: Some(fs),
+            layout,
+            streams: key.streams(),
+            raster,
+            targets: (outputs.formats(), target::DEPTH_FORMAT),
+        })
     }
 
     /// The tessellation stages of a displaced variant (none for the others), for the main
@@ -211,28 +243,12 @@ impl Renderer {
         Ok(l)
     }
 
-    /// Shadow-pass pipelines for the casters of `plan`: one for opaque casters (depth only) and
-    /// one per variant of the alpha-tested ones (whose fragment shader discards).
-    pub(crate) fn prepare_shadow_pipelines(&mut self, gpu: &GpuScene, plan: &shadow::ShadowPlan) -> Result<()> {
-        let mut keys: Vec<Option<VariantKey>> =
-            plan.batches.iter().flatten().flatten().map(|b| b.masked.map(|m| gpu.materials[m].key)).collect();
-        keys.sort();
-        keys.dedup();
-        for key in keys {
-            if !self.shadow_pipelines.contains_key(&key) {
-                let p = self.create_shadow_pipeline(key)?;
-                self.shadow_pipelines.insert(key, p);
-            }
-        }
-        Ok(())
-    }
-
     /// The shadow pipeline of opaque casters (`None`) or of the casters of a variant whose
     /// material matters to the pass: alpha-tested (the fragment shader discards) or displaced
     /// (the tessellation stages move the surface as in the main pass).
-    fn create_shadow_pipeline(&mut self, masked: Option<VariantKey>) -> Result<Pipeline> {
+    fn shadow_job(&mut self, masked: Option<VariantKey>) -> Result<PipelineJob> {
         if let Some(key) = masked.filter(|k| k.displacement) {
-            return self.create_displaced_shadow_pipeline(key);
+            return self.displaced_shadow_job(key);
         }
         let mut defines = match masked {
             Some(key) => key.defines(),
@@ -262,15 +278,23 @@ impl Renderer {
         let push = Some((vk::ShaderStageFlags::VERTEX, 64));
         let layout = self.ctx.create_pipeline_layout_with_push(&format!("layout {name}"), &sets, push)?;
         let streams = shadow::caster_streams(masked.as_ref());
-        let stages = Stages { vs: &vs, tess: None, fs: fs.as_ref().map(|v| v.as_slice()) };
-        self.build(&name, stages, &layout, &streams, SHADOW_RASTER, (&[], shadow::SHADOW_FORMAT))
+        Ok(PipelineJob {
+            name,
+            vs,
+            tess: None,
+            fs,
+            layout,
+            streams,
+            raster: SHADOW_RASTER,
+            targets: (&[], shadow::SHADOW_FORMAT),
+        })
     }
 
     /// The shadow pipeline of a displaced variant: the main vertex shader and the same
     /// tessellation (levels from the camera, so the casting surface is the one seen), the
     /// evaluation stage projecting into the layer (push constant); alpha-tested casters also
     /// discard.
-    fn create_displaced_shadow_pipeline(&mut self, key: VariantKey) -> Result<Pipeline> {
+    fn displaced_shadow_job(&mut self, key: VariantKey) -> Result<PipelineJob> {
         let masked = key.alpha == super::constants::mode::ALPHA_MASK;
         let mut defines = key.defines();
         let vs = self.shaders.compile(&ShaderDesc { file: "main.vert", defines: &defines })?;
@@ -285,15 +309,19 @@ impl Renderer {
         let name = format!("shadow {}", key.name());
         let push = Some((vk::ShaderStageFlags::TESSELLATION_EVALUATION, 64));
         let layout = self.ctx.create_pipeline_layout_with_push(&format!("layout {name}"), &sets, push)?;
-        let stages = Stages {
-            vs: &vs,
-            tess: tess.as_ref().map(|(c, e)| (c.as_slice(), e.as_slice())),
-            fs: fs.as_ref().map(|v| v.as_slice()),
-        };
-        self.build(&name, stages, &layout, &key.streams(), SHADOW_RASTER, (&[], shadow::SHADOW_FORMAT))
+        Ok(PipelineJob {
+            name,
+            vs,
+            tess,
+            fs,
+            layout,
+            streams: key.streams(),
+            raster: SHADOW_RASTER,
+            targets: (&[], shadow::SHADOW_FORMAT),
+        })
     }
 
-    fn create_sky_pipeline(&mut self, outputs: Outputs) -> Result<Pipeline> {
+    fn sky_job(&mut self, outputs: Outputs) -> Result<PipelineJob> {
         // The sky shader includes bindings.glsl: every switch off except the environment.
         let mut defines = super::variant::map_defines(0);
         defines.extend(
@@ -314,36 +342,49 @@ impl Renderer {
             depth_clamp: false,
             samples: outputs.samples,
             alpha_to_coverage: false,
+            sample_shading: outputs.sample_shading,
         };
-        let stages = Stages { vs: &vs, tess: None, fs: Some(&fs) };
-        self.build("sky", stages, &layout, &[], raster, (outputs.formats(), target::DEPTH_FORMAT))
+        Ok(PipelineJob {
+            name: "sky".into(),
+            vs,
+            tess: None,
+            fs: Some(fs),
+            layout,
+            streams: Vec::new(),
+            raster,
+            targets: (outputs.formats(), target::DEPTH_FORMAT),
+        })
     }
 
-    fn build(
-        &mut self,
-        name: &str,
-        stages: Stages<'_>,
-        layout: &PipelineLayout,
-        streams: &[VertexStream],
-        raster: RasterState,
-        (color_formats, depth_format): (&[vk::Format], vk::Format),
-    ) -> Result<Pipeline> {
-        let pipeline = self.ctx.create_graphics_pipeline(
-            &self.pipeline_cache,
-            &GraphicsPipelineDesc {
-                name,
-                vertex: stages.vs,
-                fragment: stages.fs,
-                tessellation: stages.tess,
-                streams,
-                color_formats,
-                depth_format,
-                raster,
-                layout,
-            },
-        )?;
-        self.pipelines_created += 1;
-        Ok(pipeline)
+    /// The pipelines of `jobs`, in order: created in parallel where there are several
+    /// (pipeline creation and the pipeline cache are thread-safe in Vulkan).
+    fn build_all(&mut self, jobs: &[PipelineJob]) -> Result<Vec<Pipeline>> {
+        let build = |job: &PipelineJob| {
+            let tess = job.tess.as_ref().map(|(c, e)| (c.as_slice(), e.as_slice()));
+            self.ctx.create_graphics_pipeline(
+                &self.pipeline_cache,
+                &GraphicsPipelineDesc {
+                    name: &job.name,
+                    vertex: &job.vs,
+                    fragment: job.fs.as_ref().map(|f| f.as_slice()),
+                    tessellation: tess,
+                    streams: &job.streams,
+                    color_formats: job.targets.0,
+                    depth_format: job.targets.1,
+                    raster: job.raster,
+                    layout: &job.layout,
+                },
+            )
+        };
+        let built: Result<Vec<Pipeline>> = if jobs.len() > 1 {
+            use rayon::prelude::*;
+            jobs.par_iter().map(build).collect()
+        } else {
+            jobs.iter().map(build).collect()
+        };
+        let built = built?;
+        self.pipelines_created += built.len() as u32;
+        Ok(built)
     }
 }
 
@@ -359,14 +400,29 @@ const SHADOW_RASTER: RasterState = RasterState {
     depth_clamp: true,
     samples: 1,
     alpha_to_coverage: false,
+    sample_shading: false,
 };
 
 /// Compiled SPIR-V words, shared with the compiler's cache.
 type Spirv = std::sync::Arc<Vec<u32>>;
 
-/// A pipeline's SPIR-V: vertex, tessellation (control, evaluation) and fragment stages.
-struct Stages<'a> {
-    vs: &'a [u32],
-    tess: Option<(&'a [u32], &'a [u32])>,
-    fs: Option<&'a [u32]>,
+/// Where a created pipeline goes: a material variant's for a set of outputs, the sky's, or
+/// a shadow pass's for opaque casters (`None`) or one variant's casters.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Slot {
+    Main(VariantKey, Outputs),
+    Sky(Outputs),
+    Shadow(Option<VariantKey>),
+}
+
+/// Everything a pipeline is created from, assembled before the (parallel) creation.
+struct PipelineJob {
+    name: String,
+    vs: Spirv,
+    tess: Option<(Spirv, Spirv)>,
+    fs: Option<Spirv>,
+    layout: PipelineLayout,
+    streams: Vec<VertexStream>,
+    raster: RasterState,
+    targets: (&'static [vk::Format], vk::Format),
 }

@@ -31,6 +31,8 @@ pub struct WindowTarget {
     presented: u64,
     /// Samples per pixel of the frames presented (1 = no MSAA).
     msaa: u32,
+    /// Whether the fragment shader runs per sample (with `msaa` > 1).
+    sample_shading: bool,
 }
 
 /// The pixels of one presented frame.
@@ -103,6 +105,11 @@ impl WindowTarget {
         self.msaa
     }
 
+    /// Whether the presented frames shade every sample (supersampling).
+    pub fn sample_shading(&self) -> bool {
+        self.sample_shading
+    }
+
     /// Asks for the pixels of the next presented frame ([`take_screenshot`](Self::take_screenshot)).
     pub fn request_screenshot(&mut self) {
         self.want_screenshot = true;
@@ -137,6 +144,7 @@ impl Renderer {
             last_screenshot: None,
             presented: 0,
             msaa: 1,
+            sample_shading: false,
         })
     }
 
@@ -145,6 +153,18 @@ impl Renderer {
     pub fn set_msaa(&self, window: &mut WindowTarget, samples: u32) -> Result<()> {
         self.check_msaa(samples)?;
         window.msaa = samples;
+        Ok(())
+    }
+
+    /// Shades every sample of the window's later frames (supersampling, with
+    /// [`set_msaa`](Self::set_msaa) > 1: `RenderOptions::sample_shading`), or an error where
+    /// the device lacks `sampleRateShading`.
+    pub fn set_sample_shading(&self, window: &mut WindowTarget, on: bool) -> Result<()> {
+        if on && !self.ctx.info().sample_rate_shading {
+            let msg = format!("{} lacks sampleRateShading (the fragment shader per sample)", self.ctx.info().name);
+            return Err(Error::invalid("sample shading", msg));
+        }
+        window.sample_shading = on;
         Ok(())
     }
 
@@ -161,7 +181,7 @@ impl Renderer {
             return Ok(Presented::Skipped);
         };
         let extent = acquired.extent;
-        let outputs = [Outputs::color_only(window.msaa)];
+        let outputs = [Outputs { sample_shading: window.sample_shading, ..Outputs::color_only(window.msaa) }];
         let (list, plan) = self.prepare_frame(prepared, extent, DrawOptions::default(), &outputs)?;
         let shot = window.want_screenshot;
         if shot && window.screenshot.as_ref().is_none_or(|(_, e)| *e != extent) {
@@ -181,7 +201,10 @@ impl Renderer {
             target,
             destination: Destination::Present(&acquired, buffer),
         };
-        let opts = RenderOptions::new(extent[0], extent[1]).shading(prepared.shading);
+        let opts = RenderOptions::new(extent[0], extent[1])
+            .shading(prepared.shading)
+            .msaa(window.msaa)
+            .sample_shading(window.sample_shading);
         self.run_frames(&inputs, &mut prepared.ring, prepared.shadows.as_mut(), &opts)?;
         window.swapchain.present(&acquired)?;
         window.presented += 1;

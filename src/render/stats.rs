@@ -28,6 +28,9 @@ pub struct RenderStats {
     pub frames: u32,
     /// Samples per pixel (MSAA; 1 = off).
     pub msaa: u32,
+    /// Whether the fragment shader ran per sample (supersampling: `msaa` > 1 with
+    /// `RenderOptions::sample_shading`).
+    pub sample_shading: bool,
     /// Median GPU time per frame (timestamp queries), ms.
     pub gpu_ms: f64,
     /// Median CPU time per frame (waiting for the frame's resources, update, record,
@@ -189,6 +192,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         height: i.opts.height,
         frames: i.opts.frames,
         msaa: i.opts.msaa,
+        sample_shading: i.opts.sample_shading && i.opts.msaa > 1,
         gpu_ms: median(&gpu_all),
         cpu_ms: median(&cpu_all),
         record_ms: median(&record_all),

@@ -76,12 +76,27 @@ pub(crate) struct Outputs {
     pub shading_normal: bool,
     /// Samples per pixel (`RenderOptions::msaa`): 1, or a count the device offers.
     pub samples: u32,
+    /// `RenderOptions::sample_shading`: with `samples` > 1, the fragment shader runs per
+    /// sample.
+    pub sample_shading: bool,
 }
 
 impl Outputs {
     /// The colour target alone, no test hook: what a presented frame writes.
     pub fn color_only(samples: u32) -> Self {
-        Self { aux: Aux::None, inject_nan: false, parallax_uv: false, shading_normal: false, samples }
+        Self {
+            aux: Aux::None,
+            inject_nan: false,
+            parallax_uv: false,
+            shading_normal: false,
+            samples,
+            sample_shading: false,
+        }
+    }
+
+    /// Whether each fragment shader invocation is one sample (multisampled, sample shading).
+    pub fn per_sample(self) -> bool {
+        self.sample_shading && self.samples > 1
     }
 
     /// The colour attachment formats, in location order.
@@ -95,14 +110,17 @@ impl Outputs {
 
     /// The `AUX_OUTPUT`, `DEBUG_INJECT_NAN` (`output.glsl`), `DEBUG_PARALLAX_UV`,
     /// `DEBUG_SHADING_NORMAL` and `ALPHA_TO_COVERAGE` (`main.frag`: multisampled, masked
-    /// materials turn their alpha test into coverage instead of discarding) defines.
-    pub fn defines(self) -> [(String, String); 5] {
+    /// materials turn their alpha test into coverage instead of discarding; not per sample,
+    /// where each sample's invocation tests its own alpha, as a supersampled image does)
+    /// and `PER_SAMPLE` (`bindings.glsl`: inputs interpolated at each sample) defines.
+    pub fn defines(self) -> [(String, String); 6] {
         [
             ("AUX_OUTPUT".into(), (self.aux as u8).to_string()),
             ("DEBUG_INJECT_NAN".into(), (self.inject_nan as u8).to_string()),
             ("DEBUG_PARALLAX_UV".into(), (self.parallax_uv as u8).to_string()),
             ("DEBUG_SHADING_NORMAL".into(), (self.shading_normal as u8).to_string()),
-            ("ALPHA_TO_COVERAGE".into(), ((self.samples > 1) as u8).to_string()),
+            ("ALPHA_TO_COVERAGE".into(), ((self.samples > 1 && !self.per_sample()) as u8).to_string()),
+            ("PER_SAMPLE".into(), (self.per_sample() as u8).to_string()),
         ]
     }
 }

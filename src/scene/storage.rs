@@ -72,10 +72,10 @@ pub fn linear16(b: u8) -> u16 {
     DECODE16[usize::from(b)]
 }
 
-/// RGBA8 sRGB texels (alpha linear) as the RGBA16 UNORM texels [`SrgbStorage::Linear16`]
-/// stores, in the GPU's (little-endian) byte order.
-pub fn srgb8_to_linear16(rgba8: &[u8]) -> Vec<u8> {
-    let mut out = vec![0u8; 2 * rgba8.len()];
+/// RGBA8 sRGB texels (alpha linear) written into `out` (twice their length) as the RGBA16
+/// UNORM texels [`SrgbStorage::Linear16`] stores, in the GPU's (little-endian) byte order:
+/// straight into a staging buffer, with no converted copy on the host.
+pub fn srgb8_to_linear16(rgba8: &[u8], out: &mut [u8]) {
     let colour = &*DECODE16;
     for (dst, texel) in out.chunks_exact_mut(8).zip(rgba8.chunks_exact(4)) {
         let words = [colour[usize::from(texel[0])], colour[usize::from(texel[1])], colour[usize::from(texel[2])]];
@@ -83,7 +83,6 @@ pub fn srgb8_to_linear16(rgba8: &[u8]) -> Vec<u8> {
             dst[2 * c..2 * c + 2].copy_from_slice(&w.to_le_bytes());
         }
     }
-    out
 }
 
 #[cfg(test)]
@@ -104,7 +103,8 @@ mod tests {
 
     #[test]
     fn texels_expand_channel_by_channel_with_alpha_exact() {
-        let out = srgb8_to_linear16(&[0, 128, 255, 77, 10, 20, 30, 0]);
+        let mut out = [0u8; 16];
+        srgb8_to_linear16(&[0, 128, 255, 77, 10, 20, 30, 0], &mut out);
         let words: Vec<u16> = out.chunks_exact(2).map(|b| u16::from_le_bytes([b[0], b[1]])).collect();
         assert_eq!(words, [0, linear16(128), 65535, 77 * 257, linear16(10), linear16(20), linear16(30), 0]);
         // 77 · 257 / 65535 is 77/255 exactly.

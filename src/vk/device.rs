@@ -50,6 +50,9 @@ pub struct DeviceInfo {
     /// `alphaToOne` is available: alpha-to-coverage then stores alpha 1, so a masked edge
     /// is antialiased by coverage alone and the stored image stays opaque.
     pub alpha_to_one: bool,
+    /// `sampleRateShading` is available: a multisampled pipeline may run its fragment
+    /// shader once per sample (supersampling, `RenderOptions::sample_shading`).
+    pub sample_rate_shading: bool,
     /// `independentBlend` is available: colour attachments of one pipeline may blend
     /// differently (the non-finite flag blends by MAX under "over"-blended colour). Without
     /// it the frame that is read back writes the float copy instead of the flag.
@@ -153,6 +156,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
             (0..7).map(|b| 1u32 << b).filter(|&n| counts.contains(vk::SampleCountFlags::from_raw(n))).collect()
         },
         alpha_to_one: core.alpha_to_one == vk::TRUE,
+        sample_rate_shading: core.sample_rate_shading == vk::TRUE,
         independent_blend: core.independent_blend == vk::TRUE,
         max_varying_locations: p.limits.max_vertex_output_components.min(p.limits.max_fragment_input_components) / 4,
     };
@@ -206,6 +210,7 @@ pub(super) fn create_device(instance: &Instance, chosen: &Chosen, swapchain: boo
         .tessellation_shader(chosen.info.tessellation)
         .depth_clamp(chosen.info.depth_clamp)
         .alpha_to_one(chosen.info.alpha_to_one)
+        .sample_rate_shading(chosen.info.sample_rate_shading)
         .independent_blend(chosen.info.independent_blend);
     let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
         .dynamic_rendering(true)

@@ -75,6 +75,11 @@ pub(crate) struct RasterState {
     /// alpha-to-one where the device has it, so the stored alpha stays 1). Only for
     /// multisampled, unblended pipelines.
     pub alpha_to_coverage: bool,
+    /// Sample shading at rate 1 (`minSampleShading` 1.0): the fragment shader runs once per
+    /// sample, at the sample's position, so a multisampled target supersamples everything
+    /// (textures, alpha tests, highlights), not only the edges of triangles. Needs the
+    /// device's `sampleRateShading`; nothing with one sample.
+    pub sample_shading: bool,
 }
 
 /// What to create a graphics pipeline with.
@@ -358,8 +363,11 @@ impl Context {
             .depth_clamp_enable(r.depth_clamp && self.info().depth_clamp)
             .line_width(1.0);
         let a2c = r.alpha_to_coverage && r.samples > 1 && !r.blend;
+        let per_sample = r.sample_shading && r.samples > 1 && self.info().sample_rate_shading;
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::from_raw(r.samples.max(1)))
+            .sample_shading_enable(per_sample)
+            .min_sample_shading(if per_sample { 1.0 } else { 0.0 })
             .alpha_to_coverage_enable(a2c)
             .alpha_to_one_enable(a2c && self.info().alpha_to_one);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()

@@ -39,18 +39,6 @@ impl<'c> Uploader<'c> {
         self.ctx
     }
 
-    /// A staging buffer holding `parts` back to back.
-    fn stage(&mut self, name: &str, parts: &[&[u8]]) -> Result<vk::Buffer> {
-        let size: usize = parts.iter().map(|p| p.len()).sum();
-        self.stage_filled(name, size as u64, |dst| {
-            let mut offset = 0;
-            for part in parts {
-                dst[offset..offset + part.len()].copy_from_slice(part);
-                offset += part.len();
-            }
-        })
-    }
-
     /// A staging buffer of `size` bytes that `fill` writes, kept until submission.
     fn stage_filled(&mut self, name: &str, size: u64, fill: impl FnOnce(&mut [u8])) -> Result<vk::Buffer> {
         let desc = BufferDesc::cpu_to_gpu(size, vk::BufferUsageFlags::TRANSFER_SRC);
@@ -110,20 +98,139 @@ impl<'c> Uploader<'c> {
         Ok(IndexBuffer::new(buffer, parts))
     }
 
-    /// A sampled image whose levels are `levels` (level 0 first; every layer of a level
-    /// consecutive; `texel_bytes` a texel), left in `Sampled`. One staging copy, one copy
-    /// command with a region per level.
-    pub fn image(&mut self, name: &str, desc: &ImageDesc, levels: &[&[u8]], texel_bytes: u32) -> Result<Image> {
-        if levels.len() != desc.mip_levels as usize {
+    /// Sampled images, each of whose levels its [`ImageUpload`] gives, left in `Sampled`:
+    /// one staging buffer and one copy command (a region per level) per image. Every
+    /// staging buffer is created first and then filled on every core, each level written
+    /// straight from its source (converted on the way where it says so): no level is
+    /// assembled on the host before the staging copy.
+    pub fn images(&mut self, uploads: &[ImageUpload<'_>]) -> Result<Vec<Image>> {
+        let mut regions = Vec::with_capacity(uploads.len());
+        for u in uploads {
+            regions.push(u.regions()?);
+        }
+        let mut staging = Vec::with_capacity(uploads.len());
+        for u in uploads {
+            let size: usize = u.levels.iter().map(Texels::len).sum();
+            let desc = BufferDesc::cpu_to_gpu(size as u64, vk::BufferUsageFlags::TRANSFER_SRC);
+            staging.push(self.ctx.create_buffer(&format!("{} staging", u.name), &desc)?);
+        }
+        // Each level's destination in its image's staging buffer, filled in parallel.
+        let mut writes: Vec<(&mut [u8], &Texels<'_>)> = Vec::new();
+        for (buf, u) in staging.iter_mut().zip(uploads) {
+            let mut rest = buf.mapped_mut()?;
+            for level in &u.levels {
+                let (dst, tail) = std::mem::take(&mut rest).split_at_mut(level.len());
+                writes.push((dst, level));
+                rest = tail;
+            }
+        }
+        {
+            use rayon::prelude::*;
+            writes.into_par_iter().for_each(|(dst, level)| level.write(dst));
+        }
+        let mut images = Vec::with_capacity(uploads.len());
+        for ((u, regions), buf) in uploads.iter().zip(&regions).zip(staging) {
+            let src = buf.raw();
+            self.held.push(Held::Staging(buf));
+            let mut desc = u.desc.clone();
+            desc.usage |= vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED;
+            let image = self.ctx.create_image(&u.name, &desc)?;
+            self.held.push(Held::Image(image.keep_alive()));
+            self.enc.barrier_range(image.raw(), desc.full_range(), &[], ImageUse::TransferDst, false);
+            // SAFETY: the image is in TRANSFER_DST_OPTIMAL; the staging buffer holds every
+            // level at the offsets of `regions` (sizes checked by `regions`).
+            unsafe {
+                self.enc.device().cmd_copy_buffer_to_image(
+                    self.enc.raw(),
+                    src,
+                    image.raw(),
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    regions,
+                )
+            };
+            self.enc.barrier_range(image.raw(), desc.full_range(), &[ImageUse::TransferDst], ImageUse::Sampled, true);
+            images.push(image);
+        }
+        Ok(images)
+    }
+
+    /// Submits every recorded upload. Nothing waits: the staging buffers are retired behind
+    /// the submission, and the final barrier orders every later use of the uploads.
+    pub fn finish(mut self) -> Result<SubmissionIndex> {
+        // Make the buffer copies visible to vertex, index and shader reads (images got their
+        // own barriers into SHADER_READ_ONLY_OPTIMAL).
+        self.enc.memory_barrier(
+            (vk::PipelineStageFlags2::ALL_TRANSFER, vk::AccessFlags2::TRANSFER_WRITE),
+            (
+                vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT
+                    | vk::PipelineStageFlags2::INDEX_INPUT
+                    | vk::PipelineStageFlags2::VERTEX_SHADER
+                    | vk::PipelineStageFlags2::FRAGMENT_SHADER,
+                vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ | vk::AccessFlags2::SHADER_READ,
+            ),
+        );
+        let index = self.enc.submit()?;
+        // Dropping `held` now retires the staging buffers behind `index`.
+        drop(std::mem::take(&mut self.held));
+        Ok(index)
+    }
+}
+
+/// One level's texels (every layer consecutive) as the source of an image upload: bytes the
+/// image holds as they are, or bytes that a conversion expands `ratio` times on their way
+/// into the staging buffer (8-bit sRGB texels stored as 16-bit linear, say).
+#[derive(Clone, Copy)]
+pub(crate) struct Texels<'a> {
+    src: &'a [u8],
+    ratio: usize,
+    convert: fn(&[u8], &mut [u8]),
+}
+
+impl<'a> Texels<'a> {
+    /// Bytes the image holds as they are.
+    pub fn bytes(src: &'a [u8]) -> Self {
+        Self { src, ratio: 1, convert: |s, d| d.copy_from_slice(s) }
+    }
+
+    /// Bytes that `convert` writes into `ratio` times as many (it fills the whole slice).
+    pub fn converted(src: &'a [u8], ratio: usize, convert: fn(&[u8], &mut [u8])) -> Self {
+        Self { src, ratio, convert }
+    }
+
+    /// The bytes it takes in the image.
+    pub fn len(&self) -> usize {
+        self.src.len() * self.ratio
+    }
+
+    fn write(&self, dst: &mut [u8]) {
+        (self.convert)(self.src, dst)
+    }
+}
+
+/// A sampled image to upload: its description, its levels (level 0 first) and the bytes of
+/// a texel in the image.
+pub(crate) struct ImageUpload<'a> {
+    pub name: String,
+    pub desc: ImageDesc,
+    pub levels: Vec<Texels<'a>>,
+    pub texel_bytes: u32,
+}
+
+impl ImageUpload<'_> {
+    /// The copy regions of its levels, back to back in one staging buffer; an error naming
+    /// the image where a level's size does not match the description.
+    fn regions(&self) -> Result<Vec<vk::BufferImageCopy>> {
+        let (name, desc, texel_bytes) = (&self.name, &self.desc, self.texel_bytes);
+        if self.levels.len() != desc.mip_levels as usize {
             return Err(Error::invalid(
                 "texture data",
-                format!("`{name}`: {} levels for {}", levels.len(), desc.mip_levels),
+                format!("`{name}`: {} levels for {}", self.levels.len(), desc.mip_levels),
             ));
         }
         let [w, h] = desc.extent;
-        let mut regions = Vec::with_capacity(levels.len());
+        let mut regions = Vec::with_capacity(self.levels.len());
         let mut offset = 0u64;
-        for (i, level) in levels.iter().enumerate() {
+        for (i, level) in self.levels.iter().enumerate() {
             let (lw, lh) = ((w >> i).max(1), (h >> i).max(1));
             let want = u64::from(lw) * u64::from(lh) * u64::from(texel_bytes) * u64::from(desc.layers);
             if level.len() as u64 != want {
@@ -147,45 +254,6 @@ impl<'c> Uploader<'c> {
             );
             offset += want;
         }
-        let src = self.stage(name, levels)?;
-        let mut desc = desc.clone();
-        desc.usage |= vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED;
-        let image = self.ctx.create_image(name, &desc)?;
-        self.held.push(Held::Image(image.keep_alive()));
-        self.enc.barrier_range(image.raw(), desc.full_range(), &[], ImageUse::TransferDst, false);
-        // SAFETY: the image is in TRANSFER_DST_OPTIMAL; the staging buffer holds every level
-        // at the offsets of `regions` (sizes checked above).
-        unsafe {
-            self.enc.device().cmd_copy_buffer_to_image(
-                self.enc.raw(),
-                src,
-                image.raw(),
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &regions,
-            )
-        };
-        self.enc.barrier_range(image.raw(), desc.full_range(), &[ImageUse::TransferDst], ImageUse::Sampled, true);
-        Ok(image)
-    }
-
-    /// Submits every recorded upload. Nothing waits: the staging buffers are retired behind
-    /// the submission, and the final barrier orders every later use of the uploads.
-    pub fn finish(mut self) -> Result<SubmissionIndex> {
-        // Make the buffer copies visible to vertex, index and shader reads (images got their
-        // own barriers into SHADER_READ_ONLY_OPTIMAL).
-        self.enc.memory_barrier(
-            (vk::PipelineStageFlags2::ALL_TRANSFER, vk::AccessFlags2::TRANSFER_WRITE),
-            (
-                vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT
-                    | vk::PipelineStageFlags2::INDEX_INPUT
-                    | vk::PipelineStageFlags2::VERTEX_SHADER
-                    | vk::PipelineStageFlags2::FRAGMENT_SHADER,
-                vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ | vk::AccessFlags2::SHADER_READ,
-            ),
-        );
-        let index = self.enc.submit()?;
-        // Dropping `held` now retires the staging buffers behind `index`.
-        drop(std::mem::take(&mut self.held));
-        Ok(index)
+        Ok(regions)
     }
 }

@@ -27,7 +27,8 @@ use crate::SceneArgs;
 pub(crate) struct BenchArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// KNOB=V1,V2,…  Quality knobs: msaa (1|4: samples per pixel), filter (nearest|linear|
+    /// KNOB=V1,V2,…  Quality knobs: msaa (1|4|4ss: samples per pixel; 4ss shades each
+    /// sample, supersampling), filter (nearest|linear|
     /// nearest-mipmap-nearest|linear-mipmap-nearest|trilinear|anisotropic: every map;
     /// anisotropic at the scene's anisotropy, 16 where it has none),
     /// anisotropy (1..16: every mipmapped map, anisotropic), lod-bias (levels added to every
@@ -206,7 +207,16 @@ fn on_off(knob: &str, v: &str) -> lamina::Result<bool> {
 /// texels — an integer offset under repeat — so only the cost of the transform path differs).
 fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> lamina::Result<(RenderOptions, Scene)> {
     match knob {
-        "msaa" => o.msaa = v.parse().map_err(|_| Error::invalid("sweep", format!("msaa={v}: not a number")))?,
+        "msaa" => {
+            // N samples a pixel; Nss also shades each sample (supersampling).
+            let (n, per_sample) = match v.strip_suffix("ss") {
+                Some(n) => (n, true),
+                None => (v, false),
+            };
+            let bad = || Error::invalid("sweep", format!("msaa={v}: expected a sample count, or one with `ss` (4ss)"));
+            o.msaa = n.parse().map_err(|_| bad())?;
+            o.sample_shading = per_sample;
+        }
         "filter" => {
             let filter = match v {
                 "nearest" => Filter::Nearest,

@@ -257,6 +257,11 @@ struct RenderArgs {
     /// materials then use alpha-to-coverage.
     #[arg(long, default_value_t = 1)]
     msaa: u32,
+    /// Supersampling: with --msaa 4, the fragment shader runs once per sample (sample
+    /// shading), so textures, alpha tests and highlights are sampled 4 times a pixel, not
+    /// only triangle edges; 4 times the fragment work.
+    #[arg(long)]
+    sample_shading: bool,
     /// Test hook: unblended fragments in the 4 leftmost pixel columns write NaN (to see
     /// `nonfinite_pixels` count).
     #[arg(long, hide = true)]
@@ -371,6 +376,7 @@ fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
         .warmup(args.warmup)
         .shading(shading)
         .msaa(args.msaa)
+        .sample_shading(args.sample_shading)
         .float_output(args.float_out.is_some());
     opts.debug_inject_nan = args.debug_inject_nan;
     let frame = renderer.render_offscreen(&scene, &opts)?;

@@ -59,6 +59,13 @@ pub(crate) struct ViewArgs {
     /// switch them back.
     #[arg(long, value_delimiter = ',')]
     off: Vec<String>,
+    /// Samples per pixel (MSAA) to start with: 1, or a count the device offers (the `A` key
+    /// cycles off, 4x, 4x supersampled).
+    #[arg(long, default_value_t = 1)]
+    msaa: u32,
+    /// Start with every sample shaded (supersampling, with --msaa > 1).
+    #[arg(long)]
+    sample_shading: bool,
     /// Test hook: at the middle frame of `--frames`, ask the window for this size (WxH;
     /// 0x0 minimises it).
     #[arg(long, hide = true)]
@@ -194,11 +201,13 @@ impl App {
             return Err(Error::invalid("view", "no renderer"));
         };
         let size = window.inner_size();
-        let target = renderer.create_window_target(
+        let mut target = renderer.create_window_target(
             window.clone(),
             [size.width, size.height],
             present_mode(&self.args.present_mode),
         )?;
+        renderer.set_msaa(&mut target, self.args.msaa)?;
+        renderer.set_sample_shading(&mut target, self.args.sample_shading)?;
         self.target = Some(target);
         self.window = Some(window.clone());
         window.request_redraw();
@@ -309,8 +318,13 @@ impl App {
             off.push("shadows");
         }
         let off = if off.is_empty() { String::new() } else { format!(" | off: {}", off.join(", ")) };
+        let aa = match (target.msaa(), target.sample_shading()) {
+            (1, _) => String::new(),
+            (n, false) => format!(" | {n}x MSAA"),
+            (n, true) => format!(" | {n}x supersampled"),
+        };
         window.set_title(&format!(
-            "lamina view: {} | {:.1} ms/frame{gpu} | {:?}: {variants}{off} | {w}x{h} | 0-9 maps, S shadows, M shading, P screenshot {}",
+            "lamina view: {} | {:.1} ms/frame{gpu} | {:?}: {variants}{off} | {w}x{h}{aa} | 0-9 maps, S shadows, M shading, A anti-aliasing, P screenshot {}",
             prepared.scene().name,
             cpu,
             self.shading,
@@ -351,6 +365,24 @@ impl App {
                 return;
             }
         }
+    }
+
+    /// `A`: anti-aliasing off, 4 samples a pixel (or the device's largest count), then those
+    /// samples each shaded (supersampling, where the device can), then off again.
+    fn cycle_antialiasing(&mut self) {
+        let (Some(renderer), Some(target)) = (self.renderer.as_ref(), self.target.as_mut()) else { return };
+        let info = renderer.device_info();
+        let most = info.msaa_samples.iter().copied().filter(|&n| n <= 4).max().unwrap_or(1);
+        let next = match (target.msaa(), target.sample_shading()) {
+            (1, _) if most > 1 => (most, false),
+            (n, false) if n > 1 && info.sample_rate_shading => (n, true),
+            _ => (1, false),
+        };
+        let set = renderer.set_msaa(target, next.0).and_then(|()| renderer.set_sample_shading(target, next.1));
+        if let Err(e) = set {
+            self.status = format!("anti-aliasing: {e}");
+        }
+        self.title_at = Instant::now() - std::time::Duration::from_secs(1);
     }
 
     /// A number key or `S`: one technique off or on again.
@@ -429,6 +461,7 @@ impl ApplicationHandler for App {
                         }
                     }
                     PhysicalKey::Code(KeyCode::KeyM) => self.cycle_shading(),
+                    PhysicalKey::Code(KeyCode::KeyA) => self.cycle_antialiasing(),
                     PhysicalKey::Code(KeyCode::KeyS) => self.toggle(None),
                     PhysicalKey::Code(code) => {
                         let digits = [
