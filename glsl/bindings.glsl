@@ -13,13 +13,18 @@
 
 #include "constants.glsl"
 
-// A fragment shader's interpolated inputs: with PER_SAMPLE (the pipeline shades every sample:
-// RenderOptions::sample_shading) each is interpolated at its sample's position, so the
-// samples of a pixel see different texels; otherwise at the pixel's centre.
+// A fragment shader's interpolated input v at the sample this invocation shades. With
+// PER_SAMPLE (the pipeline shades every sample: RenderOptions::sample_shading) the inputs are
+// interpolated at the pixel's centre and carried to the sample's position along their screen
+// derivatives: exact for what varies linearly across the screen, and off by the curvature of
+// perspective over half a pixel otherwise. (Declaring them `sample in` would be exact, but
+// llvmpipe 22.3 interpolates such inputs wrongly under perspective: a floor seen at a grazing
+// angle comes out smeared over several texels.) Read once at the top of main(), in uniform
+// control flow, where the derivatives are defined; without PER_SAMPLE it is v itself.
 #if defined(PER_SAMPLE) && PER_SAMPLE
-#define VARYING sample in
+#define AT_SAMPLE(v) ((v) + dFdx(v) * (gl_SamplePosition.x - 0.5) + dFdy(v) * (gl_SamplePosition.y - 0.5))
 #else
-#define VARYING in
+#define AT_SAMPLE(v) (v)
 #endif
 
 // Map kinds (MAP_*) are a map's slot in material.uv and its bit in material.flags.x.

@@ -4,12 +4,13 @@
 
 #include "bindings.glsl"
 
-layout(location = 2) VARYING vec2 v_uv;   // floor.vert's
+layout(location = 2) in vec2 in_uv;   // floor.vert's
 
 #include "output.glsl"
 
 void main() {
 #if HAS_DIFFUSE_MAP
+    vec2 v_uv = AT_SAMPLE(in_uv);   // at the sample shaded (bindings.glsl)
     vec3 c = texture(diffuse_map, v_uv).rgb;
 #else
     vec3 c = material.diffuse_color.rgb;

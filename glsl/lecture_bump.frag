@@ -7,18 +7,24 @@
 #include "normal_mapping.glsl"
 #include "lighting.glsl"
 
-layout(location = 0) VARYING vec2 v_uv;
+layout(location = 0) in vec2 in_uv;
 #if !HAS_NORMAL_MAP
-layout(location = 1) VARYING vec3 v_normal;
+layout(location = 1) in vec3 in_normal;
 #endif
-layout(location = 2) VARYING vec3 v_view;
+layout(location = 2) in vec3 in_view;
 #if NUM_DIRECTIONAL > 0
-layout(location = 3) VARYING vec3 v_light[NUM_DIRECTIONAL];
+layout(location = 3) in vec3 in_light[NUM_DIRECTIONAL];
 #endif
 
 #include "output.glsl"
 
 void main() {
+    // The inputs at the sample shaded (bindings.glsl: the same unless every sample is shaded).
+    vec2 v_uv = AT_SAMPLE(in_uv);
+#if !HAS_NORMAL_MAP
+    vec3 v_normal = AT_SAMPLE(in_normal);
+#endif
+    vec3 v_view = AT_SAMPLE(in_view);
 #if HAS_NORMAL_MAP
     vec3 n = decode_normal(texture(normal_map, v_uv).rgb);
 #else
@@ -38,7 +44,7 @@ void main() {
     vec3 color = ambient(ka, frame.ambient_light.rgb);
 #if NUM_DIRECTIONAL > 0
     for (int i = 0; i < NUM_DIRECTIONAL; ++i) {
-        vec3 l = normalize(v_light[i]);
+        vec3 l = normalize(AT_SAMPLE(in_light[i]));
         color += lambert(n, l, kd, frame.lights[i].diffuse.rgb);
         color += phong_specular(n, l, v, ks, alpha, frame.lights[i].specular.rgb);
     }

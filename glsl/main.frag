@@ -71,19 +71,35 @@ Light scene_light(int i) {
 #define AMBIENT_FACTOR material.ambient_color.rgb
 #endif
 
-// VARYING (bindings.glsl): `sample in` when the shader runs per sample, so every input is
-// interpolated at the sample's own position.
-layout(location = 0) VARYING vec3 v_world;
-layout(location = 0, component = 3) VARYING float v_uv_s;   // the uv shares the position's and
-layout(location = 1) VARYING vec3 v_normal;                 // the normal's slots (main.vert)
-layout(location = 1, component = 3) VARYING float v_uv_t;
-#define v_uv vec2(v_uv_s, v_uv_t)
+// The interpolated inputs (in_*), and the values at the sample this invocation shades (v_*,
+// set by at_sample(): the same, unless the pipeline shades every sample; bindings.glsl).
+layout(location = 0) in vec3 in_world;
+layout(location = 0, component = 3) in float in_uv_s;   // the uv shares the position's and the
+layout(location = 1) in vec3 in_normal;                 // normal's slots (main.vert)
+layout(location = 1, component = 3) in float in_uv_t;
+vec3 v_world;
+vec3 v_normal;
+vec2 v_uv;
 #if HAS_TANGENTS
-layout(location = 3) VARYING vec4 v_tangent;
+layout(location = 3) in vec4 in_tangent;
+vec4 v_tangent;
 #endif
 #if HAS_UV1
-layout(location = 4) VARYING vec2 v_uv1;
+layout(location = 4) in vec2 in_uv1;
+vec2 v_uv1;
 #endif
+
+void at_sample() {
+    v_world = AT_SAMPLE(in_world);
+    v_normal = AT_SAMPLE(in_normal);
+    v_uv = AT_SAMPLE(vec2(in_uv_s, in_uv_t));
+#if HAS_TANGENTS
+    v_tangent = AT_SAMPLE(in_tangent);
+#endif
+#if HAS_UV1
+    v_uv1 = AT_SAMPLE(in_uv1);
+#endif
+}
 #if HAS_OBJECT_NORMAL_MAP
 layout(location = 5) flat in mat3 v_normal_matrix;
 #endif
@@ -173,6 +189,7 @@ vec3 specular_term(vec3 n, vec3 l, vec3 v, vec3 ks, float alpha, vec3 Ls) {
 }
 
 void main() {
+    at_sample();
     // The interpolated normal; where it vanishes (opposite vertex normals meeting), facing the
     // eye (v_world is world-aligned with the eye at the origin).
     vec3 n = safe_normalize(v_normal, normalize(-v_world));

@@ -59,27 +59,7 @@ fn white() -> Material {
 /// Each pixel's exact covered fraction of `inside(x, y)` (object-space point of the quad's
 /// plane, after undoing the rotation), by a 32 × 32 midpoint rule.
 fn exact_coverage(angle: f64, inside: impl Fn(f64, f64) -> bool) -> Vec<f64> {
-    let s = px_per_unit();
-    let (sin, cos) = angle.sin_cos();
-    let n = 32;
-    let mut out = Vec::with_capacity((W * H) as usize);
-    for py in 0..H {
-        for px in 0..W {
-            let mut hits = 0;
-            for j in 0..n {
-                for i in 0..n {
-                    // Image coordinates (y down) to the world plane (y up), then into the
-                    // quad's frame (rotation by −angle).
-                    let x = (px as f64 + (i as f64 + 0.5) / n as f64 - W as f64 / 2.0) / s;
-                    let y = (H as f64 / 2.0 - (py as f64 + (j as f64 + 0.5) / n as f64)) / s;
-                    let (u, v) = (cos * x + sin * y, -sin * x + cos * y);
-                    hits += inside(u, v) as u32;
-                }
-            }
-            out.push(hits as f64 / (n * n) as f64);
-        }
-    }
-    out
+    exact_mean(angle, |u, v| if inside(u, v) { 1.0 } else { 0.0 })
 }
 
 /// Mean and largest absolute difference between the rendered red channel (linear) and the
@@ -121,18 +101,22 @@ fn interior_error(frame: &Frame, exact: &[f64], inside: &[f64]) -> (f64, usize) 
     (sum / n.max(1) as f64, n)
 }
 
+/// RGBA8 texels of a `cells`² checker: white (255) where x + y is even, else black (0);
+/// alpha 255.
+fn checker(cells: u32) -> Vec<u8> {
+    (0..cells * cells)
+        .flat_map(|i| {
+            let c = if (i % cells + i / cells) % 2 == 0 { 255 } else { 0 };
+            [c, c, c, 255]
+        })
+        .collect()
+}
+
 /// A white quad whose emission map is a black-and-white checker of `cells`² texels read
 /// nearest at level 0: each texel is about 0.7 pixel wide, so the exact image inside the quad
 /// is each pixel's area mean of the checker (0 or 1 where it hits a single texel).
 fn checker_quad(cells: u32, side: f32, angle: f32) -> (Scene, impl Fn(f64, f64) -> f64) {
-    let mut texels = Vec::with_capacity((cells * cells * 4) as usize);
-    for y in 0..cells {
-        for x in 0..cells {
-            let c = if (x + y) % 2 == 0 { 255 } else { 0 };
-            texels.extend([c, c, c, 255]);
-        }
-    }
-    let texture = Arc::new(Texture::new("checker", cells, cells, texels, ColorSpace::Srgb).unwrap());
+    let texture = Arc::new(Texture::new("checker", cells, cells, checker(cells), ColorSpace::Srgb).unwrap());
     let mut m = white();
     m.set_map(MapKind::Emission, Some(TextureMap::new(texture).filter(Filter::Nearest).wrap(Wrap::Repeat)));
     let half = side as f64 / 2.0;
@@ -149,8 +133,8 @@ fn checker_quad(cells: u32, side: f32, angle: f32) -> (Scene, impl Fn(f64, f64) 
     (scene(m, side, angle), value)
 }
 
-/// Each pixel's exact mean of `value(x, y)` over its area (32 × 32 midpoint rule), in the
-/// quad's frame as [`exact_coverage`] maps it.
+/// Each pixel's exact mean of `value(x, y)` over its area (object-space point of the quad's
+/// plane, after undoing the rotation), by a 32 × 32 midpoint rule.
 fn exact_mean(angle: f64, value: impl Fn(f64, f64) -> f64) -> Vec<f64> {
     let s = px_per_unit();
     let (sin, cos) = angle.sin_cos();
@@ -161,6 +145,8 @@ fn exact_mean(angle: f64, value: impl Fn(f64, f64) -> f64) -> Vec<f64> {
             let mut sum = 0.0;
             for j in 0..n {
                 for i in 0..n {
+                    // Image coordinates (y down) to the world plane (y up), then into the
+                    // quad's frame (rotation by −angle).
                     let x = (px as f64 + (i as f64 + 0.5) / n as f64 - W as f64 / 2.0) / s;
                     let y = (H as f64 / 2.0 - (py as f64 + (j as f64 + 0.5) / n as f64)) / s;
                     sum += value(cos * x + sin * y, -sin * x + cos * y);
@@ -324,14 +310,7 @@ fn sample_shading_tests_each_sample_s_alpha() {
     // sample keeps or drops its own texel's coverage, so a pixel holds the fraction of its
     // samples on opaque texels; alpha-to-coverage from one shaded alpha a pixel cannot.
     let cells = 72u32;
-    let mut texels = Vec::new();
-    for y in 0..cells {
-        for x in 0..cells {
-            let a = if (x + y) % 2 == 0 { 255 } else { 0 };
-            texels.extend([a, a, a, 255]);
-        }
-    }
-    let texture = Arc::new(Texture::new("checker alpha", cells, cells, texels, ColorSpace::Linear).unwrap());
+    let texture = Arc::new(Texture::new("checker alpha", cells, cells, checker(cells), ColorSpace::Linear).unwrap());
     let mut m = white();
     m.alpha_mode = AlphaMode::Mask { cutoff: 0.5 };
     m.set_map(MapKind::Alpha, Some(TextureMap::new(texture).filter(Filter::Nearest).wrap(Wrap::Repeat)));
@@ -347,4 +326,66 @@ fn sample_shading_tests_each_sample_s_alpha() {
     let (e_ss, _) = interior_error(&ss, &exact, &inside);
     eprintln!("masked interior error: alpha-to-coverage {e_a2c:.3}, sample shading {e_ss:.3}");
     assert!(e_ss < 0.6 * e_a2c, "per-sample alpha test: {e_ss:.3} against alpha-to-coverage's {e_a2c:.3}");
+}
+
+#[test]
+fn sample_shading_supersamples_a_surface_seen_at_a_grazing_angle() {
+    // A quad tilted 65° away about the x axis, with a checker of 16² texels read nearest:
+    // under perspective, each sample must read the texel under its own position. The exact
+    // image is each pixel's mean over a 32 × 32 grid of rays, each intersected with the plane.
+    let Some(mut r) = common::renderer_sharing_cache("msaa-ss-tilt", "msaa") else { return };
+    if !r.device_info().sample_rate_shading {
+        eprintln!("skipped: {} lacks sampleRateShading", r.device_info().name);
+        return;
+    }
+    let (side, tilt, cells) = (2.4f32, -65f32.to_radians(), 16u32);
+    let (mut s, value) = checker_quad(cells, side, 0.0);
+    s.objects[0].transform = Mat4::from_rotation_x(tilt).as_dmat4();
+    let (sin, cos) = (tilt as f64).sin_cos();
+    let tan = (FOV_Y as f64 / 2.0).tan();
+    let aspect = W as f64 / H as f64;
+    // The ray through image point (x, y) (pixels, y down) from the eye at (0, 0, EYE_Z), hit
+    // with the plane rotated by `tilt` about x through the origin; the hit in the quad's frame.
+    let hit = |x: f64, y: f64| -> Option<(f64, f64)> {
+        let d = [(2.0 * x / W as f64 - 1.0) * tan * aspect, (1.0 - 2.0 * y / H as f64) * tan, -1.0];
+        // Plane normal: the rotation of +z.
+        let n = [0.0, -sin, cos];
+        let denom = d[1] * n[1] + d[2] * n[2];
+        let t = -(EYE_Z as f64 * n[2]) / denom;
+        if !(t > 0.0) {
+            return None;
+        }
+        let p = [t * d[0], t * d[1], EYE_Z as f64 + t * d[2]];
+        // Undo the rotation: rotate by −tilt about x.
+        Some((p[0], cos * p[1] + sin * p[2]))
+    };
+    let half = side as f64 / 2.0;
+    let n = 32;
+    let (mut exact, mut inside) = (Vec::new(), Vec::new());
+    for py in 0..H {
+        for px in 0..W {
+            let (mut sum, mut on) = (0.0, 0);
+            for j in 0..n {
+                for i in 0..n {
+                    let (x, y) = (px as f64 + (i as f64 + 0.5) / n as f64, py as f64 + (j as f64 + 0.5) / n as f64);
+                    if let Some((qx, qy)) = hit(x, y).filter(|(qx, qy)| qx.abs() < half && qy.abs() < half) {
+                        sum += value(qx, qy);
+                        on += 1;
+                    }
+                }
+            }
+            exact.push(sum / (n * n) as f64);
+            inside.push(if on == n * n { 1.0 } else { 0.0 });
+        }
+    }
+    let one = render(&mut r, &s, 1);
+    let ss = render_supersampled(&mut r, &s, 4);
+    let (e1, count) = interior_error(&one, &exact, &inside);
+    let (e_ss, _) = interior_error(&ss, &exact, &inside);
+    eprintln!("tilted checker interior error: 1 sample {e1:.3}, 4x sample shading {e_ss:.3} ({count} pixels)");
+    assert!(count > 500, "{count} interior pixels");
+    // Four samples each at its own texel: about a quarter of one sample's error (0.040
+    // against 0.144 here); inputs interpolated at the wrong places under perspective read
+    // neighbouring texels and land near half of it (0.081 with llvmpipe's `sample in`).
+    assert!(e_ss < 0.4 * e1, "4x sample shading at a grazing angle: {e_ss:.3} against {e1:.3}");
 }
