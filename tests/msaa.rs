@@ -106,7 +106,7 @@ fn interior_error(frame: &Frame, exact: &[f64], inside: &[f64]) -> (f64, usize) 
 fn checker(cells: u32) -> Vec<u8> {
     (0..cells * cells)
         .flat_map(|i| {
-            let c = if (i % cells + i / cells) % 2 == 0 { 255 } else { 0 };
+            let c = if (i % cells + i / cells).is_multiple_of(2) { 255 } else { 0 };
             [c, c, c, 255]
         })
         .collect()
@@ -352,7 +352,8 @@ fn sample_shading_supersamples_a_surface_seen_at_a_grazing_angle() {
         let n = [0.0, -sin, cos];
         let denom = d[1] * n[1] + d[2] * n[2];
         let t = -(EYE_Z as f64 * n[2]) / denom;
-        if !(t > 0.0) {
+        // Behind the eye, or parallel to the plane (t is then infinite or NaN).
+        if t.is_nan() || t <= 0.0 || t.is_infinite() {
             return None;
         }
         let p = [t * d[0], t * d[1], EYE_Z as f64 + t * d[2]];
