@@ -27,6 +27,19 @@
 #define AT_SAMPLE(v) (v)
 #endif
 
+// A map's texel at uv (or direction), filtered over the footprint of what this invocation
+// shades. The derivatives the sampler takes its level of detail from are a pixel's; shading
+// every sample, an invocation stands for one of SAMPLES samples, SAMPLE_FOOTPRINT
+// (1/sqrt(SAMPLES)) of the pixel across, so its level is SAMPLE_LOD_BIAS = log2 of that lower
+// (-1 for 4 samples). Without it each sample would read a whole pixel's footprint and their
+// average would blur the map twice over. Explicit gradients (parallax) scale by the footprint.
+#if defined(PER_SAMPLE) && PER_SAMPLE
+#define MAP_TEXTURE(map, uv) texture(map, uv, SAMPLE_LOD_BIAS)
+#else
+#define SAMPLE_FOOTPRINT 1.0
+#define MAP_TEXTURE(map, uv) texture(map, uv)
+#endif
+
 // Map kinds (MAP_*) are a map's slot in material.uv and its bit in material.flags.x.
 
 struct Light {

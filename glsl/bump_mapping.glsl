@@ -54,7 +54,7 @@ vec3 bump_texel_differences(sampler2D height, vec2 uv, float k) {
 
 vec3 bump_surface_gradient(sampler2D height, vec2 uv, float k, vec3 world_pos, vec3 n) {
     vec2 size = vec2(textureSize(height, 0));
-    float h = texture(height, uv).r;
+    float h = MAP_TEXTURE(height, uv).r;
     return surface_gradient_normal(dFdx(world_pos), dFdy(world_pos), n, dFdx(uv) * size, dFdy(uv) * size,
                                    vec2(dFdx(h), dFdy(h)), k);
 }

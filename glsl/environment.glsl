@@ -22,14 +22,14 @@ vec3 refraction_direction(vec3 v, vec3 n, float ior) {
 // Reflection:  I += s · F · env(r)
 vec3 environment_reflect(vec3 color, vec3 n, vec3 v, float ior, float strength) {
     float f = schlick_fresnel(dot(n, v), ior);
-    return color + strength * f * texture(environment_map, reflection_direction(v, n)).rgb;
+    return color + strength * f * MAP_TEXTURE(environment_map, reflection_direction(v, n)).rgb;
 }
 
 // Refraction:  I = (1 - s) I + s (F env(r) + (1 - F) env(t))
 vec3 environment_refract(vec3 color, vec3 n, vec3 v, float ior, float strength) {
     float f = schlick_fresnel(dot(n, v), ior);
-    vec3 seen = f * texture(environment_map, reflection_direction(v, n)).rgb
-        + (1.0 - f) * texture(environment_map, refraction_direction(v, n, ior)).rgb;
+    vec3 seen = f * MAP_TEXTURE(environment_map, reflection_direction(v, n)).rgb
+        + (1.0 - f) * MAP_TEXTURE(environment_map, refraction_direction(v, n, ior)).rgb;
     return mix(color, seen, strength);
 }
 #endif

@@ -11,7 +11,7 @@ layout(location = 2) in vec2 in_uv;   // floor.vert's
 void main() {
 #if HAS_DIFFUSE_MAP
     vec2 v_uv = AT_SAMPLE(in_uv);   // at the sample shaded (bindings.glsl)
-    vec3 c = texture(diffuse_map, v_uv).rgb;
+    vec3 c = MAP_TEXTURE(diffuse_map, v_uv).rgb;
 #else
     vec3 c = material.diffuse_color.rgb;
 #endif

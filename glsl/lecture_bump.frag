@@ -26,7 +26,7 @@ void main() {
 #endif
     vec3 v_view = AT_SAMPLE(in_view);
 #if HAS_NORMAL_MAP
-    vec3 n = decode_normal(texture(normal_map, v_uv).rgb);
+    vec3 n = decode_normal(MAP_TEXTURE(normal_map, v_uv).rgb);
 #else
     vec3 n = normalize(v_normal);
 #endif
@@ -35,7 +35,7 @@ void main() {
     // light is tinted by the surface's albedo as the diffuse light is.
     vec3 albedo = vec3(1.0);
 #if HAS_DIFFUSE_MAP
-    albedo = texture(diffuse_map, v_uv).rgb;
+    albedo = MAP_TEXTURE(diffuse_map, v_uv).rgb;
 #endif
     vec3 kd = material.diffuse_color.rgb * albedo;
     vec3 ka = material.ambient_color.rgb * albedo;

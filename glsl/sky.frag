@@ -12,6 +12,6 @@ void main() {
     vec2 v_ndc = AT_SAMPLE(in_ndc);   // at the sample shaded (bindings.glsl)
     vec4 near = frame.inv_view_proj * vec4(v_ndc, 1.0, 1.0);
     vec3 dir = normalize(near.xyz / near.w);
-    vec3 c = texture(environment_map, dir).rgb;
+    vec3 c = MAP_TEXTURE(environment_map, dir).rgb;
     write_output(vec4(c, 1.0));
 }

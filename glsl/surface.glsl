@@ -37,7 +37,7 @@ float surface_opacity(out vec3 albedo) {
     albedo = vec3(1.0);
 #if HAS_DIFFUSE_MAP
     if (enabled(MAP_DIFFUSE)) {
-        vec4 t = texture(diffuse_map, uv_for(MAP_DIFFUSE));
+        vec4 t = MAP_TEXTURE(diffuse_map, uv_for(MAP_DIFFUSE));
         albedo = t.rgb;
 #if DIFFUSE_ALPHA_PACKED
         packed_diffuse_alpha = t.a;
@@ -48,7 +48,7 @@ float surface_opacity(out vec3 albedo) {
 #endif
 #if HAS_ALPHA_MAP
     if (enabled(MAP_ALPHA)) {
-        opacity *= texture(alpha_map, uv_for(MAP_ALPHA)).r;
+        opacity *= MAP_TEXTURE(alpha_map, uv_for(MAP_ALPHA)).r;
     }
 #endif
     return opacity;

@@ -334,6 +334,20 @@ fn an_msaa_sweep_with_shaded_samples_comes_closer_to_the_truth() {
     let values: Vec<&str> = rows.as_array().unwrap().iter().map(|r| r["value"].as_str().unwrap()).collect();
     assert_eq!(values, ["1", "4", "4ss"]);
     assert!(flip[2] < flip[1] && flip[2] < flip[0], "FLIP against truth by setting: {flip:?}");
+    // Each shaded sample filters its maps over its own quarter of the pixel (a level finer
+    // than the pixel's): on `diffuse`'s mipmapped bricks, 4 shaded samples beat 4 samples
+    // shaded once (0.0141 against 0.0179 here; read at the pixel's level they were 0.0194).
+    let json = tmp("bench-ss-diffuse.json");
+    lamina()
+        .args(["bench", "--builtin", "diffuse", "--sweep", "msaa=4,4ss"])
+        .args(["--width", "96", "--height", "72", "--rounds", "1", "--frames", "1", "--warmup", "0", "--json"])
+        .arg(&json)
+        .args(["--error", "--spp", "16"])
+        .output()
+        .unwrap();
+    let rows: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let flip: Vec<f64> = rows.as_array().unwrap().iter().map(|r| r["flip_mean"].as_f64().unwrap()).collect();
+    assert!(flip[1] < flip[0], "diffuse: 4 shaded samples {:.4} against 4 samples {:.4}", flip[1], flip[0]);
     let out = lamina().args(["bench", "--builtin", "alpha-mask", "--sweep", "msaa=1,4x"]).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");

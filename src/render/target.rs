@@ -112,16 +112,25 @@ impl Outputs {
     /// `DEBUG_SHADING_NORMAL` and `ALPHA_TO_COVERAGE` (`main.frag`: multisampled, masked
     /// materials turn their alpha test into coverage instead of discarding; not per sample,
     /// where each sample's invocation tests its own alpha, as a supersampled image does)
-    /// and `PER_SAMPLE` (`bindings.glsl`: inputs interpolated at each sample) defines.
-    pub fn defines(self) -> [(String, String); 6] {
-        [
+    /// and `PER_SAMPLE` (`bindings.glsl`: inputs read at each sample; with it
+    /// `SAMPLE_FOOTPRINT` and `SAMPLE_LOD_BIAS`, a sample's share of the pixel across and the
+    /// level of detail that takes off every map) defines.
+    pub fn defines(self) -> Vec<(String, String)> {
+        let mut d = vec![
             ("AUX_OUTPUT".into(), (self.aux as u8).to_string()),
             ("DEBUG_INJECT_NAN".into(), (self.inject_nan as u8).to_string()),
             ("DEBUG_PARALLAX_UV".into(), (self.parallax_uv as u8).to_string()),
             ("DEBUG_SHADING_NORMAL".into(), (self.shading_normal as u8).to_string()),
             ("ALPHA_TO_COVERAGE".into(), ((self.samples > 1 && !self.per_sample()) as u8).to_string()),
             ("PER_SAMPLE".into(), (self.per_sample() as u8).to_string()),
-        ]
+        ];
+        if self.per_sample() {
+            // A sample's share of the pixel across, and the level of detail that takes off.
+            let n = f64::from(self.samples);
+            d.push(("SAMPLE_FOOTPRINT".into(), format!("{:.8}", 1.0 / n.sqrt())));
+            d.push(("SAMPLE_LOD_BIAS".into(), format!("{:.8}", -0.5 * n.log2())));
+        }
+        d
     }
 }
 
