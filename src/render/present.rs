@@ -177,6 +177,10 @@ impl Renderer {
         // The acquire semaphore of this slot is reused: its last frame must be finished.
         let slot = prepared.ring.next_slot();
         let finished = prepared.ring.retire_slot(&self.ctx, slot)?;
+        if finished.is_some() && self.first_frame_ms.is_none() {
+            // The renderer's first frame was a presented one, and it has ended by now.
+            self.first_frame_ms = Some(ms_since(self.created_at()));
+        }
         let Some(acquired) = window.swapchain.acquire(slot)? else {
             return Ok(Presented::Skipped);
         };
