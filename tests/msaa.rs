@@ -82,6 +82,17 @@ fn render(r: &mut lamina::Renderer, s: &Scene, msaa: u32) -> Frame {
     common::render_checked_with(r, s, &RenderOptions::new(W, H).msaa(msaa).float_output(true))
 }
 
+/// A renderer (sharing the MSAA tests' cache) whose device can shade every sample; `None`
+/// (the test is skipped, saying why) without Vulkan or without `sampleRateShading`.
+fn supersampling_renderer(name: &str) -> Option<common::Checked> {
+    let r = common::renderer_sharing_cache(name, "msaa")?;
+    if !r.device_info().sample_rate_shading {
+        eprintln!("skipped: {} lacks sampleRateShading", r.device_info().name);
+        return None;
+    }
+    Some(r)
+}
+
 /// With sample shading: the fragment shader per sample.
 fn render_supersampled(r: &mut lamina::Renderer, s: &Scene, msaa: u32) -> Frame {
     let opts = RenderOptions::new(W, H).msaa(msaa).sample_shading(true).float_output(true);
@@ -262,11 +273,7 @@ fn non_finite_values_are_still_counted_through_the_resolve() {
 
 #[test]
 fn sample_shading_supersamples_texture_detail_inside_a_surface() {
-    let Some(mut r) = common::renderer_sharing_cache("msaa-ss", "msaa") else { return };
-    if !r.device_info().sample_rate_shading {
-        eprintln!("skipped: {} lacks sampleRateShading", r.device_info().name);
-        return;
-    }
+    let Some(mut r) = supersampling_renderer("msaa-ss") else { return };
     let (side, angle, cells) = (1.8f32, 0.3f32, 72);
     let (s, value) = checker_quad(cells, side, angle);
     let half = side as f64 / 2.0;
@@ -301,11 +308,7 @@ fn sample_shading_supersamples_texture_detail_inside_a_surface() {
 
 #[test]
 fn sample_shading_tests_each_sample_s_alpha() {
-    let Some(mut r) = common::renderer_sharing_cache("msaa-ss-alpha", "msaa") else { return };
-    if !r.device_info().sample_rate_shading {
-        eprintln!("skipped: {} lacks sampleRateShading", r.device_info().name);
-        return;
-    }
+    let Some(mut r) = supersampling_renderer("msaa-ss-alpha") else { return };
     // A checker alpha mask finer than the pixels (cutoff 0.5, nearest): per sample, each
     // sample keeps or drops its own texel's coverage, so a pixel holds the fraction of its
     // samples on opaque texels; alpha-to-coverage from one shaded alpha a pixel cannot.
@@ -333,11 +336,7 @@ fn sample_shading_supersamples_a_surface_seen_at_a_grazing_angle() {
     // A quad tilted 65° away about the x axis, with a checker of 16² texels read nearest:
     // under perspective, each sample must read the texel under its own position. The exact
     // image is each pixel's mean over a 32 × 32 grid of rays, each intersected with the plane.
-    let Some(mut r) = common::renderer_sharing_cache("msaa-ss-tilt", "msaa") else { return };
-    if !r.device_info().sample_rate_shading {
-        eprintln!("skipped: {} lacks sampleRateShading", r.device_info().name);
-        return;
-    }
+    let Some(mut r) = supersampling_renderer("msaa-ss-tilt") else { return };
     let (side, tilt, cells) = (2.4f32, -65f32.to_radians(), 16u32);
     let (mut s, value) = checker_quad(cells, side, 0.0);
     s.objects[0].transform = Mat4::from_rotation_x(tilt).as_dmat4();

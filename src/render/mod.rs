@@ -337,7 +337,12 @@ impl Renderer {
             return Err(Error::invalid("frames", msg));
         }
         self.check_msaa(opts.msaa)?;
-        if opts.sample_shading && opts.msaa > 1 && !self.ctx.info().sample_rate_shading {
+        self.check_sample_shading(opts.sample_shading && opts.msaa > 1)
+    }
+
+    /// An error naming the device if `on` and it lacks `sampleRateShading`.
+    pub(crate) fn check_sample_shading(&self, on: bool) -> Result<()> {
+        if on && !self.ctx.info().sample_rate_shading {
             let msg = format!("{} lacks sampleRateShading (the fragment shader per sample)", self.ctx.info().name);
             return Err(Error::invalid("sample shading", msg));
         }

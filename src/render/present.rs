@@ -160,10 +160,7 @@ impl Renderer {
     /// [`set_msaa`](Self::set_msaa) > 1: `RenderOptions::sample_shading`), or an error where
     /// the device lacks `sampleRateShading`.
     pub fn set_sample_shading(&self, window: &mut WindowTarget, on: bool) -> Result<()> {
-        if on && !self.ctx.info().sample_rate_shading {
-            let msg = format!("{} lacks sampleRateShading (the fragment shader per sample)", self.ctx.info().name);
-            return Err(Error::invalid("sample shading", msg));
-        }
+        self.check_sample_shading(on)?;
         window.sample_shading = on;
         Ok(())
     }
