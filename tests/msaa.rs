@@ -389,3 +389,21 @@ fn sample_shading_supersamples_a_surface_seen_at_a_grazing_angle() {
     // neighbouring texels and land near half of it (0.081 with llvmpipe's `sample in`).
     assert!(e_ss < 0.4 * e1, "4x sample shading at a grazing angle: {e_ss:.3} against {e1:.3}");
 }
+
+#[test]
+fn reloaded_shaders_rebuild_the_supersampled_pipelines_the_frames_draw_with() {
+    let Some(mut r) = supersampling_renderer("msaa-reload") else { return };
+    let scene = lamina::scene::builtin::build("alpha-mask").unwrap();
+    let mut prepared = r.prepare(scene, lamina::Shading::Specialized).unwrap();
+    let opts = RenderOptions::new(W, H).msaa(4).sample_shading(true);
+    let first = r.render_prepared(&mut prepared, &opts).unwrap();
+    let built = first.stats.pipelines_created;
+    assert!(built > 0, "a fresh renderer created no pipelines");
+    r.reload_shaders(&mut prepared).unwrap();
+    let again = r.render_prepared(&mut prepared, &opts).unwrap();
+    common::assert_clean(&r);
+    // The reload rebuilt every pipeline the frame draws with (per-sample shading, the
+    // read-back output) once; a reload that built others leaves the frame to create its own.
+    assert_eq!(again.stats.pipelines_created, 2 * built, "pipelines created: {built} by the first frame");
+    assert_eq!(again.rgba8, first.rgba8, "the reloaded pipelines draw another image");
+}

@@ -424,6 +424,9 @@ impl Renderer {
         let list = draws::build(scene, &prepared.gpu, &view_proj, draw);
         let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, extent);
         self.prepare_pipelines(scene, &prepared.gpu, &list, outputs, &plan)?;
+        if prepared.outputs != outputs {
+            prepared.outputs = outputs.to_vec();
+        }
         let samples = outputs.first().map_or(1, |o| o.samples);
         // The second output the frames need; a target holding another one serves frames
         // that write none (presented ones) as it is.

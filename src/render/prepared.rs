@@ -16,7 +16,7 @@ use glam::{DMat4, Mat4};
 use super::frame::FrameRing;
 use super::gpu_scene::GpuScene;
 use super::shadow::ShadowMaps;
-use super::target::{OffscreenTarget, Readback};
+use super::target::{OffscreenTarget, Outputs, Readback};
 use super::variant::{Shading, VariantKey};
 use super::{Renderer, ms_since};
 use crate::error::{Error, Result};
@@ -38,6 +38,9 @@ pub struct PreparedScene {
     /// The shadow maps of the lights that cast shadows, kept (with what each holds) so an
     /// unchanged map is not rendered again.
     pub(crate) shadows: Option<ShadowMaps>,
+    /// What the last frame's pipelines were built to write (`Renderer::reload_shaders`
+    /// rebuilds those: a window's sample shading, say, is not the target's to know).
+    pub(crate) outputs: Vec<Outputs>,
     /// Time `prepare` spent validating and uploading, ms.
     pub(crate) upload_ms: f64,
     /// Which renderer made it (a prepared scene cannot move between devices).
@@ -132,6 +135,7 @@ impl Renderer {
             target: None,
             readback: None,
             shadows: None,
+            outputs: Vec::new(),
             upload_ms: ms_since(t0),
             renderer_id: self.id(),
         })

@@ -229,8 +229,12 @@ impl Renderer {
             std::mem::take(&mut self.shadow_pipelines),
         );
         let extent = prepared.target.as_ref().map_or([1, 1], OffscreenTarget::extent);
-        let samples = prepared.target.as_ref().map_or(1, OffscreenTarget::samples);
-        let outputs = [Outputs::color_only(samples)];
+        // The pipelines of the outputs the last frame wrote (a presented frame's sample
+        // shading, a read-back frame's second output), else a presented frame's.
+        let outputs = match prepared.outputs.as_slice() {
+            [] => vec![Outputs::color_only(prepared.target.as_ref().map_or(1, OffscreenTarget::samples))],
+            last => last.to_vec(),
+        };
         match self.prepare_frame(prepared, extent, DrawOptions::default(), &outputs) {
             Ok(_) => Ok(()),
             Err(e) => {

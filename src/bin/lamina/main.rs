@@ -380,7 +380,14 @@ fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
         .float_output(args.float_out.is_some());
     opts.debug_inject_nan = args.debug_inject_nan;
     let frame = renderer.render_offscreen(&scene, &opts)?;
-    lamina::metrics::save_png(&args.out, frame.width, frame.height, &frame.rgba8)?;
+    // The device is torn down while the PNG is encoded: on lavapipe each takes several
+    // milliseconds on one core (joining the driver's threads, unmapping its memory, unloading
+    // the drivers; filtering and deflating the image), and nothing after the frame needs the
+    // device or the scene.
+    std::thread::scope(|s| {
+        s.spawn(move || drop((renderer, scene)));
+        lamina::metrics::save_png(&args.out, frame.width, frame.height, &frame.rgba8)
+    })?;
     if let Some(path) = &args.float_out {
         save_exr(path, frame.width, frame.height, &frame.linear)?;
     }
