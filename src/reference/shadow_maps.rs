@@ -195,11 +195,32 @@ impl LightMap {
                     ShadowFilter::Pcf5 => 2,
                     _ => 3,
                 };
+                // The (N + 1)² texels under N × N lookups a texel apart, weighted as those
+                // weigh them, compared in 2 × 2 blocks against the plane at each block's
+                // centre (the shader's gathers).
+                let t = s.truncate() * size - 0.5;
+                let base = t.floor();
+                let f = t - base;
+                let n = i64::from(self.fit.shadow.size);
+                let lit = |i: i64, j: i64, reference: f64| {
+                    let inside = (0..n).contains(&i) && (0..n).contains(&j);
+                    let d = if inside { f64::from(depths[(j * n + i) as usize]) } else { 1.0 };
+                    if reference <= d { 1.0 } else { 0.0 }
+                };
+                let weight = |m: i32, f: f64| match m {
+                    m if m == -k => 1.0 - f,
+                    m if m == k + 1 => f,
+                    _ => 1.0,
+                };
                 let mut sum = 0.0;
-                for j in -k..=k {
-                    for i in -k..=k {
-                        let o = DVec2::new(f64::from(i), f64::from(j));
-                        sum += tap(s.truncate() + o / size, s.z + g.dot(o) - bias);
+                for by in (-k..=k).step_by(2) {
+                    for bx in (-k..=k).step_by(2) {
+                        let b = DVec2::new(f64::from(bx), f64::from(by));
+                        let reference = s.z + g.dot(b + 0.5 - f) - bias;
+                        for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                            let (i, j) = (base.x as i64 + i64::from(bx + dx), base.y as i64 + i64::from(by + dy));
+                            sum += weight(bx + dx, f.x) * weight(by + dy, f.y) * lit(i, j, reference);
+                        }
                     }
                 }
                 sum / f64::from((2 * k + 1) * (2 * k + 1))

@@ -331,13 +331,15 @@ impl Mesh {
 pub enum ShadowFilter {
     /// One lookup through the hardware compare sampler: 2×2 bilinear PCF.
     Hardware,
-    /// `size × size` hardware lookups one texel apart (3, 5 or 7), each against the receiver
-    /// plane's own depth there.
+    /// What `size × size` hardware lookups one texel apart (3, 5 or 7) weigh: the
+    /// `(size + 1)²` texels under them, each weighted by the sum of the lookups' bilinear
+    /// weights on it, compared in 2×2 blocks (one gather each) against the receiver plane's
+    /// depth at the block's centre.
     #[default]
     Pcf3,
-    /// 5×5 lookups.
+    /// 5×5: 6×6 texels in 9 gathers.
     Pcf5,
-    /// 7×7 lookups.
+    /// 7×7: 8×8 texels in 16 gathers.
     Pcf7,
     /// 16 lookups on a Poisson disk of radius 2.5 texels, rotated per pixel.
     Poisson,
