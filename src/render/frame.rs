@@ -341,6 +341,7 @@ impl Renderer {
             }
             self.record_batches(&mut pass, f, gpu, shadow_set, &list.blended, pipelines);
         }
+        target.end(enc);
         labels.push("main".into());
         enc.write_timestamp(&f.timestamps, labels.len() as u32, vk::PipelineStageFlags2::BOTTOM_OF_PIPE);
         labels

@@ -5,7 +5,11 @@
 //! pass draws into multisampled colour images (transient: never stored) and depth, and
 //! resolves (averages) the colour samples into the single-sample images at the end of the
 //! pass, so everything after the pass — readback, EXR, the blit to a window — is the same at
-//! every sample count.
+//! every sample count. The multisampled colour is half float, linear: its samples are
+//! averaged in linear light, unclamped, and rounded to 8-bit sRGB once, by a blit after the
+//! pass, as a supersampled reference averages its samples. (Stored as sRGB8, every sample
+//! was rounded before the average and the average again: on `specular` with every sample
+//! shaded that alone was a FLIP of 0.003 against truth, three times the rest of the error.)
 
 use ash::vk;
 
@@ -17,6 +21,9 @@ use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc};
 
 /// Format of the image written to PNG: the hardware encodes linear → sRGB on store.
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
+/// Format of the multisampled colour and of the image its samples resolve into, before the
+/// blit that encodes them to [`COLOR_FORMAT`].
+pub const RESOLVE_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// Format of the linear float copy.
 pub const LINEAR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 /// Format of the non-finite flag: 1 where the shader's output had a NaN or infinity. A
@@ -99,12 +106,16 @@ impl Outputs {
         self.sample_shading && self.samples > 1
     }
 
-    /// The colour attachment formats, in location order.
+    /// The colour attachment formats, in location order (multisampled, the colour is
+    /// [`RESOLVE_FORMAT`]).
     pub fn formats(self) -> &'static [vk::Format] {
-        match self.aux {
-            Aux::None => &[COLOR_FORMAT],
-            Aux::Flag => &[COLOR_FORMAT, FLAG_FORMAT],
-            Aux::Linear => &[COLOR_FORMAT, LINEAR_FORMAT],
+        match (self.samples > 1, self.aux) {
+            (false, Aux::None) => &[COLOR_FORMAT],
+            (false, Aux::Flag) => &[COLOR_FORMAT, FLAG_FORMAT],
+            (false, Aux::Linear) => &[COLOR_FORMAT, LINEAR_FORMAT],
+            (true, Aux::None) => &[RESOLVE_FORMAT],
+            (true, Aux::Flag) => &[RESOLVE_FORMAT, FLAG_FORMAT],
+            (true, Aux::Linear) => &[RESOLVE_FORMAT, LINEAR_FORMAT],
         }
     }
 
@@ -135,30 +146,56 @@ impl Outputs {
 }
 
 /// A colour image and, with MSAA, the multisampled image the pass draws into and resolves
-/// into it.
+/// into it — or into `resolved`, which a blit after the pass converts into `single`.
 struct Attachment {
     single: Image,
     multi: Option<Image>,
+    /// The single-sample image in the multisampled image's format, where that is not
+    /// `single`'s ([`RESOLVE_FORMAT`] for the sRGB colour).
+    resolved: Option<Image>,
 }
 
 impl Attachment {
-    fn new(ctx: &Context, name: &str, format: vk::Format, extent: [u32; 2], samples: u32) -> Result<Self> {
-        let attach = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-        let single = ctx.create_image(name, &ImageDesc::new_2d(format, extent, attach))?;
-        let multi = if samples > 1 {
-            let transient = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT;
-            let desc = ImageDesc::new_2d(format, extent, transient).samples(samples);
-            Some(ctx.create_image(&format!("{name}, multisampled"), &desc)?)
+    /// `samples` per pixel, drawn (with more than one) and resolved in `multi_format`, and
+    /// held in `format`.
+    fn new(
+        ctx: &Context,
+        name: &str,
+        (format, multi_format): (vk::Format, vk::Format),
+        extent: [u32; 2],
+        samples: u32,
+    ) -> Result<Self> {
+        use vk::ImageUsageFlags as U;
+        let converted = samples > 1 && multi_format != format;
+        // Attachment usage even where a blit writes it: after the pass it is left as an
+        // attachment the pass wrote would be.
+        let usage = U::COLOR_ATTACHMENT | U::TRANSFER_SRC | if converted { U::TRANSFER_DST } else { U::empty() };
+        let single = ctx.create_image(name, &ImageDesc::new_2d(format, extent, usage))?;
+        let resolved = if converted {
+            let desc = ImageDesc::new_2d(multi_format, extent, U::COLOR_ATTACHMENT | U::TRANSFER_SRC);
+            Some(ctx.create_image(&format!("{name}, resolved"), &desc)?)
         } else {
             None
         };
-        Ok(Self { single, multi })
+        let multi = if samples > 1 {
+            let desc = ImageDesc::new_2d(multi_format, extent, U::COLOR_ATTACHMENT | U::TRANSIENT_ATTACHMENT);
+            Some(ctx.create_image(&format!("{name}, multisampled"), &desc.samples(samples))?)
+        } else {
+            None
+        };
+        Ok(Self { single, multi, resolved })
     }
 
     /// Transitions into the attachment layout, discarding the contents, after the previous
-    /// frame's attachment writes and, when it was read back, its copies.
+    /// frame's attachment writes and, when it was read back, its copies (or, for a resolved
+    /// image, its blit).
     fn begin<'a>(&'a self, enc: &mut Encoder<'a>) {
-        enc.discard_into(&self.single, &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::ColorTarget);
+        match &self.resolved {
+            Some(r) => enc.discard_into(r, &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::ColorTarget),
+            None => {
+                enc.discard_into(&self.single, &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::ColorTarget)
+            }
+        }
         if let Some(ms) = &self.multi {
             enc.discard_into(ms, &[ImageUse::ColorTarget], ImageUse::ColorTarget);
         }
@@ -166,9 +203,22 @@ impl Attachment {
 
     fn attach(&self, clear: [f32; 4]) -> ColorAttachment<'_> {
         match &self.multi {
-            Some(ms) => ColorAttachment { image: ms, clear: Some(clear), store: false, resolve: Some(&self.single) },
+            Some(ms) => {
+                let resolve = Some(self.resolved.as_ref().unwrap_or(&self.single));
+                ColorAttachment { image: ms, clear: Some(clear), store: false, resolve }
+            }
             None => ColorAttachment { image: &self.single, clear: Some(clear), store: true, resolve: None },
         }
+    }
+
+    /// After the pass: the resolved image converted into `single`, which is left as the
+    /// pass leaves an attachment it writes (what the readback and the window's blit expect).
+    fn end<'a>(&'a self, enc: &mut Encoder<'a>) {
+        let Some(resolved) = &self.resolved else { return };
+        enc.transition(resolved, ImageUse::ColorTarget, ImageUse::TransferSrc);
+        enc.discard_into(&self.single, &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::TransferDst);
+        enc.blit_image(resolved, &self.single);
+        enc.transition(&self.single, ImageUse::TransferDst, ImageUse::ColorTarget);
     }
 }
 
@@ -184,11 +234,11 @@ impl OffscreenTarget {
     /// Creates the attachments at `extent` with `samples` samples per pixel; `aux` is the
     /// second output the read-back frame writes.
     pub fn new(ctx: &Context, extent: [u32; 2], samples: u32, aux: Aux) -> Result<Self> {
-        let color = Attachment::new(ctx, "offscreen color (sRGB)", COLOR_FORMAT, extent, samples)?;
+        let color = Attachment::new(ctx, "offscreen color (sRGB)", (COLOR_FORMAT, RESOLVE_FORMAT), extent, samples)?;
         let aux = match aux.format() {
             Some(format) => {
                 let name = if aux == Aux::Flag { "offscreen non-finite flag" } else { "offscreen color (linear f32)" };
-                Some((aux, Attachment::new(ctx, name, format, extent, samples)?))
+                Some((aux, Attachment::new(ctx, name, (format, format), extent, samples)?))
             }
             None => None,
         };
@@ -232,6 +282,12 @@ impl OffscreenTarget {
             aux.begin(enc);
         }
         enc.discard_into(&self.depth, &[ImageUse::DepthTarget], ImageUse::DepthTarget);
+    }
+
+    /// Records what follows the pass writing `outputs`: a multisampled colour's conversion
+    /// into the sRGB image.
+    pub fn end<'a>(&'a self, enc: &mut Encoder<'a>) {
+        self.color.end(enc);
     }
 
     /// The render pass writing `outputs`: colour cleared to `clear` (the flag to 0), depth to

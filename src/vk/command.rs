@@ -192,6 +192,34 @@ impl<'a> Encoder<'a> {
         }
     }
 
+    /// Copies all of `src` (in `TransferSrc`) into `dst` (in `TransferDst`, the same size),
+    /// converting between their formats as a sampler read and an attachment write would
+    /// (a float image into an sRGB one is encoded).
+    pub fn blit_image(&mut self, src: &'a Image, dst: &'a Image) {
+        let [w, h] = src.extent();
+        assert_eq!(dst.extent(), [w, h], "blit between images of different sizes");
+        let corners = [vk::Offset3D::default(), vk::Offset3D { x: w as i32, y: h as i32, z: 1 }];
+        let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
+        let region = vk::ImageBlit::default()
+            .src_subresource(layers)
+            .src_offsets(corners)
+            .dst_subresource(layers)
+            .dst_offsets(corners);
+        // SAFETY: recording outside a render pass; both images are alive (borrowed until
+        // submission) and in the layouts named, as the caller's transitions put them.
+        unsafe {
+            self.device().cmd_blit_image(
+                self.cmd,
+                src.raw(),
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                dst.raw(),
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region],
+                vk::Filter::NEAREST,
+            )
+        };
+    }
+
     /// Moves `image` from `from` to `to`, keeping its contents.
     pub fn transition(&mut self, image: &'a Image, from: ImageUse, to: ImageUse) {
         self.barrier_range(image.raw(), image.desc().full_range(), &[from], to, true);
