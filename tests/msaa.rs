@@ -407,3 +407,38 @@ fn reloaded_shaders_rebuild_the_supersampled_pipelines_the_frames_draw_with() {
     assert_eq!(again.stats.pipelines_created, 2 * built, "pipelines created: {built} by the first frame");
     assert_eq!(again.rgba8, first.rgba8, "the reloaded pipelines draw another image");
 }
+
+#[test]
+fn shaded_samples_are_averaged_before_they_are_rounded_to_8_bits() {
+    let Some(mut r) = supersampling_renderer("msaa-rounding") else { return };
+    // A linear ramp from black to white across the quad (4 texels, magnified, filtered
+    // linearly): the value is linear in the pixel, so the mean of the 4 samples of the
+    // standard pattern, which are symmetric about the centre, is the centre's value, which
+    // one sample a pixel shades. Rounded once, after the resolve, the two images agree but
+    // for the resolve's half floats (within a twentieth of a step, which puts a few percent
+    // of the pixels a step off) and the ramp's kinks at texel centres: 4.5 % of the pixels
+    // here. Rounded per sample, the pixels whose samples straddle a step of 8-bit sRGB
+    // (about 5 steps a pixel here) come out a step off: 27 %.
+    // (sRGB bytes of linear 0, 1/3, 2/3, 1: a colour map is sRGB, and filtered in linear.)
+    let ramp = [0u8, 156, 213, 255].iter().flat_map(|&v| [v, v, v, 255]).collect();
+    let texture = Arc::new(Texture::new("ramp", 4, 1, ramp, ColorSpace::Srgb).unwrap());
+    let mut m = white();
+    m.set_map(MapKind::Emission, Some(TextureMap::new(texture).filter(Filter::Linear).wrap(Wrap::ClampToEdge)));
+    let side = 1.8f32;
+    let s = scene(m, side, 0.0);
+    let half = side as f64 / 2.0;
+    let inside = exact_coverage(0.0, |u, v| u.abs() < half - 0.1 && v.abs() < half - 0.1);
+    let one = render(&mut r, &s, 1);
+    let ss = render_supersampled(&mut r, &s, 4);
+    let (mut off, mut n) = (0, 0);
+    for (i, &c) in inside.iter().enumerate() {
+        if c == 1.0 {
+            n += 1;
+            off += usize::from(one.rgba8[i * 4].abs_diff(ss.rgba8[i * 4]) >= 1);
+        }
+    }
+    let fraction = off as f64 / n as f64;
+    eprintln!("4 shaded samples against 1: {off} of {n} interior pixels a step or more apart ({fraction:.3})");
+    assert!(n > 1000, "{n} interior pixels");
+    assert!(fraction < 0.1, "{off} of {n} pixels differ: the samples were rounded before their average");
+}
