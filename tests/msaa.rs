@@ -415,10 +415,10 @@ fn shaded_samples_are_averaged_before_they_are_rounded_to_8_bits() {
     // linearly): the value is linear in the pixel, so the mean of the 4 samples of the
     // standard pattern, which are symmetric about the centre, is the centre's value, which
     // one sample a pixel shades. Rounded once, after the resolve, the two images agree but
-    // for the resolve's half floats (within a twentieth of a step, which puts a few percent
-    // of the pixels a step off) and the ramp's kinks at texel centres: 4.5 % of the pixels
-    // here. Rounded per sample, the pixels whose samples straddle a step of 8-bit sRGB
-    // (about 5 steps a pixel here) come out a step off: 27 %.
+    // for the ramp's kinks at texel centres: 2.3 % of the pixels here (4.5 % where the
+    // device resolves in half floats, whose rounding puts a few more a step off). Rounded
+    // per sample, the pixels whose samples straddle a step of 8-bit sRGB (about 5 steps a
+    // pixel here) come out a step off: 27 %.
     // (sRGB bytes of linear 0, 1/3, 2/3, 1: a colour map is sRGB, and filtered in linear.)
     let ramp = [0u8, 156, 213, 255].iter().flat_map(|&v| [v, v, v, 255]).collect();
     let texture = Arc::new(Texture::new("ramp", 4, 1, ramp, ColorSpace::Srgb).unwrap());

@@ -209,7 +209,7 @@ impl Renderer {
             layout,
             streams: key.streams(),
             raster,
-            targets: (outputs.formats(), target::DEPTH_FORMAT),
+            targets: (outputs.formats(self.ctx.info().resolve_format), target::DEPTH_FORMAT),
         })
     }
 
@@ -286,7 +286,7 @@ impl Renderer {
             layout,
             streams,
             raster: SHADOW_RASTER,
-            targets: (&[], shadow::SHADOW_FORMAT),
+            targets: (Vec::new(), shadow::SHADOW_FORMAT),
         })
     }
 
@@ -317,7 +317,7 @@ impl Renderer {
             layout,
             streams: key.streams(),
             raster: SHADOW_RASTER,
-            targets: (&[], shadow::SHADOW_FORMAT),
+            targets: (Vec::new(), shadow::SHADOW_FORMAT),
         })
     }
 
@@ -352,7 +352,7 @@ impl Renderer {
             layout,
             streams: Vec::new(),
             raster,
-            targets: (outputs.formats(), target::DEPTH_FORMAT),
+            targets: (outputs.formats(self.ctx.info().resolve_format), target::DEPTH_FORMAT),
         })
     }
 
@@ -369,7 +369,7 @@ impl Renderer {
                     fragment: job.fs.as_ref().map(|f| f.as_slice()),
                     tessellation: tess,
                     streams: &job.streams,
-                    color_formats: job.targets.0,
+                    color_formats: &job.targets.0,
                     depth_format: job.targets.1,
                     raster: job.raster,
                     layout: &job.layout,
@@ -424,5 +424,5 @@ struct PipelineJob {
     layout: PipelineLayout,
     streams: Vec<VertexStream>,
     raster: RasterState,
-    targets: (&'static [vk::Format], vk::Format),
+    targets: (Vec<vk::Format>, vk::Format),
 }

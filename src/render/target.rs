@@ -5,9 +5,9 @@
 //! pass draws into multisampled colour images (transient: never stored) and depth, and
 //! resolves (averages) the colour samples into the single-sample images at the end of the
 //! pass, so everything after the pass — readback, EXR, the blit to a window — is the same at
-//! every sample count. The multisampled colour is half float, linear: its samples are
-//! averaged in linear light, unclamped, and rounded to 8-bit sRGB once, by a blit after the
-//! pass, as a supersampled reference averages its samples. (Stored as sRGB8, every sample
+//! every sample count. The multisampled colour is linear float (`DeviceInfo::resolve_format`):
+//! its samples are averaged in linear light, unclamped, and rounded to 8-bit sRGB once, by a
+//! blit after the pass, as a supersampled reference averages its samples. (Stored as sRGB8, every sample
 //! was rounded before the average and the average again: on `specular` with every sample
 //! shaded that alone was a FLIP of 0.003 against truth, three times the rest of the error.)
 
@@ -21,9 +21,6 @@ use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc};
 
 /// Format of the image written to PNG: the hardware encodes linear → sRGB on store.
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
-/// Format of the multisampled colour and of the image its samples resolve into, before the
-/// blit that encodes them to [`COLOR_FORMAT`].
-pub const RESOLVE_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// Format of the linear float copy.
 pub const LINEAR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 /// Format of the non-finite flag: 1 where the shader's output had a NaN or infinity. A
@@ -106,17 +103,13 @@ impl Outputs {
         self.sample_shading && self.samples > 1
     }
 
-    /// The colour attachment formats, in location order (multisampled, the colour is
-    /// [`RESOLVE_FORMAT`]).
-    pub fn formats(self) -> &'static [vk::Format] {
-        match (self.samples > 1, self.aux) {
-            (false, Aux::None) => &[COLOR_FORMAT],
-            (false, Aux::Flag) => &[COLOR_FORMAT, FLAG_FORMAT],
-            (false, Aux::Linear) => &[COLOR_FORMAT, LINEAR_FORMAT],
-            (true, Aux::None) => &[RESOLVE_FORMAT],
-            (true, Aux::Flag) => &[RESOLVE_FORMAT, FLAG_FORMAT],
-            (true, Aux::Linear) => &[RESOLVE_FORMAT, LINEAR_FORMAT],
-        }
+    /// The colour attachment formats, in location order (multisampled, the colour is the
+    /// device's `resolve` format, [`DeviceInfo::resolve_format`]).
+    ///
+    /// [`DeviceInfo::resolve_format`]: crate::vk::DeviceInfo::resolve_format
+    pub fn formats(self, resolve: vk::Format) -> Vec<vk::Format> {
+        let color = if self.samples > 1 { resolve } else { COLOR_FORMAT };
+        std::iter::once(color).chain(self.aux.format()).collect()
     }
 
     /// The `AUX_OUTPUT`, `DEBUG_INJECT_NAN` (`output.glsl`), `DEBUG_PARALLAX_UV`,
@@ -151,7 +144,7 @@ struct Attachment {
     single: Image,
     multi: Option<Image>,
     /// The single-sample image in the multisampled image's format, where that is not
-    /// `single`'s ([`RESOLVE_FORMAT`] for the sRGB colour).
+    /// `single`'s (`DeviceInfo::resolve_format` for the sRGB colour).
     resolved: Option<Image>,
 }
 
@@ -234,7 +227,8 @@ impl OffscreenTarget {
     /// Creates the attachments at `extent` with `samples` samples per pixel; `aux` is the
     /// second output the read-back frame writes.
     pub fn new(ctx: &Context, extent: [u32; 2], samples: u32, aux: Aux) -> Result<Self> {
-        let color = Attachment::new(ctx, "offscreen color (sRGB)", (COLOR_FORMAT, RESOLVE_FORMAT), extent, samples)?;
+        let resolve = ctx.info().resolve_format;
+        let color = Attachment::new(ctx, "offscreen color (sRGB)", (COLOR_FORMAT, resolve), extent, samples)?;
         let aux = match aux.format() {
             Some(format) => {
                 let name = if aux == Aux::Flag { "offscreen non-finite flag" } else { "offscreen color (linear f32)" };

@@ -47,6 +47,12 @@ pub struct DeviceInfo {
     /// Sample counts a render target with lamina's colour and depth formats may have, in
     /// ascending order (always starting with 1; lavapipe offers 1 and 4).
     pub msaa_samples: Vec<u32>,
+    /// The format multisampled colour is drawn and resolved in before its one rounding to
+    /// sRGB8: `R32G32B32A32_SFLOAT` where the device blends into it, blits from it and
+    /// offers every count of `msaa_samples` for it, else `R16G16B16A16_SFLOAT` (whose
+    /// rounding puts flat areas a step off now and then).
+    #[serde(serialize_with = "format_name")]
+    pub resolve_format: vk::Format,
     /// `alphaToOne` is available: alpha-to-coverage then stores alpha 1, so a masked edge
     /// is antialiased by coverage alone and the stored image stays opaque.
     pub alpha_to_one: bool,
@@ -96,6 +102,36 @@ fn kind_rank(t: vk::PhysicalDeviceType) -> (u32, &'static str) {
 
 fn version_string(v: u32) -> String {
     format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
+}
+
+/// A format as JSON: its Vulkan name.
+fn format_name<S: serde::Serializer>(f: &vk::Format, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(&format!("{f:?}"))
+}
+
+/// [`DeviceInfo::resolve_format`] of `pd`, whose colour attachments offer `counts` samples.
+fn resolve_format(raw: &ash::Instance, pd: vk::PhysicalDevice, counts: vk::SampleCountFlags) -> vk::Format {
+    use vk::FormatFeatureFlags as F;
+    let exact = vk::Format::R32G32B32A32_SFLOAT;
+    let needs = F::COLOR_ATTACHMENT | F::COLOR_ATTACHMENT_BLEND | F::BLIT_SRC;
+    // SAFETY: queries on a physical device of this instance.
+    let features = unsafe { raw.get_physical_device_format_properties(pd, exact) }.optimal_tiling_features;
+    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT;
+    // SAFETY: as above.
+    let props = unsafe {
+        raw.get_physical_device_image_format_properties(
+            pd,
+            exact,
+            vk::ImageType::TYPE_2D,
+            vk::ImageTiling::OPTIMAL,
+            usage,
+            vk::ImageCreateFlags::empty(),
+        )
+    };
+    match props {
+        Ok(p) if features.contains(needs) && p.sample_counts.contains(counts) => exact,
+        _ => vk::Format::R16G16B16A16_SFLOAT,
+    }
 }
 
 /// Describes one physical device, or says why it does not qualify.
@@ -155,6 +191,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
             let counts = p.limits.framebuffer_color_sample_counts & p.limits.framebuffer_depth_sample_counts;
             (0..7).map(|b| 1u32 << b).filter(|&n| counts.contains(vk::SampleCountFlags::from_raw(n))).collect()
         },
+        resolve_format: resolve_format(raw, pd, p.limits.framebuffer_color_sample_counts),
         alpha_to_one: core.alpha_to_one == vk::TRUE,
         sample_rate_shading: core.sample_rate_shading == vk::TRUE,
         independent_blend: core.independent_blend == vk::TRUE,
