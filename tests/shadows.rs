@@ -1,6 +1,7 @@
 //! Shadow mapping against exact visibility: the f64 reference's shadow rays, an unshadowed
 //! render (no acne at any light angle, filter or map size), the contact point of a caster
-//! (bounded peter-panning), all six faces of a point light's cube, and the passes a frame
+//! (bounded peter-panning), all six faces of a point light's cube, the width of the edge each
+//! percentage-closer kernel ramps (N/2 texels from 25 to 75 %), and the passes a frame
 //! records (none without a shadow-casting light; a static map is reused; a flat caster that
 //! cannot shadow anything is left out).
 
@@ -444,5 +445,51 @@ shadow = { sise = 512 }"#,
     ] {
         let e = load("bad", &format!("[[lights]]\n{light}\n{OBJECTS}")).unwrap_err().to_string();
         assert!(e.contains("scene.toml") && e.contains(why), "{why}: {e}");
+    }
+}
+
+/// Where along `row` (linear values, pixel centres at x + 0.5) the visibility `row / lit`
+/// first reaches `level`, interpolated between pixels.
+fn crossing(row: &[f64], lit: f64, level: f64) -> f64 {
+    let v: Vec<f64> = row.iter().map(|c| c / lit).collect();
+    let i = v.windows(2).position(|p| p[0] < level && p[1] >= level).expect("the visibility crosses the level");
+    i as f64 + 0.5 + (level - v[i]) / (v[i + 1] - v[i])
+}
+
+#[test]
+fn percentage_closer_kernels_ramp_a_straight_edge_over_their_width() {
+    // A sun straight above a plane, and a caster over the half x < 0 just in front of the
+    // camera (nearer than its near plane, so the camera does not see it): the shadow's edge
+    // is a straight line at x = 0. A map texel's depth is the caster's where its centre lies
+    // under it, so one hardware lookup ramps the visibility linearly over one texel, and the
+    // mean of N lookups a texel apart over N texels: the 25–75 % width of the edge is N/2
+    // texels, whatever the map's scale on the screen — so pcf5 and pcf7 are 5/3 and 7/3 of
+    // pcf3, and one lookup 1/3. (Gathered in 2 × 2 blocks, the kernels must weigh their
+    // texels exactly as the lookups did.)
+    let Some(mut r) = common::renderer("shadows-kernel-width") else { return };
+    let (w, h) = (256, 192);
+    let mut widths = Vec::new();
+    for filter in [ShadowFilter::Hardware, ShadowFilter::Pcf3, ShadowFilter::Pcf5, ShadowFilter::Pcf7] {
+        let shadow = Shadow { size: 64, filter, ..Shadow::default() };
+        let mut s = lit_plane(90.0, Some(shadow));
+        if let Light::Directional { diffuse, direction, .. } = &mut s.lights[0] {
+            *diffuse = Vec3::splat(0.5);
+            *direction = Vec3::NEG_Z;
+        }
+        let caster = shapes::quad("caster", 4.0, 8.0, Vec2::ONE);
+        s.objects.push(Object::new(Arc::new(caster), 0, Mat4::from_translation(Vec3::new(-2.0, 0.0, 2.95))));
+        let frame = common::render_linear(&mut r, &s, w, h);
+        let y = h as usize / 2;
+        let row: Vec<f64> = (0..w as usize).map(|x| f64::from(frame.linear[(y * w as usize + x) * 4])).collect();
+        let lit = row[w as usize - 8];
+        assert!((row[8]).abs() < 1e-3 * lit && lit > 0.1, "not a shadow edge: {} .. {lit}", row[8]);
+        let width = crossing(&row, lit, 0.75) - crossing(&row, lit, 0.25);
+        eprintln!("{filter:?}: 25-75 % width {width:.2} px");
+        widths.push(width);
+    }
+    let pcf3 = widths[1];
+    for (width, n) in widths.iter().zip([1.0, 3.0, 5.0, 7.0]) {
+        let ratio = width / pcf3;
+        assert!((ratio - n / 3.0).abs() < 0.08 * n / 3.0, "{n}x{n}: width {width:.2} px, {ratio:.3} of pcf3's");
     }
 }
