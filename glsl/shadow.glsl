@@ -190,9 +190,10 @@ float shadow_filter(sampler2DArrayShadow map, int kernel, float layer, vec3 s, v
     // them (per axis 1 - f, 1, ..., 1, f at the lookups' common fraction f; the sum over the
     // lookups of each one's bilinear weights), fetched and compared four at a time: (k + 1)^2
     // gathers, each 2x2 block against the receiver plane's depth at the block's centre, which
-    // is within half the bias of each of its texels' own. On lavapipe a lookup costs about
-    // what a gather does, so this is the kernel at under half the fetches (N^2 lookups each
-    // against the plane at the lookup point were 9, 25 and 49).
+    // is within (|g.x| + |g.y|) / 2 of each of its texels' own (a third of the default bias).
+    // On lavapipe a lookup costs about what a gather does, so this is the kernel at under
+    // half the fetches (N^2 lookups each against the plane at the lookup point were 9, 25
+    // and 49).
     int k = kernel == SHADOW_PCF3 ? 1 : (kernel == SHADOW_PCF5 ? 2 : 3);
     vec2 t = s.xy * size - 0.5;
     vec2 base = floor(t);
