@@ -201,12 +201,7 @@ impl LightMap {
                 let t = s.truncate() * size - 0.5;
                 let base = t.floor();
                 let f = t - base;
-                let n = i64::from(self.fit.shadow.size);
-                let lit = |i: i64, j: i64, reference: f64| {
-                    let inside = (0..n).contains(&i) && (0..n).contains(&j);
-                    let d = if inside { f64::from(depths[(j * n + i) as usize]) } else { 1.0 };
-                    if reference <= d { 1.0 } else { 0.0 }
-                };
+                let n = self.fit.shadow.size;
                 let weight = |m: i32, f: f64| match m {
                     m if m == -k => 1.0 - f,
                     m if m == k + 1 => f,
@@ -219,7 +214,7 @@ impl LightMap {
                         let reference = s.z + g.dot(b + 0.5 - f) - bias;
                         for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
                             let (i, j) = (base.x as i64 + i64::from(bx + dx), base.y as i64 + i64::from(by + dy));
-                            sum += weight(bx + dx, f.x) * weight(by + dy, f.y) * lit(i, j, reference);
+                            sum += weight(bx + dx, f.x) * weight(by + dy, f.y) * lit(depths, n, i, j, reference);
                         }
                     }
                 }
@@ -247,21 +242,25 @@ fn receiver_slope(m: &DMat4, c: DVec4, n: DVec3, w: f64, size: f64) -> DVec2 {
     DVec2::new(s1.z * s2.y - s2.z * s1.y, s1.x * s2.z - s2.x * s1.z) / (det * size)
 }
 
+/// Texel (i, j) of a `size`² map compared: 1 where `reference ≤ depth`, else 0; outside the
+/// map the white border, depth 1.
+fn lit(depths: &[f32], size: u32, i: i64, j: i64, reference: f64) -> f64 {
+    let n = i64::from(size);
+    let d = if (0..n).contains(&i) && (0..n).contains(&j) { f64::from(depths[(j * n + i) as usize]) } else { 1.0 };
+    if reference <= d { 1.0 } else { 0.0 }
+}
+
 /// One hardware lookup: the four texels around `uv` compared (`reference ≤ depth`, 1 where
 /// it holds; outside the map the white border, depth 1), blended bilinearly.
 fn compare_bilinear(depths: &[f32], size: u32, uv: DVec2, reference: f64) -> f64 {
-    let n = size as i64;
     let x = uv.x * size as f64 - 0.5;
     let y = uv.y * size as f64 - 0.5;
     let (x0, y0) = (x.floor(), y.floor());
     let (fx, fy) = (x - x0, y - y0);
-    let lit = |i: i64, j: i64| {
-        let d = if (0..n).contains(&i) && (0..n).contains(&j) { f64::from(depths[(j * n + i) as usize]) } else { 1.0 };
-        if reference <= d { 1.0 } else { 0.0 }
-    };
+    let texel = |i: i64, j: i64| lit(depths, size, i, j, reference);
     let (i, j) = (x0 as i64, y0 as i64);
-    let top = lit(i, j) * (1.0 - fx) + lit(i + 1, j) * fx;
-    let bottom = lit(i, j + 1) * (1.0 - fx) + lit(i + 1, j + 1) * fx;
+    let top = texel(i, j) * (1.0 - fx) + texel(i + 1, j) * fx;
+    let bottom = texel(i, j + 1) * (1.0 - fx) + texel(i + 1, j + 1) * fx;
     top * (1.0 - fy) + bottom * fy
 }
 

@@ -7,9 +7,10 @@
 //! pass, so everything after the pass — readback, EXR, the blit to a window — is the same at
 //! every sample count. The multisampled colour is linear float (`DeviceInfo::resolve_format`):
 //! its samples are averaged in linear light, unclamped, and rounded to 8-bit sRGB once, by a
-//! blit after the pass, as a supersampled reference averages its samples. (Stored as sRGB8, every sample
-//! was rounded before the average and the average again: on `specular` with every sample
-//! shaded that alone was a FLIP of 0.003 against truth, three times the rest of the error.)
+//! blit after the pass, as a supersampled reference averages its samples. (Stored as sRGB8,
+//! every sample was rounded before the average and the average again: on `specular` with
+//! every sample shaded that alone was a FLIP of 0.003 against truth, three times the rest of
+//! the error.)
 
 use ash::vk;
 
@@ -183,12 +184,8 @@ impl Attachment {
     /// frame's attachment writes and, when it was read back, its copies (or, for a resolved
     /// image, its blit).
     fn begin<'a>(&'a self, enc: &mut Encoder<'a>) {
-        match &self.resolved {
-            Some(r) => enc.discard_into(r, &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::ColorTarget),
-            None => {
-                enc.discard_into(&self.single, &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::ColorTarget)
-            }
-        }
+        let written = self.resolved.as_ref().unwrap_or(&self.single);
+        enc.discard_into(written, &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::ColorTarget);
         if let Some(ms) = &self.multi {
             enc.discard_into(ms, &[ImageUse::ColorTarget], ImageUse::ColorTarget);
         }

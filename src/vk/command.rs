@@ -147,23 +147,8 @@ impl<'a> Encoder<'a> {
         unsafe {
             let d = self.device();
             d.cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().image_memory_barriers(&to_dst));
-            let [w, h] = extent.map(|v| v as i32);
-            let corners = [vk::Offset3D::default(), vk::Offset3D { x: w, y: h, z: 1 }];
+            self.cmd_blit_whole(source.raw(), dst, extent);
             let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
-            let region = vk::ImageBlit::default()
-                .src_subresource(layers)
-                .src_offsets(corners)
-                .dst_subresource(layers)
-                .dst_offsets(corners);
-            d.cmd_blit_image(
-                self.cmd,
-                source.raw(),
-                L::TRANSFER_SRC_OPTIMAL,
-                dst,
-                L::TRANSFER_DST_OPTIMAL,
-                &[region],
-                vk::Filter::NEAREST,
-            );
             let present = (S::NONE, A::NONE);
             if let Some(buffer) = screenshot {
                 let to_src = [barrier(
@@ -196,27 +181,30 @@ impl<'a> Encoder<'a> {
     /// converting between their formats as a sampler read and an attachment write would
     /// (a float image into an sRGB one is encoded).
     pub fn blit_image(&mut self, src: &'a Image, dst: &'a Image) {
-        let [w, h] = src.extent();
-        assert_eq!(dst.extent(), [w, h], "blit between images of different sizes");
-        let corners = [vk::Offset3D::default(), vk::Offset3D { x: w as i32, y: h as i32, z: 1 }];
+        assert_eq!(dst.extent(), src.extent(), "blit between images of different sizes");
+        // SAFETY: recording outside a render pass; both images are alive (borrowed until
+        // submission) and in the layouts named, as the caller's transitions put them.
+        unsafe { self.cmd_blit_whole(src.raw(), dst.raw(), src.extent()) };
+    }
+
+    /// Records a blit of all of the single-layer colour image `src` (`TRANSFER_SRC_OPTIMAL`)
+    /// onto `dst` (`TRANSFER_DST_OPTIMAL`), both `extent`, unfiltered.
+    ///
+    /// # Safety
+    /// Outside a render pass; both images alive until the submission ends, in those layouts.
+    unsafe fn cmd_blit_whole(&self, src: vk::Image, dst: vk::Image, extent: [u32; 2]) {
+        let [w, h] = extent.map(|v| v as i32);
+        let corners = [vk::Offset3D::default(), vk::Offset3D { x: w, y: h, z: 1 }];
         let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
         let region = vk::ImageBlit::default()
             .src_subresource(layers)
             .src_offsets(corners)
             .dst_subresource(layers)
             .dst_offsets(corners);
-        // SAFETY: recording outside a render pass; both images are alive (borrowed until
-        // submission) and in the layouts named, as the caller's transitions put them.
+        let (src_layout, dst_layout) = (vk::ImageLayout::TRANSFER_SRC_OPTIMAL, vk::ImageLayout::TRANSFER_DST_OPTIMAL);
+        // SAFETY: the caller's contract.
         unsafe {
-            self.device().cmd_blit_image(
-                self.cmd,
-                src.raw(),
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                dst.raw(),
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &[region],
-                vk::Filter::NEAREST,
-            )
+            self.device().cmd_blit_image(self.cmd, src, src_layout, dst, dst_layout, &[region], vk::Filter::NEAREST)
         };
     }
 
