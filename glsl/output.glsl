@@ -16,8 +16,9 @@ layout(location = 1) out vec4 out_linear;
 
 void write_output(vec4 c) {
 #if DEBUG_INJECT_NAN
-    // Test hook (RenderOptions::debug_inject_nan): NaN in the 4 leftmost columns.
-    if (gl_FragCoord.x < 4.0) {
+    // Test hook (RenderOptions::debug_inject_nan): NaN in the 4 leftmost columns of the
+    // image, DEBUG_INJECT_NAN columns of drawn pixels (more where supersampled).
+    if (gl_FragCoord.x < float(DEBUG_INJECT_NAN)) {
         c = vec4(uintBitsToFloat(0x7fc00000u));
     }
 #endif

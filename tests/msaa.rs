@@ -147,9 +147,15 @@ fn checker_quad(cells: u32, side: f32, angle: f32) -> (Scene, impl Fn(f64, f64) 
 /// Each pixel's exact mean of `value(x, y)` over its area (object-space point of the quad's
 /// plane, after undoing the rotation), by a 32 × 32 midpoint rule.
 fn exact_mean(angle: f64, value: impl Fn(f64, f64) -> f64) -> Vec<f64> {
+    grid_mean(angle, value, 32)
+}
+
+/// Each pixel's mean of `value(x, y)` at the centres of an `n` × `n` grid of its sub-pixels:
+/// the midpoint rule, and what a supersampled image by `n` with one sample a drawn pixel
+/// holds exactly.
+fn grid_mean(angle: f64, value: impl Fn(f64, f64) -> f64, n: u32) -> Vec<f64> {
     let s = px_per_unit();
     let (sin, cos) = angle.sin_cos();
-    let n = 32;
     let mut out = Vec::with_capacity((W * H) as usize);
     for py in 0..H {
         for px in 0..W {
@@ -262,12 +268,14 @@ fn non_finite_values_are_still_counted_through_the_resolve() {
     let s = scene(white(), 4.0, 0.0);
     // Through the flag's resolve (an average: a flagged sample leaves it non-zero) and the
     // float copy's (NaN stays NaN).
-    for float in [false, true] {
-        let mut opts = RenderOptions::new(W, H).msaa(4).float_output(float);
+    // Supersampled, through the halving blits too (the flag's average stays non-zero).
+    for (msaa, scale, float) in [(4, 1, false), (4, 1, true), (1, 2, false), (1, 4, false), (4, 2, true)] {
+        let mut opts = RenderOptions::new(W, H).msaa(msaa).supersample(scale).float_output(float);
         opts.debug_inject_nan = true;
         let f = r.render_offscreen(&s, &opts).unwrap();
         common::assert_clean(&r);
-        assert_eq!(f.stats.nonfinite_pixels, 4 * H as u64, "float copy {float}: the 4 leftmost columns are NaN");
+        let what = format!("{msaa} samples, supersampled by {scale}, float copy {float}");
+        assert_eq!(f.stats.nonfinite_pixels, 4 * H as u64, "{what}: the 4 leftmost columns are NaN");
     }
 }
 
@@ -441,4 +449,78 @@ fn shaded_samples_are_averaged_before_they_are_rounded_to_8_bits() {
     eprintln!("4 shaded samples against 1: {off} of {n} interior pixels a step or more apart ({fraction:.3})");
     assert!(n > 1000, "{n} interior pixels");
     assert!(fraction < 0.1, "{off} of {n} pixels differ: the samples were rounded before their average");
+}
+
+#[test]
+fn supersampled_pixels_hold_their_sub_pixels_coverage_exactly() {
+    let Some(mut r) = common::renderer_sharing_cache("msaa-supersample", "msaa") else { return };
+    let (side, angle) = (1.5f32, 0.3f32);
+    let s = scene(white(), side, angle);
+    let half = side as f64 / 2.0;
+    let quad = |u: f64, v: f64| if u.abs() < half && v.abs() < half { 1.0 } else { 0.0 };
+    let exact = exact_coverage(angle as f64, |u, v| quad(u, v) == 1.0);
+    let mut errors = Vec::new();
+    for scale in [1, 2, 4] {
+        let opts = RenderOptions::new(W, H).supersample(scale).float_output(true);
+        let f = common::render_checked_with(&mut r, &s, &opts);
+        assert_eq!(f.stats.supersample, scale);
+        assert_eq!((f.width, f.height, f.linear.len()), (W, H, (W * H * 4) as usize));
+        // Drawn with one sample a drawn pixel, each pixel is the mean of its scale² drawn
+        // pixels' centres: the sub-pixel grid's coverage, exactly but for the blit's
+        // filtering arithmetic (lavapipe: about 1e-5). A drawn centre within rounding of the
+        // edge may go either way.
+        let grid = grid_mean(angle as f64, quad, scale);
+        let step = 1.0 / f64::from(scale * scale);
+        let mut ties = 0;
+        for (i, &g) in grid.iter().enumerate() {
+            let got = f64::from(f.linear[i * 4]);
+            let d = (got - g).abs();
+            assert!(d < 1e-4 || (d - step).abs() < 1e-4, "{scale}x: pixel {i} holds {got}, its sub-pixels {g}");
+            ties += usize::from(d > 1e-4);
+            // The sRGB image is the float copy rounded once.
+            let srgb = (lamina::metrics::encode_srgb8(got.clamp(0.0, 1.0)) as i32 - f.rgba8[i * 4] as i32).abs();
+            assert!(srgb <= 1, "{scale}x: pixel {i}: sRGB {} for linear {got}", f.rgba8[i * 4]);
+        }
+        assert!(ties <= 2, "{scale}x: {ties} pixels a sub-pixel off the grid's coverage");
+        let (mean, max, _) = edge_error(&f, &exact);
+        eprintln!("{scale}x supersampled: edge error mean {mean:.3}, max {max:.3}; {ties} ties");
+        errors.push(mean);
+    }
+    // Against the exact area: about 0.2 off at one sample, 0.06 at 4 sub-pixels and 0.02 at
+    // 16 here; each doubling of the grid's side must at least nearly halve it.
+    assert!(errors[1] < 0.6 * errors[0] && errors[2] < 0.6 * errors[1], "edge errors {errors:?}");
+}
+
+#[test]
+fn supersampling_and_shaded_samples_multiply() {
+    let Some(mut r) = supersampling_renderer("msaa-supersample-ss") else { return };
+    let (side, angle, cells) = (1.8f32, 0.3f32, 72);
+    let (s, value) = checker_quad(cells, side, angle);
+    let half = side as f64 / 2.0;
+    let exact = exact_mean(angle as f64, value);
+    let inside = exact_coverage(angle as f64, |u, v| u.abs() < half && v.abs() < half);
+    let four = render_supersampled(&mut r, &s, 4);
+    let opts = RenderOptions::new(W, H).msaa(4).sample_shading(true).supersample(2).float_output(true);
+    let sixteen = common::render_checked_with(&mut r, &s, &opts);
+    let (e4, n) = interior_error(&four, &exact, &inside);
+    let (e16, _) = interior_error(&sixteen, &exact, &inside);
+    eprintln!("interior error: 4 shaded samples {e4:.3}, 4 shaded samples x 2x2 drawn pixels {e16:.3} ({n} pixels)");
+    // Sixteen samples of a checker about 0.7 pixel a texel: the error of a mean of n point
+    // samples falls as 1/sqrt(n), so about half of four's.
+    assert!(e16 < 0.7 * e4, "16 samples: mean interior error {e16:.3} against 4 samples' {e4:.3}");
+}
+
+#[test]
+fn supersampling_factors_that_cannot_be_drawn_are_errors() {
+    let Some(mut r) = common::renderer_sharing_cache("msaa-supersample-bad", "msaa") else { return };
+    let s = scene(white(), 1.0, 0.0);
+    for bad in [0, 3, 8] {
+        let e = r.render_offscreen(&s, &RenderOptions::new(W, H).supersample(bad)).unwrap_err().to_string();
+        assert!(e.contains("supersample") && e.contains(&format!("{bad};")), "{e}");
+    }
+    let max = r.device_info().max_image_dimension_2d;
+    let wide = RenderOptions::new(max / 2 + 1, 4).supersample(2);
+    let e = r.render_offscreen(&s, &wide).unwrap_err().to_string();
+    assert!(e.contains("supersample") && e.contains(&format!("at most {max}")), "{e}");
+    common::assert_clean(&r);
 }

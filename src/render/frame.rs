@@ -206,6 +206,7 @@ impl Renderer {
             shading_normal: opts.debug_shading_normal,
             samples: inputs.target.samples(),
             sample_shading: opts.sample_shading,
+            supersample: inputs.target.supersample(),
         };
         // Each material's pipeline, looked up once per render, not once per frame: for the
         // frames that write the colour target alone and for the one that also writes the
@@ -229,7 +230,8 @@ impl Renderer {
             if finished {
                 first_frame_ms.get_or_insert_with(|| ms_since(self.created_at()));
             }
-            update_uniforms(f, inputs.scene, inputs.list, [opts.width, opts.height], &slots)?;
+            // The viewport's size in drawn pixels (tessellation levels are set in them).
+            update_uniforms(f, inputs.scene, inputs.list, inputs.target.drawn_extent(), &slots)?;
             // Which maps this frame renders: those not already holding what the plan wants.
             let mut render = vec![false; inputs.plan.fits.len()];
             if let Some(m) = maps.as_deref_mut() {
@@ -341,7 +343,7 @@ impl Renderer {
             }
             self.record_batches(&mut pass, f, gpu, shadow_set, &list.blended, pipelines);
         }
-        target.end(enc);
+        target.end(enc, outputs);
         labels.push("main".into());
         enc.write_timestamp(&f.timestamps, labels.len() as u32, vk::PipelineStageFlags2::BOTTOM_OF_PIPE);
         labels

@@ -126,6 +126,17 @@ pub struct RenderOptions {
     /// pixel to write and to read back. The parallax and shading-normal test hooks turn it
     /// on, since their output is the float image.
     pub float_output: bool,
+    /// Supersampling by render scale: 1 (off), 2 or 4. The scene is drawn at this many
+    /// times `width` and `height` (with `msaa` samples each drawn pixel, shaded per sample or
+    /// not), in linear float, and every `supersample`×`supersample` block of drawn pixels is
+    /// averaged into one pixel (exact box filters: blits that halve) before the one rounding
+    /// to sRGB8. So a pixel takes `msaa`·`supersample`² samples, beyond the most MSAA the
+    /// device offers (lavapipe's 4), for `supersample`² times the fragment work. Maps are
+    /// read at the drawn pixels' footprints, so the box filter averages finer mip levels, as
+    /// a supersampled reference averages the unfiltered maps. The float copy and the
+    /// non-finite flag are averaged the same way (a flagged pixel stays flagged). Needs
+    /// linear-filtered blits of the float formats (`DeviceInfo::supersample_blits`).
+    pub supersample: u32,
 }
 
 impl RenderOptions {
@@ -144,7 +155,13 @@ impl RenderOptions {
             msaa: 1,
             sample_shading: false,
             float_output: false,
+            supersample: 1,
         }
+    }
+    /// Sets the supersampling factor (1, 2 or 4).
+    pub fn supersample(mut self, factor: u32) -> Self {
+        self.supersample = factor;
+        self
     }
     /// Sets whether the float image is read back (`Frame::linear`).
     pub fn float_output(mut self, on: bool) -> Self {
@@ -337,7 +354,37 @@ impl Renderer {
             return Err(Error::invalid("frames", msg));
         }
         self.check_msaa(opts.msaa)?;
-        self.check_sample_shading(opts.sample_shading && opts.msaa > 1)
+        self.check_sample_shading(opts.sample_shading && opts.msaa > 1)?;
+        self.check_supersample(opts.supersample, [opts.width, opts.height])
+    }
+
+    /// An error unless `factor` is 1, 2 or 4, the drawn size fits the device and, above 1,
+    /// the device filters the blits that average the drawn pixels.
+    pub(crate) fn check_supersample(&self, factor: u32, extent: [u32; 2]) -> Result<()> {
+        let info = self.ctx.info();
+        if ![1, 2, 4].contains(&factor) {
+            let msg = format!(
+                "{factor}; the render scale is 1 (off), 2 or 4 (each halving blit averages 2x2 pixels exactly)"
+            );
+            return Err(Error::invalid("supersample", msg));
+        }
+        let max = info.max_image_dimension_2d;
+        if extent.iter().any(|&v| v.saturating_mul(factor) > max) {
+            let msg = format!(
+                "{}x{} drawn at {factor}x is {}x{}; {} draws at most {max} pixels a side",
+                extent[0],
+                extent[1],
+                extent[0].saturating_mul(factor),
+                extent[1].saturating_mul(factor),
+                info.name
+            );
+            return Err(Error::invalid("supersample", msg));
+        }
+        if factor > 1 && !info.supersample_blits {
+            let msg = format!("{} cannot filter blits of its float colour formats linearly", info.name);
+            return Err(Error::invalid("supersample", msg));
+        }
+        Ok(())
     }
 
     /// An error naming the device if `on` and it lacks `sampleRateShading`.
@@ -379,8 +426,9 @@ impl Renderer {
             (opts.debug_inject_nan, opts.debug_parallax_uv, opts.debug_shading_normal);
         let samples = opts.msaa;
         let aux = opts.read_back_aux(self.ctx.info());
-        let sample_shading = opts.sample_shading;
-        let read_back = Outputs { aux, inject_nan: nan, parallax_uv, shading_normal, samples, sample_shading };
+        let (sample_shading, supersample) = (opts.sample_shading, opts.supersample);
+        let read_back =
+            Outputs { aux, inject_nan: nan, parallax_uv, shading_normal, samples, sample_shading, supersample };
         let timed = Outputs { aux: Aux::None, ..read_back };
         let outputs: &[Outputs] = if opts.frames + opts.warmup > 1 { &[timed, read_back] } else { &[read_back] };
         let (list, plan) = self.prepare_frame(prepared, [opts.width, opts.height], opts.draw, outputs)?;
@@ -427,15 +475,18 @@ impl Renderer {
         if prepared.outputs != outputs {
             prepared.outputs = outputs.to_vec();
         }
-        let samples = outputs.first().map_or(1, |o| o.samples);
+        let (samples, scale) = outputs.first().map_or((1, 1), |o| (o.samples, o.supersample));
         // The second output the frames need; a target holding another one serves frames
         // that write none (presented ones) as it is.
         let aux = outputs.iter().map(|o| o.aux).max().unwrap_or_default();
         let stale = |t: &OffscreenTarget| {
-            t.extent() != extent || t.samples() != samples || (aux != Aux::None && t.aux() != aux)
+            t.extent() != extent
+                || t.samples() != samples
+                || t.supersample() != scale
+                || (aux != Aux::None && t.aux() != aux)
         };
         if prepared.target.as_ref().is_none_or(stale) {
-            prepared.target = Some(OffscreenTarget::new(&self.ctx, extent, samples, aux)?);
+            prepared.target = Some(OffscreenTarget::new(&self.ctx, extent, (samples, scale), aux)?);
         }
         if plan.fits.is_empty() {
             prepared.shadows = None;

@@ -33,6 +33,8 @@ pub struct WindowTarget {
     msaa: u32,
     /// Whether the fragment shader runs per sample (with `msaa` > 1).
     sample_shading: bool,
+    /// Supersampling factor of the frames presented (`RenderOptions::supersample`).
+    supersample: u32,
 }
 
 /// The pixels of one presented frame.
@@ -110,6 +112,11 @@ impl WindowTarget {
         self.sample_shading
     }
 
+    /// Supersampling factor of the presented frames (1: none).
+    pub fn supersample(&self) -> u32 {
+        self.supersample
+    }
+
     /// Asks for the pixels of the next presented frame ([`take_screenshot`](Self::take_screenshot)).
     pub fn request_screenshot(&mut self) {
         self.want_screenshot = true;
@@ -145,6 +152,7 @@ impl Renderer {
             presented: 0,
             msaa: 1,
             sample_shading: false,
+            supersample: 1,
         })
     }
 
@@ -165,6 +173,16 @@ impl Renderer {
         Ok(())
     }
 
+    /// Draws the window's later frames at `factor` (1, 2 or 4) times its size across and
+    /// down and averages them down to it (`RenderOptions::supersample`), or an error where
+    /// the factor is not offered. A window resized beyond what the device draws at that
+    /// factor fails its next [`present`](Self::present) with the same error.
+    pub fn set_supersample(&self, window: &mut WindowTarget, factor: u32) -> Result<()> {
+        self.check_supersample(factor, window.extent().map(|v| v.max(1)))?;
+        window.supersample = factor;
+        Ok(())
+    }
+
     /// Renders one frame of `prepared` at the window's size and presents it (see the module
     /// docs). The camera's aspect follows the window.
     pub fn present(&mut self, prepared: &mut PreparedScene, window: &mut WindowTarget) -> Result<Presented> {
@@ -182,7 +200,12 @@ impl Renderer {
             return Ok(Presented::Skipped);
         };
         let extent = acquired.extent;
-        let outputs = [Outputs { sample_shading: window.sample_shading, ..Outputs::color_only(window.msaa) }];
+        self.check_supersample(window.supersample, extent)?;
+        let outputs = [Outputs {
+            sample_shading: window.sample_shading,
+            supersample: window.supersample,
+            ..Outputs::color_only(window.msaa)
+        }];
         let (list, plan) = self.prepare_frame(prepared, extent, DrawOptions::default(), &outputs)?;
         let shot = window.want_screenshot;
         if shot && window.screenshot.as_ref().is_none_or(|(_, e)| *e != extent) {
@@ -205,7 +228,8 @@ impl Renderer {
         let opts = RenderOptions::new(extent[0], extent[1])
             .shading(prepared.shading)
             .msaa(window.msaa)
-            .sample_shading(window.sample_shading);
+            .sample_shading(window.sample_shading)
+            .supersample(window.supersample);
         self.run_frames(&inputs, &mut prepared.ring, prepared.shadows.as_mut(), &opts)?;
         window.swapchain.present(&acquired)?;
         window.presented += 1;
@@ -232,7 +256,10 @@ impl Renderer {
         // The pipelines of the outputs the last frame wrote (a presented frame's sample
         // shading, a read-back frame's second output), else a presented frame's.
         let outputs = match prepared.outputs.as_slice() {
-            [] => vec![Outputs::color_only(prepared.target.as_ref().map_or(1, OffscreenTarget::samples))],
+            [] => vec![match prepared.target.as_ref() {
+                Some(t) => Outputs { supersample: t.supersample(), ..Outputs::color_only(t.samples()) },
+                None => Outputs::color_only(1),
+            }],
             last => last.to_vec(),
         };
         match self.prepare_frame(prepared, extent, DrawOptions::default(), &outputs) {

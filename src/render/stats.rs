@@ -31,6 +31,8 @@ pub struct RenderStats {
     /// Whether the fragment shader ran per sample (supersampling: `msaa` > 1 with
     /// `RenderOptions::sample_shading`).
     pub sample_shading: bool,
+    /// Supersampling factor across and down (`RenderOptions::supersample`; 1: none).
+    pub supersample: u32,
     /// Median GPU time per frame (timestamp queries), ms.
     pub gpu_ms: f64,
     /// Median CPU time per frame (waiting for the frame's resources, update, record,
@@ -193,6 +195,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         frames: i.opts.frames,
         msaa: i.opts.msaa,
         sample_shading: i.opts.sample_shading && i.opts.msaa > 1,
+        supersample: i.opts.supersample,
         gpu_ms: median(&gpu_all),
         cpu_ms: median(&cpu_all),
         record_ms: median(&record_all),

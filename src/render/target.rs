@@ -11,6 +11,12 @@
 //! every sample was rounded before the average and the average again: on `specular` with
 //! every sample shaded that alone was a FLIP of 0.003 against truth, three times the rest of
 //! the error.)
+//!
+//! Supersampled (`RenderOptions::supersample`: 2 or 4), the pass draws at that many times the
+//! size across and down, into linear float (what the multisampled colour resolves into), and
+//! blits that halve the image — exact 2×2 box filters — bring it down to the final size before
+//! the one rounding. The second output is halved the same way: the float copy stays the exact
+//! average of the colour's, and a flag averaged from a flagged pixel stays non-zero.
 
 use ash::vk;
 
@@ -84,6 +90,8 @@ pub(crate) struct Outputs {
     /// `RenderOptions::sample_shading`: with `samples` > 1, the fragment shader runs per
     /// sample.
     pub sample_shading: bool,
+    /// `RenderOptions::supersample`: drawn at this many times the size across and down.
+    pub supersample: u32,
 }
 
 impl Outputs {
@@ -96,6 +104,7 @@ impl Outputs {
             shading_normal: false,
             samples,
             sample_shading: false,
+            supersample: 1,
         }
     }
 
@@ -104,12 +113,13 @@ impl Outputs {
         self.sample_shading && self.samples > 1
     }
 
-    /// The colour attachment formats, in location order (multisampled, the colour is the
-    /// device's `resolve` format, [`DeviceInfo::resolve_format`]).
+    /// The colour attachment formats, in location order (multisampled or supersampled, the
+    /// colour is the device's `resolve` format, [`DeviceInfo::resolve_format`]).
     ///
     /// [`DeviceInfo::resolve_format`]: crate::vk::DeviceInfo::resolve_format
     pub fn formats(self, resolve: vk::Format) -> Vec<vk::Format> {
-        let color = if self.samples > 1 { resolve } else { COLOR_FORMAT };
+        // Supersampled, the drawn pixels are averaged before the one rounding, as samples are.
+        let color = if self.samples > 1 || self.supersample > 1 { resolve } else { COLOR_FORMAT };
         std::iter::once(color).chain(self.aux.format()).collect()
     }
 
@@ -123,7 +133,8 @@ impl Outputs {
     pub fn defines(self) -> Vec<(String, String)> {
         let mut d = vec![
             ("AUX_OUTPUT".into(), (self.aux as u8).to_string()),
-            ("DEBUG_INJECT_NAN".into(), (self.inject_nan as u8).to_string()),
+            // The columns of drawn pixels that are 4 of the image's.
+            ("DEBUG_INJECT_NAN".into(), (u32::from(self.inject_nan) * 4 * self.supersample).to_string()),
             ("DEBUG_PARALLAX_UV".into(), (self.parallax_uv as u8).to_string()),
             ("DEBUG_SHADING_NORMAL".into(), (self.shading_normal as u8).to_string()),
             ("ALPHA_TO_COVERAGE".into(), ((self.samples > 1 && !self.per_sample()) as u8).to_string()),
@@ -139,53 +150,71 @@ impl Outputs {
     }
 }
 
-/// A colour image and, with MSAA, the multisampled image the pass draws into and resolves
-/// into it — or into `resolved`, which a blit after the pass converts into `single`.
+/// A colour image and what the pass draws into to make it: with MSAA a multisampled image,
+/// resolved into it — or into `resolved`, which blits after the pass convert into `single`;
+/// supersampled, `resolved` at the drawn size, halved by blits down to `single`'s.
 struct Attachment {
     single: Image,
     multi: Option<Image>,
-    /// The single-sample image in the multisampled image's format, where that is not
-    /// `single`'s (`DeviceInfo::resolve_format` for the sRGB colour).
+    /// The single-sample image in the multisampled image's format at the drawn size, where
+    /// that is not `single` (`DeviceInfo::resolve_format` for the sRGB colour, or any
+    /// supersampled attachment).
     resolved: Option<Image>,
+    /// Supersampled by 4 or more: the images between `resolved` and `single`, each half the
+    /// size of the one before, in `resolved`'s format.
+    halves: Vec<Image>,
 }
 
 impl Attachment {
-    /// `samples` per pixel, drawn (with more than one) and resolved in `multi_format`, and
-    /// held in `format`.
+    /// `samples` per pixel at `scale` times `extent` across and down, drawn (with more than
+    /// one sample, or supersampled) and resolved in `multi_format`, and held in `format` at
+    /// `extent`.
     fn new(
         ctx: &Context,
         name: &str,
         (format, multi_format): (vk::Format, vk::Format),
         extent: [u32; 2],
-        samples: u32,
+        (samples, scale): (u32, u32),
     ) -> Result<Self> {
         use vk::ImageUsageFlags as U;
-        let converted = samples > 1 && multi_format != format;
+        let drawn = extent.map(|v| v * scale);
+        let converted = (samples > 1 && multi_format != format) || scale > 1;
         // Attachment usage even where a blit writes it: after the pass it is left as an
         // attachment the pass wrote would be.
         let usage = U::COLOR_ATTACHMENT | U::TRANSFER_SRC | if converted { U::TRANSFER_DST } else { U::empty() };
         let single = ctx.create_image(name, &ImageDesc::new_2d(format, extent, usage))?;
         let resolved = if converted {
-            let desc = ImageDesc::new_2d(multi_format, extent, U::COLOR_ATTACHMENT | U::TRANSFER_SRC);
+            let desc = ImageDesc::new_2d(multi_format, drawn, U::COLOR_ATTACHMENT | U::TRANSFER_SRC);
             Some(ctx.create_image(&format!("{name}, resolved"), &desc)?)
         } else {
             None
         };
+        let mut halves = Vec::new();
+        let mut factor = scale / 2;
+        while factor > 1 {
+            let desc = ImageDesc::new_2d(multi_format, extent.map(|v| v * factor), U::TRANSFER_SRC | U::TRANSFER_DST);
+            halves.push(ctx.create_image(&format!("{name}, at {factor}x"), &desc)?);
+            factor /= 2;
+        }
         let multi = if samples > 1 {
-            let desc = ImageDesc::new_2d(multi_format, extent, U::COLOR_ATTACHMENT | U::TRANSIENT_ATTACHMENT);
+            let desc = ImageDesc::new_2d(multi_format, drawn, U::COLOR_ATTACHMENT | U::TRANSIENT_ATTACHMENT);
             Some(ctx.create_image(&format!("{name}, multisampled"), &desc.samples(samples))?)
         } else {
             None
         };
-        Ok(Self { single, multi, resolved })
+        Ok(Self { single, multi, resolved, halves })
+    }
+
+    /// The single-sample image the pass writes.
+    fn written(&self) -> &Image {
+        self.resolved.as_ref().unwrap_or(&self.single)
     }
 
     /// Transitions into the attachment layout, discarding the contents, after the previous
     /// frame's attachment writes and, when it was read back, its copies (or, for a resolved
     /// image, its blit).
     fn begin<'a>(&'a self, enc: &mut Encoder<'a>) {
-        let written = self.resolved.as_ref().unwrap_or(&self.single);
-        enc.discard_into(written, &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::ColorTarget);
+        enc.discard_into(self.written(), &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::ColorTarget);
         if let Some(ms) = &self.multi {
             enc.discard_into(ms, &[ImageUse::ColorTarget], ImageUse::ColorTarget);
         }
@@ -193,21 +222,30 @@ impl Attachment {
 
     fn attach(&self, clear: [f32; 4]) -> ColorAttachment<'_> {
         match &self.multi {
-            Some(ms) => {
-                let resolve = Some(self.resolved.as_ref().unwrap_or(&self.single));
-                ColorAttachment { image: ms, clear: Some(clear), store: false, resolve }
-            }
-            None => ColorAttachment { image: &self.single, clear: Some(clear), store: true, resolve: None },
+            Some(ms) => ColorAttachment { image: ms, clear: Some(clear), store: false, resolve: Some(self.written()) },
+            None => ColorAttachment { image: self.written(), clear: Some(clear), store: true, resolve: None },
         }
     }
 
-    /// After the pass: the resolved image converted into `single`, which is left as the
-    /// pass leaves an attachment it writes (what the readback and the window's blit expect).
+    /// After the pass: the resolved image converted into `single` (halved down to its size
+    /// where supersampled), which is left as the pass leaves an attachment it writes (what
+    /// the readback and the window's blit expect).
     fn end<'a>(&'a self, enc: &mut Encoder<'a>) {
         let Some(resolved) = &self.resolved else { return };
         enc.transition(resolved, ImageUse::ColorTarget, ImageUse::TransferSrc);
+        let mut source = resolved;
+        for half in &self.halves {
+            enc.discard_into(half, &[ImageUse::TransferSrc], ImageUse::TransferDst);
+            enc.blit_halving(source, half);
+            enc.transition(half, ImageUse::TransferDst, ImageUse::TransferSrc);
+            source = half;
+        }
         enc.discard_into(&self.single, &[ImageUse::ColorTarget, ImageUse::TransferSrc], ImageUse::TransferDst);
-        enc.blit_image(resolved, &self.single);
+        if source.extent() == self.single.extent() {
+            enc.blit_image(source, &self.single);
+        } else {
+            enc.blit_halving(source, &self.single);
+        }
         enc.transition(&self.single, ImageUse::TransferDst, ImageUse::ColorTarget);
     }
 }
@@ -221,27 +259,38 @@ pub(crate) struct OffscreenTarget {
 }
 
 impl OffscreenTarget {
-    /// Creates the attachments at `extent` with `samples` samples per pixel; `aux` is the
-    /// second output the read-back frame writes.
-    pub fn new(ctx: &Context, extent: [u32; 2], samples: u32, aux: Aux) -> Result<Self> {
+    /// Creates the attachments: `samples` samples per pixel at `scale` times `extent` across
+    /// and down, and the images they end in at `extent`; `aux` is the second output the
+    /// read-back frame writes.
+    pub fn new(ctx: &Context, extent: [u32; 2], (samples, scale): (u32, u32), aux: Aux) -> Result<Self> {
         let resolve = ctx.info().resolve_format;
-        let color = Attachment::new(ctx, "offscreen color (sRGB)", (COLOR_FORMAT, resolve), extent, samples)?;
+        let color = Attachment::new(ctx, "offscreen color (sRGB)", (COLOR_FORMAT, resolve), extent, (samples, scale))?;
         let aux = match aux.format() {
             Some(format) => {
                 let name = if aux == Aux::Flag { "offscreen non-finite flag" } else { "offscreen color (linear f32)" };
-                Some((aux, Attachment::new(ctx, name, (format, format), extent, samples)?))
+                Some((aux, Attachment::new(ctx, name, (format, format), extent, (samples, scale))?))
             }
             None => None,
         };
         let depth_usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
-        let depth_desc = ImageDesc::new_2d(DEPTH_FORMAT, extent, depth_usage).samples(samples);
+        let depth_desc = ImageDesc::new_2d(DEPTH_FORMAT, extent.map(|v| v * scale), depth_usage).samples(samples);
         let depth = ctx.create_image("offscreen depth", &depth_desc)?;
         Ok(Self { color, aux, depth })
     }
 
-    /// Size in pixels.
+    /// Size in pixels of the images the frame ends in.
     pub fn extent(&self) -> [u32; 2] {
         self.color.single.extent()
+    }
+
+    /// Size in pixels the pass draws at: `extent` times the supersampling factor.
+    pub fn drawn_extent(&self) -> [u32; 2] {
+        self.depth.extent()
+    }
+
+    /// Supersampling factor across and down (1: none).
+    pub fn supersample(&self) -> u32 {
+        self.drawn_extent()[0] / self.extent()[0]
     }
 
     /// Samples per pixel.
@@ -276,9 +325,12 @@ impl OffscreenTarget {
     }
 
     /// Records what follows the pass writing `outputs`: a multisampled colour's conversion
-    /// into the sRGB image.
-    pub fn end<'a>(&'a self, enc: &mut Encoder<'a>) {
+    /// into the sRGB image, and supersampled images' halvings down to their final size.
+    pub fn end<'a>(&'a self, enc: &mut Encoder<'a>, outputs: Outputs) {
         self.color.end(enc);
+        if let Some(aux) = self.aux_for(outputs) {
+            aux.end(enc);
+        }
     }
 
     /// The render pass writing `outputs`: colour cleared to `clear` (the flag to 0), depth to

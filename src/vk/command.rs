@@ -147,7 +147,7 @@ impl<'a> Encoder<'a> {
         unsafe {
             let d = self.device();
             d.cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().image_memory_barriers(&to_dst));
-            self.cmd_blit_whole(source.raw(), dst, extent);
+            self.cmd_blit_whole(source.raw(), dst, extent, extent);
             let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
             let present = (S::NONE, A::NONE);
             if let Some(buffer) = screenshot {
@@ -184,28 +184,42 @@ impl<'a> Encoder<'a> {
         assert_eq!(dst.extent(), src.extent(), "blit between images of different sizes");
         // SAFETY: recording outside a render pass; both images are alive (borrowed until
         // submission) and in the layouts named, as the caller's transitions put them.
-        unsafe { self.cmd_blit_whole(src.raw(), dst.raw(), src.extent()) };
+        unsafe { self.cmd_blit_whole(src.raw(), dst.raw(), src.extent(), src.extent()) };
     }
 
-    /// Records a blit of all of the single-layer colour image `src` (`TRANSFER_SRC_OPTIMAL`)
-    /// onto `dst` (`TRANSFER_DST_OPTIMAL`), both `extent`, unfiltered.
+    /// Averages each 2×2 block of `src` (in `TransferSrc`) into one texel of `dst` (in
+    /// `TransferDst`, half as wide and high), converting formats as [`blit_image`] does.
+    ///
+    /// A linear-filtered blit reads `src` at the image of each `dst` texel's centre, which at
+    /// exactly 2:1 is the shared corner of a 2×2 block: the bilinear weights are a quarter
+    /// each, so the result is the block's box average, exact up to the format's rounding. The
+    /// device must offer `SAMPLED_IMAGE_FILTER_LINEAR` for `src`'s format.
+    ///
+    /// [`blit_image`]: Self::blit_image
+    pub fn blit_halving(&mut self, src: &'a Image, dst: &'a Image) {
+        assert_eq!(src.extent(), dst.extent().map(|v| 2 * v), "a halving blit's source is twice its target");
+        // SAFETY: as in `blit_image`.
+        unsafe { self.cmd_blit_whole(src.raw(), dst.raw(), src.extent(), dst.extent()) };
+    }
+
+    /// Records a blit of all of the single-layer colour image `src` (`TRANSFER_SRC_OPTIMAL`,
+    /// `from` texels) onto all of `dst` (`TRANSFER_DST_OPTIMAL`, `to` texels): unfiltered
+    /// where the sizes match, else linearly filtered.
     ///
     /// # Safety
     /// Outside a render pass; both images alive until the submission ends, in those layouts.
-    unsafe fn cmd_blit_whole(&self, src: vk::Image, dst: vk::Image, extent: [u32; 2]) {
-        let [w, h] = extent.map(|v| v as i32);
-        let corners = [vk::Offset3D::default(), vk::Offset3D { x: w, y: h, z: 1 }];
+    unsafe fn cmd_blit_whole(&self, src: vk::Image, dst: vk::Image, from: [u32; 2], to: [u32; 2]) {
+        let corners = |e: [u32; 2]| [vk::Offset3D::default(), vk::Offset3D { x: e[0] as i32, y: e[1] as i32, z: 1 }];
         let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
         let region = vk::ImageBlit::default()
             .src_subresource(layers)
-            .src_offsets(corners)
+            .src_offsets(corners(from))
             .dst_subresource(layers)
-            .dst_offsets(corners);
+            .dst_offsets(corners(to));
+        let filter = if from == to { vk::Filter::NEAREST } else { vk::Filter::LINEAR };
         let (src_layout, dst_layout) = (vk::ImageLayout::TRANSFER_SRC_OPTIMAL, vk::ImageLayout::TRANSFER_DST_OPTIMAL);
         // SAFETY: the caller's contract.
-        unsafe {
-            self.device().cmd_blit_image(self.cmd, src, src_layout, dst, dst_layout, &[region], vk::Filter::NEAREST)
-        };
+        unsafe { self.device().cmd_blit_image(self.cmd, src, src_layout, dst, dst_layout, &[region], filter) };
     }
 
     /// Moves `image` from `from` to `to`, keeping its contents.

@@ -53,6 +53,11 @@ pub struct DeviceInfo {
     /// rounding puts flat areas a step off now and then).
     #[serde(serialize_with = "format_name")]
     pub resolve_format: vk::Format,
+    /// Blits from the float colour formats (`resolve_format` and the float copy's
+    /// `R32G32B32A32_SFLOAT`) and the non-finite flag's `R8_UNORM` may filter linearly, and
+    /// the sRGB8 colour may be blitted into: what supersampling's halving blits need
+    /// (`RenderOptions::supersample`).
+    pub supersample_blits: bool,
     /// `alphaToOne` is available: alpha-to-coverage then stores alpha 1, so a masked edge
     /// is antialiased by coverage alone and the stored image stays opaque.
     pub alpha_to_one: bool,
@@ -134,6 +139,18 @@ fn resolve_format(raw: &ash::Instance, pd: vk::PhysicalDevice, counts: vk::Sampl
     }
 }
 
+/// [`DeviceInfo::supersample_blits`] of `pd`, whose multisampled colour is `resolve`.
+fn supersample_blits(raw: &ash::Instance, pd: vk::PhysicalDevice, resolve: vk::Format) -> bool {
+    use vk::FormatFeatureFlags as F;
+    // SAFETY: queries on a physical device of this instance.
+    let has = |format, needs| {
+        unsafe { raw.get_physical_device_format_properties(pd, format) }.optimal_tiling_features.contains(needs)
+    };
+    let halved = F::BLIT_SRC | F::BLIT_DST | F::SAMPLED_IMAGE_FILTER_LINEAR;
+    [resolve, vk::Format::R32G32B32A32_SFLOAT, vk::Format::R8_UNORM].into_iter().all(|f| has(f, halved))
+        && has(vk::Format::R8G8B8A8_SRGB, F::BLIT_DST)
+}
+
 /// Describes one physical device, or says why it does not qualify.
 fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<Chosen, String> {
     let raw = &instance.raw;
@@ -169,6 +186,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
         // SAFETY: the driver fills these fixed arrays with NUL-terminated strings.
         unsafe { CStr::from_ptr(s.as_ptr()) }.to_string_lossy().into_owned()
     };
+    let resolve_format = resolve_format(raw, pd, p.limits.framebuffer_color_sample_counts);
     let info = DeviceInfo {
         name,
         kind: kind_rank(p.device_type).1.into(),
@@ -191,7 +209,8 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
             let counts = p.limits.framebuffer_color_sample_counts & p.limits.framebuffer_depth_sample_counts;
             (0..7).map(|b| 1u32 << b).filter(|&n| counts.contains(vk::SampleCountFlags::from_raw(n))).collect()
         },
-        resolve_format: resolve_format(raw, pd, p.limits.framebuffer_color_sample_counts),
+        resolve_format,
+        supersample_blits: supersample_blits(raw, pd, resolve_format),
         alpha_to_one: core.alpha_to_one == vk::TRUE,
         sample_rate_shading: core.sample_rate_shading == vk::TRUE,
         independent_blend: core.independent_blend == vk::TRUE,

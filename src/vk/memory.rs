@@ -368,9 +368,20 @@ impl Context {
             .view_type(view_type)
             .format(desc.format)
             .subresource_range(desc.full_range());
-        // SAFETY: the image is bound and the range is within it. A null view is ignored when
-        // `inner` is retired after a failure here.
-        inner.view = unsafe { d.create_image_view(&view_info, None) }.map_err(vk_err("vkCreateImageView"))?;
+        // An image only copied and blitted (a supersampled target's halving steps) has no
+        // usage a view may have, and needs none: its view stays null.
+        use vk::ImageUsageFlags as U;
+        let viewed = U::SAMPLED
+            | U::STORAGE
+            | U::COLOR_ATTACHMENT
+            | U::DEPTH_STENCIL_ATTACHMENT
+            | U::TRANSIENT_ATTACHMENT
+            | U::INPUT_ATTACHMENT;
+        if desc.usage.intersects(viewed) {
+            // SAFETY: the image is bound and the range is within it. A null view is ignored
+            // when `inner` is retired after a failure here.
+            inner.view = unsafe { d.create_image_view(&view_info, None) }.map_err(vk_err("vkCreateImageView"))?;
+        }
         let attachment = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
         if desc.layers > 1 && desc.usage.intersects(attachment) {
             for layer in 0..desc.layers {
@@ -387,7 +398,9 @@ impl Context {
             }
         }
         self.set_name(raw, name);
-        self.set_name(inner.view, &format!("{name} view"));
+        if inner.view != vk::ImageView::null() {
+            self.set_name(inner.view, &format!("{name} view"));
+        }
         Ok(Image { inner: Arc::new(inner) })
     }
 }

@@ -28,7 +28,8 @@ pub(crate) struct BenchArgs {
     #[command(flatten)]
     scene: SceneArgs,
     /// KNOB=V1,V2,…  Quality knobs: msaa (1|4|4ss: samples per pixel; 4ss shades each
-    /// sample, supersampling), filter (nearest|linear|
+    /// sample, supersampling), supersample (1|2|4: drawn at that many times the size across
+    /// and down, averaged down), filter (nearest|linear|
     /// nearest-mipmap-nearest|linear-mipmap-nearest|trilinear|anisotropic: every map;
     /// anisotropic at the scene's anisotropy, 16 where it has none),
     /// anisotropy (1..16: every mipmapped map, anisotropic), lod-bias (levels added to every
@@ -216,6 +217,10 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             let bad = || Error::invalid("sweep", format!("msaa={v}: expected a sample count, or one with `ss` (4ss)"));
             o.msaa = n.parse().map_err(|_| bad())?;
             o.sample_shading = per_sample;
+        }
+        "supersample" => {
+            let bad = || Error::invalid("sweep", format!("supersample={v}: expected a factor, 1, 2 or 4"));
+            o.supersample = v.parse().map_err(|_| bad())?;
         }
         "filter" => {
             let filter = match v {
@@ -457,7 +462,7 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             return Err(Error::invalid(
                 "sweep",
                 format!(
-                    "unknown knob `{knob}`; known: msaa, filter, anisotropy, lod-bias, mipmaps, normal-encoding, specular-aa, pack-maps, srgb-storage, shading, sort, \
+                    "unknown knob `{knob}`; known: msaa, supersample, filter, anisotropy, lod-bias, mipmaps, normal-encoding, specular-aa, pack-maps, srgb-storage, shading, sort, \
                      instancing, cull, size, without, uv, shadow-size, shadow-filter (or none), \
                      shadow-reuse, parallax-mode, parallax-layers, parallax-refine, relief, displacement-edge"
                 ),
@@ -481,7 +486,7 @@ fn measure(r: &mut Renderer, scene: &Scene, opts: &RenderOptions) -> lamina::Res
 fn is_default(knob: &str, v: &str, scene: &Scene, cpu_device: bool) -> bool {
     let shadow = scene.lights.iter().find_map(|l| l.shadow().copied());
     match knob {
-        "msaa" | "anisotropy" => v == "1",
+        "msaa" | "anisotropy" | "supersample" => v == "1",
         "lod-bias" => v.parse().ok() == Some(lamina::scene::DEFAULT_LOD_BIAS),
         "filter" => v == "trilinear" || v == "mipmapped",
         "normal-encoding" => v == "rgb8",

@@ -262,6 +262,11 @@ struct RenderArgs {
     /// only triangle edges; 4 times the fragment work.
     #[arg(long)]
     sample_shading: bool,
+    /// Supersampling by render scale: draw at 2 or 4 times the width and height and average
+    /// each 2x2 or 4x4 block of drawn pixels into one (with --msaa 4 --sample-shading, 16 or
+    /// 64 shaded samples a pixel); 4 or 16 times the fragment work.
+    #[arg(long, default_value_t = 1)]
+    supersample: u32,
     /// Test hook: unblended fragments in the 4 leftmost pixel columns write NaN (to see
     /// `nonfinite_pixels` count).
     #[arg(long, hide = true)]
@@ -377,6 +382,7 @@ fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
         .shading(shading)
         .msaa(args.msaa)
         .sample_shading(args.sample_shading)
+        .supersample(args.supersample)
         .float_output(args.float_out.is_some());
     opts.debug_inject_nan = args.debug_inject_nan;
     let frame = renderer.render_offscreen(&scene, &opts)?;

@@ -66,6 +66,10 @@ pub(crate) struct ViewArgs {
     /// Start with every sample shaded (supersampling, with --msaa > 1).
     #[arg(long)]
     sample_shading: bool,
+    /// Supersampling by render scale: draw at 2 or 4 times the window's size and average
+    /// each block down to one pixel.
+    #[arg(long, default_value_t = 1)]
+    supersample: u32,
     /// Test hook: at the middle frame of `--frames`, ask the window for this size (WxH;
     /// 0x0 minimises it).
     #[arg(long, hide = true)]
@@ -208,6 +212,7 @@ impl App {
         )?;
         renderer.set_msaa(&mut target, self.args.msaa)?;
         renderer.set_sample_shading(&mut target, self.args.sample_shading)?;
+        renderer.set_supersample(&mut target, self.args.supersample)?;
         self.target = Some(target);
         self.window = Some(window.clone());
         window.request_redraw();
@@ -322,6 +327,10 @@ impl App {
             (1, _) => String::new(),
             (n, false) => format!(" | {n}x MSAA"),
             (n, true) => format!(" | {n}x supersampled"),
+        };
+        let aa = match target.supersample() {
+            1 => aa,
+            k => format!("{aa} | drawn at {k}x"),
         };
         window.set_title(&format!(
             "lamina view: {} | {:.1} ms/frame{gpu} | {:?}: {variants}{off} | {w}x{h}{aa} | 0-9 maps, S shadows, M shading, A anti-aliasing, P screenshot {}",
