@@ -124,6 +124,14 @@ fn a_supersampled_window_presents_what_a_supersampled_offscreen_render_draws() {
     assert!(c.flip_mean > 0.01, "the supersampled window looks like one sample a pixel: FLIP {}", c.flip_mean);
 }
 
+#[test]
+fn a_window_drawn_at_twice_its_size_presents_what_the_offscreen_render_averages() {
+    let Some(shot) = presented_matches_offscreen("alpha-mask", &["--supersample", "2"]) else { return };
+    let plain = offscreen("alpha-mask", &[]);
+    let c = lamina::metrics::compare(plain.as_raw(), shot.as_raw(), shot.width(), shot.height()).unwrap();
+    assert!(c.flip_mean > 0.01, "the window drawn at 2x looks like one sample a pixel: FLIP {}", c.flip_mean);
+}
+
 /// `lamina render` of a built-in scene at the windows' test size with `extra` flags.
 fn offscreen(scene: &str, extra: &[&str]) -> image::RgbaImage {
     let path = tmp(&format!("offscreen-{scene}{}.png", extra.len()));

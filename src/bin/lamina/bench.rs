@@ -28,7 +28,7 @@ pub(crate) struct BenchArgs {
     #[command(flatten)]
     scene: SceneArgs,
     /// KNOB=V1,V2,…  Quality knobs: msaa (1|4|4ss: samples per pixel; 4ss shades each
-    /// sample, supersampling), supersample (1|2|4: drawn at that many times the size across
+    /// sample, supersampling; with xS also drawn at S times the size, 4ssx2), supersample (1|2|4: drawn at that many times the size across
     /// and down, averaged down), filter (nearest|linear|
     /// nearest-mipmap-nearest|linear-mipmap-nearest|trilinear|anisotropic: every map;
     /// anisotropic at the scene's anisotropy, 16 where it has none),
@@ -209,14 +209,23 @@ fn on_off(knob: &str, v: &str) -> lamina::Result<bool> {
 fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> lamina::Result<(RenderOptions, Scene)> {
     match knob {
         "msaa" => {
-            // N samples a pixel; Nss also shades each sample (supersampling).
-            let (n, per_sample) = match v.strip_suffix("ss") {
-                Some(n) => (n, true),
-                None => (v, false),
+            // N samples a pixel; Nss also shades each sample (supersampling); xS draws at S
+            // times the size (4ssx2: 16 shaded samples a pixel).
+            let bad = || {
+                let msg = format!("msaa={v}: expected a sample count, with `ss` to shade each sample and `xS` to draw at S times the size (4ss, 4ssx2)");
+                Error::invalid("sweep", msg)
             };
-            let bad = || Error::invalid("sweep", format!("msaa={v}: expected a sample count, or one with `ss` (4ss)"));
+            let (samples, scale) = match v.split_once('x') {
+                Some((n, s)) => (n, s.parse().map_err(|_| bad())?),
+                None => (v, 1),
+            };
+            let (n, per_sample) = match samples.strip_suffix("ss") {
+                Some(n) => (n, true),
+                None => (samples, false),
+            };
             o.msaa = n.parse().map_err(|_| bad())?;
             o.sample_shading = per_sample;
+            o.supersample = scale;
         }
         "supersample" => {
             let bad = || Error::invalid("sweep", format!("supersample={v}: expected a factor, 1, 2 or 4"));
