@@ -160,9 +160,11 @@ proptest! {
     }
 }
 
-/// The scene the bug report named: three normal-mapped objects, each a different shape.
-fn quad_sphere_cube() -> (PathBuf, Scene) {
-    let dir = temp_dir("quad_sphere_cube");
+/// The scene the bug report named: three normal-mapped objects, each a different shape; its
+/// files in a folder of `test`'s own (tests run in parallel: a shared folder is removed and
+/// rewritten under another test's loader).
+fn quad_sphere_cube(test: &str) -> (PathBuf, Scene) {
+    let dir = temp_dir(&format!("quad_sphere_cube-{test}"));
     write_assets(&dir);
     let spec = |shape| ObjectSpec { shape, material: 1, projector: None, uv_repeat: false };
     let scene = load(&dir, &scene_text(&[spec(Shape::Quad), spec(Shape::Sphere), spec(Shape::Cube)]));
@@ -171,7 +173,7 @@ fn quad_sphere_cube() -> (PathBuf, Scene) {
 
 #[test]
 fn normal_mapped_quad_sphere_and_cube_load_as_three_meshes() {
-    let (_, scene) = quad_sphere_cube();
+    let (_, scene) = quad_sphere_cube("load");
     for (i, shape) in [Shape::Quad, Shape::Sphere, Shape::Cube].into_iter().enumerate() {
         assert_own_mesh(&scene, i, shape).unwrap();
     }
@@ -187,7 +189,7 @@ fn normal_mapped_quad_sphere_and_cube_load_as_three_meshes() {
 #[test]
 fn each_object_rendered_alone_matches_its_pixels_in_the_whole_scene() {
     let Some(mut r) = common::renderer("scene_meshes") else { return };
-    let (_, mut scene) = quad_sphere_cube();
+    let (_, mut scene) = quad_sphere_cube("render");
     scene.camera.eye = glam::DVec3::new(3.0, 0.0, 9.0);
     scene.camera.target = glam::DVec3::new(3.0, 0.0, 0.0);
     let (w, h) = (240, 90);

@@ -212,7 +212,9 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             // N samples a pixel; Nss also shades each sample (supersampling); xS draws at S
             // times the size (4ssx2: 16 shaded samples a pixel).
             let bad = || {
-                let msg = format!("msaa={v}: expected a sample count, with `ss` to shade each sample and `xS` to draw at S times the size (4ss, 4ssx2)");
+                let msg = format!(
+                    "msaa={v}: expected a sample count, with `ss` to shade each sample and `xS` to draw at S times the size (4ss, 4ssx2)"
+                );
                 Error::invalid("sweep", msg)
             };
             let (samples, scale) = match v.split_once('x') {
