@@ -112,7 +112,7 @@ pub(crate) fn generated_texture(
     Ok((t, false))
 }
 
-const TEXTURE_MAGIC: &[u8; 8] = b"LAMTEX01";
+const TEXTURE_MAGIC: &[u8; 8] = b"LAMTEX02";
 
 fn mips_tag(m: MipRule) -> u8 {
     match m {
@@ -124,7 +124,8 @@ fn mips_tag(m: MipRule) -> u8 {
 }
 
 /// The file: magic, then length-prefixed key and name, width, height, layers, colour space,
-/// mip rule, and the length-prefixed RGBA8 bytes and RGBA32F floats.
+/// mip rule, whether the floats are 16-bit UNORM values, and the length-prefixed RGBA8 bytes
+/// and RGBA32F floats.
 fn encode_texture(t: &Texture, key: &str) -> Vec<u8> {
     let mut b = TEXTURE_MAGIC.to_vec();
     let mut bytes = |v: &[u8]| {
@@ -134,7 +135,7 @@ fn encode_texture(t: &Texture, key: &str) -> Vec<u8> {
     bytes(key.as_bytes());
     bytes(t.name.as_bytes());
     bytes(&[t.width, t.height, t.layers].map(u32::to_le_bytes).concat());
-    bytes(&[t.color_space as u8, mips_tag(t.mips)]);
+    bytes(&[t.color_space as u8, mips_tag(t.mips), u8::from(t.unorm16)]);
     bytes(&t.rgba8);
     bytes(bytemuck::cast_slice(&t.rgba32f));
     b
@@ -159,7 +160,7 @@ fn read_texture(path: &Path, key: &str) -> Option<Texture> {
     let word = |i: usize| Some(u32::from_le_bytes(dims.get(4 * i..4 * i + 4)?.try_into().ok()?));
     let (width, height, layers) = (word(0)?, word(1)?, word(2)?);
     let modes = next()?;
-    let (space_tag, mip_tag) = (*modes.first()?, *modes.get(1)?);
+    let (space_tag, mip_tag, unorm16) = (*modes.first()?, *modes.get(1)?, *modes.get(2)? == 1);
     let color_space =
         [ColorSpace::Srgb, ColorSpace::Linear, ColorSpace::Float].into_iter().find(|c| *c as u8 == space_tag)?;
     let mips = [
@@ -185,7 +186,18 @@ fn read_texture(path: &Path, key: &str) -> Option<Texture> {
         } else {
             rgba32f.is_empty() && rgba8.len() == texels
         };
-    sizes_agree.then_some(Texture { name, width, height, layers, rgba8, rgba32f, color_space, mips })
+    let unorm16_agrees = !unorm16 || color_space == ColorSpace::Float;
+    (sizes_agree && unorm16_agrees).then_some(Texture {
+        name,
+        width,
+        height,
+        layers,
+        rgba8,
+        rgba32f,
+        color_space,
+        mips,
+        unorm16,
+    })
 }
 
 #[cfg(test)]
@@ -201,8 +213,8 @@ mod tests {
             .with_normal_spread(NormalEncoding::Octahedral);
         let float = Texture::new_float("light", 2, 1, vec![0.5, 1.5, -2.0, 1.0, 0.0, 1e-9, 3.0, 1.0]).unwrap();
         let same = |a: &Texture, b: &Texture| {
-            (&a.name, a.width, a.height, a.layers, a.color_space, a.mips, &a.rgba8, &a.rgba32f)
-                == (&b.name, b.width, b.height, b.layers, b.color_space, b.mips, &b.rgba8, &b.rgba32f)
+            (&a.name, a.width, a.height, a.layers, a.color_space, a.mips, a.unorm16, &a.rgba8, &a.rgba32f)
+                == (&b.name, b.width, b.height, b.layers, b.color_space, b.mips, b.unorm16, &b.rgba8, &b.rgba32f)
         };
         for (key, t) in [("grid 3x2", &rgba8), ("light 2x1", &float)] {
             let (made, hit) = generated_texture(Some(&dir), key, || Ok(t.clone())).unwrap();

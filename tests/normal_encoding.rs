@@ -29,3 +29,37 @@ fn every_encoding_decodes_within_its_analytic_bound_on_the_gpu() {
     assert!(mean(NormalFormat::Rgb8) > mean(NormalFormat::Oct24), "{means:?}");
     assert!(mean(NormalFormat::Rgb8) > mean(NormalFormat::Rg16), "{means:?}");
 }
+
+#[test]
+fn sixteen_bit_encodings_take_half_the_memory_of_floats_on_the_gpu() {
+    use lamina::scene::MapKind;
+    use std::sync::Arc;
+    let Some(mut r) = common::renderer_sharing_cache("normal_encoding-memory", "normal_encoding") else { return };
+    let base = lamina::scene::builtin::build("normal-tangent").unwrap();
+    for f in [NormalFormat::Rg16, NormalFormat::Oct24] {
+        let mut s = base.clone();
+        for m in &mut s.materials {
+            m.set_normal_format(f).unwrap();
+        }
+        // The same texels flagged as plain floats: RGBA32F on the GPU.
+        let mut floats = s.clone();
+        let mut texels = 0.0;
+        for m in &mut floats.materials {
+            let Some(mut map) = m.map(MapKind::Normal).cloned() else { continue };
+            assert!(map.texture.unorm16, "{f:?}");
+            Arc::make_mut(&mut map.texture).unorm16 = false;
+            texels += f64::from(map.texture.width * map.texture.height);
+            m.set_map(MapKind::Normal, Some(map));
+        }
+        assert!(texels > 0.0, "no normal map in the scene");
+        let mut memory = |scene| common::render_checked(&mut r, scene, 64, 48).stats.texture_mib * 1024.0 * 1024.0;
+        let (sixteen, float) = (memory(&s), memory(&floats));
+        // Each map and its mip chain (about 4/3 of its level 0) at 8 bytes a texel, where
+        // RGBA32F takes 16 (`texture_mib`: the bytes of the images' texels).
+        let expected = 8.0 * texels * 4.0 / 3.0;
+        let saved = float - sixteen;
+        eprintln!("{f:?}: {sixteen} bytes, {float} as floats");
+        assert!((saved - expected).abs() < 0.05 * expected, "{f:?}: {saved} bytes saved, expected {expected}");
+    }
+    common::assert_clean(&r);
+}

@@ -87,6 +87,9 @@ pub(crate) struct GpuScene {
     pub environment: Image,
     /// Bytes of vertex and index data uploaded.
     pub geometry_bytes: u64,
+    /// Bytes of texels uploaded (the scene's maps, packed ones, their mip chains and the
+    /// environment), as the GPU images hold them.
+    pub texture_bytes: u64,
     /// How the sRGB colour maps were stored ([`SrgbStorage::Auto`] resolved for the device).
     pub srgb_storage: SrgbStorage,
 }
@@ -146,9 +149,10 @@ impl GpuScene {
         let mut up = Uploader::new(ctx)?;
         let (pools, meshes, object_mesh) = upload_meshes(&mut up, scene, keys)?;
         let geometry_bytes = pools.iter().map(MeshPool::bytes).sum();
-        let storage = srgb_storage(ctx, scene.srgb_storage)?;
-        let textures = upload_textures(ctx, &mut up, scene, keys, storage)?;
-        let environment = upload_environment(ctx, &mut up, scene, storage)?;
+        let storage = Storage { srgb: srgb_storage(ctx, scene.srgb_storage)?, unorm16: unorm16_filterable(ctx) };
+        let (textures, map_bytes) = upload_textures(ctx, &mut up, scene, keys, storage)?;
+        let (environment, environment_bytes) = upload_environment(ctx, &mut up, scene, storage)?;
+        let texture_bytes = map_bytes + environment_bytes;
         let neutral = match uc.shading {
             Shading::Uber => {
                 let white = Texture::solid("neutral white", [255; 4], ColorSpace::Linear);
@@ -159,7 +163,16 @@ impl GpuScene {
         let materials = material_sets(ctx, scene, keys, uc, &textures, neutral.as_ref())?;
         // Submitted, not waited for: the upload's last barrier orders every later use.
         up.finish()?;
-        Ok(GpuScene { pools, meshes, object_mesh, materials, environment, geometry_bytes, srgb_storage: storage })
+        Ok(GpuScene {
+            pools,
+            meshes,
+            object_mesh,
+            materials,
+            environment,
+            geometry_bytes,
+            texture_bytes,
+            srgb_storage: storage.srgb,
+        })
     }
 }
 
@@ -301,8 +314,8 @@ fn upload_textures(
     up: &mut Uploader<'_>,
     scene: &Scene,
     keys: &[VariantKey],
-    storage: SrgbStorage,
-) -> Result<HashMap<TextureKey, Image>> {
+    storage: Storage,
+) -> Result<(HashMap<TextureKey, Image>, u64)> {
     let mut mipmapped: HashMap<TextureKey, bool> = HashMap::new();
     let mut unique: Vec<(TextureKey, &TextureMap, Option<&TextureMap>)> = Vec::new();
     for (m, key) in scene.materials.iter().zip(keys) {
@@ -332,20 +345,26 @@ fn upload_textures(
         .zip(&made)
         .map(|((_, map, _), (packed, chain))| texture_upload(packed.as_ref().unwrap_or(&map.texture), chain, storage))
         .collect();
+    let bytes = uploads.iter().map(ImageUpload::bytes).sum();
     let made_images = up.images(&uploads)?;
     let images: HashMap<TextureKey, Image> = unique.iter().map(|&(tk, _, _)| tk).zip(made_images).collect();
-    Ok(images)
+    Ok((images, bytes))
 }
 
 /// The environment cube; without one, a 1×1 black cube that no shader reads (set 0 always
 /// has the binding, and lavapipe does not tolerate unwritten descriptors).
-fn upload_environment(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene, storage: SrgbStorage) -> Result<Image> {
+/// Returns it with the bytes of the scene's environment (0 for the stand-in).
+fn upload_environment(ctx: &Context, up: &mut Uploader<'_>, scene: &Scene, storage: Storage) -> Result<(Image, u64)> {
     match &scene.environment {
-        Some(env) => upload_texture(up, env, &levels(ctx, env, true, storage), storage),
+        Some(env) => {
+            let chain = levels(ctx, env, true, storage);
+            let bytes = texture_upload(env, &chain, storage).bytes();
+            Ok((upload_texture(up, env, &chain, storage)?, bytes))
+        }
         None => {
             let face = || Texture::solid("no environment", [0, 0, 0, 255], ColorSpace::Linear);
             let black = Texture::cube("no environment", std::array::from_fn(|_| face()))?;
-            upload_texture(up, &black, &[], storage)
+            Ok((upload_texture(up, &black, &[], storage)?, 0))
         }
     }
 }
@@ -466,8 +485,8 @@ fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) 
 /// The levels below level 0 of `tex` when it is `mipmapped` (built on the CPU, or read from
 /// the disk cache) and its format can be filtered linearly (trilinear filtering needs that),
 /// as the texture holds them on the host ([`texture_upload`] converts them to its storage).
-fn levels(ctx: &Context, tex: &Texture, mipmapped: bool, storage: SrgbStorage) -> Vec<Vec<u8>> {
-    let format = texture_format(tex.color_space, storage).0;
+fn levels(ctx: &Context, tex: &Texture, mipmapped: bool, storage: Storage) -> Vec<Vec<u8>> {
+    let format = texture_format(tex, storage).0;
     if !(mipmapped && ctx.format_supports(format, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR)) {
         return Vec::new();
     }
@@ -491,27 +510,43 @@ fn srgb_storage(ctx: &Context, wanted: SrgbStorage) -> Result<SrgbStorage> {
     }
 }
 
+/// How textures are stored on this device.
+#[derive(Clone, Copy)]
+struct Storage {
+    /// sRGB colour maps ([`srgb_storage`]).
+    srgb: SrgbStorage,
+    /// The device samples and filters `R16G16B16A16_UNORM`, which holds a
+    /// [`Texture::unorm16`] texture exactly (else it takes RGBA32F).
+    unorm16: bool,
+}
+
+/// Whether `R16G16B16A16_UNORM` can be sampled and filtered linearly (optional in Vulkan).
+fn unorm16_filterable(ctx: &Context) -> bool {
+    let features = vk::FormatFeatureFlags::SAMPLED_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
+    ctx.format_supports(vk::Format::R16G16B16A16_UNORM, features)
+}
+
 /// The Vulkan format of a texture and its bytes a texel.
-fn texture_format(cs: ColorSpace, storage: SrgbStorage) -> (vk::Format, u32) {
-    let format = match cs {
-        ColorSpace::Srgb if storage == SrgbStorage::Linear16 => vk::Format::R16G16B16A16_UNORM,
-        ColorSpace::Srgb => vk::Format::R8G8B8A8_SRGB,
-        ColorSpace::Linear => vk::Format::R8G8B8A8_UNORM,
-        ColorSpace::Float => vk::Format::R32G32B32A32_SFLOAT,
-    };
-    (format, cs.gpu_bytes_per_texel(storage))
+fn texture_format(tex: &Texture, storage: Storage) -> (vk::Format, u32) {
+    match tex.color_space {
+        ColorSpace::Srgb if storage.srgb == SrgbStorage::Linear16 => (vk::Format::R16G16B16A16_UNORM, 8),
+        ColorSpace::Srgb => (vk::Format::R8G8B8A8_SRGB, 4),
+        ColorSpace::Linear => (vk::Format::R8G8B8A8_UNORM, 4),
+        ColorSpace::Float if tex.unorm16 && storage.unorm16 => (vk::Format::R16G16B16A16_UNORM, 8),
+        ColorSpace::Float => (vk::Format::R32G32B32A32_SFLOAT, 16),
+    }
 }
 
 /// `tex` uploaded with the levels `chain` below level 0 ([`levels`]).
-fn upload_texture(up: &mut Uploader<'_>, tex: &Texture, chain: &[Vec<u8>], storage: SrgbStorage) -> Result<Image> {
+fn upload_texture(up: &mut Uploader<'_>, tex: &Texture, chain: &[Vec<u8>], storage: Storage) -> Result<Image> {
     let mut images = up.images(&[texture_upload(tex, chain, storage)])?;
     images.pop().ok_or_else(|| Error::invalid("texture data", format!("`{}` was not uploaded", tex.name)))
 }
 
 /// The upload of `tex` with the levels `chain` below level 0, as the host holds them: an
 /// sRGB texture stored 16-bit linear is converted on its way into the staging buffer.
-fn texture_upload<'a>(tex: &'a Texture, chain: &'a [Vec<u8>], storage: SrgbStorage) -> ImageUpload<'a> {
-    let (format, texel_bytes) = texture_format(tex.color_space, storage);
+fn texture_upload<'a>(tex: &'a Texture, chain: &'a [Vec<u8>], storage: Storage) -> ImageUpload<'a> {
+    let (format, texel_bytes) = texture_format(tex, storage);
     let usage = vk::ImageUsageFlags::SAMPLED;
     let desc = if tex.is_cube() {
         ImageDesc::new_cube(format, tex.width, usage)
@@ -523,8 +558,11 @@ fn texture_upload<'a>(tex: &'a Texture, chain: &'a [Vec<u8>], storage: SrgbStora
         ColorSpace::Float => bytes(&tex.rgba32f),
         _ => &tex.rgba8,
     };
-    let texels = |level: &'a [u8]| match (tex.color_space, storage) {
-        (ColorSpace::Srgb, SrgbStorage::Linear16) => Texels::converted(level, 2, storage::srgb8_to_linear16),
+    let texels = |level: &'a [u8]| match (tex.color_space, storage.srgb) {
+        (ColorSpace::Srgb, SrgbStorage::Linear16) => Texels::converted(level, (2, 1), storage::srgb8_to_linear16),
+        (ColorSpace::Float, _) if format == vk::Format::R16G16B16A16_UNORM => {
+            Texels::converted(level, (1, 2), storage::f32_to_unorm16)
+        }
         _ => Texels::bytes(level),
     };
     let levels = std::iter::once(base).chain(chain.iter().map(Vec::as_slice)).map(texels).collect();

@@ -167,6 +167,7 @@ pub(crate) fn packed_texture(host: &Texture, guest: &Texture) -> Texture {
         rgba32f: Vec::new(),
         color_space: ColorSpace::Srgb,
         mips: MipRule::Average,
+        unorm16: false,
     }
 }
 

@@ -95,6 +95,9 @@ pub struct RenderStats {
     pub meshes_renumbered: u32,
     /// Vertex and index data uploaded, MiB.
     pub geometry_mib: f64,
+    /// Texels uploaded (maps, packed maps, mip chains, the environment) as the GPU images
+    /// hold them, MiB.
+    pub texture_mib: f64,
     /// GPU memory allocated through gpu-allocator during the frames, MiB.
     pub gpu_memory_mib: f64,
     /// Peak resident memory of the process so far (VmHWM), MiB; 0 where unavailable.
@@ -224,6 +227,7 @@ pub(crate) fn collect(i: Inputs<'_>) -> RenderStats {
         vertex_streams: streams,
         meshes_renumbered: i.gpu.pools.iter().map(|p| p.renumbered).sum(),
         geometry_mib: i.gpu.geometry_bytes as f64 / (1024.0 * 1024.0),
+        texture_mib: i.gpu.texture_bytes as f64 / (1024.0 * 1024.0),
         gpu_memory_mib: i.gpu_bytes as f64 / (1024.0 * 1024.0),
         peak_rss_mib: peak_rss_mib(),
         phases: i.phases,

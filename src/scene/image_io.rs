@@ -88,7 +88,15 @@ fn texture_from_image(
         if rgba.iter().any(|v| !v.is_finite()) {
             return Err(Error::input(path, "texture holds a non-finite value (NaN or infinity)"));
         }
-        return Texture::new_float(name, width, height, rgba).map_err(|e| Error::input(path, e.to_string()));
+        let texture = Texture::new_float(name, width, height, rgba);
+        // A 16-bit linear PNG holds k/65535 exactly: 16-bit UNORM on the GPU, half of f32's
+        // memory.
+        let texture = if sixteen_bit && !is_exr && color_space == ColorSpace::Linear {
+            texture.and_then(Texture::quantized_to_unorm16)
+        } else {
+            texture
+        };
+        return texture.map_err(|e| Error::input(path, e.to_string()));
     }
     Texture::new(name, width, height, image.into_rgba8().into_raw(), color_space)
         .map_err(|e| Error::input(path, e.to_string()))
@@ -185,6 +193,7 @@ fn cut_face(image: &Texture, (col, row, rotate): Cell, size: u32) -> Texture {
         rgba32f,
         color_space: image.color_space,
         mips: image.mips,
+        unorm16: image.unorm16,
     }
 }
 
@@ -341,11 +350,21 @@ mod tests {
         img.save(&path).unwrap();
         let t = load_texture(&path, ColorSpace::Linear).unwrap();
         assert_eq!(t.color_space, ColorSpace::Float);
+        // Held as 16-bit UNORM on the GPU: 8 bytes a texel, half of RGBA32F's.
+        assert!(t.unorm16);
+        assert_eq!(t.gpu_bytes_per_texel(crate::scene::SrgbStorage::Srgb8), 8);
         for x in 0..3 {
             assert_eq!((t.rgba32f[4 * x] as f64 * 65535.0).round() as u32, x as u32 * 20000 + 1);
             assert!((t.rgba32f[4 * x + 1] as f64 - 32768.0 / 65535.0).abs() < 1e-7);
             assert_eq!(t.rgba32f[4 * x + 3], 1.0);
         }
+        // The words the GPU image is given are the file's.
+        let mut words = vec![0u8; t.rgba32f.len() * 2];
+        crate::scene::storage::f32_to_unorm16(bytemuck::cast_slice(&t.rgba32f), &mut words);
+        let first: Vec<u16> = words.chunks_exact(2).take(4).map(|w| u16::from_le_bytes([w[0], w[1]])).collect();
+        assert_eq!(first, [1, 32768, 65535, 65535]);
+        // An EXR or a PNG asked for as float may hold anything: RGBA32F.
+        assert!(!load_texture(&path, ColorSpace::Float).unwrap().unorm16);
         // As colour it is sampled through an 8-bit sRGB format.
         assert_eq!(load_texture(&path, ColorSpace::Srgb).unwrap().color_space, ColorSpace::Srgb);
     }

@@ -108,8 +108,12 @@ fn build(tex: &Texture) -> Vec<Vec<u8>> {
             }
         }
         size = next;
+        // A 16-bit UNORM texture's levels are what its 16-bit image holds, so the references
+        // read what the GPU does (each level made from the unrounded one above, as 8-bit
+        // levels are).
+        let stored = |v: f32| if tex.unorm16 { super::round_unorm16(v.clamp(0.0, 1.0)) } else { v };
         let bytes = match tex.color_space {
-            ColorSpace::Float => current.iter().flatten().flatten().flat_map(|f| f.to_le_bytes()).collect(),
+            ColorSpace::Float => current.iter().flatten().flatten().flat_map(|&f| stored(f).to_le_bytes()).collect(),
             cs => current.iter().flatten().flat_map(|t| encode(t, cs)).collect(),
         };
         out.push(bytes);
@@ -173,7 +177,7 @@ fn downsample(src: &[[f32; 4]], from: [u32; 2], to: [u32; 2]) -> Vec<[f32; 4]> {
 fn key(tex: &Texture) -> u64 {
     let mut h = ContentHash::derived("mips");
     h.add(&[tex.width, tex.height, tex.layers, tex.color_space as u32].map(u32::to_le_bytes).concat());
-    h.add(format!("{:?}", tex.mips).as_bytes());
+    h.add(format!("{:?} {}", tex.mips, tex.unorm16).as_bytes());
     h.add(&tex.rgba8).add(bytemuck::cast_slice(&tex.rgba32f));
     h.finish()
 }

@@ -58,6 +58,12 @@ impl ColorSpace {
     }
 }
 
+/// `v` (in [0, 1]) rounded to the nearest 16-bit UNORM value, k/65535, which f32 holds to
+/// within half an ulp and the GPU's `R16G16B16A16_UNORM` exactly.
+pub(crate) fn round_unorm16(v: f32) -> f32 {
+    ((f64::from(v) * 65535.0).round() / 65535.0) as f32
+}
+
 /// An RGBA image (RGBA8 or RGBA32F) with its colour space; 1 layer, or 6 for a cube map.
 #[derive(Clone, Debug)]
 pub struct Texture {
@@ -79,6 +85,12 @@ pub struct Texture {
     pub color_space: ColorSpace,
     /// How its mip levels are made from level 0.
     pub mips: MipRule,
+    /// A float texture whose texels are 16-bit UNORM values (k/65535: a 16-bit PNG, an
+    /// `rg16` or `oct24` normal map; [`Texture::quantized_to_unorm16`]): the GPU holds it as
+    /// `R16G16B16A16_UNORM`, exactly, in half the memory of `R32G32B32A32_SFLOAT` (which it
+    /// falls back to where the device cannot filter the 16-bit format). Its mip levels are
+    /// rounded to 16 bits as they are made, so the references read what the GPU does.
+    pub unorm16: bool,
 }
 
 /// How a texture's mip levels are made from level 0 ([`mipmap`]).
@@ -117,7 +129,17 @@ impl Texture {
         if color_space == ColorSpace::Float {
             return Err(crate::Error::invalid("texture", format!("`{name}`: float textures use Texture::new_float")));
         }
-        Ok(Self { name, width, height, layers: 1, rgba8, rgba32f: Vec::new(), color_space, mips: MipRule::Average })
+        Ok(Self {
+            name,
+            width,
+            height,
+            layers: 1,
+            rgba8,
+            rgba32f: Vec::new(),
+            color_space,
+            mips: MipRule::Average,
+            unorm16: false,
+        })
     }
 
     /// A linear float texture (light maps, HDR environments); `rgba` holds 4 floats a texel.
@@ -141,15 +163,34 @@ impl Texture {
             rgba32f: rgba,
             color_space: ColorSpace::Float,
             mips: MipRule::Average,
+            unorm16: false,
         })
+    }
+
+    /// This float texture rounded to 16-bit UNORM values (k/65535), which the GPU then holds
+    /// as `R16G16B16A16_UNORM` ([`Texture::unorm16`]); values already so (a 16-bit PNG, a
+    /// quantised normal map of up to 16 bits) move by at most half a 16-bit step. An error
+    /// for an 8-bit texture or a value outside [0, 1].
+    pub fn quantized_to_unorm16(mut self) -> crate::Result<Self> {
+        if self.color_space != ColorSpace::Float {
+            return Err(crate::Error::invalid("texture", format!("`{}` is not a float texture", self.name)));
+        }
+        if let Some(v) = self.rgba32f.iter().find(|v| !(0.0..=1.0).contains(*v)) {
+            let msg = format!("`{}` holds {v}, outside the [0, 1] of a 16-bit UNORM texture", self.name);
+            return Err(crate::Error::invalid("texture", msg));
+        }
+        self.rgba32f.iter_mut().for_each(|v| *v = round_unorm16(*v));
+        self.unorm16 = true;
+        Ok(self)
     }
 
     /// A cube map from six square faces of one size and colour space (order +X, −X, +Y, −Y,
     /// +Z, −Z).
     pub fn cube(name: impl Into<String>, faces: [Texture; 6]) -> crate::Result<Self> {
         let name = name.into();
-        let (w, h, cs) = (faces[0].width, faces[0].height, faces[0].color_space);
-        if w != h || faces.iter().any(|f| f.width != w || f.height != h || f.color_space != cs || f.layers != 1) {
+        let (w, h, cs, unorm16) = (faces[0].width, faces[0].height, faces[0].color_space, faces[0].unorm16);
+        let differs = |f: &Texture| f.width != w || f.height != h || f.color_space != cs || f.unorm16 != unorm16;
+        if w != h || faces.iter().any(|f| differs(f) || f.layers != 1) {
             return Err(crate::Error::invalid(
                 "cube map",
                 format!("`{name}`: the six faces must be square 2D textures of one size and colour space"),
@@ -161,7 +202,23 @@ impl Texture {
             rgba8.extend(f.rgba8);
             rgba32f.extend(f.rgba32f);
         }
-        Ok(Self { name, width: w, height: h, layers: 6, rgba8, rgba32f, color_space: cs, mips: MipRule::Average })
+        Ok(Self {
+            name,
+            width: w,
+            height: h,
+            layers: 6,
+            rgba8,
+            rgba32f,
+            color_space: cs,
+            mips: MipRule::Average,
+            unorm16,
+        })
+    }
+
+    /// Bytes a texel takes on the GPU, sRGB maps stored as `storage` resolves: 8 for a 16-bit
+    /// UNORM texture ([`Texture::unorm16`]), else its colour space's.
+    pub fn gpu_bytes_per_texel(&self, storage: SrgbStorage) -> u32 {
+        if self.unorm16 { 8 } else { self.color_space.gpu_bytes_per_texel(storage) }
     }
 
     /// Whether this is a cube map.
@@ -180,6 +237,7 @@ impl Texture {
             rgba32f: Vec::new(),
             color_space,
             mips: MipRule::Average,
+            unorm16: false,
         }
     }
 

@@ -108,18 +108,19 @@ impl NormalFormat {
         }
     }
 
-    /// How lamina stores it: 8-bit formats as RGBA8 UNORM, the others as RGBA32F holding the
-    /// quantised values exactly.
+    /// How lamina stores it: 8-bit formats as RGBA8 UNORM, the others as float textures of
+    /// 16-bit UNORM values ([`Texture::unorm16`]), RGBA16 UNORM on the GPU.
     pub fn color_space(self) -> ColorSpace {
         if self.bits() == 8 { ColorSpace::Linear } else { ColorSpace::Float }
     }
 
     /// Bits a texel takes on the GPU as lamina stores it ([`color_space`](Self::color_space)):
-    /// 32 for the 8-bit formats, 128 for `rg16` and `oct24`. What an engine pays in memory
+    /// 32 for the 8-bit formats, 64 for `rg16` and `oct24` (RGBA16 UNORM; 128 on a device
+    /// that cannot filter it, where they fall back to RGBA32F). What an engine pays in memory
     /// and bandwidth here, where [`texel_bits`](Self::texel_bits) is what a packed format
     /// could hold.
     pub fn gpu_bits(self) -> u32 {
-        8 * self.color_space().gpu_bytes_per_texel(super::SrgbStorage::Srgb8)
+        if self.bits() == 8 { 32 } else { 64 }
     }
 
     /// The largest angle, in degrees, between a unit normal and its decoded encoding, over
@@ -166,9 +167,10 @@ impl NormalFormat {
             Texture::new(name, width, height, bytes, ColorSpace::Linear)
         } else {
             // k / (2ᵇ − 1) with b ≤ 16 is exact in f32's 24-bit significand to within half an
-            // ulp, far under a quantisation step.
+            // ulp, far under a quantisation step. Held as 16-bit UNORM: `rg16` exactly,
+            // `oct24`'s 12-bit values within half a 16-bit step (1/16 of one of theirs).
             let floats = quantised.flat_map(|[r, g, b]| [r, g, b, 1.0].map(|v| v as f32)).collect();
-            Texture::new_float(name, width, height, floats)
+            Texture::new_float(name, width, height, floats)?.quantized_to_unorm16()
         }
     }
 
@@ -230,14 +232,15 @@ mod tests {
     #[test]
     fn the_gpu_bits_are_those_of_the_texture_each_format_encodes_to() {
         // The memory the sweeps' front counts: 8-bit formats in RGBA8, the finer ones in
-        // RGBA32F, whatever information bits they hold.
+        // RGBA16 UNORM, whatever information bits they hold.
         for f in NormalFormat::ALL {
             let tex = f.encode("probe", 1, 1, &[DVec3::Z]).unwrap();
             assert_eq!(tex.color_space, f.color_space(), "{f:?}");
-            assert_eq!(f.gpu_bits(), 8 * tex.color_space.gpu_bytes_per_texel(crate::scene::SrgbStorage::Srgb8));
+            assert_eq!(tex.unorm16, f.bits() > 8, "{f:?}");
+            assert_eq!(f.gpu_bits(), 8 * tex.gpu_bytes_per_texel(crate::scene::SrgbStorage::Srgb8));
             assert!(f.gpu_bits() >= f.texel_bits(), "{f:?}");
         }
-        assert_eq!((NormalFormat::Rgb8.gpu_bits(), NormalFormat::Oct24.gpu_bits()), (32, 128));
+        assert_eq!((NormalFormat::Rgb8.gpu_bits(), NormalFormat::Oct24.gpu_bits()), (32, 64));
     }
 
     /// Unit vectors over the hemisphere z ≥ 0, denser towards the horizon (where z is rebuilt

@@ -85,6 +85,19 @@ pub fn srgb8_to_linear16(rgba8: &[u8], out: &mut [u8]) {
     }
 }
 
+/// Converts little-endian f32 texels holding 16-bit UNORM values (a [`Texture::unorm16`]
+/// texture's, k/65535) into the 16-bit words `R16G16B16A16_UNORM` holds: `out` is half as
+/// long as `floats`.
+///
+/// [`Texture::unorm16`]: super::Texture::unorm16
+pub fn f32_to_unorm16(floats: &[u8], out: &mut [u8]) {
+    for (dst, f) in out.chunks_exact_mut(2).zip(floats.chunks_exact(4)) {
+        let v = f32::from_le_bytes([f[0], f[1], f[2], f[3]]);
+        let word = (f64::from(v.clamp(0.0, 1.0)) * 65535.0).round() as u16;
+        dst.copy_from_slice(&word.to_le_bytes());
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -177,29 +177,31 @@ impl<'c> Uploader<'c> {
 }
 
 /// One level's texels (every layer consecutive) as the source of an image upload: bytes the
-/// image holds as they are, or bytes that a conversion expands `ratio` times on their way
-/// into the staging buffer (8-bit sRGB texels stored as 16-bit linear, say).
+/// image holds as they are, or bytes that a conversion turns into `ratio.0 / ratio.1` times
+/// as many on their way into the staging buffer (8-bit sRGB texels stored as 16-bit linear,
+/// 2/1; 32-bit floats as 16-bit UNORM, 1/2).
 #[derive(Clone, Copy)]
 pub(crate) struct Texels<'a> {
     src: &'a [u8],
-    ratio: usize,
+    ratio: (usize, usize),
     convert: fn(&[u8], &mut [u8]),
 }
 
 impl<'a> Texels<'a> {
     /// Bytes the image holds as they are.
     pub fn bytes(src: &'a [u8]) -> Self {
-        Self { src, ratio: 1, convert: |s, d| d.copy_from_slice(s) }
+        Self { src, ratio: (1, 1), convert: |s, d| d.copy_from_slice(s) }
     }
 
-    /// Bytes that `convert` writes into `ratio` times as many (it fills the whole slice).
-    pub fn converted(src: &'a [u8], ratio: usize, convert: fn(&[u8], &mut [u8])) -> Self {
+    /// Bytes that `convert` writes into `ratio.0 / ratio.1` times as many (it fills the
+    /// whole slice).
+    pub fn converted(src: &'a [u8], ratio: (usize, usize), convert: fn(&[u8], &mut [u8])) -> Self {
         Self { src, ratio, convert }
     }
 
     /// The bytes it takes in the image.
     pub fn len(&self) -> usize {
-        self.src.len() * self.ratio
+        self.src.len() * self.ratio.0 / self.ratio.1
     }
 
     fn write(&self, dst: &mut [u8]) {
@@ -217,6 +219,11 @@ pub(crate) struct ImageUpload<'a> {
 }
 
 impl ImageUpload<'_> {
+    /// Bytes of all its levels, as the image holds them.
+    pub fn bytes(&self) -> u64 {
+        self.levels.iter().map(|l| l.len() as u64).sum()
+    }
+
     /// The copy regions of its levels, back to back in one staging buffer; an error naming
     /// the image where a level's size does not match the description.
     fn regions(&self) -> Result<Vec<vk::BufferImageCopy>> {
