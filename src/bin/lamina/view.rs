@@ -60,7 +60,7 @@ pub(crate) struct ViewArgs {
     #[arg(long, value_delimiter = ',')]
     off: Vec<String>,
     /// Samples per pixel (MSAA) to start with: 1, or a count the device offers (the `A` key
-    /// cycles off, 4x, 4x supersampled).
+    /// cycles off, 4x, 4x supersampled, 4x supersampled drawn at 2x).
     #[arg(long, default_value_t = 1)]
     msaa: u32,
     /// Start with every sample shaded (supersampling, with --msaa > 1).
@@ -377,17 +377,22 @@ impl App {
     }
 
     /// `A`: anti-aliasing off, 4 samples a pixel (or the device's largest count), then those
-    /// samples each shaded (supersampling, where the device can), then off again.
+    /// samples each shaded (supersampling, where the device can), then the same drawn at
+    /// twice the size (4 times the samples), then off again.
     fn cycle_antialiasing(&mut self) {
         let (Some(renderer), Some(target)) = (self.renderer.as_ref(), self.target.as_mut()) else { return };
         let info = renderer.device_info();
         let most = info.msaa_samples.iter().copied().filter(|&n| n <= 4).max().unwrap_or(1);
-        let next = match (target.msaa(), target.sample_shading()) {
-            (1, _) if most > 1 => (most, false),
-            (n, false) if n > 1 && info.sample_rate_shading => (n, true),
-            _ => (1, false),
+        let next = match (target.msaa(), target.sample_shading(), target.supersample()) {
+            (1, _, 1) if most > 1 => (most, false, 1),
+            (n, false, _) if n > 1 && info.sample_rate_shading => (n, true, 1),
+            (n, true, 1) if n > 1 && info.supersample_blits => (n, true, 2),
+            _ => (1, false, 1),
         };
-        let set = renderer.set_msaa(target, next.0).and_then(|()| renderer.set_sample_shading(target, next.1));
+        let set = renderer
+            .set_msaa(target, next.0)
+            .and_then(|()| renderer.set_sample_shading(target, next.1))
+            .and_then(|()| renderer.set_supersample(target, next.2));
         if let Err(e) = set {
             self.status = format!("anti-aliasing: {e}");
         }
