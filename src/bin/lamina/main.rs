@@ -447,6 +447,14 @@ fn info(config: &RendererConfig, json: bool) -> lamina::Result<()> {
             "limits:      max image 2D {}, max anisotropy {}, timestamp period {} ns",
             d.max_image_dimension_2d, d.max_sampler_anisotropy, d.timestamp_period_ns
         );
+        let counts: Vec<String> = d.msaa_samples.iter().map(u32::to_string).collect();
+        println!(
+            "quality:     msaa {}{}, supersample {}, resolved in {:?}",
+            counts.join("/"),
+            if d.sample_rate_shading { " (sample shading)" } else { "" },
+            if d.supersample_blits { "1/2/4" } else { "1" },
+            d.resolve_format
+        );
     }
     Ok(())
 }
