@@ -44,4 +44,4 @@ pub use render::{
     DrawOptions, FRAMES_IN_FLIGHT, Frame, MAX_FRAMES, PreparedScene, Presented, RenderOptions, RenderStats, Renderer,
     RendererConfig, Screenshot, Shading, WindowTarget,
 };
-pub use vk::{DeviceInfo, PresentMode, PresentWindow, ValidationCounters};
+pub use vk::{DeviceInfo, DeviceRestrictions, PresentMode, PresentWindow, ValidationCounters};

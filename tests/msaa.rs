@@ -419,6 +419,34 @@ fn reloaded_shaders_rebuild_the_supersampled_pipelines_the_frames_draw_with() {
 #[test]
 fn shaded_samples_are_averaged_before_they_are_rounded_to_8_bits() {
     let Some(mut r) = supersampling_renderer("msaa-rounding") else { return };
+    let fraction = ramp_pixels_off(&mut r);
+    assert!(fraction < 0.1, "{fraction:.3} of the pixels differ: the samples were rounded before their average");
+}
+
+#[test]
+fn a_device_that_cannot_blend_into_f32_resolves_in_half_floats_and_rounds_once() {
+    let restricted = lamina::DeviceRestrictions { float32_resolve: true, ..Default::default() };
+    let Some(mut r) = common::renderer_restricted("msaa-rounding-f16", "msaa", restricted) else { return };
+    assert_eq!(r.device_info().resolve_format, ash::vk::Format::R16G16B16A16_SFLOAT);
+    assert!(r.device_info().restricted.float32_resolve);
+    // Half floats' rounding puts a few more pixels a step off than f32 (4.5 % here against
+    // 2.3 %), far from the 27 % of samples rounded to 8 bits one by one.
+    let fraction = ramp_pixels_off(&mut r);
+    assert!(fraction < 0.1, "{fraction:.3} of the pixels differ in half floats");
+    // Supersampling halves in the same format; the sub-pixel coverages (multiples of 1/16)
+    // are exact in it.
+    let (side, angle) = (1.5f32, 0.3f32);
+    let s = scene(white(), side, angle);
+    let half = side as f64 / 2.0;
+    let grid = grid_mean(angle as f64, |u, v| if u.abs() < half && v.abs() < half { 1.0 } else { 0.0 }, 4);
+    let f = common::render_checked_with(&mut r, &s, &RenderOptions::new(W, H).supersample(4).float_output(true));
+    let worst = grid.iter().enumerate().map(|(i, g)| (f64::from(f.linear[i * 4]) - g).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-3, "4x supersampled in half floats: a pixel {worst} off its sub-pixels' coverage");
+}
+
+/// The fraction of a linear ramp's interior pixels where 4 shaded samples and one sample a
+/// pixel are a step or more apart (see `shaded_samples_are_averaged_before_they_are_rounded_to_8_bits`).
+fn ramp_pixels_off(r: &mut lamina::Renderer) -> f64 {
     // A linear ramp from black to white across the quad (4 texels, magnified, filtered
     // linearly): the value is linear in the pixel, so the mean of the 4 samples of the
     // standard pattern, which are symmetric about the centre, is the centre's value, which
@@ -436,8 +464,8 @@ fn shaded_samples_are_averaged_before_they_are_rounded_to_8_bits() {
     let s = scene(m, side, 0.0);
     let half = side as f64 / 2.0;
     let inside = exact_coverage(0.0, |u, v| u.abs() < half - 0.1 && v.abs() < half - 0.1);
-    let one = render(&mut r, &s, 1);
-    let ss = render_supersampled(&mut r, &s, 4);
+    let one = render(r, &s, 1);
+    let ss = render_supersampled(r, &s, 4);
     let (mut off, mut n) = (0, 0);
     for (i, &c) in inside.iter().enumerate() {
         if c == 1.0 {
@@ -448,7 +476,7 @@ fn shaded_samples_are_averaged_before_they_are_rounded_to_8_bits() {
     let fraction = off as f64 / n as f64;
     eprintln!("4 shaded samples against 1: {off} of {n} interior pixels a step or more apart ({fraction:.3})");
     assert!(n > 1000, "{n} interior pixels");
-    assert!(fraction < 0.1, "{off} of {n} pixels differ: the samples were rounded before their average");
+    fraction
 }
 
 #[test]
@@ -522,5 +550,33 @@ fn supersampling_factors_that_cannot_be_drawn_are_errors() {
     let wide = RenderOptions::new(max / 2 + 1, 4).supersample(2);
     let e = r.render_offscreen(&s, &wide).unwrap_err().to_string();
     assert!(e.contains("supersample") && e.contains(&format!("at most {max}")), "{e}");
+    common::assert_clean(&r);
+}
+
+#[test]
+fn withheld_capabilities_are_clear_errors_or_their_fallbacks() {
+    let restricted = lamina::DeviceRestrictions {
+        supersample_blits: true,
+        sample_rate_shading: true,
+        independent_blend: true,
+        ..Default::default()
+    };
+    let Some(mut r) = common::renderer_restricted("msaa-restricted", "msaa", restricted) else { return };
+    let info = r.device_info().clone();
+    assert!(!info.supersample_blits && !info.sample_rate_shading && !info.independent_blend);
+    let s = scene(white(), 4.0, 0.0);
+    let e = r.render_offscreen(&s, &RenderOptions::new(W, H).supersample(2)).unwrap_err().to_string();
+    assert!(e.contains("supersample") && e.contains(&info.name) && e.contains("blits"), "{e}");
+    let e = r.render_offscreen(&s, &RenderOptions::new(W, H).msaa(4).sample_shading(true)).unwrap_err().to_string();
+    assert!(e.contains("sampleRateShading") && e.contains(&info.name), "{e}");
+    // Without independent blending the frame read back writes the float copy in place of
+    // the flag, and counts the same.
+    for msaa in [1, 4] {
+        let mut opts = RenderOptions::new(W, H).msaa(msaa);
+        opts.debug_inject_nan = true;
+        let f = r.render_offscreen(&s, &opts).unwrap();
+        assert_eq!(f.stats.nonfinite_pixels, 4 * H as u64, "{msaa} samples: the 4 leftmost columns are NaN");
+        assert_eq!(f.linear.len(), (W * H * 4) as usize, "{msaa} samples: no float copy");
+    }
     common::assert_clean(&r);
 }

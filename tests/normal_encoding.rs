@@ -63,3 +63,37 @@ fn sixteen_bit_encodings_take_half_the_memory_of_floats_on_the_gpu() {
     }
     common::assert_clean(&r);
 }
+
+#[test]
+fn without_16_bit_unorm_textures_the_same_normals_take_floats() {
+    use lamina::scene::MapKind;
+    let restricted = lamina::DeviceRestrictions { unorm16_textures: true, ..Default::default() };
+    let Some(mut fallback) = common::renderer_restricted("normal_encoding-f32", "normal_encoding", restricted) else {
+        return;
+    };
+    let Some(mut full) = common::renderer_sharing_cache("normal_encoding-unorm16", "normal_encoding") else { return };
+    assert!(!fallback.device_info().unorm16_textures && full.device_info().unorm16_textures);
+    let mut s = lamina::scene::builtin::build("normal-tangent").unwrap();
+    for m in &mut s.materials {
+        m.set_normal_format(NormalFormat::Rg16).unwrap();
+    }
+    // The colour maps as 8-bit sRGB on both (where it may, `auto` stores them 16-bit linear,
+    // which the restriction withholds too).
+    s.srgb_storage = lamina::scene::SrgbStorage::Srgb8;
+    // Each material's map converted on its own: texels of every one.
+    let texels: u32 =
+        s.materials.iter().filter_map(|m| m.map(MapKind::Normal)).map(|m| m.texture.width * m.texture.height).sum();
+    let (a, b) = (common::render_checked(&mut full, &s, 96, 72), common::render_checked(&mut fallback, &s, 96, 72));
+    // RGBA32F: 8 bytes a texel more for the map and its chain.
+    let more = (b.stats.texture_mib - a.stats.texture_mib) * 1024.0 * 1024.0;
+    let expected = 8.0 * f64::from(texels) * 4.0 / 3.0;
+    assert!((more - expected).abs() < 0.05 * expected, "{more} bytes more as floats, expected {expected}");
+    // The same values, so the same image but for the filters' arithmetic.
+    let c = lamina::metrics::compare(&a.rgba8, &b.rgba8, 96, 72).unwrap();
+    assert!(c.psnr_db >= 50.0, "RGBA16 UNORM against RGBA32F: {:.1} dB", c.psnr_db);
+    // And the decoded normals are as exact.
+    let e = normal_encoding_error(&mut fallback, NormalFormat::Rg16).unwrap();
+    assert!(e.max_deg <= NormalFormat::Rg16.analytic_max_error_deg() + 0.005, "{e:?}");
+    common::assert_clean(&fallback);
+    common::assert_clean(&full);
+}

@@ -149,7 +149,7 @@ impl GpuScene {
         let mut up = Uploader::new(ctx)?;
         let (pools, meshes, object_mesh) = upload_meshes(&mut up, scene, keys)?;
         let geometry_bytes = pools.iter().map(MeshPool::bytes).sum();
-        let storage = Storage { srgb: srgb_storage(ctx, scene.srgb_storage)?, unorm16: unorm16_filterable(ctx) };
+        let storage = Storage { srgb: srgb_storage(ctx, scene.srgb_storage)?, unorm16: ctx.info().unorm16_textures };
         let (textures, map_bytes) = upload_textures(ctx, &mut up, scene, keys, storage)?;
         let (environment, environment_bytes) = upload_environment(ctx, &mut up, scene, storage)?;
         let texture_bytes = map_bytes + environment_bytes;
@@ -497,9 +497,8 @@ fn levels(ctx: &Context, tex: &Texture, mipmapped: bool, storage: Storage) -> Ve
 /// ([`SrgbStorage::resolve`]), 16-bit linear only where the format can be sampled and
 /// filtered (automatically it falls back to 8-bit sRGB; asked for, its absence is an error).
 fn srgb_storage(ctx: &Context, wanted: SrgbStorage) -> Result<SrgbStorage> {
-    let features = vk::FormatFeatureFlags::SAMPLED_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
     match wanted.resolve(ctx.info().is_cpu()) {
-        SrgbStorage::Linear16 if !ctx.format_supports(vk::Format::R16G16B16A16_UNORM, features) => match wanted {
+        SrgbStorage::Linear16 if !ctx.info().unorm16_textures => match wanted {
             SrgbStorage::Auto => Ok(SrgbStorage::Srgb8),
             _ => Err(Error::invalid(
                 "sRGB storage",
@@ -518,12 +517,6 @@ struct Storage {
     /// The device samples and filters `R16G16B16A16_UNORM`, which holds a
     /// [`Texture::unorm16`] texture exactly (else it takes RGBA32F).
     unorm16: bool,
-}
-
-/// Whether `R16G16B16A16_UNORM` can be sampled and filtered linearly (optional in Vulkan).
-fn unorm16_filterable(ctx: &Context) -> bool {
-    let features = vk::FormatFeatureFlags::SAMPLED_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
-    ctx.format_supports(vk::Format::R16G16B16A16_UNORM, features)
 }
 
 /// The Vulkan format of a texture and its bytes a texel.

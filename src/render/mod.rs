@@ -78,6 +78,9 @@ pub struct RendererConfig {
     /// Enable the surface and swapchain extensions, for
     /// [`Renderer::create_window_target`]. Off, lamina needs no window system at all.
     pub presentation: bool,
+    /// Optional device capabilities not to use, as if the device lacked them: a lesser
+    /// device's fallbacks, reproduced on this one (`DeviceInfo::restricted` reports them).
+    pub restrictions: crate::DeviceRestrictions,
 }
 
 /// Per-render options.
@@ -274,6 +277,7 @@ impl Renderer {
             validation: config.validation,
             device: config.device.clone(),
             presentation: config.presentation,
+            restrictions: config.restrictions,
         })?;
         let cache_dir = config.cache_dir.clone().or_else(crate::cache::default_cache_dir);
         let shaders = ShaderCompiler::new(shaders::source(), cache_dir.as_ref().map(|d| d.join("spirv")))?;

@@ -36,6 +36,8 @@ pub(crate) struct ContextDesc {
     pub device: Option<String>,
     /// Enable the surface and swapchain extensions, so windows can be presented to.
     pub presentation: bool,
+    /// Capabilities not to use, as if the device lacked them.
+    pub restrictions: super::device::DeviceRestrictions,
 }
 
 impl ContextDesc {
@@ -200,7 +202,7 @@ impl Context {
     pub fn new(desc: &ContextDesc) -> Result<Self> {
         let instance = Instance::new(desc.resolve_validation(), desc.presentation)?;
         let wanted = desc.device.clone().or_else(|| std::env::var("LAMINA_DEVICE").ok());
-        let chosen = device::choose(&instance, wanted.as_deref())?;
+        let chosen = device::restrict(&instance, device::choose(&instance, wanted.as_deref())?, desc.restrictions);
         let (device, queue) = device::create_device(&instance, &chosen, desc.presentation)?;
         let debug_utils = instance.debug_utils().then(|| ash::ext::debug_utils::Device::new(&instance.raw, &device));
         let parts = Self::create_parts(&instance, &device, &chosen);

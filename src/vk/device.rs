@@ -58,6 +58,11 @@ pub struct DeviceInfo {
     /// the sRGB8 colour may be blitted into: what supersampling's halving blits need
     /// (`RenderOptions::supersample`).
     pub supersample_blits: bool,
+    /// `R16G16B16A16_UNORM` can be sampled and filtered linearly (optional in Vulkan): 16-bit
+    /// maps are held in it (`Texture::unorm16`), and sRGB maps may be stored 16-bit linear.
+    pub unorm16_textures: bool,
+    /// What [`DeviceRestrictions`] withheld (all `false` on a device used in full).
+    pub restricted: DeviceRestrictions,
     /// `alphaToOne` is available: alpha-to-coverage then stores alpha 1, so a masked edge
     /// is antialiased by coverage alone and the stored image stays opaque.
     pub alpha_to_one: bool,
@@ -80,6 +85,28 @@ impl DeviceInfo {
     pub fn is_cpu(&self) -> bool {
         self.kind == "cpu"
     }
+}
+
+/// Optional capabilities lamina is asked not to use, as if the device lacked them (each
+/// `true` withholds one): what a lesser device does, reproduced on this one — its fallbacks
+/// tested, or a render compared with what that device would draw. The device is not misled:
+/// lamina simply leaves the feature or format unused (a withheld feature is not enabled).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct DeviceRestrictions {
+    /// Blending into `R32G32B32A32_SFLOAT`: multisampled colour resolves in
+    /// `R16G16B16A16_SFLOAT` ([`DeviceInfo::resolve_format`]).
+    pub float32_resolve: bool,
+    /// Filtering `R16G16B16A16_UNORM`: 16-bit maps take RGBA32F, and sRGB maps 8-bit sRGB
+    /// where `auto` would store them 16-bit linear ([`DeviceInfo::unorm16_textures`]).
+    pub unorm16_textures: bool,
+    /// Linear blits of the float colour formats: no supersampling
+    /// ([`DeviceInfo::supersample_blits`]).
+    pub supersample_blits: bool,
+    /// `independentBlend`: the frame read back writes the float copy in place of the
+    /// non-finite flag ([`DeviceInfo::independent_blend`]).
+    pub independent_blend: bool,
+    /// `sampleRateShading`: no sample shading ([`DeviceInfo::sample_rate_shading`]).
+    pub sample_rate_shading: bool,
 }
 
 /// A chosen physical device with its graphics queue family.
@@ -211,6 +238,14 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
         },
         resolve_format,
         supersample_blits: supersample_blits(raw, pd, resolve_format),
+        unorm16_textures: {
+            let filtered = vk::FormatFeatureFlags::SAMPLED_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
+            // SAFETY: a query on a physical device of this instance.
+            unsafe { raw.get_physical_device_format_properties(pd, vk::Format::R16G16B16A16_UNORM) }
+                .optimal_tiling_features
+                .contains(filtered)
+        },
+        restricted: DeviceRestrictions::default(),
         alpha_to_one: core.alpha_to_one == vk::TRUE,
         sample_rate_shading: core.sample_rate_shading == vk::TRUE,
         independent_blend: core.independent_blend == vk::TRUE,
@@ -253,6 +288,22 @@ pub(super) fn choose(instance: &Instance, wanted: Option<&str>) -> Result<Chosen
     ok.into_iter()
         .next()
         .ok_or_else(|| Error::NoDevice(format!("no Vulkan 1.3 device qualifies: {}", rejected.join("; "))))
+}
+
+/// `chosen` with the capabilities `r` withholds taken away (before its device is created, so
+/// a withheld feature is not enabled either).
+pub(super) fn restrict(instance: &Instance, mut chosen: Chosen, r: DeviceRestrictions) -> Chosen {
+    let info = &mut chosen.info;
+    if r.float32_resolve && info.resolve_format == vk::Format::R32G32B32A32_SFLOAT {
+        info.resolve_format = vk::Format::R16G16B16A16_SFLOAT;
+        info.supersample_blits = supersample_blits(&instance.raw, chosen.physical, info.resolve_format);
+    }
+    info.unorm16_textures &= !r.unorm16_textures;
+    info.supersample_blits &= !r.supersample_blits;
+    info.independent_blend &= !r.independent_blend;
+    info.sample_rate_shading &= !r.sample_rate_shading;
+    info.restricted = r;
+    chosen
 }
 
 /// Creates the logical device with one graphics queue and the features lamina uses.

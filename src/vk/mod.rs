@@ -37,7 +37,7 @@ pub(crate) mod swapchain;
 pub(crate) mod upload;
 
 pub(crate) use context::{Context, ContextDesc, SubmissionIndex};
-pub use device::DeviceInfo;
+pub use device::{DeviceInfo, DeviceRestrictions};
 pub use instance::ValidationCounters;
 pub use swapchain::{PresentMode, PresentWindow};
 
@@ -50,7 +50,9 @@ mod tests {
     /// counters (shared) can still be read afterwards.
     #[test]
     fn a_leaked_vulkan_object_is_reported_at_teardown() {
-        let ctx = match Context::new(&ContextDesc { validation: Some(true), device: None, presentation: false }) {
+        let desc =
+            ContextDesc { validation: Some(true), device: None, presentation: false, restrictions: Default::default() };
+        let ctx = match Context::new(&desc) {
             Ok(c) => c,
             Err(e @ (crate::Error::NoDevice(_) | crate::Error::Loader(_) | crate::Error::ValidationLayerMissing))
                 if std::env::var("LAMINA_REQUIRE_GPU").as_deref() != Ok("1") =>

@@ -19,8 +19,14 @@ pub fn renderer(test: &str) -> Option<Checked> {
 /// [`renderer`] with the shader and pipeline caches of `cache` (tests of one family share
 /// warm caches).
 pub fn renderer_sharing_cache(test: &str, cache: &str) -> Option<Checked> {
+    renderer_restricted(test, cache, lamina::DeviceRestrictions::default())
+}
+
+/// [`renderer_sharing_cache`] on a device used without the capabilities `restrictions`
+/// withholds: a lesser device's fallbacks, on this one.
+pub fn renderer_restricted(test: &str, cache: &str, restrictions: lamina::DeviceRestrictions) -> Option<Checked> {
     let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cache").join(cache);
-    let config = RendererConfig { validation: Some(true), cache_dir: Some(cache), ..Default::default() };
+    let config = RendererConfig { validation: Some(true), cache_dir: Some(cache), restrictions, ..Default::default() };
     match Renderer::new(&config) {
         Ok(r) => Some(Checked { renderer: Some(r), test: test.to_string() }),
         Err(e @ (lamina::Error::NoDevice(_) | lamina::Error::Loader(_) | lamina::Error::ValidationLayerMissing))
