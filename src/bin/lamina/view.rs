@@ -383,12 +383,8 @@ impl App {
         let (Some(renderer), Some(target)) = (self.renderer.as_ref(), self.target.as_mut()) else { return };
         let info = renderer.device_info();
         let most = info.msaa_samples.iter().copied().filter(|&n| n <= 4).max().unwrap_or(1);
-        let next = match (target.msaa(), target.sample_shading(), target.supersample()) {
-            (1, _, 1) if most > 1 => (most, false, 1),
-            (n, false, _) if n > 1 && info.sample_rate_shading => (n, true, 1),
-            (n, true, 1) if n > 1 && info.supersample_blits => (n, true, 2),
-            _ => (1, false, 1),
-        };
+        let now = (target.msaa(), target.sample_shading(), target.supersample());
+        let next = next_antialiasing(now, most, info.sample_rate_shading, info.supersample_blits);
         let set = renderer
             .set_msaa(target, next.0)
             .and_then(|()| renderer.set_sample_shading(target, next.1))
@@ -611,4 +607,60 @@ pub(crate) fn run(config: &RendererConfig, args: ViewArgs) -> lamina::Result<()>
         ));
     }
     Ok(())
+}
+
+/// The `A` key's step from `(samples, every sample shaded, render scale)`: off, `most`
+/// samples a pixel, those samples each shaded where the device can (`shading`), that drawn
+/// at twice the size where it can halve by blits (`blits`), then off again. A setting the
+/// cycle does not hold (say `--msaa 2 --supersample 4` from the command line) goes to the
+/// step it would reach next, or off; so every press lands on a setting the device offers.
+fn next_antialiasing(now: (u32, bool, u32), most: u32, shading: bool, blits: bool) -> (u32, bool, u32) {
+    match now {
+        (1, _, 1) if most > 1 => (most, false, 1),
+        (n, false, _) if n > 1 && shading => (n, true, 1),
+        (n, true, 1) if n > 1 && blits => (n, true, 2),
+        _ => (1, false, 1),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::next_antialiasing;
+
+    /// Presses `A` from off until the cycle comes back, and returns the settings it passed.
+    fn cycle(most: u32, shading: bool, blits: bool) -> Vec<(u32, bool, u32)> {
+        let mut at = (1, false, 1);
+        let mut seen = vec![at];
+        for _ in 0..8 {
+            at = next_antialiasing(at, most, shading, blits);
+            if at == (1, false, 1) {
+                return seen;
+            }
+            seen.push(at);
+        }
+        panic!("the A key never comes back to off: {seen:?}");
+    }
+
+    #[test]
+    fn the_a_key_steps_through_what_the_device_offers_and_back_to_off() {
+        // lavapipe: 4 samples, sample shading and halving blits.
+        assert_eq!(cycle(4, true, true), [(1, false, 1), (4, false, 1), (4, true, 1), (4, true, 2)]);
+        // Without halving blits the 2x step is left out; without sample shading both are.
+        assert_eq!(cycle(4, true, false), [(1, false, 1), (4, false, 1), (4, true, 1)]);
+        assert_eq!(cycle(4, false, true), [(1, false, 1), (4, false, 1)]);
+        // One sample a pixel only: the key has nothing to switch to.
+        assert_eq!(cycle(1, true, true), [(1, false, 1)]);
+        // A device whose most is 2 cycles with 2.
+        assert_eq!(cycle(2, true, true), [(1, false, 1), (2, false, 1), (2, true, 1), (2, true, 2)]);
+    }
+
+    #[test]
+    fn settings_from_the_command_line_join_the_cycle() {
+        // --msaa 4 --supersample 2 without shading: shade the samples at the scale 1 step.
+        assert_eq!(next_antialiasing((4, false, 2), 4, true, true), (4, true, 1));
+        // --msaa 4 --sample-shading --supersample 4: past the last step, so off.
+        assert_eq!(next_antialiasing((4, true, 4), 4, true, true), (1, false, 1));
+        // --supersample 2 alone: off (scale 1) first.
+        assert_eq!(next_antialiasing((1, false, 2), 4, true, true), (1, false, 1));
+    }
 }
