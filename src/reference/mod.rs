@@ -89,8 +89,10 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
             let tangent = |k: usize| {
                 mesh.tangents.get(v(k)).map_or(DVec4::new(1.0, 0.0, 0.0, 1.0), |t| {
                     let t = t.as_dvec4();
-                    // Transformed as the vertex shader transforms it: not normalised.
-                    (m3 * t.truncate()).extend(t.w * w_sign)
+                    // Unit length in object space, as the vertex stream holds it
+                    // (`UNIT_FORMAT`), then transformed as the vertex shader transforms it:
+                    // not normalised.
+                    (m3 * t.truncate().normalize_or_zero()).extend(t.w * w_sign)
                 })
             };
             tris.push(Tri {

@@ -11,7 +11,6 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use ash::vk;
-use glam::Vec4;
 
 use super::constants::set1;
 use super::variant::{Shading, VariantKey, stream};
@@ -136,6 +135,15 @@ pub(crate) const CUBE_SAMPLER: SamplerDesc = SamplerDesc {
     lod_bias_256: 0,
     compare: false,
 };
+
+/// Direction `v` (made unit length; zero stays zero) and `w` (a sign, or 0) as
+/// [`UNIT_FORMAT`](super::variant::UNIT_FORMAT): each component rounded to the nearest of
+/// 65,535 steps over [−1, 1], which the vertex fetch reads back as `k / 32767`.
+pub(crate) fn unit_snorm16(v: glam::Vec3, w: f32) -> [i16; 4] {
+    let q = |x: f32| (x.clamp(-1.0, 1.0) * 32767.0).round() as i16;
+    let u = v.normalize_or_zero();
+    [q(u.x), q(u.y), q(u.z), q(w)]
+}
 
 /// The bytes of vertex data as the GPU reads them (lamina runs on little-endian hosts, as
 /// every Vulkan driver's host does): no copy.
@@ -438,30 +446,23 @@ fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) 
     };
     let positions: Vec<&[u8]> = meshes.iter().map(|m| bytes(&m.positions)).collect();
     stream_of(stream::POSITION, "positions", &positions, size_of::<glam::Vec3>())?;
-    let normals: Vec<std::borrow::Cow<'_, [glam::Vec3]>> = meshes.iter().map(|m| m.shading_normals()).collect();
-    stream_of(
-        stream::NORMAL,
-        "normals",
-        &normals.iter().map(|n| bytes(n)).collect::<Vec<_>>(),
-        size_of::<glam::Vec3>(),
-    )?;
+    // Normals and tangents as 16-bit unit vectors (`UNIT_FORMAT`), converted as they are
+    // written; the mesh keeps its floats.
+    let normals: Vec<Vec<[i16; 4]>> =
+        meshes.iter().map(|m| m.shading_normals().iter().map(|n| unit_snorm16(*n, 0.0)).collect()).collect();
+    stream_of(stream::NORMAL, "normals", &normals.iter().map(|n| bytes(n)).collect::<Vec<_>>(), 8)?;
     let uvs: Vec<&[u8]> = meshes.iter().map(|m| bytes(&m.uvs)).collect();
     stream_of(stream::UV, "uvs", &uvs, size_of::<glam::Vec2>())?;
     if has.0 {
         // The uber-shader reads tangents from every mesh; a mesh without them gets +u, w = +1.
-        let tangents: Vec<std::borrow::Cow<'_, [Vec4]>> = meshes
+        let tangents: Vec<Vec<[i16; 4]>> = meshes
             .iter()
             .map(|m| match m.tangents.is_empty() {
-                true => vec![Vec4::new(1.0, 0.0, 0.0, 1.0); m.positions.len()].into(),
-                false => m.tangents.as_slice().into(),
+                true => vec![unit_snorm16(glam::Vec3::X, 1.0); m.positions.len()],
+                false => m.tangents.iter().map(|t| unit_snorm16(t.truncate(), t.w)).collect(),
             })
             .collect();
-        stream_of(
-            stream::TANGENT,
-            "tangents",
-            &tangents.iter().map(|t| bytes(t)).collect::<Vec<_>>(),
-            size_of::<Vec4>(),
-        )?;
+        stream_of(stream::TANGENT, "tangents", &tangents.iter().map(|t| bytes(t)).collect::<Vec<_>>(), 8)?;
     }
     if has.1 {
         let uvs1: Vec<&[u8]> = meshes.iter().map(|m| bytes(if m.uvs1.is_empty() { &m.uvs } else { &m.uvs1 })).collect();
@@ -560,4 +561,54 @@ fn texture_upload<'a>(tex: &'a Texture, chain: &'a [Vec<u8>], storage: Storage) 
     };
     let levels = std::iter::once(base).chain(chain.iter().map(Vec::as_slice)).map(texels).collect();
     ImageUpload { name: format!("texture `{}`", tex.name), desc, levels, texel_bytes }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::unit_snorm16;
+    use glam::Vec3;
+
+    /// What the vertex fetch reads from an `R16G16B16A16_SNORM` component.
+    fn read(k: i16) -> f32 {
+        (f32::from(k) / 32767.0).max(-1.0)
+    }
+
+    #[test]
+    fn unit_vectors_keep_their_direction_to_a_16_bit_step_and_signs_exactly() {
+        // Directions over the whole sphere (a Fibonacci spiral), the axes and their negations.
+        let mut dirs: Vec<Vec3> = (0..4096)
+            .map(|i| {
+                let z = 1.0 - (2 * i + 1) as f32 / 4096.0;
+                let phi = i as f32 * 2.399_963;
+                let r = (1.0 - z * z).sqrt();
+                Vec3::new(r * phi.cos(), r * phi.sin(), z).normalize()
+            })
+            .collect();
+        dirs.extend([Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z]);
+        let mut worst_deg = 0.0f32;
+        for d in dirs {
+            for w in [1.0, -1.0] {
+                let q = unit_snorm16(d, w);
+                let back = Vec3::new(read(q[0]), read(q[1]), read(q[2]));
+                // Each component within half a step (1/65534) of the unit vector's.
+                assert!((back - d).abs().max_element() <= 0.5 / 32767.0 + 2e-7, "{d} read back as {back}");
+                assert_eq!(read(q[3]), w, "the handedness is exact");
+                // (atan2 of |a×b| and a·b: acos of a dot product near 1 has no digits left.)
+                let angle = back.cross(d).length().atan2(back.dot(d));
+                worst_deg = worst_deg.max(angle.to_degrees());
+            }
+        }
+        // Half a step on each of three components: at most √3/65534 rad, about 0.0015°.
+        assert!(worst_deg < 0.0016, "worst direction error {worst_deg}°");
+        // The axes are exact.
+        assert_eq!(unit_snorm16(-Vec3::Z, 0.0), [0, 0, -32767, 0]);
+    }
+
+    #[test]
+    fn lengths_are_dropped_and_zero_stays_zero() {
+        let d = Vec3::new(0.3, -0.5, 0.8);
+        assert_eq!(unit_snorm16(d * 7.5, 1.0), unit_snorm16(d.normalize(), 1.0));
+        assert_eq!(unit_snorm16(d * 1e-3, 1.0), unit_snorm16(d.normalize(), 1.0));
+        assert_eq!(unit_snorm16(Vec3::ZERO, 0.0), [0; 4]);
+    }
 }

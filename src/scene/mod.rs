@@ -349,13 +349,16 @@ impl Mesh {
         Ok(())
     }
 
-    /// The normals shading uses: the mesh's own, except that a zero-length one (which no
-    /// normalisation can turn into a direction) is replaced by the area-weighted normal of the
+    /// The normals shading uses, unit length (the GPU holds them as 16-bit unit vectors, so
+    /// a longer or shorter normal cannot weigh more in the interpolation): the mesh's own,
+    /// normalised where they are not unit length to within 1e-6, and a zero-length one (which
+    /// no normalisation can turn into a direction) replaced by the area-weighted normal of the
     /// triangles around its vertex (or +Z where those have no area either). Borrowed when
-    /// there is nothing to replace, as for every well-formed mesh.
+    /// there is nothing to change, as for every mesh the loaders make.
     pub fn shading_normals(&self) -> std::borrow::Cow<'_, [Vec3]> {
         let bad = |n: &Vec3| n.length_squared() < 1e-24;
-        if !self.normals.iter().any(bad) {
+        let off_unit = |n: &Vec3| (n.length_squared() - 1.0).abs() > 2e-6;
+        if !self.normals.iter().any(off_unit) {
             return std::borrow::Cow::Borrowed(&self.normals);
         }
         let mut sum = vec![Vec3::ZERO; self.positions.len()];
@@ -370,7 +373,11 @@ impl Mesh {
             .normals
             .iter()
             .zip(sum)
-            .map(|(n, s)| if bad(n) { s.try_normalize().unwrap_or(Vec3::Z) } else { *n })
+            .map(|(n, s)| match (bad(n), off_unit(n)) {
+                (true, _) => s.try_normalize().unwrap_or(Vec3::Z),
+                (false, true) => n.normalize(),
+                (false, false) => *n,
+            })
             .collect();
         std::borrow::Cow::Owned(fixed)
     }

@@ -161,6 +161,29 @@ fn sphere_indices(segments: u32, rings: u32) -> Vec<u32> {
 mod tests {
     use super::*;
 
+    #[test]
+    fn shading_normals_are_unit_length_and_borrowed_where_they_already_are() {
+        let sphere = uv_sphere("s", 1.0, 16, 8);
+        assert!(matches!(sphere.shading_normals(), std::borrow::Cow::Borrowed(_)), "a shape's normals are copied");
+        // Lengths 3, 1e-3 and 0 alternating: the directions stay, the lengths go (the GPU
+        // holds unit vectors), and the zero one takes its triangles' normal.
+        let mut m = sphere.clone();
+        for (i, n) in m.normals.iter_mut().enumerate() {
+            *n *= [3.0, 1.0, 1e-3, 0.0][i % 4];
+        }
+        let fixed = m.shading_normals();
+        for (i, (n, unit)) in fixed.iter().zip(&sphere.normals).enumerate() {
+            assert!((n.length() - 1.0).abs() < 1e-6, "normal {i}: {n}");
+            if i % 4 == 3 {
+                // The zero one: the mean of its triangles' planes, a few degrees off the
+                // sphere's (at a pole, one triangle's: about 12°).
+                assert!(n.dot(*unit) > 0.97, "normal {i}: {n} against {unit}");
+            } else {
+                assert!((*n - *unit).abs().max_element() < 1e-6, "normal {i}: {n} against {unit}");
+            }
+        }
+    }
+
     fn assert_unit_normals(mesh: &Mesh) {
         for n in &mesh.normals {
             assert!((n.length() - 1.0).abs() < 1e-5, "normal {n} is not unit");
