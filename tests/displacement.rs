@@ -199,3 +199,19 @@ fn without_displacement_there_is_no_tessellation() {
     let plain = common::render_checked(&mut r, &lamina::scene::builtin::build("parallax").unwrap(), 96, 72);
     assert!(plain.stats.variants.iter().all(|v| !v.contains("displaced")), "{:?}", plain.stats.variants);
 }
+
+#[test]
+fn a_displaced_casters_shadow_map_is_redrawn_when_the_render_scale_changes_its_tessellation() {
+    let Some(mut r) = common::renderer("displacement-shadow-scale") else { return };
+    let scene = lamina::scene::builtin::build("displacement").unwrap();
+    let mut prepared = r.prepare(scene, lamina::Shading::Specialized).unwrap();
+    let at = |scale: u32| lamina::RenderOptions::new(64, 48).frames(2).supersample(scale);
+    let counts = |f: &lamina::Frame| (f.stats.shadow_maps_rendered, f.stats.shadow_maps_reused);
+    // The casters tessellate for the pixels drawn: at 2x their triangles are others, so the
+    // map kept from 1x is stale (and kept again while the scale stays).
+    assert_eq!(counts(&r.render_prepared(&mut prepared, &at(1)).unwrap()), (1, 1));
+    assert_eq!(counts(&r.render_prepared(&mut prepared, &at(1)).unwrap()), (0, 2));
+    assert_eq!(counts(&r.render_prepared(&mut prepared, &at(2)).unwrap()), (1, 1), "map reused across scales");
+    assert_eq!(counts(&r.render_prepared(&mut prepared, &at(2)).unwrap()), (0, 2));
+    common::assert_clean(&r);
+}

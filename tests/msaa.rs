@@ -546,7 +546,7 @@ fn supersampling_factors_that_cannot_be_drawn_are_errors() {
         let e = r.render_offscreen(&s, &RenderOptions::new(W, H).supersample(bad)).unwrap_err().to_string();
         assert!(e.contains("supersample") && e.contains(&format!("{bad};")), "{e}");
     }
-    let max = r.device_info().max_image_dimension_2d;
+    let max = r.device_info().max_render_extent()[0];
     let wide = RenderOptions::new(max / 2 + 1, 4).supersample(2);
     let e = r.render_offscreen(&s, &wide).unwrap_err().to_string();
     assert!(e.contains("supersample") && e.contains(&format!("at most {max}")), "{e}");

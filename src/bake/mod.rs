@@ -205,12 +205,16 @@ impl Surface {
 
 /// The tangent frame the fragment shader decodes with at barycentrics `b` of triangle `tri`:
 /// `T` and `N` interpolated and *not* normalised, `B = w · cross(N, T)` with `w` interpolated
-/// too (see the module docs). `mesh` must have tangents.
+/// too (see the module docs). `mesh` must have tangents. Each vertex's normal and tangent
+/// are unit length first, as the GPU's vertex streams hold them (`Mesh::shading_normals`).
 pub fn shader_frame(mesh: &Mesh, tri: usize, b: DVec3) -> DMat3 {
     let corners = [0, 1, 2].map(|k| mesh.indices[3 * tri + k] as usize);
     let lerp = |f: &dyn Fn(usize) -> glam::DVec4| f(corners[0]) * b.x + f(corners[1]) * b.y + f(corners[2]) * b.z;
-    let n = lerp(&|v| mesh.normals[v].as_dvec3().extend(0.0)).truncate();
-    let t4 = lerp(&|v| mesh.tangents[v].as_dvec4());
+    let n = lerp(&|v| mesh.normals[v].as_dvec3().normalize_or_zero().extend(0.0)).truncate();
+    let t4 = lerp(&|v| {
+        let t = mesh.tangents[v].as_dvec4();
+        t.truncate().normalize_or_zero().extend(t.w)
+    });
     let t = t4.truncate();
     DMat3::from_cols(t, t4.w * n.cross(t), n)
 }

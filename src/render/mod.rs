@@ -345,9 +345,10 @@ impl Renderer {
     }
 
     fn check_options(&self, opts: &RenderOptions) -> Result<()> {
-        let max = self.ctx.info().max_image_dimension_2d;
-        if opts.width == 0 || opts.height == 0 || opts.width > max || opts.height > max {
-            let msg = format!("{}x{}; width and height must be in 1..={max}", opts.width, opts.height);
+        let [mx, my] = self.ctx.info().max_render_extent();
+        if opts.width == 0 || opts.height == 0 || opts.width > mx || opts.height > my {
+            let msg =
+                format!("{}x{}; the width must be in 1..={mx} and the height in 1..={my}", opts.width, opts.height);
             return Err(Error::invalid("size", msg));
         }
         if opts.frames == 0 || opts.frames > MAX_FRAMES || opts.warmup > MAX_FRAMES {
@@ -372,20 +373,26 @@ impl Renderer {
             );
             return Err(Error::invalid("supersample", msg));
         }
-        let max = info.max_image_dimension_2d;
-        if extent.iter().any(|&v| v.saturating_mul(factor) > max) {
+        let max = info.max_render_extent();
+        if extent.iter().zip(max).any(|(&v, m)| v.saturating_mul(factor) > m) {
             let msg = format!(
-                "{}x{} drawn at {factor}x is {}x{}; {} draws at most {max} pixels a side",
+                "{}x{} drawn at {factor}x is {}x{}; {} draws at most {}x{} pixels",
                 extent[0],
                 extent[1],
                 extent[0].saturating_mul(factor),
                 extent[1].saturating_mul(factor),
-                info.name
+                info.name,
+                max[0],
+                max[1]
             );
             return Err(Error::invalid("supersample", msg));
         }
         if factor > 1 && !info.supersample_blits {
-            let msg = format!("{} cannot filter blits of its float colour formats linearly", info.name);
+            let msg = if info.restricted.supersample_blits {
+                format!("{}: the supersampling blits are withheld (RendererConfig::restrictions)", info.name)
+            } else {
+                format!("{} cannot blit its colour formats with linear filtering, which the halvings need", info.name)
+            };
             return Err(Error::invalid("supersample", msg));
         }
         Ok(())
@@ -474,12 +481,14 @@ impl Renderer {
         let aspect = extent[0] as f32 / extent[1] as f32;
         let view_proj = scene.camera.projection(aspect) * uniforms::view_rotation(scene);
         let list = draws::build(scene, &prepared.gpu, &view_proj, draw);
-        let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, extent);
+        let (samples, scale) = outputs.first().map_or((1, 1), |o| (o.samples, o.supersample));
+        // At the drawn size: displaced casters tessellate for the pixels the pass draws, so a
+        // shadow map kept from a frame at another render scale holds other triangles.
+        let plan = shadow::ShadowPlan::new(scene, &prepared.gpu, &list, extent.map(|v| v * scale));
         self.prepare_pipelines(scene, &prepared.gpu, &list, outputs, &plan)?;
         if prepared.outputs != outputs {
             prepared.outputs = outputs.to_vec();
         }
-        let (samples, scale) = outputs.first().map_or((1, 1), |o| (o.samples, o.supersample));
         // The second output the frames need; a target holding another one serves frames
         // that write none (presented ones) as it is.
         let aux = outputs.iter().map(|o| o.aux).max().unwrap_or_default();

@@ -151,7 +151,6 @@ pub(crate) fn flat_light_slots(counts: [u8; 3]) -> usize {
 /// The first flat slot's location: `main.vert` writes locations 0 to 8 before them.
 pub(crate) const FLAT_LIGHTS_LOCATION: usize = 9;
 
-/// The format of the unit-vector streams (normals, tangents and their sign).
 /// The format of the unit-vector streams: normals, and tangents with their handedness in
 /// `w` (±1, exact). 8 bytes where floats take 12 and 16: a vertex of position, normal, uv and
 /// tangent goes from 48 to 32 bytes. A component is within 1/65534 of the unit vector's

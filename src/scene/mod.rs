@@ -215,8 +215,10 @@ impl Texture {
         })
     }
 
-    /// Bytes a texel takes on the GPU, sRGB maps stored as `storage` resolves: 8 for a 16-bit
-    /// UNORM texture ([`Texture::unorm16`]), else its colour space's.
+    /// Bytes a texel takes on a GPU that filters `R16G16B16A16_UNORM`, sRGB maps stored as
+    /// `storage` resolves: 8 for a 16-bit UNORM texture ([`Texture::unorm16`]), else its
+    /// colour space's. (A device without that format, `DeviceInfo::unorm16_textures`, holds a
+    /// 16-bit texture as RGBA32F: 16.)
     pub fn gpu_bytes_per_texel(&self, storage: SrgbStorage) -> u32 {
         if self.unorm16 { 8 } else { self.color_space.gpu_bytes_per_texel(storage) }
     }

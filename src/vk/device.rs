@@ -28,6 +28,9 @@ pub struct DeviceInfo {
     pub timestamp_period_ns: f32,
     /// Maximum 2D image size.
     pub max_image_dimension_2d: u32,
+    /// `maxFramebufferWidth` and `maxFramebufferHeight`: the largest area a pass renders,
+    /// which may be smaller than the largest image ([`DeviceInfo::max_render_extent`]).
+    pub max_framebuffer: [u32; 2],
     /// Maximum sampler anisotropy (1 when unsupported).
     pub max_sampler_anisotropy: f32,
     /// Largest sampler level-of-detail bias either way (`maxSamplerLodBias`, at least 2).
@@ -80,6 +83,12 @@ pub struct DeviceInfo {
 }
 
 impl DeviceInfo {
+    /// The largest width and height a pass draws: an image the device can make and a
+    /// framebuffer it can render (a supersampled pass draws at the factor times the size).
+    pub fn max_render_extent(&self) -> [u32; 2] {
+        self.max_framebuffer.map(|f| f.min(self.max_image_dimension_2d))
+    }
+
     /// A CPU device (lavapipe): its texture decode and vertex cache are shader and driver
     /// code, which is what `SrgbStorage::Auto` and the vertex renumbering adapt to.
     pub fn is_cpu(&self) -> bool {
@@ -221,6 +230,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
         api_version: version_string(p.api_version),
         timestamp_period_ns: p.limits.timestamp_period,
         max_image_dimension_2d: p.limits.max_image_dimension2_d,
+        max_framebuffer: [p.limits.max_framebuffer_width, p.limits.max_framebuffer_height],
         max_sampler_anisotropy: if anisotropy { p.limits.max_sampler_anisotropy } else { 1.0 },
         max_sampler_lod_bias: p.limits.max_sampler_lod_bias,
         optimal_row_pitch_alignment: p.limits.optimal_buffer_copy_row_pitch_alignment.max(1),

@@ -217,9 +217,11 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
                 );
                 Error::invalid("sweep", msg)
             };
+            // The render scale only where the setting names one (`4ssx2`): `msaa=4` swept
+            // beside `supersample=` keeps that knob's factor.
             let (samples, scale) = match v.split_once('x') {
-                Some((n, s)) => (n, s.parse().map_err(|_| bad())?),
-                None => (v, 1),
+                Some((n, s)) => (n, Some(s.parse().map_err(|_| bad())?)),
+                None => (v, None),
             };
             let (n, per_sample) = match samples.strip_suffix("ss") {
                 Some(n) => (n, true),
@@ -227,7 +229,9 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             };
             o.msaa = n.parse().map_err(|_| bad())?;
             o.sample_shading = per_sample;
-            o.supersample = scale;
+            if let Some(scale) = scale {
+                o.supersample = scale;
+            }
         }
         "supersample" => {
             let bad = || Error::invalid("sweep", format!("supersample={v}: expected a factor, 1, 2 or 4"));
@@ -1037,6 +1041,21 @@ mod tests {
         assert!(!super::is_default("parallax-layers", "1-1", &parallax, true));
         assert!(super::is_default("parallax-refine", &p.refine.to_string(), &parallax, true));
         assert!(!super::is_default("parallax-refine", &(p.refine + 1).to_string(), &parallax, true));
+    }
+
+    #[test]
+    fn msaa_settings_change_the_render_scale_only_where_they_name_one() {
+        let scene = lamina::scene::builtin::build("diffuse").unwrap();
+        // As `--set supersample=2 --sweep msaa=…` gives it.
+        let o = lamina::RenderOptions::new(64, 48).supersample(2);
+        let knob = |v: &str| {
+            let (o, _) = super::apply_knob(o, scene.clone(), "msaa", v).unwrap();
+            (o.msaa, o.sample_shading, o.supersample)
+        };
+        assert_eq!(knob("4"), (4, false, 2));
+        assert_eq!(knob("4ss"), (4, true, 2));
+        assert_eq!(knob("4ssx4"), (4, true, 4));
+        assert_eq!(knob("1x1"), (1, false, 1));
     }
 
     #[test]

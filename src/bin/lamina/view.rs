@@ -385,12 +385,19 @@ impl App {
         let most = info.msaa_samples.iter().copied().filter(|&n| n <= 4).max().unwrap_or(1);
         let now = (target.msaa(), target.sample_shading(), target.supersample());
         let next = next_antialiasing(now, most, info.sample_rate_shading, info.supersample_blits);
-        let set = renderer
-            .set_msaa(target, next.0)
-            .and_then(|()| renderer.set_sample_shading(target, next.1))
-            .and_then(|()| renderer.set_supersample(target, next.2));
-        if let Err(e) = set {
+        let mut set = |(msaa, shading, scale): (u32, bool, u32)| {
+            renderer
+                .set_msaa(target, msaa)
+                .and_then(|()| renderer.set_sample_shading(target, shading))
+                .and_then(|()| renderer.set_supersample(target, scale))
+        };
+        if let Err(e) = set(next) {
+            // (Say the window drawn at 2x is wider than the device draws.) Back to off, so
+            // the next press starts the cycle again rather than failing the same way.
             self.status = format!("anti-aliasing: {e}");
+            if let Err(e) = set((1, false, 1)) {
+                self.status = format!("anti-aliasing: {e}");
+            }
         }
         self.title_at = Instant::now() - std::time::Duration::from_secs(1);
     }

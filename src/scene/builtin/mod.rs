@@ -353,7 +353,8 @@ mod tests {
         assert_eq!(misses, 0, "a filled cache still generated {misses} textures");
         assert!(hits > 30, "only {hits} textures came from the cache");
         let fields = |t: &crate::scene::Texture| {
-            (t.name.clone(), t.width, t.height, t.layers, t.color_space, t.mips, t.rgba8.clone(), t.rgba32f.clone())
+            let pixels = (t.rgba8.clone(), t.rgba32f.clone());
+            (t.name.clone(), t.width, t.height, t.layers, t.color_space, t.mips, t.unorm16, pixels)
         };
         for ((a, b), c) in fresh.iter().zip(&filling).zip(&cached) {
             let (ta, tb, tc) = (textures(a), textures(b), textures(c));
