@@ -144,6 +144,16 @@ fn checker_quad(cells: u32, side: f32, angle: f32) -> (Scene, impl Fn(f64, f64) 
     (scene(m, side, angle), value)
 }
 
+/// [`checker_quad`]'s scene with what the tests measure it against: each pixel's exact
+/// checker mean, and whether the pixel lies wholly inside the quad (coverage 1).
+fn checker_truth(cells: u32, side: f32, angle: f32) -> (Scene, Vec<f64>, Vec<f64>) {
+    let (s, value) = checker_quad(cells, side, angle);
+    let half = side as f64 / 2.0;
+    let exact = exact_mean(angle as f64, value);
+    let inside = exact_coverage(angle as f64, |u, v| u.abs() < half && v.abs() < half);
+    (s, exact, inside)
+}
+
 /// Each pixel's exact mean of `value(x, y)` over its area (object-space point of the quad's
 /// plane, after undoing the rotation), by a 32 × 32 midpoint rule.
 fn exact_mean(angle: f64, value: impl Fn(f64, f64) -> f64) -> Vec<f64> {
@@ -282,11 +292,7 @@ fn non_finite_values_are_still_counted_through_the_resolve() {
 #[test]
 fn sample_shading_supersamples_texture_detail_inside_a_surface() {
     let Some(mut r) = supersampling_renderer("msaa-ss") else { return };
-    let (side, angle, cells) = (1.8f32, 0.3f32, 72);
-    let (s, value) = checker_quad(cells, side, angle);
-    let half = side as f64 / 2.0;
-    let exact = exact_mean(angle as f64, value);
-    let inside = exact_coverage(angle as f64, |u, v| u.abs() < half && v.abs() < half);
+    let (s, exact, inside) = checker_truth(72, 1.8, 0.3);
     let one = render(&mut r, &s, 1);
     let msaa = render(&mut r, &s, 4);
     let ss = render_supersampled(&mut r, &s, 4);
@@ -327,10 +333,7 @@ fn sample_shading_tests_each_sample_s_alpha() {
     m.set_map(MapKind::Alpha, Some(TextureMap::new(texture).filter(Filter::Nearest).wrap(Wrap::Repeat)));
     let (side, angle) = (1.8f32, 0.3f32);
     let s = scene(m, side, angle);
-    let half = side as f64 / 2.0;
-    let (_, value) = checker_quad(cells, side, angle);
-    let exact = exact_mean(angle as f64, value);
-    let inside = exact_coverage(angle as f64, |u, v| u.abs() < half && v.abs() < half);
+    let (_, exact, inside) = checker_truth(cells, side, angle);
     let a2c = render(&mut r, &s, 4);
     let ss = render_supersampled(&mut r, &s, 4);
     let (e_a2c, _) = interior_error(&a2c, &exact, &inside);
@@ -522,11 +525,7 @@ fn supersampled_pixels_hold_their_sub_pixels_coverage_exactly() {
 #[test]
 fn supersampling_and_shaded_samples_multiply() {
     let Some(mut r) = supersampling_renderer("msaa-supersample-ss") else { return };
-    let (side, angle, cells) = (1.8f32, 0.3f32, 72);
-    let (s, value) = checker_quad(cells, side, angle);
-    let half = side as f64 / 2.0;
-    let exact = exact_mean(angle as f64, value);
-    let inside = exact_coverage(angle as f64, |u, v| u.abs() < half && v.abs() < half);
+    let (s, exact, inside) = checker_truth(72, 1.8, 0.3);
     let four = render_supersampled(&mut r, &s, 4);
     let opts = RenderOptions::new(W, H).msaa(4).sample_shading(true).supersample(2).float_output(true);
     let sixteen = common::render_checked_with(&mut r, &s, &opts);

@@ -432,41 +432,44 @@ fn upload_pool(up: &mut Uploader<'_>, meshes: &[&Arc<Mesh>], has: (bool, bool)) 
         meshes.iter().map(|m| cpu.then(|| vertex_order::better(m)).flatten()).collect();
     let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
     let mut streams: [Option<Buffer>; 5] = Default::default();
-    let mut stream_of = |location: u32, what: &str, parts: &[&[u8]], elem: usize| -> Result<()> {
-        let size = parts.iter().map(|p| p.len() as u64).sum();
+    // Each stream holds every mesh's vertices back to back, `elem` bytes a vertex, each mesh
+    // written by `write` (its index, its part of the buffer, its new numbers).
+    type Write<'w> = &'w dyn Fn(usize, &mut [u8], Option<&[u32]>);
+    let mut stream_of = |location: u32, what: &str, elem: usize, write: Write<'_>| -> Result<()> {
+        let size = meshes.iter().map(|m| (m.positions.len() * elem) as u64).sum();
         let buffer = up.buffer_filled(&name(what), vertex, size, |dst| {
             let mut offset = 0;
-            for (part, number) in parts.iter().zip(&numbers) {
-                vertex_order::scatter(&mut dst[offset..offset + part.len()], part, elem, number.as_deref());
-                offset += part.len();
+            for (i, number) in numbers.iter().enumerate() {
+                let len = meshes[i].positions.len() * elem;
+                write(i, &mut dst[offset..offset + len], number.as_deref());
+                offset += len;
             }
         })?;
         streams[location as usize] = Some(buffer);
         Ok(())
     };
-    let positions: Vec<&[u8]> = meshes.iter().map(|m| bytes(&m.positions)).collect();
-    stream_of(stream::POSITION, "positions", &positions, size_of::<glam::Vec3>())?;
+    let copied = |elem: usize, of: fn(&Mesh) -> &[u8]| {
+        move |i: usize, dst: &mut [u8], n: Option<&[u32]>| vertex_order::scatter(dst, of(meshes[i]), elem, n)
+    };
+    let (f3, f2, unit16) = (size_of::<glam::Vec3>(), size_of::<glam::Vec2>(), size_of::<[i16; 4]>());
+    stream_of(stream::POSITION, "positions", f3, &copied(f3, |m| bytes(&m.positions)))?;
     // Normals and tangents as 16-bit unit vectors (`UNIT_FORMAT`), converted as they are
     // written; the mesh keeps its floats.
-    let normals: Vec<Vec<[i16; 4]>> =
-        meshes.iter().map(|m| m.shading_normals().iter().map(|n| unit_snorm16(*n, 0.0)).collect()).collect();
-    stream_of(stream::NORMAL, "normals", &normals.iter().map(|n| bytes(n)).collect::<Vec<_>>(), 8)?;
-    let uvs: Vec<&[u8]> = meshes.iter().map(|m| bytes(&m.uvs)).collect();
-    stream_of(stream::UV, "uvs", &uvs, size_of::<glam::Vec2>())?;
+    let unit = |x: [i16; 4], dst: &mut [u8]| dst.copy_from_slice(bytemuck::bytes_of(&x));
+    stream_of(stream::NORMAL, "normals", unit16, &|i, dst, n| {
+        let normals = meshes[i].shading_normals();
+        vertex_order::scatter_with(dst, &normals, unit16, n, |v, d| unit(unit_snorm16(*v, 0.0), d));
+    })?;
+    stream_of(stream::UV, "uvs", f2, &copied(f2, |m| bytes(&m.uvs)))?;
     if has.0 {
         // The uber-shader reads tangents from every mesh; a mesh without them gets +u, w = +1.
-        let tangents: Vec<Vec<[i16; 4]>> = meshes
-            .iter()
-            .map(|m| match m.tangents.is_empty() {
-                true => vec![unit_snorm16(glam::Vec3::X, 1.0); m.positions.len()],
-                false => m.tangents.iter().map(|t| unit_snorm16(t.truncate(), t.w)).collect(),
-            })
-            .collect();
-        stream_of(stream::TANGENT, "tangents", &tangents.iter().map(|t| bytes(t)).collect::<Vec<_>>(), 8)?;
+        stream_of(stream::TANGENT, "tangents", unit16, &|i, dst, n| match meshes[i].tangents.as_slice() {
+            [] => dst.chunks_exact_mut(unit16).for_each(|d| unit(unit_snorm16(glam::Vec3::X, 1.0), d)),
+            t => vertex_order::scatter_with(dst, t, unit16, n, |t, d| unit(unit_snorm16(t.truncate(), t.w), d)),
+        })?;
     }
     if has.1 {
-        let uvs1: Vec<&[u8]> = meshes.iter().map(|m| bytes(if m.uvs1.is_empty() { &m.uvs } else { &m.uvs1 })).collect();
-        stream_of(stream::UV1, "uvs1", &uvs1, size_of::<glam::Vec2>())?;
+        stream_of(stream::UV1, "uvs1", f2, &copied(f2, |m| bytes(if m.uvs1.is_empty() { &m.uvs } else { &m.uvs1 })))?;
     }
     let mut base = 0u32;
     let parts: Vec<IndexSource<'_>> = meshes

@@ -54,6 +54,22 @@ pub(crate) fn scatter(dst: &mut [u8], src: &[u8], elem: usize, number: Option<&[
     }
 }
 
+/// `src`'s vertices converted by `write` into `elem` bytes each, in `dst` at their new
+/// numbers (in order without `number`): a stream whose GPU format is not its source's,
+/// written with no converted copy of the mesh.
+pub(crate) fn scatter_with<T>(
+    dst: &mut [u8],
+    src: &[T],
+    elem: usize,
+    number: Option<&[u32]>,
+    write: impl Fn(&T, &mut [u8]),
+) {
+    for (v, x) in src.iter().enumerate() {
+        let at = number.map_or(v, |n| n[v] as usize) * elem;
+        write(x, &mut dst[at..at + elem]);
+    }
+}
+
 /// How many vertices llvmpipe's draw module shades for `indices` (the cache model above).
 pub(crate) fn shaded(indices: &[u32]) -> usize {
     shaded_as(indices, |i| i)
