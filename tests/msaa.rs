@@ -579,3 +579,48 @@ fn withheld_capabilities_are_clear_errors_or_their_fallbacks() {
     }
     common::assert_clean(&r);
 }
+
+#[test]
+fn a_device_that_cannot_filter_f32_supersamples_in_half_floats_without_the_float_copy() {
+    use ash::vk::Format;
+    // Filtering 32-bit floats is optional in Vulkan (many mobile GPUs lack it); half floats'
+    // is required. Such a device still blends and resolves multisampled colour in f32, draws
+    // supersampled colour in half floats and halves it there, and refuses only the one thing
+    // that needs an f32 halving: reading the float copy back from a supersampled render.
+    let restricted = lamina::DeviceRestrictions { float32_filter: true, ..Default::default() };
+    let Some(mut r) = common::renderer_restricted("msaa-f32-filter", "msaa", restricted) else { return };
+    let info = r.device_info().clone();
+    assert!(info.supersample_blits && !info.float_copy_blits, "{info:?}");
+    assert_eq!(info.supersample_format, Format::R16G16B16A16_SFLOAT);
+    assert_eq!(info.resolve_format, Format::R32G32B32A32_SFLOAT, "a resolve needs no filtering");
+    let (side, angle) = (1.5f32, 0.3f32);
+    let s = scene(white(), side, angle);
+    let half = side as f64 / 2.0;
+    let grid = grid_mean(angle as f64, |u, v| if u.abs() < half && v.abs() < half { 1.0 } else { 0.0 }, 4);
+    // At 4x the coverages are multiples of 1/16, exact in half floats: each sRGB byte is its
+    // pixel's coverage rounded once (a drawn centre within rounding of the edge may go
+    // either way: a step of 1/16).
+    let f = common::render_checked_with(&mut r, &s, &RenderOptions::new(W, H).supersample(4));
+    let mut ties = 0;
+    for (i, &g) in grid.iter().enumerate() {
+        let got = i32::from(f.rgba8[i * 4]);
+        let near = |c: f64| (i32::from(lamina::metrics::encode_srgb8(c.clamp(0.0, 1.0))) - got).abs() <= 1;
+        assert!(near(g) || near(g - 1.0 / 16.0) || near(g + 1.0 / 16.0), "pixel {i}: sRGB {got}, coverage {g}");
+        ties += usize::from(!near(g));
+    }
+    assert!(ties <= 2, "{ties} pixels a sub-pixel off the grid's coverage");
+    let e =
+        r.render_offscreen(&s, &RenderOptions::new(W, H).supersample(2).float_output(true)).unwrap_err().to_string();
+    assert!(e.contains("supersample") && e.contains("R32G32B32A32_SFLOAT") && e.contains("--float-out"), "{e}");
+    // Unscaled, the float copy needs no blit: it is read back as before.
+    let f = common::render_checked_with(&mut r, &s, &RenderOptions::new(W, H).msaa(4).float_output(true));
+    assert_eq!(f.linear.len(), (W * H * 4) as usize);
+    common::assert_clean(&r);
+    // Without independent blending every frame read back writes the float copy (it counts
+    // the non-finite values): then supersampling itself is refused, saying why.
+    let both = lamina::DeviceRestrictions { independent_blend: true, ..restricted };
+    let Some(mut r) = common::renderer_restricted("msaa-f32-filter-blend", "msaa", both) else { return };
+    let e = r.render_offscreen(&s, &RenderOptions::new(W, H).supersample(2)).unwrap_err().to_string();
+    assert!(e.contains("supersample") && e.contains("independentBlend"), "{e}");
+    common::assert_clean(&r);
+}

@@ -360,12 +360,14 @@ impl Renderer {
         }
         self.check_msaa(opts.msaa)?;
         self.check_sample_shading(opts.sample_shading && opts.msaa > 1)?;
-        self.check_supersample(opts.supersample, [opts.width, opts.height])
+        let float_copy = opts.read_back_aux(self.ctx.info()) == Aux::Linear;
+        self.check_supersample(opts.supersample, [opts.width, opts.height], float_copy)
     }
 
     /// An error unless `factor` is 1, 2 or 4, the drawn size fits the device and, above 1,
-    /// the device filters the blits that average the drawn pixels.
-    pub(crate) fn check_supersample(&self, factor: u32, extent: [u32; 2]) -> Result<()> {
+    /// the device filters the blits that average the drawn pixels — with `float_copy` (the
+    /// frame read back writes the float copy) also the float copy's.
+    pub(crate) fn check_supersample(&self, factor: u32, extent: [u32; 2], float_copy: bool) -> Result<()> {
         let info = self.ctx.info();
         if ![1, 2, 4].contains(&factor) {
             let msg = format!(
@@ -393,6 +395,18 @@ impl Renderer {
             } else {
                 format!("{} cannot blit its colour formats with linear filtering, which the halvings need", info.name)
             };
+            return Err(Error::invalid("supersample", msg));
+        }
+        if factor > 1 && float_copy && !info.float_copy_blits {
+            let why = if info.independent_blend {
+                "the float image (--float-out) is read back"
+            } else {
+                "the frame read back writes the float image (the device lacks independentBlend for the non-finite flag)"
+            };
+            let msg = format!(
+                "{} cannot blit R32G32B32A32_SFLOAT with linear filtering, which halving the float image needs, and {why}",
+                info.name
+            );
             return Err(Error::invalid("supersample", msg));
         }
         Ok(())

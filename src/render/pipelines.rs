@@ -209,7 +209,7 @@ impl Renderer {
             layout,
             streams: key.streams(),
             raster,
-            targets: (outputs.formats(self.ctx.info().resolve_format), target::DEPTH_FORMAT),
+            targets: (outputs.formats(self.ctx.info()), target::DEPTH_FORMAT),
         })
     }
 
@@ -352,7 +352,7 @@ impl Renderer {
             layout,
             streams: Vec::new(),
             raster,
-            targets: (outputs.formats(self.ctx.info().resolve_format), target::DEPTH_FORMAT),
+            targets: (outputs.formats(self.ctx.info()), target::DEPTH_FORMAT),
         })
     }
 

@@ -178,7 +178,7 @@ impl Renderer {
     /// the factor is not offered. A window resized beyond what the device draws at that
     /// factor fails its next [`present`](Self::present) with the same error.
     pub fn set_supersample(&self, window: &mut WindowTarget, factor: u32) -> Result<()> {
-        self.check_supersample(factor, window.extent().map(|v| v.max(1)))?;
+        self.check_supersample(factor, window.extent().map(|v| v.max(1)), false)?;
         window.supersample = factor;
         Ok(())
     }
@@ -200,7 +200,7 @@ impl Renderer {
             return Ok(Presented::Skipped);
         };
         let extent = acquired.extent;
-        self.check_supersample(window.supersample, extent)?;
+        self.check_supersample(window.supersample, extent, false)?;
         let outputs = [Outputs {
             sample_shading: window.sample_shading,
             supersample: window.supersample,

@@ -5,7 +5,7 @@
 //! pass draws into multisampled colour images (transient: never stored) and depth, and
 //! resolves (averages) the colour samples into the single-sample images at the end of the
 //! pass, so everything after the pass — readback, EXR, the blit to a window — is the same at
-//! every sample count. The multisampled colour is linear float (`DeviceInfo::resolve_format`):
+//! every sample count. The multisampled colour is linear float ([`drawn_color_format`]):
 //! its samples are averaged in linear light, unclamped, and rounded to 8-bit sRGB once, by a
 //! blit after the pass, as a supersampled reference averages its samples. (Stored as sRGB8,
 //! every sample was rounded before the average and the average again: on `specular` with
@@ -21,13 +21,26 @@
 use ash::vk;
 
 use crate::error::Result;
-use crate::vk::Context;
 use crate::vk::command::{ColorAttachment, DepthAttachment, Encoder, RenderPassDesc};
 use crate::vk::conv::ImageUse;
 use crate::vk::memory::{Buffer, BufferDesc, Image, ImageDesc};
+use crate::vk::{Context, DeviceInfo};
 
 /// Format of the image written to PNG: the hardware encodes linear → sRGB on store.
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
+
+/// The format a pass draws its colour in with `samples` a pixel at `scale` times the size:
+/// the sRGB8 image itself at one sample unscaled; else linear float, whose samples or drawn
+/// pixels are averaged before the one rounding — multisampled, the device's
+/// [`DeviceInfo::resolve_format`], supersampled its [`DeviceInfo::supersample_format`]
+/// (what its halving blits filter).
+pub(crate) fn drawn_color_format(info: &DeviceInfo, samples: u32, scale: u32) -> vk::Format {
+    match (samples, scale) {
+        (1, 1) => COLOR_FORMAT,
+        (_, 1) => info.resolve_format,
+        _ => info.supersample_format,
+    }
+}
 /// Format of the linear float copy.
 pub const LINEAR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 /// Format of the non-finite flag: 1 where the shader's output had a NaN or infinity. A
@@ -113,14 +126,9 @@ impl Outputs {
         self.sample_shading && self.samples > 1
     }
 
-    /// The colour attachment formats, in location order (multisampled or supersampled, the
-    /// colour is the device's `resolve` format, [`DeviceInfo::resolve_format`]).
-    ///
-    /// [`DeviceInfo::resolve_format`]: crate::vk::DeviceInfo::resolve_format
-    pub fn formats(self, resolve: vk::Format) -> Vec<vk::Format> {
-        // Supersampled, the drawn pixels are averaged before the one rounding, as samples are.
-        let color = if self.samples > 1 || self.supersample > 1 { resolve } else { COLOR_FORMAT };
-        std::iter::once(color).chain(self.aux.format()).collect()
+    /// The colour attachment formats, in location order ([`drawn_color_format`]).
+    pub fn formats(self, info: &DeviceInfo) -> Vec<vk::Format> {
+        std::iter::once(drawn_color_format(info, self.samples, self.supersample)).chain(self.aux.format()).collect()
     }
 
     /// The `AUX_OUTPUT`, `DEBUG_INJECT_NAN` (`output.glsl`), `DEBUG_PARALLAX_UV`,
@@ -157,8 +165,8 @@ struct Attachment {
     single: Image,
     multi: Option<Image>,
     /// The single-sample image in the multisampled image's format at the drawn size, where
-    /// that is not `single` (`DeviceInfo::resolve_format` for the sRGB colour, or any
-    /// supersampled attachment).
+    /// that is not `single` (the sRGB colour's [`drawn_color_format`], or any supersampled
+    /// attachment).
     resolved: Option<Image>,
     /// Supersampled by 4 or more: the images between `resolved` and `single`, each half the
     /// size of the one before, in `resolved`'s format.
@@ -263,8 +271,8 @@ impl OffscreenTarget {
     /// and down, and the images they end in at `extent`; `aux` is the second output the
     /// read-back frame writes.
     pub fn new(ctx: &Context, extent: [u32; 2], (samples, scale): (u32, u32), aux: Aux) -> Result<Self> {
-        let resolve = ctx.info().resolve_format;
-        let color = Attachment::new(ctx, "offscreen color (sRGB)", (COLOR_FORMAT, resolve), extent, (samples, scale))?;
+        let drawn = drawn_color_format(ctx.info(), samples, scale);
+        let color = Attachment::new(ctx, "offscreen color (sRGB)", (COLOR_FORMAT, drawn), extent, (samples, scale))?;
         let aux = match aux.format() {
             Some(format) => {
                 let name = if aux == Aux::Flag { "offscreen non-finite flag" } else { "offscreen color (linear f32)" };

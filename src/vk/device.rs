@@ -56,11 +56,19 @@ pub struct DeviceInfo {
     /// rounding puts flat areas a step off now and then).
     #[serde(serialize_with = "format_name")]
     pub resolve_format: vk::Format,
-    /// Blits from the float colour formats (`resolve_format` and the float copy's
-    /// `R32G32B32A32_SFLOAT`) and the non-finite flag's `R8_UNORM` may filter linearly, and
-    /// the sRGB8 colour may be blitted into: what supersampling's halving blits need
-    /// (`RenderOptions::supersample`).
+    /// Supersampling's halving blits are available (`RenderOptions::supersample`): the
+    /// supersampled colour's format (`supersample_format`) and the non-finite flag's
+    /// `R8_UNORM` blit with linear filtering, and the sRGB8 colour may be blitted into.
     pub supersample_blits: bool,
+    /// The format a supersampled colour is drawn and halved in: `resolve_format` where the
+    /// device filters its blits linearly, else `R16G16B16A16_SFLOAT` (filtering 32-bit
+    /// floats is optional in Vulkan, and many mobile GPUs lack it; half floats' is required).
+    #[serde(serialize_with = "format_name")]
+    pub supersample_format: vk::Format,
+    /// The float copy's `R32G32B32A32_SFLOAT` blits filter linearly: a supersampled render
+    /// may read its float copy back (`RenderOptions::float_output`; also the frame read back
+    /// on a device without `independent_blend`, whose float copy counts the non-finite values).
+    pub float_copy_blits: bool,
     /// `R16G16B16A16_UNORM` can be sampled and filtered linearly (optional in Vulkan): 16-bit
     /// maps are held in it (`Texture::unorm16`), and sRGB maps may be stored 16-bit linear.
     pub unorm16_textures: bool,
@@ -108,9 +116,13 @@ pub struct DeviceRestrictions {
     /// Filtering `R16G16B16A16_UNORM`: 16-bit maps take RGBA32F, and sRGB maps 8-bit sRGB
     /// where `auto` would store them 16-bit linear ([`DeviceInfo::unorm16_textures`]).
     pub unorm16_textures: bool,
-    /// Linear blits of the float colour formats: no supersampling
-    /// ([`DeviceInfo::supersample_blits`]).
+    /// Supersampling's halving blits: no supersampling ([`DeviceInfo::supersample_blits`]).
     pub supersample_blits: bool,
+    /// Linear filtering of `R32G32B32A32_SFLOAT`, as on GPUs that filter 32-bit floats not
+    /// at all: supersampled colour is drawn in half floats
+    /// ([`DeviceInfo::supersample_format`]) and a supersampled render cannot read the float
+    /// copy back ([`DeviceInfo::float_copy_blits`]).
+    pub float32_filter: bool,
     /// `independentBlend`: the frame read back writes the float copy in place of the
     /// non-finite flag ([`DeviceInfo::independent_blend`]).
     pub independent_blend: bool,
@@ -175,16 +187,31 @@ fn resolve_format(raw: &ash::Instance, pd: vk::PhysicalDevice, counts: vk::Sampl
     }
 }
 
-/// [`DeviceInfo::supersample_blits`] of `pd`, whose multisampled colour is `resolve`.
-fn supersample_blits(raw: &ash::Instance, pd: vk::PhysicalDevice, resolve: vk::Format) -> bool {
+/// What supersampling may use on `pd`, whose multisampled colour is `resolve`:
+/// [`DeviceInfo::supersample_blits`], [`DeviceInfo::supersample_format`] and
+/// [`DeviceInfo::float_copy_blits`]; without `filter_f32`, as if the device did not filter
+/// `R32G32B32A32_SFLOAT` ([`DeviceRestrictions::float32_filter`]).
+fn supersampling(
+    raw: &ash::Instance,
+    pd: vk::PhysicalDevice,
+    resolve: vk::Format,
+    filter_f32: bool,
+) -> (bool, vk::Format, bool) {
     use vk::FormatFeatureFlags as F;
-    // SAFETY: queries on a physical device of this instance.
-    let has = |format, needs| {
-        unsafe { raw.get_physical_device_format_properties(pd, format) }.optimal_tiling_features.contains(needs)
+    let features = |format| {
+        // SAFETY: a query on a physical device of this instance.
+        let mut has = unsafe { raw.get_physical_device_format_properties(pd, format) }.optimal_tiling_features;
+        if format == vk::Format::R32G32B32A32_SFLOAT && !filter_f32 {
+            has &= !F::SAMPLED_IMAGE_FILTER_LINEAR;
+        }
+        has
     };
-    let halved = F::BLIT_SRC | F::BLIT_DST | F::SAMPLED_IMAGE_FILTER_LINEAR;
-    [resolve, vk::Format::R32G32B32A32_SFLOAT, vk::Format::R8_UNORM].into_iter().all(|f| has(f, halved))
-        && has(vk::Format::R8G8B8A8_SRGB, F::BLIT_DST)
+    let halves = |format| features(format).contains(F::BLIT_SRC | F::BLIT_DST | F::SAMPLED_IMAGE_FILTER_LINEAR);
+    let half = vk::Format::R16G16B16A16_SFLOAT;
+    let format = [resolve, half].into_iter().find(|&f| halves(f));
+    let blits =
+        format.is_some() && halves(vk::Format::R8_UNORM) && features(vk::Format::R8G8B8A8_SRGB).contains(F::BLIT_DST);
+    (blits, format.unwrap_or(half), halves(vk::Format::R32G32B32A32_SFLOAT))
 }
 
 /// Describes one physical device, or says why it does not qualify.
@@ -223,6 +250,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
         unsafe { CStr::from_ptr(s.as_ptr()) }.to_string_lossy().into_owned()
     };
     let resolve_format = resolve_format(raw, pd, p.limits.framebuffer_color_sample_counts);
+    let (supersample_blits, supersample_format, float_copy_blits) = supersampling(raw, pd, resolve_format, true);
     let info = DeviceInfo {
         name,
         kind: kind_rank(p.device_type).1.into(),
@@ -247,7 +275,9 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice) -> std::result::Result<
             (0..7).map(|b| 1u32 << b).filter(|&n| counts.contains(vk::SampleCountFlags::from_raw(n))).collect()
         },
         resolve_format,
-        supersample_blits: supersample_blits(raw, pd, resolve_format),
+        supersample_blits,
+        supersample_format,
+        float_copy_blits,
         unorm16_textures: {
             let filtered = vk::FormatFeatureFlags::SAMPLED_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
             // SAFETY: a query on a physical device of this instance.
@@ -306,8 +336,9 @@ pub(super) fn restrict(instance: &Instance, mut chosen: Chosen, r: DeviceRestric
     let info = &mut chosen.info;
     if r.float32_resolve && info.resolve_format == vk::Format::R32G32B32A32_SFLOAT {
         info.resolve_format = vk::Format::R16G16B16A16_SFLOAT;
-        info.supersample_blits = supersample_blits(&instance.raw, chosen.physical, info.resolve_format);
     }
+    (info.supersample_blits, info.supersample_format, info.float_copy_blits) =
+        supersampling(&instance.raw, chosen.physical, info.resolve_format, !r.float32_filter);
     info.unorm16_textures &= !r.unorm16_textures;
     info.supersample_blits &= !r.supersample_blits;
     info.independent_blend &= !r.independent_blend;

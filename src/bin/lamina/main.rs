@@ -448,11 +448,18 @@ fn info(config: &RendererConfig, json: bool) -> lamina::Result<()> {
             d.max_image_dimension_2d, d.max_sampler_anisotropy, d.timestamp_period_ns
         );
         let counts: Vec<String> = d.msaa_samples.iter().map(u32::to_string).collect();
+        let supersample = match (d.supersample_blits, d.float_copy_blits) {
+            (false, _) => "1".to_string(),
+            (true, float_copy) => format!(
+                "1/2/4 in {:?}{}",
+                d.supersample_format,
+                if float_copy { "" } else { " (without the float image)" }
+            ),
+        };
         println!(
-            "quality:     msaa {}{}, supersample {}, resolved in {:?}",
+            "quality:     msaa {}{}, resolved in {:?}, supersample {supersample}",
             counts.join("/"),
             if d.sample_rate_shading { " (sample shading)" } else { "" },
-            if d.supersample_blits { "1/2/4" } else { "1" },
             d.resolve_format
         );
     }
