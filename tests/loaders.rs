@@ -399,6 +399,12 @@ fn broken_obj_files_error_naming_the_file() {
         ("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "range.obj:4: face vertex index 9 is out of range"),
         ("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "zero.obj:4"),
         ("relative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//-1 3//-2\n", "normal index -2"),
+        // Texture-coordinate and normal indices past what is defined, or 0, are errors too
+        // (tobj, which reads files the parallel reader steps aside from, takes them as absent).
+        ("vt9.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/9 2/9 3/9\n", "vt9.obj:4: face texture coordinate index 9"),
+        ("vt0.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/0 2/0 3/0\n", "vt0.obj:5: face texture coordinate index 0"),
+        ("vn0.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//0 2//0 3//0\n", "vn0.obj:5: face normal index 0"),
+        ("vn-1.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//-1 2//-1 3//-1\n", "vn-1.obj:4: face normal index -1"),
         ("empty.obj", "this is not an obj file\n", "no triangles"),
     ] {
         let path = write(&dir, name, text);

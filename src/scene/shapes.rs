@@ -92,6 +92,13 @@ fn push_face(mesh: &mut Mesh, centre: Vec3, axes: [Vec3; 2], half: Vec2, uv_max:
     mesh.indices.extend([0, 2, 3, 0, 3, 1].map(|i| base + i));
 }
 
+/// The most segments (or rings) a scene file's sphere may have.
+pub const MAX_SPHERE_SEGMENTS: u32 = 16384;
+
+/// The most quads (segments × rings) a scene file's sphere may have: 2²² quads are about 8
+/// million triangles and 200 MiB of vertex data; more is a typo, not a model.
+pub const MAX_SPHERE_QUADS: u64 = 1 << 22;
+
 /// A sphere of `radius` around the origin, tessellated into `segments` slices of longitude
 /// (at least 3) and `rings` bands of latitude (at least 2).
 ///

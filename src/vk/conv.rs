@@ -61,3 +61,23 @@ pub(super) fn load_op(clear: bool) -> vk::AttachmentLoadOp {
 pub(super) fn store_op(store: bool) -> vk::AttachmentStoreOp {
     if store { vk::AttachmentStoreOp::STORE } else { vk::AttachmentStoreOp::DONT_CARE }
 }
+
+/// Bytes of one texel of `format` (one sample): the formats lamina makes images in, and 16
+/// (the largest) for any other, so a size estimate made from it is never short.
+pub(super) fn texel_bytes(format: vk::Format) -> u64 {
+    use vk::Format as F;
+    match format {
+        F::R8_UNORM | F::R8_SRGB => 1,
+        F::R8G8_UNORM | F::R16_UNORM | F::R16_SFLOAT | F::D16_UNORM => 2,
+        F::R8G8B8A8_UNORM
+        | F::R8G8B8A8_SRGB
+        | F::B8G8R8A8_UNORM
+        | F::B8G8R8A8_SRGB
+        | F::R16G16_UNORM
+        | F::R16G16_SFLOAT
+        | F::R32_SFLOAT
+        | F::D32_SFLOAT => 4,
+        F::R16G16B16A16_UNORM | F::R16G16B16A16_SFLOAT | F::R32G32_SFLOAT => 8,
+        _ => 16,
+    }
+}

@@ -313,6 +313,70 @@ impl Context {
         Ok(Buffer { inner: Arc::new(inner), mapped, usage: desc.usage })
     }
 
+    /// An error unless the device makes images like `desc` (`vkGetPhysicalDeviceImageFormatProperties`:
+    /// its format with these usages, sample count, levels and layers) as large as `desc`'s,
+    /// in bytes too (`maxResourceSize`; lavapipe: 4 GiB less one byte): a 16384² target at 4
+    /// samples of RGBA32F is 16 GiB, which creating would report as a limits violation and
+    /// allocating as an out-of-memory error naming neither the image nor the limit.
+    fn check_image_limits(&self, name: &str, desc: &ImageDesc) -> Result<()> {
+        let s = &self.shared;
+        let flags = if desc.cube { vk::ImageCreateFlags::CUBE_COMPATIBLE } else { vk::ImageCreateFlags::empty() };
+        // SAFETY: a query on a physical device of this instance.
+        let props = unsafe {
+            s.instance.raw.get_physical_device_image_format_properties(
+                s.physical,
+                desc.format,
+                vk::ImageType::TYPE_2D,
+                vk::ImageTiling::OPTIMAL,
+                desc.usage,
+                flags,
+            )
+        };
+        let what = format!("`{name}` ({:?}, {}x{}", desc.format, desc.extent[0], desc.extent[1]);
+        let samples = desc.samples.max(1);
+        let props = props.map_err(|e| {
+            Error::invalid("image", format!("{what}): {} does not make such images ({e})", self.info().name))
+        })?;
+        let [w, h] = desc.extent;
+        let m = props.max_extent;
+        if w > m.width || h > m.height || desc.mip_levels > props.max_mip_levels || desc.layers > props.max_array_layers
+        {
+            let msg = format!(
+                "{what}, {} levels, {} layers): {} makes at most {}x{}, {} levels, {} layers of it",
+                desc.mip_levels,
+                desc.layers,
+                self.info().name,
+                m.width,
+                m.height,
+                props.max_mip_levels,
+                props.max_array_layers
+            );
+            return Err(Error::invalid("image size", msg));
+        }
+        if !props.sample_counts.contains(vk::SampleCountFlags::from_raw(samples)) {
+            let msg = format!("{what}): {} does not make it with {samples} samples", self.info().name);
+            return Err(Error::invalid("image", msg));
+        }
+        let texels: u64 =
+            (0..desc.mip_levels).map(|l| u64::from((w >> l).max(1)) * u64::from((h >> l).max(1))).sum::<u64>()
+                * u64::from(desc.layers)
+                * u64::from(samples);
+        let bytes = texels.saturating_mul(super::conv::texel_bytes(desc.format));
+        if bytes > props.max_resource_size {
+            let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+            let msg = format!(
+                "{what}{}) takes {bytes} bytes ({:.2} GiB); {} holds at most {} bytes ({:.2} GiB) in one image",
+                if samples > 1 { format!(", {samples} samples") } else { String::new() },
+                gib(bytes),
+                self.info().name,
+                props.max_resource_size,
+                gib(props.max_resource_size)
+            );
+            return Err(Error::invalid("image size", msg));
+        }
+        Ok(())
+    }
+
     /// Creates a named, device-local 2D (or cube) image with a view of all levels and layers.
     pub fn create_image(&self, name: &str, desc: &ImageDesc) -> Result<Image> {
         let [w, h] = desc.extent;
@@ -323,6 +387,7 @@ impl Context {
         if desc.cube && (desc.layers != 6 || w != h) {
             return Err(Error::invalid("image", format!("cube map `{name}` needs 6 square layers")));
         }
+        self.check_image_limits(name, desc)?;
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)

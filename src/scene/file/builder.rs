@@ -513,12 +513,21 @@ impl Builder<'_> {
         let extra = |key: &str, given: bool| {
             if given { Err(format!("`{key}` does not apply to a {}", shape_name(shape))) } else { Ok(()) }
         };
+        // A shape of no size has no surface to shade (`scale = 0` is refused alike); the
+        // object's transform scales a shape, so a finite positive size is all it needs.
+        let positive = |key: &str, v: f32| {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(format!("`{key}` is {v}; it must be positive and finite"))
+            }
+        };
         match shape {
             ShapeKind::Quad => {
                 extra("radius", o.radius.is_some())?;
                 extra("segments", o.segments.is_some() || o.rings.is_some())?;
                 let [w, h] = o.size.map_or([2.0, 2.0], |s| s.0);
-                Ok(shapes::quad(name, w, h, Vec2::ONE))
+                Ok(shapes::quad(name, positive("size", w)?, positive("size", h)?, Vec2::ONE))
             }
             ShapeKind::Cube => {
                 extra("radius", o.radius.is_some())?;
@@ -527,11 +536,24 @@ impl Builder<'_> {
                 if s != t {
                     return Err("a cube's `size` is one number (its edge)".into());
                 }
-                Ok(shapes::cube(name, s))
+                Ok(shapes::cube(name, positive("size", s)?))
             }
             ShapeKind::Sphere => {
                 extra("size", o.size.is_some())?;
-                Ok(shapes::uv_sphere(name, o.radius.unwrap_or(1.0), o.segments.unwrap_or(64), o.rings.unwrap_or(32)))
+                let radius = positive("radius", o.radius.unwrap_or(1.0))?;
+                let (segments, rings) = (o.segments.unwrap_or(64), o.rings.unwrap_or(32));
+                if !(3..=shapes::MAX_SPHERE_SEGMENTS).contains(&segments)
+                    || !(2..=shapes::MAX_SPHERE_SEGMENTS).contains(&rings)
+                    || u64::from(segments) * u64::from(rings) > shapes::MAX_SPHERE_QUADS
+                {
+                    return Err(format!(
+                        "a sphere of {segments} segments and {rings} rings; segments are 3 to {m}, rings 2 to {m}, \
+                         and segments × rings at most {}",
+                        shapes::MAX_SPHERE_QUADS,
+                        m = shapes::MAX_SPHERE_SEGMENTS
+                    ));
+                }
+                Ok(shapes::uv_sphere(name, radius, segments, rings))
             }
         }
     }

@@ -198,6 +198,9 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
     let load_mtl = |name: &Path| state.borrow_mut().load(&dir, name);
     let fast = if utf16 { None } else { fast::load(path, load_mtl).map_err(open_error)? };
     let parser = if fast.is_some() { "the parallel reader" } else { "tobj" };
+    // The parallel reader checks every face index itself; tobj reads one that points past
+    // what is defined, or 0, as "absent" (`f 1/9 2/9 3/9` with no `vt` loads without uvs).
+    let indices_checked = fast.is_some();
     let result = match fast {
         Some(models) => Ok(Ok((models, Ok(Vec::new())))),
         // tobj may overflow computing the offset of an absurd face index; a panic there is
@@ -214,9 +217,10 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
     reader.finish(path, &mut warnings)?;
     let precheck = || precheck_file(path);
     let models = match result {
-        Ok(Ok((models, _))) if all_finite(&models) && !partial_attributes(&models) => models,
-        // Partial normals or uvs can be a relative index beyond what was defined, which tobj
-        // reads as "absent": the check decides whether it is that (an error) or a real gap.
+        Ok(Ok((models, _))) if all_finite(&models) && indices_checked && !partial_attributes(&models) => models,
+        // Read by tobj, or with partial normals or uvs (which can be a relative index beyond
+        // what was defined, read as "absent"): the check decides whether an index is out of
+        // range (an error naming its line) or the gap is real.
         Ok(Ok((models, _))) if all_finite(&models) => {
             precheck()?;
             models
@@ -434,8 +438,14 @@ fn mesh_from_model(path: &Path, name: &str, m: tobj::Mesh, warnings: &mut Warnin
 /// Normals for a mesh that has none: per corner, the area-weighted sum of the face normals
 /// of the triangles around the same *position* whose faces are within 60° of the corner's
 /// own face. Corners of one vertex that end up with different normals get separate vertices.
+///
+/// A position may be shared by very many triangles (the apex of a 100,000-sided cone, the
+/// centre of a big polygon's fan), and summing over all of them for each of their corners
+/// would take their count squared. So each corner's sum is computed once per position and
+/// own face direction (a flat polygon's corners share one), and over [`NormalCones`]: runs of
+/// the position's triangles with their bounding cone of directions, added whole where the
+/// cone lies within 60° of the corner's face and skipped where it lies beyond.
 fn with_computed_normals(mesh: Mesh) -> Mesh {
-    const CREASE_COS: f32 = 0.5;
     let tri_count = mesh.indices.len() / 3;
     // Cross products: length = twice the area, so summing them weights by area.
     let face: Vec<Vec3> = mesh
@@ -446,6 +456,7 @@ fn with_computed_normals(mesh: Mesh) -> Mesh {
             (b - a).cross(c - a)
         })
         .collect();
+    let unit: Vec<Vec3> = face.iter().map(|f| f.normalize_or_zero()).collect();
     let key = |p: Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
     let mut around: HashMap<[u32; 3], Vec<usize>> = HashMap::new();
     for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
@@ -453,21 +464,17 @@ fn with_computed_normals(mesh: Mesh) -> Mesh {
             around.entry(key(mesh.positions[i as usize])).or_default().push(t);
         }
     }
+    let cones: HashMap<[u32; 3], NormalCones> =
+        around.into_iter().map(|(k, tris)| (k, NormalCones::new(tris, &face, &unit))).collect();
+    let mut normal_of: HashMap<([u32; 3], [u32; 3]), Vec3> = HashMap::new();
     let mut out = Mesh { name: mesh.name.clone(), ..Default::default() };
     let mut vertex_of: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
     for t in 0..tri_count {
-        let own = face[t].normalize_or_zero();
+        let own = unit[t];
         for k in 0..3 {
             let i = mesh.indices[3 * t + k];
-            let tris = &around[&key(mesh.positions[i as usize])];
-            let near = |&&u: &&usize| own == Vec3::ZERO || face[u].normalize_or_zero().dot(own) >= CREASE_COS;
-            let mut n = tris.iter().filter(near).map(|&u| face[u]).sum::<Vec3>().normalize_or_zero();
-            if n == Vec3::ZERO {
-                n = tris.iter().map(|&u| face[u]).sum::<Vec3>().normalize_or_zero();
-            }
-            if n == Vec3::ZERO {
-                n = Vec3::Y; // every triangle here is degenerate: any unit normal will do
-            }
+            let at = key(mesh.positions[i as usize]);
+            let n = *normal_of.entry((at, key(own))).or_insert_with(|| cones[&at].normal(own, &face, &unit));
             let v = *vertex_of.entry((i, key(n))).or_insert_with(|| {
                 out.positions.push(mesh.positions[i as usize]);
                 out.uvs.push(mesh.uvs[i as usize]);
@@ -483,7 +490,143 @@ fn with_computed_normals(mesh: Mesh) -> Mesh {
     out
 }
 
+/// The triangles around one position, in runs of [`NormalCones::RUN`] (in file order, so a
+/// fan's neighbours share a run), each with the sum of its face vectors (added in order, so
+/// a run summed whole and face by face give the same bits) and the cone that holds its unit
+/// face normals: its axis and half angle (π where a face has no direction).
+struct NormalCones {
+    tris: Vec<usize>,
+    runs: Vec<(Vec3, Vec3, f32)>,
+}
+
+impl NormalCones {
+    const RUN: usize = 32;
+    /// A corner's face and the faces summed into its normal: within 60°.
+    const CREASE_COS: f32 = 0.5;
+
+    fn new(tris: Vec<usize>, face: &[Vec3], unit: &[Vec3]) -> Self {
+        let runs = tris
+            .chunks(Self::RUN)
+            .map(|run| {
+                let sum = run.iter().map(|&u| face[u]).sum::<Vec3>();
+                let axis = run.iter().map(|&u| unit[u]).sum::<Vec3>().normalize_or_zero();
+                let degenerate = axis == Vec3::ZERO || run.iter().any(|&u| unit[u] == Vec3::ZERO);
+                let cos = run.iter().map(|&u| unit[u].dot(axis)).fold(1.0f32, f32::min);
+                (sum, axis, if degenerate { std::f32::consts::PI } else { cos.clamp(-1.0, 1.0).acos() })
+            })
+            .collect();
+        Self { tris, runs }
+    }
+
+    /// The normal of a corner whose own face's direction is `own` (zero for a degenerate
+    /// face, which takes every face around it).
+    fn normal(&self, own: Vec3, face: &[Vec3], unit: &[Vec3]) -> Vec3 {
+        // Rounding margin for the whole-run decisions: a run within it of the crease is
+        // summed face by face, as the exact test decides.
+        const MARGIN: f32 = 1e-4;
+        let near = |u: usize| own == Vec3::ZERO || unit[u].dot(own) >= Self::CREASE_COS;
+        let mut n = Vec3::ZERO;
+        for (r, &(sum, axis, half)) in self.runs.iter().enumerate() {
+            let run = &self.tris[r * Self::RUN..((r + 1) * Self::RUN).min(self.tris.len())];
+            // The nearest and farthest a face of the run can be from `own`: the angle to the
+            // axis narrowed and widened by the cone's half angle.
+            let to_axis = own.dot(axis).clamp(-1.0, 1.0).acos();
+            let farthest = (to_axis + half).min(std::f32::consts::PI).cos();
+            let nearest = (to_axis - half).max(0.0).cos();
+            if own == Vec3::ZERO || farthest >= Self::CREASE_COS + MARGIN {
+                n += sum;
+            } else if nearest >= Self::CREASE_COS - MARGIN {
+                n += run.iter().filter(|&&u| near(u)).map(|&u| face[u]).sum::<Vec3>();
+            }
+        }
+        let mut n = n.normalize_or_zero();
+        if n == Vec3::ZERO {
+            n = self.tris.iter().map(|&u| face[u]).sum::<Vec3>().normalize_or_zero();
+        }
+        if n == Vec3::ZERO {
+            n = Vec3::Y; // every triangle here is degenerate: any unit normal will do
+        }
+        n
+    }
+}
+
 /// An error `FILE:LINE: message`.
 fn at(path: &Path, line: usize, msg: impl std::fmt::Display) -> Error {
     Error::input(format!("{}:{line}", path.display()), msg.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The definition `with_computed_normals` implements, summed face by face for every
+    /// corner: the normal of triangle `t`'s corner `k`.
+    fn brute_force(mesh: &Mesh, t: usize, k: usize) -> Vec3 {
+        let face = |u: usize| {
+            let [a, b, c] = [0, 1, 2].map(|j| mesh.positions[mesh.indices[3 * u + j] as usize]);
+            (b - a).cross(c - a)
+        };
+        let p = mesh.positions[mesh.indices[3 * t + k] as usize];
+        let tris: Vec<usize> = (0..mesh.indices.len() / 3)
+            .filter(|&u| (0..3).any(|j| mesh.positions[mesh.indices[3 * u + j] as usize] == p))
+            .collect();
+        let own = face(t).normalize_or_zero();
+        let near = |u: &&usize| own == Vec3::ZERO || face(**u).normalize_or_zero().dot(own) >= 0.5;
+        let n = tris.iter().filter(near).map(|&u| face(u)).sum::<Vec3>().normalize_or_zero();
+        let n = if n == Vec3::ZERO { tris.iter().map(|&u| face(u)).sum::<Vec3>().normalize_or_zero() } else { n };
+        if n == Vec3::ZERO { Vec3::Y } else { n }
+    }
+
+    /// A fan of `sides` triangles around an apex at height `h(i)` over a unit circle: a
+    /// cone, a flat polygon, or a crumpled one with creases, some faces degenerate.
+    fn fan(sides: u32, rim: impl Fn(u32) -> f32, degenerate_every: u32) -> Mesh {
+        let mut m = Mesh { name: "fan".into(), ..Default::default() };
+        m.positions.push(Vec3::new(0.0, 1.0, 0.0));
+        for i in 0..sides {
+            let a = std::f32::consts::TAU * i as f32 / sides as f32;
+            m.positions.push(Vec3::new(a.cos(), rim(i), a.sin()));
+        }
+        for i in 0..sides {
+            let (b, c) = (1 + i, 1 + (i + 1) % sides);
+            let c = if degenerate_every > 0 && i % degenerate_every == 0 { b } else { c };
+            m.indices.extend([0, c, b]);
+        }
+        m.uvs = vec![Vec2::ZERO; m.positions.len()];
+        m
+    }
+
+    #[test]
+    fn computed_normals_are_the_crease_limited_sums_around_each_position() {
+        let mut seed = 12345u32;
+        let mut random = move || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1 << 24) as f32
+        };
+        let heights: Vec<f32> = (0..300).map(|_| random() * 3.0 - 1.5).collect();
+        let cases = [
+            ("cone", fan(300, |_| 0.0, 0)),
+            ("flat polygon", fan(300, |_| 1.0, 0)),
+            ("crumpled", fan(300, |i| heights[i as usize], 0)),
+            ("crumpled, some faces degenerate", fan(300, |i| heights[i as usize], 7)),
+            ("small", fan(5, |i| heights[i as usize], 0)),
+        ];
+        for (what, mesh) in cases {
+            let out = with_computed_normals(mesh.clone());
+            assert_eq!(out.indices.len(), mesh.indices.len(), "{what}");
+            let mut distinct = std::collections::HashSet::new();
+            for t in 0..mesh.indices.len() / 3 {
+                for k in 0..3 {
+                    let v = out.indices[3 * t + k] as usize;
+                    assert_eq!(out.positions[v], mesh.positions[mesh.indices[3 * t + k] as usize], "{what}");
+                    let want = brute_force(&mesh, t, k);
+                    let got = out.normals[v];
+                    assert!((got - want).length() < 1e-5, "{what}: triangle {t} corner {k}: {got} against {want}");
+                    distinct
+                        .insert((mesh.indices[3 * t + k], [want.x, want.y, want.z].map(|x| (x * 1e4).round() as i32)));
+                }
+            }
+            // A vertex per distinct (position, normal): corners that sum the same faces share one.
+            assert_eq!(out.positions.len(), distinct.len(), "{what}");
+        }
+    }
 }
