@@ -324,6 +324,20 @@ fn real_world_quirks_load_with_a_warning_and_fail_when_strict() {
         ("no_mtl.obj", format!("mtllib nowhere.mtl\n{tri}usemtl x\nf 1/1 2/2 3/3\n").into_bytes(), None, "nowhere.mtl"),
         ("colours.obj", "v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0 0 0 1\nf 1 2 3\n".as_bytes().to_vec(), None, "colours.obj:1"),
         ("utf16.obj", utf16, Some(("w.mtl", b"newmtl white\nKd 1 1 1\n")), "utf16.obj"),
+        // A material no library defines (through the parallel reader, and through tobj, which
+        // an `l` statement sends the file to).
+        (
+            "ghost.obj",
+            format!("mtllib g.mtl\n{tri}usemtl ghost\nf 1/1 2/2 3/3\n").into_bytes(),
+            Some(("g.mtl", b"newmtl white\nKd 1 1 1\n")),
+            "`usemtl ghost`: no material library defines `ghost`",
+        ),
+        (
+            "ghost_line.obj",
+            format!("{tri}l 1 2\nusemtl ghost\nf 1/1 2/2 3/3\n").into_bytes(),
+            None,
+            "`usemtl ghost`: no material library defines `ghost`",
+        ),
     ];
     for (obj, text, mtl, needle) in cases {
         std::fs::write(dir.join(obj), &text).unwrap();
@@ -345,7 +359,9 @@ fn real_world_quirks_load_with_a_warning_and_fail_when_strict() {
             "unnamed.obj" => {
                 assert_eq!(scene.materials[scene.meshes[0].material].diffuse_color, Vec3::new(0.2, 0.4, 0.6))
             }
-            "no_mtl.obj" => assert_eq!(scene.materials[scene.meshes[0].material].name, "default"),
+            "no_mtl.obj" | "ghost.obj" | "ghost_line.obj" => {
+                assert_eq!(scene.materials[scene.meshes[0].material].name, "default")
+            }
             "utf16.obj" => assert_eq!(scene.materials[scene.meshes[0].material].name, "white"),
             _ => assert_eq!(scene.meshes[0].mesh.triangle_count(), 1),
         }
@@ -653,6 +669,58 @@ fn bad_value_type_errors_with_the_line() {
     assert!(msg.contains("s.toml:2") && msg.contains("torus"), "{msg}");
     let msg = scene_error("bad_scale", "[[objects]]\nshape = \"cube\"\nscale = \"big\"\n");
     assert!(msg.contains("s.toml:3") && msg.contains("a number or an array of 3 numbers"), "{msg}");
+}
+
+#[test]
+fn arrays_hold_exactly_their_numbers_and_every_number_is_finite() {
+    let cam = "[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n";
+    for (test, toml, line, needle) in [
+        ("eye_4", "[camera]\neye = [0, 0, 3, 7]\ntarget = [0, 0, 0]\n".to_string(), "s.toml:2", "invalid length 4"),
+        ("eye_2", "[camera]\neye = [0, 3]\ntarget = [0, 0, 0]\n".to_string(), "s.toml:2", "invalid length 2"),
+        ("ambient_nan", format!("ambient = [nan, 0, 0]\n{cam}"), "s.toml:1", "NaN"),
+        ("background_inf", format!("background = [0, inf, 0]\n{cam}"), "s.toml:1", "inf"),
+        ("translate_6", "[[objects]]\nshape = \"cube\"\ntranslate = [0, 0, 0, 1, 2, 3]\n".into(), "s.toml:3", "length"),
+        ("diffuse_4", "[materials.m]\ndiffuse = [0.8, 0.5, 0.3, 1]\n".into(), "s.toml:2", "invalid length 4"),
+    ] {
+        let msg = scene_error(test, &toml);
+        assert!(msg.contains(line) && msg.contains(needle) && msg.contains("finite numbers"), "{test}: {msg}");
+    }
+}
+
+#[test]
+fn values_a_render_cannot_use_are_errors() {
+    // Checked when the scene is validated (before anything reaches the GPU), so a scene
+    // built in code is held to them too.
+    let cam = "[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n";
+    let light = "[[lights]]\ntype = \"directional\"\n";
+    for (test, toml, needle) in [
+        ("background_neg", format!("background = [-5, 0, 0]\n{cam}"), "background"),
+        ("dir_overflow", format!("{cam}{light}direction = [3e38, 3e38, 0]\n"), "too long to normalise"),
+        ("light_neg", format!("{cam}{light}direction = [0, -1, 0]\nintensity = -2\n"), "non-negative"),
+        ("eye_overflow", "[camera]\neye = [1e308, 0, 0]\ntarget = [-1e308, 0, 0]\n".into(), "camera"),
+    ] {
+        let dir = temp_dir(test);
+        let msg = match load_scene(&write(&dir, "s.toml", &toml), &opts()) {
+            Ok(scene) => err(scene.validate()),
+            Err(e) => e.to_string(),
+        };
+        assert!(msg.contains(needle), "{test}: {msg}");
+    }
+    let obj = "[[objects]]\nshape = \"sphere\"\nmaterial = \"m\"\n[materials.m]\n";
+    for (test, toml, needle) in [
+        ("env_strength", format!("{obj}environment = {{ reflect = -5 }}\n"), "strength -5"),
+        (
+            "uv_offset",
+            format!("{obj}[materials.m.maps.diffuse]\nfile = \"ambient.png\"\noffset = [3e38, 0]\n"),
+            "offset",
+        ),
+        ("sphere_huge", "[[objects]]\nshape = \"sphere\"\nsegments = 100000\nrings = 100000\n".into(), "segments"),
+        ("sphere_r0", "[[objects]]\nshape = \"sphere\"\nradius = 0\n".into(), "`radius` is 0"),
+        ("quad_neg", "[[objects]]\nshape = \"quad\"\nsize = [-1, 2]\n".into(), "`size` is -1"),
+    ] {
+        let msg = scene_error(test, &toml);
+        assert!(msg.contains("s.toml:") && msg.contains(needle), "{test}: {msg}");
+    }
 }
 
 #[test]

@@ -432,6 +432,11 @@ pub enum AlphaMode {
     Blend,
 }
 
+/// The largest uv scale or offset a map's transform may have: at 2¹⁶ an f32 uv's step is
+/// 1/128 of the map, a texel of a 128-texel map; beyond it neighbouring texels merge and the
+/// derivatives that choose the mip level come out zero or not a number.
+pub const MAX_UV: f32 = 65536.0;
+
 /// What a material does with the scene's environment map.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum EnvironmentMode {
@@ -673,6 +678,11 @@ impl Material {
         if !self.bump_scale.is_finite() {
             return bad("bump scale is not finite".into());
         }
+        if let Some(EnvironmentMode::Reflect { strength } | EnvironmentMode::Refract { strength }) = self.environment {
+            if !(0.0..=1.0).contains(&strength) {
+                return bad(format!("environment strength {strength} must be in [0, 1]"));
+            }
+        }
         if let AlphaMode::Mask { cutoff } = self.alpha_mode {
             if !(0.0..=1.0).contains(&cutoff) {
                 return bad(format!("alpha cutoff {cutoff} must be in [0, 1]"));
@@ -726,6 +736,16 @@ impl Material {
             }
             if m.uv_set > 1 || !m.transform.is_finite() {
                 return bad(format!("{} map: uv set must be 0 or 1 and the transform finite", kind.name()));
+            }
+            let t = m.transform;
+            if t.scale.abs().max_element() > MAX_UV || t.offset.abs().max_element() > MAX_UV {
+                return bad(format!(
+                    "{} map: uv scale {} and offset {} must be within ±{MAX_UV} (past it an f32 uv cannot tell \
+                     the texels of a 128-texel map apart)",
+                    kind.name(),
+                    t.scale,
+                    t.offset
+                ));
             }
             // Specular anti-aliasing reads the spread from the alpha the mip rule makes.
             let rule = super::MipRule::NormalSpread(self.normal_map_encoding(kind));

@@ -564,7 +564,10 @@ impl Light {
         let finite = match *self {
             Light::Directional { direction, diffuse, specular, .. } => {
                 if direction.length_squared() == 0.0 {
-                    return bad("direction is zero");
+                    return bad("direction is zero (or too short to normalise in f32)");
+                }
+                if !direction.length().is_finite() {
+                    return bad("direction is too long to normalise in f32 (scale it down)");
                 }
                 direction.is_finite() && diffuse.is_finite() && specular.is_finite()
             }
@@ -576,7 +579,10 @@ impl Light {
                     return bad("spot angles need 0 <= inner <= outer < 90 degrees");
                 }
                 if direction.length_squared() == 0.0 {
-                    return bad("direction is zero");
+                    return bad("direction is zero (or too short to normalise in f32)");
+                }
+                if !direction.length().is_finite() {
+                    return bad("direction is too long to normalise in f32 (scale it down)");
                 }
                 position.is_finite()
                     && direction.is_finite()
@@ -587,6 +593,12 @@ impl Light {
         };
         if !finite {
             return bad("has a non-finite value");
+        }
+        let (Light::Directional { diffuse, specular, .. }
+        | Light::Point { diffuse, specular, .. }
+        | Light::Spot { diffuse, specular, .. }) = *self;
+        if diffuse.min_element() < 0.0 || specular.min_element() < 0.0 {
+            return bad("colours and intensity must be non-negative");
         }
         if let Light::Point { attenuation, .. } | Light::Spot { attenuation, .. } = self {
             if attenuation.min_element() < 0.0 || attenuation.max_element() <= 0.0 {
@@ -643,7 +655,15 @@ impl Camera {
     pub fn fault(&self) -> Option<&'static str> {
         let finite = self.eye.is_finite() && self.target.is_finite() && self.up.is_finite();
         let view = self.target - self.eye;
-        if !finite || view.length_squared() == 0.0 || view.cross(self.up.as_dvec3()).length_squared() == 0.0 {
+        // The view and its cross product with up must be finite too: eye and target 10³⁰⁸
+        // apart overflow f64.
+        let side = view.cross(self.up.as_dvec3());
+        if !finite
+            || !view.is_finite()
+            || view.length_squared() == 0.0
+            || !side.is_finite()
+            || side.length_squared() == 0.0
+        {
             return Some("camera: eye, target and up must be finite, eye ≠ target, up not along the view");
         }
         if !(self.fov_y > 0.0 && self.fov_y < std::f32::consts::PI && self.near > 0.0 && self.near.is_finite()) {
@@ -824,6 +844,12 @@ impl Scene {
         }
         if let Some(fault) = lod_bias_fault(self.lod_bias) {
             return Err(crate::Error::invalid("scene", format!("`{}`: {fault}", self.name)));
+        }
+        for (what, c) in [("ambient light", self.ambient_light), ("background", self.background)] {
+            if !c.is_finite() || c.min_element() < 0.0 {
+                let msg = format!("`{}`: {what} {c} must be finite and non-negative", self.name);
+                return Err(crate::Error::invalid("scene", msg));
+            }
         }
         if self.lights.len() > MAX_LIGHTS {
             return Err(crate::Error::invalid(

@@ -332,7 +332,7 @@ impl Context {
                 flags,
             )
         };
-        let what = format!("`{name}` ({:?}, {}x{}", desc.format, desc.extent[0], desc.extent[1]);
+        let what = format!("{name} ({:?}, {}x{}", desc.format, desc.extent[0], desc.extent[1]);
         let samples = desc.samples.max(1);
         let props = props.map_err(|e| {
             Error::invalid("image", format!("{what}): {} does not make such images ({e})", self.info().name))
@@ -382,10 +382,13 @@ impl Context {
         let [w, h] = desc.extent;
         let max = self.info().max_image_dimension_2d;
         if w == 0 || h == 0 || w > max || h > max {
-            return Err(Error::invalid("image size", format!("`{name}` is {w}x{h}; allowed 1..={max}")));
+            return Err(Error::invalid(
+                "image size",
+                format!("{name} is {w}x{h}; {} makes 1 to {max} a side", self.info().name),
+            ));
         }
         if desc.cube && (desc.layers != 6 || w != h) {
-            return Err(Error::invalid("image", format!("cube map `{name}` needs 6 square layers")));
+            return Err(Error::invalid("image", format!("cube map {name} needs 6 square layers")));
         }
         self.check_image_limits(name, desc)?;
         let info = vk::ImageCreateInfo::default()

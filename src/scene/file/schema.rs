@@ -18,7 +18,9 @@ use crate::scene::projector::Projector;
 pub(super) struct SceneDef {
     pub(super) name: Option<String>,
     pub(super) camera: Option<Spanned<CameraDef>>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) ambient: Option<[f32; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) background: Option<[f32; 3]>,
     #[serde(default)]
     pub(super) lights: Vec<Spanned<LightDef>>,
@@ -33,8 +35,11 @@ pub(super) struct SceneDef {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct CameraDef {
+    #[serde(deserialize_with = "exact")]
     pub(super) eye: [f64; 3],
+    #[serde(deserialize_with = "exact")]
     pub(super) target: [f64; 3],
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) up: Option<[f32; 3]>,
     pub(super) fov_deg: Option<f32>,
     pub(super) near: Option<f32>,
@@ -53,12 +58,18 @@ pub(super) enum LightKind {
 pub(super) struct LightDef {
     #[serde(rename = "type")]
     pub(super) kind: LightKind,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) direction: Option<[f32; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) position: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) color: Option<[f32; 3]>,
     pub(super) intensity: Option<f32>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) diffuse: Option<[f32; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) specular: Option<[f32; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) attenuation: Option<[f32; 3]>,
     pub(super) inner_deg: Option<f32>,
     pub(super) outer_deg: Option<f32>,
@@ -112,8 +123,11 @@ pub(super) struct ObjectDef {
     pub(super) radius: Option<f32>,
     pub(super) segments: Option<u32>,
     pub(super) rings: Option<u32>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) uv_repeat: Option<[f32; 2]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) translate: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) rotate_deg: Option<[f32; 3]>,
     pub(super) scale: Option<Splat<3>>,
     pub(super) uv_projector: Option<ProjectorDef>,
@@ -134,22 +148,30 @@ fn up3() -> [f32; 3] {
 #[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
 pub(super) enum ProjectorDef {
     Planar {
+        #[serde(deserialize_with = "exact")]
         origin: [f32; 3],
+        #[serde(deserialize_with = "exact")]
         u_axis: [f32; 3],
+        #[serde(deserialize_with = "exact")]
         v_axis: [f32; 3],
     },
     Spherical {
         #[serde(default = "zero3")]
+        #[serde(deserialize_with = "exact")]
         center: [f32; 3],
         #[serde(default = "up3")]
+        #[serde(deserialize_with = "exact")]
         axis: [f32; 3],
     },
     Cylindrical {
+        #[serde(deserialize_with = "exact")]
         a_b: [f32; 3],
+        #[serde(deserialize_with = "exact")]
         a_t: [f32; 3],
     },
     Box {
         #[serde(default = "zero3")]
+        #[serde(deserialize_with = "exact")]
         center: [f32; 3],
         size: f32,
     },
@@ -201,9 +223,13 @@ pub(super) enum EnvModeDef {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct MaterialDef {
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) diffuse: Option<[f32; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) ambient: Option<[f32; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) specular: Option<[f32; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) emission: Option<[f32; 3]>,
     pub(super) shininess: Option<f32>,
     pub(super) opacity: Option<f32>,
@@ -293,7 +319,9 @@ pub(super) struct MapDef {
     pub(super) file: String,
     pub(super) wrap: Option<WrapDef>,
     pub(super) filter: Option<FilterDef>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) scale: Option<[f32; 2]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     pub(super) offset: Option<[f32; 2]>,
     pub(super) rotate_deg: Option<f32>,
     pub(super) uv_set: Option<u8>,
@@ -322,6 +350,59 @@ pub(super) struct ParallaxDef {
     pub(super) refine: Option<u32>,
     pub(super) self_shadow: Option<bool>,
     pub(super) clip: Option<bool>,
+}
+
+/// A number a scene file gives: finite (TOML spells NaN and infinity `nan` and `inf`).
+pub(super) trait Number: Copy + Default + for<'de> Deserialize<'de> + fmt::Display {
+    fn finite(self) -> bool;
+}
+
+impl Number for f32 {
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl Number for f64 {
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+}
+
+/// An array of exactly `N` finite numbers: serde's own arrays, read from TOML, ignore
+/// elements past the `N`th (`eye = [0, 0, 3, 7]` would read as `[0, 0, 3]`).
+struct Exact<T, const N: usize>(std::marker::PhantomData<T>);
+
+impl<'de, T: Number, const N: usize> Visitor<'de> for Exact<T, N> {
+    type Value = [T; N];
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "an array of {N} finite numbers")
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<[T; N], A::Error> {
+        let mut out = [T::default(); N];
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = seq.next_element::<T>()?.ok_or_else(|| de::Error::invalid_length(i, &self))?;
+            if !o.finite() {
+                return Err(de::Error::invalid_value(de::Unexpected::Other(&format!("{o}")), &self));
+            }
+        }
+        if seq.next_element::<de::IgnoredAny>()?.is_some() {
+            return Err(de::Error::invalid_length(N + 1, &self));
+        }
+        Ok(out)
+    }
+}
+
+/// Deserialises a key holding [`Exact`]ly `N` numbers.
+pub(super) fn exact<'de, D: Deserializer<'de>, T: Number, const N: usize>(d: D) -> Result<[T; N], D::Error> {
+    d.deserialize_seq(Exact::<T, N>(std::marker::PhantomData))
+}
+
+/// [`exact`] for an optional key (with `#[serde(default)]`: absent is `None`).
+pub(super) fn exact_opt<'de, D: Deserializer<'de>, T: Number, const N: usize>(
+    d: D,
+) -> Result<Option<[T; N]>, D::Error> {
+    exact(d).map(Some)
 }
 
 /// A number (every component the same) or an array of `N` numbers.

@@ -71,11 +71,13 @@ struct Piece {
 
 /// Reads `path` as tobj would with `triangulate` and `single_index` (points and lines
 /// ignored), calling `load_mtl` for each `mtllib` in order, as tobj does; or says
-/// [`Unsupported`] before calling it at all.
+/// [`Unsupported`] before calling it at all. With the models come the names `usemtl` gives
+/// that no library loaded before it defines, in order, each once (tobj draws their faces
+/// with no material).
 pub(super) fn load(
     path: &Path,
     mut load_mtl: impl FnMut(&Path) -> tobj::MTLLoadResult,
-) -> Result<Option<Vec<tobj::Model>>, std::io::Error> {
+) -> Result<Option<(Vec<tobj::Model>, Vec<String>)>, std::io::Error> {
     let Ok(st) = read(path)? else { return Ok(None) };
     Ok(Some(models(st, &mut load_mtl)))
 }
@@ -283,8 +285,9 @@ fn corner_indices(s: &str) -> Result<[u32; 3], Unsupported> {
 /// has faces, so does a `usemtl` that changes the material; the last model always ends (with
 /// or without faces); each `mtllib` is loaded where it stands and its names offset by the
 /// materials before it.
-fn models(st: Statements, load_mtl: &mut impl FnMut(&Path) -> tobj::MTLLoadResult) -> Vec<tobj::Model> {
+fn models(st: Statements, load_mtl: &mut impl FnMut(&Path) -> tobj::MTLLoadResult) -> (Vec<tobj::Model>, Vec<String>) {
     let mut out = Vec::new();
+    let mut unknown: Vec<String> = Vec::new();
     let mut names: HashMap<String, usize> = HashMap::new();
     let mut material_count = 0usize;
     let (mut name, mut material): (String, Option<usize>) = ("unnamed_object".into(), None);
@@ -303,6 +306,9 @@ fn models(st: Statements, load_mtl: &mut impl FnMut(&Path) -> tobj::MTLLoadResul
             }
             Event::UseMaterial(n) => {
                 let new = names.get(n).copied();
+                if new.is_none() && !unknown.contains(n) {
+                    unknown.push(n.clone());
+                }
                 if new != material && *at > start {
                     finish(&mut out, &name, material, start..*at);
                     start = *at;
@@ -320,7 +326,7 @@ fn models(st: Statements, load_mtl: &mut impl FnMut(&Path) -> tobj::MTLLoadResul
         }
     }
     finish(&mut out, &name, material, start..st.corners.len());
-    out
+    (out, unknown)
 }
 
 /// One model's mesh: each distinct (v, vt, vn) corner becomes a vertex, numbered in the

@@ -201,8 +201,12 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
     // The parallel reader checks every face index itself; tobj reads one that points past
     // what is defined, or 0, as "absent" (`f 1/9 2/9 3/9` with no `vt` loads without uvs).
     let indices_checked = fast.is_some();
+    let mut unknown_materials = Vec::new();
     let result = match fast {
-        Some(models) => Ok(Ok((models, Ok(Vec::new())))),
+        Some((models, unknown)) => {
+            unknown_materials = unknown;
+            Ok(Ok((models, Ok(Vec::new()))))
+        }
         // tobj may overflow computing the offset of an absurd face index; a panic there is
         // input the line-by-line check below names.
         None => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -222,7 +226,16 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
         // what was defined, read as "absent"): the check decides whether an index is out of
         // range (an error naming its line) or the gap is real.
         Ok(Ok((models, _))) if all_finite(&models) => {
-            precheck()?;
+            let used = precheck()?;
+            if !indices_checked {
+                // tobj's path: the names `usemtl` gives that no library defines.
+                let defined: std::collections::HashSet<&str> = lib.materials.iter().map(|m| m.name.as_str()).collect();
+                for name in used {
+                    if !defined.contains(name.as_str()) && !unknown_materials.contains(&name) {
+                        unknown_materials.push(name);
+                    }
+                }
+            }
             models
         }
         // Something is wrong: the slower check names the line if it can, else tobj's error.
@@ -230,6 +243,10 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
         Ok(Err(e)) => return Err(precheck().err().unwrap_or_else(|| obj_error(path, e, line))),
         Err(_) => return Err(precheck().err().unwrap_or_else(|| Error::input(path, "malformed face"))),
     };
+    for name in unknown_materials {
+        let msg = format!("`usemtl {name}`: no material library defines `{name}`; its faces take the default material");
+        warnings.warn(path.display(), msg)?;
+    }
     log::info!("{}: parsed by {parser} at {:.0} ms", path.display(), ms());
     let scene = build(path, models, lib, warnings);
     log::info!("{}: meshes built at {:.0} ms", path.display(), ms());
@@ -252,7 +269,7 @@ fn tobj_options() -> tobj::LoadOptions {
 
 /// The checks that name a line: they read the file again, whole, so they run only when
 /// something is wrong.
-fn precheck_file(path: &Path) -> crate::Result<()> {
+fn precheck_file(path: &Path) -> crate::Result<Vec<String>> {
     let mut quiet = Warnings::new(false);
     let bytes = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
     precheck(path, &text::normalize_obj(path, text::decode(path, bytes, &mut quiet)?, &mut quiet)?)
@@ -345,9 +362,10 @@ fn obj_error(path: &Path, e: tobj::LoadError, line: usize) -> Error {
 /// Checks what tobj does not, naming the line: `v`, `vt` and `vn` holding NaN or infinity
 /// (tobj parses them as numbers), and face indices outside the file's vertices (tobj would
 /// overflow computing their offsets). Relative (negative) indices count back from the
-/// elements defined so far. Run only after tobj failed or read a non-finite number: a good
-/// file is read once.
-fn precheck(path: &Path, text: &str) -> crate::Result<()> {
+/// elements defined so far. Run only where the parallel reader did not check the file: a
+/// good file is read once. Returns the names `usemtl` gives, in order, each once.
+fn precheck(path: &Path, text: &str) -> crate::Result<Vec<String>> {
+    let mut used: Vec<String> = Vec::new();
     let mut total = [0usize; 3];
     for line in text.lines() {
         match line.split_whitespace().next() {
@@ -368,6 +386,14 @@ fn precheck(path: &Path, text: &str) -> crate::Result<()> {
                 check_face_indices(words, &so_far, &total).map_err(|m| at(path, i + 1, m))?;
                 continue;
             }
+            // The name as tobj takes it: the rest of the line, trimmed.
+            Some("usemtl") => {
+                let name = line.trim_start()["usemtl".len()..].trim();
+                if !name.is_empty() && !used.iter().any(|u| u == name) {
+                    used.push(name.to_owned());
+                }
+                continue;
+            }
             _ => continue,
         };
         so_far[slot] += 1;
@@ -375,7 +401,7 @@ fn precheck(path: &Path, text: &str) -> crate::Result<()> {
             return Err(at(path, i + 1, format!("non-finite number (NaN or infinity) in `{}`", line.trim())));
         }
     }
-    Ok(())
+    Ok(used)
 }
 
 /// Checks the `v/vt/vn` indices of one face against the elements defined.
@@ -419,8 +445,10 @@ fn mesh_from_model(path: &Path, name: &str, m: tobj::Mesh, warnings: &mut Warnin
         }
         vec![Vec2::ZERO; n]
     };
-    let normals: Vec<Vec3> =
-        m.normals.chunks_exact(3).map(|v| Vec3::new(v[0], v[1], v[2]).normalize_or_zero()).collect();
+    // Scaled by the largest component first: `vn 1e30 1e30 1e30` is a direction too, whose
+    // squared length would overflow f32.
+    let unit = |v: Vec3| (v / v.abs().max_element()).normalize_or_zero();
+    let normals: Vec<Vec3> = m.normals.chunks_exact(3).map(|v| unit(Vec3::new(v[0], v[1], v[2]))).collect();
     let mut mesh = Mesh { name: name.into(), positions, uvs, indices: m.indices, ..Default::default() };
     if normals.len() == n && normals.iter().all(|v| *v != Vec3::ZERO) {
         mesh.normals = normals;
