@@ -69,6 +69,10 @@ struct Piece {
     reach: [i64; 3],
 }
 
+/// What the fast reader gives: tobj's models, and the names `usemtl` gives that no library
+/// defines.
+pub(super) type Loaded = (Vec<tobj::Model>, Vec<String>);
+
 /// Reads `path` as tobj would with `triangulate` and `single_index` (points and lines
 /// ignored), calling `load_mtl` for each `mtllib` in order, as tobj does; or says
 /// [`Unsupported`] before calling it at all. With the models come the names `usemtl` gives
@@ -77,7 +81,7 @@ struct Piece {
 pub(super) fn load(
     path: &Path,
     mut load_mtl: impl FnMut(&Path) -> tobj::MTLLoadResult,
-) -> Result<Option<(Vec<tobj::Model>, Vec<String>)>, std::io::Error> {
+) -> Result<Option<Loaded>, std::io::Error> {
     let Ok(st) = read(path)? else { return Ok(None) };
     Ok(Some(models(st, &mut load_mtl)))
 }
@@ -438,7 +442,7 @@ mod tests {
     fn fast_models(text: &str, dir: &Path) -> Option<Vec<tobj::Model>> {
         let path = dir.join("t.obj");
         std::fs::write(&path, text).unwrap();
-        load(&path, library).unwrap()
+        load(&path, library).unwrap().map(|(models, _)| models)
     }
 
     fn assert_same(a: &[tobj::Model], b: &[tobj::Model], what: &str) {
