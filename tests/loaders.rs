@@ -431,6 +431,21 @@ fn broken_obj_files_error_naming_the_file() {
     assert!(msg.contains("absent.obj"), "{msg}");
 }
 
+#[cfg(unix)]
+#[test]
+fn device_files_are_refused_not_read_forever() {
+    let dir = temp_dir("device_files");
+    let obj = write(&dir, "z.obj", "mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let msg = err(load_obj(&obj, &opts()));
+    assert!(msg.contains("/dev/zero") && msg.contains("not a regular file"), "{msg}");
+    write(&dir, "z.mtl", "newmtl m\nmap_Kd /dev/zero\n");
+    let obj = write(&dir, "t.obj", "mtllib z.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nusemtl m\nf 1/1 2/1 3/1\n");
+    let msg = err(load_obj(&obj, &opts()));
+    assert!(msg.contains("z.mtl:2") && msg.contains("not a regular file"), "{msg}");
+    let msg = err(load_scene(Path::new("/dev/zero"), &opts()));
+    assert!(msg.contains("not a regular file"), "{msg}");
+}
+
 #[test]
 fn missing_normals_are_flat_across_creases_and_smooth_elsewhere() {
     let dir = temp_dir("normals");

@@ -58,10 +58,13 @@ pub fn load_texture(path: &Path, color_space: ColorSpace) -> crate::Result<Textu
 
 /// Opens and decodes `path`; returns the image and whether it is an EXR (float) file.
 fn decode(path: &Path) -> crate::Result<(DynamicImage, bool)> {
-    let reader = ImageReader::open(path)
-        .map_err(|e| Error::input(path, format!("cannot open texture: {e}")))?
-        .with_guessed_format()
-        .map_err(|e| Error::input(path, format!("cannot read texture: {e}")))?;
+    let file = crate::scene::open_input(path).map_err(|e| Error::input(path, format!("cannot open texture: {e}")))?;
+    // The format the extension names, unless the content says otherwise (as `ImageReader::open`).
+    let mut reader = ImageReader::new(std::io::BufReader::new(file));
+    if let Ok(format) = ImageFormat::from_path(path) {
+        reader.set_format(format);
+    }
+    let reader = reader.with_guessed_format().map_err(|e| Error::input(path, format!("cannot read texture: {e}")))?;
     let is_exr = reader.format() == Some(ImageFormat::OpenExr);
     let image = reader.decode().map_err(|e| Error::input(path, format!("cannot decode texture: {e}")))?;
     Ok((image, is_exr))

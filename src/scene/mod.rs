@@ -771,6 +771,27 @@ pub const DEFAULT_LOD_BIAS: f32 = -0.75;
 /// `maxSamplerLodBias` ≥ 2; the samplers clamp to the device's).
 pub const MAX_LOD_BIAS: f32 = 2.0;
 
+/// Opens an input file (scene, OBJ, MTL, texture) for reading, refusing what is not a
+/// regular file: `mtllib /dev/zero` would be read forever, and opening a named pipe waits
+/// for a writer (so the check looks before it opens).
+pub(crate) fn open_input(path: &std::path::Path) -> std::io::Result<std::fs::File> {
+    if !std::fs::metadata(path)?.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file (a directory, device or pipe)",
+        ));
+    }
+    std::fs::File::open(path)
+}
+
+/// [`open_input`], read whole.
+pub(crate) fn read_input(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    open_input(path)?.read_to_end(&mut bytes)?;
+    Ok(bytes)
+}
+
 /// What is wrong with `bias` as a level-of-detail bias, if anything: the one check the scene,
 /// its file and the command line share.
 pub fn lod_bias_fault(bias: f32) -> Option<String> {

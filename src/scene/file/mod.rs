@@ -153,7 +153,10 @@ pub fn load(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
 
 /// Loads a TOML scene file (see the module docs for the schema) and validates the scene.
 pub fn load_scene(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::input(path, format!("cannot open scene file: {e}")))?;
+    let open = |e: std::io::Error| Error::input(path, format!("cannot open scene file: {e}"));
+    let text = String::from_utf8(crate::scene::read_input(path).map_err(open)?).map_err(|_| {
+        open(std::io::Error::new(std::io::ErrorKind::InvalidData, "stream did not contain valid UTF-8"))
+    })?;
     let def: SceneDef = toml::from_str(&text).map_err(|e| {
         let place = e.span().map(|s| line_col(&text, s.start)).map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default();
         Error::input(format!("{}{place}", path.display()), e.message().trim_end())

@@ -177,7 +177,7 @@ pub(crate) fn load_obj_cached(path: &Path, opts: &ObjOptions, cache: &mut Textur
     let t0 = std::time::Instant::now();
     let ms = || t0.elapsed().as_secs_f64() * 1e3;
     let open_error = |e: std::io::Error| Error::input(path, format!("cannot open OBJ file: {e}"));
-    let mut file = std::io::BufReader::with_capacity(1 << 16, std::fs::File::open(path).map_err(open_error)?);
+    let mut file = std::io::BufReader::with_capacity(1 << 16, crate::scene::open_input(path).map_err(open_error)?);
     let mut warnings = Warnings::new(opts.strict);
     // The text streams into tobj a line at a time (a 100 MB file is never held whole); only
     // a UTF-16 file, rare and small, is decoded whole first.
@@ -271,7 +271,7 @@ fn tobj_options() -> tobj::LoadOptions {
 /// something is wrong.
 fn precheck_file(path: &Path) -> crate::Result<Vec<String>> {
     let mut quiet = Warnings::new(false);
-    let bytes = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
+    let bytes = crate::scene::read_input(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
     precheck(path, &text::normalize_obj(path, text::decode(path, bytes, &mut quiet)?, &mut quiet)?)
 }
 

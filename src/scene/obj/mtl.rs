@@ -112,7 +112,7 @@ fn parse_mtl(
     cache: &mut TextureCache,
     warnings: &mut Warnings,
 ) -> crate::Result<(Vec<Material>, Option<Arc<Texture>>)> {
-    let bytes = std::fs::read(path).map_err(|e| Error::input(path, format!("cannot open MTL file: {e}")))?;
+    let bytes = crate::scene::read_input(path).map_err(|e| Error::input(path, format!("cannot open MTL file: {e}")))?;
     let text = decode(path, bytes, warnings)?;
     let mut p = MtlParser {
         path,
