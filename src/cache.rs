@@ -37,6 +37,31 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) {
     }
 }
 
+/// Magic of a [`write_sealed`] file's trailer.
+const SEAL: &[u8; 8] = b"LAMSEAL1";
+
+/// [`write_atomic`] with a trailer: a magic and the [`ContentHash`] of `bytes`, which
+/// [`read_sealed`] checks. For what a driver is handed as it is (SPIR-V, pipeline cache data):
+/// a truncated or damaged file must be a miss, since a driver may crash on bad SPIR-V.
+pub(crate) fn write_sealed(path: &Path, bytes: &[u8]) {
+    let hash = ContentHash::default().add(bytes).finish();
+    write_atomic(path, &[bytes, SEAL.as_slice(), &hash.to_le_bytes()].concat());
+}
+
+/// The contents of a [`write_sealed`] file whose trailer matches them; `None` for anything
+/// else (missing, truncated, damaged, written by an older build).
+pub(crate) fn read_sealed(path: &Path) -> Option<Vec<u8>> {
+    let mut bytes = std::fs::read(path).ok()?;
+    let body = bytes.len().checked_sub(16)?;
+    let (seal, hash) = bytes[body..].split_at(8);
+    let hash = u64::from_le_bytes(hash.try_into().ok()?);
+    if seal != SEAL || ContentHash::default().add(&bytes[..body]).finish() != hash {
+        return None;
+    }
+    bytes.truncate(body);
+    Some(bytes)
+}
+
 /// A fast 64-bit content hash for cache keys (not cryptographic): eight bytes at a time,
 /// multiply–xorshift mixing, fast enough to key a 100 MB mesh in tens of milliseconds.
 #[derive(Clone, Copy, Debug)]
@@ -234,6 +259,27 @@ mod tests {
         assert!(!hit && same(&again, &rgba8), "a truncated file was read");
         // No folder: no cache.
         assert!(!generated_texture(None, "grid 3x2", || Ok(rgba8.clone())).unwrap().1);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_sealed_file_reads_back_only_whole_and_unchanged() {
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/tmp-sealed-cache");
+        let path = dir.join("f.bin");
+        let body: Vec<u8> = (0..=255).collect();
+        write_sealed(&path, &body);
+        assert_eq!(read_sealed(&path).as_deref(), Some(body.as_slice()));
+        let sealed = std::fs::read(&path).unwrap();
+        for (what, bytes) in [
+            ("cut short", sealed[..sealed.len() - 1].to_vec()),
+            ("its body cut", [&sealed[..100], &sealed[sealed.len() - 16..]].concat()),
+            ("a byte changed", [&sealed[..7], &[sealed[7] ^ 1], &sealed[8..]].concat()),
+            ("unsealed", body.clone()),
+            ("empty", Vec::new()),
+        ] {
+            std::fs::write(&path, bytes).unwrap();
+            assert!(read_sealed(&path).is_none(), "a file {what} was read");
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -130,6 +130,25 @@ fn a_second_process_compiles_no_shader_with_a_warm_cache() {
     assert!(kept >= 6, "{kept} procedural textures in the cache");
     let png = |n: &str| lamina::metrics::load_png(&tmp(&format!("{n}.png"))).unwrap();
     assert!(png("cold.json") == png("warm.json"), "the warm start rendered another image");
+    // A damaged cache is a miss: every SPIR-V file cut short and the pipeline cache's
+    // bytes flipped, the next process recompiles, validation-clean, to the same image
+    // (handed to the driver as they were, they crashed it).
+    let spirv: Vec<PathBuf> = std::fs::read_dir(cache.join("spirv")).unwrap().map(|e| e.unwrap().path()).collect();
+    assert!(!spirv.is_empty());
+    for f in &spirv {
+        let bytes = std::fs::read(f).unwrap();
+        std::fs::write(f, &bytes[..bytes.len() / 2]).unwrap();
+    }
+    let pipelines = cache.join("pipelines.bin");
+    let mut bytes = std::fs::read(&pipelines).unwrap();
+    let n = bytes.len();
+    bytes[n / 2..n - 16].iter_mut().for_each(|b| *b = !*b);
+    std::fs::write(&pipelines, bytes).unwrap();
+    let (ok, err, damaged) = run("damaged.json");
+    assert!(ok, "{err}");
+    assert!(read(&damaged)["shader_compiles"].as_u64().unwrap() > 0, "a damaged SPIR-V file was used");
+    assert_eq!(read(&damaged)["validation_errors"], 0, "{err}");
+    assert!(png("cold.json") == png("damaged.json"), "the damaged cache changed the image");
 }
 
 #[test]

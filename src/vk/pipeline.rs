@@ -194,9 +194,11 @@ pub(crate) struct PipelineCache {
 
 impl PipelineCache {
     /// Loads `path` if it exists. A blob from another driver or device is ignored by the
-    /// driver (the header carries vendor, device and cache UUID), so loading is always safe.
+    /// driver (the header carries vendor, device and cache UUID); a truncated or damaged one
+    /// is ignored here (the file is sealed with a checksum, `cache::write_sealed`), since
+    /// what follows the header is the driver's own data, which it may trust.
     pub fn new(ctx: &Context, path: Option<PathBuf>) -> Result<Self> {
-        let data = path.as_ref().and_then(|p| std::fs::read(p).ok()).unwrap_or_default();
+        let data = path.as_ref().and_then(|p| crate::cache::read_sealed(p)).unwrap_or_default();
         let info = vk::PipelineCacheCreateInfo::default().initial_data(&data);
         let d = ctx.device();
         // SAFETY: initial data is either empty or a blob the driver validates by its header.
@@ -222,15 +224,7 @@ impl Drop for PipelineCache {
                 .ok()
                 .filter(|data| crate::cache::ContentHash::default().add(data).finish() != self.loaded);
             if let Some(data) = data {
-                let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-                let ok = path
-                    .parent()
-                    .map_or(Ok(()), std::fs::create_dir_all)
-                    .and_then(|_| std::fs::write(&tmp, &data))
-                    .and_then(|_| std::fs::rename(&tmp, path));
-                if let Err(e) = ok {
-                    log::warn!("could not save pipeline cache {}: {e}", path.display());
-                }
+                crate::cache::write_sealed(path, &data);
             }
         }
         // SAFETY: pipeline caches are used only during pipeline creation, never by the GPU.

@@ -214,18 +214,20 @@ impl ShaderCompiler {
     }
 }
 
+/// The SPIR-V cached in `path`. A truncated, damaged or foreign file is a miss, not an
+/// error: recompiling is always safe, and a driver handed bad SPIR-V may crash (the file is
+/// sealed with a checksum, `cache::write_sealed`).
 fn read_spirv(path: &std::path::Path) -> Option<Vec<u32>> {
-    let bytes = std::fs::read(path).ok()?;
+    let bytes = crate::cache::read_sealed(path)?;
     if bytes.len() < 20 || bytes.len() % 4 != 0 {
         return None;
     }
     let words: Vec<u32> = bytes.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
-    // A truncated or foreign file is a miss, not an error: recompiling is always safe.
     (words[0] == 0x0723_0203).then_some(words)
 }
 
 fn write_spirv(path: &std::path::Path, words: &[u32]) {
-    crate::cache::write_atomic(path, bytemuck::cast_slice(words));
+    crate::cache::write_sealed(path, bytemuck::cast_slice(words));
 }
 
 #[cfg(test)]
