@@ -14,8 +14,10 @@ use crate::scene::{ColorSpace, MipRule, NormalEncoding, Texture};
 pub fn default_cache_dir() -> Option<PathBuf> {
     match std::env::var_os("LAMINA_CACHE_DIR") {
         Some(v) if v == "off" => None,
-        Some(v) => Some(PathBuf::from(v)),
-        None => std::env::var_os("XDG_CACHE_HOME")
+        // Empty is unset (`LAMINA_CACHE_DIR= lamina …` would otherwise fill the current folder).
+        Some(v) if !v.is_empty() => Some(PathBuf::from(v)),
+        _ => std::env::var_os("XDG_CACHE_HOME")
+            .filter(|v| !v.is_empty())
             .map(PathBuf::from)
             .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
             .map(|d| d.join("lamina")),

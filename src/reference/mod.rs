@@ -886,11 +886,25 @@ impl Mode {
     }
 }
 
-/// Renders `scene` at `width`×`height` with `spp` samples per pixel (rounded down to a
-/// square number, at least 1), matching the GPU camera (same view, fov and aspect): the
+/// The most samples a pixel [`Mode::Truth`] takes (a 64 × 64 grid).
+pub const MAX_SPP: u32 = 4096;
+
+/// Renders `scene` at `width`×`height` with `spp` samples per pixel (a square number, 1 to
+/// [`MAX_SPP`]), matching the GPU camera (same view, fov and aspect): the
 /// [`Mode::Truth`] reference.
 pub fn render(scene: &Scene, width: u32, height: u32, spp: u32) -> Result<ReferenceImage> {
     render_mode(scene, width, height, Mode::Truth, spp)
+}
+
+/// The side of the stratified grid of `spp` samples, or an error unless `spp` is a square
+/// number from 1 to [`MAX_SPP`] (a grid of 2 or 3 samples would be a silent 1).
+fn spp_grid(spp: u32) -> Result<u32> {
+    let side = (1..=64).find(|&g| g * g >= spp).unwrap_or(65);
+    if spp == 0 || spp > MAX_SPP || side * side != spp {
+        let msg = format!("{spp} samples a pixel; truth takes a square grid: 1, 4, 9, 16, … {MAX_SPP}");
+        return Err(Error::invalid("spp", msg));
+    }
+    Ok(side)
 }
 
 /// Renders the reference of `mode` (`spp` applies to [`Mode::Truth`]; [`Mode::Match`] takes
@@ -906,7 +920,7 @@ pub fn render_mode(scene: &Scene, width: u32, height: u32, mode: Mode, spp: u32)
     let inv_view: DMat4 = cam.view_f64().inverse();
     let aspect = width as f64 / height as f64;
     let tan_half = (cam.fov_y as f64 / 2.0).tan();
-    let grid = if mode == Mode::Match { 1 } else { (spp.max(1) as f64).sqrt().floor().max(1.0) as u32 };
+    let grid = if mode == Mode::Match { 1 } else { spp_grid(spp)? };
     let mips = (mode == Mode::Match).then(|| mips::Mips::of(scene));
     let shadow_maps = (mode == Mode::Match && crate::render::shadow::any(scene))
         .then(|| shadow_maps::ShadowMaps::new(scene, &tris, &bvh, aspect));

@@ -50,7 +50,7 @@ pub(crate) struct BakeArgs {
     #[arg(long)]
     demo: bool,
     /// `--demo`: cells per cube-face edge of the dense mesh (12·n² triangles; 289 → 1,002,252).
-    #[arg(long, default_value_t = 289)]
+    #[arg(long, default_value_t = 289, value_parser = clap::value_parser!(u32).range(1..=1024))]
     grid: u32,
     /// `--demo`: the dense surface, `sphere` (noise-displaced) or `rock` (ridged).
     #[arg(long, default_value = "sphere", value_parser = ["sphere", "rock"])]

@@ -67,7 +67,7 @@ pub(crate) struct BenchArgs {
     #[arg(long, default_value_t = 2)]
     warmup: u32,
     /// Round-robin rounds; the reported figure is the median over rounds of per-round medians.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
     rounds: u32,
     /// Width in pixels.
     #[arg(long, default_value_t = 512)]
@@ -403,6 +403,12 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
         "relief" => {
             // Every material with a height map shows its relief through a normal map alone,
             // parallax occlusion, or displacement (the same depth in both).
+            if !["normal", "parallax", "displacement"].contains(&v) {
+                return Err(Error::invalid("sweep", format!("relief={v}; expected normal, parallax or displacement")));
+            }
+            if !scene.materials.iter().any(|m| m.map(MapKind::Bump).is_some()) {
+                return Err(Error::invalid("sweep", format!("{knob}: the scene has no material with a height map")));
+            }
             for m in scene.materials.iter_mut().filter(|m| m.map(MapKind::Bump).is_some()) {
                 let depth = m.parallax.map(|p| p.scale).or(m.displacement.map(|d| d.scale)).unwrap_or(0.05);
                 (m.parallax, m.displacement) = match v {
@@ -589,6 +595,16 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
     let values: Vec<&str> = values.split(',').filter(|v| !v.is_empty()).collect();
     if values.is_empty() {
         return Err(Error::invalid("sweep", format!("`{sweep}`: no values")));
+    }
+    if let Some((i, v)) = values.iter().enumerate().find(|(i, v)| values[..*i].contains(v)) {
+        return Err(Error::invalid(
+            "sweep",
+            format!(
+                "`{sweep}`: {v} is given twice (values {} and {})",
+                values.iter().position(|w| w == v).unwrap() + 1,
+                i + 1
+            ),
+        ));
     }
     if args.error && knob == "size" {
         return Err(Error::invalid("sweep", "--error compares images of one size; the size knob changes it"));

@@ -207,9 +207,9 @@ enum Command {
     /// adversarial scenes; prints the table and fails if anything is non-finite or out of
     /// its bound.
     Stress {
-        /// Inputs per shading function.
-        #[arg(long, default_value_t = lamina::stress::DEFAULT_INPUTS)]
-        inputs: usize,
+        /// Inputs per shading function (1 to 4,194,304).
+        #[arg(long, default_value_t = lamina::stress::DEFAULT_INPUTS as u64, value_parser = clap::value_parser!(u64).range(1..=1 << 22))]
+        inputs: u64,
         /// Only the shading functions (no scenes).
         #[arg(long, conflicts_with = "scenes_only")]
         functions_only: bool,
@@ -245,7 +245,7 @@ struct RenderArgs {
     #[arg(long, default_value = "specialized")]
     shading: String,
     /// Shorthand for --shading uber.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "shading")]
     uber: bool,
     /// Write the stats JSON here.
     #[arg(long)]
@@ -320,7 +320,7 @@ fn run(cli: Cli) -> lamina::Result<()> {
         Some(Command::Bake(args)) => bake::run(&config, *args),
         Some(Command::View(args)) => view::run(&config, args),
         Some(Command::Stress { inputs, functions_only, scenes_only, json }) => {
-            stress(&config, inputs, !scenes_only, !functions_only, json.as_deref())
+            stress(&config, inputs as usize, !scenes_only, !functions_only, json.as_deref())
         }
     }
 }
@@ -367,8 +367,38 @@ fn default_render_args() -> lamina::Result<RenderArgs> {
     RenderArgs::from_arg_matches(&matches).map_err(|e| Error::invalid("arguments", e.to_string()))
 }
 
+/// An error unless `path`'s extension, if it has one, is `ext` (a PNG named `.jpg` would
+/// still be PNG bytes), and unless the paths a command writes are distinct (the last would
+/// silently replace the others).
+fn check_outputs(outputs: &[(&'static str, Option<&Path>, &'static str)]) -> lamina::Result<()> {
+    for (i, &(flag, path, ext)) in outputs.iter().enumerate() {
+        let Some(path) = path else { continue };
+        if path.extension().is_some_and(|e| !e.eq_ignore_ascii_case(ext)) {
+            return Err(Error::invalid(
+                flag,
+                format!("{}: lamina writes {ext} here; name a .{ext} file", path.display()),
+            ));
+        }
+        if let Some((other, _, _)) = outputs[..i].iter().find(|(_, p, _)| *p == Some(path)) {
+            return Err(Error::invalid(
+                flag,
+                format!("{} is also {other}: each output needs its own file", path.display()),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
+    check_outputs(&[
+        ("--out", Some(&args.out), "png"),
+        ("--float-out", args.float_out.as_deref(), "exr"),
+        ("--stats", args.stats.as_deref(), "json"),
+    ])?;
     let shading = if args.uber { Shading::Uber } else { Shading::parse(&args.shading)? };
+    if args.sample_shading && args.msaa == 1 {
+        return Err(Error::invalid("--sample-shading", "shades each of the samples --msaa gives; add --msaa 4"));
+    }
     // The device comes up while the scene loads: both take a while, and neither needs the other.
     let (scene, renderer) = std::thread::scope(|s| {
         let device = s.spawn(|| Renderer::new(config));
@@ -409,6 +439,15 @@ fn render(config: &RendererConfig, args: RenderArgs) -> lamina::Result<()> {
                 s.validation_errors, s.validation_warnings
             ),
         ));
+    }
+    if s.nonfinite_pixels > 0 {
+        log::warn!(
+            "{}: {} of {} pixels are not finite (NaN or infinity) before they were stored: the scene's \
+             values or an edited shader produce them",
+            args.out.display(),
+            s.nonfinite_pixels,
+            u64::from(frame.width) * u64::from(frame.height)
+        );
     }
     println!("{}", args.out.display());
     Ok(())
@@ -467,6 +506,13 @@ fn info(config: &RendererConfig, json: bool) -> lamina::Result<()> {
 }
 
 fn compare(a: &Path, b: &Path, json: bool, diff: Option<&Path>) -> lamina::Result<()> {
+    if let Some(d) = diff {
+        let same = |p: &Path| p == d || (d.exists() && std::fs::canonicalize(p).ok() == std::fs::canonicalize(d).ok());
+        if same(a) || same(b) {
+            return Err(Error::invalid("--diff", format!("{} is an image being compared", d.display())));
+        }
+        check_outputs(&[("--diff", Some(d), "png")])?;
+    }
     let (wa, ha, pa) = lamina::metrics::load_png(a)?;
     let (wb, hb, pb) = lamina::metrics::load_png(b)?;
     if (wa, ha) != (wb, hb) {
