@@ -172,6 +172,34 @@ fn bad_input_exits_1_with_one_error_line_and_no_panic() {
 }
 
 #[test]
+fn out_of_range_and_conflicting_arguments_are_errors_naming_them() {
+    let png = tmp("args.png");
+    let png = png.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["render", "--out", "x.jpg"], "name a .png file"),
+        (vec!["render", "--out", png, "--stats", png], "name a .json file"),
+        (vec!["render", "--sample-shading"], "--msaa 4"),
+        (vec!["render", "--uber", "--shading", "floor"], "cannot be used with"),
+        (vec!["reference", "--spp", "3", "--out", png], "square grid"),
+        (vec!["reference", "--spp", "0", "--out", png], "square grid"),
+        (vec!["bench", "--sweep", "msaa=1,1"], "given twice"),
+        (vec!["bench", "--rounds", "0"], "--rounds"),
+        (vec!["bake", "--demo", "--grid", "100000"], "--grid"),
+        (vec!["stress", "--inputs", "4294967295", "--functions-only"], "--inputs"),
+        (vec!["compare", png, png, "--diff", png], "being compared"),
+    ] {
+        let out = lamina().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if stderr.contains("no Vulkan") && !gpu_required() {
+            continue;
+        }
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains("error") && stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    }
+}
+
+#[test]
 fn unknown_scene_error_names_the_value() {
     let out = lamina().args(["render", "--builtin", "no-such-scene"]).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
