@@ -46,4 +46,18 @@ fn an_edited_shader_is_recompiled_and_a_broken_one_keeps_the_old_pipelines() {
     r.reload_shaders(&mut prepared).unwrap();
     let after = r.render_prepared(&mut prepared, &opts).unwrap();
     assert!(mean(&after.rgba8) < mean(&before.rgba8) - 5.0, "{} vs {}", mean(&after.rgba8), mean(&before.rgba8));
+
+    // A shader that compiles but reads a binding the pipeline layout lacks is refused before
+    // the driver sees it (handed over, it was a validation error and a crash on lavapipe),
+    // naming the binding; the pipelines in use stay, and the validation layer saw nothing.
+    let bindings = dir.join("bindings.glsl");
+    let text = std::fs::read_to_string(&bindings).unwrap();
+    let moved = text.replace("binding = DIFFUSE_MAP_BINDING", "binding = 30");
+    assert_ne!(moved, text);
+    std::fs::write(&bindings, moved).unwrap();
+    let e = r.reload_shaders(&mut prepared).unwrap_err().to_string();
+    assert!(e.contains("set 1 binding 30") && e.contains("bindings.glsl"), "{e}");
+    let still = r.render_prepared(&mut prepared, &opts).unwrap();
+    assert_eq!(still.rgba8, after.rgba8, "a refused shader changed the image");
+    common::assert_clean(&r);
 }

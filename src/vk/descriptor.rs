@@ -116,6 +116,11 @@ impl SetLayout {
     pub(super) fn raw(&self) -> vk::DescriptorSetLayout {
         self.inner.raw
     }
+
+    /// Its bindings.
+    pub(super) fn bindings(&self) -> &[Binding] {
+        &self.inner.bindings
+    }
 }
 
 /// What one binding of a new set points at.

@@ -32,6 +32,7 @@ pub(crate) mod instance;
 pub(crate) mod memory;
 pub(crate) mod pipeline;
 pub(crate) mod query;
+pub(crate) mod reflect;
 pub(crate) mod shader;
 pub(crate) mod swapchain;
 pub(crate) mod upload;

@@ -111,8 +111,41 @@ struct PipelineLayoutInner {
     sets: Vec<vk::DescriptorSetLayout>,
     /// The push-constant range: stages and bytes.
     push: Option<(vk::ShaderStageFlags, u32)>,
-    /// Held so the set-layout handles above stay unique while sets are checked against them.
-    _set_layouts: Vec<SetLayout>,
+    /// Held so the set-layout handles above stay unique while sets are checked against them,
+    /// and shaders against their bindings.
+    set_layouts: Vec<SetLayout>,
+}
+
+impl PipelineLayout {
+    /// An error unless every descriptor the `stage` shader `spirv` uses is a binding of this
+    /// layout of the same kind, given to that stage ([`super::reflect`]): a shader that reads
+    /// a binding the layout lacks is a validation error and may crash the driver.
+    fn check_shader(&self, name: &str, stage: vk::ShaderStageFlags, spirv: &[u32]) -> Result<()> {
+        let Some(used) = super::reflect::descriptors(spirv) else {
+            return Err(Error::invalid("shader", format!("`{name}` is not well-formed SPIR-V")));
+        };
+        for u in used {
+            let found = self
+                .inner
+                .set_layouts
+                .get(u.set as usize)
+                .and_then(|l| l.bindings().iter().find(|b| b.binding == u.binding));
+            let fault = match found {
+                None => "which the pipeline layout does not have".to_string(),
+                Some(b) if b.kind != u.kind => format!("which the pipeline layout has as {:?}", b.kind),
+                Some(b) if !b.stages.contains(stage) => {
+                    format!("which the pipeline layout gives only to {:?}", b.stages)
+                }
+                Some(_) => continue,
+            };
+            let msg = format!(
+                "`{name}` reads set {} binding {} ({:?}), {fault}: an edited shader's bindings must match bindings.glsl",
+                u.set, u.binding, u.kind
+            );
+            return Err(Error::invalid("shader", msg));
+        }
+        Ok(())
+    }
 }
 
 impl Drop for PipelineLayoutInner {
@@ -286,13 +319,22 @@ impl Context {
             raw,
             sets: raws,
             push,
-            _set_layouts: sets.iter().map(|s| (*s).clone()).collect(),
+            set_layouts: sets.iter().map(|s| (*s).clone()).collect(),
         };
         Ok(PipelineLayout { inner: Arc::new(inner) })
     }
 
     /// Creates a graphics pipeline for dynamic rendering with reversed-Z depth testing.
     pub fn create_graphics_pipeline(&self, cache: &PipelineCache, desc: &GraphicsPipelineDesc<'_>) -> Result<Pipeline> {
+        let checked = [
+            Some((vk::ShaderStageFlags::VERTEX, "vs", desc.vertex)),
+            desc.tessellation.map(|(c, _)| (vk::ShaderStageFlags::TESSELLATION_CONTROL, "tcs", c)),
+            desc.tessellation.map(|(_, e)| (vk::ShaderStageFlags::TESSELLATION_EVALUATION, "tes", e)),
+            desc.fragment.map(|f| (vk::ShaderStageFlags::FRAGMENT, "fs", f)),
+        ];
+        for (stage, what, spirv) in checked.into_iter().flatten() {
+            desc.layout.check_shader(&format!("{} {what}", desc.name), stage, spirv)?;
+        }
         let mut modules =
             vec![(vk::ShaderStageFlags::VERTEX, self.shader_module(&format!("{} vs", desc.name), desc.vertex)?)];
         if let Some((tcs, tes)) = desc.tessellation {
@@ -451,6 +493,7 @@ impl Context {
         spirv: &[u32],
         layout: &PipelineLayout,
     ) -> Result<ComputePipeline> {
+        layout.check_shader(&format!("{name} cs"), vk::ShaderStageFlags::COMPUTE, spirv)?;
         let module = self.shader_module(&format!("{name} cs"), spirv)?;
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
