@@ -139,7 +139,7 @@ fn a_second_process_compiles_no_shader_with_a_warm_cache() {
         let bytes = std::fs::read(f).unwrap();
         std::fs::write(f, &bytes[..bytes.len() / 2]).unwrap();
     }
-    let pipelines = cache.join("pipelines.bin");
+    let pipelines = cache.join("pipelines.sealed.bin");
     let mut bytes = std::fs::read(&pipelines).unwrap();
     let n = bytes.len();
     bytes[n / 2..n - 16].iter_mut().for_each(|b| *b = !*b);

@@ -281,7 +281,8 @@ impl Renderer {
         })?;
         let cache_dir = config.cache_dir.clone().or_else(crate::cache::default_cache_dir);
         let shaders = ShaderCompiler::new(shaders::source(), cache_dir.as_ref().map(|d| d.join("spirv")))?;
-        let pipeline_cache = PipelineCache::new(&ctx, cache_dir.map(|d| d.join("pipelines.bin")))?;
+        // Sealed (`cache::write_sealed`), under a name builds from before the seal do not read.
+        let pipeline_cache = PipelineCache::new(&ctx, cache_dir.map(|d| d.join("pipelines.sealed.bin")))?;
         let frame_layout = ctx.create_set_layout("set 0 layout (frame)", &frame_bindings(ctx.info().tessellation))?;
         let mut renderer = Self {
             shaders,

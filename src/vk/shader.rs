@@ -169,7 +169,9 @@ impl ShaderCompiler {
             self.stats.memory_hits.fetch_add(1, Ordering::Relaxed);
             return Ok(spv.clone());
         }
-        let path = self.disk.as_ref().map(|d| d.join(format!("{key:016x}.spv")));
+        // `.sealed.spv`, not `.spv`: a build from before the seal would read a sealed file's
+        // trailer as SPIR-V (its only check was the magic word) and hand it to the driver.
+        let path = self.disk.as_ref().map(|d| d.join(format!("{key:016x}.sealed.spv")));
         if let Some(spv) = path.as_ref().and_then(|p| read_spirv(p)) {
             self.stats.disk_hits.fetch_add(1, Ordering::Relaxed);
             let spv = Arc::new(spv);
