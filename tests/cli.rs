@@ -187,6 +187,8 @@ fn out_of_range_and_conflicting_arguments_are_errors_naming_them() {
         (vec!["bake", "--demo", "--grid", "100000"], "--grid"),
         (vec!["stress", "--inputs", "4294967295", "--functions-only"], "--inputs"),
         (vec!["compare", png, png, "--diff", png], "being compared"),
+        (vec!["bench", "--save-truth", png], "--error"),
+        (vec!["bench", "--compare-uber", "--csv", "x.csv"], "cannot be used with"),
     ] {
         let out = lamina().args(&args).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
@@ -510,7 +512,11 @@ fn lod_bias_flag_and_environment_set_the_bias_and_refuse_what_is_out_of_range() 
     let bytes = |p: &PathBuf| std::fs::read(p).unwrap();
     assert_eq!(bytes(&flag), bytes(&env), "--lod-bias 0 and LAMINA_LOD_BIAS=0 differ");
     assert_ne!(bytes(&flag), bytes(&default), "the bias changes nothing");
-    for (flag, env, says) in [(Some("-2.5"), None, "--lod-bias"), (None, Some("sharp"), "LAMINA_LOD_BIAS")] {
+    for (flag, env, says) in [
+        (Some("-2.5"), None, "--lod-bias"),
+        (None, Some("sharp"), "LAMINA_LOD_BIAS"),
+        (None, Some("nan"), "invalid LAMINA_LOD_BIAS"),
+    ] {
         let (code, stderr, _) = render("lod-bad.png", flag, env);
         assert_eq!(code, Some(1), "{stderr}");
         assert!(stderr.contains(says) && !stderr.contains("panicked"), "{stderr}");

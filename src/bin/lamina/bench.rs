@@ -79,10 +79,10 @@ pub(crate) struct BenchArgs {
     #[arg(long)]
     json: Option<PathBuf>,
     /// Write the sweep's rows as CSV here.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "compare_uber")]
     csv: Option<PathBuf>,
     /// Write the sweep's table as Markdown here (time ratio, error, default, front).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "compare_uber")]
     markdown: Option<PathBuf>,
     /// Write a plot here (PNG): with --error, GPU time against FLIP error with the Pareto
     /// front and the default marked; else a bar chart of GPU time per value (or per scene
@@ -99,8 +99,8 @@ pub(crate) struct BenchArgs {
     /// Use this PNG (at the sweep's size) as the truth reference instead of rendering it.
     #[arg(long)]
     truth: Option<PathBuf>,
-    /// Save the truth reference the sweep rendered here.
-    #[arg(long)]
+    /// Save the truth reference the sweep rendered here (with --error).
+    #[arg(long, requires = "error")]
     save_truth: Option<PathBuf>,
 }
 

@@ -117,13 +117,13 @@ impl SceneArgs {
                 .map_err(|_| Error::invalid("LAMINA_LOD_BIAS", format!("`{v}`: expected a number of levels"))),
             Err(_) => Ok(None),
         };
-        let bias = match self.lod_bias {
-            Some(b) => Some(b),
-            None => from_env()?,
+        let (bias, source) = match self.lod_bias {
+            Some(b) => (Some(b), "--lod-bias"),
+            None => (from_env()?, "LAMINA_LOD_BIAS"),
         };
         if let Some(bias) = bias {
             if let Some(fault) = lamina::scene::lod_bias_fault(bias) {
-                return Err(Error::invalid("--lod-bias", fault));
+                return Err(Error::invalid(source, fault));
             }
             scene.lod_bias = bias;
         }
