@@ -560,14 +560,24 @@ impl Light {
     }
 
     fn validate(&self, i: usize) -> crate::Result<()> {
+        // A direction is normalised in f32: its squared length must neither vanish nor overflow.
+        let direction_fault = |d: Vec3| {
+            let l = d.length_squared();
+            if !d.is_finite() {
+                None // named below, with the light's other values
+            } else if l == 0.0 {
+                Some("direction is zero (or too short to normalise in f32)")
+            } else if !l.is_finite() {
+                Some("direction is too long to normalise in f32 (scale it down)")
+            } else {
+                None
+            }
+        };
         let bad = |m: &str| Err(crate::Error::invalid("light", format!("light {i}: {m}")));
         let finite = match *self {
             Light::Directional { direction, diffuse, specular, .. } => {
-                if direction.length_squared() == 0.0 {
-                    return bad("direction is zero (or too short to normalise in f32)");
-                }
-                if !direction.length().is_finite() {
-                    return bad("direction is too long to normalise in f32 (scale it down)");
+                if let Some(fault) = direction_fault(direction) {
+                    return bad(fault);
                 }
                 direction.is_finite() && diffuse.is_finite() && specular.is_finite()
             }
@@ -578,11 +588,8 @@ impl Light {
                 if !(0.0..=outer).contains(&inner) || outer >= std::f32::consts::FRAC_PI_2 {
                     return bad("spot angles need 0 <= inner <= outer < 90 degrees");
                 }
-                if direction.length_squared() == 0.0 {
-                    return bad("direction is zero (or too short to normalise in f32)");
-                }
-                if !direction.length().is_finite() {
-                    return bad("direction is too long to normalise in f32 (scale it down)");
+                if let Some(fault) = direction_fault(direction) {
+                    return bad(fault);
                 }
                 position.is_finite()
                     && direction.is_finite()

@@ -596,15 +596,11 @@ fn run_sweep(r: &mut Renderer, args: &BenchArgs, sweep: &str) -> lamina::Result<
     if values.is_empty() {
         return Err(Error::invalid("sweep", format!("`{sweep}`: no values")));
     }
-    if let Some((i, v)) = values.iter().enumerate().find(|(i, v)| values[..*i].contains(v)) {
-        return Err(Error::invalid(
-            "sweep",
-            format!(
-                "`{sweep}`: {v} is given twice (values {} and {})",
-                values.iter().position(|w| w == v).unwrap() + 1,
-                i + 1
-            ),
-        ));
+    // The first value given again: its two positions.
+    let again = (1..values.len()).find_map(|j| values[..j].iter().position(|v| *v == values[j]).map(|i| (i, j)));
+    if let Some((i, j)) = again {
+        let msg = format!("`{sweep}`: {} is given twice (values {} and {})", values[j], i + 1, j + 1);
+        return Err(Error::invalid("sweep", msg));
     }
     if args.error && knob == "size" {
         return Err(Error::invalid("sweep", "--error compares images of one size; the size knob changes it"));

@@ -268,7 +268,8 @@ fn tobj_options() -> tobj::LoadOptions {
 }
 
 /// The checks that name a line: they read the file again, whole, so they run only when
-/// something is wrong.
+/// something looks wrong or tobj read the file (the parallel reader checks indices itself,
+/// and reads the plain files big meshes come in).
 fn precheck_file(path: &Path) -> crate::Result<Vec<String>> {
     let mut quiet = Warnings::new(false);
     let bytes = crate::scene::read_input(path).map_err(|e| Error::input(path, format!("cannot open OBJ file: {e}")))?;
