@@ -93,7 +93,7 @@ layout(set = 1, binding = MATERIAL_UNIFORMS_BINDING, std140) uniform MaterialUni
     vec4 params;          // x: bump scale, y: environment strength, z + w * texel: height
     vec4 parallax;        // x: depth scale (uv units), y, z: min and max layers, w: refine steps
     vec4 displacement;    // x: depth scale (object units), y: max level, z: target edge, pixels
-    uvec4 flags;          // x: map bits, y: modes (see UBER below)
+    uvec4 flags;          // x: map bits, y: modes (see UBER below), z: smooth_texels bits
     UvTransform uv[MAP_COUNT];
 } material;
 

@@ -134,14 +134,14 @@ vec3 shading_normal(vec3 n) {
         vec3 N = v_normal;
         vec3 t = v_tangent.xyz;
         vec3 b = bitangent(N, t, v_tangent.w);
-        vec4 texel = MAP_TEXTURE(normal_map, uv_for(MAP_NORMAL));
+        vec4 texel = MAP_AT(normal_map, MAP_NORMAL);
         normal_spread = 1.0 - texel.a;
         n = tangent_to_world(decode_normal_map(texel.rgb, NORMAL_GREEN_DOWN, NORMAL_ENCODING), t, b, N);
     }
 #endif
 #if HAS_OBJECT_NORMAL_MAP
     if (enabled(MAP_OBJECT_NORMAL)) {
-        vec4 texel = MAP_TEXTURE(object_normal_map, uv_for(MAP_OBJECT_NORMAL));
+        vec4 texel = MAP_AT(object_normal_map, MAP_OBJECT_NORMAL);
         normal_spread = 1.0 - texel.a;
         vec3 n_obj = decode_normal(texel.rgb);
         n = safe_normalize(v_normal_matrix * n_obj, n);   // a texel with no direction keeps n
@@ -268,7 +268,7 @@ void main() {
     vec3 ka = AMBIENT_FACTOR * albedo;
 #if HAS_AMBIENT_MAP
     if (enabled(MAP_AMBIENT)) {
-        ka = AMBIENT_FACTOR * MAP_TEXTURE(ambient_map, uv_for(MAP_AMBIENT)).rgb;
+        ka = AMBIENT_FACTOR * MAP_AT(ambient_map, MAP_AMBIENT).rgb;
     }
 #endif
     vec3 ks = SPECULAR_FACTOR;
@@ -277,7 +277,7 @@ void main() {
     ks *= packed_diffuse_alpha;
 #elif HAS_SPECULAR_MAP
     if (enabled(MAP_SPECULAR)) {
-        vec4 texel = MAP_TEXTURE(specular_map, uv_for(MAP_SPECULAR));
+        vec4 texel = MAP_AT(specular_map, MAP_SPECULAR);
         ks *= texel.rgb;
 #if GLOSS_IN_ALPHA == 2
         alpha = gloss_to_exponent(texel.a);   // the gloss map rides in its alpha
@@ -288,7 +288,7 @@ void main() {
     alpha = gloss_to_exponent(packed_diffuse_alpha);
 #elif HAS_GLOSS_MAP
     if (enabled(MAP_GLOSS)) {
-        alpha = gloss_to_exponent(MAP_TEXTURE(gloss_map, uv_for(MAP_GLOSS)).r);
+        alpha = gloss_to_exponent(MAP_AT(gloss_map, MAP_GLOSS).r);
     }
 #endif
 #if HAS_NORMAL_MAP || HAS_OBJECT_NORMAL_MAP
@@ -306,7 +306,7 @@ void main() {
     vec3 ke = HAS_EMISSION == 1 ? material.emission_color.rgb : vec3(0.0);
 #if HAS_EMISSION_MAP
     if (enabled(MAP_EMISSION)) {
-        ke *= MAP_TEXTURE(emission_map, uv_for(MAP_EMISSION)).rgb;
+        ke *= MAP_AT(emission_map, MAP_EMISSION).rgb;
     }
 #endif
 
@@ -339,7 +339,7 @@ void main() {
     if (enabled(MAP_LIGHT)) {
         // The lecture's "pre-computed incident flux": baked light arriving at the surface,
         // reflected diffusely like any other incident light:  + k_d L_map
-        color += baked_light(kd, MAP_TEXTURE(light_map, uv_for(MAP_LIGHT)).rgb);
+        color += baked_light(kd, MAP_AT(light_map, MAP_LIGHT).rgb);
     }
 #endif
 

@@ -29,6 +29,36 @@ vec2 uv_for(int kind) {
 #endif
 }
 
+// Nearest texels with anti-aliased edges (VariantKey::smooth_texels, Scene::texel_aa): the
+// map's sampler is bilinear at level 0, and the lookup moves to the nearest texel centre
+// except within the pixel's footprint of an edge, across which the two texels blend by the
+// share of the footprint on either side. In texel units t, the nearest edge is e = round(t),
+// the footprint fwidth(t) = |dt/dx| + |dt/dy| (the pixel's extent along each axis), and
+//     t' = e + clamp((t - e) / fwidth(t), -1/2, 1/2)
+// which the bilinear filter turns into the coverage ramp of a box filter across a step: what
+// `truth`'s samples average, where one sample a pixel takes whichever texel its centre is
+// in. Where the footprint spans more than a texel it is plain bilinear. A shaded sample's
+// footprint is SAMPLE_FOOTPRINT of the pixel's.
+bool smooth_texels(int kind) {
+#ifdef UBER
+    return (material.flags.z & (1u << kind)) != 0u;
+#else
+    return (SMOOTH_TEXEL_MASK & (1u << kind)) != 0u;
+#endif
+}
+
+vec2 smooth_texel_uv(vec2 uv, vec2 size) {
+    vec2 t = uv * size;
+    vec2 edge = floor(t + 0.5);
+    vec2 footprint = max(fwidth(t) * SAMPLE_FOOTPRINT, vec2(1.0 / 65536.0));
+    return (edge + clamp((t - edge) / footprint, -0.5, 0.5)) / size;
+}
+
+// Map `kind`'s texel through its sampler `map`, at its uv (uv_for), its texel edges smoothed
+// where smooth_texels says; `kind` is a constant at every call.
+#define MAP_AT(map, kind) MAP_TEXTURE(map, smooth_texels(kind) \
+    ? smooth_texel_uv(uv_for(kind), vec2(textureSize(map, 0))) : uv_for(kind))
+
 // Opacity: the factor x the diffuse texel's alpha x the alpha map; `albedo` gets the diffuse
 // texel's colour (white without a diffuse map). Called before the specular and gloss maps are
 // read (main.frag), which the diffuse alpha may carry.
@@ -37,7 +67,7 @@ float surface_opacity(out vec3 albedo) {
     albedo = vec3(1.0);
 #if HAS_DIFFUSE_MAP
     if (enabled(MAP_DIFFUSE)) {
-        vec4 t = MAP_TEXTURE(diffuse_map, uv_for(MAP_DIFFUSE));
+        vec4 t = MAP_AT(diffuse_map, MAP_DIFFUSE);
         albedo = t.rgb;
 #if DIFFUSE_ALPHA_PACKED
         packed_diffuse_alpha = t.a;
@@ -48,7 +78,7 @@ float surface_opacity(out vec3 albedo) {
 #endif
 #if HAS_ALPHA_MAP
     if (enabled(MAP_ALPHA)) {
-        opacity *= MAP_TEXTURE(alpha_map, uv_for(MAP_ALPHA)).r;
+        opacity *= MAP_AT(alpha_map, MAP_ALPHA).r;
     }
 #endif
     return opacity;

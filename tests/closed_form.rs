@@ -64,6 +64,7 @@ impl Setup {
             lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
             pack_maps: true,
             srgb_storage: Default::default(),
+            texel_aa: true,
             warnings: Vec::new(),
         }
     }

@@ -52,6 +52,7 @@ fn scene(map: TextureMap, object: Mat4, camera: Camera, cells: [u32; 2]) -> Scen
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         pack_maps: true,
         srgb_storage: Default::default(),
+        texel_aa: true,
         warnings: Vec::new(),
     }
 }

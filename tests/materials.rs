@@ -37,6 +37,7 @@ fn scene(material: Material, mesh: Mesh, lights: Vec<Light>) -> Scene {
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         pack_maps: true,
         srgb_storage: Default::default(),
+        texel_aa: true,
         warnings: Vec::new(),
     }
 }
@@ -363,8 +364,11 @@ fn bump_from_height_agrees_with_the_normal_map_derived_from_it() {
     bumped.set_map(MapKind::Bump, nearest(height));
     let mut mapped = Material::named("mapped");
     mapped.set_map(MapKind::Normal, nearest(normal));
-    let fa = render(&mut r, &scene(bumped, quad(), light.clone()));
-    let fb = render(&mut r, &scene(mapped, quad(), light));
+    // Both read their nearest texels as they are (the bump map's slopes are its own texel
+    // differences, which texel anti-aliasing leaves alone; the normal map's edges it would blend).
+    let plain = |m: Material, light: Vec<Light>| Scene { texel_aa: false, ..scene(m, quad(), light) };
+    let fa = render(&mut r, &plain(bumped, light.clone()));
+    let fb = render(&mut r, &plain(mapped, light));
     let c = lamina::metrics::compare(&fa.rgba8, &fb.rgba8, W, H).unwrap();
     assert!(c.flip_mean < 0.02, "bump vs derived normal map: {c:?}");
     let flat = render(&mut r, &scene(Material::named("flat"), quad(), vec![sun(Vec3::new(0.5, -0.5, -0.7))]));
@@ -418,7 +422,9 @@ fn wrap_modes_sample_the_predicted_texels_outside_0_1() {
             ..Material::named("wrap")
         };
         m.set_map(MapKind::Emission, Some(map));
-        let f = render(&mut r, &scene(m, quad(), vec![]));
+        // The sampler's own texel: the pixels below sit at texel edges, which texel
+        // anti-aliasing would blend (nearest_texel_edges_are_the_pixels_coverage_with_texel_aa).
+        let f = render(&mut r, &Scene { texel_aa: false, ..scene(m, quad(), vec![]) });
         let half_w = 3.0 * (0.4f64).tan() * W as f64 / H as f64;
         for target in [1.25f64, -0.25, 0.6] {
             // u = (u' + 1) / 3 on the quad and x = 2u − 1: the pixel nearest the target, then
@@ -706,4 +712,54 @@ fn the_lod_bias_moves_the_mip_level_by_its_closed_form() {
     bad.lod_bias = 3.0;
     let e = r.render_offscreen(&bad, &RenderOptions::new(16, 16)).unwrap_err();
     assert!(e.to_string().contains("lod_bias"), "{e}");
+}
+
+/// Texel anti-aliasing (`Scene::texel_aa`) of a nearest map is the box filter of each pixel
+/// over the crisp texels. Five alternating black and white texels across a quad facing the
+/// camera (uv affine in screen x) are magnified about 11 pixels a texel. On, every pixel of
+/// the middle row shows the share of its width the white texels cover, within a 1/200 step.
+/// Off, it shows the texel under its centre. The match reference models both to 8 bits.
+#[test]
+fn nearest_texel_edges_are_the_pixels_coverage_with_texel_aa() {
+    let Some(mut r) = common::renderer("texel_aa") else { return };
+    let texels: Vec<u8> = (0..5).flat_map(|i| if i % 2 == 1 { [255u8; 4] } else { [0, 0, 0, 255] }).collect();
+    let bars = Arc::new(Texture::new("bars", 5, 1, texels, ColorSpace::Srgb).unwrap());
+    let mut m = Material {
+        diffuse_color: Vec3::ZERO,
+        ambient_color: Vec3::ZERO,
+        specular_color: Vec3::ZERO,
+        emission_color: Vec3::ONE,
+        ..Material::named("bars")
+    };
+    m.set_map(MapKind::Emission, Some(TextureMap::new(bars).filter(Filter::Nearest)));
+    // The quad spans ±1 at z = 0, seen from z = 3 with a vertical field of view of 0.8:
+    // world x to pixels across, and the white texels' spans in pixels.
+    let half_w = 3.0 * 0.4f64.tan() * f64::from(W) / f64::from(H);
+    let px = |x: f64| (x / half_w + 1.0) / 2.0 * f64::from(W);
+    let white: Vec<(f64, f64)> = [1.0, 3.0].iter().map(|&i| (px(-1.0 + 0.4 * i), px(-1.0 + 0.4 * (i + 1.0)))).collect();
+    let covered = |x: u32| {
+        let (a, b) = (f64::from(x), f64::from(x + 1));
+        white.iter().map(|&(lo, hi)| (b.min(hi) - a.max(lo)).max(0.0)).sum::<f64>()
+    };
+    let centre_white = |x: u32| white.iter().any(|&(lo, hi)| (lo..hi).contains(&(f64::from(x) + 0.5)));
+    let (first, last) = (px(-1.0).ceil() as u32, px(1.0).floor() as u32 - 1);
+    for on in [true, false] {
+        let mut s = scene(m.clone(), quad(), vec![]);
+        s.ambient_light = Vec3::ZERO;
+        s.texel_aa = on;
+        let f = common::render_linear(&mut r, &s, W, H);
+        let mut blended = 0;
+        for x in first..=last {
+            let got = f64::from(f.linear[((H / 2 * W + x) * 4) as usize]);
+            let want = if on { covered(x) } else { f64::from(u8::from(centre_white(x))) };
+            assert!((got - want).abs() <= 0.005, "texel_aa {on}: pixel {x} is {got}, want {want}");
+            blended += usize::from(got > 0.01 && got < 0.99);
+        }
+        // Each of the four edges falls within a pixel, which blends on and not off.
+        assert_eq!(blended, if on { 4 } else { 0 }, "texel_aa {on}: blended pixels");
+        let matched = lamina::reference::render_mode(&s, W, H, lamina::reference::Mode::Match, 1).unwrap();
+        let gpu = common::render_checked(&mut r, &s, W, H);
+        let c = lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, W, H).unwrap();
+        assert!(c.max_abs_error <= 1, "texel_aa {on}: the GPU against match: {c:?}");
+    }
 }

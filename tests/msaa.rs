@@ -141,7 +141,10 @@ fn checker_quad(cells: u32, side: f32, angle: f32) -> (Scene, impl Fn(f64, f64) 
         let (tx, ty) = ((u * cells as f64).floor() as i64, (v * cells as f64).floor() as i64);
         if (tx + ty).rem_euclid(2) == 0 { 1.0 } else { 0.0 }
     };
-    (scene(m, side, angle), value)
+    // The sampler's own nearest texel at each sample: the value the tests integrate.
+    let mut s = scene(m, side, angle);
+    s.texel_aa = false;
+    (s, value)
 }
 
 /// [`checker_quad`]'s scene with what the tests measure it against: each pixel's exact
@@ -308,6 +311,13 @@ fn sample_shading_supersamples_texture_detail_inside_a_surface() {
     assert!(e1 > 0.2, "1 sample: mean interior error {e1:.3}");
     assert!((e_msaa - e1).abs() < 0.02, "4x MSAA inside the surface: {e_msaa:.3} against {e1:.3}");
     assert!(e_ss < 0.6 * e1, "4x sample shading: mean interior error {e_ss:.3} against {e1:.3}");
+    // Texel anti-aliasing blends the texels a pixel spans by their share of its footprint
+    // at one sample a pixel: most of what four shaded samples buy, for one.
+    let mut smoothed = s.clone();
+    smoothed.texel_aa = true;
+    let (e_aa, _) = interior_error(&render(&mut r, &smoothed, 1), &exact, &inside);
+    eprintln!("interior error with texel anti-aliasing, 1 sample: {e_aa:.3}");
+    assert!(e_aa < 0.6 * e1, "texel anti-aliasing: mean interior error {e_aa:.3} against {e1:.3}");
     // Outside the quad nothing is drawn, per sample or not.
     for (i, &c) in inside.iter().enumerate() {
         if c == 0.0 {

@@ -87,6 +87,7 @@ fn lit_plane(elevation_deg: f32, shadow: Option<Shadow>) -> Scene {
         lod_bias: lamina::scene::DEFAULT_LOD_BIAS,
         pack_maps: true,
         srgb_storage: Default::default(),
+        texel_aa: true,
         warnings: Vec::new(),
     }
 }

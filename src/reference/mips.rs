@@ -39,6 +39,8 @@ pub struct Mips {
     /// The scene's level-of-detail bias (the 2D maps' samplers' `mipLodBias`, as the
     /// renderer sets it: in 1/256 levels, within ±`MAX_LOD_BIAS`).
     lod_bias: f64,
+    /// The scene's [`Scene::texel_aa`]: nearest maps read through [`Mips::sample_smooth`].
+    pub(crate) texel_aa: bool,
 }
 
 impl Mips {
@@ -74,7 +76,7 @@ impl Mips {
         }
         let lod_bias = f64::from((scene.lod_bias * 256.0).round()) / 256.0;
         let max = f64::from(crate::scene::MAX_LOD_BIAS);
-        Mips { chains, base, lod_bias: lod_bias.clamp(-max, max) }
+        Mips { chains, base, lod_bias: lod_bias.clamp(-max, max), texel_aa: scene.texel_aa }
     }
 
     /// The cube `tex` along `dir`, trilinearly at the level llvmpipe selects for a pixel
@@ -185,6 +187,23 @@ pub(crate) fn fixed_point(map: &TextureMap) -> bool {
 }
 
 impl Mips {
+    /// Nearest `map` at `uv` with its texel edges anti-aliased as `glsl/surface.glsl`'s
+    /// `smooth_texel_uv` does, `d` the shader's `(dFdx, dFdy)` of `uv`: in texel units `t`,
+    /// `t' = e + clamp((t − e) / fwidth, −½, ½)` with `e = ⌊t + ½⌋` the nearest edge and
+    /// `fwidth = |∂t/∂x| + |∂t/∂y|`, read bilinearly at level 0 (the sampler the renderer
+    /// gives such a map).
+    pub(crate) fn sample_smooth(&self, map: &TextureMap, uv: DVec2, d: [DVec2; 2]) -> DVec4 {
+        let tex = &map.texture;
+        let size = DVec2::new(tex.width as f64, tex.height as f64);
+        let t = uv * size;
+        let edge = (t + 0.5).floor();
+        // f32 in the shader: the footprint's floor of 2⁻¹⁶ texels keeps a flat one finite.
+        let fwidth = ((d[0] * size).abs() + (d[1] * size).abs()).max(DVec2::splat(1.0 / 65536.0));
+        let moved = edge + ((t - edge) / fwidth).clamp(DVec2::splat(-0.5), DVec2::splat(0.5));
+        let bilinear = TextureMap { filter: Filter::Linear, ..map.clone() };
+        self.level0(&bilinear, moved / size)
+    }
+
     /// `map` at level 0 as the GPU's sampler reads it: in fixed point where llvmpipe filters
     /// so ([`fixed_point`]), an sRGB texture through the GPU's decode, else [`sample_map`].
     pub(crate) fn level0(&self, map: &TextureMap, uv: DVec2) -> DVec4 {
@@ -446,6 +465,7 @@ mod tests {
             .into(),
             base: Default::default(),
             lod_bias: 0.0,
+            texel_aa: false,
         };
         // The +z face's texel (32, 32) centre: s = (x + 1)/2 = 32.5/64 and t = (1 − y)/2.
         let dir = glam::DVec3::new(1.0 / 64.0, -1.0 / 64.0, 1.0);
@@ -483,6 +503,7 @@ mod tests {
             .into(),
             base: Default::default(),
             lod_bias: 0.0,
+            texel_aa: false,
         };
         let (px, py, pz) = (value(0), value(2), value(4));
         // (1, 0, 1) lies on the +z face's edge with +x (ties go to z): s = 1.
@@ -509,7 +530,7 @@ mod tests {
         let map = TextureMap { filter: crate::scene::Filter::Linear, ..TextureMap::new(linear) };
         let uv = glam::DVec2::new(129.0 / 512.0, 0.5);
         assert!(super::fixed_point(&map));
-        let none = super::Mips { chains: Default::default(), base: Default::default(), lod_bias: 0.0 };
+        let none = super::Mips { chains: Default::default(), base: Default::default(), lod_bias: 0.0, texel_aa: false };
         assert_eq!(none.level0(&map, uv).x, 11.0 / 255.0);
         // A weight of 100/256 with a falling edge: 200 + ⌊(−190 · 100 + 128)/256⌋ = 200 − 74.
         let falling =

@@ -219,7 +219,32 @@ pub struct SurfacePoint<'a> {
 }
 
 fn lookup(m: &Material, kind: MapKind, p: &SurfacePoint) -> Option<DVec4> {
-    m.map(kind).map(|map| sample_at(map, if map.uv_set == 1 { p.uv1 } else { p.uv0 }, p))
+    m.map(kind).map(|map| {
+        let uv = if map.uv_set == 1 { p.uv1 } else { p.uv0 };
+        match p.footprint {
+            Some((f, Some(mips))) if mips.texel_aa && crate::render::variant::smooths(kind, map) => {
+                smooth_sample_at(map, uv, &f, mips)
+            }
+            _ => sample_at(map, uv, p),
+        }
+    })
+}
+
+/// `match`'s read of a nearest map whose texel edges the shader anti-aliases
+/// (`smooth_texel_uv` in `glsl/surface.glsl`): its `fwidth` as llvmpipe takes it, the
+/// differences within this pixel's own row and column of the quad, of the transformed uv.
+fn smooth_sample_at(map: &TextureMap, uv: DVec2, f: &Footprint, mips: &mips::Mips) -> DVec4 {
+    let t = map.transform;
+    let (sin, cos) = (t.rotation as f64).sin_cos();
+    let linear = |d: DVec2| {
+        let s = d * t.scale.as_dvec2();
+        DVec2::new(cos * s.x - sin * s.y, sin * s.x + cos * s.y)
+    };
+    let at = |q: &QuadPoint| if map.uv_set == 1 { q.uv1 } else { q.uv0 };
+    let (col, row) = f.pixel;
+    let q = &f.quad;
+    let d = [linear(at(&q[2 * row + 1]) - at(&q[2 * row])), linear(at(&q[2 + col]) - at(&q[col]))];
+    mips.sample_smooth(map, linear(uv) + t.offset.as_dvec2(), d)
 }
 
 /// `map` at (untransformed) `uv`: through its uv transform, with the footprint's level of

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::constants::set1;
-use super::variant::{Shading, VariantKey, stream};
+use super::variant::{Shading, VariantKey, smooth_texels, stream};
 use super::{packing, uniforms, vertex_order};
 use crate::error::{Error, Result};
 use crate::scene::{
@@ -104,8 +104,10 @@ pub(crate) struct UploadContext<'a> {
 }
 
 /// The sampler a map asks for, with the scene's anisotropy and level-of-detail bias (which
-/// only a mipmapped map takes).
-pub(crate) fn sampler_desc(map: &TextureMap, anisotropy: u32, lod_bias: f32) -> SamplerDesc {
+/// only a mipmapped map takes); `smooth`, a nearest map whose texel edges the shader
+/// anti-aliases ([`super::variant::smooth_texels`]), is read bilinearly at level 0, the shader
+/// choosing where within the texel.
+pub(crate) fn sampler_desc(map: &TextureMap, smooth: bool, anisotropy: u32, lod_bias: f32) -> SamplerDesc {
     let address = match map.wrap {
         Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
         Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
@@ -116,7 +118,7 @@ pub(crate) fn sampler_desc(map: &TextureMap, anisotropy: u32, lod_bias: f32) -> 
     let aniso = if f == Filter::Anisotropic { anisotropy.max(1) } else { 1 };
     SamplerDesc {
         address,
-        linear: f.linear_texels(),
+        linear: smooth || f.linear_texels(),
         mipmaps: f.uses_mips(),
         mip_linear: f.linear_mips(),
         anisotropy: aniso,
@@ -388,9 +390,9 @@ fn material_sets(
 ) -> Result<Vec<GpuMaterial>> {
     let ubo = BufferDesc::cpu_to_gpu(uniforms::MATERIAL_UNIFORMS_SIZE as u64, vk::BufferUsageFlags::UNIFORM_BUFFER);
     let mut ubos = Vec::with_capacity(scene.materials.len());
-    for m in &scene.materials {
+    for (m, key) in scene.materials.iter().zip(keys) {
         let mut buf = ctx.create_buffer(&format!("material `{}`", m.name), &ubo)?;
-        buf.write(0, &uniforms::material_uniforms(m))?;
+        buf.write(0, &uniforms::material_uniforms(m, smooth_texels(m, scene, key.shading)))?;
         ubos.push(buf);
     }
     let cube = &uc.samplers[&CUBE_SAMPLER];
@@ -401,10 +403,12 @@ fn material_sets(
             .get(&key.maps)
             .unwrap_or_else(|| panic!("renderer did not create the set-1 layout of {}", key.name()));
         let mut writes = vec![(set1::MATERIAL_UNIFORMS, Resource::Uniform(buf))];
+        let smooth = smooth_texels(m, scene, key.shading);
         for kind in MapKind::ALL.into_iter().filter(|k| key.has(*k)) {
             let (image, sampler) = match texture_key(m, key, kind) {
                 Some((tk, map, _)) => {
-                    (&textures[&tk], &uc.samplers[&sampler_desc(map, scene.anisotropy, scene.lod_bias)])
+                    let desc = sampler_desc(map, smooth >> kind as u16 & 1 != 0, scene.anisotropy, scene.lod_bias);
+                    (&textures[&tk], &uc.samplers[&desc])
                 }
                 None => (neutral.unwrap_or_else(|| panic!("variant {} binds an absent map", key.name())), cube),
             };

@@ -111,8 +111,12 @@ impl Renderer {
                 )?;
                 self.material_layouts.insert(key.maps, layout);
             }
-            for map in m.maps.iter().flatten() {
-                self.sampler(gpu_scene::sampler_desc(map, scene.anisotropy, scene.lod_bias))?;
+            let smooth = super::variant::smooth_texels(m, scene, shading);
+            for kind in MapKind::ALL {
+                if let Some(map) = m.map(kind) {
+                    let smooth = smooth >> kind as u16 & 1 != 0;
+                    self.sampler(gpu_scene::sampler_desc(map, smooth, scene.anisotropy, scene.lod_bias))?;
+                }
             }
             keys.push(key);
         }

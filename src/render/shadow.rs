@@ -801,6 +801,7 @@ mod tests {
             lod_bias: crate::scene::DEFAULT_LOD_BIAS,
             pack_maps: true,
             srgb_storage: Default::default(),
+            texel_aa: true,
             warnings: Vec::new(),
         };
         let spheres = [Sphere { center: DVec3::ZERO, radius: 14.2 }];

@@ -131,8 +131,9 @@ pub fn mode_bits(m: &Material) -> u32 {
         | u32::from(m.parallax().is_some_and(|p| p.clip)) << mode_bits::PARALLAX_CLIP_BIT
 }
 
-/// `MaterialUniforms` for `m`.
-pub fn material_uniforms(m: &Material) -> Vec<u8> {
+/// `MaterialUniforms` for `m`, whose maps of bits `smooth_texels` have their texel edges
+/// anti-aliased (`flags.z`, which the uber-shader reads; [`super::variant::smooth_texels`]).
+pub fn material_uniforms(m: &Material, smooth_texels: u16) -> Vec<u8> {
     let cutoff = if let AlphaMode::Mask { cutoff } = m.alpha_mode { cutoff } else { 0.0 };
     let strength = match m.environment {
         Some(EnvironmentMode::Reflect { strength } | EnvironmentMode::Refract { strength }) => strength,
@@ -150,7 +151,7 @@ pub fn material_uniforms(m: &Material) -> Vec<u8> {
     w.f(&[p.scale, p.min_layers as f32, p.max_layers as f32, p.refine as f32]);
     let d = m.displacement().copied().unwrap_or_default();
     w.f(&[d.scale, d.max_level as f32, d.edge_px, 0.0]);
-    w.u(&[map_bits, mode_bits(m), 0, 0]);
+    w.u(&[map_bits, mode_bits(m), u32::from(smooth_texels), 0]);
     for k in MapKind::ALL {
         let (t, set) = m.map(k).map_or((Default::default(), 0), |map| (map.transform, map.uv_set));
         let t: crate::scene::UvTransform = t;
@@ -186,7 +187,7 @@ mod tests {
         let scene = crate::scene::builtin::build("showcase").unwrap();
         let slots = [SlotUniform::default(); MAX_LIGHTS];
         assert_eq!(frame_uniforms(&scene, [64, 64], &slots).len(), FRAME_UNIFORMS_SIZE);
-        assert_eq!(material_uniforms(&Material::default()).len(), MATERIAL_UNIFORMS_SIZE);
+        assert_eq!(material_uniforms(&Material::default(), 0).len(), MATERIAL_UNIFORMS_SIZE);
         let mut t = Vec::new();
         push_object_transform(&mut t, &DMat4::IDENTITY, DVec3::ZERO, true);
         assert_eq!(t.len(), OBJECT_TRANSFORM_SIZE);

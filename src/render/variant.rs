@@ -13,8 +13,8 @@ use super::constants::{mode, set1};
 use super::packing::Packing;
 use super::uniforms::OBJECT_TRANSFORM_SIZE;
 use crate::scene::{
-    AlphaMode, BumpMode, EnvironmentMode, Light, MAX_LIGHTS, MapKind, Material, ParallaxMode, Scene, ShadowFilter,
-    SpecularModel, UvTransform,
+    AlphaMode, BumpMode, EnvironmentMode, Filter, Light, MAX_LIGHTS, MapKind, Material, ParallaxMode, Scene,
+    ShadowFilter, SpecularModel, UvTransform,
 };
 use crate::vk::descriptor::{Binding, BindingKind};
 use crate::vk::pipeline::VertexStream;
@@ -59,6 +59,11 @@ pub struct VariantKey {
     /// the interpolated uv itself (no uniform reads, no arithmetic, one uv for every such
     /// map, which lets the driver share their derivatives).
     pub plain_uv: u16,
+    /// Bit `k` set: map `k` is nearest-filtered with its texel edges anti-aliased
+    /// ([`smooth_texels`]): bilinear at level 0, at a uv moved so that two texels blend only
+    /// across the pixel's footprint of their edge (`SMOOTH_TEXEL_MASK`). The uber-shader reads
+    /// the same bits from `material.flags.z`.
+    pub smooth_texels: u16,
     /// Some map reads uv set 1 (the second uv stream is bound).
     pub uv1: bool,
     /// The material reflects specular light (a non-zero factor or a specular map); without
@@ -244,6 +249,28 @@ pub(crate) fn env_mode(m: &Material) -> u8 {
     }
 }
 
+/// The maps of `m` whose texel edges are anti-aliased in `scene` drawn with `shading` (bit
+/// `k` for `MapKind` discriminant `k`; [`VariantKey::smooth_texels`]): those with
+/// [`Filter::Nearest`] while [`Scene::texel_aa`] is on, in the specialised and uber shaders.
+/// Not the bump (height) map, whose slopes are differences of its own nearest texels (and
+/// which parallax and displacement read at explicit levels), nor in the lecture's shader, a
+/// port kept as the lecture wrote it, or the floor shader, the one-fetch baseline.
+pub(crate) fn smooth_texels(m: &Material, scene: &Scene, shading: Shading) -> u16 {
+    if !scene.texel_aa || !matches!(shading, Shading::Specialized | Shading::Uber) {
+        return 0;
+    }
+    MapKind::ALL
+        .into_iter()
+        .filter(|&k| m.map(k).is_some_and(|map| smooths(k, map)))
+        .fold(0, |bits, k| bits | 1 << k as u16)
+}
+
+/// Whether `map`, the material's map of `kind`, has its texel edges anti-aliased while
+/// [`Scene::texel_aa`] is on ([`smooth_texels`]; the `match` reference asks too).
+pub(crate) fn smooths(kind: MapKind, map: &crate::scene::TextureMap) -> bool {
+    kind != MapKind::Bump && map.filter == Filter::Nearest
+}
+
 /// `HAS_<KIND>_MAP` = 0 or 1 for every map kind, from a bit set of present maps.
 pub fn map_defines(maps: u16) -> Vec<(String, String)> {
     MapKind::ALL
@@ -298,12 +325,14 @@ impl VariantKey {
             }
         }
         plain_uv &= maps;
+        let smooth_texels = smooth_texels(m, scene, shading) & maps;
         let full = shading != Shading::Floor;
         let specular_term = full && (m.specular_color != glam::Vec3::ZERO || m.map(MapKind::Specular).is_some());
         Self {
             shading,
             maps,
             plain_uv,
+            smooth_texels,
             specular_term,
             packing: Packing::default(),
             emission: full && m.emission_color != glam::Vec3::ZERO,
@@ -379,6 +408,7 @@ impl VariantKey {
             let bit = !(1u16 << kind as u16);
             self.maps &= bit;
             self.plain_uv &= bit;
+            self.smooth_texels &= bit;
         }
         self.packing = p;
         self
@@ -390,6 +420,7 @@ impl VariantKey {
             shading: Shading::Uber,
             maps: (1 << MapKind::COUNT) - 1,
             plain_uv: 0,
+            smooth_texels: 0,
             specular_term: true,
             packing: Packing::default(),
             emission: true,
@@ -464,6 +495,7 @@ impl VariantKey {
         }
         let flags = [
             (self.maps & !self.plain_uv != 0, "uv-transform"),
+            (self.smooth_texels != 0, "smooth-texels"),
             (!self.specular_term, "matte"),
             (self.packing.specular, "packed-specular"),
             (self.packing.gloss == Some(MapKind::Diffuse), "gloss-in-diffuse"),
@@ -523,6 +555,7 @@ impl VariantKey {
         let mut d: Vec<(String, String)> =
             MapKind::ALL.iter().map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), b(self.has(*k)))).collect();
         d.push(("PLAIN_UV_MASK".into(), format!("{}u", self.plain_uv)));
+        d.push(("SMOOTH_TEXEL_MASK".into(), format!("{}u", self.smooth_texels)));
         d.push(("HAS_SPECULAR".into(), b(self.specular_term)));
         d.push(("SPECULAR_IN_DIFFUSE_ALPHA".into(), b(self.packing.specular)));
         let gloss_host = match self.packing.gloss {

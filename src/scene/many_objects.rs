@@ -95,6 +95,7 @@ pub fn many_objects() -> crate::Result<Scene> {
         lod_bias: super::DEFAULT_LOD_BIAS,
         pack_maps: true,
         srgb_storage: Default::default(),
+        texel_aa: true,
         warnings: Vec::new(),
     })
 }

@@ -754,6 +754,14 @@ pub struct Scene {
     /// 16-bit linear on a CPU device, where the sampler's decode is shader code, and 8-bit
     /// sRGB on a GPU).
     pub srgb_storage: SrgbStorage,
+    /// Anti-alias the edges between the texels of maps with [`Filter::Nearest`] (on by
+    /// default): such a map keeps its crisp texels, but a pixel across an edge between two
+    /// blends them by how much of its footprint each covers — the box filter of the pixel,
+    /// which is what `truth` averages — instead of taking the one under its centre, whose
+    /// staircase and shimmer is one sample a pixel's aliasing. The bump and height maps keep
+    /// their nearest texels (their slopes are their own differences). Off is plain
+    /// `VK_FILTER_NEAREST`.
+    pub texel_aa: bool,
     /// Problems the loader found in the input files that did not stop it (a missing MTL
     /// file, a texture replaced by a checker, …), `FILE[:LINE]: message` each; reported in
     /// the stats JSON. Empty for scenes built in code.
@@ -836,6 +844,7 @@ impl Scene {
             lod_bias: DEFAULT_LOD_BIAS,
             pack_maps: true,
             srgb_storage: SrgbStorage::Auto,
+            texel_aa: true,
             warnings: Vec::new(),
         }
     }

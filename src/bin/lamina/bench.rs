@@ -37,7 +37,8 @@ pub(crate) struct BenchArgs {
     /// normal-encoding (rgb8|rg8|rg16|oct16|oct24: every normal map converted; also measures
     /// each format's angular error on the GPU path), specular-aa (off|toksvig: every material),
     /// pack-maps (on|off: gloss and grey specular maps in the alpha of diffuse or specular maps),
-    /// srgb-storage (auto|srgb8|linear16: how sRGB colour maps are stored).
+    /// srgb-storage (auto|srgb8|linear16: how sRGB colour maps are stored), texel-aa (on|off:
+    /// the texel edges of nearest-filtered maps anti-aliased by the pixel's coverage).
     /// Other knobs: shading (specialized|uber|lecture|floor), sort, instancing, cull
     /// (on|off), size (WxH), without (none|diffuse-map|specular-map|normal-map|specular|lights:
     /// the cost of each feature of the general path), uv (plain|transformed), shadow-size (texels),
@@ -316,6 +317,15 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             }
             scene.pack_maps = on_off(knob, v)?;
         }
+        "texel-aa" => {
+            let nearest = |m: &lamina::scene::Material| {
+                MapKind::ALL.iter().any(|&k| m.map(k).is_some_and(|t| t.filter == Filter::Nearest))
+            };
+            if !scene.materials.iter().any(nearest) {
+                return Err(Error::invalid("sweep", "texel-aa: no map has filter nearest"));
+            }
+            scene.texel_aa = on_off(knob, v)?;
+        }
         "lod-bias" => {
             let bias: f32 = v.parse().map_err(|_| Error::invalid("sweep", format!("lod-bias={v}: not a number")))?;
             if let Some(fault) = lamina::scene::lod_bias_fault(bias) {
@@ -483,7 +493,7 @@ fn apply_knob(mut o: RenderOptions, mut scene: Scene, knob: &str, v: &str) -> la
             return Err(Error::invalid(
                 "sweep",
                 format!(
-                    "unknown knob `{knob}`; known: msaa, supersample, filter, anisotropy, lod-bias, mipmaps, normal-encoding, specular-aa, pack-maps, srgb-storage, shading, sort, \
+                    "unknown knob `{knob}`; known: msaa, supersample, filter, anisotropy, lod-bias, mipmaps, normal-encoding, specular-aa, pack-maps, srgb-storage, texel-aa, shading, sort, \
                      instancing, cull, size, without, uv, shadow-size, shadow-filter (or none), \
                      shadow-reuse, parallax-mode, parallax-layers, parallax-refine, relief, displacement-edge"
                 ),
@@ -512,7 +522,9 @@ fn is_default(knob: &str, v: &str, scene: &Scene, cpu_device: bool) -> bool {
         "filter" => v == "trilinear" || v == "mipmapped",
         "normal-encoding" => v == "rgb8",
         "specular-aa" => v == "toksvig",
-        "mipmaps" | "sort" | "instancing" | "cull" | "shadow-reuse" | "pack-maps" => matches!(v, "on" | "true" | "1"),
+        "mipmaps" | "sort" | "instancing" | "cull" | "shadow-reuse" | "pack-maps" | "texel-aa" => {
+            matches!(v, "on" | "true" | "1")
+        }
         "srgb-storage" => {
             SrgbStorage::parse(v).ok().map(|s| s.resolve(cpu_device)) == Some(scene.srgb_storage.resolve(cpu_device))
         }
@@ -1028,6 +1040,7 @@ mod tests {
             ("specular-aa", "toksvig"),
             ("lod-bias", "-0.75"),
             ("pack-maps", "on"),
+            ("texel-aa", "on"),
             ("srgb-storage", "auto"),
             ("srgb-storage", "linear16"),
         ];

@@ -74,6 +74,11 @@ pub(crate) struct SceneArgs {
     /// whose sampler decodes in shader code, srgb8 on a GPU).
     #[arg(long, value_parser = ["auto", "srgb8", "linear16"])]
     srgb_storage: Option<String>,
+    /// Texel anti-aliasing of maps with `filter = "nearest"`: on (the default, or the scene
+    /// file's `[quality] texel_aa`) keeps their crisp texels but blends two across an edge
+    /// by the share of the pixel each covers; off is plain nearest, one texel a pixel.
+    #[arg(long, value_parser = ["on", "off"])]
+    texel_aa: Option<String>,
 }
 
 impl SceneArgs {
@@ -108,6 +113,9 @@ impl SceneArgs {
         }
         if let Some(s) = &self.srgb_storage {
             scene.srgb_storage = lamina::scene::SrgbStorage::parse(s)?;
+        }
+        if let Some(t) = &self.texel_aa {
+            scene.texel_aa = t == "on";
         }
         let from_env = || match std::env::var("LAMINA_LOD_BIAS") {
             Ok(v) => v

@@ -146,6 +146,7 @@ impl Builder<'_> {
             lod_bias,
             pack_maps: def.quality.as_ref().and_then(|q| q.pack_maps).unwrap_or(true),
             srgb_storage,
+            texel_aa: def.quality.as_ref().and_then(|q| q.texel_aa).unwrap_or(true),
             warnings: std::mem::take(&mut self.warnings).into_vec(),
         };
         scene.validate().map_err(|e| Error::input(self.file, e.to_string()))?;

@@ -55,6 +55,9 @@
 //! srgb_storage = "auto"              # colour maps on the GPU: "srgb8" (decoded by the sampler),
 //!                                    # "linear16" (decoded once, 16-bit), "auto" (default:
 //!                                    # linear16 on a CPU device such as lavapipe, else srgb8)
+//! texel_aa = true                    # maps with filter = "nearest" keep crisp texels but blend
+//!                                    # two across an edge by the pixel's coverage (default
+//!                                    # true; false: plain nearest, one texel a pixel)
 //!
 //! [[objects]]
 //! mesh = "model.obj"                 # an OBJ file, or:
@@ -214,6 +217,7 @@ pub fn scene_from_obj(path: &Path, opts: &ObjOptions) -> crate::Result<Scene> {
         lod_bias: crate::scene::DEFAULT_LOD_BIAS,
         pack_maps: true,
         srgb_storage: Default::default(),
+        texel_aa: true,
         warnings: warnings.into_vec(),
     };
     scene.validate().map_err(|e| Error::input(path, e.to_string()))?;

@@ -103,6 +103,7 @@ pub(super) struct QualityDef {
     pub(super) lod_bias: Option<Spanned<f32>>,
     pub(super) pack_maps: Option<bool>,
     pub(super) srgb_storage: Option<Spanned<String>>,
+    pub(super) texel_aa: Option<bool>,
 }
 
 #[derive(Deserialize, Clone, Copy, PartialEq)]
