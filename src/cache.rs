@@ -25,7 +25,9 @@ pub fn default_cache_dir() -> Option<PathBuf> {
 }
 
 /// Writes `bytes` to `path` through a temporary file and a rename; failures are logged, not
-/// returned (a cache that cannot be written only costs time).
+/// returned (a cache that cannot be written only costs time). A cache folder that cannot be
+/// written fails every entry of a run (about twenty), so each folder's first failure is a
+/// warning and the rest are debug messages.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) {
     let Some(dir) = path.parent() else { return };
     let name = path.file_name().map(|n| n.to_string_lossy()).unwrap_or_default();
@@ -34,8 +36,22 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) {
         .and_then(|_| std::fs::write(&tmp, bytes))
         .and_then(|_| std::fs::rename(&tmp, path));
     if let Err(e) = ok {
-        log::warn!("could not write cache file {}: {e}", path.display());
         let _ = std::fs::remove_file(&tmp);
+        // The folder reported: the cache folder the file is in (its entries' subfolders
+        // fail alike), else the file's own.
+        let folder = default_cache_dir().filter(|root| path.starts_with(root)).unwrap_or_else(|| dir.to_path_buf());
+        static WARNED: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+        let mut warned = WARNED.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if warned.contains(&folder) {
+            log::debug!("could not write cache file {}: {e}", path.display());
+        } else {
+            warned.push(folder);
+            log::warn!(
+                "could not write cache file {}: {e} (later failures in this folder are not reported; \
+                 LAMINA_CACHE_DIR names another, `off` turns the caches off)",
+                path.display()
+            );
+        }
     }
 }
 

@@ -132,7 +132,21 @@ fn bad_input_is_a_clear_error() {
     let e = bake_to_dir(&job).unwrap_err().to_string();
     assert!(e.contains("outside [0, 1]") && e.contains("--atlas"), "{e}");
     // With a new atlas it bakes.
-    assert!(bake_to_dir(&BakeJob { force_atlas: true, ..job }).is_ok());
+    assert!(bake_to_dir(&BakeJob { force_atlas: true, ..job.clone() }).is_ok());
+    let error = |job: BakeJob| match bake_to_dir(&job) {
+        Ok(out) => panic!("baked {} texels", out.report.texels),
+        Err(e) => e.to_string(),
+    };
+    // A light mesh flattened to a line has no surface to bake onto (its atlas covered no
+    // texel, and the bake wrote empty maps and succeeded).
+    let mut line = lamina::scene::shapes::uv_sphere("flat to a line", 1.0, 12, 6);
+    line.positions.iter_mut().for_each(|p| *p = glam::Vec3::new(p.x, 0.0, 0.0));
+    let e = error(BakeJob { low: Some(&line), out: dir.join("line"), ..job.clone() });
+    assert!(e.contains("flat to a line") && e.contains("no triangle of the light mesh has an area"), "{e}");
+    // A cage far beyond both meshes: its rays could not resolve them.
+    let options = BakeOptions { cage: Some(1e30), ..small_options() };
+    let e = error(BakeJob { force_atlas: true, options, out: dir.join("cage"), ..job });
+    assert!(e.contains("cage distance 1e30") && e.contains("extent"), "{e}");
 }
 
 #[test]

@@ -175,7 +175,16 @@ fn bad_input_exits_1_with_one_error_line_and_no_panic() {
 fn out_of_range_and_conflicting_arguments_are_errors_naming_them() {
     let png = tmp("args.png");
     let png = png.to_str().unwrap();
+    // Output paths no file can be written at, checked before a benchmark runs.
+    let file = tmp("a-file");
+    std::fs::write(&file, b"x").unwrap();
+    let under_file = file.join("rows.json");
+    let (under_file, folder) = (under_file.to_str().unwrap(), tmp("").display().to_string());
     for (args, needle) in [
+        (vec!["bench", "--sweep", "msaa=1,4", "--json", under_file], "--json"),
+        (vec!["bench", "--sweep", "msaa=1,4", "--csv", "rows.json"], "name a .csv file"),
+        (vec!["bench", "--sweep", "msaa=1,4", "--markdown", &folder], "is a folder"),
+        (vec!["bench", "--sweep", "msaa=1,4", "--plot", "plot.svg"], "name a .png file"),
         (vec!["render", "--out", "x.jpg"], "name a .png file"),
         (vec!["render", "--out", png, "--stats", png], "name a .json file"),
         (vec!["render", "--sample-shading"], "--msaa 4"),
@@ -554,4 +563,26 @@ fn float_out_writes_the_exact_linear_image_as_exr() {
         compared += 1;
     }
     assert_eq!(compared, 60 * 48);
+}
+
+/// A cache folder that cannot be written costs time, not the render, and says so once: every
+/// entry of the run fails (SPIR-V, pipelines, mip chains, procedural textures), but only the
+/// first failure is a warning.
+#[test]
+fn an_unwritable_cache_folder_is_one_warning() {
+    let file = tmp("cache-is-a-file");
+    std::fs::write(&file, b"x").unwrap();
+    let out = tmp("unwritable-cache.png");
+    let Some(run) = run_on_gpu(
+        lamina()
+            .env("LAMINA_CACHE_DIR", file.join("cache"))
+            .args(["render", "--builtin", "showcase", "--width", "64", "--height", "48", "--out"])
+            .arg(&out),
+    ) else {
+        return;
+    };
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(stderr.matches("could not write cache file").count(), 1, "{stderr}");
+    assert!(stderr.contains("LAMINA_CACHE_DIR"), "{stderr}");
+    assert!(lamina::metrics::load_png(&out).is_ok());
 }

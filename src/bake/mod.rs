@@ -51,7 +51,8 @@ pub struct BakeOptions {
     pub resolution: u32,
     /// How far outside the light surface the rays start, and so how far the dense surface may
     /// lie from it on either side; `None`: 1.5 × the largest distance of the dense mesh's
-    /// vertices from the light mesh (see [`auto_cage`]).
+    /// vertices from the light mesh (see [`auto_cage`]). At most [`MAX_CAGE_SPANS`] times the
+    /// extent of both meshes' bounds.
     pub cage: Option<f64>,
     /// Ambient-occlusion rays per texel (0: no AO, the map is white).
     pub ao_rays: u32,
@@ -246,6 +247,12 @@ pub fn encode_tangent_space(frame: DMat3, n: DVec3) -> DVec3 {
     (frame.inverse() * n).try_normalize().unwrap_or(DVec3::Z)
 }
 
+/// The largest cage distance, in extents of the two meshes' bounds together. A ray starts
+/// that far out along the light surface's normal and is intersected in f64, whose step at
+/// that distance is the finest detail it resolves: 100 extents keep it 10⁻¹⁴ of the extent,
+/// and farther out nothing more is hit (every surface lies within one extent).
+pub const MAX_CAGE_SPANS: f64 = 100.0;
+
 /// The cage [`BakeOptions::cage`] defaults to: 1.5 × the largest distance from a dense vertex
 /// (up to 20,000 of them, evenly spread through the vertex list) to the light surface, plus
 /// 10⁻³ of the dense mesh's diagonal (so a light mesh baked against itself still has room).
@@ -387,13 +394,26 @@ pub fn bake_maps(high: &Mesh, low: &Mesh, opts: &BakeOptions) -> Result<(BakedMa
     }
     let low = &*with_frame(low)?;
     let t0 = std::time::Instant::now();
+    let (lo, hi) = high.bounds();
+    let diagonal = (hi - lo).as_dvec3().length();
+    // Both meshes' bounds: no ray needs to start farther out than their diagonal.
+    let (low_lo, low_hi) = low.bounds();
+    let span = (hi.max(low_hi) - lo.min(low_lo)).as_dvec3().length();
     let cage = match opts.cage {
-        Some(c) if c.is_finite() && c > 0.0 => c,
+        Some(c) if c.is_finite() && c > 0.0 && c <= MAX_CAGE_SPANS * span => c,
+        Some(c) if c.is_finite() && c > 0.0 => {
+            return Err(Error::invalid(
+                "bake",
+                format!(
+                    "the cage distance {c:e} is more than {MAX_CAGE_SPANS} times the meshes' extent ({span:.4}): \
+                     rays from that far out would resolve the surfaces only to {:.3e}",
+                    c * f64::EPSILON
+                ),
+            ));
+        }
         Some(c) => return Err(Error::invalid("bake", format!("the cage distance must be positive, not {c}"))),
         None => auto_cage(high, low),
     };
-    let (lo, hi) = high.bounds();
-    let diagonal = (hi - lo).as_dvec3().length();
     let ao_distance = opts.ao_distance.unwrap_or(0.1 * diagonal);
     if !(ao_distance.is_finite() && ao_distance > 0.0) {
         return Err(Error::invalid("bake", format!("the AO distance must be positive, not {ao_distance}")));
@@ -402,6 +422,15 @@ pub fn bake_maps(high: &Mesh, low: &Mesh, opts: &BakeOptions) -> Result<(BakedMa
     let size = opts.resolution;
     let (claims, overlapping_texels) = rasterize(low, size);
     let covered: Vec<(u32, Claim)> = claims.iter().enumerate().filter_map(|(i, c)| c.map(|c| (i as u32, c))).collect();
+    if covered.is_empty() {
+        return Err(Error::input(
+            &low.name,
+            format!(
+                "its uvs cover no texel of the {size}x{size} map (every triangle has no area in uv, or \
+                 lies outside [0, 1]²); --atlas lays out new uvs from its triangles"
+            ),
+        ));
+    }
     let bar = if opts.progress { ProgressBar::new(covered.len() as u64) } else { ProgressBar::hidden() };
     bar.set_style(
         ProgressStyle::with_template("baking {bar:40} {percent:>3}% {pos}/{len} texels, {eta} left")

@@ -116,6 +116,19 @@ pub const HEIGHT_MAP: &str = "light_height.png";
 /// The ambient-occlusion map.
 pub const AO_MAP: &str = "light_ao.png";
 
+/// Whether some triangle of `mesh` has an area: a cross product of its edges above 10⁻¹² of
+/// the mesh's extent squared (taken in f64, in units of the extent, so any scale f32 holds
+/// is judged alike).
+fn has_area(mesh: &Mesh) -> bool {
+    let (lo, hi) = mesh.bounds();
+    let extent = (hi.as_dvec3() - lo.as_dvec3()).max_element();
+    extent > 0.0
+        && mesh.indices.chunks_exact(3).any(|t| {
+            let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[t[k] as usize].as_dvec3() / extent);
+            (b - a).cross(c - a).length() > 1e-12
+        })
+}
+
 /// Runs the whole bake (see the module docs) and writes `light.obj`, `light.mtl`, the four
 /// maps and `bake.json` into `job.out`.
 pub fn bake_to_dir(job: &BakeJob) -> Result<BakeOutput> {
@@ -123,6 +136,16 @@ pub fn bake_to_dir(job: &BakeJob) -> Result<BakeOutput> {
     let mut step = |name: &'static str, t: Instant| timings.push((name, t.elapsed().as_secs_f64() * 1e3));
     std::fs::create_dir_all(&job.out).map_err(|e| Error::io(&job.out, e))?;
     job.high.validate()?;
+    for (mesh, what) in [(Some(job.high), "dense"), (job.low, "light")] {
+        if let Some(mesh) = mesh.filter(|m| !has_area(m)) {
+            return Err(Error::input(
+                &mesh.name,
+                format!(
+                    "no triangle of the {what} mesh has an area (they are lines or points): there is no surface to bake"
+                ),
+            ));
+        }
+    }
 
     let t = Instant::now();
     let (low, simplify_error) = match job.low {

@@ -177,6 +177,13 @@ struct UberRow {
 }
 
 pub(crate) fn run(config: &RendererConfig, args: &BenchArgs) -> lamina::Result<()> {
+    crate::check_outputs(&[
+        ("--json", args.json.as_deref(), "json"),
+        ("--csv", args.csv.as_deref(), "csv"),
+        ("--markdown", args.markdown.as_deref(), "md"),
+        ("--plot", args.plot.as_deref(), "png"),
+        ("--save-truth", args.save_truth.as_deref(), "png"),
+    ])?;
     // Timings are taken without the validation layer unless asked for explicitly.
     let mut config = config.clone();
     if std::env::var_os("LAMINA_VALIDATION").is_none() {

@@ -376,9 +376,10 @@ fn default_render_args() -> lamina::Result<RenderArgs> {
 }
 
 /// An error unless `path`'s extension, if it has one, is `ext` (a PNG named `.jpg` would
-/// still be PNG bytes), and unless the paths a command writes are distinct (the last would
-/// silently replace the others).
-fn check_outputs(outputs: &[(&'static str, Option<&Path>, &'static str)]) -> lamina::Result<()> {
+/// still be PNG bytes), unless the paths a command writes are distinct (the last would
+/// silently replace the others), and unless each can be written ([`check_writable`]): checked
+/// before the command runs, so a long benchmark does not end on an unwritable path.
+pub(crate) fn check_outputs(outputs: &[(&'static str, Option<&Path>, &'static str)]) -> lamina::Result<()> {
     for (i, &(flag, path, ext)) in outputs.iter().enumerate() {
         let Some(path) = path else { continue };
         if path.extension().is_some_and(|e| !e.eq_ignore_ascii_case(ext)) {
@@ -393,7 +394,23 @@ fn check_outputs(outputs: &[(&'static str, Option<&Path>, &'static str)]) -> lam
                 format!("{} is also {other}: each output needs its own file", path.display()),
             ));
         }
+        check_writable(flag, path)?;
     }
+    Ok(())
+}
+
+/// An error unless a file can be written at `path`: its folder is made (as the writers make
+/// it), `path` is not a folder, and a probe file can be created there and is removed again.
+fn check_writable(flag: &'static str, path: &Path) -> lamina::Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| Error::invalid(flag, format!("{}: {e}", dir.display())))?;
+    if path.is_dir() {
+        return Err(Error::invalid(flag, format!("{} is a folder; name a file", path.display())));
+    }
+    let probe = dir.join(format!(".lamina-probe-{}", std::process::id()));
+    std::fs::File::create(&probe)
+        .map_err(|e| Error::invalid(flag, format!("{}: cannot write in {}: {e}", path.display(), dir.display())))?;
+    let _ = std::fs::remove_file(&probe);
     Ok(())
 }
 

@@ -476,13 +476,18 @@ fn mesh_from_model(path: &Path, name: &str, m: tobj::Mesh, warnings: &mut Warnin
 /// cone lies within 60° of the corner's face and skipped where it lies beyond.
 fn with_computed_normals(mesh: Mesh) -> Mesh {
     let tri_count = mesh.indices.len() / 3;
-    // Cross products: length = twice the area, so summing them weights by area.
+    // Cross products: length = twice the area, so summing them weights by area. Taken in f64
+    // and in units of the mesh's extent squared, as only their ratios matter: in f32 a
+    // mesh 10¹⁰ across had sums whose squared length overflowed, and normalising them gave
+    // zero (its normals all fell back to +y); 10¹⁹ would overflow the products themselves.
+    let (lo, hi) = mesh.bounds();
+    let extent = (hi.as_dvec3() - lo.as_dvec3()).max_element().max(f64::from(f32::MIN_POSITIVE));
     let face: Vec<Vec3> = mesh
         .indices
         .chunks_exact(3)
         .map(|t| {
-            let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[t[k] as usize]);
-            (b - a).cross(c - a)
+            let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[t[k] as usize].as_dvec3() / extent);
+            (b - a).cross(c - a).as_vec3()
         })
         .collect();
     let unit: Vec<Vec3> = face.iter().map(|f| f.normalize_or_zero()).collect();
@@ -656,6 +661,24 @@ mod tests {
             }
             // A vertex per distinct (position, normal): corners that sum the same faces share one.
             assert_eq!(out.positions.len(), distinct.len(), "{what}");
+        }
+    }
+
+    /// Normals do not depend on the mesh's scale, up to the coordinates f32 holds: in f32 a
+    /// 300-sided fan 10¹⁰ across summed face vectors whose squared length overflowed, and its
+    /// normals fell back to +y.
+    #[test]
+    fn computed_normals_are_the_same_at_every_scale() {
+        let mesh = fan(300, |i| ((i * 37 % 11) as f32 - 5.0) * 0.2, 0);
+        let unit = with_computed_normals(mesh.clone());
+        for scale in [1e-30f32, 1e-10, 1e10, 1e20, 1e37] {
+            let mut big = mesh.clone();
+            big.positions.iter_mut().for_each(|p| *p *= scale);
+            let out = with_computed_normals(big);
+            assert_eq!(out.normals.len(), unit.normals.len(), "scale {scale}");
+            for (got, want) in out.normals.iter().zip(&unit.normals) {
+                assert!((*got - *want).length() < 1e-5, "scale {scale}: {got} against {want}");
+            }
         }
     }
 }
