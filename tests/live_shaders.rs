@@ -59,5 +59,18 @@ fn an_edited_shader_is_recompiled_and_a_broken_one_keeps_the_old_pipelines() {
     assert!(e.contains("set 1 binding 30") && e.contains("bindings.glsl"), "{e}");
     let still = r.render_prepared(&mut prepared, &opts).unwrap();
     assert_eq!(still.rgba8, after.rgba8, "a refused shader changed the image");
+    std::fs::write(&bindings, text).unwrap();
+
+    // A fragment input moved to a location the vertex shader does not write is refused too,
+    // naming it (handed over, it was a validation error and undefined values).
+    let main = dir.join("main.frag");
+    let text = std::fs::read_to_string(&main).unwrap();
+    let moved = text.replace("layout(location = 1) in vec3 in_normal;", "layout(location = 20) in vec3 in_normal;");
+    assert_ne!(moved, text);
+    std::fs::write(&main, moved).unwrap();
+    let e = r.reload_shaders(&mut prepared).unwrap_err().to_string();
+    assert!(e.contains("input location 20") && e.contains("vs does not write"), "{e}");
+    let still = r.render_prepared(&mut prepared, &opts).unwrap();
+    assert_eq!(still.rgba8, after.rgba8, "a refused shader changed the image");
     common::assert_clean(&r);
 }

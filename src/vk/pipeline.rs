@@ -335,6 +335,24 @@ impl Context {
         for (stage, what, spirv) in checked.into_iter().flatten() {
             desc.layout.check_shader(&format!("{} {what}", desc.name), stage, spirv)?;
         }
+        if let Some(fs) = desc.fragment {
+            let (what, before) = match desc.tessellation {
+                Some((_, tes)) => ("tes", tes),
+                None => ("vs", desc.vertex),
+            };
+            let (Some(before), Some(inputs)) = (super::reflect::interface(before), super::reflect::interface(fs))
+            else {
+                return Err(Error::invalid("shader", format!("`{}` is not well-formed SPIR-V", desc.name)));
+            };
+            if let Some(l) = super::reflect::unwritten_input(&before, &inputs) {
+                let msg = format!(
+                    "`{} fs` reads input location {l}, which its {what} does not write: an edited shader's inputs \
+                     must match the outputs of the stage before it",
+                    desc.name
+                );
+                return Err(Error::invalid("shader", msg));
+            }
+        }
         let mut modules =
             vec![(vk::ShaderStageFlags::VERTEX, self.shader_module(&format!("{} vs", desc.name), desc.vertex)?)];
         if let Some((tcs, tes)) = desc.tessellation {

@@ -1,7 +1,9 @@
-//! What a SPIR-V module reads from descriptor sets, read from its decorations: enough to
-//! check a shader against the pipeline layout it is given before the driver sees it. A
-//! shader edited through `LAMINA_GLSL_DIR` whose binding numbers no longer match
-//! `bindings.glsl` would otherwise be a validation error and, on lavapipe, a crash.
+//! What a SPIR-V module reads from descriptor sets, and the locations of its inputs and
+//! outputs, read from its decorations: enough to check a shader against the pipeline layout
+//! it is given, and a fragment shader against the stage before it, before the driver sees
+//! them. A shader edited through `LAMINA_GLSL_DIR` whose binding numbers no longer match
+//! `bindings.glsl` would otherwise be a validation error and, on lavapipe, a crash; one that
+//! reads an input location nothing writes, a validation error and undefined values.
 
 use super::descriptor::BindingKind;
 
@@ -14,14 +16,24 @@ pub(crate) struct Used {
 }
 
 const OP_ENTRY_POINT: u32 = 15;
+const OP_TYPE_INT: u32 = 21;
+const OP_TYPE_FLOAT: u32 = 22;
+const OP_TYPE_VECTOR: u32 = 23;
+const OP_TYPE_MATRIX: u32 = 24;
+const OP_TYPE_ARRAY: u32 = 28;
+const OP_TYPE_STRUCT: u32 = 30;
+const OP_CONSTANT: u32 = 43;
 const OP_TYPE_POINTER: u32 = 32;
 const OP_VARIABLE: u32 = 59;
 const OP_DECORATE: u32 = 71;
 const DECORATION_BUFFER_BLOCK: u32 = 3;
+const DECORATION_LOCATION: u32 = 30;
 const DECORATION_BINDING: u32 = 33;
 const DECORATION_DESCRIPTOR_SET: u32 = 34;
 const STORAGE_UNIFORM_CONSTANT: u32 = 0;
+const STORAGE_INPUT: u32 = 1;
 const STORAGE_UNIFORM: u32 = 2;
+const STORAGE_OUTPUT: u32 = 3;
 const STORAGE_STORAGE_BUFFER: u32 = 12;
 
 /// The descriptors `spirv`'s entry points use (SPIR-V 1.4 and later list every global they
@@ -84,4 +96,158 @@ pub(crate) fn descriptors(spirv: &[u32]) -> Option<Vec<Used>> {
         out.push(Used { set: s, binding: b, kind });
     }
     Some(out)
+}
+
+/// The locations a module's entry point reads and writes: each input and output variable
+/// with a `Location` decoration, as the range of locations its type takes (built-ins have
+/// none, and are not listed).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Interface {
+    pub inputs: Vec<std::ops::Range<u32>>,
+    pub outputs: Vec<std::ops::Range<u32>>,
+}
+
+/// A type, as far as the locations it takes go.
+enum Ty {
+    /// A scalar of this many bits.
+    Scalar(u32),
+    Vector(u32, u32),
+    Matrix(u32, u32),
+    /// Element type and the id of the constant holding the length.
+    Array(u32, u32),
+    Struct(Vec<u32>),
+}
+
+/// The interface of `spirv`'s entry points ([`Interface`]), or `None` where the module is
+/// not well-formed enough to tell.
+pub(crate) fn interface(spirv: &[u32]) -> Option<Interface> {
+    use std::collections::{HashMap, HashSet};
+    let mut listed: HashSet<u32> = HashSet::new();
+    let (mut types, mut constants, mut location) = (HashMap::new(), HashMap::new(), HashMap::new());
+    let mut pointee: HashMap<u32, u32> = HashMap::new();
+    let mut variables: Vec<(u32, u32, u32)> = Vec::new(); // (id, pointer type, storage class)
+    let mut at = 5;
+    while at < spirv.len() {
+        let (count, op) = ((spirv[at] >> 16) as usize, spirv[at] & 0xffff);
+        if count == 0 {
+            return None;
+        }
+        let words = spirv.get(at + 1..at + count)?;
+        match (op, words) {
+            (OP_ENTRY_POINT, [_, _, rest @ ..]) => {
+                let name_words = rest.iter().position(|w| w.to_le_bytes().contains(&0))? + 1;
+                listed.extend(rest.get(name_words..)?);
+            }
+            (OP_TYPE_INT | OP_TYPE_FLOAT, [id, bits, ..]) => {
+                types.insert(*id, Ty::Scalar(*bits));
+            }
+            (OP_TYPE_VECTOR, [id, component, n]) => {
+                types.insert(*id, Ty::Vector(*component, *n));
+            }
+            (OP_TYPE_MATRIX, [id, column, n]) => {
+                types.insert(*id, Ty::Matrix(*column, *n));
+            }
+            (OP_TYPE_ARRAY, [id, element, length]) => {
+                types.insert(*id, Ty::Array(*element, *length));
+            }
+            (OP_TYPE_STRUCT, [id, members @ ..]) => {
+                types.insert(*id, Ty::Struct(members.to_vec()));
+            }
+            (OP_CONSTANT, [_, id, value, ..]) => {
+                constants.insert(*id, *value);
+            }
+            (OP_TYPE_POINTER, [id, _, target]) => {
+                pointee.insert(*id, *target);
+            }
+            (OP_VARIABLE, [pointer, id, storage, ..]) => variables.push((*id, *pointer, *storage)),
+            (OP_DECORATE, [id, DECORATION_LOCATION, value]) => {
+                location.insert(*id, *value);
+            }
+            _ => {}
+        }
+        at += count;
+    }
+    // Locations a type takes: one a scalar, vector or matrix column (two a 64-bit vector of
+    // three or four), an array's elements and a struct's members one after another.
+    fn span(types: &HashMap<u32, Ty>, constants: &HashMap<u32, u32>, ty: u32, depth: u32) -> Option<u32> {
+        if depth > 16 {
+            return None;
+        }
+        Some(match types.get(&ty)? {
+            Ty::Scalar(_) => 1,
+            Ty::Vector(component, n) => match types.get(component)? {
+                Ty::Scalar(64) if *n > 2 => 2,
+                _ => 1,
+            },
+            Ty::Matrix(column, n) => n.checked_mul(span(types, constants, *column, depth + 1)?)?,
+            Ty::Array(element, length) => {
+                constants.get(length)?.checked_mul(span(types, constants, *element, depth + 1)?)?
+            }
+            Ty::Struct(members) => {
+                members.iter().try_fold(0u32, |sum, m| sum.checked_add(span(types, constants, *m, depth + 1)?))?
+            }
+        })
+    }
+    let mut out = Interface::default();
+    for (id, pointer, storage) in variables {
+        let (Some(&first), true) = (location.get(&id), listed.contains(&id)) else { continue };
+        let taken = span(&types, &constants, *pointee.get(&pointer)?, 0)?;
+        let range = first..first.checked_add(taken)?;
+        match storage {
+            STORAGE_INPUT => out.inputs.push(range),
+            STORAGE_OUTPUT => out.outputs.push(range),
+            _ => {}
+        }
+    }
+    Some(out)
+}
+
+/// The first location `fragment` reads that `before` (the last stage before rasterisation)
+/// does not write.
+pub(crate) fn unwritten_input(before: &Interface, fragment: &Interface) -> Option<u32> {
+    fragment.inputs.iter().flat_map(|r| r.clone()).find(|l| !before.outputs.iter().any(|o| o.contains(l)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn compile(kind: shaderc::ShaderKind, source: &str) -> Vec<u32> {
+        let compiler = shaderc::Compiler::new().unwrap();
+        compiler.compile_into_spirv(source, kind, "test.glsl", "main", None).unwrap().as_binary().to_vec()
+    }
+
+    #[test]
+    fn locations_are_read_with_the_span_of_their_types() {
+        let vs = compile(
+            shaderc::ShaderKind::Vertex,
+            "#version 450
+            layout(location = 0) in vec3 position;
+            layout(location = 0) out vec2 uv;
+            layout(location = 1) out mat3 frame;
+            layout(location = 4) flat out vec4 lights[3];
+            void main() { uv = position.xy; frame = mat3(1.0); lights[2] = vec4(1.0); gl_Position = vec4(position, 1.0); }",
+        );
+        let vs = interface(&vs).unwrap();
+        assert_eq!(vs.inputs, vec![0..1]);
+        let mut outputs = vs.outputs.clone();
+        outputs.sort_by_key(|r| r.start);
+        assert_eq!(outputs, vec![0..1, 1..4, 4..7]);
+        let fs = |declared: &str, read: &str| {
+            let source = format!(
+                "#version 450
+                {declared}
+                layout(location = 0) out vec4 color;
+                void main() {{ color = {read}; }}"
+            );
+            interface(&compile(shaderc::ShaderKind::Fragment, &source)).unwrap()
+        };
+        let matching = fs("layout(location = 0) in vec2 uv; layout(location = 6) flat in vec4 l;", "vec4(uv, l.xy)");
+        assert_eq!(matching.outputs, vec![0..1]);
+        assert_eq!(unwritten_input(&vs, &matching), None);
+        let moved = fs("layout(location = 7) in vec2 uv;", "vec4(uv, 0.0, 1.0)");
+        assert_eq!(unwritten_input(&vs, &moved), Some(7));
+        let overlong = fs("layout(location = 4) flat in vec4 l[4];", "l[3]");
+        assert_eq!(unwritten_input(&vs, &overlong), Some(7));
+    }
 }
