@@ -55,9 +55,14 @@ vec2 smooth_texel_uv(vec2 uv, vec2 size) {
 }
 
 // Map `kind`'s texel through its sampler `map`, at its uv (uv_for), its texel edges smoothed
-// where smooth_texels says; `kind` is a constant at every call.
+// where smooth_texels says; `kind` is a constant at every call. A variant without such maps
+// (HAS_SMOOTH_TEXELS 0) compiles the plain lookup alone.
+#if defined(UBER) || HAS_SMOOTH_TEXELS
 #define MAP_AT(map, kind) MAP_TEXTURE(map, smooth_texels(kind) \
     ? smooth_texel_uv(uv_for(kind), vec2(textureSize(map, 0))) : uv_for(kind))
+#else
+#define MAP_AT(map, kind) MAP_TEXTURE(map, uv_for(kind))
+#endif
 
 // Opacity: the factor x the diffuse texel's alpha x the alpha map; `albedo` gets the diffuse
 // texel's colour (white without a diffuse map). Called before the specular and gloss maps are

@@ -556,6 +556,7 @@ impl VariantKey {
             MapKind::ALL.iter().map(|k| (format!("HAS_{}_MAP", k.name().to_uppercase()), b(self.has(*k)))).collect();
         d.push(("PLAIN_UV_MASK".into(), format!("{}u", self.plain_uv)));
         d.push(("SMOOTH_TEXEL_MASK".into(), format!("{}u", self.smooth_texels)));
+        d.push(("HAS_SMOOTH_TEXELS".into(), b(self.smooth_texels != 0)));
         d.push(("HAS_SPECULAR".into(), b(self.specular_term)));
         d.push(("SPECULAR_IN_DIFFUSE_ALPHA".into(), b(self.packing.specular)));
         let gloss_host = match self.packing.gloss {
