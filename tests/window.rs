@@ -211,3 +211,11 @@ fn a_technique_example_opens_its_window_with_window() {
     let Some(out) = under_xvfb_exe(example.to_str().unwrap(), &["--window", "--frames", "6"]) else { return };
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+#[test]
+fn a_window_without_texel_anti_aliasing_presents_plain_nearest_texels() {
+    let Some(shot) = presented_matches_offscreen("wrap-modes", &["--texel-aa", "off"]) else { return };
+    let smooth = offscreen("wrap-modes", &[]);
+    let c = lamina::metrics::compare(smooth.as_raw(), shot.as_raw(), shot.width(), shot.height()).unwrap();
+    assert!(c.flip_mean > 0.005, "the window looks texel anti-aliased: FLIP {}", c.flip_mean);
+}

@@ -6,8 +6,10 @@
 //! wheel zooms. Keys: the number keys switch one map of every material off and on (1
 //! diffuse, 2 ambient, 3 specular, 4 gloss, 5 emission, 6 normal — tangent and object
 //! space, 7 bump — with parallax and displacement, 8 alpha, 9 light map, 0 environment),
-//! `S` the shadows, so a student sees exactly what each map adds; `M` cycles the shading
-//! (specialised, uber, lecture); `P` writes a screenshot PNG of the presented frame;
+//! `S` the shadows, so a student sees exactly what each map adds; `T` texel anti-aliasing
+//! (`wrap-modes` shows it: plain nearest texels crawl as the view moves); `M` cycles the
+//! shading (specialised, uber, lecture); `A` the anti-aliasing; `P` writes a screenshot PNG
+//! of the presented frame;
 //! `Escape` quits. The title shows the frame time, the shading, the variants in use and
 //! what is switched off. With `LAMINA_GLSL_DIR` set, saving a shader file recompiles the
 //! pipelines live; a compile error is shown in the title and the window stays open.
@@ -322,6 +324,9 @@ impl App {
         if !self.shadows {
             off.push("shadows");
         }
+        if !self.original.texel_aa {
+            off.push("texel AA");
+        }
         let off = if off.is_empty() { String::new() } else { format!(" | off: {}", off.join(", ")) };
         let aa = match (target.msaa(), target.sample_shading()) {
             (1, _) => String::new(),
@@ -333,7 +338,7 @@ impl App {
             k => format!("{aa} | drawn at {k}x"),
         };
         window.set_title(&format!(
-            "lamina view: {} | {:.1} ms/frame{gpu} | {:?}: {variants}{off} | {w}x{h}{aa} | 0-9 maps, S shadows, M shading, A anti-aliasing, P screenshot {}",
+            "lamina view: {} | {:.1} ms/frame{gpu} | {:?}: {variants}{off} | {w}x{h}{aa} | 0-9 maps, S shadows, T texel AA, M shading, A anti-aliasing, P screenshot {}",
             prepared.scene().name,
             cpu,
             self.shading,
@@ -400,6 +405,14 @@ impl App {
             }
         }
         self.title_at = Instant::now() - std::time::Duration::from_secs(1);
+    }
+
+    /// `T`: texel anti-aliasing of nearest maps (`Scene::texel_aa`) off or on again.
+    fn toggle_texel_aa(&mut self) {
+        self.original.texel_aa = !self.original.texel_aa;
+        if !self.rebuild(self.shading) {
+            self.original.texel_aa = !self.original.texel_aa;
+        }
     }
 
     /// A number key or `S`: one technique off or on again.
@@ -480,6 +493,7 @@ impl ApplicationHandler for App {
                     PhysicalKey::Code(KeyCode::KeyM) => self.cycle_shading(),
                     PhysicalKey::Code(KeyCode::KeyA) => self.cycle_antialiasing(),
                     PhysicalKey::Code(KeyCode::KeyS) => self.toggle(None),
+                    PhysicalKey::Code(KeyCode::KeyT) => self.toggle_texel_aa(),
                     PhysicalKey::Code(code) => {
                         let digits = [
                             KeyCode::Digit0,
