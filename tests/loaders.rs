@@ -508,6 +508,7 @@ anisotropy = 8
 lod_bias = -0.25
 pack_maps = false
 srgb_storage = "srgb8"
+texel_aa = false
 
 [[objects]]
 mesh = "quad.obj"
@@ -577,6 +578,7 @@ fn scene_file_round_trip() {
     assert!((c.fov_y - 60f32.to_radians()).abs() < 1e-6);
     assert_eq!((scene.anisotropy, scene.lod_bias, scene.sky, scene.pack_maps), (8, -0.25, true, false));
     assert_eq!(scene.srgb_storage, lamina::scene::SrgbStorage::Srgb8);
+    assert!(!scene.texel_aa);
     assert_eq!(scene.environment.as_ref().unwrap().layers, 6);
 
     assert_eq!(scene.lights.len(), 3);
