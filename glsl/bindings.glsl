@@ -37,6 +37,7 @@
 #define MAP_TEXTURE(map, uv) texture(map, uv, SAMPLE_LOD_BIAS)
 #else
 #define SAMPLE_FOOTPRINT 1.0
+#define SAMPLE_EDGE_FOOTPRINT 1.0
 #define MAP_TEXTURE(map, uv) texture(map, uv)
 #endif
 

@@ -37,8 +37,9 @@ vec2 uv_for(int kind) {
 //     t' = e + clamp((t - e) / fwidth(t), -1/2, 1/2)
 // which the bilinear filter turns into the coverage ramp of a box filter across a step: what
 // `truth`'s samples average, where one sample a pixel takes whichever texel its centre is
-// in. Where the footprint spans more than a texel it is plain bilinear. A shaded sample's
-// footprint is SAMPLE_FOOTPRINT of the pixel's.
+// in. Where the footprint spans more than a texel it blends the two texels nearest. Shading
+// every sample, a sample's footprint is SAMPLE_EDGE_FOOTPRINT (1/n) of the pixel's: across an
+// edge the n samples of the standard locations lie 1/n apart, so their boxes tile the pixel.
 bool smooth_texels(int kind) {
 #ifdef UBER
     return (material.flags.z & (1u << kind)) != 0u;
@@ -50,7 +51,7 @@ bool smooth_texels(int kind) {
 vec2 smooth_texel_uv(vec2 uv, vec2 size) {
     vec2 t = uv * size;
     vec2 edge = floor(t + 0.5);
-    vec2 footprint = max(fwidth(t) * SAMPLE_FOOTPRINT, vec2(1.0 / 65536.0));
+    vec2 footprint = max(fwidth(t) * SAMPLE_EDGE_FOOTPRINT, vec2(1.0 / 65536.0));
     return (edge + clamp((t - edge) / footprint, -0.5, 0.5)) / size;
 }
 

@@ -717,8 +717,9 @@ fn the_lod_bias_moves_the_mip_level_by_its_closed_form() {
 /// Texel anti-aliasing (`Scene::texel_aa`) of a nearest map is the box filter of each pixel
 /// over the crisp texels. Five alternating black and white texels across a quad facing the
 /// camera (uv affine in screen x) are magnified about 11 pixels a texel. On, every pixel of
-/// the middle row shows the share of its width the white texels cover, within a 1/200 step.
-/// Off, it shows the texel under its centre. The match reference models both to 8 bits.
+/// the middle row shows the share of its width the white texels cover, within a 1/200 step,
+/// at one sample a pixel and shading 4. Off, it shows the texel under its centre. The match
+/// reference models both to 8 bits.
 #[test]
 fn nearest_texel_edges_are_the_pixels_coverage_with_texel_aa() {
     let Some(mut r) = common::renderer("texel_aa") else { return };
@@ -757,6 +758,17 @@ fn nearest_texel_edges_are_the_pixels_coverage_with_texel_aa() {
         }
         // Each of the four edges falls within a pixel, which blends on and not off.
         assert_eq!(blended, if on { 4 } else { 0 }, "texel_aa {on}: blended pixels");
+        // Shading each of 4 samples, each blends over its quarter of the pixel's width (the
+        // standard locations' 4 columns): their average is the pixel's coverage again, where a
+        // sample's share of the pixel's area (a half across) would blur the edge over 1.25 pixels.
+        if on && r.device_info().sample_rate_shading && r.device_info().msaa_samples.contains(&4) {
+            let opts = RenderOptions::new(W, H).msaa(4).sample_shading(true).float_output(true);
+            let f = common::render_checked_with(&mut r, &s, &opts);
+            for x in first..=last {
+                let got = f64::from(f.linear[((H / 2 * W + x) * 4) as usize]);
+                assert!((got - covered(x)).abs() <= 0.005, "4 shaded samples: pixel {x} is {got}, want {}", covered(x));
+            }
+        }
         let matched = lamina::reference::render_mode(&s, W, H, lamina::reference::Mode::Match, 1).unwrap();
         let gpu = common::render_checked(&mut r, &s, W, H);
         let c = lamina::metrics::compare(&matched.rgba8, &gpu.rgba8, W, H).unwrap();

@@ -137,7 +137,8 @@ impl Outputs {
     /// where each sample's invocation tests its own alpha, as a supersampled image does)
     /// and `PER_SAMPLE` (`bindings.glsl`: inputs read at each sample; with it
     /// `SAMPLE_FOOTPRINT` and `SAMPLE_LOD_BIAS`, a sample's share of the pixel across and the
-    /// level of detail that takes off every map) defines.
+    /// level of detail that takes off every map, and `SAMPLE_EDGE_FOOTPRINT`, its share of the
+    /// pixel's width along one axis) defines.
     pub fn defines(self) -> Vec<(String, String)> {
         let mut d = vec![
             ("AUX_OUTPUT".into(), (self.aux as u8).to_string()),
@@ -152,6 +153,10 @@ impl Outputs {
             // A sample's share of the pixel across, and the level of detail that takes off.
             let n = f64::from(self.samples);
             d.push(("SAMPLE_FOOTPRINT".into(), format!("{:.8}", 1.0 / n.sqrt())));
+            // Across one axis, a sample's share of the pixel's width: Vulkan's standard
+            // sample locations put n samples at n distinct columns and n distinct rows, 1/n
+            // apart (`glsl/surface.glsl`'s texel edges).
+            d.push(("SAMPLE_EDGE_FOOTPRINT".into(), format!("{:.8}", 1.0 / n)));
             d.push(("SAMPLE_LOD_BIAS".into(), format!("{:.8}", -0.5 * n.log2())));
         }
         d
