@@ -389,21 +389,23 @@ fn material_sets(
     neutral: Option<&Image>,
 ) -> Result<Vec<GpuMaterial>> {
     let ubo = BufferDesc::cpu_to_gpu(uniforms::MATERIAL_UNIFORMS_SIZE as u64, vk::BufferUsageFlags::UNIFORM_BUFFER);
+    // Each material's smooth-texel bits: its uniforms carry them for the uber-shader, and
+    // its samplers follow them.
+    let smooth: Vec<u16> = scene.materials.iter().zip(keys).map(|(m, k)| smooth_texels(m, scene, k.shading)).collect();
     let mut ubos = Vec::with_capacity(scene.materials.len());
-    for (m, key) in scene.materials.iter().zip(keys) {
+    for (m, &smooth) in scene.materials.iter().zip(&smooth) {
         let mut buf = ctx.create_buffer(&format!("material `{}`", m.name), &ubo)?;
-        buf.write(0, &uniforms::material_uniforms(m, smooth_texels(m, scene, key.shading)))?;
+        buf.write(0, &uniforms::material_uniforms(m, smooth))?;
         ubos.push(buf);
     }
     let cube = &uc.samplers[&CUBE_SAMPLER];
     let mut descs = Vec::with_capacity(keys.len());
-    for ((m, key), buf) in scene.materials.iter().zip(keys).zip(&ubos) {
+    for (((m, key), buf), &smooth) in scene.materials.iter().zip(keys).zip(&ubos).zip(&smooth) {
         let layout = uc
             .material_layouts
             .get(&key.maps)
             .unwrap_or_else(|| panic!("renderer did not create the set-1 layout of {}", key.name()));
         let mut writes = vec![(set1::MATERIAL_UNIFORMS, Resource::Uniform(buf))];
-        let smooth = smooth_texels(m, scene, key.shading);
         for kind in MapKind::ALL.into_iter().filter(|k| key.has(*k)) {
             let (image, sampler) = match texture_key(m, key, kind) {
                 Some((tk, map, _)) => {

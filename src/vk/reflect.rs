@@ -36,6 +36,30 @@ const STORAGE_UNIFORM: u32 = 2;
 const STORAGE_OUTPUT: u32 = 3;
 const STORAGE_STORAGE_BUFFER: u32 = 12;
 
+/// The instructions of `spirv` after its header: each opcode and its operand words, or
+/// `None` where an instruction's word count is zero or runs past the end.
+fn instructions(spirv: &[u32]) -> Option<Vec<(u32, &[u32])>> {
+    let mut out = Vec::new();
+    let mut at = 5;
+    while at < spirv.len() {
+        let (count, op) = ((spirv[at] >> 16) as usize, spirv[at] & 0xffff);
+        if count == 0 {
+            return None;
+        }
+        out.push((op, spirv.get(at + 1..at + count)?));
+        at += count;
+    }
+    Some(out)
+}
+
+/// The interface ids an `OpEntryPoint`'s operands list: after the execution model, the
+/// function id and the nul-terminated name.
+fn entry_interface(operands: &[u32]) -> Option<&[u32]> {
+    let name = operands.get(2..)?;
+    let name_words = name.iter().position(|w| w.to_le_bytes().contains(&0))? + 1;
+    name.get(name_words..)
+}
+
 /// The descriptors `spirv`'s entry points use (SPIR-V 1.4 and later list every global they
 /// use; before it, every descriptor the module declares), or `None` where the module is not
 /// well-formed enough to tell.
@@ -46,18 +70,10 @@ pub(crate) fn descriptors(spirv: &[u32]) -> Option<Vec<Used>> {
     let (mut set, mut binding, mut buffer_block) = (HashMap::new(), HashMap::new(), HashSet::new());
     let mut pointee: HashMap<u32, u32> = HashMap::new(); // pointer type → the type it points at
     let mut variables: Vec<(u32, u32, u32)> = Vec::new(); // (id, pointer type, storage class)
-    let mut at = 5;
-    while at < spirv.len() {
-        let (count, op) = ((spirv[at] >> 16) as usize, spirv[at] & 0xffff);
-        if count == 0 {
-            return None;
-        }
-        let words = spirv.get(at + 1..at + count)?;
+    for (op, words) in instructions(spirv)? {
         match op {
-            OP_ENTRY_POINT if words.len() >= 2 && version >= 0x0001_0400 => {
-                // Execution model, id, a nul-terminated name in words, then the interface.
-                let name_words = words[2..].iter().position(|w| w.to_le_bytes().contains(&0))? + 1;
-                interface.get_or_insert_with(HashSet::new).extend(&words[2 + name_words..]);
+            OP_ENTRY_POINT if version >= 0x0001_0400 => {
+                interface.get_or_insert_with(HashSet::new).extend(entry_interface(words)?);
             }
             OP_TYPE_POINTER if words.len() >= 3 => {
                 pointee.insert(words[0], words[2]);
@@ -77,7 +93,6 @@ pub(crate) fn descriptors(spirv: &[u32]) -> Option<Vec<Used>> {
             },
             _ => {}
         }
-        at += count;
     }
     let mut out = Vec::new();
     for (id, pointer, storage) in variables {
@@ -126,18 +141,9 @@ pub(crate) fn interface(spirv: &[u32]) -> Option<Interface> {
     let (mut types, mut constants, mut location) = (HashMap::new(), HashMap::new(), HashMap::new());
     let mut pointee: HashMap<u32, u32> = HashMap::new();
     let mut variables: Vec<(u32, u32, u32)> = Vec::new(); // (id, pointer type, storage class)
-    let mut at = 5;
-    while at < spirv.len() {
-        let (count, op) = ((spirv[at] >> 16) as usize, spirv[at] & 0xffff);
-        if count == 0 {
-            return None;
-        }
-        let words = spirv.get(at + 1..at + count)?;
+    for (op, words) in instructions(spirv)? {
         match (op, words) {
-            (OP_ENTRY_POINT, [_, _, rest @ ..]) => {
-                let name_words = rest.iter().position(|w| w.to_le_bytes().contains(&0))? + 1;
-                listed.extend(rest.get(name_words..)?);
-            }
+            (OP_ENTRY_POINT, _) => listed.extend(entry_interface(words)?),
             (OP_TYPE_INT | OP_TYPE_FLOAT, [id, bits, ..]) => {
                 types.insert(*id, Ty::Scalar(*bits));
             }
@@ -165,7 +171,6 @@ pub(crate) fn interface(spirv: &[u32]) -> Option<Interface> {
             }
             _ => {}
         }
-        at += count;
     }
     // Locations a type takes: one a scalar, vector or matrix column (two a 64-bit vector of
     // three or four), an array's elements and a struct's members one after another.
